@@ -1,0 +1,34 @@
+# Two entry points (see README): `make run` and `make test`.
+# uv lives in a project-local tool venv; no managed Python is ever downloaded.
+SHELL := /bin/bash
+export UV_PYTHON_DOWNLOADS := never
+export UV_PYTHON := 3.12
+UV := .tools/bin/uv
+PY := .venv/bin/python
+
+.PHONY: setup run test test-rust test-python bench clean
+
+$(UV):
+	python3.12 -m venv .tools
+	.tools/bin/pip install --quiet uv
+
+.venv/.synced: $(UV) pyproject.toml Cargo.toml $(shell find rust -name '*.rs' -o -name Cargo.toml)
+	$(UV) sync --quiet
+	touch $@
+
+setup: .venv/.synced
+
+# The main job: load the model in Drake and in Rust and print its summary.
+run: setup
+	$(PY) -m harness model-check
+
+test: setup test-rust test-python
+
+test-rust: setup
+	cargo test --workspace --release
+
+test-python: setup
+	$(PY) -m pytest -q
+
+clean:
+	rm -rf .venv .tools target

@@ -1,0 +1,53 @@
+"""`harness model-check`: load the model in Rust and in Drake, print a summary
+and the largest disagreement between the two at half-sitting."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from harness import HRP2_HALF_SITTING, HRP2_URDF
+from harness._core import Model
+from harness.plant import kinematic_plant, set_configuration
+
+
+def summary(urdf=HRP2_URDF, posture=HRP2_HALF_SITTING) -> dict:
+    model = Model(str(urdf))
+    q = model.load_posture(str(posture))
+    plant, _ = kinematic_plant(urdf)
+    ctx = plant.CreateDefaultContext()
+    set_configuration(plant, ctx, q, model.joint_names)
+    world = plant.world_frame()
+    worst = 0.0
+    for name in model.body_names:
+        x_drake = plant.GetBodyByName(name).body_frame().CalcPose(ctx, world).GetAsMatrix4()
+        worst = max(worst, float(np.abs(x_drake - model.frame_pose(q, name)).max()))
+    com_drake = plant.CalcCenterOfMassPositionInWorld(ctx)
+    com = model.com(q)
+    worst = max(worst, float(np.abs(com - com_drake).max()))
+    soles = {s: model.frame_pose(q, f"{s}LEG_SOLE")[:3, 3] for s in "RL"}
+    return {
+        "urdf": str(urdf),
+        "joints": len(model.joint_names),
+        "drake_actuators": plant.num_actuators(),
+        "nq": model.nq,
+        "nv": model.nv,
+        "mass_kg": model.total_mass,
+        "drake_mass_kg": plant.CalcTotalMass(ctx),
+        "waist_height_m": float(q[2] - soles["R"][2]),
+        "com_m": com.tolist(),
+        "com_height_m": float(com[2] - soles["R"][2]),
+        "sole_y_m": [float(soles["R"][1]), float(soles["L"][1])],
+        "max_rust_drake_diff": worst,
+    }
+
+
+def main() -> int:
+    s = summary()
+    print(f"model      {s['urdf']}")
+    print(f"joints     {s['joints']} actuated (Drake: {s['drake_actuators']} actuators), nq={s['nq']} nv={s['nv']}")
+    print(f"mass       {s['mass_kg']:.4f} kg (Drake: {s['drake_mass_kg']:.4f} kg)")
+    print(f"half-sit   waist {s['waist_height_m']:.4f} m, CoM {s['com_height_m']:.4f} m above the soles")
+    print(f"CoM        {np.round(s['com_m'], 4).tolist()} m")
+    print(f"soles      y = {s['sole_y_m'][0]:+.3f} / {s['sole_y_m'][1]:+.3f} m")
+    print(f"Rust-Drake max |diff| at half-sitting: {s['max_rust_drake_diff']:.2e}")
+    return 0

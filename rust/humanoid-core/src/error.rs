@@ -1,0 +1,34 @@
+//! Errors of the model and kinematics layer. Each names the offending item.
+
+use thiserror::Error;
+
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum ModelError {
+    #[error("cannot read {path}: {reason}")]
+    Io { path: String, reason: String },
+    #[error("malformed URDF {path}: {reason}")]
+    MalformedUrdf { path: String, reason: String },
+    #[error("malformed posture file {path}: {reason}")]
+    MalformedPosture { path: String, reason: String },
+    #[error("unknown frame '{0}'")]
+    UnknownFrame(String),
+    #[error("unknown joint '{0}'")]
+    UnknownJoint(String),
+    #[error("{what} has length {got}, expected {expected}")]
+    WrongLength { what: String, got: usize, expected: usize },
+    #[error("{what} has a non-finite value ({value}) at index {index}")]
+    NonFinite { what: String, index: usize, value: f64 },
+    #[error("{what}: the base quaternion has zero norm")]
+    ZeroQuaternion { what: String },
+}
+
+/// Checks that `v` has `expected` entries, all finite.
+pub fn check_vector(what: &str, v: &[f64], expected: usize) -> Result<(), ModelError> {
+    if v.len() != expected {
+        return Err(ModelError::WrongLength { what: what.to_string(), got: v.len(), expected });
+    }
+    if let Some((index, &value)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+        return Err(ModelError::NonFinite { what: what.to_string(), index, value });
+    }
+    Ok(())
+}

@@ -1,0 +1,192 @@
+//! Forward kinematics and frame Jacobians.
+//!
+//! Jacobian convention: `J · v = [ω_W; v_W]`, the angular velocity of the
+//! frame and the linear velocity of the frame's origin, both in the world
+//! frame, with `v` laid out as in [`crate::model`]. This equals Drake's
+//! `CalcJacobianSpatialVelocity(kV, frame, 0, world, world)` column by column.
+
+use crate::error::ModelError;
+use crate::model::{RobotModel, BASE_NV};
+use crate::se3::{skew, Se3};
+use nalgebra::{Matrix3xX, Matrix6xX, Rotation3, Unit, Vector3};
+
+/// World poses of every body for one configuration.
+#[derive(Clone, Debug)]
+pub struct Kinematics {
+    pub poses: Vec<Se3>,
+}
+
+impl Kinematics {
+    pub fn compute(model: &RobotModel, q: &[f64]) -> Result<Self, ModelError> {
+        let q = model.checked_q("configuration q", q)?;
+        Ok(Self::compute_unchecked(model, &q))
+    }
+
+    /// `q` must have the right length and a unit quaternion.
+    pub fn compute_unchecked(model: &RobotModel, q: &[f64]) -> Self {
+        let mut poses: Vec<Se3> = Vec::with_capacity(model.bodies.len());
+        for b in &model.bodies {
+            let pose = match b.parent {
+                None => RobotModel::base_pose(q),
+                Some(p) => {
+                    let jf = poses[p].compose(&b.joint_origin);
+                    match b.joint {
+                        Some(j) => {
+                            let rot = Rotation3::from_axis_angle(&Unit::new_unchecked(b.axis), q[7 + j]);
+                            Se3::new(jf.rotation * rot, jf.translation)
+                        }
+                        None => jf,
+                    }
+                }
+            };
+            poses.push(pose);
+        }
+        Kinematics { poses }
+    }
+
+    pub fn pose(&self, body: usize) -> &Se3 {
+        &self.poses[body]
+    }
+
+    /// World axis and world origin of the joint that moves `body`.
+    fn joint_axis_origin(&self, model: &RobotModel, body: usize) -> (Vector3<f64>, Vector3<f64>) {
+        let p = &self.poses[body];
+        (p.rotation * model.bodies[body].axis, p.translation)
+    }
+
+    /// 6 x nv Jacobian of the point `offset` (in body coordinates) rigidly attached to `body`.
+    pub fn frame_jacobian(&self, model: &RobotModel, body: usize, offset: &Vector3<f64>) -> Matrix6xX<f64> {
+        let mut jac = Matrix6xX::zeros(model.nv());
+        self.frame_jacobian_into(model, body, offset, &mut jac);
+        jac
+    }
+
+    pub fn frame_jacobian_into(&self, model: &RobotModel, body: usize, offset: &Vector3<f64>, jac: &mut Matrix6xX<f64>) {
+        jac.fill(0.0);
+        let point = self.poses[body].transform_point(offset);
+        let base = self.poses[0].translation;
+        for i in 0..3 {
+            jac[(i, i)] = 1.0;
+            jac[(3 + i, 3 + i)] = 1.0;
+        }
+        // v_point = v_base + ω × (p − p_base) = v_base − [p − p_base]× ω
+        let s = -skew(&(point - base));
+        jac.fixed_view_mut::<3, 3>(3, 0).copy_from(&s);
+        let mut b = body;
+        while let Some(parent) = model.bodies[b].parent {
+            if let Some(j) = model.bodies[b].joint {
+                let (a, o) = self.joint_axis_origin(model, b);
+                let col = BASE_NV + j;
+                jac.fixed_view_mut::<3, 1>(0, col).copy_from(&a);
+                jac.fixed_view_mut::<3, 1>(3, col).copy_from(&a.cross(&(point - o)));
+            }
+            b = parent;
+        }
+    }
+
+    /// Whole-body centre of mass in world.
+    pub fn com(&self, model: &RobotModel) -> Vector3<f64> {
+        let mut s = Vector3::zeros();
+        for (b, p) in model.bodies.iter().zip(&self.poses) {
+            s += b.mass * p.transform_point(&b.com);
+        }
+        s / model.total_mass
+    }
+
+    /// 3 x nv Jacobian of the whole-body CoM, same velocity layout.
+    pub fn com_jacobian(&self, model: &RobotModel) -> Matrix3xX<f64> {
+        let n = model.bodies.len();
+        // Subtree mass and first moment, accumulated leaves-first.
+        let mut mass = vec![0.0; n];
+        let mut moment = vec![Vector3::zeros(); n];
+        for i in (0..n).rev() {
+            let b = &model.bodies[i];
+            mass[i] += b.mass;
+            moment[i] += b.mass * self.poses[i].transform_point(&b.com);
+            if let Some(p) = b.parent {
+                mass[p] += mass[i];
+                let m = moment[i];
+                moment[p] += m;
+            }
+        }
+        let total = model.total_mass;
+        let mut jac = Matrix3xX::zeros(model.nv());
+        let c = moment[0] / total;
+        let s = -skew(&(c - self.poses[0].translation));
+        jac.fixed_view_mut::<3, 3>(0, 0).copy_from(&s);
+        jac.fixed_view_mut::<3, 3>(0, 3).copy_from(&nalgebra::Matrix3::identity());
+        for (i, b) in model.bodies.iter().enumerate() {
+            if let Some(j) = b.joint {
+                let (a, o) = self.joint_axis_origin(model, i);
+                let col = a.cross(&(moment[i] - mass[i] * o)) / total;
+                jac.fixed_view_mut::<3, 1>(0, BASE_NV + j).copy_from(&col);
+            }
+        }
+        jac
+    }
+}
+
+/// Integrates a generalised velocity over `dt` on the configuration manifold
+/// (the base rotates by exp(ω dt) in world, joints add).
+pub fn integrate(model: &RobotModel, q: &[f64], v: &[f64], dt: f64) -> Vec<f64> {
+    let mut out = q.to_vec();
+    let base = RobotModel::base_pose(q);
+    let w = Vector3::new(v[0], v[1], v[2]) * dt;
+    let rot = Rotation3::from_scaled_axis(w) * base.rotation;
+    let uq = nalgebra::UnitQuaternion::from_rotation_matrix(&rot);
+    for i in 0..3 {
+        out[i] += v[3 + i] * dt;
+    }
+    out[3..7].copy_from_slice(&[uq.w, uq.i, uq.j, uq.k]);
+    for j in 0..model.njoints() {
+        out[7 + j] += v[6 + j] * dt;
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::tests::hrp2;
+    use crate::se3::log_so3;
+    use rand::{Rng, SeedableRng};
+
+    fn random_q(model: &RobotModel, rng: &mut impl Rng) -> Vec<f64> {
+        let rot = Rotation3::from_euler_angles(rng.gen_range(-0.5..0.5), rng.gen_range(-0.5..0.5), rng.gen_range(-3.0..3.0));
+        let base = Se3::new(rot, Vector3::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0), rng.gen_range(0.3..1.0)));
+        let joints: Vec<f64> = model.joints.iter().map(|j| rng.gen_range(j.lower..j.upper)).collect();
+        model.make_q(&base, &joints).unwrap()
+    }
+
+    #[test]
+    fn jacobians_match_finite_differences() {
+        let m = hrp2();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let h = 1e-6;
+        let frames = ["RLEG_SOLE", "LLEG_SOLE", "WAIST", "RARM_LINK6", "HEAD_LINK1"];
+        for _ in 0..10 {
+            let q = random_q(&m, &mut rng);
+            let k0 = Kinematics::compute(&m, &q).unwrap();
+            let c0 = k0.com(&m);
+            let jc = k0.com_jacobian(&m);
+            let jf: Vec<_> = frames.iter().map(|f| k0.frame_jacobian(&m, m.body(f).unwrap(), &Vector3::zeros())).collect();
+            for col in 0..m.nv() {
+                let mut dv = vec![0.0; m.nv()];
+                dv[col] = 1.0;
+                let q1 = integrate(&m, &q, &dv, h);
+                let k1 = Kinematics::compute(&m, &q1).unwrap();
+                let dc = (k1.com(&m) - c0) / h;
+                assert!((dc - jc.column(col)).norm() < 1e-5, "com col {col}");
+                for (fi, f) in frames.iter().enumerate() {
+                    let b = m.body(f).unwrap();
+                    let (p0, p1) = (k0.pose(b), k1.pose(b));
+                    let dp = (p1.translation - p0.translation) / h;
+                    let dw = log_so3(&(p1.rotation * p0.rotation.inverse())) / h;
+                    let j = jf[fi].column(col);
+                    assert!((dw - j.fixed_rows::<3>(0)).norm() < 1e-5, "{f} angular col {col}: {dw} vs {}", j.fixed_rows::<3>(0));
+                    assert!((dp - j.fixed_rows::<3>(3)).norm() < 1e-5, "{f} linear col {col}");
+                }
+            }
+        }
+    }
+}

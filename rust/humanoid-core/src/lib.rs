@@ -1,0 +1,19 @@
+//! Pure-Rust core of the humanoid trajectory-following controller.
+//!
+//! Data flows one way: a footstep plan becomes a reference trajectory, the
+//! correction reshapes it from motion-capture estimates, and inverse geometry
+//! turns each tick's targets into joint targets.
+
+pub mod error;
+pub mod kinematics;
+pub mod model;
+pub mod posture;
+pub mod se2;
+pub mod se3;
+pub mod urdf;
+
+pub use error::ModelError;
+pub use kinematics::Kinematics;
+pub use model::RobotModel;
+pub use se2::Se2;
+pub use se3::Se3;

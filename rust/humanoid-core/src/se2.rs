@@ -1,0 +1,143 @@
+//! Rigid motions of the plane, SE(2): the paper's robot position x = (x, y, r_z).
+
+use crate::se3::Se3;
+use nalgebra::{Rotation3, Vector2, Vector3};
+use std::f64::consts::PI;
+
+/// A planar pose `(x, y, θ)`: rotate by θ, then translate by (x, y).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Se2 {
+    pub x: f64,
+    pub y: f64,
+    pub theta: f64,
+}
+
+/// Wraps an angle to (−π, π].
+pub fn wrap_angle(a: f64) -> f64 {
+    let mut w = a.rem_euclid(2.0 * PI);
+    if w > PI {
+        w -= 2.0 * PI;
+    }
+    w
+}
+
+impl Se2 {
+    pub const IDENTITY: Se2 = Se2 { x: 0.0, y: 0.0, theta: 0.0 };
+
+    pub fn new(x: f64, y: f64, theta: f64) -> Self {
+        Se2 { x, y, theta: wrap_angle(theta) }
+    }
+
+    pub fn translation(&self) -> Vector2<f64> {
+        Vector2::new(self.x, self.y)
+    }
+
+    /// Applies the pose to a point: R(θ)·p + t.
+    pub fn transform_point(&self, p: Vector2<f64>) -> Vector2<f64> {
+        let (s, c) = self.theta.sin_cos();
+        Vector2::new(c * p.x - s * p.y + self.x, s * p.x + c * p.y + self.y)
+    }
+
+    /// Rotates a vector without translating it.
+    pub fn rotate(&self, v: Vector2<f64>) -> Vector2<f64> {
+        let (s, c) = self.theta.sin_cos();
+        Vector2::new(c * v.x - s * v.y, s * v.x + c * v.y)
+    }
+
+    /// `self · other`: `other` expressed in `self`'s frame, brought to the parent frame.
+    pub fn compose(&self, other: &Se2) -> Se2 {
+        let t = self.transform_point(other.translation());
+        Se2::new(t.x, t.y, self.theta + other.theta)
+    }
+
+    pub fn inverse(&self) -> Se2 {
+        let (s, c) = self.theta.sin_cos();
+        Se2::new(-(c * self.x + s * self.y), s * self.x - c * self.y, -self.theta)
+    }
+
+    /// `self⁻¹ · other`: `other` seen from `self`.
+    pub fn relative(&self, other: &Se2) -> Se2 {
+        self.inverse().compose(other)
+    }
+
+    /// Exponential map of a twist (v_x, v_y, ω) applied for unit time.
+    pub fn exp(tw: Vector3<f64>) -> Se2 {
+        let w = tw.z;
+        let (a, b) = if w.abs() < 1e-9 {
+            (1.0 - w * w / 6.0, w / 2.0)
+        } else {
+            (w.sin() / w, (1.0 - w.cos()) / w)
+        };
+        Se2::new(a * tw.x - b * tw.y, b * tw.x + a * tw.y, w)
+    }
+
+    /// Inverse of [`Se2::exp`]; θ is taken in (−π, π].
+    pub fn log(&self) -> Vector3<f64> {
+        let w = self.theta;
+        let (a, b) = if w.abs() < 1e-9 {
+            (1.0 - w * w / 6.0, w / 2.0)
+        } else {
+            (w.sin() / w, (1.0 - w.cos()) / w)
+        };
+        let det = a * a + b * b;
+        Vector3::new((a * self.x + b * self.y) / det, (-b * self.x + a * self.y) / det, w)
+    }
+
+    /// Lifts onto the ground plane at height `z`.
+    pub fn to_se3(&self, z: f64) -> Se3 {
+        Se3::new(Rotation3::from_axis_angle(&Vector3::z_axis(), self.theta), Vector3::new(self.x, self.y, z))
+    }
+
+    /// Projects a 3-D pose onto the ground: its (x, y) and the yaw of its x axis.
+    /// This is the paper's split q = (x, [z, r_x, r_y, q_int]).
+    pub fn from_se3(p: &Se3) -> Se2 {
+        let r = p.rotation.matrix();
+        Se2::new(p.translation.x, p.translation.y, r[(1, 0)].atan2(r[(0, 0)]))
+    }
+
+    pub fn is_finite(&self) -> bool {
+        self.x.is_finite() && self.y.is_finite() && self.theta.is_finite()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn close(a: &Se2, b: &Se2) {
+        assert_relative_eq!(a.x, b.x, epsilon = 1e-12);
+        assert_relative_eq!(a.y, b.y, epsilon = 1e-12);
+        assert_relative_eq!(wrap_angle(a.theta - b.theta), 0.0, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn inverse_composes_to_identity() {
+        let a = Se2::new(0.3, -1.2, 2.1);
+        close(&a.compose(&a.inverse()), &Se2::IDENTITY);
+        close(&a.inverse().compose(&a), &Se2::IDENTITY);
+    }
+
+    #[test]
+    fn composition_is_associative_and_matches_se3() {
+        let a = Se2::new(0.3, -1.2, 2.1);
+        let b = Se2::new(-0.5, 0.2, -0.7);
+        let c = Se2::new(1.0, 0.1, 3.0);
+        close(&a.compose(&b).compose(&c), &a.compose(&b.compose(&c)));
+        let via3 = Se2::from_se3(&a.to_se3(0.0).compose(&b.to_se3(0.0)));
+        close(&via3, &a.compose(&b));
+    }
+
+    #[test]
+    fn exp_log_round_trip() {
+        for p in [Se2::new(0.3, -1.2, 2.1), Se2::new(0.1, 0.0, 0.0), Se2::new(0.0, 0.2, -3.0)] {
+            close(&Se2::exp(p.log()), &p);
+        }
+    }
+
+    #[test]
+    fn wrap_keeps_angles_in_range() {
+        assert_relative_eq!(wrap_angle(3.0 * PI), PI, epsilon = 1e-12);
+        assert_relative_eq!(wrap_angle(-PI / 2.0 - 2.0 * PI), -PI / 2.0, epsilon = 1e-12);
+    }
+}

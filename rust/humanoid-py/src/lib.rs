@@ -1,0 +1,14 @@
+//! Thin PyO3 layer over humanoid-core: the private module `harness._core`.
+//! Every entry point validates its input and returns a Python exception
+//! naming the problem; nothing here panics.
+
+mod convert;
+mod model;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<model::PyModel>()?;
+    Ok(())
+}

@@ -1,0 +1,28 @@
+import numpy as np
+import pytest
+
+from harness import HRP2_HALF_SITTING, HRP2_URDF
+from harness._core import Model
+
+
+@pytest.fixture(scope="session")
+def model():
+    return Model(str(HRP2_URDF))
+
+
+@pytest.fixture(scope="session")
+def half_sitting(model):
+    return model.load_posture(str(HRP2_HALF_SITTING))
+
+
+def random_configuration(model, rng):
+    """Random floating-base pose and joints inside their limits, Rust layout."""
+    from pydrake.all import RollPitchYaw
+
+    rpy = rng.uniform([-0.6, -0.6, -np.pi], [0.6, 0.6, np.pi])
+    quat = RollPitchYaw(rpy).ToQuaternion()
+    q = np.empty(model.nq)
+    q[0:3] = rng.uniform([-2, -2, 0.2], [2, 2, 1.2])
+    q[3:7] = [quat.w(), quat.x(), quat.y(), quat.z()]
+    q[7:] = rng.uniform(model.lower_limits, model.upper_limits)
+    return q

@@ -1,0 +1,60 @@
+"""Bad input reaches Python as an exception naming the problem, never a crash."""
+
+import numpy as np
+import pytest
+
+from harness._core import Model
+
+
+def test_missing_file():
+    with pytest.raises(FileNotFoundError, match="no_such.urdf"):
+        Model("/tmp/no_such.urdf")
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("<robot", "XML error"),
+        ("<robot name='r'><link name='a'><inertial><mass value='x'/></inertial></link></robot>", "link 'a' mass"),
+        ("<robot><link name='a'/><joint name='j' type='fixed'><parent link='a'/><child link='b'/></joint></robot>",
+         "child link 'b' is not defined"),
+        ("<robot><link name='a'/><link name='b'/></robot>", "exactly one root"),
+    ],
+)
+def test_malformed_urdf(tmp_path, text, message):
+    path = tmp_path / "bad.urdf"
+    path.write_text(text)
+    with pytest.raises(ValueError, match=message):
+        Model(str(path))
+
+
+def test_unknown_frame_and_joint(model, half_sitting):
+    with pytest.raises(ValueError, match="unknown frame 'NOSE'"):
+        model.frame_pose(half_sitting, "NOSE")
+    with pytest.raises(ValueError, match="unknown joint 'TAIL_JOINT0'"):
+        model.joint_index("TAIL_JOINT0")
+
+
+def test_wrong_length_and_nan(model, half_sitting):
+    with pytest.raises(ValueError, match="length 36, expected 37"):
+        model.com(half_sitting[:-1])
+    q = half_sitting.copy()
+    q[12] = np.nan
+    with pytest.raises(ValueError, match="non-finite value .* index 12"):
+        model.com_jacobian(q)
+    q = half_sitting.copy()
+    q[3:7] = 0.0
+    with pytest.raises(ValueError, match="quaternion has zero norm"):
+        model.frame_jacobian(q, "WAIST")
+    with pytest.raises(ValueError, match="'q'"):
+        model.com("not an array")
+
+
+def test_bad_posture_file(model, tmp_path):
+    path = tmp_path / "p.toml"
+    path.write_text("[waist]\nxyz=[0,0,0.6]\nrpy=[0,0,0]\n[joints]\nRLEG_JOINT0 = 0.0\n")
+    with pytest.raises(ValueError, match="joint 'RLEG_JOINT1' is missing"):
+        model.load_posture(str(path))
+    path.write_text("[waist]\nxyz=[0,0,0.6]\nrpy=[0,0,0]\n[joints]\nWING = 0.0\n")
+    with pytest.raises(ValueError, match="joint 'WING' is not in the model"):
+        model.load_posture(str(path))
