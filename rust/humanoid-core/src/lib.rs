@@ -4,12 +4,19 @@
 //! correction reshapes it from motion-capture estimates, and inverse geometry
 //! turns each tick's targets into joint targets.
 
+pub mod cubic;
 pub mod error;
+pub mod footstep;
+pub mod gait;
 pub mod kinematics;
+pub mod lipm;
 pub mod model;
+pub mod plan;
 pub mod posture;
+pub mod scenario;
 pub mod se2;
 pub mod se3;
+pub mod swing;
 pub mod urdf;
 
 pub use error::ModelError;

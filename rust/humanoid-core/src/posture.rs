@@ -43,3 +43,50 @@ pub fn parse_posture(model: &RobotModel, text: &str, path: &str) -> Result<Vec<f
     let base = Se3::new(rotation_from_rpy(r, p, y), Vector3::from(file.waist.xyz));
     model.make_q(&base, &joints)
 }
+
+/// What the planner needs from the model's reference posture, in the
+/// *stance frame*: the ground frame midway between the two sole frames.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StanceGeometry {
+    /// Lateral offset of each sole frame from the stance frame.
+    pub half_spacing: f64,
+    /// CoM ground projection in the stance frame.
+    pub com_in_stance: nalgebra::Vector2<f64>,
+    /// CoM minus waist origin, in the waist frame.
+    pub waist_to_com: nalgebra::Vector2<f64>,
+    /// CoM height above the soles.
+    pub com_height: f64,
+    /// Waist origin in the stance frame (x, y, z above the soles).
+    pub waist_in_stance: Vector3<f64>,
+}
+
+impl StanceGeometry {
+    pub fn from_posture(model: &RobotModel, q: &[f64], right_sole: &str, left_sole: &str) -> Result<Self, ModelError> {
+        use crate::kinematics::Kinematics;
+        let k = Kinematics::compute(model, q)?;
+        let r = k.pose(model.body(right_sole)?).translation;
+        let l = k.pose(model.body(left_sole)?).translation;
+        let mid = (r + l) / 2.0;
+        let com = k.com(model);
+        let waist = k.pose(0);
+        let w2c = waist.rotation.inverse() * (com - waist.translation);
+        Ok(StanceGeometry {
+            half_spacing: (l - r).norm() / 2.0,
+            com_in_stance: nalgebra::Vector2::new(com.x - mid.x, com.y - mid.y),
+            waist_to_com: nalgebra::Vector2::new(w2c.x, w2c.y),
+            com_height: com.z - mid.z,
+            waist_in_stance: waist.translation - mid,
+        })
+    }
+
+    /// HRP-2 half-sitting figures, for tests that do not load the model.
+    pub fn hrp2() -> Self {
+        StanceGeometry {
+            half_spacing: 0.095,
+            com_in_stance: nalgebra::Vector2::new(0.00447, 0.0),
+            waist_to_com: nalgebra::Vector2::new(0.01396, 0.0),
+            com_height: 0.8141,
+            waist_in_stance: Vector3::new(-0.00949, 0.0, 0.6487),
+        }
+    }
+}

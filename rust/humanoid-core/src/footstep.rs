@@ -1,0 +1,242 @@
+//! Footsteps and their validation against the leg's reach and self-collision.
+
+use crate::se2::{wrap_angle, Se2};
+use nalgebra::Vector2;
+use serde::Deserialize;
+use thiserror::Error;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Side {
+    Right,
+    Left,
+}
+
+impl Side {
+    pub fn other(self) -> Side {
+        match self {
+            Side::Right => Side::Left,
+            Side::Left => Side::Right,
+        }
+    }
+    /// +1 for left, −1 for right: the sign of the lateral offset from the waist.
+    pub fn sign(self) -> f64 {
+        match self {
+            Side::Right => -1.0,
+            Side::Left => 1.0,
+        }
+    }
+    pub fn index(self) -> usize {
+        match self {
+            Side::Right => 0,
+            Side::Left => 1,
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            Side::Right => "right",
+            Side::Left => "left",
+        }
+    }
+}
+
+/// Where a sole frame lands on the ground.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Footstep {
+    pub side: Side,
+    pub pose: Se2,
+    /// Overrides the plan's swing height for the swing that lands here.
+    pub swing_height: Option<f64>,
+}
+
+/// The sole's rectangle in its own frame: x ∈ [−rear, front], lateral
+/// ∈ [−inner, outer] measured away from the robot's centre line.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SoleShape {
+    pub front: f64,
+    pub rear: f64,
+    pub inner: f64,
+    pub outer: f64,
+}
+
+impl SoleShape {
+    /// HRP-2's 0.24 x 0.138 m sole, 0.015 m forward and 0.01 m outward of the
+    /// ankle (models/hrp2/README.md).
+    pub const HRP2: SoleShape = SoleShape { front: 0.135, rear: 0.105, inner: 0.059, outer: 0.079 };
+
+    /// Corners in the world for a foot of `side` at `pose`, counter-clockwise.
+    pub fn corners(&self, side: Side, pose: &Se2) -> [Vector2<f64>; 4] {
+        let (yl, yh) = match side {
+            Side::Left => (-self.inner, self.outer),
+            Side::Right => (-self.outer, self.inner),
+        };
+        [
+            pose.transform_point(Vector2::new(-self.rear, yl)),
+            pose.transform_point(Vector2::new(self.front, yl)),
+            pose.transform_point(Vector2::new(self.front, yh)),
+            pose.transform_point(Vector2::new(-self.rear, yh)),
+        ]
+    }
+}
+
+/// How far a swing foot may land from the support foot, in the support
+/// sole's frame with the lateral axis pointing away from the support.
+/// [`ReachLimits::hrp2`] documents how each figure follows from the model.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReachLimits {
+    pub forward: f64,
+    pub backward: f64,
+    pub lateral_min: f64,
+    pub lateral_max: f64,
+    pub yaw: f64,
+    /// Minimum distance between the two sole rectangles.
+    pub clearance: f64,
+}
+
+impl ReachLimits {
+    /// Derived from the HRP-2 leg (thigh 0.3 m, shank 0.3 m, hip pitch to
+    /// ankle 0.5437 m high at half-sitting, hips 0.19 m apart):
+    /// - a leg may stretch to 95 % of its 0.6 m length, which lets one ankle
+    ///   reach sqrt(0.57² − 0.5437²) = 0.171 m horizontally from its hip;
+    /// - forward: both legs split the step, 2 × 0.171 = 0.34 m;
+    /// - backward: half of that (the knee bends forward only), 0.17 m;
+    /// - lateral: the hip spacing plus one leg's reach, 0.19 + 0.171 = 0.36 m;
+    ///   at least the two inner sole half-widths plus clearance, 0.138 m;
+    /// - yaw: the tighter hip-yaw limit, 0.5236 rad (30°).
+    pub fn hrp2() -> Self {
+        ReachLimits { forward: 0.34, backward: 0.17, lateral_min: 0.138, lateral_max: 0.36, yaw: 0.5236, clearance: 0.01 }
+    }
+}
+
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum StepError {
+    #[error("footstep {step}: sides do not alternate ({side} follows {side})")]
+    NotAlternating { step: usize, side: &'static str },
+    #[error("footstep {step}: {axis} step of {value:.3} beyond the leg's reach ({limit:.3})")]
+    OutOfReach { step: usize, axis: &'static str, value: f64, limit: f64 },
+    #[error("footstep {step}: soles would overlap (gap {gap:.3} m, need {clearance:.3} m)")]
+    Overlap { step: usize, gap: f64, clearance: f64 },
+    #[error("footstep {step}: non-finite pose or swing height")]
+    NonFinite { step: usize },
+    #[error("footstep {step}: swing height {value} must be positive")]
+    BadSwingHeight { step: usize, value: f64 },
+    #[error("the footstep sequence needs the two initial feet and at least one step, got {0} footsteps")]
+    TooShort(usize),
+}
+
+/// Checks one step: `swing` lands while `support` carries the robot.
+pub fn check_step(step: usize, support: &Footstep, swing: &Footstep, limits: &ReachLimits, sole: &SoleShape) -> Result<(), StepError> {
+    let rel = support.pose.relative(&swing.pose);
+    let lateral = rel.y * swing.side.sign();
+    let out = |axis, value, limit| Err(StepError::OutOfReach { step, axis, value, limit });
+    if rel.x > limits.forward {
+        return out("forward", rel.x, limits.forward);
+    }
+    if -rel.x > limits.backward {
+        return out("backward", -rel.x, limits.backward);
+    }
+    if lateral > limits.lateral_max {
+        return out("lateral", lateral, limits.lateral_max);
+    }
+    if wrap_angle(rel.theta).abs() > limits.yaw {
+        return out("yaw", wrap_angle(rel.theta).abs(), limits.yaw);
+    }
+    if lateral < limits.lateral_min {
+        return out("inward", lateral, limits.lateral_min);
+    }
+    let gap = polygon_gap(&sole.corners(support.side, &support.pose), &sole.corners(swing.side, &swing.pose));
+    if gap < limits.clearance {
+        return Err(StepError::Overlap { step, gap, clearance: limits.clearance });
+    }
+    Ok(())
+}
+
+/// Validates a whole sequence: `steps[0]`, `steps[1]` are the initial feet,
+/// each later footstep swings the foot that landed two entries earlier.
+pub fn validate_sequence(steps: &[Footstep], limits: &ReachLimits, sole: &SoleShape) -> Result<(), StepError> {
+    if steps.len() < 3 {
+        return Err(StepError::TooShort(steps.len()));
+    }
+    for (i, s) in steps.iter().enumerate() {
+        if !s.pose.is_finite() || s.swing_height.is_some_and(|h| !h.is_finite()) {
+            return Err(StepError::NonFinite { step: i });
+        }
+        if let Some(h) = s.swing_height {
+            if h <= 0.0 {
+                return Err(StepError::BadSwingHeight { step: i, value: h });
+            }
+        }
+        if i > 0 && steps[i - 1].side == s.side {
+            return Err(StepError::NotAlternating { step: i, side: s.side.name() });
+        }
+    }
+    for i in 1..steps.len() {
+        check_step(i, &steps[i - 1], &steps[i], limits, sole)?;
+    }
+    Ok(())
+}
+
+/// Signed separation of two convex polygons: positive gap when apart
+/// (a lower bound from the separating axes), negative when they intersect.
+pub fn polygon_gap(a: &[Vector2<f64>], b: &[Vector2<f64>]) -> f64 {
+    let mut best = f64::NEG_INFINITY;
+    for poly in [a, b] {
+        for i in 0..poly.len() {
+            let e = poly[(i + 1) % poly.len()] - poly[i];
+            let n = Vector2::new(e.y, -e.x).normalize();
+            let (amin, amax) = project(a, &n);
+            let (bmin, bmax) = project(b, &n);
+            best = best.max((bmin - amax).max(amin - bmax));
+        }
+    }
+    best
+}
+
+fn project(p: &[Vector2<f64>], n: &Vector2<f64>) -> (f64, f64) {
+    p.iter().map(|v| v.dot(n)).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), d| (lo.min(d), hi.max(d)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fs(side: Side, x: f64, y: f64, th: f64) -> Footstep {
+        Footstep { side, pose: Se2::new(x, y, th), swing_height: None }
+    }
+
+    fn seq_err(steps: &[Footstep]) -> StepError {
+        validate_sequence(steps, &ReachLimits::hrp2(), &SoleShape::HRP2).unwrap_err()
+    }
+
+    #[test]
+    fn a_normal_walk_passes() {
+        let steps = [fs(Side::Right, 0.0, -0.095, 0.0), fs(Side::Left, 0.0, 0.095, 0.0), fs(Side::Right, 0.2, -0.095, 0.0), fs(Side::Left, 0.4, 0.095, 0.1)];
+        validate_sequence(&steps, &ReachLimits::hrp2(), &SoleShape::HRP2).unwrap();
+    }
+
+    #[test]
+    fn each_error_names_the_step() {
+        let r0 = fs(Side::Right, 0.0, -0.095, 0.0);
+        let l0 = fs(Side::Left, 0.0, 0.095, 0.0);
+        assert!(matches!(seq_err(&[r0, l0, fs(Side::Left, 0.1, 0.095, 0.0)]), StepError::NotAlternating { step: 2, .. }));
+        assert!(matches!(seq_err(&[r0, l0, fs(Side::Right, 0.5, -0.095, 0.0)]), StepError::OutOfReach { step: 2, axis: "forward", .. }));
+        assert!(matches!(seq_err(&[r0, l0, fs(Side::Right, -0.3, -0.095, 0.0)]), StepError::OutOfReach { step: 2, axis: "backward", .. }));
+        assert!(matches!(seq_err(&[r0, l0, fs(Side::Right, 0.0, -0.4, 0.0)]), StepError::OutOfReach { step: 2, axis: "lateral", .. }));
+        assert!(matches!(seq_err(&[r0, l0, fs(Side::Right, 0.0, -0.095, 0.8)]), StepError::OutOfReach { step: 2, axis: "yaw", .. }));
+        assert!(matches!(seq_err(&[r0, l0, fs(Side::Right, 0.05, 0.02, 0.0)]), StepError::OutOfReach { step: 2, axis: "inward", .. }));
+        // Toes-in far enough that the inner corners meet, though the ankles are apart.
+        let e = check_step(2, &l0, &fs(Side::Right, 0.12, -0.05, 0.5), &ReachLimits { lateral_min: 0.0, yaw: 1.0, ..ReachLimits::hrp2() }, &SoleShape::HRP2);
+        assert!(matches!(e, Err(StepError::Overlap { step: 2, .. })), "{e:?}");
+        assert!(matches!(seq_err(&[r0, l0, fs(Side::Right, f64::NAN, 0.0, 0.0)]), StepError::NonFinite { step: 2 }));
+        assert!(matches!(seq_err(&[r0, l0]), StepError::TooShort(2)));
+        let e = seq_err(&[r0, l0, fs(Side::Right, 0.5, -0.095, 0.0)]).to_string();
+        assert!(e.contains("footstep 2") && e.contains("forward"), "{e}");
+    }
+
+    #[test]
+    fn polygon_gap_signs() {
+        let sq = |x: f64| [Vector2::new(x, 0.0), Vector2::new(x + 1.0, 0.0), Vector2::new(x + 1.0, 1.0), Vector2::new(x, 1.0)];
+        assert!((polygon_gap(&sq(0.0), &sq(1.5)) - 0.5).abs() < 1e-12);
+        assert!(polygon_gap(&sq(0.0), &sq(0.5)) < 0.0);
+    }
+}

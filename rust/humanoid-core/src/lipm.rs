@@ -1,0 +1,174 @@
+//! The linear inverted pendulum's CoM for a piecewise-linear ZMP, in the
+//! closed form of the paper's Eq. 5:
+//!   c(t) = cosh(ω τ)·V_k + sinh(ω τ)·W_k + r_k(t),  τ = t − t_k,
+//! with r_k = z_k the ZMP itself on each linear piece (r'' = 0 solves
+//! c'' = ω²(c − z)). Eq. 6 adds polynomial corrections Δ(t) on top; see
+//! [`ComTrajectory`].
+//!
+//! V_k, W_k come from two stable sweeps instead of a forward shooting that
+//! would amplify rounding by e^{ωT}: the divergent component ξ = c + ċ/ω is
+//! integrated backward from rest at the end, the convergent c forward from
+//! the initial CoM.
+
+use crate::cubic::CubicBlend;
+use nalgebra::Vector2;
+
+/// A ZMP polyline in time: value `points[k]` at `times[k]`, linear between.
+#[derive(Clone, Debug)]
+pub struct ZmpPolyline {
+    pub times: Vec<f64>,
+    pub points: Vec<Vector2<f64>>,
+}
+
+impl ZmpPolyline {
+    pub fn segment(&self, t: f64) -> usize {
+        let n = self.times.len();
+        match self.times.partition_point(|&x| x <= t) {
+            0 => 0,
+            k if k >= n => n - 2,
+            k => k - 1,
+        }
+    }
+
+    pub fn slope(&self, k: usize) -> Vector2<f64> {
+        let dt = self.times[k + 1] - self.times[k];
+        if dt <= 0.0 {
+            Vector2::zeros()
+        } else {
+            (self.points[k + 1] - self.points[k]) / dt
+        }
+    }
+
+    pub fn eval(&self, t: f64) -> Vector2<f64> {
+        let k = self.segment(t);
+        let tc = t.clamp(self.times[0], *self.times.last().unwrap());
+        self.points[k] + self.slope(k) * (tc - self.times[k])
+    }
+}
+
+/// The Eq. 5 coefficients of one linear ZMP piece.
+#[derive(Clone, Copy, Debug)]
+pub struct LipmSegment {
+    pub t0: f64,
+    pub v: Vector2<f64>,
+    pub w: Vector2<f64>,
+    /// ξ − z − s/ω at the segment's end: the stable way to evaluate V + W.
+    divergent_end: Vector2<f64>,
+    duration: f64,
+}
+
+#[derive(Clone, Debug)]
+pub struct LipmSolution {
+    pub omega: f64,
+    pub zmp: ZmpPolyline,
+    pub segments: Vec<LipmSegment>,
+}
+
+impl LipmSolution {
+    /// Solves the LIPM for `zmp`, starting at `c0` and ending at rest on the last ZMP point.
+    pub fn solve(zmp: ZmpPolyline, omega: f64, c0: Vector2<f64>) -> Self {
+        let n = zmp.times.len() - 1;
+        // Backward: ξ_k = z_k + s_k/ω + e^{−ωΔ_k}(ξ_{k+1} − z_{k+1} − s_k/ω).
+        let mut xi = vec![Vector2::zeros(); n + 1];
+        xi[n] = zmp.points[n];
+        for k in (0..n).rev() {
+            let s = zmp.slope(k);
+            let d = zmp.times[k + 1] - zmp.times[k];
+            xi[k] = zmp.points[k] + s / omega + (-omega * d).exp() * (xi[k + 1] - zmp.points[k + 1] - s / omega);
+        }
+        let mut segments = Vec::with_capacity(n);
+        let mut c = c0;
+        for k in 0..n {
+            let s = zmp.slope(k);
+            let d = zmp.times[k + 1] - zmp.times[k];
+            let v = c - zmp.points[k];
+            let vw = xi[k] - zmp.points[k] - s / omega; // V + W
+            let w = vw - v;
+            let divergent_end = xi[k + 1] - zmp.points[k + 1] - s / omega;
+            let seg = LipmSegment { t0: zmp.times[k], v, w, divergent_end, duration: d };
+            c = zmp.points[k + 1] + seg.offset(omega, d).0;
+            segments.push(seg);
+        }
+        LipmSolution { omega, zmp, segments }
+    }
+
+    /// (c, ċ, c̈) of the LIPM solution alone.
+    pub fn eval(&self, t: f64) -> (Vector2<f64>, Vector2<f64>, Vector2<f64>) {
+        let k = self.zmp.segment(t);
+        let seg = &self.segments[k];
+        let tau = (t - seg.t0).clamp(0.0, seg.duration);
+        let (off, doff) = seg.offset(self.omega, tau);
+        let z = self.zmp.points[k] + self.zmp.slope(k) * tau;
+        let c = z + off;
+        let cd = self.zmp.slope(k) + doff;
+        (c, cd, self.omega * self.omega * off)
+    }
+}
+
+impl LipmSegment {
+    /// V cosh(ωτ) + W sinh(ωτ) and its time derivative, evaluated as
+    /// ½(V+W)e^{ωτ} + ½(V−W)e^{−ωτ} with (V+W)e^{ωτ} = divergent_end·e^{ω(τ−Δ)}.
+    fn offset(&self, omega: f64, tau: f64) -> (Vector2<f64>, Vector2<f64>) {
+        let grow = self.divergent_end * (omega * (tau - self.duration)).exp() * 0.5;
+        let decay = (self.v - self.w) * (-omega * tau).exp() * 0.5;
+        (grow + decay, omega * (grow - decay))
+    }
+}
+
+/// Eq. 6: the LIPM solution plus the added cubic corrections Δ(t).
+#[derive(Clone, Debug)]
+pub struct ComTrajectory {
+    pub lipm: LipmSolution,
+    pub corrections: Vec<CubicBlend>,
+    pub height: f64,
+}
+
+impl ComTrajectory {
+    /// (c, ċ, c̈) in the plane.
+    pub fn eval(&self, t: f64) -> (Vector2<f64>, Vector2<f64>, Vector2<f64>) {
+        let (mut c, mut cd, mut cdd) = self.lipm.eval(t);
+        for corr in &self.corrections {
+            let (d, dd, ddd) = corr.eval(t);
+            c += d;
+            cd += dd;
+            cdd += ddd;
+        }
+        (c, cd, cdd)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn satisfies_the_pendulum_equation_and_continuity() {
+        let zmp = ZmpPolyline {
+            times: vec![0.0, 2.0, 2.8, 3.5, 3.6, 4.3, 5.1, 7.1],
+            points: vec![
+                Vector2::new(0.0, 0.0),
+                Vector2::new(0.0, 0.0),
+                Vector2::new(0.0, -0.095),
+                Vector2::new(0.0, -0.095),
+                Vector2::new(0.2, 0.095),
+                Vector2::new(0.2, 0.095),
+                Vector2::new(0.2, 0.0),
+                Vector2::new(0.2, 0.0),
+            ],
+        };
+        let omega = (9.81f64 / 0.814).sqrt();
+        let sol = LipmSolution::solve(zmp.clone(), omega, Vector2::zeros());
+        let h = 1e-4;
+        let mut t = 0.05;
+        while t < 7.0 {
+            let (c, cd, cdd) = sol.eval(t);
+            assert!((cdd - omega * omega * (c - zmp.eval(t))).norm() < 1e-9);
+            let (c1, _, _) = sol.eval(t + h);
+            let (c0, _, _) = sol.eval(t - h);
+            assert!(((c1 - c0) / (2.0 * h) - cd).norm() < 1e-6, "velocity at {t}");
+            t += 0.013;
+        }
+        let (c_end, cd_end, _) = sol.eval(7.1);
+        assert!((c_end - Vector2::new(0.2, 0.0)).norm() < 1e-3 && cd_end.norm() < 1e-2);
+    }
+}

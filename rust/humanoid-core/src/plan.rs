@@ -1,0 +1,200 @@
+//! The reference walk: footsteps → ZMP polyline → LIPM CoM, swing feet,
+//! waist yaw and support phases, sampled at every control tick.
+
+use crate::cubic::CubicBlend;
+use crate::footstep::{validate_sequence, Footstep, ReachLimits, Side, SoleShape, StepError};
+use crate::gait::{GaitError, GaitParams};
+use crate::lipm::{ComTrajectory, LipmSolution, ZmpPolyline};
+use crate::se2::{wrap_angle, Se2};
+use crate::swing::{FootState, SwingTrajectory};
+use nalgebra::{Vector2, Vector3};
+use thiserror::Error;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PhaseKind {
+    /// Both feet down, ZMP still (start and end of the walk).
+    Standing,
+    /// Both feet down, ZMP moving to the next support foot.
+    DoubleSupport,
+    SingleSupport,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Phase {
+    pub kind: PhaseKind,
+    pub t0: f64,
+    pub t1: f64,
+    /// Index of the footstep being swung to (single support) or about to be
+    /// (double support); 0 while standing at the start, n at the end.
+    pub step: usize,
+    /// Footstep index each foot stands on, or leaves from, by [`Side::index`].
+    pub feet: [usize; 2],
+}
+
+impl Phase {
+    pub fn support(&self, footsteps: &[Footstep]) -> Option<Side> {
+        match self.kind {
+            PhaseKind::SingleSupport => Some(footsteps[self.step].side.other()),
+            _ => None,
+        }
+    }
+}
+
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum PlanError {
+    #[error(transparent)]
+    Step(#[from] StepError),
+    #[error(transparent)]
+    Gait(#[from] GaitError),
+    #[error("{what} is not finite")]
+    NonFinite { what: &'static str },
+}
+
+/// Everything a control tick needs from the plan at one instant.
+#[derive(Clone, Copy, Debug)]
+pub struct TickReference {
+    pub t: f64,
+    pub phase: PhaseKind,
+    pub support: Option<Side>,
+    pub step: usize,
+    pub zmp: Vector2<f64>,
+    pub com: Vector3<f64>,
+    pub com_velocity: Vector3<f64>,
+    pub com_acceleration: Vector3<f64>,
+    /// By [`Side::index`]: right, left.
+    pub feet: [FootState; 2],
+    pub waist_yaw: f64,
+}
+
+#[derive(Clone, Debug)]
+pub struct WalkingPlan {
+    pub gait: GaitParams,
+    pub footsteps: Vec<Footstep>,
+    pub phases: Vec<Phase>,
+    pub com: ComTrajectory,
+    /// CoM minus waist origin, in the waist frame (from half-sitting): how the
+    /// planned waist pose follows from the planned CoM.
+    pub waist_to_com: Vector2<f64>,
+    pub duration: f64,
+}
+
+impl WalkingPlan {
+    /// `footsteps[0]`, `[1]` are where the feet start; `initial_com` is the
+    /// CoM's ground projection at t = 0.
+    pub fn new(footsteps: Vec<Footstep>, gait: GaitParams, initial_com: Vector2<f64>, waist_to_com: Vector2<f64>) -> Result<Self, PlanError> {
+        gait.validate()?;
+        if !(initial_com.iter().chain(waist_to_com.iter()).all(|x| x.is_finite())) {
+            return Err(PlanError::NonFinite { what: "initial CoM or waist-to-CoM offset" });
+        }
+        validate_sequence(&footsteps, &ReachLimits::hrp2(), &SoleShape::HRP2)?;
+        let n = footsteps.len();
+        let zf = |f: &Footstep| {
+            let off = Vector2::new(gait.zmp_offset[0], -f.side.sign() * gait.zmp_offset[1]);
+            f.pose.transform_point(off)
+        };
+        let mut times = vec![0.0];
+        let mut points = vec![initial_com];
+        let mut phases = Vec::new();
+        let mut feet = [0usize; 2];
+        feet[footsteps[0].side.index()] = 0;
+        feet[footsteps[1].side.index()] = 1;
+        let mut t = 0.0;
+        let mut push = |kind, dur: f64, step, feet: [usize; 2], zmp_end: Vector2<f64>, t: &mut f64| {
+            phases.push(Phase { kind, t0: *t, t1: *t + dur, step, feet });
+            *t += dur;
+            times.push(*t);
+            points.push(zmp_end);
+        };
+        push(PhaseKind::Standing, gait.standing_start, 0, feet, initial_com, &mut t);
+        push(PhaseKind::DoubleSupport, gait.shift_duration, 2, feet, zf(&footsteps[1]), &mut t);
+        for i in 2..n {
+            if i > 2 {
+                push(PhaseKind::DoubleSupport, gait.double_support(), i, feet, zf(&footsteps[i - 1]), &mut t);
+            }
+            push(PhaseKind::SingleSupport, gait.single_support(), i, feet, zf(&footsteps[i - 1]), &mut t);
+            feet[footsteps[i].side.index()] = i;
+        }
+        let mid = (zf(&footsteps[n - 1]) + zf(&footsteps[n - 2])) / 2.0;
+        push(PhaseKind::DoubleSupport, gait.shift_duration, n, feet, mid, &mut t);
+        push(PhaseKind::Standing, gait.standing_end, n, feet, mid, &mut t);
+        // Zero-length standing phases would give repeated knots.
+        let keep: Vec<usize> = (0..times.len()).filter(|&k| k == 0 || times[k] > times[k - 1] + 1e-12).collect();
+        let zmp = ZmpPolyline { times: keep.iter().map(|&k| times[k]).collect(), points: keep.iter().map(|&k| points[k]).collect() };
+        phases.retain(|p| p.t1 > p.t0 + 1e-12);
+        let lipm = LipmSolution::solve(zmp, gait.omega(), initial_com);
+        let com = ComTrajectory { lipm, corrections: Vec::new(), height: gait.com_height };
+        Ok(WalkingPlan { gait, footsteps, phases, com, waist_to_com, duration: t })
+    }
+
+    pub fn n_ticks(&self) -> usize {
+        (self.duration / self.gait.dt + 1e-9).floor() as usize + 1
+    }
+
+    pub fn phase_index(&self, t: f64) -> usize {
+        self.phases.partition_point(|p| p.t1 <= t).min(self.phases.len() - 1)
+    }
+
+    pub fn phase_at(&self, t: f64) -> &Phase {
+        &self.phases[self.phase_index(t)]
+    }
+
+    fn swing_of(&self, phase: &Phase) -> SwingTrajectory {
+        let target = &self.footsteps[phase.step];
+        let from = &self.footsteps[phase.feet[target.side.index()]];
+        let (height, lift) = match target.swing_height {
+            Some(h) => (h, self.gait.step_over_lift_fraction()),
+            None => (self.gait.swing_height, self.gait.lift_fraction()),
+        };
+        SwingTrajectory { t0: phase.t0, t1: phase.t1, from: from.pose, to: target.pose, height, lift_fraction: lift }
+    }
+
+    pub fn foot_state(&self, side: Side, t: f64) -> FootState {
+        let phase = self.phase_at(t);
+        if phase.kind == PhaseKind::SingleSupport && self.footsteps[phase.step].side == side {
+            return self.swing_of(phase).eval(t);
+        }
+        FootState::resting(&self.footsteps[phase.feet[side.index()]].pose)
+    }
+
+    /// The planned waist SE(2) pose: yaw between the feet, origin placed so
+    /// the CoM sits where the plan wants it.
+    pub fn waist_pose(&self, t: f64) -> Se2 {
+        let yaw = self.waist_yaw(t);
+        let c = self.com.eval(t).0;
+        let off = Se2::new(0.0, 0.0, yaw).rotate(self.waist_to_com);
+        Se2::new(c.x - off.x, c.y - off.y, yaw)
+    }
+
+    pub fn waist_yaw(&self, t: f64) -> f64 {
+        let r = self.foot_state(Side::Right, t).pose;
+        let l = self.foot_state(Side::Left, t).pose;
+        let yr = Se2::from_se3(&r).theta;
+        let yl = Se2::from_se3(&l).theta;
+        wrap_angle(yr + wrap_angle(yl - yr) / 2.0)
+    }
+
+    pub fn sample(&self, t: f64) -> TickReference {
+        let phase = *self.phase_at(t);
+        let (c, cd, cdd) = self.com.eval(t);
+        let h = self.com.height;
+        let feet = [self.foot_state(Side::Right, t), self.foot_state(Side::Left, t)];
+        let yr = Se2::from_se3(&feet[0].pose).theta;
+        let yl = Se2::from_se3(&feet[1].pose).theta;
+        TickReference {
+            t,
+            phase: phase.kind,
+            support: phase.support(&self.footsteps),
+            step: phase.step,
+            zmp: self.com.lipm.zmp.eval(t),
+            com: Vector3::new(c.x, c.y, h),
+            com_velocity: Vector3::new(cd.x, cd.y, 0.0),
+            com_acceleration: Vector3::new(cdd.x, cdd.y, 0.0),
+            feet,
+            waist_yaw: wrap_angle(yr + wrap_angle(yl - yr) / 2.0),
+        }
+    }
+
+    pub fn add_com_correction(&mut self, c: CubicBlend) {
+        self.com.corrections.push(c);
+    }
+}
