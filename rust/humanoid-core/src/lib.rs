@@ -15,6 +15,7 @@ pub mod plan;
 pub mod posture;
 pub mod scenario;
 pub mod se2;
+pub mod support;
 pub mod se3;
 pub mod swing;
 pub mod urdf;

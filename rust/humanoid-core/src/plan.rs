@@ -138,7 +138,7 @@ impl WalkingPlan {
         &self.phases[self.phase_index(t)]
     }
 
-    fn swing_of(&self, phase: &Phase) -> SwingTrajectory {
+    pub fn swing_of(&self, phase: &Phase) -> SwingTrajectory {
         let target = &self.footsteps[phase.step];
         let from = &self.footsteps[phase.feet[target.side.index()]];
         let (height, lift) = match target.swing_height {

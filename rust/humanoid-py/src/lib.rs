@@ -4,11 +4,14 @@
 
 mod convert;
 mod model;
+mod plan;
 
 use pyo3::prelude::*;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<model::PyModel>()?;
+    m.add_class::<plan::PyScenario>()?;
+    m.add_class::<plan::PyPlan>()?;
     Ok(())
 }

@@ -1,0 +1,196 @@
+//! `harness._core.Scenario` and `Plan`: scenario files and their reference walks.
+
+use crate::convert::model_err;
+use crate::model::PyModel;
+use humanoid_core::plan::{PhaseKind, WalkingPlan};
+use humanoid_core::posture::{load_posture, StanceGeometry};
+use humanoid_core::scenario::{Scenario, ScenarioError};
+use humanoid_core::se2::Se2;
+use numpy::ndarray::{Array1, Array2, Array3};
+use numpy::{IntoPyArray, PyArray1, PyArray2};
+use pyo3::exceptions::{PyFileNotFoundError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::sync::Arc;
+
+pub fn scenario_err(e: ScenarioError) -> PyErr {
+    match e {
+        ScenarioError::Io { .. } => PyFileNotFoundError::new_err(e.to_string()),
+        other => PyValueError::new_err(other.to_string()),
+    }
+}
+
+#[pyclass(name = "Scenario", module = "harness._core", frozen)]
+pub struct PyScenario {
+    pub inner: Arc<Scenario>,
+    pub stance: StanceGeometry,
+}
+
+#[pymethods]
+impl PyScenario {
+    /// Loads a scenario TOML; the model and its posture give the stance geometry.
+    #[new]
+    fn new(path: &str, model: &PyModel, posture_path: &str) -> PyResult<Self> {
+        let q = load_posture(&model.inner, posture_path).map_err(model_err)?;
+        let stance = StanceGeometry::from_posture(&model.inner, &q, "RLEG_SOLE", "LLEG_SOLE").map_err(model_err)?;
+        let inner = Scenario::from_file(path, &stance).map_err(scenario_err)?;
+        Ok(PyScenario { inner: Arc::new(inner), stance })
+    }
+
+    #[getter]
+    fn name(&self) -> String {
+        self.inner.name.clone()
+    }
+    #[getter]
+    fn description(&self) -> String {
+        self.inner.description.clone()
+    }
+    #[getter]
+    fn start(&self) -> (f64, f64, f64) {
+        (self.inner.start.x, self.inner.start.y, self.inner.start.theta)
+    }
+
+    /// (n, 4) array: side (0 right, 1 left), x, y, yaw of every sole frame,
+    /// the two initial feet first.
+    #[getter]
+    fn footsteps<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        footsteps_array(&self.inner.footsteps).into_pyarray(py)
+    }
+
+    /// Obstacles as dicts: name, center (x, y), size (x, y, z), yaw, step_over.
+    #[getter]
+    fn obstacles<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.inner
+            .obstacles
+            .iter()
+            .map(|o| {
+                let d = PyDict::new(py);
+                d.set_item("name", &o.name)?;
+                d.set_item("center", o.center.to_vec())?;
+                d.set_item("size", o.size.to_vec())?;
+                d.set_item("yaw", o.yaw)?;
+                d.set_item("step_over", o.step_over)?;
+                Ok(d)
+            })
+            .collect()
+    }
+
+    fn plan(&self) -> PyResult<PyPlan> {
+        Ok(PyPlan { inner: Arc::new(self.inner.plan(&self.stance).map_err(scenario_err)?) })
+    }
+}
+
+fn footsteps_array(f: &[humanoid_core::footstep::Footstep]) -> Array2<f64> {
+    Array2::from_shape_fn((f.len(), 4), |(i, j)| match j {
+        0 => f[i].side.index() as f64,
+        1 => f[i].pose.x,
+        2 => f[i].pose.y,
+        _ => f[i].pose.theta,
+    })
+}
+
+#[pyclass(name = "Plan", module = "harness._core", frozen)]
+pub struct PyPlan {
+    pub inner: Arc<WalkingPlan>,
+}
+
+#[pymethods]
+impl PyPlan {
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.inner.duration
+    }
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.inner.gait.dt
+    }
+    #[getter]
+    fn n_ticks(&self) -> usize {
+        self.inner.n_ticks()
+    }
+    #[getter]
+    fn com_height(&self) -> f64 {
+        self.inner.com.height
+    }
+    #[getter]
+    fn footsteps<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        footsteps_array(&self.inner.footsteps).into_pyarray(py)
+    }
+
+    /// The ZMP polyline's knots: (times (m,), points (m, 2)).
+    fn zmp_knots<'py>(&self, py: Python<'py>) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>) {
+        let z = &self.inner.com.lipm.zmp;
+        let pts = Array2::from_shape_fn((z.points.len(), 2), |(i, j)| z.points[i][j]);
+        (PyArray1::from_slice(py, &z.times), pts.into_pyarray(py))
+    }
+
+    /// Planned waist SE(2) pose (x, y, yaw) at time t.
+    fn waist_pose(&self, t: f64) -> PyResult<(f64, f64, f64)> {
+        if !t.is_finite() {
+            return Err(PyValueError::new_err(format!("time {t} is not finite")));
+        }
+        let p: Se2 = self.inner.waist_pose(t);
+        Ok((p.x, p.y, p.theta))
+    }
+
+    /// Every tick sampled into arrays: t, zmp (n,2), com/com_vel/com_acc (n,3),
+    /// feet (n,2,4) as x, y, z, yaw for right then left, feet_vel (n,2,6) as
+    /// linear then angular, waist (n,3) planned SE(2), phase (n,) 0 standing /
+    /// 1 double / 2 single support, support (n,) −1 none / 0 right / 1 left, step (n,).
+    fn arrays<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let p = &self.inner;
+        let n = p.n_ticks();
+        let mut t = Array1::zeros(n);
+        let mut zmp = Array2::zeros((n, 2));
+        let (mut com, mut comv, mut coma) = (Array2::zeros((n, 3)), Array2::zeros((n, 3)), Array2::zeros((n, 3)));
+        let mut feet = Array3::zeros((n, 2, 4));
+        let mut feetv = Array3::zeros((n, 2, 6));
+        let mut waist = Array2::zeros((n, 3));
+        let (mut phase, mut support, mut step) = (Array1::<i64>::zeros(n), Array1::<i64>::zeros(n), Array1::<i64>::zeros(n));
+        for k in 0..n {
+            let tk = k as f64 * p.gait.dt;
+            let r = p.sample(tk);
+            t[k] = tk;
+            for j in 0..2 {
+                zmp[[k, j]] = r.zmp[j];
+            }
+            for j in 0..3 {
+                com[[k, j]] = r.com[j];
+                comv[[k, j]] = r.com_velocity[j];
+                coma[[k, j]] = r.com_acceleration[j];
+            }
+            for (s, f) in r.feet.iter().enumerate() {
+                for j in 0..3 {
+                    feet[[k, s, j]] = f.pose.translation[j];
+                    feetv[[k, s, j]] = f.linear_velocity[j];
+                    feetv[[k, s, 3 + j]] = f.angular_velocity[j];
+                }
+                feet[[k, s, 3]] = Se2::from_se3(&f.pose).theta;
+            }
+            let w = p.waist_pose(tk);
+            waist[[k, 0]] = w.x;
+            waist[[k, 1]] = w.y;
+            waist[[k, 2]] = w.theta;
+            phase[k] = match r.phase {
+                PhaseKind::Standing => 0,
+                PhaseKind::DoubleSupport => 1,
+                PhaseKind::SingleSupport => 2,
+            };
+            support[k] = r.support.map_or(-1, |s| s.index() as i64);
+            step[k] = r.step as i64;
+        }
+        let d = PyDict::new(py);
+        d.set_item("t", t.into_pyarray(py))?;
+        d.set_item("zmp", zmp.into_pyarray(py))?;
+        d.set_item("com", com.into_pyarray(py))?;
+        d.set_item("com_vel", comv.into_pyarray(py))?;
+        d.set_item("com_acc", coma.into_pyarray(py))?;
+        d.set_item("feet", feet.into_pyarray(py))?;
+        d.set_item("feet_vel", feetv.into_pyarray(py))?;
+        d.set_item("waist", waist.into_pyarray(py))?;
+        d.set_item("phase", phase.into_pyarray(py))?;
+        d.set_item("support", support.into_pyarray(py))?;
+        d.set_item("step", step.into_pyarray(py))?;
+        Ok(d)
+    }
+}
