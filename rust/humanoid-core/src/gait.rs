@@ -101,9 +101,11 @@ impl GaitParams {
         0.1
     }
     /// Step-over swings (a footstep with its own height) lift for the first
-    /// quarter before moving forward: with the sextic height profile the sole
-    /// is then above 42 % of the apex when the toe starts to travel.
+    /// 15 % before moving forward: with the sextic height profile the toe
+    /// reaches a bar 1.5 cm ahead at 53 % of the apex (6.4 cm for a 12 cm
+    /// apex). A quarter would clear more but needs a 1.6 m/s foot, past the
+    /// knee's 4 rad/s.
     pub fn step_over_lift_fraction(&self) -> f64 {
-        0.25
+        0.15
     }
 }

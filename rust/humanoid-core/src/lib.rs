@@ -8,6 +8,7 @@ pub mod cubic;
 pub mod error;
 pub mod footstep;
 pub mod gait;
+pub mod ik;
 pub mod kinematics;
 pub mod lipm;
 pub mod model;

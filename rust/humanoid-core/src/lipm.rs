@@ -120,10 +120,25 @@ impl LipmSegment {
 pub struct ComTrajectory {
     pub lipm: LipmSolution,
     pub corrections: Vec<CubicBlend>,
+    /// The LIPM's constant height, held from `settle_time` on.
     pub height: f64,
+    /// Height at t = 0 (the posture's), reached `height` by a quintic while
+    /// the robot still stands: the ZMP moves by z̈·x/g, under 0.1 mm here.
+    pub start_height: f64,
+    pub settle_time: f64,
 }
 
 impl ComTrajectory {
+    /// (z, ż, z̈) of the CoM.
+    pub fn height_at(&self, t: f64) -> (f64, f64, f64) {
+        if self.settle_time <= 0.0 || t >= self.settle_time {
+            return (self.height, 0.0, 0.0);
+        }
+        let (b, db, ddb) = crate::swing::quintic(t / self.settle_time);
+        let dz = self.height - self.start_height;
+        (self.start_height + dz * b, dz * db / self.settle_time, dz * ddb / (self.settle_time * self.settle_time))
+    }
+
     /// (c, ċ, c̈) in the plane.
     pub fn eval(&self, t: f64) -> (Vector2<f64>, Vector2<f64>, Vector2<f64>) {
         let (mut c, mut cd, mut cdd) = self.lipm.eval(t);

@@ -48,6 +48,8 @@ pub enum PlanError {
     Gait(#[from] GaitError),
     #[error("{what} is not finite")]
     NonFinite { what: &'static str },
+    #[error("the CoM height changes from {from:.4} m to {to:.4} m, which needs standing_start > 0")]
+    HeightChangeNeedsStanding { from: f64, to: f64 },
 }
 
 /// Everything a control tick needs from the plan at one instant.
@@ -81,9 +83,10 @@ pub struct WalkingPlan {
 impl WalkingPlan {
     /// `footsteps[0]`, `[1]` are where the feet start; `initial_com` is the
     /// CoM's ground projection at t = 0.
-    pub fn new(footsteps: Vec<Footstep>, gait: GaitParams, initial_com: Vector2<f64>, waist_to_com: Vector2<f64>) -> Result<Self, PlanError> {
+    /// `start_height` is the CoM height of the posture at t = 0.
+    pub fn new(footsteps: Vec<Footstep>, gait: GaitParams, initial_com: Vector2<f64>, start_height: f64, waist_to_com: Vector2<f64>) -> Result<Self, PlanError> {
         gait.validate()?;
-        if !(initial_com.iter().chain(waist_to_com.iter()).all(|x| x.is_finite())) {
+        if !(initial_com.iter().chain(waist_to_com.iter()).all(|x| x.is_finite())) || !start_height.is_finite() {
             return Err(PlanError::NonFinite { what: "initial CoM or waist-to-CoM offset" });
         }
         validate_sequence(&footsteps, &ReachLimits::hrp2(), &SoleShape::HRP2)?;
@@ -122,7 +125,11 @@ impl WalkingPlan {
         let zmp = ZmpPolyline { times: keep.iter().map(|&k| times[k]).collect(), points: keep.iter().map(|&k| points[k]).collect() };
         phases.retain(|p| p.t1 > p.t0 + 1e-12);
         let lipm = LipmSolution::solve(zmp, gait.omega(), initial_com);
-        let com = ComTrajectory { lipm, corrections: Vec::new(), height: gait.com_height };
+        let settle_time = if (start_height - gait.com_height).abs() > 1e-9 { 0.75 * gait.standing_start } else { 0.0 };
+        if settle_time == 0.0 && (start_height - gait.com_height).abs() > 1e-9 {
+            return Err(PlanError::HeightChangeNeedsStanding { from: start_height, to: gait.com_height });
+        }
+        let com = ComTrajectory { lipm, corrections: Vec::new(), height: gait.com_height, start_height, settle_time };
         Ok(WalkingPlan { gait, footsteps, phases, com, waist_to_com, duration: t })
     }
 
@@ -176,7 +183,7 @@ impl WalkingPlan {
     pub fn sample(&self, t: f64) -> TickReference {
         let phase = *self.phase_at(t);
         let (c, cd, cdd) = self.com.eval(t);
-        let h = self.com.height;
+        let (z, zd, zdd) = self.com.height_at(t);
         let feet = [self.foot_state(Side::Right, t), self.foot_state(Side::Left, t)];
         let yr = Se2::from_se3(&feet[0].pose).theta;
         let yl = Se2::from_se3(&feet[1].pose).theta;
@@ -186,9 +193,9 @@ impl WalkingPlan {
             support: phase.support(&self.footsteps),
             step: phase.step,
             zmp: self.com.lipm.zmp.eval(t),
-            com: Vector3::new(c.x, c.y, h),
-            com_velocity: Vector3::new(cd.x, cd.y, 0.0),
-            com_acceleration: Vector3::new(cdd.x, cdd.y, 0.0),
+            com: Vector3::new(c.x, c.y, z),
+            com_velocity: Vector3::new(cd.x, cd.y, zd),
+            com_acceleration: Vector3::new(cdd.x, cdd.y, zdd),
             feet,
             waist_yaw: wrap_angle(yr + wrap_angle(yl - yr) / 2.0),
         }

@@ -90,3 +90,18 @@ impl StanceGeometry {
         }
     }
 }
+
+impl StanceGeometry {
+    /// The posture `q` moved so that its stance frame lies at `stance` on the ground.
+    pub fn place(&self, q: &[f64], stance: &crate::se2::Se2) -> Vec<f64> {
+        let base = RobotModel::base_pose(q);
+        let lift = stance.to_se3(0.0);
+        let rot = lift.rotation * base.rotation;
+        let pos = lift.transform_point(&self.waist_in_stance);
+        let mut out = q.to_vec();
+        let uq = nalgebra::UnitQuaternion::from_rotation_matrix(&rot);
+        out[0..3].copy_from_slice(pos.as_slice());
+        out[3..7].copy_from_slice(&[uq.w, uq.i, uq.j, uq.k]);
+        out
+    }
+}

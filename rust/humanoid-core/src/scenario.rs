@@ -177,7 +177,7 @@ impl Scenario {
 
     pub fn plan(&self, stance: &StanceGeometry) -> Result<WalkingPlan, ScenarioError> {
         let c0 = self.start.transform_point(stance.com_in_stance);
-        WalkingPlan::new(self.footsteps.clone(), self.gait, c0, stance.waist_to_com)
+        WalkingPlan::new(self.footsteps.clone(), self.gait, c0, stance.com_height, stance.waist_to_com)
             .map_err(|source| ScenarioError::Plan { path: self.source.clone(), source })
     }
 }

@@ -1,0 +1,162 @@
+//! The QP inverse geometry on real walking targets, on unreachable ones, and
+//! on random ones.
+
+use humanoid_core::ik::{IkSettings, IkStatus, IkTargets, InverseGeometry};
+use humanoid_core::plan::WalkingPlan;
+use humanoid_core::posture::{load_posture, StanceGeometry};
+use humanoid_core::scenario::Scenario;
+use humanoid_core::se3::{rotation_from_rpy, Se3};
+use humanoid_core::{Kinematics, RobotModel};
+use nalgebra::Vector3;
+use proptest::prelude::*;
+
+const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+
+fn setup() -> (RobotModel, Vec<f64>, StanceGeometry) {
+    let model = RobotModel::from_urdf_file(&format!("{ROOT}/models/hrp2/hrp2.urdf")).unwrap();
+    let q = load_posture(&model, &format!("{ROOT}/models/hrp2/half_sitting.toml")).unwrap();
+    let st = StanceGeometry::from_posture(&model, &q, "RLEG_SOLE", "LLEG_SOLE").unwrap();
+    (model, q, st)
+}
+
+fn targets(plan: &WalkingPlan, t: f64) -> IkTargets {
+    let r = plan.sample(t);
+    IkTargets { com: r.com, feet: [r.feet[0].pose, r.feet[1].pose], waist_yaw: r.waist_yaw, support: r.support }
+}
+
+fn check_limits(model: &RobotModel, prev: &[f64], next: &[f64], dt: f64) {
+    for (j, joint) in model.joints.iter().enumerate() {
+        let x = next[7 + j];
+        assert!(x.is_finite(), "{} is NaN", joint.name);
+        assert!(x >= joint.lower && x <= joint.upper, "{} = {x} outside [{}, {}]", joint.name, joint.lower, joint.upper);
+        let v = (x - prev[7 + j]) / dt;
+        assert!(v.abs() <= joint.velocity_limit * (1.0 + 1e-9), "{} moves at {v} rad/s", joint.name);
+    }
+}
+
+#[test]
+fn tracks_every_tick_of_the_paper_plan() {
+    let (model, q0, st) = setup();
+    let plan = Scenario::from_file(&format!("{ROOT}/models/scenarios/paper.toml"), &st).unwrap().plan(&st).unwrap();
+    let mut ik = InverseGeometry::new(model.clone(), &q0, IkSettings::default()).unwrap();
+    let mut q = st.place(&q0, &Se3Plane::start(&plan));
+    let mut worst = [0.0f64; 6];
+    let mut qp_ticks = 0;
+    for k in 0..plan.n_ticks() {
+        let t = k as f64 * plan.gait.dt;
+        let res = ik.solve(&q, &targets(&plan, t)).unwrap();
+        assert!(matches!(res.status, IkStatus::Solved | IkStatus::SolvedLimitsActive), "tick {k}: {:?} {:?} {} {:?} it {} qp {}", res.status, res.errors, res.detail, res.active_limits, res.iterations, res.qp_solves);
+        check_limits(&model, &q, &res.q, plan.gait.dt);
+        for i in 0..6 {
+            worst[i] = worst[i].max(res.errors[i]);
+        }
+        qp_ticks += (res.qp_solves > 0) as usize;
+        q = res.q;
+    }
+    println!("paper: worst errors com {:.1e} m, R sole {:.1e} m / {:.1e} rad, L sole {:.1e} m / {:.1e} rad, waist {:.1e} rad; ticks using Clarabel: {qp_ticks}/{}", worst[0], worst[1], worst[2], worst[3], worst[4], worst[5], plan.n_ticks());
+    for k in [0, 1, 3] {
+        assert!(worst[k] <= 1e-4, "position error {}", worst[k]);
+    }
+    for k in [2, 4, 5] {
+        assert!(worst[k] <= 1e-3, "rotation error {}", worst[k]);
+    }
+}
+
+/// The stance at the plan's start, from its two initial feet.
+struct Se3Plane;
+impl Se3Plane {
+    fn start(plan: &WalkingPlan) -> humanoid_core::Se2 {
+        let (a, b) = (plan.footsteps[0].pose, plan.footsteps[1].pose);
+        humanoid_core::Se2::new((a.x + b.x) / 2.0, (a.y + b.y) / 2.0, a.theta)
+    }
+}
+
+fn standing_targets(model: &RobotModel, q: &[f64]) -> IkTargets {
+    let k = Kinematics::compute(model, q).unwrap();
+    IkTargets { com: k.com(model), feet: [*k.pose(model.body("RLEG_SOLE").unwrap()), *k.pose(model.body("LLEG_SOLE").unwrap())], waist_yaw: 0.0, support: None }
+}
+
+#[test]
+fn targets_beyond_reach_are_reported_unreachable() {
+    let (model, q0, _) = setup();
+    let mut ik = InverseGeometry::new(model.clone(), &q0, IkSettings::default()).unwrap();
+    let base = standing_targets(&model, &q0);
+    let cases = [
+        ("CoM 0.2 m above full leg extension", false, IkTargets { com: base.com + Vector3::new(0.0, 0.0, 0.2), ..base }),
+        ("left sole 0.2 m beyond reach", false, IkTargets { feet: [base.feet[0], Se3::new(base.feet[1].rotation, base.feet[1].translation + Vector3::new(0.55, 0.0, 0.0))], support: Some(humanoid_core::footstep::Side::Right), ..base }),
+        ("right sole yawed past the hip-yaw limit", true, IkTargets { feet: [Se3::new(rotation_from_rpy(0.0, 0.0, -1.4), base.feet[0].translation), base.feet[1]], ..base }),
+    ];
+    for (what, needs_limit, t) in cases {
+        let mut q = q0.clone();
+        let mut last = None;
+        for _ in 0..400 {
+            let r = ik.solve(&q, &t).unwrap();
+            check_limits(&model, &q, &r.q, 0.005);
+            q = r.q.clone();
+            last = Some(r);
+        }
+        let r = last.unwrap();
+        assert_eq!(r.status, IkStatus::Unreachable, "{what}: {:?}", r.errors);
+        assert!(r.errors.iter().all(|e| e.is_finite()), "{what}");
+        if needs_limit {
+            assert!(!r.active_limits.is_empty(), "{what}: a limit should bind");
+        }
+    }
+    // Control: a reachable displacement converges to Solved within the same time.
+    let t = IkTargets { com: base.com + Vector3::new(0.02, 0.01, -0.03), ..base };
+    let mut q = q0.clone();
+    let mut status = IkStatus::Unreachable;
+    for _ in 0..100 {
+        let r = ik.solve(&q, &t).unwrap();
+        q = r.q;
+        status = r.status;
+    }
+    assert_eq!(status, IkStatus::Solved);
+}
+
+#[test]
+fn bad_input_is_an_error_not_a_panic() {
+    let (model, q0, _) = setup();
+    let mut ik = InverseGeometry::new(model.clone(), &q0, IkSettings::default()).unwrap();
+    let base = standing_targets(&model, &q0);
+    let e = ik.solve(&q0, &IkTargets { com: Vector3::new(f64::NAN, 0.0, 0.8), ..base }).unwrap_err().to_string();
+    assert!(e.contains("CoM"), "{e}");
+    let e = ik.solve(&q0[..30], &base).unwrap_err().to_string();
+    assert!(e.contains("length 30, expected 37"), "{e}");
+    let mut bad = q0.clone();
+    bad[20] = f64::INFINITY;
+    assert!(ik.solve(&bad, &base).unwrap_err().to_string().contains("index 20"));
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+    #[test]
+    fn random_targets_never_break_limits(
+        seed_joints in proptest::collection::vec(0.0f64..1.0, 30),
+        com in (-0.3f64..0.3, -0.3f64..0.3, 0.3f64..1.2),
+        dr in (-0.4f64..0.4, -0.4f64..0.4, -0.2f64..0.2, -1.5f64..1.5),
+        dl in (-0.4f64..0.4, -0.4f64..0.4, -0.2f64..0.2, -1.5f64..1.5),
+        yaw in -3.0f64..3.0,
+        support in 0usize..3,
+    ) {
+        let (model, q0, _) = setup();
+        let mut ik = InverseGeometry::new(model.clone(), &q0, IkSettings::default()).unwrap();
+        let joints: Vec<f64> = model.joints.iter().zip(&seed_joints).map(|(j, u)| j.lower + 0.02 + (j.upper - j.lower - 0.04) * u).collect();
+        let q = model.make_q(&Se3::new(rotation_from_rpy(0.0, 0.0, 0.0), Vector3::new(0.0, 0.0, 0.65)), &joints).unwrap();
+        let foot = |d: (f64, f64, f64, f64), y: f64| Se3::new(rotation_from_rpy(0.0, 0.0, d.3), Vector3::new(d.0, y + d.1, d.2.abs()));
+        let t = IkTargets {
+            com: Vector3::new(com.0, com.1, com.2),
+            feet: [foot(dr, -0.095), foot(dl, 0.095)],
+            waist_yaw: yaw,
+            support: [None, Some(humanoid_core::footstep::Side::Right), Some(humanoid_core::footstep::Side::Left)][support],
+        };
+        let mut prev = q;
+        for _ in 0..3 {
+            let r = ik.solve(&prev, &t).unwrap();
+            check_limits(&model, &prev, &r.q, 0.005);
+            prop_assert!(r.errors.iter().all(|e| e.is_finite()));
+            prop_assert!(r.joint_velocities.iter().all(|v| v.is_finite()));
+            prev = r.q;
+        }
+    }
+}
