@@ -13,7 +13,7 @@ $(UV):
 	.tools/bin/pip install --quiet uv
 
 .venv/.synced: $(UV) pyproject.toml Cargo.toml $(shell find rust -name '*.rs' -o -name Cargo.toml)
-	$(UV) sync --quiet
+	$(UV) sync --quiet --inexact
 	touch $@
 
 setup: .venv/.synced
@@ -23,6 +23,12 @@ run: setup
 	$(PY) -m harness model-check
 
 test: setup test-rust test-python
+
+# Printed figures, never asserted. The IK peers (Pink, daqp) are a bench-only group.
+bench: setup
+	$(UV) sync --quiet --inexact --group bench
+	cargo bench -p humanoid-core
+	$(PY) -m harness bench ik
 
 test-rust: setup
 	cargo test --workspace --release

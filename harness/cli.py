@@ -13,6 +13,8 @@ def _parser() -> argparse.ArgumentParser:
     )
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
     sub.add_parser("model-check", help="load the HRP-2 model in Rust and in Drake and print its summary")
+    b = sub.add_parser("bench", help="benchmarks that print figures (median, p99)")
+    b.add_argument("what", choices=["ik"], help="ik: every tick of the paper plan through our IK, Drake's and Pink's")
     return p
 
 
@@ -22,6 +24,10 @@ def main(argv: list[str] | None = None) -> int:
         from harness import model_check
 
         return model_check.main()
+    if args.command == "bench":
+        from harness import bench
+
+        return bench.main(args.what)
     return 2
 
 

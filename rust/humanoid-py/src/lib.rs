@@ -3,6 +3,7 @@
 //! naming the problem; nothing here panics.
 
 mod convert;
+mod ik;
 mod model;
 mod plan;
 
@@ -13,5 +14,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<model::PyModel>()?;
     m.add_class::<plan::PyScenario>()?;
     m.add_class::<plan::PyPlan>()?;
+    m.add_class::<ik::PyInverseGeometry>()?;
     Ok(())
 }

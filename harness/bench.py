@@ -1,0 +1,220 @@
+"""`harness bench ik`: every tick of the `paper` plan through our inverse
+geometry and its peers, side by side, in one run. Prints medians and p99s.
+
+Peers: Drake's DoDifferentialInverseKinematics on the stacked task Jacobian,
+and Pink (Pinocchio + daqp) on the same URDF; both take one QP per tick.
+Their per-tick time includes the Python that assembles their inputs, as a
+harness would pay it. Accuracy is the largest CoM/sole position error after
+each tick against that tick's targets.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from harness import HRP2_HALF_SITTING, HRP2_URDF
+from harness._core import InverseGeometry, Model
+from harness import scenarios
+
+
+def _targets(plan):
+    a = plan.arrays()
+    out = []
+    for k in range(plan.n_ticks):
+        feet = []
+        for s in range(2):
+            x, y, z, yaw = a["feet"][k, s]
+            m = np.eye(4)
+            c, sn = np.cos(yaw), np.sin(yaw)
+            m[:2, :2] = [[c, -sn], [sn, c]]
+            m[:3, 3] = [x, y, z]
+            feet.append(m)
+        sup = {-1: None, 0: "right", 1: "left"}[int(a["support"][k])]
+        out.append((a["com"][k], feet[0], feet[1], float(a["feet"][k, :, 3].mean()), sup))
+    return out
+
+
+def _start_q(model, plan):
+    q = model.load_posture(str(HRP2_HALF_SITTING))
+    f = plan.footsteps
+    mid = (f[0, 1:3] + f[1, 1:3]) / 2
+    sole_mid = (model.frame_pose(q, "RLEG_SOLE")[:3, 3] + model.frame_pose(q, "LLEG_SOLE")[:3, 3]) / 2
+    q[0:2] += mid - sole_mid[:2]
+    return q
+
+
+def _stats(us):
+    us = np.asarray(us)
+    return float(np.median(us)), float(np.percentile(us, 99))
+
+
+def bench_ours(model, plan, targets, always_qp=False):
+    ik = InverseGeometry(model, model.load_posture(str(HRP2_HALF_SITTING)), plan.dt, always_qp)
+    q = _start_q(model, plan)
+    times, worst = [], 0.0
+    for com, rs, ls, yaw, sup in targets:
+        t0 = time.perf_counter()
+        r = ik.solve(q, com, rs, ls, yaw, sup)
+        times.append((time.perf_counter() - t0) * 1e6)
+        q = r["q"]
+        worst = max(worst, float(r["errors"][[0, 1, 3]].max()))
+    return times, worst
+
+
+def _task_error(model, q, com, rs, ls):
+    return max(
+        np.linalg.norm(model.com(q) - com),
+        np.linalg.norm(model.frame_pose(q, "RLEG_SOLE")[:3, 3] - rs[:3, 3]),
+        np.linalg.norm(model.frame_pose(q, "LLEG_SOLE")[:3, 3] - ls[:3, 3]),
+    )
+
+
+def bench_drake(model, plan, targets):
+    from pydrake.all import (
+        DifferentialInverseKinematicsParameters,
+        DoDifferentialInverseKinematics,
+        JacobianWrtVariable,
+        RigidTransform,
+        RotationMatrix,
+    )
+
+    from harness.plant import kinematic_plant, set_configuration
+
+    plant, _ = kinematic_plant()
+    ctx = plant.CreateDefaultContext()
+    set_configuration(plant, ctx, _start_q(model, plan), model.joint_names)
+    params = DifferentialInverseKinematicsParameters(plant.num_positions(), plant.num_velocities())
+    params.set_time_step(plan.dt)
+    lo, hi = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
+    params.set_joint_position_limits((lo, hi))
+    vl = plant.GetVelocityUpperLimits()
+    params.set_joint_velocity_limits((-vl, vl))
+    world = plant.world_frame()
+    soles = [plant.GetFrameByName("RLEG_SOLE"), plant.GetFrameByName("LLEG_SOLE")]
+    waist = plant.GetBodyByName("WAIST").body_frame()
+    times, worst = [], 0.0
+    q_rust = np.empty(model.nq)
+    for com, rs, ls, yaw, sup in targets:
+        t0 = time.perf_counter()
+        rows_v, rows_j = [], []
+        for frame, target in zip(soles, (rs, ls)):
+            x = frame.CalcPose(ctx, world)
+            xd = RigidTransform(RotationMatrix(target[:3, :3]), target[:3, 3])
+            err_rot = (xd.rotation() @ x.rotation().inverse()).ToAngleAxis()
+            rows_v.append(np.concatenate([err_rot.axis() * err_rot.angle(), xd.translation() - x.translation()]) / plan.dt)
+            rows_j.append(plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV, frame, np.zeros(3), world, world))
+        rows_v.append((com - plant.CalcCenterOfMassPositionInWorld(ctx)) / plan.dt)
+        rows_j.append(plant.CalcJacobianCenterOfMassTranslationalVelocity(ctx, JacobianWrtVariable.kV, world, world))
+        rw = waist.CalcPose(ctx, world).rotation()
+        e = (RotationMatrix.MakeZRotation(yaw) @ rw.inverse()).ToAngleAxis()
+        rows_v.append(e.axis() * e.angle() / plan.dt)
+        rows_j.append(plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV, waist, np.zeros(3), world, world)[:3])
+        n_map = _dense(plant.MakeVelocityToQDotMap(ctx))
+        nplus = _dense(plant.MakeQDotToVelocityMap(ctx))
+        res = DoDifferentialInverseKinematics(
+            plant.GetPositions(ctx), plant.GetVelocities(ctx), np.concatenate(rows_v), np.vstack(rows_j), params, n_map, nplus
+        )
+        v = res.joint_velocities if res.joint_velocities is not None else np.zeros(plant.num_velocities())
+        qd = plant.MapVelocityToQDot(ctx, v)
+        q = plant.GetPositions(ctx) + qd * plan.dt
+        q[:4] /= np.linalg.norm(q[:4])  # Drake's base quaternion comes first here
+        plant.SetPositions(ctx, q)
+        times.append((time.perf_counter() - t0) * 1e6)
+        _drake_to_rust(plant, ctx, model, q_rust)
+        worst = max(worst, _task_error(model, q_rust, com, rs, ls))
+    return times, worst
+
+
+def _dense(m):
+    return m.toarray() if hasattr(m, "toarray") else np.asarray(m)
+
+
+def _drake_to_rust(plant, ctx, model, out):
+    x = plant.GetBodyByName("WAIST").EvalPoseInWorld(ctx)
+    quat = x.rotation().ToQuaternion()
+    out[0:3] = x.translation()
+    out[3:7] = [quat.w(), quat.x(), quat.y(), quat.z()]
+    for i, n in enumerate(model.joint_names):
+        out[7 + i] = plant.GetJointByName(n).get_angle(ctx)
+
+
+def bench_pink(model, plan, targets):
+    import pinocchio as pin
+    import pink
+    from pink.tasks import ComTask, FrameTask, PostureTask
+
+    pmodel = pin.buildModelFromUrdf(str(HRP2_URDF), pin.JointModelFreeFlyer())
+    data = pmodel.createData()
+    q_r = _start_q(model, plan)
+    q = pin.neutral(pmodel)
+    q[0:3] = q_r[0:3]
+    q[3:7] = [q_r[4], q_r[5], q_r[6], q_r[3]]
+    for i, n in enumerate(model.joint_names):
+        q[pmodel.joints[pmodel.getJointId(n)].idx_q] = q_r[7 + i]
+    config = pink.Configuration(pmodel, data, q)
+    feet = [FrameTask("RLEG_SOLE", position_cost=100.0, orientation_cost=100.0), FrameTask("LLEG_SOLE", position_cost=100.0, orientation_cost=100.0)]
+    com_task = ComTask(cost=10.0)
+    waist = FrameTask("WAIST", position_cost=0.0, orientation_cost=1.0)
+    posture = PostureTask(cost=1e-3)
+    posture.set_target(q)
+    tasks = [*feet, com_task, waist, posture]
+    times, worst = [], 0.0
+    q_rust = np.empty(model.nq)
+    joint_q = [pmodel.joints[pmodel.getJointId(n)].idx_q for n in model.joint_names]
+    for com, rs, ls, yaw, sup in targets:
+        t0 = time.perf_counter()
+        feet[0].set_target(pin.SE3(rs[:3, :3], rs[:3, 3]))
+        feet[1].set_target(pin.SE3(ls[:3, :3], ls[:3, 3]))
+        com_task.set_target(com)
+        c, s = np.cos(yaw), np.sin(yaw)
+        waist.set_target(pin.SE3(np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]]), np.zeros(3)))
+        v = pink.solve_ik(config, tasks, plan.dt, solver="daqp")
+        config.integrate_inplace(v, plan.dt)
+        times.append((time.perf_counter() - t0) * 1e6)
+        qp = config.q
+        q_rust[0:3] = qp[0:3]
+        q_rust[3:7] = [qp[6], qp[3], qp[4], qp[5]]
+        q_rust[7:] = qp[joint_q]
+        worst = max(worst, _task_error(model, q_rust, com, rs, ls))
+    return times, worst
+
+
+def bench_dls_floor(model, plan, targets):
+    """One unconstrained damped-least-squares step of the same 18-variable
+    problem, in numpy on precomputed Jacobians: the floor any IK pays."""
+    q = _start_q(model, plan)
+    jac = np.vstack([model.frame_jacobian(q, "RLEG_SOLE"), model.frame_jacobian(q, "LLEG_SOLE"), model.com_jacobian(q), model.frame_jacobian(q, "WAIST")[:3]])
+    cols = list(range(6)) + [6 + i for i, n in enumerate(model.joint_names) if "LEG" in n]
+    j = jac[:, cols]
+    e = np.ones(j.shape[0]) * 1e-3
+    times = []
+    for _ in targets:
+        t0 = time.perf_counter()
+        np.linalg.solve(j.T @ j + 1e-9 * np.eye(j.shape[1]), j.T @ e)
+        times.append((time.perf_counter() - t0) * 1e6)
+    return times, float("nan")
+
+
+def main(what: str) -> int:
+    if what != "ik":
+        print(f"unknown benchmark '{what}' (available: ik)")
+        return 2
+    model = Model(str(HRP2_URDF))
+    plan = scenarios.load("paper", model).plan()
+    targets = _targets(plan)
+    rows = [("ours (Rust, Clarabel when a bound binds)", bench_ours(model, plan, targets))]
+    rows.append(("ours, Clarabel every iteration", bench_ours(model, plan, targets, always_qp=True)))
+    rows.append(("Drake DoDifferentialInverseKinematics", bench_drake(model, plan, targets)))
+    try:
+        rows.append(("Pink 4 + daqp", bench_pink(model, plan, targets)))
+    except ImportError as e:
+        print(f"Pink not installed ({e}); install the bench group: .tools/bin/uv sync --group bench")
+    rows.append(("DLS floor (numpy, 18 vars, one step)", bench_dls_floor(model, plan, targets)))
+    print(f"paper plan, {plan.n_ticks} ticks, per-tick cost from Python")
+    print(f"{'solver':<42} {'median µs':>10} {'p99 µs':>10} {'worst pos err m':>16}")
+    for name, (times, worst) in rows:
+        med, p99 = _stats(times)
+        print(f"{name:<42} {med:>10.1f} {p99:>10.1f} {worst:>16.2e}")
+    return 0

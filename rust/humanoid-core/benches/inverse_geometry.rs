@@ -1,0 +1,76 @@
+//! Every tick of the `paper` plan through the inverse geometry. Prints the
+//! per-tick median and p99 (criterion reports means over whole replays), for
+//! the default solver (Clarabel only when a bound could bind) and with
+//! Clarabel forced on every iteration.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use humanoid_core::ik::{IkSettings, IkTargets, InverseGeometry};
+use humanoid_core::posture::{load_posture, StanceGeometry};
+use humanoid_core::scenario::Scenario;
+use humanoid_core::{RobotModel, Se2};
+use std::time::Instant;
+
+const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+
+struct Replay {
+    ik: InverseGeometry,
+    q0: Vec<f64>,
+    targets: Vec<IkTargets>,
+}
+
+fn replay(always_qp: bool) -> Replay {
+    let model = RobotModel::from_urdf_file(&format!("{ROOT}/models/hrp2/hrp2.urdf")).unwrap();
+    let q = load_posture(&model, &format!("{ROOT}/models/hrp2/half_sitting.toml")).unwrap();
+    let st = StanceGeometry::from_posture(&model, &q, "RLEG_SOLE", "LLEG_SOLE").unwrap();
+    let plan = Scenario::from_file(&format!("{ROOT}/models/scenarios/paper.toml"), &st).unwrap().plan(&st).unwrap();
+    let (a, b) = (plan.footsteps[0].pose, plan.footsteps[1].pose);
+    let q0 = st.place(&q, &Se2::new((a.x + b.x) / 2.0, (a.y + b.y) / 2.0, a.theta));
+    let targets = (0..plan.n_ticks())
+        .map(|k| {
+            let r = plan.sample(k as f64 * plan.gait.dt);
+            IkTargets { com: r.com, feet: [r.feet[0].pose, r.feet[1].pose], waist_yaw: r.waist_yaw, support: r.support }
+        })
+        .collect();
+    let ik = InverseGeometry::new(model, &q, IkSettings { always_qp, ..IkSettings::default() }).unwrap();
+    Replay { ik, q0, targets }
+}
+
+fn run(r: &mut Replay, times: Option<&mut Vec<f64>>) -> f64 {
+    let mut q = r.q0.clone();
+    let mut worst = 0.0f64;
+    let mut times = times;
+    for t in &r.targets {
+        let start = Instant::now();
+        let res = r.ik.solve(&q, t).unwrap();
+        if let Some(v) = times.as_deref_mut() {
+            v.push(start.elapsed().as_secs_f64() * 1e6);
+        }
+        worst = worst.max(res.errors[0]).max(res.errors[1]).max(res.errors[3]);
+        q = res.q;
+    }
+    worst
+}
+
+fn percentiles(mut v: Vec<f64>) -> (f64, f64) {
+    v.sort_by(f64::total_cmp);
+    (v[v.len() / 2], v[(v.len() as f64 * 0.99) as usize])
+}
+
+fn bench_ik(c: &mut Criterion) {
+    println!("\n{:<34} {:>10} {:>10} {:>12}", "inverse geometry, paper plan", "median µs", "p99 µs", "worst err m");
+    for (label, always) in [("default (Clarabel when bound binds)", false), ("Clarabel every iteration", true)] {
+        let mut r = replay(always);
+        let mut times = Vec::new();
+        let mut worst = 0.0;
+        for _ in 0..3 {
+            worst = run(&mut r, Some(&mut times));
+        }
+        let (med, p99) = percentiles(times);
+        println!("{label:<34} {med:>10.1} {p99:>10.1} {worst:>12.1e}");
+    }
+    let mut r = replay(false);
+    c.bench_function("ik replay paper plan (default)", |b| b.iter(|| run(&mut r, None)));
+}
+
+criterion_group! { name = benches; config = Criterion::default().sample_size(10); targets = bench_ik }
+criterion_main!(benches);

@@ -1,0 +1,100 @@
+//! `harness._core.InverseGeometry`: one call per control tick.
+
+use crate::convert::{model_err, to_vec, Vec1};
+use crate::model::PyModel;
+use humanoid_core::footstep::Side;
+use humanoid_core::ik::{IkError, IkSettings, IkTargets, InverseGeometry};
+use humanoid_core::se3::Se3;
+use nalgebra::{Matrix3, Rotation3, Vector3};
+use numpy::{PyArray1, PyArrayLike2, AllowTypeChange};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+fn ik_err(e: IkError) -> PyErr {
+    match e {
+        IkError::Model(m) => model_err(m),
+        other => PyValueError::new_err(other.to_string()),
+    }
+}
+
+fn pose_from(name: &str, m: &PyArrayLike2<'_, f64, AllowTypeChange>) -> PyResult<Se3> {
+    let a = m.as_array();
+    if a.shape() != [4, 4] {
+        return Err(PyValueError::new_err(format!("{name} must be a 4x4 homogeneous matrix, got shape {:?}", a.shape())));
+    }
+    if a.iter().any(|x| !x.is_finite()) {
+        return Err(PyValueError::new_err(format!("IK target {name} is not finite")));
+    }
+    let r = Matrix3::from_fn(|i, j| a[[i, j]]);
+    if (r.transpose() * r - Matrix3::identity()).norm() > 1e-6 {
+        return Err(PyValueError::new_err(format!("{name}: the rotation block is not orthonormal")));
+    }
+    Ok(Se3::new(Rotation3::from_matrix_unchecked(r), Vector3::new(a[[0, 3]], a[[1, 3]], a[[2, 3]])))
+}
+
+#[pyclass(name = "InverseGeometry", module = "harness._core", unsendable)]
+pub struct PyInverseGeometry {
+    inner: InverseGeometry,
+}
+
+#[pymethods]
+impl PyInverseGeometry {
+    /// `posture` (nq) gives the upper body's reference; `dt` is the control period.
+    #[new]
+    #[pyo3(signature = (model, posture, dt = 0.005, always_qp = false))]
+    fn new(model: &PyModel, posture: Vec1<'_>, dt: f64, always_qp: bool) -> PyResult<Self> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(PyValueError::new_err(format!("dt = {dt} must be positive")));
+        }
+        let settings = IkSettings { dt, always_qp, ..IkSettings::default() };
+        let inner = InverseGeometry::new((*model.inner).clone(), &to_vec(&posture), settings).map_err(ik_err)?;
+        Ok(PyInverseGeometry { inner })
+    }
+
+    /// One tick. `support`: None (double support), "right" or "left".
+    /// Returns a dict: status, q (nq), joint_targets (30), joint_velocities (30),
+    /// errors (6: CoM, R pos, R rot, L pos, L rot, waist rot), active_limits
+    /// [(joint name, kind)], iterations, qp_solves.
+    #[pyo3(signature = (q, com, right_sole, left_sole, waist_yaw, support = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn solve<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: Vec1<'py>,
+        com: Vec1<'py>,
+        right_sole: PyArrayLike2<'py, f64, AllowTypeChange>,
+        left_sole: PyArrayLike2<'py, f64, AllowTypeChange>,
+        waist_yaw: f64,
+        support: Option<&str>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let com = to_vec(&com);
+        if com.len() != 3 {
+            return Err(PyValueError::new_err(format!("com has length {}, expected 3", com.len())));
+        }
+        let support = match support {
+            None => None,
+            Some("right") => Some(Side::Right),
+            Some("left") => Some(Side::Left),
+            Some(other) => return Err(PyValueError::new_err(format!("support '{other}' must be None, 'right' or 'left'"))),
+        };
+        let targets = IkTargets {
+            com: Vector3::new(com[0], com[1], com[2]),
+            feet: [pose_from("right_sole", &right_sole)?, pose_from("left_sole", &left_sole)?],
+            waist_yaw,
+            support,
+        };
+        let r = self.inner.solve(&to_vec(&q), &targets).map_err(ik_err)?;
+        let d = PyDict::new(py);
+        d.set_item("status", r.status.name())?;
+        d.set_item("q", PyArray1::from_vec(py, r.q))?;
+        d.set_item("joint_targets", PyArray1::from_vec(py, r.joint_targets))?;
+        d.set_item("joint_velocities", PyArray1::from_vec(py, r.joint_velocities))?;
+        d.set_item("errors", PyArray1::from_slice(py, &r.errors))?;
+        let names: Vec<(String, &str)> = r.active_limits.iter().map(|(j, k)| (self.inner.model().joints[*j].name.clone(), k.name())).collect();
+        d.set_item("active_limits", names)?;
+        d.set_item("iterations", r.iterations)?;
+        d.set_item("qp_solves", r.qp_solves)?;
+        Ok(d)
+    }
+}
