@@ -32,7 +32,7 @@ def _targets(plan):
             m[:3, 3] = [x, y, z]
             feet.append(m)
         sup = {-1: None, 0: "right", 1: "left"}[int(a["support"][k])]
-        out.append((a["com"][k], feet[0], feet[1], float(a["feet"][k, :, 3].mean()), sup))
+        out.append((a["com"][k], feet[0], feet[1], float(a["waist"][k, 2]), sup))
     return out
 
 

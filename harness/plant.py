@@ -23,7 +23,6 @@ from pydrake.all import (
     PdControllerGains,
     ProximityProperties,
     RigidTransform,
-    RollPitchYaw,
     Simulator,
     AddContactMaterial,
 )
@@ -137,13 +136,3 @@ def build_robot_plant(urdf=HRP2_URDF, options: PlantOptions | None = None) -> Ro
 
 def _robot_bodies(plant, robot):
     return [plant.get_body(i) for i in plant.GetBodyIndices(robot)]
-
-
-def actuator_joint_order(plant) -> list[str]:
-    from pydrake.all import JointActuatorIndex as JAI
-
-    return [plant.get_joint_actuator(JAI(i)).joint().name() for i in range(plant.num_actuators())]
-
-
-def rpy_of(rotation_matrix) -> np.ndarray:
-    return RollPitchYaw(rotation_matrix).vector()

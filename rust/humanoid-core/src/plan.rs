@@ -173,11 +173,7 @@ impl WalkingPlan {
     }
 
     pub fn waist_yaw(&self, t: f64) -> f64 {
-        let r = self.foot_state(Side::Right, t).pose;
-        let l = self.foot_state(Side::Left, t).pose;
-        let yr = Se2::from_se3(&r).theta;
-        let yl = Se2::from_se3(&l).theta;
-        wrap_angle(yr + wrap_angle(yl - yr) / 2.0)
+        mean_yaw(&[self.foot_state(Side::Right, t), self.foot_state(Side::Left, t)])
     }
 
     pub fn sample(&self, t: f64) -> TickReference {
@@ -185,8 +181,6 @@ impl WalkingPlan {
         let (c, cd, cdd) = self.com.eval(t);
         let (z, zd, zdd) = self.com.height_at(t);
         let feet = [self.foot_state(Side::Right, t), self.foot_state(Side::Left, t)];
-        let yr = Se2::from_se3(&feet[0].pose).theta;
-        let yl = Se2::from_se3(&feet[1].pose).theta;
         TickReference {
             t,
             phase: phase.kind,
@@ -197,11 +191,18 @@ impl WalkingPlan {
             com_velocity: Vector3::new(cd.x, cd.y, zd),
             com_acceleration: Vector3::new(cdd.x, cdd.y, zdd),
             feet,
-            waist_yaw: wrap_angle(yr + wrap_angle(yl - yr) / 2.0),
+            waist_yaw: mean_yaw(&feet),
         }
     }
 
     pub fn add_com_correction(&mut self, c: CubicBlend) {
         self.com.corrections.push(c);
     }
+}
+
+/// The yaw halfway between the two feet's, taken the short way round.
+fn mean_yaw(feet: &[FootState; 2]) -> f64 {
+    let yr = Se2::from_se3(&feet[0].pose).theta;
+    let yl = Se2::from_se3(&feet[1].pose).theta;
+    wrap_angle(yr + wrap_angle(yl - yr) / 2.0)
 }
