@@ -7,7 +7,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use humanoid_core::ik::{IkSettings, IkTargets, InverseGeometry};
 use humanoid_core::posture::{load_posture, StanceGeometry};
 use humanoid_core::scenario::Scenario;
-use humanoid_core::{RobotModel, Se2};
+use humanoid_core::RobotModel;
 use std::time::Instant;
 
 const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
@@ -23,8 +23,7 @@ fn replay(always_qp: bool) -> Replay {
     let q = load_posture(&model, &format!("{ROOT}/models/hrp2/half_sitting.toml")).unwrap();
     let st = StanceGeometry::from_posture(&model, &q, "RLEG_SOLE", "LLEG_SOLE").unwrap();
     let plan = Scenario::from_file(&format!("{ROOT}/models/scenarios/paper.toml"), &st).unwrap().plan(&st).unwrap();
-    let (a, b) = (plan.footsteps[0].pose, plan.footsteps[1].pose);
-    let q0 = st.place(&q, &Se2::new((a.x + b.x) / 2.0, (a.y + b.y) / 2.0, a.theta));
+    let q0 = st.place(&q, &plan.start_stance());
     let targets = (0..plan.n_ticks())
         .map(|k| {
             let r = plan.sample(k as f64 * plan.gait.dt);

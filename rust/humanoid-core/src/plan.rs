@@ -133,6 +133,12 @@ impl WalkingPlan {
         Ok(WalkingPlan { gait, footsteps, phases, com, waist_to_com, duration: t })
     }
 
+    /// The stance frame at t = 0: midway between the two initial feet.
+    pub fn start_stance(&self) -> Se2 {
+        let (a, b) = (self.footsteps[0].pose, self.footsteps[1].pose);
+        Se2::new((a.x + b.x) / 2.0, (a.y + b.y) / 2.0, a.theta + wrap_angle(b.theta - a.theta) / 2.0)
+    }
+
     pub fn n_ticks(&self) -> usize {
         (self.duration / self.gait.dt + 1e-9).floor() as usize + 1
     }

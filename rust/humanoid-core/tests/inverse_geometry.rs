@@ -39,7 +39,7 @@ fn tracks_every_tick_of_the_paper_plan() {
     let (model, q0, st) = setup();
     let plan = Scenario::from_file(&format!("{ROOT}/models/scenarios/paper.toml"), &st).unwrap().plan(&st).unwrap();
     let mut ik = InverseGeometry::new(model.clone(), &q0, IkSettings::default()).unwrap();
-    let mut q = st.place(&q0, &Se3Plane::start(&plan));
+    let mut q = st.place(&q0, &plan.start_stance());
     let mut worst = [0.0f64; 6];
     let mut qp_ticks = 0;
     for k in 0..plan.n_ticks() {
@@ -59,15 +59,6 @@ fn tracks_every_tick_of_the_paper_plan() {
     }
     for k in [2, 4, 5] {
         assert!(worst[k] <= 1e-3, "rotation error {}", worst[k]);
-    }
-}
-
-/// The stance at the plan's start, from its two initial feet.
-struct Se3Plane;
-impl Se3Plane {
-    fn start(plan: &WalkingPlan) -> humanoid_core::Se2 {
-        let (a, b) = (plan.footsteps[0].pose, plan.footsteps[1].pose);
-        humanoid_core::Se2::new((a.x + b.x) / 2.0, (a.y + b.y) / 2.0, a.theta)
     }
 }
 
