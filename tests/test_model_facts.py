@@ -22,7 +22,11 @@ def test_thirty_actuators_in_hrp2_order(model):
 
 
 def test_total_mass_in_range(model):
-    assert 56.9 - 0.05 <= model.total_mass <= 58.0
+    # The 56.9-58 kg: 56.9 is the URDF model's 56.868 kg rounded
+    # (hrp2-data.md §0, [S6]), 58 kg the nominal robot. The link masses sum to
+    # 56.868 kg exactly, so the lower bound is that figure to the gram.
+    assert model.total_mass == pytest.approx(56.868, abs=1e-3)
+    assert 56.867 <= model.total_mass <= 58.0
 
 
 def test_half_sitting_heights(model, half_sitting):
