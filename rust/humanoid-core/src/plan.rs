@@ -172,10 +172,13 @@ impl WalkingPlan {
     /// The planned waist SE(2) pose: yaw between the feet, origin placed so
     /// the CoM sits where the plan wants it.
     pub fn waist_pose(&self, t: f64) -> Se2 {
-        let yaw = self.waist_yaw(t);
-        let c = self.com.eval(t).0;
-        let off = Se2::new(0.0, 0.0, yaw).rotate(self.waist_to_com);
-        Se2::new(c.x - off.x, c.y - off.y, yaw)
+        self.waist_of(&self.sample(t))
+    }
+
+    /// [`WalkingPlan::waist_pose`] from an already sampled tick.
+    pub fn waist_of(&self, r: &TickReference) -> Se2 {
+        let off = Se2::new(0.0, 0.0, r.waist_yaw).rotate(self.waist_to_com);
+        Se2::new(r.com.x - off.x, r.com.y - off.y, r.waist_yaw)
     }
 
     pub fn waist_yaw(&self, t: f64) -> f64 {

@@ -167,7 +167,7 @@ impl PyPlan {
                 }
                 feet[[k, s, 3]] = Se2::from_se3(&f.pose).theta;
             }
-            let w = p.waist_pose(tk);
+            let w = p.waist_of(&r);
             waist[[k, 0]] = w.x;
             waist[[k, 1]] = w.y;
             waist[[k, 2]] = w.theta;
