@@ -3,15 +3,32 @@
 Settings follow ../shared/drake-notes.md (walked 45 steps): discrete plant,
 lagged contact approximation, point contact on four sphere corners per sole,
 PD position control through the plant's own actuators.
+
+The plant loads the same URDF as the Rust controller. Drift sources
+(harness/disturbances.py) change the plant only: the ankle bush splits each
+foot into the ankle link and a sole pad joined by three spring joints, the
+friction and slope change the ground, joint offsets shift the servo's zero,
+mass errors change link inertias, pushes apply external forces.
 """
 
 from __future__ import annotations
 
+import math
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.all import (
     AddMultibodyPlant,
+    Box,
+    ExternallyAppliedSpatialForce,
+    FixedOffsetFrame,
+    GeometrySet,
+    PrismaticJoint,
+    RevoluteJoint,
+    RollPitchYaw,
+    SpatialForce,
+    SpatialInertia,
     CollisionFilterDeclaration,
     CoulombFriction,
     DiagramBuilder,
@@ -25,9 +42,11 @@ from pydrake.all import (
     RigidTransform,
     Simulator,
     AddContactMaterial,
+    Sphere,
 )
 
 from harness import HRP2_URDF
+from harness.disturbances import PlantDrift
 
 # Legs need stiff servos (Kp 1e4 rocked and fell in the notes); the upper
 # body carries little load.
@@ -54,7 +73,39 @@ class RobotPlant:
     robot: object
     simulator: Simulator
     options: PlantOptions
+    drift: PlantDrift = field(default_factory=PlantDrift)
+    #: The joints the controller drives, in actuator order (the bush springs follow them).
     actuated_joints: list = field(default_factory=list)
+    n_actuators: int = 0
+    ground_ids: set = field(default_factory=set)
+    obstacle_ids: dict = field(default_factory=dict)
+    #: Sole frames (right, left) whose pose is the footprint: the pads under a bush.
+    sole_frames: tuple = ()
+    offsets: np.ndarray | None = None
+
+    def command(self, targets, velocities) -> None:
+        """Feeds the PD servos: the controller's targets, shifted by the
+        joints' calibration offsets, and zero for the bush springs."""
+        n = len(self.actuated_joints)
+        q_d = np.zeros(self.n_actuators)
+        v_d = np.zeros(self.n_actuators)
+        q_d[:n] = targets
+        v_d[:n] = velocities
+        if self.offsets is not None:
+            q_d[:n] += self.offsets
+        self.plant.get_desired_state_input_port(self.robot).FixValue(self.plant_context, np.concatenate([q_d, v_d]))
+
+    def apply_pushes(self, t: float) -> None:
+        """External forces active at time t (world frame, at the link origin)."""
+        forces = []
+        for p in self.drift.pushes:
+            if p.time <= t < p.time + p.duration:
+                f = ExternallyAppliedSpatialForce()
+                f.body_index = self.plant.GetBodyByName(p.link).index()
+                f.p_BoBq_B = np.zeros(3)
+                f.F_Bq_W = SpatialForce(np.zeros(3), np.asarray(p.force, dtype=float))
+                forces.append(f)
+        self.plant.get_applied_spatial_force_input_port().FixValue(self.plant_context, forces)
 
     @property
     def root_context(self):
@@ -92,34 +143,144 @@ def velocity_permutation(plant, joint_names, base_body="WAIST"):
     return np.array(perm)
 
 
-def build_robot_plant(urdf=HRP2_URDF, options: PlantOptions | None = None) -> RobotPlant:
+def _combined_mu_partner(mu_target: float, mu_sole: float) -> float:
+    """Drake combines friction as 2·μa·μb/(μa + μb): the ground μ that gives
+    `mu_target` against the soles' `mu_sole`."""
+    return mu_sole * mu_target / (2.0 * mu_sole - mu_target)
+
+
+SOLE_MU = 0.9  # the URDF's sole spheres
+PAD_MASS = 0.3  # kg moved from each ankle link to its sole pad
+BUSH_LINK_MASS = 0.05  # kg, each of the two links between the bush joints
+
+
+def _urdf_for_plant(urdf, compliant: bool) -> tuple[str, dict]:
+    """The URDF text Drake loads, and the sole contact spheres removed from
+    the ankle links when they move to bush pads: {link: [(xyz, radius)]}."""
+    tree = ET.parse(str(urdf))
+    spheres = {}
+    if compliant:
+        for link in tree.getroot().findall("link"):
+            name = link.get("name")
+            if not name.endswith("LEG_LINK5"):
+                continue
+            found = []
+            for col in link.findall("collision"):
+                xyz = [float(x) for x in col.find("origin").get("xyz").split()]
+                found.append((np.array(xyz), float(col.find("geometry/sphere").get("radius"))))
+                link.remove(col)
+            mass = link.find("inertial/mass")
+            mass.set("value", str(float(mass.get("value")) - PAD_MASS - 2 * BUSH_LINK_MASS))
+            spheres[name] = found
+    return ET.tostring(tree.getroot(), encoding="unicode"), spheres
+
+
+def _visual_boxes(urdf) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """(link, box centre, box size) of every link's visual box."""
+    out = []
+    for link in ET.parse(str(urdf)).getroot().findall("link"):
+        for vis in link.findall("visual"):
+            box = vis.find("geometry/box")
+            if box is None:
+                continue
+            org = vis.find("origin")
+            xyz = np.array([float(x) for x in org.get("xyz").split()]) if org is not None else np.zeros(3)
+            out.append((link.get("name"), xyz, np.array([float(x) for x in box.get("size").split()])))
+    return out
+
+
+def _contact_props(mu: float) -> ProximityProperties:
+    props = ProximityProperties()
+    AddContactMaterial(dissipation=20.0, point_stiffness=1e6, friction=CoulombFriction(mu, mu), properties=props)
+    return props
+
+
+def _add_bush(plant, robot, side: str, spheres, bush) -> object:
+    """Sole pad under `side`'s ankle link on three spring joints (z, roll,
+    pitch) at the sole frame, as OpenHRP's *_BUSH_* joints. Returns the pad."""
+    ankle = plant.GetBodyByName(f"{side}_LINK5")
+    sole_in_ankle = RigidTransform([0.0, 0.0, -0.105])
+    mount = plant.AddFrame(FixedOffsetFrame(f"{side}_BUSH_MOUNT", ankle.body_frame(), sole_in_ankle))
+    small = SpatialInertia.SolidBoxWithMass(BUSH_LINK_MASS, 0.03, 0.03, 0.01)
+    z_link = plant.AddRigidBody(f"{side}_BUSH_Z_LINK", robot, small)
+    roll_link = plant.AddRigidBody(f"{side}_BUSH_ROLL_LINK", robot, small)
+    pad = plant.AddRigidBody(f"{side}_SOLE_PAD", robot, SpatialInertia.SolidBoxWithMass(PAD_MASS, 0.24, 0.138, 0.02))
+    joints = [
+        plant.AddJoint(PrismaticJoint(f"{side}_BUSH_Z", mount, z_link.body_frame(), [0.0, 0.0, 1.0])),
+        plant.AddJoint(RevoluteJoint(f"{side}_BUSH_ROLL", z_link.body_frame(), roll_link.body_frame(), [1.0, 0.0, 0.0])),
+        plant.AddJoint(RevoluteJoint(f"{side}_BUSH_PITCH", roll_link.body_frame(), pad.body_frame(), [0.0, 1.0, 0.0])),
+    ]
+    # Springs as PD actuators held at zero: SAP treats PD implicitly, so the
+    # stiff, light pad stays stable at 5 ms where an explicit spring would not.
+    gains = [(bush.stiffness_z, bush.damping_z), (bush.stiffness_tilt, bush.damping_tilt), (bush.stiffness_tilt, bush.damping_tilt)]
+    for joint, (k, d) in zip(joints, gains):
+        act = plant.AddJointActuator(f"{joint.name()}_spring", joint)
+        act.set_controller_gains(PdControllerGains(p=k, d=d))
+    props = _contact_props(SOLE_MU)
+    for i, (xyz, r) in enumerate(spheres):
+        plant.RegisterCollisionGeometry(pad, RigidTransform(xyz - sole_in_ankle.translation()), Sphere(r), f"{side}_pad_contact_{i}", props)
+    return pad
+
+
+def _ground_pose(slope_deg) -> RigidTransform:
+    pitch, roll = (math.radians(a) for a in slope_deg)
+    # Rising along +x tilts the normal towards −x; rising along +y towards −y.
+    return RigidTransform(RollPitchYaw(roll, -pitch, 0.0), np.zeros(3))
+
+
+def build_robot_plant(urdf=HRP2_URDF, options: PlantOptions | None = None, drift: PlantDrift | None = None, obstacles=()) -> RobotPlant:
+    """The robot on the ground among `obstacles` (dicts: name, center, size,
+    yaw), with `drift` applied to the plant only."""
     options = options or PlantOptions()
+    drift = drift or PlantDrift()
     builder = DiagramBuilder()
     config = MultibodyPlantConfig(
         time_step=options.time_step, discrete_contact_approximation="lagged", contact_model="point"
     )
     plant, scene_graph = AddMultibodyPlant(config, builder)
-    robot = Parser(plant).AddModels(str(urdf))[0]
+    text, spheres = _urdf_for_plant(urdf, drift.ankle_compliance is not None)
+    robot = Parser(plant).AddModelsFromString(text, "urdf")[0]
 
+    ground_ids, obstacle_ids = set(), {}
     if options.with_ground:
-        props = ProximityProperties()
-        AddContactMaterial(
-            dissipation=20.0,
-            point_stiffness=1e6,
-            friction=CoulombFriction(options.ground_mu, options.ground_mu),
-            properties=props,
-        )
-        plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform(), HalfSpace(), "ground", props)
+        mu = drift.friction if drift.friction != PlantDrift.friction else options.ground_mu
+        ground_mu = _combined_mu_partner(mu, SOLE_MU)
+        gid = plant.RegisterCollisionGeometry(plant.world_body(), _ground_pose(drift.slope_deg), HalfSpace(), "ground", _contact_props(ground_mu))
+        ground_ids.add(gid)
+    for ob in obstacles:
+        cx, cy = ob["center"]
+        sx, sy, sz = ob["size"]
+        pose = RigidTransform(RollPitchYaw(0.0, 0.0, ob.get("yaw", 0.0)), [cx, cy, sz / 2])
+        gid = plant.RegisterCollisionGeometry(plant.world_body(), pose, Box(sx, sy, sz), f"obstacle_{ob['name']}", _contact_props(SOLE_MU))
+        plant.RegisterVisualGeometry(plant.world_body(), pose, Box(sx, sy, sz), f"obstacle_{ob['name']}_visual", np.array([0.6, 0.4, 0.2, 1.0]))
+        obstacle_ids[gid] = ob["name"]
 
-    # The feet would otherwise collide with each other and the legs.
+    pads = {}
+    if drift.ankle_compliance is not None:
+        for side in ("RLEG", "LLEG"):
+            pads[side] = _add_bush(plant, robot, side, spheres[f"{side}_LINK5"], drift.ankle_compliance)
+
+    # Link hulls detect obstacle contacts; they never touch the ground (the
+    # sole spheres carry the robot) nor each other.
+    hulls = []
+    if obstacles:
+        props = _contact_props(SOLE_MU)
+        for link, xyz, size in _visual_boxes(urdf):
+            gid = plant.RegisterCollisionGeometry(plant.GetBodyByName(link, robot), RigidTransform(xyz), Box(*size), f"{link}_hull", props)
+            hulls.append(gid)
     robot_geoms = plant.CollectRegisteredGeometries(_robot_bodies(plant, robot))
-    scene_graph.collision_filter_manager().Apply(CollisionFilterDeclaration().ExcludeWithin(robot_geoms))
+    filters = scene_graph.collision_filter_manager()
+    filters.Apply(CollisionFilterDeclaration().ExcludeWithin(robot_geoms))
+    if hulls and ground_ids:
+        filters.Apply(CollisionFilterDeclaration().ExcludeBetween(GeometrySet(hulls), GeometrySet(list(ground_ids))))
 
     # Gains by global actuator index: before Finalize() the per-instance index
     # list is empty and a loop over it silently sets nothing (drake-notes #1).
     actuated = []
     for i in range(plant.num_actuators()):
         act = plant.get_mutable_joint_actuator(JointActuatorIndex(i))
+        if act.has_controller():
+            continue  # a bush spring
         kp, kd = options.leg_gains if "LEG" in act.joint().name() else options.upper_gains
         act.set_controller_gains(PdControllerGains(p=kp, d=kd))
         actuated.append(act.joint().name())
@@ -128,10 +289,28 @@ def build_robot_plant(urdf=HRP2_URDF, options: PlantOptions | None = None) -> Ro
         act = plant.get_joint_actuator(JointActuatorIndex(i))
         if not act.has_controller():
             raise RuntimeError(f"actuator {act.name()} has no PD gains")
+    n_bush = plant.num_actuators() - len(actuated)
+    if any(plant.get_joint_actuator(JointActuatorIndex(i)).joint().name() in actuated for i in range(len(actuated), plant.num_actuators())):
+        raise RuntimeError("the bush springs must come after the servoed joints in actuator order")
 
     diagram = builder.Build()
     simulator = Simulator(diagram)
-    return RobotPlant(diagram, plant, robot, simulator, options, actuated)
+    offsets = None
+    if drift.joint_offsets:
+        offsets = np.array([drift.joint_offsets.get(n, 0.0) for n in actuated])
+    soles = tuple(
+        pads[s].body_frame() if s in pads else plant.GetFrameByName(f"{s}_SOLE", robot) for s in ("RLEG", "LLEG")
+    )
+    rp = RobotPlant(
+        diagram, plant, robot, simulator, options, drift, actuated, len(actuated) + n_bush, ground_ids, obstacle_ids, soles, offsets
+    )
+    ctx = rp.plant_context
+    for link, err in drift.mass_errors.items():
+        body = plant.GetBodyByName(link, robot)
+        body.SetMass(ctx, body.default_mass() * err.scale)
+        body.SetCenterOfMassInBodyFrame(ctx, body.default_com() + np.asarray(err.com_shift))
+    rp.apply_pushes(0.0)
+    return rp
 
 
 def _robot_bodies(plant, robot):

@@ -4,6 +4,7 @@
 //! correction reshapes it from motion-capture estimates, and inverse geometry
 //! turns each tick's targets into joint targets.
 
+pub mod controller;
 pub mod cubic;
 pub mod error;
 pub mod footstep;

@@ -1,7 +1,38 @@
 //! Support polygons: the convex hull of contact points and the signed
 //! distance of a ZMP to its edge (positive inside).
 
-use nalgebra::Vector2;
+use nalgebra::{Vector2, Vector3};
+
+/// The measured ZMP of one instant: centre of pressure on the ground plane
+/// z = 0, support polygon and margin.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContactZmp {
+    pub cop: Vector2<f64>,
+    pub normal_force: f64,
+    pub hull: Vec<Vector2<f64>>,
+    /// Signed distance from the CoP to the hull's edge, positive inside.
+    pub margin: f64,
+}
+
+/// Centre of pressure of point contact forces (world frame), from the total
+/// moment about the origin: p_x = −M_y / f_z, p_y = M_x / f_z. `None` when
+/// the total normal force is below `min_force` (airborne, or nearly).
+pub fn contact_zmp(points: &[Vector3<f64>], forces: &[Vector3<f64>], min_force: f64) -> Option<ContactZmp> {
+    let mut f = Vector3::zeros();
+    let mut m = Vector3::zeros();
+    for (p, fi) in points.iter().zip(forces) {
+        f += fi;
+        m += p.cross(fi);
+    }
+    if !(f.z > min_force) {
+        return None;
+    }
+    let cop = Vector2::new(-m.y / f.z, m.x / f.z);
+    let xy: Vec<Vector2<f64>> = points.iter().zip(forces).filter(|(_, fi)| fi.z > 0.0).map(|(p, _)| p.xy()).collect();
+    let hull = convex_hull(&xy);
+    let margin = signed_distance(&cop, &hull);
+    Some(ContactZmp { cop, normal_force: f.z, hull, margin })
+}
 
 /// Convex hull, counter-clockwise, without collinear points (monotone chain).
 pub fn convex_hull(points: &[Vector2<f64>]) -> Vec<Vector2<f64>> {
@@ -66,6 +97,20 @@ fn segment_distance(p: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> f64
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn centre_of_pressure_of_two_unequal_forces() {
+        let pts = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.2, 0.1, 0.0), Vector3::new(0.2, 0.0, 0.0), Vector3::new(0.0, 0.1, 0.0)];
+        let f = [Vector3::new(1.0, 0.0, 300.0), Vector3::new(0.0, 2.0, 100.0), Vector3::zeros(), Vector3::zeros()];
+        let z = contact_zmp(&pts, &f, 1.0).unwrap();
+        // Weighted mean of the points by normal force; tangential forces at z = 0 add no moment.
+        assert!((z.cop - Vector2::new(0.05, 0.025)).norm() < 1e-12);
+        assert_eq!(z.hull.len(), 2, "unloaded points are not support");
+        assert!(contact_zmp(&pts, &[Vector3::zeros(); 4], 1.0).is_none());
+        let all = [Vector3::new(0.0, 0.0, 100.0); 4];
+        let z = contact_zmp(&pts, &all, 1.0).unwrap();
+        assert!((z.margin - 0.05).abs() < 1e-12);
+    }
 
     #[test]
     fn square_hull_and_distances() {

@@ -2,10 +2,12 @@
 //! Every entry point validates its input and returns a Python exception
 //! naming the problem; nothing here panics.
 
+mod controller;
 mod convert;
 mod ik;
 mod model;
 mod plan;
+mod support;
 
 use pyo3::prelude::*;
 
@@ -15,5 +17,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<plan::PyScenario>()?;
     m.add_class::<plan::PyPlan>()?;
     m.add_class::<ik::PyInverseGeometry>()?;
+    m.add_class::<controller::PyController>()?;
+    m.add_function(wrap_pyfunction!(support::contact_zmp, m)?)?;
+    m.add_function(wrap_pyfunction!(support::polygon_margin, m)?)?;
     Ok(())
 }

@@ -1,0 +1,172 @@
+"""Drift sources: how the simulated robot differs from what the controller believes.
+
+They come from a scenario's `[plant]` table and act on the Drake plant only;
+the controller never sees them. Every key is checked, and a bad one raises
+`ScenarioConfigError` naming it.
+
+    [plant]
+    friction = 0.9                  # sole-ground Coulomb friction (combined)
+    slope_deg = [0.0, 0.0]          # ground tilt: about y (uphill along +x), about x (uphill along -y)
+    [plant.ankle_compliance]        # rubber bush under each sole (hrp2-data.md §6)
+    stiffness_z = 4.0e4             # N/m
+    damping_z = 600.0               # N·s/m
+    stiffness_tilt = 600.0          # N·m/rad, roll and pitch
+    damping_tilt = 30.0             # N·m·s/rad
+    [plant.joint_offsets]           # encoder zero errors, rad: the joint sits at target + offset
+    RLEG_JOINT0 = 0.005
+    [plant.mass_errors.WAIST]       # per link: mass scale and CoM shift (m, link frame)
+    scale = 1.05
+    com_shift = [0.01, 0.0, 0.0]
+    [[plant.pushes]]                # external force on a link, world frame
+    time = 10.0                     # s
+    duration = 0.1                  # s
+    force = [0.0, 40.0, 0.0]        # N
+    link = "WAIST"
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+
+class ScenarioConfigError(ValueError):
+    """A scenario table the harness reads has a bad key or value."""
+
+
+@dataclass(frozen=True)
+class AnkleCompliance:
+    stiffness_z: float = 4.0e4
+    damping_z: float = 600.0
+    stiffness_tilt: float = 600.0
+    damping_tilt: float = 30.0
+
+
+@dataclass(frozen=True)
+class MassError:
+    scale: float = 1.0
+    com_shift: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class Push:
+    time: float
+    duration: float
+    force: tuple[float, float, float]
+    link: str = "WAIST"
+
+
+@dataclass(frozen=True)
+class PlantDrift:
+    friction: float = 0.9
+    slope_deg: tuple[float, float] = (0.0, 0.0)
+    ankle_compliance: AnkleCompliance | None = None
+    joint_offsets: dict[str, float] = field(default_factory=dict)
+    mass_errors: dict[str, MassError] = field(default_factory=dict)
+    pushes: tuple[Push, ...] = ()
+
+    @property
+    def is_nominal(self) -> bool:
+        return self == PlantDrift()
+
+    def sources(self) -> list[str]:
+        """Human-readable list of the active drift sources."""
+        out = []
+        if self.friction != PlantDrift.friction:
+            out.append(f"friction {self.friction}")
+        if any(self.slope_deg):
+            out.append(f"slope {self.slope_deg[0]}°/{self.slope_deg[1]}°")
+        if self.ankle_compliance:
+            a = self.ankle_compliance
+            out.append(f"ankle bush kz {a.stiffness_z:g} N/m, k_tilt {a.stiffness_tilt:g} N·m/rad")
+        out += [f"{j} offset {v:+.4f} rad" for j, v in self.joint_offsets.items()]
+        out += [f"{b} mass ×{m.scale}, CoM +{list(m.com_shift)} m" for b, m in self.mass_errors.items()]
+        out += [f"push {list(p.force)} N on {p.link} at {p.time} s for {p.duration} s" for p in self.pushes]
+        return out or ["none (nominal plant)"]
+
+
+def _number(where: str, v, lo=-math.inf, hi=math.inf, lo_open=False) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise ScenarioConfigError(f"{where} = {v!r} must be a finite number")
+    if v < lo or v > hi or (lo_open and v == lo):
+        raise ScenarioConfigError(f"{where} = {v} is out of range ({'(' if lo_open else '['}{lo}, {hi}])")
+    return float(v)
+
+
+def _vector(where: str, v, n: int, **kw) -> tuple[float, ...]:
+    if not isinstance(v, list) or len(v) != n:
+        raise ScenarioConfigError(f"{where} = {v!r} must be a list of {n} numbers")
+    return tuple(_number(f"{where}[{i}]", x, **kw) for i, x in enumerate(v))
+
+
+def _table(where: str, v) -> dict:
+    if not isinstance(v, dict):
+        raise ScenarioConfigError(f"{where} must be a table, got {v!r}")
+    return v
+
+
+def _only(where: str, table: dict, allowed) -> None:
+    for k in table:
+        if k not in allowed:
+            raise ScenarioConfigError(f"unknown key {where}.{k} (allowed: {', '.join(allowed)})")
+
+
+def parse_plant(table: dict, joint_names: list[str], link_names: list[str]) -> PlantDrift:
+    """A scenario's `[plant]` table as a PlantDrift; raises ScenarioConfigError."""
+    t = _table("plant", table)
+    _only("plant", t, ["friction", "slope_deg", "ankle_compliance", "joint_offsets", "mass_errors", "pushes"])
+    kw = {}
+    if "friction" in t:
+        kw["friction"] = _number("plant.friction", t["friction"], 0.0, 1.5, lo_open=True)
+    if "slope_deg" in t:
+        kw["slope_deg"] = _vector("plant.slope_deg", t["slope_deg"], 2, lo=-10.0, hi=10.0)
+    if "ankle_compliance" in t:
+        a = _table("plant.ankle_compliance", t["ankle_compliance"])
+        fields = list(AnkleCompliance.__dataclass_fields__)
+        _only("plant.ankle_compliance", a, fields)
+        kw["ankle_compliance"] = AnkleCompliance(
+            **{k: _number(f"plant.ankle_compliance.{k}", v, 0.0, 1e9, lo_open=k.startswith("stiffness")) for k, v in a.items()}
+        )
+    if "joint_offsets" in t:
+        offsets = {}
+        for j, v in _table("plant.joint_offsets", t["joint_offsets"]).items():
+            if j not in joint_names:
+                raise ScenarioConfigError(f"plant.joint_offsets.{j}: no such joint")
+            offsets[j] = _number(f"plant.joint_offsets.{j}", v, -0.2, 0.2)
+        kw["joint_offsets"] = offsets
+    if "mass_errors" in t:
+        errors = {}
+        for b, v in _table("plant.mass_errors", t["mass_errors"]).items():
+            if b not in link_names:
+                raise ScenarioConfigError(f"plant.mass_errors.{b}: no such link")
+            v = _table(f"plant.mass_errors.{b}", v)
+            _only(f"plant.mass_errors.{b}", v, ["scale", "com_shift"])
+            errors[b] = MassError(
+                scale=_number(f"plant.mass_errors.{b}.scale", v.get("scale", 1.0), 0.0, 3.0, lo_open=True),
+                com_shift=_vector(f"plant.mass_errors.{b}.com_shift", v.get("com_shift", [0.0, 0.0, 0.0]), 3, lo=-0.1, hi=0.1),
+            )
+        kw["mass_errors"] = errors
+    if "pushes" in t:
+        if not isinstance(t["pushes"], list):
+            raise ScenarioConfigError("plant.pushes must be an array of tables ([[plant.pushes]])")
+        pushes = []
+        for i, p in enumerate(t["pushes"]):
+            w = f"plant.pushes[{i}]"
+            p = _table(w, p)
+            _only(w, p, ["time", "duration", "force", "link"])
+            for k in ("time", "duration", "force"):
+                if k not in p:
+                    raise ScenarioConfigError(f"{w}.{k} is missing")
+            link = p.get("link", "WAIST")
+            if link not in link_names:
+                raise ScenarioConfigError(f"{w}.link = {link!r}: no such link")
+            pushes.append(
+                Push(
+                    time=_number(f"{w}.time", p["time"], 0.0),
+                    duration=_number(f"{w}.duration", p["duration"], 0.0, lo_open=True),
+                    force=_vector(f"{w}.force", p["force"], 3, lo=-1000.0, hi=1000.0),
+                    link=link,
+                )
+            )
+        kw["pushes"] = tuple(pushes)
+    return PlantDrift(**kw)

@@ -1,0 +1,110 @@
+//! The per-tick controller: the walking plan sampled at the tick, turned into
+//! joint targets by inverse geometry from the controller's own configuration.
+//!
+//! Like the real HRP-2's, the controller never sees the true robot state: it
+//! integrates its own configuration `q` from its own inverse geometry, and the
+//! joint servos (the plant's PD actuators) close the loop on the encoders.
+//! Its only outside measurement is the motion-capture waist estimate used by
+//! the correction.
+
+use crate::ik::{IkError, IkResult, IkSettings, IkTargets, InverseGeometry};
+use crate::model::RobotModel;
+use crate::plan::{TickReference, WalkingPlan};
+use crate::posture::StanceGeometry;
+use crate::se2::Se2;
+use thiserror::Error;
+
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum ControllerError {
+    #[error(transparent)]
+    Ik(#[from] IkError),
+    #[error("the plan's control period {plan} s differs from the inverse geometry's {ik} s")]
+    PeriodMismatch { plan: f64, ik: f64 },
+    #[error("actuated joint '{0}' is not a joint of the model")]
+    UnknownJoint(String),
+}
+
+/// One tick's output.
+#[derive(Clone, Debug)]
+pub struct TickOutput {
+    pub reference: TickReference,
+    /// The planned waist SE(2) pose at this tick (of the current, possibly corrected, plan).
+    pub planned_waist: Se2,
+    pub ik: IkResult,
+    /// Joint targets and velocities in the caller's actuator order.
+    pub targets: Vec<f64>,
+    pub velocities: Vec<f64>,
+}
+
+pub struct Controller {
+    plan: WalkingPlan,
+    ik: InverseGeometry,
+    q: Vec<f64>,
+    tick: usize,
+    /// actuator k drives model joint `order[k]`.
+    order: Vec<usize>,
+}
+
+impl Controller {
+    /// Starts in `posture` placed on the plan's initial stance. `actuated`
+    /// names the joints in the order the plant takes its targets.
+    pub fn new(model: RobotModel, plan: WalkingPlan, posture: &[f64], stance: &StanceGeometry, actuated: &[String], ik: IkSettings) -> Result<Self, ControllerError> {
+        if (plan.gait.dt - ik.dt).abs() > 1e-12 {
+            return Err(ControllerError::PeriodMismatch { plan: plan.gait.dt, ik: ik.dt });
+        }
+        let order = actuated.iter().map(|n| model.joint(n).map_err(|_| ControllerError::UnknownJoint(n.clone()))).collect::<Result<Vec<_>, _>>()?;
+        let ik = InverseGeometry::new(model, posture, ik)?;
+        let q = stance.place(posture, &plan.start_stance());
+        Ok(Controller { plan, ik, q, tick: 0, order })
+    }
+
+    pub fn plan(&self) -> &WalkingPlan {
+        &self.plan
+    }
+
+    pub fn model(&self) -> &RobotModel {
+        self.ik.model()
+    }
+
+    /// The controller's own configuration (what it believes the robot is doing).
+    pub fn configuration(&self) -> &[f64] {
+        &self.q
+    }
+
+    pub fn tick_index(&self) -> usize {
+        self.tick
+    }
+
+    pub fn time(&self) -> f64 {
+        self.tick as f64 * self.plan.gait.dt
+    }
+
+    /// Past the plan's end the controller holds the final stance.
+    pub fn finished(&self) -> bool {
+        self.tick >= self.plan.n_ticks()
+    }
+
+    /// Joint angles of `q` in actuator order.
+    pub fn in_actuator_order(&self, joints: &[f64]) -> Vec<f64> {
+        self.order.iter().map(|&j| joints[j]).collect()
+    }
+
+    /// Advances one control period: the reference at the current tick, then
+    /// inverse geometry from the controller's configuration.
+    pub fn tick(&mut self) -> Result<TickOutput, ControllerError> {
+        let t = self.time().min(self.plan.duration);
+        let reference = self.plan.sample(t);
+        let targets = IkTargets {
+            com: reference.com,
+            feet: [reference.feet[0].pose, reference.feet[1].pose],
+            waist_yaw: reference.waist_yaw,
+            support: reference.support,
+        };
+        let ik = self.ik.solve(&self.q, &targets)?;
+        self.q.clone_from(&ik.q);
+        self.tick += 1;
+        let targets = self.in_actuator_order(&ik.joint_targets);
+        let velocities = self.in_actuator_order(&ik.joint_velocities);
+        Ok(TickOutput { planned_waist: self.plan.waist_of(&reference), reference, ik, targets, velocities })
+    }
+}
