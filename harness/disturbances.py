@@ -14,6 +14,8 @@ the controller never sees them. Every key is checked, and a bad one raises
     damping_tilt = 30.0             # N·m·s/rad
     [plant.joint_offsets]           # encoder zero errors, rad: the joint sits at target + offset
     RLEG_JOINT0 = 0.005
+    [plant.joint_scale_errors]      # transmission/encoder gain errors: the joint sits at (1 + e)·target
+    RLEG_JOINT0 = -0.1
     [plant.mass_errors.WAIST]       # per link: mass scale and CoM shift (m, link frame)
     scale = 1.05
     com_shift = [0.01, 0.0, 0.0]
@@ -62,6 +64,7 @@ class PlantDrift:
     slope_deg: tuple[float, float] = (0.0, 0.0)
     ankle_compliance: AnkleCompliance | None = None
     joint_offsets: dict[str, float] = field(default_factory=dict)
+    joint_scale_errors: dict[str, float] = field(default_factory=dict)
     mass_errors: dict[str, MassError] = field(default_factory=dict)
     pushes: tuple[Push, ...] = ()
 
@@ -80,6 +83,7 @@ class PlantDrift:
             a = self.ankle_compliance
             out.append(f"ankle bush kz {a.stiffness_z:g} N/m, k_tilt {a.stiffness_tilt:g} N·m/rad")
         out += [f"{j} offset {v:+.4f} rad" for j, v in self.joint_offsets.items()]
+        out += [f"{j} scale error {v:+.3f}" for j, v in self.joint_scale_errors.items()]
         out += [f"{b} mass ×{m.scale}, CoM +{list(m.com_shift)} m" for b, m in self.mass_errors.items()]
         out += [f"push {list(p.force)} N on {p.link} at {p.time} s for {p.duration} s" for p in self.pushes]
         return out or ["none (nominal plant)"]
@@ -114,7 +118,7 @@ def _only(where: str, table: dict, allowed) -> None:
 def parse_plant(table: dict, joint_names: list[str], link_names: list[str]) -> PlantDrift:
     """A scenario's `[plant]` table as a PlantDrift; raises ScenarioConfigError."""
     t = _table("plant", table)
-    _only("plant", t, ["friction", "slope_deg", "ankle_compliance", "joint_offsets", "mass_errors", "pushes"])
+    _only("plant", t, ["friction", "slope_deg", "ankle_compliance", "joint_offsets", "joint_scale_errors", "mass_errors", "pushes"])
     kw = {}
     if "friction" in t:
         kw["friction"] = _number("plant.friction", t["friction"], 0.0, 1.5, lo_open=True)
@@ -134,6 +138,13 @@ def parse_plant(table: dict, joint_names: list[str], link_names: list[str]) -> P
                 raise ScenarioConfigError(f"plant.joint_offsets.{j}: no such joint")
             offsets[j] = _number(f"plant.joint_offsets.{j}", v, -0.2, 0.2)
         kw["joint_offsets"] = offsets
+    if "joint_scale_errors" in t:
+        scales = {}
+        for j, v in _table("plant.joint_scale_errors", t["joint_scale_errors"]).items():
+            if j not in joint_names:
+                raise ScenarioConfigError(f"plant.joint_scale_errors.{j}: no such joint")
+            scales[j] = _number(f"plant.joint_scale_errors.{j}", v, -0.5, 0.5)
+        kw["joint_scale_errors"] = scales
     if "mass_errors" in t:
         errors = {}
         for b, v in _table("plant.mass_errors", t["mass_errors"]).items():

@@ -82,15 +82,19 @@ class RobotPlant:
     #: Sole frames (right, left) whose pose is the footprint: the pads under a bush.
     sole_frames: tuple = ()
     offsets: np.ndarray | None = None
+    gains: np.ndarray | None = None
 
     def command(self, targets, velocities) -> None:
         """Feeds the PD servos: the controller's targets, shifted by the
-        joints' calibration offsets, and zero for the bush springs."""
+        joints' calibration gain and offset errors, and zero for the bush springs."""
         n = len(self.actuated_joints)
         q_d = np.zeros(self.n_actuators)
         v_d = np.zeros(self.n_actuators)
         q_d[:n] = targets
         v_d[:n] = velocities
+        if self.gains is not None:
+            q_d[:n] *= self.gains
+            v_d[:n] *= self.gains
         if self.offsets is not None:
             q_d[:n] += self.offsets
         self.plant.get_desired_state_input_port(self.robot).FixValue(self.plant_context, np.concatenate([q_d, v_d]))
@@ -301,8 +305,11 @@ def build_robot_plant(urdf=HRP2_URDF, options: PlantOptions | None = None, drift
     soles = tuple(
         pads[s].body_frame() if s in pads else plant.GetFrameByName(f"{s}_SOLE", robot) for s in ("RLEG", "LLEG")
     )
+    gains = None
+    if drift.joint_scale_errors:
+        gains = np.array([1.0 + drift.joint_scale_errors.get(n, 0.0) for n in actuated])
     rp = RobotPlant(
-        diagram, plant, robot, simulator, options, drift, actuated, len(actuated) + n_bush, ground_ids, obstacle_ids, soles, offsets
+        diagram, plant, robot, simulator, options, drift, actuated, len(actuated) + n_bush, ground_ids, obstacle_ids, soles, offsets, gains
     )
     ctx = rp.plant_context
     for link, err in drift.mass_errors.items():

@@ -1,0 +1,86 @@
+"""Run metrics: what `metrics.json` reports, derived from a RunRecord."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from harness.cosim import ZMP_FILTER_TICKS, RunRecord
+
+#: Margins are scored after the robot has settled on its soles.
+STARTUP_S = 0.5
+
+
+def _wrap(a):
+    return (np.asarray(a) + math.pi) % (2 * math.pi) - math.pi
+
+
+def drift(record: RunRecord) -> np.ndarray:
+    """(n, 3): actual minus planned waist pose in the world frame (x, y, wrapped yaw)."""
+    d = record.waist - record.planned_waist
+    d[:, 2] = _wrap(d[:, 2])
+    return d
+
+
+def compute(record: RunRecord) -> dict:
+    s = record.setup
+    d = drift(record)
+    sim_time = float(record.t[-1]) if len(record.t) else 0.0
+    final = d[-1]
+    foot_err = [math.hypot(*(actual[:2] - planned[:2])) for _, _, planned, actual in record.landings]
+    scored = record.margin[(record.t >= STARTUP_S) & np.isfinite(record.margin)]
+    n_scored = int(((record.t >= STARTUP_S)).sum())
+    outside = int((scored < 0).sum()) + (n_scored - len(scored))  # airborne ticks count as outside
+    steps_planned = int(len(record.footsteps) - 2)
+    statuses = record.ik_status
+    return {
+        "scenario": s.scenario_name,
+        "scenario_file": str(s.scenario_path),
+        "mode": s.mode,
+        "seed": s.seed,
+        "plant": s.plant_label,
+        "drift_sources": record.setup.drift.sources(),
+        "plant_dt_s": s.plant_dt,
+        "control_dt_s": 0.005,
+        "sim_time_s": sim_time,
+        "wall_time_s": record.wall_time_s,
+        "real_time_factor": sim_time / record.wall_time_s if record.wall_time_s > 0 else float("nan"),
+        "fell": bool(record.fell),
+        "fall_time_s": record.fall_time,
+        "steps_planned": steps_planned,
+        "steps_taken": int(sum(1 for i, *_ in record.landings if i >= 2)),
+        "final_error": {
+            "x_m": float(final[0]),
+            "y_m": float(final[1]),
+            "yaw_rad": float(final[2]),
+            "xy_m": float(math.hypot(final[0], final[1])),
+        },
+        "max_error_xy_m": float(np.max(np.hypot(d[:, 0], d[:, 1]))),
+        "footstep_error_m": {
+            "mean": float(np.mean(foot_err)) if foot_err else float("nan"),
+            "max": float(np.max(foot_err)) if foot_err else float("nan"),
+        },
+        "zmp": {
+            "min_margin_m": float(np.min(scored)) if len(scored) else float("nan"),
+            "p01_margin_m": float(np.percentile(scored, 1)) if len(scored) else float("nan"),
+            "median_margin_m": float(np.median(scored)) if len(scored) else float("nan"),
+            "frac_ticks_outside": outside / n_scored if n_scored else float("nan"),
+            "filter": f"moving average of the raw centre of pressure over {ZMP_FILTER_TICKS} control ticks "
+            f"({ZMP_FILTER_TICKS * 5} ms); margin to the current tick's support polygon; ticks before "
+            f"{STARTUP_S} s are not scored",
+        },
+        "obstacle_contacts": len(record.obstacle_contacts),
+        "obstacle_contact_events": [{"t_s": t, "obstacle": name} for t, name in record.obstacle_contacts],
+        "tick_us": {"median": float(np.median(record.tick_us)), "p99": float(np.percentile(record.tick_us, 99))},
+        "inverse_geometry": {
+            "ticks": len(statuses),
+            "unreachable": statuses.count("unreachable"),
+            "solver_failed": statuses.count("solver-failed"),
+            "limits_active_ticks": int((record.ik_active_limits > 0).sum()),
+        },
+        "corrections": {
+            "applied": sum(1 for c in record.corrections if c.get("verdict") == "applied"),
+            "rejected": sum(1 for c in record.corrections if c.get("verdict") not in (None, "applied")),
+        },
+    }

@@ -1,0 +1,77 @@
+"""drift.png and path.png of one run (matplotlib, no display)."""
+
+from __future__ import annotations
+
+import math
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.patches import Polygon  # noqa: E402
+
+from harness.cosim import RunRecord  # noqa: E402
+from harness.metrics import drift  # noqa: E402
+
+# Sole rectangle in the sole frame (front, rear, inner, outer), from the URDF spheres.
+SOLE = (0.135, 0.105, 0.059, 0.079)
+
+
+def sole_outline(side: int, x: float, y: float, yaw: float) -> np.ndarray:
+    front, rear, inner, outer = SOLE
+    sign = 1.0 if side == 1 else -1.0  # left feet have their outer edge at +y
+    corners = np.array([[front, sign * outer], [-rear, sign * outer], [-rear, -sign * inner], [front, -sign * inner]])
+    c, s = math.cos(yaw), math.sin(yaw)
+    return corners @ np.array([[c, s], [-s, c]]) + [x, y]
+
+
+def obstacle_outline(ob) -> np.ndarray:
+    (cx, cy), (sx, sy, _), yaw = ob["center"], ob["size"], ob.get("yaw", 0.0)
+    c, s = math.cos(yaw), math.sin(yaw)
+    pts = np.array([[sx, sy], [-sx, sy], [-sx, -sy], [sx, -sy]]) / 2
+    return pts @ np.array([[c, s], [-s, c]]) + [cx, cy]
+
+
+def drift_plot(record: RunRecord, path) -> None:
+    d = drift(record)
+    fig, ax = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    ax[0].plot(record.t, d[:, 0] * 100, label="x")
+    ax[0].plot(record.t, d[:, 1] * 100, label="y")
+    ax[0].plot(record.t, np.hypot(d[:, 0], d[:, 1]) * 100, "k", label="|xy|")
+    ax[0].set_ylabel("waist drift (cm)")
+    ax[0].legend(loc="upper left")
+    ax[1].plot(record.t, np.degrees(d[:, 2]))
+    ax[1].set_ylabel("yaw drift (deg)")
+    ax[2].plot(record.t, record.margin * 100, lw=0.6)
+    ax[2].axhline(0, color="r", lw=0.8)
+    ax[2].set_ylabel("ZMP margin (cm)")
+    ax[2].set_xlabel("time (s)")
+    s = record.setup
+    fig.suptitle(f"{s.scenario_name}, {s.mode}, plant {s.plant_label}, seed {s.seed}" + (" (fell)" if record.fell else ""))
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def path_plot(record: RunRecord, path) -> None:
+    fig, ax = plt.subplots(figsize=(8, 8))
+    for ob in record.obstacles:
+        ax.add_patch(Polygon(obstacle_outline(ob), closed=True, color="tab:brown", alpha=0.5))
+    for side, x, y, yaw in record.footsteps:
+        ax.add_patch(Polygon(sole_outline(int(side), x, y, yaw), closed=True, fill=False, ec="tab:blue", lw=0.8))
+    for _, side, _, (x, y, yaw) in record.landings:
+        ax.add_patch(Polygon(sole_outline(side, x, y, yaw), closed=True, fill=False, ec="tab:red", lw=0.8))
+    ax.plot(record.planned_waist[:, 0], record.planned_waist[:, 1], "b--", lw=1, label="planned waist")
+    ax.plot(record.waist[:, 0], record.waist[:, 1], "r", lw=1, label="actual waist")
+    ax.plot([], [], color="tab:blue", label="planned footsteps")
+    ax.plot([], [], color="tab:red", label="actual footprints")
+    ax.set_aspect("equal")
+    ax.autoscale_view()
+    ax.legend(loc="best")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(f"{record.setup.scenario_name}, {record.setup.mode}: top view")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
