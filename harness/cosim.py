@@ -20,6 +20,7 @@ from harness import HRP2_HALF_SITTING, HRP2_URDF
 from harness._core import Controller, Model, polygon_margin
 from harness.disturbances import PlantDrift, ScenarioConfigError, parse_plant
 from harness.measure import Probe, fallen
+from harness.sensors import AnkleForceSensors
 from harness.plant import PlantOptions, build_robot_plant, set_configuration
 from harness import scenarios
 
@@ -60,6 +61,7 @@ class RunRecord:
     support: np.ndarray  # (n,) −1 double, 0 right, 1 left
     ik_status: list
     ik_active_limits: np.ndarray
+    foot_dz: np.ndarray  # (n,) foot force control's z_R − z_L offset
     tick_us: np.ndarray
     landings: list  # (step index, side, planned (x,y,yaw), actual (x,y,yaw))
     obstacle_contacts: list  # (t, obstacle name) at each contact's start
@@ -122,6 +124,8 @@ def simulate(model: Model, sc, setup: RunSetup, progress: bool = False, record_b
     set_configuration(rp.plant, rp.plant_context, q0, model.joint_names)
     rp.command(ctrl.joint_targets(), np.zeros(len(rp.actuated_joints)))
     probe = Probe(rp)
+    force_sensors = AnkleForceSensors(setup.seed)
+    sample = probe.read()
     bodies = [rp.plant.get_body(i) for i in rp.plant.GetBodyIndices(rp.robot)]
     body_names = [b.name() for b in bodies]
 
@@ -134,6 +138,7 @@ def simulate(model: Model, sc, setup: RunSetup, progress: bool = False, record_b
     hulls = [None] * n
     support = np.empty(n, dtype=int)
     status, active = [], np.zeros(n, dtype=int)
+    foot_dz = np.zeros(n)
     tick_us = np.empty(n)
     landings, contacts, body_poses = [], [], []
     raw_cop = []
@@ -145,13 +150,13 @@ def simulate(model: Model, sc, setup: RunSetup, progress: bool = False, record_b
     wall0 = time.perf_counter()
     for k in range(n):
         t0 = time.perf_counter_ns()
-        out = ctrl.tick()
+        out = ctrl.tick(force_sensors.read(sample.foot_forces))
         tick_us[k] = (time.perf_counter_ns() - t0) / 1e3
         rp.command(out["targets"], out["velocities"])
         rp.apply_pushes(k * dt)
         rp.simulator.AdvanceTo((k + 1) * dt)
 
-        s = probe.read()
+        s = sample = probe.read()
         waist[k] = s.waist
         soles[k] = s.soles
         ref_zmp[k] = out["zmp"]
@@ -159,6 +164,7 @@ def simulate(model: Model, sc, setup: RunSetup, progress: bool = False, record_b
         support[k] = out["support"]
         status.append(out["status"])
         active[k] = out["active_limits"]
+        foot_dz[k] = out["foot_dz"]
         raw_cop.append(s.cop)
         window = [c for c in raw_cop[-ZMP_FILTER_TICKS:] if c is not None]
         if s.cop is not None and window:
@@ -203,6 +209,7 @@ def simulate(model: Model, sc, setup: RunSetup, progress: bool = False, record_b
         support=support[cut],
         ik_status=status,
         ik_active_limits=active[cut],
+        foot_dz=foot_dz[cut],
         tick_us=tick_us[cut],
         landings=landings,
         obstacle_contacts=contacts,

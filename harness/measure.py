@@ -36,6 +36,7 @@ class Sample:
     cop: np.ndarray | None  # raw centre of pressure on z = 0
     hull: np.ndarray | None  # (m, 2) support polygon, counter-clockwise
     obstacle_contacts: frozenset  # names of obstacles touched now
+    foot_forces: np.ndarray  # (2, 3) total ground force on each foot (right, left), world frame
 
 
 class Probe:
@@ -47,6 +48,7 @@ class Probe:
         self.waist = rp.plant.GetBodyByName("WAIST", rp.robot)
         self.world = rp.plant.world_frame()
         self._robot_bodies = {int(i) for i in rp.plant.GetBodyIndices(rp.robot)}
+        self._foot_of = {int(b.index()): side for side, b in enumerate(rp.contact_bodies)}
 
     def read(self) -> Sample:
         ctx = self.rp.plant_context
@@ -55,6 +57,7 @@ class Probe:
         soles = np.array([se2_of(f.CalcPoseInWorld(ctx)) for f in self.rp.sole_frames])
         contacts = self.plant.get_contact_results_output_port().Eval(ctx)
         pts, forces, touched = [], [], set()
+        feet = np.zeros((2, 3))
         for i in range(contacts.num_point_pair_contacts()):
             info = contacts.point_pair_contact_info(i)
             pair = info.point_pair()
@@ -66,8 +69,12 @@ class Probe:
                 continue
             # contact_force() acts on body B; flip it when B is the ground.
             f = info.contact_force()
-            if int(info.bodyB_index()) not in self._robot_bodies:
-                f = -f
+            body = int(info.bodyB_index())
+            if body not in self._robot_bodies:
+                f, body = -f, int(info.bodyA_index())
+            side = self._foot_of.get(body)
+            if side is not None:
+                feet[side] += f
             pts.append(info.contact_point())
             forces.append(f)
         cop = hull = None
@@ -83,6 +90,7 @@ class Probe:
             cop=cop,
             hull=hull,
             obstacle_contacts=frozenset(touched),
+            foot_forces=feet,
         )
 
 

@@ -81,6 +81,8 @@ class RobotPlant:
     obstacle_ids: dict = field(default_factory=dict)
     #: Sole frames (right, left) whose pose is the footprint: the pads under a bush.
     sole_frames: tuple = ()
+    #: Bodies carrying each foot's contact spheres (right, left).
+    contact_bodies: tuple = ()
     offsets: np.ndarray | None = None
     gains: np.ndarray | None = None
 
@@ -308,8 +310,9 @@ def build_robot_plant(urdf=HRP2_URDF, options: PlantOptions | None = None, drift
     gains = None
     if drift.joint_scale_errors:
         gains = np.array([1.0 + drift.joint_scale_errors.get(n, 0.0) for n in actuated])
+    contact_bodies = tuple(pads[s] if s in pads else plant.GetBodyByName(f"{s}_LINK5", robot) for s in ("RLEG", "LLEG"))
     rp = RobotPlant(
-        diagram, plant, robot, simulator, options, drift, actuated, len(actuated) + n_bush, ground_ids, obstacle_ids, soles, offsets, gains
+        diagram, plant, robot, simulator, options, drift, actuated, len(actuated) + n_bush, ground_ids, obstacle_ids, soles, contact_bodies, offsets, gains
     )
     ctx = rp.plant_context
     for link, err in drift.mass_errors.items():

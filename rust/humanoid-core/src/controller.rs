@@ -4,15 +4,24 @@
 //! Like the real HRP-2's, the controller never sees the true robot state: it
 //! integrates its own configuration `q` from its own inverse geometry, and the
 //! joint servos (the plant's PD actuators) close the loop on the encoders.
-//! Its only outside measurement is the motion-capture waist estimate used by
-//! the correction.
+//! Its outside measurements are explicit sensors: the ankle force sensors'
+//! normal forces (for the foot force control) and, in closed loop, the
+//! motion-capture waist estimate.
 
 use crate::ik::{IkError, IkResult, IkSettings, IkTargets, InverseGeometry};
 use crate::model::RobotModel;
 use crate::plan::{TickReference, WalkingPlan};
 use crate::posture::StanceGeometry;
 use crate::se2::Se2;
+use crate::stabilizer::{FootForceControl, FootForceSettings};
 use thiserror::Error;
+
+/// What the robot's sensors report at one tick.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Measurements {
+    /// Normal force on each sole, [right, left], N; `None` with no sensors.
+    pub foot_normal_forces: Option<[f64; 2]>,
+}
 
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum ControllerError {
@@ -22,6 +31,8 @@ pub enum ControllerError {
     PeriodMismatch { plan: f64, ik: f64 },
     #[error("actuated joint '{0}' is not a joint of the model")]
     UnknownJoint(String),
+    #[error("measured {what} is not finite")]
+    NonFiniteMeasurement { what: &'static str },
 }
 
 /// One tick's output.
@@ -34,6 +45,8 @@ pub struct TickOutput {
     /// Joint targets and velocities in the caller's actuator order.
     pub targets: Vec<f64>,
     pub velocities: Vec<f64>,
+    /// The foot force control's sole height offset z_R − z_L, m.
+    pub foot_height_offset: f64,
 }
 
 pub struct Controller {
@@ -43,19 +56,20 @@ pub struct Controller {
     tick: usize,
     /// actuator k drives model joint `order[k]`.
     order: Vec<usize>,
+    foot_force: FootForceControl,
 }
 
 impl Controller {
     /// Starts in `posture` placed on the plan's initial stance. `actuated`
     /// names the joints in the order the plant takes its targets.
-    pub fn new(model: RobotModel, plan: WalkingPlan, posture: &[f64], stance: &StanceGeometry, actuated: &[String], ik: IkSettings) -> Result<Self, ControllerError> {
+    pub fn new(model: RobotModel, plan: WalkingPlan, posture: &[f64], stance: &StanceGeometry, actuated: &[String], ik: IkSettings, foot_force: FootForceSettings) -> Result<Self, ControllerError> {
         if (plan.gait.dt - ik.dt).abs() > 1e-12 {
             return Err(ControllerError::PeriodMismatch { plan: plan.gait.dt, ik: ik.dt });
         }
         let order = actuated.iter().map(|n| model.joint(n).map_err(|_| ControllerError::UnknownJoint(n.clone()))).collect::<Result<Vec<_>, _>>()?;
         let ik = InverseGeometry::new(model, posture, ik)?;
         let q = stance.place(posture, &plan.start_stance());
-        Ok(Controller { plan, ik, q, tick: 0, order })
+        Ok(Controller { plan, ik, q, tick: 0, order, foot_force: FootForceControl::new(foot_force) })
     }
 
     pub fn plan(&self) -> &WalkingPlan {
@@ -89,14 +103,24 @@ impl Controller {
         self.order.iter().map(|&j| joints[j]).collect()
     }
 
-    /// Advances one control period: the reference at the current tick, then
-    /// inverse geometry from the controller's configuration.
-    pub fn tick(&mut self) -> Result<TickOutput, ControllerError> {
+    /// Advances one control period: the reference at the current tick, the
+    /// foot force control from the measured forces, then inverse geometry
+    /// from the controller's configuration.
+    pub fn tick(&mut self, measured: &Measurements) -> Result<TickOutput, ControllerError> {
+        if let Some(f) = measured.foot_normal_forces {
+            if !f.iter().all(|x| x.is_finite()) {
+                return Err(ControllerError::NonFiniteMeasurement { what: "foot normal force" });
+            }
+        }
         let t = self.time().min(self.plan.duration);
         let reference = self.plan.sample(t);
+        let dz = self.foot_force.update(&reference, measured.foot_normal_forces, self.plan.gait.dt);
+        let mut feet = [reference.feet[0].pose, reference.feet[1].pose];
+        feet[0].translation.z += dz / 2.0;
+        feet[1].translation.z -= dz / 2.0;
         let targets = IkTargets {
             com: reference.com,
-            feet: [reference.feet[0].pose, reference.feet[1].pose],
+            feet,
             waist_yaw: reference.waist_yaw,
             support: reference.support,
         };
@@ -105,6 +129,6 @@ impl Controller {
         self.tick += 1;
         let targets = self.in_actuator_order(&ik.joint_targets);
         let velocities = self.in_actuator_order(&ik.joint_velocities);
-        Ok(TickOutput { planned_waist: self.plan.waist_of(&reference), reference, ik, targets, velocities })
+        Ok(TickOutput { planned_waist: self.plan.waist_of(&reference), reference, ik, targets, velocities, foot_height_offset: dz })
     }
 }

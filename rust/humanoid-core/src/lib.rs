@@ -17,6 +17,7 @@ pub mod plan;
 pub mod posture;
 pub mod scenario;
 pub mod se2;
+pub mod stabilizer;
 pub mod support;
 pub mod se3;
 pub mod swing;

@@ -4,7 +4,8 @@
 use crate::convert::{model_err, to_vec, Vec1};
 use crate::model::PyModel;
 use crate::plan::{scenario_err, PyPlan, PyScenario};
-use humanoid_core::controller::{Controller, ControllerError};
+use humanoid_core::controller::{Controller, ControllerError, Measurements};
+use humanoid_core::stabilizer::FootForceSettings;
 use humanoid_core::ik::{IkError, IkSettings};
 use humanoid_core::plan::PhaseKind;
 use numpy::PyArray1;
@@ -42,7 +43,7 @@ impl PyController {
     fn new(model: &PyModel, scenario: &PyScenario, posture: Vec1<'_>, actuated: Vec<String>) -> PyResult<Self> {
         let plan = scenario.inner.plan(&scenario.stance).map_err(scenario_err)?;
         let settings = IkSettings { dt: plan.gait.dt, ..IkSettings::default() };
-        let inner = Controller::new((*model.inner).clone(), plan, &to_vec(&posture), &scenario.stance, &actuated, settings).map_err(controller_err)?;
+        let inner = Controller::new((*model.inner).clone(), plan, &to_vec(&posture), &scenario.stance, &actuated, settings, FootForceSettings::default()).map_err(controller_err)?;
         Ok(PyController { inner })
     }
 
@@ -78,12 +79,16 @@ impl PyController {
         PyArray1::from_vec(py, self.inner.in_actuator_order(&self.inner.configuration()[7..]))
     }
 
-    /// One control tick. Returns a dict: t, targets, velocities (actuator
-    /// order), status, errors (6), active_limits (count), qp_solves,
-    /// phase (0 standing / 1 double / 2 single), support (−1/0 right/1 left),
-    /// step, com (3), zmp (2), waist (planned x, y, yaw).
-    fn tick<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let out = self.inner.tick().map_err(controller_err)?;
+    /// One control tick. `foot_forces`: the ankle sensors' normal forces
+    /// (right, left) in N, or None without force sensing.
+    /// Returns a dict: t, targets, velocities (actuator order), status,
+    /// errors (6), active_limits (count), qp_solves, phase (0 standing /
+    /// 1 double / 2 single), support (−1/0 right/1 left), step, com (3),
+    /// zmp (2), waist (planned x, y, yaw), foot_dz (m).
+    #[pyo3(signature = (foot_forces = None))]
+    fn tick<'py>(&mut self, py: Python<'py>, foot_forces: Option<(f64, f64)>) -> PyResult<Bound<'py, PyDict>> {
+        let measured = Measurements { foot_normal_forces: foot_forces.map(|(r, l)| [r, l]) };
+        let out = self.inner.tick(&measured).map_err(controller_err)?;
         let r = &out.reference;
         let d = PyDict::new(py);
         d.set_item("t", r.t)?;
@@ -100,6 +105,7 @@ impl PyController {
         d.set_item("zmp", PyArray1::from_slice(py, r.zmp.as_slice()))?;
         let w = out.planned_waist;
         d.set_item("waist", (w.x, w.y, w.theta))?;
+        d.set_item("foot_dz", out.foot_height_offset)?;
         Ok(d)
     }
 }
