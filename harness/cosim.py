@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections import deque
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -52,7 +53,6 @@ class RunRecord:
     t: np.ndarray
     planned_waist: np.ndarray  # (n, 3) original plan
     waist: np.ndarray  # (n, 3) actual
-    soles: np.ndarray  # (n, 2, 3) actual
     ref_zmp: np.ndarray  # (n, 2)
     ref_com: np.ndarray  # (n, 3)
     cop: np.ndarray  # (n, 2) filtered, NaN when airborne
@@ -72,6 +72,9 @@ class RunRecord:
     obstacles: list
     body_names: list
     body_poses: list = field(default_factory=list)  # (t, (nb, 4, 4)) every RECORD_EVERY ticks
+    commands: np.ndarray | None = None  # (n, 2, n_joints) targets and velocities, when kept
+    actuated_joints: list = field(default_factory=list)  # the commands' joint order
+    initial_q: np.ndarray | None = None
     corrections: list = field(default_factory=list)
 
 
@@ -104,19 +107,21 @@ def prepare(scenario: str, mode: str = "open-loop", plant_label: str = "scenario
     return model, sc, RunSetup(path, sc.name, mode, seed, plant_dt, drift, plant_label)
 
 
-def simulate(model: Model, sc, setup: RunSetup, progress: bool = False, record_bodies: bool = True, initial_offset=None) -> RunRecord:
+def simulate(model: Model, sc, setup: RunSetup, progress: bool = False, record_bodies: bool = True, initial_offset=None, keep_commands: bool = False, force_sensing: bool = True, until_s: float | None = None) -> RunRecord:
     """Runs one walk to the plan's end or a fall.
 
     `initial_offset` (x, y, yaw) displaces the real robot from where the plan
-    (and so the controller) believes it starts.
+    (and so the controller) believes it starts. `force_sensing=False` runs
+    without the ankle force sensors (no foot force control); `until_s` stops
+    early.
     """
     posture = model.load_posture(str(HRP2_HALF_SITTING))
     rp = build_robot_plant(HRP2_URDF, PlantOptions(time_step=setup.plant_dt), setup.drift, sc.obstacles)
     ctrl = Controller(model, sc, posture, rp.actuated_joints)
     plan = ctrl.plan()
     original = plan.arrays()
-    n = ctrl.n_ticks
     dt = ctrl.dt
+    n = ctrl.n_ticks if until_s is None else min(ctrl.n_ticks, int(round(until_s / dt)))
 
     q0 = ctrl.configuration()
     if initial_offset is not None:
@@ -130,7 +135,6 @@ def simulate(model: Model, sc, setup: RunSetup, progress: bool = False, record_b
     body_names = [b.name() for b in bodies]
 
     waist = np.full((n, 3), np.nan)
-    soles = np.full((n, 2, 3), np.nan)
     ref_zmp = np.empty((n, 2))
     ref_com = np.empty((n, 3))
     cop = np.full((n, 2), np.nan)
@@ -141,7 +145,8 @@ def simulate(model: Model, sc, setup: RunSetup, progress: bool = False, record_b
     foot_dz = np.zeros(n)
     tick_us = np.empty(n)
     landings, contacts, body_poses = [], [], []
-    raw_cop = []
+    recent = deque(maxlen=ZMP_FILTER_TICKS)  # raw CoPs of the last ticks
+    commands = np.zeros((n, 2, len(rp.actuated_joints))) if keep_commands else None
     touching = frozenset()
     pending = []  # (tick to read, step index, side)
     prev_phase, prev_step = 0, 0
@@ -150,27 +155,29 @@ def simulate(model: Model, sc, setup: RunSetup, progress: bool = False, record_b
     wall0 = time.perf_counter()
     for k in range(n):
         t0 = time.perf_counter_ns()
-        out = ctrl.tick(force_sensors.read(sample.foot_forces))
+        out = ctrl.tick(force_sensors.read(sample.foot_forces) if force_sensing else None)
         tick_us[k] = (time.perf_counter_ns() - t0) / 1e3
         rp.command(out["targets"], out["velocities"])
+        if commands is not None:
+            commands[k] = out["targets"], out["velocities"]
         rp.apply_pushes(k * dt)
         rp.simulator.AdvanceTo((k + 1) * dt)
 
         s = sample = probe.read()
         waist[k] = s.waist
-        soles[k] = s.soles
         ref_zmp[k] = out["zmp"]
         ref_com[k] = out["com"]
         support[k] = out["support"]
         status.append(out["status"])
         active[k] = out["active_limits"]
         foot_dz[k] = out["foot_dz"]
-        raw_cop.append(s.cop)
-        window = [c for c in raw_cop[-ZMP_FILTER_TICKS:] if c is not None]
-        if s.cop is not None and window:
-            cop[k] = np.mean(window, axis=0)
+        if s.cop is not None:
+            recent.append(s.cop)
+            c = cop[k] = (sum(x[0] for x in recent) / len(recent), sum(x[1] for x in recent) / len(recent))
             hulls[k] = s.hull
-            margin[k] = polygon_margin(cop[k], s.hull)
+            margin[k] = polygon_margin(c, s.hull)
+        else:
+            recent.clear()
         for name in s.obstacle_contacts - touching:
             contacts.append((k * dt, name))
         touching = s.obstacle_contacts
@@ -179,9 +186,11 @@ def simulate(model: Model, sc, setup: RunSetup, progress: bool = False, record_b
             side = int(plan.footsteps[prev_step, 0])
             pending.append((k + LANDING_SETTLE_TICKS, prev_step, side))
         prev_phase, prev_step = phase, step
-        while pending and pending[0][0] <= k:
-            _, i, side = pending.pop(0)
-            landings.append((i, side, plan.footsteps[i, 1:].copy(), s.soles[side].copy()))
+        if pending and pending[0][0] <= k:
+            soles = probe.soles()
+            while pending and pending[0][0] <= k:
+                _, i, side = pending.pop(0)
+                landings.append((i, side, plan.footsteps[i, 1:].copy(), soles[side].copy()))
         if record_bodies and k % RECORD_EVERY == 0:
             body_poses.append(((k + 1) * dt, np.array([rp.plant.EvalBodyPoseInWorld(rp.plant_context, b).GetAsMatrix4() for b in bodies])))
         if bar is not None:
@@ -192,15 +201,16 @@ def simulate(model: Model, sc, setup: RunSetup, progress: bool = False, record_b
     wall = time.perf_counter() - wall0
     if bar is not None:
         bar.close()
-    for _, i, side in pending if not fell else []:
-        landings.append((i, side, plan.footsteps[i, 1:], soles[last - 1, side].copy()))
+    if pending and not fell:
+        soles = probe.soles()
+        for _, i, side in pending:
+            landings.append((i, side, plan.footsteps[i, 1:].copy(), soles[side].copy()))
     cut = slice(0, last)
     return RunRecord(
         setup=setup,
         t=original["t"][cut] + dt,
         planned_waist=original["waist"][cut],
         waist=waist[cut],
-        soles=soles[cut],
         ref_zmp=ref_zmp[cut],
         ref_com=ref_com[cut],
         cop=cop[cut],
@@ -220,6 +230,9 @@ def simulate(model: Model, sc, setup: RunSetup, progress: bool = False, record_b
         obstacles=sc.obstacles,
         body_names=body_names,
         body_poses=body_poses,
+        commands=commands[cut] if commands is not None else None,
+        initial_q=np.asarray(q0),
+        actuated_joints=list(rp.actuated_joints),
     )
 
 

@@ -32,7 +32,6 @@ class Sample:
     waist: np.ndarray  # (x, y, yaw)
     waist_height: float
     tilt: float
-    soles: np.ndarray  # (2, 3): right, left (x, y, yaw)
     cop: np.ndarray | None  # raw centre of pressure on z = 0
     hull: np.ndarray | None  # (m, 2) support polygon, counter-clockwise
     obstacle_contacts: frozenset  # names of obstacles touched now
@@ -40,39 +39,49 @@ class Sample:
 
 
 class Probe:
-    """Reads one Sample from a RobotPlant's current state."""
+    """Reads one Sample from a RobotPlant's current state.
+
+    Called every tick, so it touches as few Drake objects as it can: the
+    plant's sampled contact results (no extra contact solve) and the cached
+    waist pose; sole poses only when asked.
+    """
 
     def __init__(self, rp):
         self.rp = rp
         self.plant = rp.plant
         self.waist = rp.plant.GetBodyByName("WAIST", rp.robot)
-        self.world = rp.plant.world_frame()
-        self._robot_bodies = {int(i) for i in rp.plant.GetBodyIndices(rp.robot)}
+        self._world = int(rp.plant.world_body().index())
+        self._obstacles = int(rp.obstacle_body.index()) if rp.obstacle_body is not None else -1
         self._foot_of = {int(b.index()): side for side, b in enumerate(rp.contact_bodies)}
+        self._port = rp.plant.get_contact_results_output_port()
+
+    def soles(self) -> np.ndarray:
+        """(2, 3): right and left sole frames' (x, y, yaw)."""
+        ctx = self.rp.plant_context
+        return np.array([se2_of(f.CalcPoseInWorld(ctx)) for f in self.rp.sole_frames])
 
     def read(self) -> Sample:
         ctx = self.rp.plant_context
         x_w = self.plant.EvalBodyPoseInWorld(ctx, self.waist)
         r = x_w.rotation().matrix()
-        soles = np.array([se2_of(f.CalcPoseInWorld(ctx)) for f in self.rp.sole_frames])
-        contacts = self.plant.get_contact_results_output_port().Eval(ctx)
+        p = x_w.translation()
+        contacts = self._port.Eval(ctx)
         pts, forces, touched = [], [], set()
         feet = np.zeros((2, 3))
         for i in range(contacts.num_point_pair_contacts()):
             info = contacts.point_pair_contact_info(i)
-            pair = info.point_pair()
-            ob = self.rp.obstacle_ids.get(pair.id_A) or self.rp.obstacle_ids.get(pair.id_B)
-            if ob is not None:
-                touched.add(ob)
+            a, b = int(info.bodyA_index()), int(info.bodyB_index())
+            if self._obstacles in (a, b):
+                pair = info.point_pair()
+                touched.add(self.rp.obstacle_ids.get(pair.id_A) or self.rp.obstacle_ids.get(pair.id_B))
                 continue
-            if pair.id_A not in self.rp.ground_ids and pair.id_B not in self.rp.ground_ids:
+            if a != self._world and b != self._world:
                 continue
             # contact_force() acts on body B; flip it when B is the ground.
             f = info.contact_force()
-            body = int(info.bodyB_index())
-            if body not in self._robot_bodies:
-                f, body = -f, int(info.bodyA_index())
-            side = self._foot_of.get(body)
+            if b == self._world:
+                f, b = -f, a
+            side = self._foot_of.get(b)
             if side is not None:
                 feet[side] += f
             pts.append(info.contact_point())
@@ -83,10 +92,9 @@ class Probe:
             if z is not None:
                 cop, _, hull = z
         return Sample(
-            waist=se2_of(x_w),
-            waist_height=float(x_w.translation()[2]),
+            waist=np.array([p[0], p[1], math.atan2(r[1, 0], r[0, 0])]),
+            waist_height=float(p[2]),
             tilt=float(math.acos(max(-1.0, min(1.0, r[2, 2])))),
-            soles=soles,
             cop=cop,
             hull=hull,
             obstacle_contacts=frozenset(touched),

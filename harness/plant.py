@@ -79,6 +79,9 @@ class RobotPlant:
     n_actuators: int = 0
     ground_ids: set = field(default_factory=set)
     obstacle_ids: dict = field(default_factory=dict)
+    #: A body welded to the world that carries every obstacle's geometry, so
+    #: a contact's body index tells obstacle from ground.
+    obstacle_body: object = None
     #: Sole frames (right, left) whose pose is the footprint: the pads under a bush.
     sole_frames: tuple = ()
     #: Bodies carrying each foot's contact spheres (right, left).
@@ -253,12 +256,17 @@ def build_robot_plant(urdf=HRP2_URDF, options: PlantOptions | None = None, drift
         ground_mu = _combined_mu_partner(mu, SOLE_MU)
         gid = plant.RegisterCollisionGeometry(plant.world_body(), _ground_pose(drift.slope_deg), HalfSpace(), "ground", _contact_props(ground_mu))
         ground_ids.add(gid)
+    obstacle_body = None
+    if obstacles:
+        scene = plant.AddModelInstance("scene")
+        obstacle_body = plant.AddRigidBody("obstacles", scene, SpatialInertia.SolidBoxWithMass(1.0, 0.1, 0.1, 0.1))
+        plant.WeldFrames(plant.world_frame(), obstacle_body.body_frame())
     for ob in obstacles:
         cx, cy = ob["center"]
         sx, sy, sz = ob["size"]
         pose = RigidTransform(RollPitchYaw(0.0, 0.0, ob.get("yaw", 0.0)), [cx, cy, sz / 2])
-        gid = plant.RegisterCollisionGeometry(plant.world_body(), pose, Box(sx, sy, sz), f"obstacle_{ob['name']}", _contact_props(SOLE_MU))
-        plant.RegisterVisualGeometry(plant.world_body(), pose, Box(sx, sy, sz), f"obstacle_{ob['name']}_visual", np.array([0.6, 0.4, 0.2, 1.0]))
+        gid = plant.RegisterCollisionGeometry(obstacle_body, pose, Box(sx, sy, sz), f"obstacle_{ob['name']}", _contact_props(SOLE_MU))
+        plant.RegisterVisualGeometry(obstacle_body, pose, Box(sx, sy, sz), f"obstacle_{ob['name']}_visual", np.array([0.6, 0.4, 0.2, 1.0]))
         obstacle_ids[gid] = ob["name"]
 
     pads = {}
@@ -312,7 +320,7 @@ def build_robot_plant(urdf=HRP2_URDF, options: PlantOptions | None = None, drift
         gains = np.array([1.0 + drift.joint_scale_errors.get(n, 0.0) for n in actuated])
     contact_bodies = tuple(pads[s] if s in pads else plant.GetBodyByName(f"{s}_LINK5", robot) for s in ("RLEG", "LLEG"))
     rp = RobotPlant(
-        diagram, plant, robot, simulator, options, drift, actuated, len(actuated) + n_bush, ground_ids, obstacle_ids, soles, contact_bodies, offsets, gains
+        diagram, plant, robot, simulator, options, drift, actuated, len(actuated) + n_bush, ground_ids, obstacle_ids, obstacle_body, soles, contact_bodies, offsets, gains
     )
     ctx = rp.plant_context
     for link, err in drift.mass_errors.items():
