@@ -18,9 +18,11 @@ $(UV):
 
 setup: .venv/.synced
 
-# The main job: load the model in Drake and in Rust and print its summary.
+# The main job: check the model, then walk the paper scenario open loop in
+# Drake with its drift set; results in out/paper/open-loop.
 run: setup
 	$(PY) -m harness model-check
+	$(PY) -m harness run --scenario paper --mode open-loop --out out/paper/open-loop
 
 test: setup test-rust test-python
 

@@ -79,6 +79,24 @@ def test_metrics_json_and_outputs(tmp_path):
     for f in ("drift.png", "path.png", "run.rrd"):
         assert (out / f).stat().st_size > 1000, f
     assert (out / "drift.png").read_bytes()[:4] == b"\x89PNG"
+    _check_recording(out / "run.rrd")
+
+
+def _check_recording(path):
+    """The recording loads in rerun's own reader and holds every entity the issue lists."""
+    import shutil
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    exe = shutil.which("rerun", path=str(Path(sys.executable).parent))
+    assert exe, "the rerun CLI ships with rerun-sdk"
+    assert subprocess.run([exe, "rrd", "verify", str(path)], capture_output=True, timeout=120).returncode == 0
+    dump = subprocess.run([exe, "rrd", "print", str(path)], capture_output=True, text=True, timeout=120).stdout
+    for entity in ["/robot/WAIST", "/robot/LLEG_LINK5", "/plan/footsteps", "/actual/footprints", "/reference/com",
+                   "/reference/zmp", "/measured/zmp", "/measured/support_polygon", "/series/drift_xy_m",
+                   "/series/zmp_margin_m"]:
+        assert entity in dump, entity
 
 
 def test_measured_zmp_of_a_standing_robot_is_its_com_projection(model, half_sitting):
