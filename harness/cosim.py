@@ -19,13 +19,16 @@ import numpy as np
 
 from harness import HRP2_HALF_SITTING, HRP2_URDF
 from harness._core import Controller, Model, polygon_margin
-from harness.disturbances import PlantDrift, ScenarioConfigError, parse_plant
+from harness.config import ScenarioConfigError
+from harness.disturbances import PlantDrift, parse_plant
+from harness.mocap import MocapConfig, MotionCapture, parse_mocap
 from harness.measure import Probe, fallen
 from harness.sensors import AnkleForceSensors
 from harness.plant import PlantOptions, build_robot_plant, set_configuration
 from harness import scenarios
 
-MODES = ("open-loop",)
+MODES = ("open-loop", "naive", "corrected")
+VALIDATORS = ("full", "paper")
 #: The measured CoP is a moving average over this many ticks: impacts make it jumpy.
 ZMP_FILTER_TICKS = 5
 #: Ticks after landing at which a footprint is read (mid double support).
@@ -43,6 +46,9 @@ class RunSetup:
     plant_dt: float
     drift: PlantDrift
     plant_label: str
+    mocap: MocapConfig = field(default_factory=MocapConfig)
+    #: The scenario's [controller] table (checked by the Rust controller).
+    controller: dict = field(default_factory=dict)
 
 
 @dataclass
@@ -75,22 +81,25 @@ class RunRecord:
     commands: np.ndarray | None = None  # (n, 2, n_joints) targets and velocities, when kept
     actuated_joints: list = field(default_factory=list)  # the commands' joint order
     initial_q: np.ndarray | None = None
-    corrections: list = field(default_factory=list)
+    corrections: list = field(default_factory=list)  # the controller's decision log
+    naive_offset: np.ndarray | None = None  # (n, 3) naive mode's CoM/yaw offset
 
 
-def load_drift(scenario_path: Path, plant_label: str, model: Model) -> PlantDrift:
+def load_drift(tables: dict, plant_label: str, model: Model) -> PlantDrift:
     """The scenario's [plant] drift set, or none with plant_label 'nominal'."""
     if plant_label == "nominal":
         return PlantDrift()
     if plant_label != "scenario":
         raise ScenarioConfigError(f"--plant {plant_label!r}: expected 'scenario' or 'nominal'")
-    with open(scenario_path, "rb") as f:
-        table = tomllib.load(f).get("plant", {})
-    return parse_plant(table, model.joint_names, model.body_names)
+    return parse_plant(tables.get("plant", {}), model.joint_names, model.body_names)
 
 
-def prepare(scenario: str, mode: str = "open-loop", plant_label: str = "scenario", seed: int = 0, plant_dt: float = 0.005):
-    """Validates everything before any simulation; raises ValueError subclasses naming the problem."""
+def prepare(scenario: str, mode: str = "open-loop", plant_label: str = "scenario", seed: int = 0, plant_dt: float = 0.005, validator: str | None = None, overrides: dict | None = None):
+    """Validates everything before any simulation; raises ValueError subclasses naming the problem.
+
+    `overrides` replaces keys of the scenario's tables by dotted key
+    (e.g. {"mocap.dropout": 0.3}); `validator` overrides controller.validator.
+    """
     if mode not in MODES:
         raise ValueError(f"mode {mode!r} is not one of {', '.join(MODES)}")
     if not (math.isfinite(plant_dt) and 0 < plant_dt <= 0.005):
@@ -103,8 +112,33 @@ def prepare(scenario: str, mode: str = "open-loop", plant_label: str = "scenario
     path = scenarios.resolve(scenario)
     sc = scenarios.load(str(path), model)
     sc.plan()  # an unplannable walk fails here, with the planner's reason
-    drift = load_drift(path, plant_label, model)
-    return model, sc, RunSetup(path, sc.name, mode, seed, plant_dt, drift, plant_label)
+    with open(path, "rb") as f:
+        tables = tomllib.load(f)
+    for key, value in (overrides or {}).items():
+        _set_dotted(tables, key, value)
+    drift = load_drift(tables, plant_label, model)
+    mocap = parse_mocap(tables.get("mocap", {}))
+    controller = dict(tables.get("controller", {}))
+    if validator is not None:
+        if validator not in VALIDATORS:
+            raise ValueError(f"--validator {validator!r} is not one of {', '.join(VALIDATORS)}")
+        controller["validator"] = validator
+    # The Rust controller checks the [controller] keys; build one now so a
+    # bad key fails before any simulation.
+    Controller(model, sc, model.load_posture(str(HRP2_HALF_SITTING)), list(model.joint_names), mode, controller)
+    return model, sc, RunSetup(path, sc.name, mode, seed, plant_dt, drift, plant_label, mocap, controller)
+
+
+def _set_dotted(tables: dict, key: str, value) -> None:
+    parts = key.split(".")
+    if len(parts) < 2 or parts[0] not in ("plant", "mocap", "controller"):
+        raise ScenarioConfigError(f"override key {key!r} must start with plant., mocap. or controller.")
+    node = tables
+    for part in parts[:-1]:
+        node = node.setdefault(part, {})
+        if not isinstance(node, dict):
+            raise ScenarioConfigError(f"override key {key!r}: {part} is not a table")
+    node[parts[-1]] = value
 
 
 def simulate(model: Model, sc, setup: RunSetup, progress: bool = False, record_bodies: bool = True, initial_offset=None, keep_commands: bool = False, force_sensing: bool = True, until_s: float | None = None) -> RunRecord:
@@ -117,7 +151,9 @@ def simulate(model: Model, sc, setup: RunSetup, progress: bool = False, record_b
     """
     posture = model.load_posture(str(HRP2_HALF_SITTING))
     rp = build_robot_plant(HRP2_URDF, PlantOptions(time_step=setup.plant_dt), setup.drift, sc.obstacles)
-    ctrl = Controller(model, sc, posture, rp.actuated_joints)
+    ctrl = Controller(model, sc, posture, rp.actuated_joints, setup.mode, setup.controller)
+    mocap = MotionCapture(setup.mocap, setup.seed, 0.005)
+    uses_mocap = setup.mode != "open-loop"
     plan = ctrl.plan()
     original = plan.arrays()
     dt = ctrl.dt
@@ -143,6 +179,7 @@ def simulate(model: Model, sc, setup: RunSetup, progress: bool = False, record_b
     support = np.empty(n, dtype=int)
     status, active = [], np.zeros(n, dtype=int)
     foot_dz = np.zeros(n)
+    naive = np.zeros((n, 3))
     tick_us = np.empty(n)
     landings, contacts, body_poses = [], [], []
     recent = deque(maxlen=ZMP_FILTER_TICKS)  # raw CoPs of the last ticks
@@ -155,7 +192,8 @@ def simulate(model: Model, sc, setup: RunSetup, progress: bool = False, record_b
     wall0 = time.perf_counter()
     for k in range(n):
         t0 = time.perf_counter_ns()
-        out = ctrl.tick(force_sensors.read(sample.foot_forces) if force_sensing else None)
+        estimate = mocap.observe(k * dt, sample.waist)
+        out = ctrl.tick(force_sensors.read(sample.foot_forces) if force_sensing else None, estimate if uses_mocap else None)
         tick_us[k] = (time.perf_counter_ns() - t0) / 1e3
         rp.command(out["targets"], out["velocities"])
         if commands is not None:
@@ -171,6 +209,7 @@ def simulate(model: Model, sc, setup: RunSetup, progress: bool = False, record_b
         status.append(out["status"])
         active[k] = out["active_limits"]
         foot_dz[k] = out["foot_dz"]
+        naive[k] = out["naive_offset"]
         if s.cop is not None:
             recent.append(s.cop)
             c = cop[k] = (sum(x[0] for x in recent) / len(recent), sum(x[1] for x in recent) / len(recent))
@@ -233,6 +272,8 @@ def simulate(model: Model, sc, setup: RunSetup, progress: bool = False, record_b
         commands=commands[cut] if commands is not None else None,
         initial_q=np.asarray(q0),
         actuated_joints=list(rp.actuated_joints),
+        corrections=ctrl.decisions(),
+        naive_offset=naive[cut],
     )
 
 

@@ -28,12 +28,9 @@ the controller never sees them. Every key is checked, and a bad one raises
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
-
-class ScenarioConfigError(ValueError):
-    """A scenario table the harness reads has a bad key or value."""
+from harness.config import ScenarioConfigError, number as _number, only as _only, table as _table, vector as _vector
 
 
 @dataclass(frozen=True)
@@ -87,32 +84,6 @@ class PlantDrift:
         out += [f"{b} mass ×{m.scale}, CoM +{list(m.com_shift)} m" for b, m in self.mass_errors.items()]
         out += [f"push {list(p.force)} N on {p.link} at {p.time} s for {p.duration} s" for p in self.pushes]
         return out or ["none (nominal plant)"]
-
-
-def _number(where: str, v, lo=-math.inf, hi=math.inf, lo_open=False) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-        raise ScenarioConfigError(f"{where} = {v!r} must be a finite number")
-    if v < lo or v > hi or (lo_open and v == lo):
-        raise ScenarioConfigError(f"{where} = {v} is out of range ({'(' if lo_open else '['}{lo}, {hi}])")
-    return float(v)
-
-
-def _vector(where: str, v, n: int, **kw) -> tuple[float, ...]:
-    if not isinstance(v, list) or len(v) != n:
-        raise ScenarioConfigError(f"{where} = {v!r} must be a list of {n} numbers")
-    return tuple(_number(f"{where}[{i}]", x, **kw) for i, x in enumerate(v))
-
-
-def _table(where: str, v) -> dict:
-    if not isinstance(v, dict):
-        raise ScenarioConfigError(f"{where} must be a table, got {v!r}")
-    return v
-
-
-def _only(where: str, table: dict, allowed) -> None:
-    for k in table:
-        if k not in allowed:
-            raise ScenarioConfigError(f"unknown key {where}.{k} (allowed: {', '.join(allowed)})")
 
 
 def parse_plant(table: dict, joint_names: list[str], link_names: list[str]) -> PlantDrift:

@@ -8,6 +8,7 @@
 //! normal forces (for the foot force control) and, in closed loop, the
 //! motion-capture waist estimate.
 
+use crate::correction::{CorrectionLoop, CorrectionSettings, Decision};
 use crate::ik::{IkError, IkResult, IkSettings, IkTargets, InverseGeometry};
 use crate::model::RobotModel;
 use crate::plan::{TickReference, WalkingPlan};
@@ -21,6 +22,32 @@ use thiserror::Error;
 pub struct Measurements {
     /// Normal force on each sole, [right, left], N; `None` with no sensors.
     pub foot_normal_forces: Option<[f64; 2]>,
+    /// The latest motion-capture estimate of the waist: (time it was
+    /// measured, pose in the world); `None` when there is none.
+    pub waist_estimate: Option<(f64, Se2)>,
+}
+
+/// How the controller uses motion capture.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Mode {
+    /// Ignores it: the plan is executed as planned.
+    OpenLoop,
+    /// The mobile-robot scheme of the paper's Fig. 2: the CoM and waist yaw
+    /// targets get gain·(planned − estimated), low-pass filtered with
+    /// `time_constant`; the footsteps stay as planned.
+    Naive { gain: f64, time_constant: f64 },
+    /// The paper's scheme (§IV): bounded SE(2) corrections of the footsteps.
+    Corrected(CorrectionSettings),
+}
+
+impl Mode {
+    pub fn name(&self) -> &'static str {
+        match self {
+            Mode::OpenLoop => "open-loop",
+            Mode::Naive { .. } => "naive",
+            Mode::Corrected(_) => "corrected",
+        }
+    }
 }
 
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -47,6 +74,10 @@ pub struct TickOutput {
     pub velocities: Vec<f64>,
     /// The foot force control's sole height offset z_R − z_L, m.
     pub foot_height_offset: f64,
+    /// The correction decision logged at this tick, if any.
+    pub decision: Option<Decision>,
+    /// The naive mode's current CoM/yaw offset (x, y, yaw).
+    pub naive_offset: [f64; 3],
 }
 
 pub struct Controller {
@@ -57,23 +88,40 @@ pub struct Controller {
     /// actuator k drives model joint `order[k]`.
     order: Vec<usize>,
     foot_force: FootForceControl,
+    mode: Mode,
+    correction: Option<CorrectionLoop>,
+    naive: [f64; 3],
 }
 
 impl Controller {
     /// Starts in `posture` placed on the plan's initial stance. `actuated`
     /// names the joints in the order the plant takes its targets.
-    pub fn new(model: RobotModel, plan: WalkingPlan, posture: &[f64], stance: &StanceGeometry, actuated: &[String], ik: IkSettings, foot_force: FootForceSettings) -> Result<Self, ControllerError> {
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(model: RobotModel, plan: WalkingPlan, posture: &[f64], stance: &StanceGeometry, actuated: &[String], ik: IkSettings, foot_force: FootForceSettings, mode: Mode) -> Result<Self, ControllerError> {
         if (plan.gait.dt - ik.dt).abs() > 1e-12 {
             return Err(ControllerError::PeriodMismatch { plan: plan.gait.dt, ik: ik.dt });
         }
         let order = actuated.iter().map(|n| model.joint(n).map_err(|_| ControllerError::UnknownJoint(n.clone()))).collect::<Result<Vec<_>, _>>()?;
         let ik = InverseGeometry::new(model, posture, ik)?;
         let q = stance.place(posture, &plan.start_stance());
-        Ok(Controller { plan, ik, q, tick: 0, order, foot_force: FootForceControl::new(foot_force) })
+        let correction = match mode {
+            Mode::Corrected(s) => Some(CorrectionLoop::new(plan.clone(), s)),
+            _ => None,
+        };
+        Ok(Controller { plan, ik, q, tick: 0, order, foot_force: FootForceControl::new(foot_force), mode, correction, naive: [0.0; 3] })
     }
 
     pub fn plan(&self) -> &WalkingPlan {
         &self.plan
+    }
+
+    pub fn mode(&self) -> &Mode {
+        &self.mode
+    }
+
+    /// Every correction decision so far (corrected mode; empty otherwise).
+    pub fn decisions(&self) -> &[Decision] {
+        self.correction.as_ref().map_or(&[], |c| &c.log)
     }
 
     pub fn model(&self) -> &RobotModel {
@@ -112,8 +160,34 @@ impl Controller {
                 return Err(ControllerError::NonFiniteMeasurement { what: "foot normal force" });
             }
         }
+        if let Some((tm, x)) = measured.waist_estimate {
+            if !(tm.is_finite() && x.is_finite()) {
+                return Err(ControllerError::NonFiniteMeasurement { what: "waist estimate" });
+            }
+        }
         let t = self.time().min(self.plan.duration);
-        let reference = self.plan.sample(t);
+        let mut decision = None;
+        if let Some(corr) = self.correction.as_mut() {
+            let (new_plan, d) = corr.tick(t, &self.plan, measured.waist_estimate);
+            if let Some(p) = new_plan {
+                self.plan = p;
+            }
+            decision = d;
+        }
+        let mut reference = self.plan.sample(t);
+        if let Mode::Naive { gain, time_constant } = self.mode {
+            if let Some((tm, x_hat)) = measured.waist_estimate {
+                let x = self.plan.waist_pose(tm);
+                let target = [gain * (x.x - x_hat.x), gain * (x.y - x_hat.y), gain * crate::se2::wrap_angle(x.theta - x_hat.theta)];
+                let a = (self.plan.gait.dt / time_constant).min(1.0);
+                for (u, g) in self.naive.iter_mut().zip(target) {
+                    *u += a * (g - *u);
+                }
+            }
+            reference.com.x += self.naive[0];
+            reference.com.y += self.naive[1];
+            reference.waist_yaw += self.naive[2];
+        }
         let dz = self.foot_force.update(&reference, measured.foot_normal_forces, self.plan.gait.dt);
         let mut feet = [reference.feet[0].pose, reference.feet[1].pose];
         feet[0].translation.z += dz / 2.0;
@@ -126,9 +200,12 @@ impl Controller {
         };
         let ik = self.ik.solve(&self.q, &targets)?;
         self.q.clone_from(&ik.q);
+        if let Some(corr) = self.correction.as_mut() {
+            corr.record_own_waist(t, Se2::from_se3(&RobotModel::base_pose(&self.q)));
+        }
         self.tick += 1;
         let targets = self.in_actuator_order(&ik.joint_targets);
         let velocities = self.in_actuator_order(&ik.joint_velocities);
-        Ok(TickOutput { planned_waist: self.plan.waist_of(&reference), reference, ik, targets, velocities, foot_height_offset: dz })
+        Ok(TickOutput { planned_waist: self.plan.waist_of(&reference), reference, ik, targets, velocities, foot_height_offset: dz, decision, naive_offset: self.naive })
     }
 }

@@ -5,6 +5,7 @@
 //! turns each tick's targets into joint targets.
 
 pub mod controller;
+pub mod correction;
 pub mod cubic;
 pub mod error;
 pub mod footstep;

@@ -2,8 +2,8 @@
 //! closed form of the paper's Eq. 5:
 //!   c(t) = cosh(ω τ)·V_k + sinh(ω τ)·W_k + r_k(t),  τ = t − t_k,
 //! with r_k = z_k the ZMP itself on each linear piece (r'' = 0 solves
-//! c'' = ω²(c − z)). Eq. 6 adds polynomial corrections Δ(t) on top; see
-//! [`ComTrajectory`].
+//! c'' = ω²(c − z)). Eq. 6 adds a polynomial correction Δ(t) on top when
+//! the footsteps are corrected; see [`ComTrajectory`].
 //!
 //! V_k, W_k come from two stable sweeps instead of a forward shooting that
 //! would amplify rounding by e^{ωT}: the divergent component ξ = c + ċ/ω is
@@ -115,11 +115,30 @@ impl LipmSegment {
     }
 }
 
-/// Eq. 6: the LIPM solution plus the added cubic corrections Δ(t).
+/// A correction's CoM transition: from the trajectory in force before it to
+/// the LIPM of the corrected footsteps, over [t1, t2].
+#[derive(Clone, Debug)]
+pub struct ComTransition {
+    pub t1: f64,
+    pub t2: f64,
+    pub previous: ComTrajectory,
+}
+
+/// Eq. 6: c(t) = c_LIPM(t) + Δ(t).
+///
+/// `lipm` solves the current (corrected) footsteps. During a correction's
+/// transition, Δ(t) = (1 − b(s))·(c_prev(t) − c_LIPM(t)) with b the Eq. 7
+/// cubic 3s² − 2s³ on [t1, t2]: Δ and Δ' match the previous trajectory at t1
+/// (no jump), and Δ = Δ' = 0 at t2. For a pure translation δ of the future
+/// footsteps, once the past's influence on the LIPM has decayed (e^{−ωt}),
+/// c_prev − c_LIPM = −δ and c = c_prev + b(s)·δ: exactly the paper's
+/// Δ(t1) = Δ'(t1) = Δ'(t2) = 0, Δ(t2) = δ added to the old solution. Solving
+/// the corrected footsteps instead of adding a constant keeps the CoM on the
+/// new path after a yaw correction, which a translation alone would not.
 #[derive(Clone, Debug)]
 pub struct ComTrajectory {
     pub lipm: LipmSolution,
-    pub corrections: Vec<CubicBlend>,
+    pub transition: Option<Box<ComTransition>>,
     /// The LIPM's constant height, held from `settle_time` on.
     pub height: f64,
     /// Height at t = 0 (the posture's), reached `height` by a quintic while
@@ -141,14 +160,28 @@ impl ComTrajectory {
 
     /// (c, ċ, c̈) in the plane.
     pub fn eval(&self, t: f64) -> (Vector2<f64>, Vector2<f64>, Vector2<f64>) {
-        let (mut c, mut cd, mut cdd) = self.lipm.eval(t);
-        for corr in &self.corrections {
-            let (d, dd, ddd) = corr.eval(t);
-            c += d;
-            cd += dd;
-            cdd += ddd;
+        let (c, cd, cdd) = self.lipm.eval(t);
+        let (d, dd, ddd) = self.delta(t);
+        (c + d, cd + dd, cdd + ddd)
+    }
+
+    /// Eq. 6's Δ(t) and its two derivatives (zero outside a transition).
+    pub fn delta(&self, t: f64) -> (Vector2<f64>, Vector2<f64>, Vector2<f64>) {
+        let z = Vector2::zeros();
+        let Some(tr) = &self.transition else { return (z, z, z) };
+        if t >= tr.t2 {
+            return (z, z, z);
         }
-        (c, cd, cdd)
+        let (cp, cdp, cddp) = tr.previous.eval(t);
+        let (cn, cdn, cddn) = self.lipm.eval(t);
+        let (e, ed, edd) = (cp - cn, cdp - cdn, cddp - cddn);
+        if t <= tr.t1 {
+            return (e, ed, edd);
+        }
+        let blend = CubicBlend::new(tr.t1, tr.t2, Vector2::new(1.0, 0.0));
+        let (b, db, ddb) = blend.eval(t);
+        let (b, db, ddb) = (b.x, db.x, ddb.x);
+        (e * (1.0 - b), ed * (1.0 - b) - e * db, edd * (1.0 - b) - ed * (2.0 * db) - e * ddb)
     }
 }
 

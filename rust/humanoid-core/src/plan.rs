@@ -1,10 +1,9 @@
 //! The reference walk: footsteps → ZMP polyline → LIPM CoM, swing feet,
 //! waist yaw and support phases, sampled at every control tick.
 
-use crate::cubic::CubicBlend;
 use crate::footstep::{validate_sequence, Footstep, ReachLimits, Side, SoleShape, StepError};
 use crate::gait::{GaitError, GaitParams};
-use crate::lipm::{ComTrajectory, LipmSolution, ZmpPolyline};
+use crate::lipm::{ComTrajectory, ComTransition, LipmSolution, ZmpPolyline};
 use crate::se2::{wrap_angle, Se2};
 use crate::swing::{FootState, SwingTrajectory};
 use nalgebra::{Vector2, Vector3};
@@ -129,7 +128,7 @@ impl WalkingPlan {
         if settle_time == 0.0 && (start_height - gait.com_height).abs() > 1e-9 {
             return Err(PlanError::HeightChangeNeedsStanding { from: start_height, to: gait.com_height });
         }
-        let com = ComTrajectory { lipm, corrections: Vec::new(), height: gait.com_height, start_height, settle_time };
+        let com = ComTrajectory { lipm, transition: None, height: gait.com_height, start_height, settle_time };
         Ok(WalkingPlan { gait, footsteps, phases, com, waist_to_com, duration: t })
     }
 
@@ -204,8 +203,25 @@ impl WalkingPlan {
         }
     }
 
-    pub fn add_com_correction(&mut self, c: CubicBlend) {
-        self.com.corrections.push(c);
+    /// The same walk with `footsteps[from..]` moved to `poses`: the ZMP and
+    /// LIPM are solved again for the new footsteps (same timing), and the
+    /// CoM passes from this plan's trajectory to the new one over [t1, t2]
+    /// (see [`ComTrajectory`]). Fails, naming the step, if a new footstep is
+    /// out of reach or its sole would overlap the other.
+    pub fn with_footsteps_from(&self, from: usize, poses: &[Se2], t1: f64, t2: f64) -> Result<WalkingPlan, PlanError> {
+        let mut steps = self.footsteps.clone();
+        for (s, p) in steps[from..].iter_mut().zip(poses) {
+            s.pose = *p;
+        }
+        let mut plan = WalkingPlan::new(steps, self.gait, self.com.lipm.zmp.points[0], self.com.start_height, self.waist_to_com)?;
+        let mut previous = self.com.clone();
+        // A finished transition is never evaluated again: drop it so chains of
+        // corrections do not nest.
+        if previous.transition.as_ref().is_some_and(|tr| t1 >= tr.t2) {
+            previous.transition = None;
+        }
+        plan.com.transition = Some(Box::new(ComTransition { t1, t2, previous }));
+        Ok(plan)
     }
 }
 

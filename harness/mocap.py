@@ -1,0 +1,104 @@
+"""Simulated motion capture: the controller's estimate x̂ of the waist SE(2) pose.
+
+Built from the plant's true waist pose with seeded faults, from a scenario's
+`[mocap]` table (every key optional; the defaults are the realistic ones):
+
+    [mocap]
+    sigma_xy = 0.01          # m, Gaussian noise on x and y (1σ)
+    sigma_yaw = 0.01         # rad, on the yaw
+    dropout = 0.10           # probability that a sample is missing
+    outlier_rate = 0.02      # probability that a sample is aberrant ...
+    outlier_magnitude = 0.3  # ... off by this much (m in a random direction, and ±rad in yaw)
+    latency = 0.02           # s between the pose and its estimate reaching the controller
+    blackout = [12.0, 14.0]  # no estimate at all over this window (s); absent by default
+    enabled = true           # false: no estimates (open loop never uses them)
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+from harness.config import ScenarioConfigError, number as _number, only as _only, table as _table
+
+
+@dataclass(frozen=True)
+class MocapConfig:
+    sigma_xy: float = 0.01
+    sigma_yaw: float = 0.01
+    dropout: float = 0.10
+    outlier_rate: float = 0.02
+    outlier_magnitude: float = 0.3
+    latency: float = 0.02
+    blackout: tuple[float, float] | None = None
+    enabled: bool = True
+
+    @staticmethod
+    def perfect() -> "MocapConfig":
+        return MocapConfig(sigma_xy=0.0, sigma_yaw=0.0, dropout=0.0, outlier_rate=0.0, latency=0.0)
+
+
+def parse_mocap(table: dict) -> MocapConfig:
+    t = _table("mocap", table)
+    fields = list(MocapConfig.__dataclass_fields__)
+    _only("mocap", t, fields)
+    kw = {}
+    for k in ("sigma_xy", "sigma_yaw", "outlier_magnitude"):
+        if k in t:
+            kw[k] = _number(f"mocap.{k}", t[k], 0.0, 5.0)
+    for k in ("dropout", "outlier_rate"):
+        if k in t:
+            kw[k] = _number(f"mocap.{k}", t[k], 0.0, 1.0)
+    if "latency" in t:
+        kw["latency"] = _number("mocap.latency", t["latency"], 0.0, 1.0)
+    if "blackout" in t:
+        b = t["blackout"]
+        if not (isinstance(b, list) and len(b) == 2):
+            raise ScenarioConfigError(f"mocap.blackout = {b!r} must be [start, end] in seconds")
+        t0, t1 = (_number(f"mocap.blackout[{i}]", x, 0.0) for i, x in enumerate(b))
+        if t1 <= t0:
+            raise ScenarioConfigError(f"mocap.blackout = {b!r}: the end must come after the start")
+        kw["blackout"] = (t0, t1)
+    if "enabled" in t:
+        if not isinstance(t["enabled"], bool):
+            raise ScenarioConfigError(f"mocap.enabled = {t['enabled']!r} must be true or false")
+        kw["enabled"] = t["enabled"]
+    return MocapConfig(**kw)
+
+
+class MotionCapture:
+    """One estimate per control tick, or None.
+
+    `observe(t, pose)` takes the true waist pose at tick time t; the estimate
+    returned is of the pose `latency` earlier, with its measurement time.
+    """
+
+    def __init__(self, config: MocapConfig, seed: int, dt: float):
+        self.c = config
+        self.rng = np.random.default_rng([seed, 0x3C0])
+        self.delay = int(round(config.latency / dt))
+        self.history = deque(maxlen=self.delay + 1)
+
+    def observe(self, t: float, pose: np.ndarray):
+        c = self.c
+        self.history.append((t, np.asarray(pose, dtype=float)))
+        # Draw every random number every tick, so one fault's setting does
+        # not shift the others' sequences between runs.
+        u_drop, u_out = self.rng.random(2)
+        noise = self.rng.normal(0.0, 1.0, 3)
+        direction, sign = self.rng.random() * 2 * math.pi, self.rng.choice([-1.0, 1.0])
+        if not c.enabled or len(self.history) <= self.delay:
+            return None
+        t_meas, true = self.history[0]
+        if c.blackout is not None and c.blackout[0] <= t_meas < c.blackout[1]:
+            return None
+        if u_drop < c.dropout:
+            return None
+        est = true + noise * (c.sigma_xy, c.sigma_xy, c.sigma_yaw)
+        if u_out < c.outlier_rate:
+            m = c.outlier_magnitude
+            est = est + (m * math.cos(direction), m * math.sin(direction), sign * m)
+        return (t_meas, float(est[0]), float(est[1]), math.remainder(float(est[2]), 2 * math.pi))

@@ -1,0 +1,369 @@
+//! The paper's closed-loop correction (§IV, Algorithm 1): at a double
+//! support, at most once per two steps, the SE(2) error between the planned
+//! and the estimated waist pose rewrites every future footstep, and the CoM
+//! and swing feet are reshaped to follow.
+//!
+//! Frames. Three frames are in play:
+//! - the world, where the plan was made and motion capture measures x̂;
+//! - the controller's own frame, in which it executes its plan open loop.
+//!   The real robot is that frame moved by an unknown drift D: real = D·own;
+//! - the robot's waist frame at the estimate, where forward and lateral mean
+//!   something.
+//!
+//! The paper's error is δx = x·x̂⁻¹ (x the planned waist pose, world). We
+//! bound it in the waist frame: e = x̂⁻¹·x, whose (x, y, θ) are the forward,
+//! lateral and yaw errors; δx = x̂·e·x̂⁻¹. With e_b the bounded e, the robot
+//! should head for x_b = x̂·e_b, i.e. the rest of the original path moved by
+//! G = x_b·x⁻¹ (G = I when nothing is clipped). In the controller's frame,
+//! with w its own planned waist at the estimate's time (D = x̂·w⁻¹), the
+//! future footsteps become
+//!
+//!   s_own = D⁻¹·G·s = w·e_b·x⁻¹·s    for every original future footstep s.
+//!
+//! Before any correction w = x and this is s ← δx·s of the paper, with δx
+//! bounded. After earlier corrections it stays exact, where composing the
+//! paper's δx on the already corrected footsteps would count them twice.
+//!
+//! Which waist. w is the controller's own waist, the base of its own
+//! configuration, not the pose the plan derives from the CoM: while walking
+//! the two differ by several millimetres, in phase with the gait, and that
+//! difference would be read as drift. The original plan's own waist is
+//! C⁻¹·w, C being the correction map in force (own ← original).
+//!
+//! Filtering (beyond the paper, which took one estimate). Every estimate
+//! gives a sample of the inverse drift M = D⁻¹ = w·x̂⁻¹, which stays constant
+//! while the robot follows its own plan, even in the middle of a correction's
+//! transition. The decision uses the component-wise median of the samples of
+//! the last `window` seconds, so 1 cm of noise becomes about 1 mm, and a
+//! sample far from the running median is discarded as an outlier before it
+//! enters the window. The filtered pose estimate at time t is x̂ = M⁻¹·w(t).
+
+use crate::footstep::{Side, SoleShape};
+use crate::plan::{PhaseKind, PlanError, WalkingPlan};
+use crate::se2::Se2;
+use crate::support::{convex_hull, signed_distance};
+use nalgebra::Vector2;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Validator {
+    /// The paper's heuristic: a corrected foot may only move outward.
+    Paper,
+    /// Reach and sole clearance of every corrected step, and the ZMP the
+    /// correction induces kept inside the support polygon with a margin.
+    Full,
+}
+
+impl Validator {
+    pub fn name(self) -> &'static str {
+        match self {
+            Validator::Paper => "paper",
+            Validator::Full => "full",
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CorrectionSettings {
+    /// Bounds of one correction in the waist frame (paper §IV): m, m, rad.
+    pub max_forward: f64,
+    pub max_lateral: f64,
+    pub max_yaw: f64,
+    /// An estimate further than this from the plan (m, rad) is aberrant and
+    /// rejected, not clamped: the real drift between two corrections is a
+    /// few centimetres.
+    pub outlier_distance: f64,
+    pub outlier_yaw: f64,
+    /// After a correction the next waits this many step durations.
+    pub period_steps: f64,
+    /// Estimates older than this (s) leave the filter window ...
+    pub window: f64,
+    /// ... which needs this many samples to decide.
+    pub min_samples: usize,
+    /// A sample further than this from the window's median (m, rad) is an
+    /// outlier and never enters the window.
+    pub sample_gate_distance: f64,
+    pub sample_gate_yaw: f64,
+    pub validator: Validator,
+    /// The `full` validator's ZMP margin to the support polygon, m.
+    pub zmp_margin: f64,
+}
+
+impl Default for CorrectionSettings {
+    fn default() -> Self {
+        CorrectionSettings {
+            max_forward: 0.05,
+            max_lateral: 0.04,
+            max_yaw: 0.1,
+            outlier_distance: 0.25,
+            outlier_yaw: 0.35,
+            period_steps: 2.0,
+            window: 0.5,
+            min_samples: 10,
+            sample_gate_distance: 0.05,
+            sample_gate_yaw: 0.05,
+            validator: Validator::Full,
+            zmp_margin: 0.02,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Verdict {
+    Applied,
+    NotDoubleSupport,
+    InProgress,
+    NoEstimate,
+    Outlier,
+    /// Which check refused it, and why.
+    Rejected { check: &'static str, detail: String },
+}
+
+impl Verdict {
+    pub fn reason(&self) -> &'static str {
+        match self {
+            Verdict::Applied => "applied",
+            Verdict::NotDoubleSupport => "not-double-support",
+            Verdict::InProgress => "in-progress",
+            Verdict::NoEstimate => "no-estimate",
+            Verdict::Outlier => "outlier",
+            Verdict::Rejected { .. } => "rejected-by-validator",
+        }
+    }
+}
+
+/// One logged decision. `raw` and `bounded` are e and e_b in the waist frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Decision {
+    pub t: f64,
+    pub step: usize,
+    pub raw: Option<Se2>,
+    pub bounded: Option<Se2>,
+    pub verdict: Verdict,
+}
+
+/// The correction loop's state: the original plan, the gate time, and the
+/// log. It never sees the plant, only estimates.
+#[derive(Clone, Debug)]
+pub struct CorrectionLoop {
+    pub settings: CorrectionSettings,
+    original: WalkingPlan,
+    t_next: f64,
+    /// Phase index already decided, so each phase logs once.
+    decided_phase: Option<usize>,
+    /// (time measured, M = w·x̂⁻¹) of the accepted estimates in the window.
+    samples: std::collections::VecDeque<(f64, Se2)>,
+    /// Estimates discarded by the sample gate so far.
+    pub discarded: usize,
+    /// The controller's own waist, (tick time, pose), for the last second.
+    own: std::collections::VecDeque<(f64, Se2)>,
+    /// The correction map in force: own footsteps = map · original footsteps.
+    map: Se2,
+    pub log: Vec<Decision>,
+}
+
+impl CorrectionLoop {
+    pub fn new(original: WalkingPlan, settings: CorrectionSettings) -> Self {
+        CorrectionLoop { settings, original, t_next: 0.0, decided_phase: None, samples: Default::default(), discarded: 0, own: Default::default(), map: Se2::IDENTITY, log: Vec::new() }
+    }
+
+    pub fn original(&self) -> &WalkingPlan {
+        &self.original
+    }
+
+    /// The bounded waist-frame error of an estimate against the original plan.
+    pub fn bound(&self, e: &Se2) -> Se2 {
+        let s = &self.settings;
+        Se2::new(e.x.clamp(-s.max_forward, s.max_forward), e.y.clamp(-s.max_lateral, s.max_lateral), e.theta.clamp(-s.max_yaw, s.max_yaw))
+    }
+
+    /// The component-wise median of the window's inverse-drift samples.
+    pub fn filtered(&self) -> Option<Se2> {
+        if self.samples.is_empty() {
+            return None;
+        }
+        let med = |f: fn(&Se2) -> f64| {
+            let mut v: Vec<f64> = self.samples.iter().map(|(_, m)| f(m)).collect();
+            v.sort_by(f64::total_cmp);
+            let n = v.len();
+            if n % 2 == 1 {
+                v[n / 2]
+            } else {
+                (v[n / 2 - 1] + v[n / 2]) / 2.0
+            }
+        };
+        Some(Se2::new(med(|m| m.x), med(|m| m.y), med(|m| m.theta)))
+    }
+
+    /// Records the controller's own waist at tick time `t` (after its
+    /// inverse geometry): the w of the module's formulas.
+    pub fn record_own_waist(&mut self, t: f64, waist: Se2) {
+        self.own.push_back((t, waist));
+        while self.own.len() > 1 && self.own.front().is_some_and(|(t0, _)| *t0 < t - 1.0) {
+            self.own.pop_front();
+        }
+    }
+
+    /// The own waist at the last tick at or before `t`.
+    fn own_at(&self, t: f64) -> Option<Se2> {
+        self.own.iter().rev().find(|(ti, _)| *ti <= t + 1e-9).or(self.own.front()).map(|(_, w)| *w)
+    }
+
+    /// Takes one estimate (time measured, pose).
+    fn observe(&mut self, t: f64, estimate: Option<(f64, Se2)>) {
+        while self.samples.front().is_some_and(|(tm, _)| *tm < t - self.settings.window) {
+            self.samples.pop_front();
+        }
+        let Some((t_meas, x_hat)) = estimate.filter(|(tm, x)| tm.is_finite() && x.is_finite() && *tm <= t) else { return };
+        let Some(w) = self.own_at(t_meas) else { return };
+        let m = w.compose(&x_hat.inverse());
+        if self.samples.len() >= 5 {
+            let med = self.filtered().expect("non-empty");
+            let d = med.relative(&m);
+            if d.translation().norm() > self.settings.sample_gate_distance || d.theta.abs() > self.settings.sample_gate_yaw {
+                self.discarded += 1;
+                return;
+            }
+        }
+        self.samples.push_back((t_meas, m));
+    }
+
+    /// One control tick at time `t` with the current plan and the latest
+    /// estimate (its measurement time, pose). Returns the corrected plan when
+    /// a correction is applied, and the decision when one is logged.
+    pub fn tick(&mut self, t: f64, plan: &WalkingPlan, estimate: Option<(f64, Se2)>) -> (Option<WalkingPlan>, Option<Decision>) {
+        self.observe(t, estimate);
+        let p = plan.phase_index(t);
+        let phase = plan.phases[p];
+        let n = plan.footsteps.len();
+        let step = phase.step;
+        if self.decided_phase == Some(p) {
+            return (None, None);
+        }
+        let correctable = phase.kind == PhaseKind::DoubleSupport && step < n;
+        let log = |this: &mut Self, verdict: Verdict, raw, bounded| {
+            let d = Decision { t, step, raw, bounded, verdict };
+            this.log.push(d.clone());
+            Some(d)
+        };
+        if t < self.t_next {
+            if correctable {
+                self.decided_phase = Some(p);
+                return (None, log(self, Verdict::InProgress, None, None));
+            }
+            return (None, None);
+        }
+        if !correctable {
+            self.decided_phase = Some(p);
+            return (None, log(self, Verdict::NotDoubleSupport, None, None));
+        }
+        let last_tick = t + plan.gait.dt >= phase.t1;
+        if self.samples.len() < self.settings.min_samples {
+            if last_tick {
+                self.decided_phase = Some(p);
+                return (None, log(self, Verdict::NoEstimate, None, None));
+            }
+            return (None, None);
+        }
+        let Some(w) = self.own_at(t) else { return (None, None) };
+        self.decided_phase = Some(p);
+        let m = self.filtered().expect("enough samples");
+        let x_hat = m.inverse().compose(&w);
+        let x = self.map.inverse().compose(&w);
+        let e = x_hat.relative(&x);
+        if e.translation().norm() > self.settings.outlier_distance || e.theta.abs() > self.settings.outlier_yaw {
+            return (None, log(self, Verdict::Outlier, Some(e), None));
+        }
+        let eb = self.bound(&e);
+        let map = w.compose(&eb).compose(&x.inverse());
+        let poses: Vec<Se2> = self.original.footsteps[step..].iter().map(|s| map.compose(&s.pose)).collect();
+        match self.validate(t, plan, step, &poses) {
+            Ok(new_plan) => {
+                self.t_next = t + self.settings.period_steps * plan.gait.step_duration;
+                self.map = map;
+                (Some(new_plan), log(self, Verdict::Applied, Some(e), Some(eb)))
+            }
+            Err(verdict) => (None, log(self, verdict, Some(e), Some(eb))),
+        }
+    }
+
+    /// The CoM transition runs from now to the end of the step after next:
+    /// "applied during the next two steps" (paper §IV-C).
+    fn window(plan: &WalkingPlan, t: f64, step: usize) -> (f64, f64) {
+        let end_of = |s: usize| plan.phases.iter().find(|ph| ph.kind == PhaseKind::SingleSupport && ph.step == s).map(|ph| ph.t1);
+        let t2 = end_of(step + 1).or_else(|| end_of(step)).unwrap_or(plan.duration);
+        (t, t2.max(t + plan.gait.step_duration))
+    }
+
+    fn validate(&self, t: f64, plan: &WalkingPlan, step: usize, poses: &[Se2]) -> Result<WalkingPlan, Verdict> {
+        if self.settings.validator == Validator::Paper {
+            // The next flying foot may only move away from the other foot.
+            let f = &plan.footsteps[step];
+            let rel = f.pose.relative(&poses[0]);
+            let ok = match f.side {
+                Side::Left => rel.y >= 0.0,
+                Side::Right => rel.y <= 0.0,
+            };
+            if !ok {
+                return Err(Verdict::Rejected { check: "paper-inward", detail: format!("the {} foot would move {:.4} m inward", f.side.name(), rel.y.abs()) });
+            }
+        }
+        let (t1, t2) = Self::window(plan, t, step);
+        let new_plan = plan.with_footsteps_from(step, poses, t1, t2).map_err(|e| match e {
+            PlanError::Step(s) => Verdict::Rejected { check: step_check(&s), detail: s.to_string() },
+            other => Verdict::Rejected { check: "plan", detail: other.to_string() },
+        })?;
+        if self.settings.validator == Validator::Full {
+            let (worst, at) = induced_zmp_margin(&new_plan, t1, t2);
+            if worst < self.settings.zmp_margin {
+                return Err(Verdict::Rejected {
+                    check: "zmp",
+                    detail: format!("induced ZMP {:.4} m from the support polygon's edge at t = {at:.3} s (need {:.3})", worst, self.settings.zmp_margin),
+                });
+            }
+        }
+        Ok(new_plan)
+    }
+}
+
+fn step_check(e: &crate::footstep::StepError) -> &'static str {
+    use crate::footstep::StepError::*;
+    match e {
+        OutOfReach { .. } => "reach",
+        Overlap { .. } => "sole-clearance",
+        _ => "footstep",
+    }
+}
+
+/// The worst margin, over [t1, t2], of the ZMP the corrected CoM implies,
+/// c − (z_c/g)·c̈ = z_ref + δz with δz = Δ − (z_c/g)·Δ̈ (Eq. 4), to the
+/// support polygon of the corrected plan. Returns (margin, time).
+pub fn induced_zmp_margin(plan: &WalkingPlan, t1: f64, t2: f64) -> (f64, f64) {
+    let sole = SoleShape::HRP2;
+    let k = 1.0 / (plan.gait.omega() * plan.gait.omega());
+    let dt = plan.gait.dt;
+    let (mut worst, mut at) = (f64::INFINITY, t1);
+    let mut t = t1;
+    while t <= t2 + 1e-9 {
+        let (c, _, cdd) = plan.com.eval(t);
+        let zmp = c - cdd * k;
+        let r = plan.sample(t);
+        let mut corners: Vec<Vector2<f64>> = Vec::with_capacity(8);
+        for side in [Side::Right, Side::Left] {
+            if r.support.is_none() || r.support == Some(side) {
+                corners.extend(sole.corners(side, &Se2::from_se3(&r.feet[side.index()].pose)));
+            }
+        }
+        let m = signed_distance(&zmp, &convex_hull(&corners));
+        if m < worst {
+            worst = m;
+            at = t;
+        }
+        t += dt;
+    }
+    (worst, at)
+}
+
+/// ZMP perturbation of Eq. 4 for a CoM offset Δ with second derivative Δ̈.
+pub fn zmp_perturbation(delta: Vector2<f64>, delta_acc: Vector2<f64>, com_height: f64, gravity: f64) -> Vector2<f64> {
+    delta - delta_acc * (com_height / gravity)
+}
