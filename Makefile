@@ -36,7 +36,7 @@ test-rust: setup
 	cargo test --workspace --release
 
 test-python: setup
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n 2
 
 clean:
 	rm -rf .venv .tools target

@@ -79,8 +79,25 @@ def compute(record: RunRecord) -> dict:
             "solver_failed": statuses.count("solver-failed"),
             "limits_active_ticks": int((record.ik_active_limits > 0).sum()),
         },
-        "corrections": {
-            "applied": sum(1 for c in record.corrections if c.get("verdict") == "applied"),
-            "rejected": sum(1 for c in record.corrections if c.get("verdict") not in (None, "applied")),
+        "corrections": corrections(record.corrections),
+        "naive": {
+            "max_com_offset_m": float(np.max(np.hypot(record.naive_offset[:, 0], record.naive_offset[:, 1]))) if record.naive_offset is not None and len(record.naive_offset) else 0.0,
+            "max_yaw_offset_rad": float(np.max(np.abs(record.naive_offset[:, 2]))) if record.naive_offset is not None and len(record.naive_offset) else 0.0,
         },
+    }
+
+
+def corrections(log: list) -> dict:
+    """Counts of the correction decisions: applied, rejected by a validator
+    (and by which check), and every other reason."""
+    by_reason, by_check = {}, {}
+    for d in log:
+        by_reason[d["verdict"]] = by_reason.get(d["verdict"], 0) + 1
+        if d["verdict"] == "rejected-by-validator":
+            by_check[d["check"]] = by_check.get(d["check"], 0) + 1
+    return {
+        "applied": by_reason.get("applied", 0),
+        "rejected": by_reason.get("rejected-by-validator", 0),
+        "rejected_by_check": by_check,
+        "by_reason": by_reason,
     }

@@ -367,3 +367,241 @@ pub fn induced_zmp_margin(plan: &WalkingPlan, t1: f64, t2: f64) -> (f64, f64) {
 pub fn zmp_perturbation(delta: Vector2<f64>, delta_acc: Vector2<f64>, com_height: f64, gravity: f64) -> Vector2<f64> {
     delta - delta_acc * (com_height / gravity)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::footstep::Footstep;
+    use crate::gait::GaitParams;
+
+    /// Eight 0.2 m steps straight ahead from the origin, left foot first.
+    fn plan() -> WalkingPlan {
+        let f = |side, x: f64| Footstep { side, pose: Se2::new(x, side_y(side), 0.0), swing_height: None };
+        let mut steps = vec![f(Side::Left, 0.0), f(Side::Right, 0.0)];
+        let mut side = Side::Left;
+        for k in 1..=8 {
+            steps.push(f(side, 0.2 * k as f64));
+            side = side.other();
+        }
+        steps.push(f(side, 1.6));
+        let gait = GaitParams { com_height: 0.8, ..GaitParams::default() };
+        WalkingPlan::new(steps, gait, Vector2::new(0.0, 0.0), 0.8, Vector2::zeros()).unwrap()
+    }
+
+    fn side_y(side: Side) -> f64 {
+        side.sign() * 0.095
+    }
+
+    /// Runs the loop from t0 to t1 as the controller would, with the robot
+    /// really at drift·(own waist) and an estimate of it every tick (`None`
+    /// for no estimates). Returns the plan in force and the decisions.
+    fn run(lp: &mut CorrectionLoop, mut plan: WalkingPlan, t0: f64, t1: f64, drift: Option<Se2>) -> (WalkingPlan, Vec<Decision>) {
+        let dt = plan.gait.dt;
+        let mut out = Vec::new();
+        let mut k = (t0 / dt).round() as usize;
+        while (k as f64) * dt <= t1 {
+            let t = k as f64 * dt;
+            let est = drift.map(|d| (t - dt, d.compose(&plan.waist_pose(t - dt))));
+            let (new_plan, d) = lp.tick(t, &plan, est);
+            if let Some(p) = new_plan {
+                plan = p;
+            }
+            out.extend(d);
+            lp.record_own_waist(t, plan.waist_pose(t));
+            k += 1;
+        }
+        (plan, out)
+    }
+
+    fn first_ds(plan: &WalkingPlan, step: usize) -> (f64, f64) {
+        let ph = plan.phases.iter().find(|p| p.kind == PhaseKind::DoubleSupport && p.step == step).unwrap();
+        (ph.t0, ph.t1)
+    }
+
+    #[test]
+    fn frames_a_known_drift_is_undone_exactly() {
+        let p = plan();
+        let drift = Se2::new(0.02, -0.015, 0.03);
+        let mut lp = CorrectionLoop::new(p.clone(), CorrectionSettings::default());
+        let (t0, t1) = first_ds(&p, 4);
+        let (new_plan, log) = run(&mut lp, p.clone(), t0 - 0.6, t1, Some(drift));
+        let applied: Vec<_> = log.iter().filter(|d| d.verdict == Verdict::Applied).collect();
+        assert_eq!(applied.len(), 1, "{log:?}");
+        // Real footsteps = drift · own footsteps must be the original plan.
+        for j in 4..p.footsteps.len() {
+            let real = drift.compose(&new_plan.footsteps[j].pose);
+            let want = p.footsteps[j].pose;
+            assert!((real.translation() - want.translation()).norm() < 1e-9 && (real.theta - want.theta).abs() < 1e-9, "step {j}");
+        }
+        // Past footsteps stay where they are.
+        for j in 0..4 {
+            assert_eq!(new_plan.footsteps[j].pose, p.footsteps[j].pose);
+        }
+    }
+
+    #[test]
+    fn a_correction_is_bounded_in_the_waist_frame() {
+        let p = plan();
+        let mut lp = CorrectionLoop::new(p.clone(), CorrectionSettings::default());
+        let (t0, t1) = first_ds(&p, 4);
+        // The robot is 0.1 m behind and 0.08 m right of where it should be: e = (0.1, 0.08, 0).
+        let (_, log) = run(&mut lp, p.clone(), t0 - 0.6, t1, Some(Se2::new(-0.1, -0.08, 0.0)));
+        let d = log.iter().find(|d| d.verdict == Verdict::Applied).unwrap();
+        let (raw, b) = (d.raw.unwrap(), d.bounded.unwrap());
+        assert!((raw.x - 0.1).abs() < 1e-3 && (raw.y - 0.08).abs() < 1e-3);
+        assert_eq!((b.x, b.y), (0.05, 0.04));
+    }
+
+    #[test]
+    fn not_double_support() {
+        let p = plan();
+        let mut lp = CorrectionLoop::new(p.clone(), CorrectionSettings::default());
+        let ss = p.phases.iter().find(|ph| ph.kind == PhaseKind::SingleSupport).unwrap();
+        let (_, log) = run(&mut lp, p.clone(), ss.t0, ss.t0 + 0.1, Some(Se2::IDENTITY));
+        assert_eq!(log.iter().map(|d| d.verdict.reason()).collect::<Vec<_>>(), ["not-double-support"]);
+    }
+
+    #[test]
+    fn in_progress_until_two_steps_have_passed() {
+        let p = plan();
+        let mut lp = CorrectionLoop::new(p.clone(), CorrectionSettings::default());
+        let (t0, _) = first_ds(&p, 4);
+        let (_, t1) = first_ds(&p, 5);
+        let (_, log) = run(&mut lp, p.clone(), t0 - 0.6, t1, Some(Se2::new(0.01, 0.0, 0.0)));
+        let reasons: Vec<_> = log.iter().map(|d| d.verdict.reason()).collect();
+        assert_eq!(reasons, ["not-double-support", "applied", "in-progress"], "{log:?}");
+    }
+
+    #[test]
+    fn no_estimate() {
+        let p = plan();
+        let mut lp = CorrectionLoop::new(p.clone(), CorrectionSettings::default());
+        let (t0, t1) = first_ds(&p, 4);
+        let (_, log) = run(&mut lp, p.clone(), t0, t1, None);
+        assert_eq!(log.iter().map(|d| d.verdict.reason()).collect::<Vec<_>>(), ["no-estimate"]);
+    }
+
+    #[test]
+    fn outlier() {
+        let p = plan();
+        let mut lp = CorrectionLoop::new(p.clone(), CorrectionSettings::default());
+        let (t0, t1) = first_ds(&p, 4);
+        // Every estimate 0.4 m off: aberrant, rejected rather than clamped to 5 cm.
+        let (new_plan, log) = run(&mut lp, p.clone(), t0 - 0.6, t1, Some(Se2::new(0.4, 0.0, 0.0)));
+        let d = log.iter().find(|d| d.verdict.reason() != "not-double-support").unwrap();
+        assert_eq!(d.verdict, Verdict::Outlier);
+        assert_eq!(new_plan.footsteps[4].pose, p.footsteps[4].pose);
+    }
+
+    #[test]
+    fn single_aberrant_samples_never_reach_the_decision() {
+        let p = plan();
+        let mut lp = CorrectionLoop::new(p.clone(), CorrectionSettings::default());
+        let (t0, t1) = first_ds(&p, 4);
+        let dt = p.gait.dt;
+        let drift = Se2::new(0.01, 0.0, 0.0);
+        let mut k = ((t0 - 0.6) / dt).round() as usize;
+        let mut applied = None;
+        while k as f64 * dt <= t1 {
+            let t = k as f64 * dt;
+            let d = if k % 10 == 0 { Se2::new(0.5, 0.5, 0.3) } else { drift };
+            let (np, dec) = lp.tick(t, &p, Some((t - dt, d.compose(&p.waist_pose(t - dt)))));
+            if np.is_some() {
+                applied = dec;
+            }
+            lp.record_own_waist(t, p.waist_pose(t));
+            k += 1;
+        }
+        let raw = applied.expect("applied").raw.unwrap();
+        assert!((raw.x + 0.01).abs() < 1e-9 && raw.y.abs() < 1e-9, "{raw:?}");
+        assert!(lp.discarded > 5);
+    }
+
+    fn rejected_check(settings: CorrectionSettings, drift: Se2) -> (&'static str, String) {
+        let p = plan();
+        let mut lp = CorrectionLoop::new(p.clone(), settings);
+        let (t0, t1) = first_ds(&p, 4);
+        let (_, log) = run(&mut lp, p, t0 - 0.6, t1, Some(drift));
+        match &log.iter().find(|d| d.verdict.reason() != "not-double-support").unwrap().verdict {
+            Verdict::Rejected { check, detail } => (check, detail.clone()),
+            other => panic!("expected a rejection, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn rejected_by_the_papers_inward_rule() {
+        // Step 4 is a left step; the robot is 2 cm left of the plan, so the
+        // correction moves the left foot 2 cm inward (towards the right).
+        let s = CorrectionSettings { validator: Validator::Paper, ..Default::default() };
+        let (check, detail) = rejected_check(s, Se2::new(0.0, 0.02, 0.0));
+        assert_eq!(check, "paper-inward", "{detail}");
+        assert_eq!(plan().footsteps[4].side, Side::Left);
+    }
+
+    #[test]
+    fn rejected_for_reach() {
+        let s = CorrectionSettings { max_forward: 1.0, outlier_distance: 1.0, sample_gate_distance: 1.0, ..Default::default() };
+        let (check, detail) = rejected_check(s, Se2::new(-0.3, 0.0, 0.0));
+        assert_eq!(check, "reach", "{detail}");
+    }
+
+    #[test]
+    fn rejected_for_sole_clearance() {
+        // Hand-made corrected steps: the left foot 0.2 m ahead and 0.14 m left
+        // of the right one, within reach, but turned 0.4 rad toe-out so its
+        // heel's inner corner lands on the right sole.
+        let p = plan();
+        let lp = CorrectionLoop::new(p.clone(), CorrectionSettings::default());
+        let (t1, _) = first_ds(&p, 4);
+        let support = p.footsteps[3].pose;
+        let mut poses: Vec<Se2> = p.footsteps[4..].iter().map(|s| s.pose).collect();
+        poses[0] = support.compose(&Se2::new(0.2, 0.14, 0.4));
+        match lp.validate(t1, &p, 4, &poses) {
+            Err(Verdict::Rejected { check, detail }) => assert_eq!(check, "sole-clearance", "{detail}"),
+            other => panic!("expected a rejection, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn rejected_for_the_induced_zmp() {
+        // No support polygon has 0.2 m of margin: any correction's ZMP fails.
+        let s = CorrectionSettings { zmp_margin: 0.2, ..Default::default() };
+        let (check, detail) = rejected_check(s, Se2::new(0.01, 0.0, 0.0));
+        assert_eq!(check, "zmp", "{detail}");
+    }
+
+    #[test]
+    fn com_transition_is_continuous_and_induces_the_eq4_zmp() {
+        let p = plan();
+        let (t1, _) = first_ds(&p, 4);
+        let t2 = t1 + 1.6;
+        let delta = Vector2::new(0.03, -0.02);
+        let poses: Vec<Se2> = p.footsteps[4..].iter().map(|s| Se2::new(s.pose.x + delta.x, s.pose.y + delta.y, s.pose.theta)).collect();
+        let q = p.with_footsteps_from(4, &poses, t1, t2).unwrap();
+        let h = 1e-6;
+        // No jump at t1: value and velocity equal the old trajectory's.
+        let (c_old, cd_old, _) = p.com.eval(t1);
+        let (c_new, cd_new, _) = q.com.eval(t1);
+        assert!((c_old - c_new).norm() < 1e-12 && (cd_old - cd_new).norm() < 1e-9);
+        // After t2 the CoM is the new footsteps' LIPM, Δ = Δ' = 0 ...
+        let (d2, dd2, _) = q.com.delta(t2 + h);
+        assert!(d2.norm() == 0.0 && dd2.norm() == 0.0);
+        let (d2m, dd2m, _) = q.com.delta(t2 - h);
+        assert!(d2m.norm() < 1e-9 && dd2m.norm() < 1e-5);
+        // ... which moves by δ from the old solution once the LIPM has
+        // forgotten the unmoved past: the ZMP reaches the first moved
+        // footstep about 0.9 s after t1, and the rest decays as ½e^{−ωτ}.
+        let moved = q.com.eval(t2 + 1.0).0 - p.com.eval(t2 + 1.0).0;
+        assert!((moved - delta).norm() < 0.01 * delta.norm(), "{moved:?}");
+        // Eq. 4: the corrected CoM's ZMP is the new reference plus δz = Δ − (z_c/g)·Δ̈.
+        let k = 1.0 / (q.gait.omega() * q.gait.omega());
+        let mut t = t1;
+        while t < t2 {
+            let (c, _, cdd) = q.com.eval(t);
+            let (d, _, ddd) = q.com.delta(t);
+            let dz = zmp_perturbation(d, ddd, q.gait.com_height, crate::gait::GRAVITY);
+            assert!(((c - cdd * k) - (q.com.lipm.zmp.eval(t) + dz)).norm() < 1e-9, "t = {t}");
+            t += 0.01;
+        }
+    }
+}
