@@ -16,21 +16,27 @@ $(UV):
 	$(UV) sync --quiet --inexact
 	touch $@
 
+# The tests run the sweep on Ray too, so they install the optional extra.
+.venv/.synced-ray: .venv/.synced
+	$(UV) sync --quiet --inexact --extra ray
+	touch $@
+
 setup: .venv/.synced
 
-# The main job: check the model, then walk the paper scenario open loop in
-# Drake with its drift set; results in out/paper/open-loop.
+# The main job: check the model, then walk the paper scenario in Drake with
+# its drift set, open loop, naive and corrected, seeds 0-4; results in out/paper.
 run: setup
 	$(PY) -m harness model-check
-	$(PY) -m harness run --scenario paper --mode open-loop --out out/paper/open-loop
+	$(PY) -m harness compare --scenario paper --seeds 0-4 --out out/paper
 
-test: setup test-rust test-python
+test: setup .venv/.synced-ray test-rust test-python
 
 # Printed figures, never asserted. The IK peers (Pink, daqp) are a bench-only group.
 bench: setup
 	$(UV) sync --quiet --inexact --group bench
 	cargo bench -p humanoid-core
 	$(PY) -m harness bench ik
+	$(PY) -m harness bench sim
 
 test-rust: setup
 	cargo test --workspace --release

@@ -88,3 +88,53 @@ class InverseGeometry:
     ) -> dict:
         """status ('solved', 'solved-limits-active', 'unreachable', 'solver-failed'),
         q, joint_targets, joint_velocities, errors (6), active_limits, iterations, qp_solves."""
+
+class Controller:
+    """One control tick per call: plan sample, foot force control, the
+    correction (corrected mode) and inverse geometry, in Rust.
+
+    `actuated` lists joint names in the plant's actuator order; targets come
+    back in that order. `mode`: "open-loop", "naive" or "corrected".
+    `settings` overrides the defaults: naive_gain (0.5), naive_time_constant
+    (0.5 s), max_forward (0.05 m), max_lateral (0.04 m), max_yaw (0.1 rad),
+    outlier_distance (0.25 m), outlier_yaw (0.35 rad), period_steps (2),
+    zmp_margin (0.02 m), validator ("full" | "paper"). Unknown keys and bad
+    values raise ValueError naming them.
+    """
+
+    def __init__(
+        self, model: Model, scenario: Scenario, posture: ArrayLike, actuated: list[str], mode: str = "open-loop", settings: dict | None = None
+    ) -> None: ...
+    @property
+    def mode(self) -> str: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def n_ticks(self) -> int: ...
+    @property
+    def tick_index(self) -> int: ...
+    @property
+    def finished(self) -> bool: ...
+    def plan(self) -> Plan:
+        """The plan in force now (corrections included), a copy."""
+    def configuration(self) -> F64:
+        """The controller's own configuration q (nq): what it believes the robot does."""
+    def joint_targets(self) -> F64: ...
+    def decisions(self) -> list[dict]:
+        """Every correction decision so far: t, step, raw, bounded ((x, y, yaw)
+        in the waist frame, or None), verdict (applied, not-double-support,
+        in-progress, no-estimate, outlier, rejected-by-validator), check, detail."""
+    def tick(self, foot_forces: tuple[float, float] | None = None, waist_estimate: tuple[float, float, float, float] | None = None) -> dict:
+        """foot_forces: ankle sensors' normal forces (right, left), N.
+        waist_estimate: motion capture (t measured, x, y, yaw).
+        Returns t, targets, velocities, status, errors (6), active_limits,
+        qp_solves, phase, support, step, com (3), zmp (2), waist (planned
+        x, y, yaw), foot_dz, naive_offset (3), decision (dict or None)."""
+
+def contact_zmp(points: ArrayLike, forces: ArrayLike, min_force: float = 1.0) -> tuple[F64, float, F64] | None:
+    """Centre of pressure on z = 0 of point contacts (n, 3) with forces (n, 3),
+    its signed margin to the hull of the loaded points, and that hull (m, 2).
+    None below min_force of total normal force."""
+
+def polygon_margin(point: ArrayLike, hull: ArrayLike) -> float:
+    """Signed distance from a point (2,) to a counter-clockwise convex polygon (m, 2), positive inside."""

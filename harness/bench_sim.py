@@ -4,7 +4,8 @@
    probe in the loop, as `harness run` does it (no recording).
 2. The same plant replaying the recorded joint targets with no controller:
    one FixValue and one AdvanceTo per tick, i.e. bare Drake.
-The overhead ratio is the wall time of (1) over (2).
+3. The corrected mode's walk, for the cost of the correction in the tick.
+The overhead ratio is the wall time of (1), or (3), over (2).
 """
 
 from __future__ import annotations
@@ -31,17 +32,36 @@ def replay(model, sc, setup, record) -> tuple[float, np.ndarray]:
     return time.perf_counter() - t0, step_us
 
 
-def main(scenario: str = "paper") -> int:
+def main(scenario: str = "paper", repeats: int = 3) -> int:
+    """Alternates the three runs `repeats` times: this machine's speed drifts
+    by a quarter within a minute, so one run of each would compare moods."""
     model, sc, setup = cosim.prepare(scenario, "open-loop", "scenario", 0, 0.005)
-    rec = cosim.simulate(model, sc, setup, record_bodies=False, keep_commands=True)
-    bare_wall, step_us = replay(model, sc, setup, rec)
+    _, sc_c, setup_c = cosim.prepare(scenario, "corrected", "scenario", 0, 0.005)
+    loop, bare, corr, ticks, ticks_c, steps = [], [], [], [], [], []
+    for _ in range(repeats):
+        rec = cosim.simulate(model, sc, setup, record_bodies=False, keep_commands=True)
+        wall, step_us = replay(model, sc, setup, rec)
+        rec_c = cosim.simulate(model, sc_c, setup_c, record_bodies=False)
+        loop.append(rec.wall_time_s)
+        bare.append(wall)
+        corr.append(rec_c.wall_time_s)
+        ticks.append(rec.tick_us)
+        ticks_c.append(rec_c.tick_us)
+        steps.append(step_us)
+    n = len(rec.t)
     sim_t = float(rec.t[-1])
-    loop_us = rec.wall_time_s / len(rec.t) * 1e6
-    print(f"{scenario} walk, {len(rec.t)} ticks of 5 ms ({sim_t:.1f} s simulated), plant time step 5 ms")
-    print(f"{'run':<46} {'wall s':>8} {'RTF':>6} {'per tick µs':>12}")
-    print(f"{'controller + sensors + probe in the loop':<46} {rec.wall_time_s:>8.2f} {sim_t / rec.wall_time_s:>6.1f} {loop_us:>12.0f}")
-    print(f"{'bare Drake replaying the recorded targets':<46} {bare_wall:>8.2f} {sim_t / bare_wall:>6.1f} {bare_wall / len(rec.t) * 1e6:>12.0f}")
-    print(f"overhead ratio (loop / bare): {rec.wall_time_s / bare_wall:.2f}")
-    print(f"Rust controller tick: median {np.median(rec.tick_us):.1f} µs, p99 {np.percentile(rec.tick_us, 99):.1f} µs")
-    print(f"bare physics step:    median {np.median(step_us):.1f} µs, p99 {np.percentile(step_us, 99):.1f} µs")
+    med = lambda xs: float(np.median(xs))  # noqa: E731
+    print(f"{scenario} walk, {n} ticks of 5 ms ({sim_t:.1f} s simulated), plant time step 5 ms; median of {repeats} alternated runs")
+    print(f"{'run':<48} {'wall s':>8} {'RTF':>6} {'per tick µs':>12}")
+    for name, walls in [
+        ("open loop: controller + sensors + probe", loop),
+        ("bare Drake replaying the recorded targets", bare),
+        ("corrected mode, same loop (motion capture on)", corr),
+    ]:
+        print(f"{name:<48} {med(walls):>8.2f} {sim_t / med(walls):>6.1f} {med(walls) / n * 1e6:>12.0f}")
+    print(f"overhead ratio (loop / bare): {med(loop) / med(bare):.2f} open loop, {med(corr) / med(bare):.2f} corrected")
+    print(f"{'per-tick cost':<34} {'median µs':>10} {'p99 µs':>10}")
+    for name, xs in [("Rust tick, open loop", ticks), ("Rust tick, corrected", ticks_c), ("bare physics step", steps)]:
+        allx = np.concatenate(xs)
+        print(f"{name:<34} {np.median(allx):>10.1f} {np.percentile(allx, 99):>10.1f}")
     return 0

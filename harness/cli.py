@@ -50,6 +50,24 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--dt", type=float, default=0.005, help="plant time step in s (default: 0.005)")
     c.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory (created)")
     c.add_argument("--no-recording", action="store_true", help="skip the run.rrd files")
+    w = sub.add_parser(
+        "sweep",
+        help="Monte Carlo co-simulations over modes, seeds and scenario parameters, locally or on Ray",
+        description="Runs the cross product of --modes, --seeds and every --vary list, one co-simulation per task. "
+        "Writes DIR/runs.jsonl (one line per finished run; a rerun with the same DIR skips them), DIR/runs.csv, "
+        "DIR/summary.md, DIR/summary.json, DIR/error_distribution.png and DIR/success_vs_KEY.png. "
+        "Unknown keys or bad values fail before any run, with exit code 2.",
+    )
+    w.add_argument("--scenario", required=True, metavar="NAME|FILE", help="a shipped scenario name or a TOML file")
+    w.add_argument("--modes", default="open-loop,naive,corrected", help="comma-separated modes (default: all three)")
+    w.add_argument("--seeds", default="0-49", help="seeds as A-B or A,B,C (default: 0-49)")
+    w.add_argument("--vary", action="append", default=[], metavar="KEY=V1,V2,...", help="a scenario parameter by dotted key, e.g. mocap.sigma_xy=0.005,0.01,0.02 or plant.friction=0.4,0.9 (repeatable)")
+    w.add_argument("--plant", default="scenario", choices=["scenario", "nominal"], help="drift sources (default: scenario)")
+    w.add_argument("--engine", default="local", choices=["local", "ray"], help="local: a process pool; ray: Ray tasks (the 'ray' extra) (default: local)")
+    w.add_argument("--address", default=None, help="Ray cluster address (default: start a local Ray instance)")
+    w.add_argument("--workers", type=int, default=None, help="worker processes (default: the machine's cores)")
+    w.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory (created; reused to resume)")
+    w.add_argument("--quiet", action="store_true", help="no progress bar")
     b = sub.add_parser("bench", help="benchmarks that print figures (median, p99)")
     b.add_argument(
         "what",
@@ -78,6 +96,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f"harness compare: error: {e}", file=sys.stderr)
             return 2
         return 0
+    if args.command == "sweep":
+        return _sweep(args)
     if args.command == "bench":
         if args.what == "sim":
             from harness import bench_sim
@@ -87,6 +107,23 @@ def main(argv: list[str] | None = None) -> int:
 
         return bench.main(args.what)
     return 2
+
+
+def _sweep(args) -> int:
+    from harness import sweep
+    from harness.compare import parse_seeds
+
+    try:
+        if args.workers is not None and args.workers < 1:
+            raise ValueError(f"--workers {args.workers} must be at least 1")
+        tasks = sweep.make_tasks(args.scenario, [m.strip() for m in args.modes.split(",")], parse_seeds(args.seeds), sweep.parse_vary(args.vary), args.plant)
+        rows = sweep.run_sweep(tasks, args.out, args.engine, args.workers, args.address, progress=not args.quiet)
+    except (ValueError, FileNotFoundError) as e:
+        print(f"harness sweep: error: {e}", file=sys.stderr)
+        return 2
+    bad = sum(r["status"] != "ok" for r in rows)
+    print(f"{len(rows)} runs ({bad} fell or failed); wrote {args.out}/runs.csv, summary.md and plots")
+    return 0
 
 
 def _run(args) -> int:

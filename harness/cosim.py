@@ -69,6 +69,7 @@ class RunRecord:
     ik_active_limits: np.ndarray
     foot_dz: np.ndarray  # (n,) foot force control's z_R − z_L offset
     tick_us: np.ndarray
+    step_us: np.ndarray
     landings: list  # (step index, side, planned (x,y,yaw), actual (x,y,yaw))
     obstacle_contacts: list  # (t, obstacle name) at each contact's start
     fell: bool
@@ -181,6 +182,7 @@ def simulate(model: Model, sc, setup: RunSetup, progress: bool = False, record_b
     foot_dz = np.zeros(n)
     naive = np.zeros((n, 3))
     tick_us = np.empty(n)
+    step_us = np.empty(n)  # the plant's AdvanceTo per tick
     landings, contacts, body_poses = [], [], []
     recent = deque(maxlen=ZMP_FILTER_TICKS)  # raw CoPs of the last ticks
     commands = np.zeros((n, 2, len(rp.actuated_joints))) if keep_commands else None
@@ -191,15 +193,18 @@ def simulate(model: Model, sc, setup: RunSetup, progress: bool = False, record_b
     bar = _progress(n, setup, progress)
     wall0 = time.perf_counter()
     for k in range(n):
-        t0 = time.perf_counter_ns()
         estimate = mocap.observe(k * dt, sample.waist)
-        out = ctrl.tick(force_sensors.read(sample.foot_forces) if force_sensing else None, estimate if uses_mocap else None)
+        forces = force_sensors.read(sample.foot_forces) if force_sensing else None
+        t0 = time.perf_counter_ns()
+        out = ctrl.tick(forces, estimate if uses_mocap else None)
         tick_us[k] = (time.perf_counter_ns() - t0) / 1e3
         rp.command(out["targets"], out["velocities"])
         if commands is not None:
             commands[k] = out["targets"], out["velocities"]
         rp.apply_pushes(k * dt)
+        t1 = time.perf_counter_ns()
         rp.simulator.AdvanceTo((k + 1) * dt)
+        step_us[k] = (time.perf_counter_ns() - t1) / 1e3
 
         s = sample = probe.read()
         waist[k] = s.waist
@@ -260,6 +265,7 @@ def simulate(model: Model, sc, setup: RunSetup, progress: bool = False, record_b
         ik_active_limits=active[cut],
         foot_dz=foot_dz[cut],
         tick_us=tick_us[cut],
+        step_us=step_us[cut],
         landings=landings,
         obstacle_contacts=contacts,
         fell=fell,

@@ -54,6 +54,7 @@ class Probe:
         self._obstacles = int(rp.obstacle_body.index()) if rp.obstacle_body is not None else -1
         self._foot_of = {int(b.index()): side for side, b in enumerate(rp.contact_bodies)}
         self._port = rp.plant.get_contact_results_output_port()
+        self._ctx = rp.plant_context
 
     def soles(self) -> np.ndarray:
         """(2, 3): right and left sole frames' (x, y, yaw)."""
@@ -61,7 +62,7 @@ class Probe:
         return np.array([se2_of(f.CalcPoseInWorld(ctx)) for f in self.rp.sole_frames])
 
     def read(self) -> Sample:
-        ctx = self.rp.plant_context
+        ctx = self._ctx
         x_w = self.plant.EvalBodyPoseInWorld(ctx, self.waist)
         r = x_w.rotation().matrix()
         p = x_w.translation()

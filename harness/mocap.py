@@ -17,10 +17,9 @@ Built from the plant's true waist pose with seeded faults, from a scenario's
 from __future__ import annotations
 
 import math
+import random
 from collections import deque
 from dataclasses import dataclass
-
-import numpy as np
 
 from harness.config import ScenarioConfigError, number as _number, only as _only, table as _table
 
@@ -78,18 +77,21 @@ class MotionCapture:
 
     def __init__(self, config: MocapConfig, seed: int, dt: float):
         self.c = config
-        self.rng = np.random.default_rng([seed, 0x3C0])
+        # Python's generator: a handful of scalars per tick cost ~1 µs here,
+        # numpy's ~40 µs.
+        self.rng = random.Random(f"mocap-{seed}")
         self.delay = int(round(config.latency / dt))
         self.history = deque(maxlen=self.delay + 1)
 
     def observe(self, t: float, pose: np.ndarray):
         c = self.c
-        self.history.append((t, np.asarray(pose, dtype=float)))
+        self.history.append((t, (float(pose[0]), float(pose[1]), float(pose[2]))))
         # Draw every random number every tick, so one fault's setting does
         # not shift the others' sequences between runs.
-        u_drop, u_out = self.rng.random(2)
-        noise = self.rng.normal(0.0, 1.0, 3)
-        direction, sign = self.rng.random() * 2 * math.pi, self.rng.choice([-1.0, 1.0])
+        r = self.rng
+        u_drop, u_out = r.random(), r.random()
+        nx, ny, nyaw = r.gauss(0.0, 1.0), r.gauss(0.0, 1.0), r.gauss(0.0, 1.0)
+        direction, sign = r.random() * 2 * math.pi, (1.0 if r.random() < 0.5 else -1.0)
         if not c.enabled or len(self.history) <= self.delay:
             return None
         t_meas, true = self.history[0]
@@ -97,8 +99,8 @@ class MotionCapture:
             return None
         if u_drop < c.dropout:
             return None
-        est = true + noise * (c.sigma_xy, c.sigma_xy, c.sigma_yaw)
+        x, y, yaw = true[0] + nx * c.sigma_xy, true[1] + ny * c.sigma_xy, true[2] + nyaw * c.sigma_yaw
         if u_out < c.outlier_rate:
             m = c.outlier_magnitude
-            est = est + (m * math.cos(direction), m * math.sin(direction), sign * m)
-        return (t_meas, float(est[0]), float(est[1]), math.remainder(float(est[2]), 2 * math.pi))
+            x, y, yaw = x + m * math.cos(direction), y + m * math.sin(direction), yaw + sign * m
+        return (t_meas, x, y, math.remainder(yaw, 2 * math.pi))

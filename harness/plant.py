@@ -89,23 +89,33 @@ class RobotPlant:
     offsets: np.ndarray | None = None
     gains: np.ndarray | None = None
 
+    def __post_init__(self):
+        # Called every tick: look the port and context up once.
+        self._ctx = self.plant.GetMyMutableContextFromRoot(self.simulator.get_mutable_context())
+        self._desired = self.plant.get_desired_state_input_port(self.robot)
+        self._buffer = np.zeros(2 * self.n_actuators)
+        self._pushing = None
+
     def command(self, targets, velocities) -> None:
         """Feeds the PD servos: the controller's targets, shifted by the
         joints' calibration gain and offset errors, and zero for the bush springs."""
-        n = len(self.actuated_joints)
-        q_d = np.zeros(self.n_actuators)
-        v_d = np.zeros(self.n_actuators)
-        q_d[:n] = targets
-        v_d[:n] = velocities
+        n, m = len(self.actuated_joints), self.n_actuators
+        b = self._buffer
+        b[:n] = targets
+        b[m : m + n] = velocities
         if self.gains is not None:
-            q_d[:n] *= self.gains
-            v_d[:n] *= self.gains
+            b[:n] *= self.gains
+            b[m : m + n] *= self.gains
         if self.offsets is not None:
-            q_d[:n] += self.offsets
-        self.plant.get_desired_state_input_port(self.robot).FixValue(self.plant_context, np.concatenate([q_d, v_d]))
+            b[:n] += self.offsets
+        self._desired.FixValue(self._ctx, b)
 
     def apply_pushes(self, t: float) -> None:
         """External forces active at time t (world frame, at the link origin)."""
+        active = tuple(i for i, p in enumerate(self.drift.pushes) if p.time <= t < p.time + p.duration)
+        if active == self._pushing:
+            return
+        self._pushing = active
         forces = []
         for p in self.drift.pushes:
             if p.time <= t < p.time + p.duration:
@@ -122,7 +132,7 @@ class RobotPlant:
 
     @property
     def plant_context(self):
-        return self.plant.GetMyMutableContextFromRoot(self.root_context)
+        return self._ctx
 
 
 def kinematic_plant(urdf=HRP2_URDF):

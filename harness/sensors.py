@@ -9,6 +9,8 @@ the real robot and ignored here) and adds seeded Gaussian noise.
 
 from __future__ import annotations
 
+import random
+
 import numpy as np
 
 #: Noise of a normal-force reading, N (1σ).
@@ -17,10 +19,10 @@ FORCE_NOISE_N = 2.0
 
 class AnkleForceSensors:
     def __init__(self, seed: int, noise_n: float = FORCE_NOISE_N):
-        self.rng = np.random.default_rng([seed, 0xF0CE])
+        self.rng = random.Random(f"ankle-force-{seed}")
         self.noise = noise_n
 
     def read(self, foot_forces: np.ndarray) -> tuple[float, float]:
         """(right, left) normal forces, N, from the true (2, 3) foot forces."""
-        n = foot_forces[:, 2] + self.rng.normal(0.0, self.noise, 2) if self.noise > 0 else foot_forces[:, 2]
-        return float(n[0]), float(n[1])
+        g = self.rng.gauss
+        return float(foot_forces[0, 2]) + self.noise * g(0.0, 1.0), float(foot_forces[1, 2]) + self.noise * g(0.0, 1.0)

@@ -70,7 +70,7 @@ def test_metrics_json_and_outputs(tmp_path):
     assert set(m["final_error"]) >= {"x_m", "y_m", "yaw_rad", "xy_m"}
     assert set(m["zmp"]) >= {"min_margin_m", "p01_margin_m", "frac_ticks_outside", "filter"}
     assert m["mode"] == "open-loop" and m["seed"] == 0 and m["scenario"] == "lateral"
-    assert m["corrections"] == {"applied": 0, "rejected": 0}
+    assert m["corrections"]["applied"] == 0 and m["corrections"]["rejected"] == 0
     assert math.isclose(m["final_error"]["xy_m"], math.hypot(m["final_error"]["x_m"], m["final_error"]["y_m"]))
     assert 0 < m["sim_time_s"] and 0 < m["wall_time_s"] and m["real_time_factor"] > 0
     assert m["zmp"]["min_margin_m"] <= m["zmp"]["p01_margin_m"] <= m["zmp"]["median_margin_m"]
