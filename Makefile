@@ -37,6 +37,7 @@ bench: setup
 	cargo bench -p humanoid-core
 	$(PY) -m harness bench ik
 	$(PY) -m harness bench sim
+	$(PY) -m harness bench sweep
 
 test-rust: setup
 	cargo test --workspace --release

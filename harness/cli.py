@@ -71,9 +71,10 @@ def _parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="benchmarks that print figures (median, p99)")
     b.add_argument(
         "what",
-        choices=["ik", "sim"],
+        choices=["ik", "sim", "sweep"],
         help="ik: every tick of the paper plan through our IK, Drake's and Pink's; "
-        "sim: real-time factor of the paper walk with the controller in the loop vs the plant replaying its targets",
+        "sim: real-time factor of the paper walk with the controller in the loop vs the plant replaying its targets; "
+        "sweep: sweep throughput with 1 and 2 local workers and on Ray",
     )
     return p
 
@@ -103,6 +104,10 @@ def main(argv: list[str] | None = None) -> int:
             from harness import bench_sim
 
             return bench_sim.main()
+        if args.what == "sweep":
+            from harness import bench_sweep
+
+            return bench_sweep.main()
         from harness import bench
 
         return bench.main(args.what)
