@@ -98,7 +98,8 @@ class Controller:
     `settings` overrides the defaults: naive_gain (0.5), naive_time_constant
     (0.5 s), max_forward (0.05 m), max_lateral (0.04 m), max_yaw (0.1 rad),
     outlier_distance (0.25 m), outlier_yaw (0.35 rad), period_steps (2),
-    zmp_margin (0.02 m), validator ("full" | "paper"). Unknown keys and bad
+    zmp_margin (0.02 m), window_steps (2), sample_gate_distance (0.1 m),
+    sample_gate_yaw (0.1 rad), validator ("full" | "paper"). Unknown keys and bad
     values raise ValueError naming them.
     """
 

@@ -194,7 +194,7 @@ def _urdf_for_plant(urdf, compliant: bool) -> tuple[str, dict]:
     return ET.tostring(tree.getroot(), encoding="unicode"), spheres
 
 
-def _visual_boxes(urdf) -> list[tuple[str, np.ndarray, np.ndarray]]:
+def visual_boxes(urdf) -> list[tuple[str, np.ndarray, np.ndarray]]:
     """(link, box centre, box size) of every link's visual box."""
     out = []
     for link in ET.parse(str(urdf)).getroot().findall("link"):
@@ -289,7 +289,7 @@ def build_robot_plant(urdf=HRP2_URDF, options: PlantOptions | None = None, drift
     hulls = []
     if obstacles:
         props = _contact_props(SOLE_MU)
-        for link, xyz, size in _visual_boxes(urdf):
+        for link, xyz, size in visual_boxes(urdf):
             gid = plant.RegisterCollisionGeometry(plant.GetBodyByName(link, robot), RigidTransform(xyz), Box(*size), f"{link}_hull", props)
             hulls.append(gid)
     robot_geoms = plant.CollectRegisteredGeometries(_robot_bodies(plant, robot))

@@ -14,7 +14,7 @@ from harness import HRP2_URDF
 from harness.cosim import RunRecord
 from harness.metrics import drift
 from harness.plots import obstacle_outline, sole_outline
-from harness.plant import _visual_boxes
+from harness.plant import visual_boxes
 
 
 def _outline3(pts2, z=0.001):
@@ -26,7 +26,7 @@ def write(record: RunRecord, path) -> None:
     s = record.setup
     rec = rr.RecordingStream(application_id="humanoid_walk", recording_id=f"{s.scenario_name}-{s.mode}-{s.seed}")
     rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-    for name, center, size in _visual_boxes(HRP2_URDF):
+    for name, center, size in visual_boxes(HRP2_URDF):
         rec.log(f"robot/{name}/box", rr.Boxes3D(centers=[center], half_sizes=[size / 2], colors=[(180, 180, 200)]), static=True)
     rec.log(
         "plan/footsteps",

@@ -24,6 +24,14 @@
 //! bounded. After earlier corrections it stays exact, where composing the
 //! paper's δx on the already corrected footsteps would count them twice.
 //!
+//! Swing feet. A correction is decided in double support, before the next
+//! swing starts, and rewrites that swing's target: the swing trajectory
+//! (swing.rs) then interpolates from where the foot stands to the corrected
+//! footstep with a quintic, which meets the paper's cubic constraints (zero
+//! offset and velocity at lift-off, the full offset and zero velocity at
+//! landing) and also starts and ends with zero acceleration. The other foot
+//! gets its corrected target on the next step the same way.
+//!
 //! Which waist. w is the controller's own waist, the base of its own
 //! configuration, not the pose the plan derives from the CoM: while walking
 //! the two differ by several millimetres, in phase with the gait, and that
@@ -34,7 +42,7 @@
 //! gives a sample of the inverse drift M = D⁻¹ = w·x̂⁻¹, which stays constant
 //! while the robot follows its own plan, even in the middle of a correction's
 //! transition. The decision uses the component-wise median of the samples of
-//! the last `window` seconds, so 1 cm of noise becomes about 1 mm, and a
+//! the last two steps, so 1 cm of noise becomes under 1 mm, and a
 //! sample far from the running median is discarded as an outlier before it
 //! enters the window. The filtered pose estimate at time t is x̂ = M⁻¹·w(t).
 
@@ -75,12 +83,19 @@ pub struct CorrectionSettings {
     pub outlier_yaw: f64,
     /// After a correction the next waits this many step durations.
     pub period_steps: f64,
-    /// Estimates older than this (s) leave the filter window ...
-    pub window: f64,
-    /// ... which needs this many samples to decide.
+    /// Estimates older than this many step durations leave the filter
+    /// window: two steps are one full left-right sway of the waist, which
+    /// then averages out of the median instead of biasing it ...
+    pub window_steps: f64,
+    /// ... which needs this many samples to decide, the newest at most
+    /// `max_age` seconds old: without a fresh estimate there is no
+    /// correction ("no estimate"), however many old ones the window holds.
     pub min_samples: usize,
+    pub max_age: f64,
     /// A sample further than this from the window's median (m, rad) is an
-    /// outlier and never enters the window.
+    /// outlier and never enters the window. Far wider than the noise (a gate
+    /// at 2.5σ of 2 cm noise clipped one tail and biased the median by 1 cm),
+    /// far narrower than an aberrant estimate (0.3 m).
     pub sample_gate_distance: f64,
     pub sample_gate_yaw: f64,
     pub validator: Validator,
@@ -97,10 +112,11 @@ impl Default for CorrectionSettings {
             outlier_distance: 0.25,
             outlier_yaw: 0.35,
             period_steps: 2.0,
-            window: 0.5,
+            window_steps: 2.0,
             min_samples: 10,
-            sample_gate_distance: 0.05,
-            sample_gate_yaw: 0.05,
+            max_age: 0.25,
+            sample_gate_distance: 0.1,
+            sample_gate_yaw: 0.1,
             validator: Validator::Full,
             zmp_margin: 0.02,
         }
@@ -154,7 +170,8 @@ pub struct CorrectionLoop {
     samples: std::collections::VecDeque<(f64, Se2)>,
     /// Estimates discarded by the sample gate so far.
     pub discarded: usize,
-    /// The controller's own waist, (tick time, pose), for the last second.
+    /// The controller's own waist, (tick time, pose), for the last 5 s
+    /// (longer than any motion-capture latency).
     own: std::collections::VecDeque<(f64, Se2)>,
     /// The correction map in force: own footsteps = map · original footsteps.
     map: Se2,
@@ -198,7 +215,7 @@ impl CorrectionLoop {
     /// inverse geometry): the w of the module's formulas.
     pub fn record_own_waist(&mut self, t: f64, waist: Se2) {
         self.own.push_back((t, waist));
-        while self.own.len() > 1 && self.own.front().is_some_and(|(t0, _)| *t0 < t - 1.0) {
+        while self.own.len() > 1 && self.own.front().is_some_and(|(t0, _)| *t0 < t - 5.0) {
             self.own.pop_front();
         }
     }
@@ -209,8 +226,9 @@ impl CorrectionLoop {
     }
 
     /// Takes one estimate (time measured, pose).
-    fn observe(&mut self, t: f64, estimate: Option<(f64, Se2)>) {
-        while self.samples.front().is_some_and(|(tm, _)| *tm < t - self.settings.window) {
+    fn observe(&mut self, t: f64, step_duration: f64, estimate: Option<(f64, Se2)>) {
+        let window = self.settings.window_steps * step_duration;
+        while self.samples.front().is_some_and(|(tm, _)| *tm < t - window) {
             self.samples.pop_front();
         }
         let Some((t_meas, x_hat)) = estimate.filter(|(tm, x)| tm.is_finite() && x.is_finite() && *tm <= t) else { return };
@@ -231,7 +249,7 @@ impl CorrectionLoop {
     /// estimate (its measurement time, pose). Returns the corrected plan when
     /// a correction is applied, and the decision when one is logged.
     pub fn tick(&mut self, t: f64, plan: &WalkingPlan, estimate: Option<(f64, Se2)>) -> (Option<WalkingPlan>, Option<Decision>) {
-        self.observe(t, estimate);
+        self.observe(t, plan.gait.step_duration, estimate);
         let p = plan.phase_index(t);
         let phase = plan.phases[p];
         let n = plan.footsteps.len();
@@ -257,7 +275,8 @@ impl CorrectionLoop {
             return (None, log(self, Verdict::NotDoubleSupport, None, None));
         }
         let last_tick = t + plan.gait.dt >= phase.t1;
-        if self.samples.len() < self.settings.min_samples {
+        let fresh = self.samples.back().is_some_and(|(tm, _)| *tm >= t - self.settings.max_age);
+        if self.samples.len() < self.settings.min_samples || !fresh {
             if last_tick {
                 self.decided_phase = Some(p);
                 return (None, log(self, Verdict::NoEstimate, None, None));
@@ -479,6 +498,20 @@ mod tests {
         let (t0, t1) = first_ds(&p, 4);
         let (_, log) = run(&mut lp, p.clone(), t0, t1, None);
         assert_eq!(log.iter().map(|d| d.verdict.reason()).collect::<Vec<_>>(), ["no-estimate"]);
+    }
+
+    #[test]
+    fn only_stale_estimates_are_no_estimate() {
+        // Estimates through the single support before, until 0.3 s before
+        // the double support; then a blackout.
+        let p = plan();
+        let mut lp = CorrectionLoop::new(p.clone(), CorrectionSettings::default());
+        let (t0, t1) = first_ds(&p, 4);
+        let (p, _) = run(&mut lp, p, t0 - 0.65, t0 - 0.3, Some(Se2::new(0.01, 0.0, 0.0)));
+        let (_, log) = run(&mut lp, p, t0 - 0.3 + 0.005, t1, None);
+        let reasons: Vec<_> = log.iter().map(|d| d.verdict.reason()).collect();
+        assert_eq!(reasons.last(), Some(&"no-estimate"), "{reasons:?}");
+        assert!(lp.samples.len() >= 10, "the window still holds old samples");
     }
 
     #[test]

@@ -45,7 +45,8 @@ impl PyController {
     /// dict) overrides the mode's defaults: naive_gain (0.5), naive_time_constant
     /// (0.5 s); max_forward (0.05 m), max_lateral (0.04 m), max_yaw (0.1 rad),
     /// outlier_distance (0.25 m), outlier_yaw (0.35 rad), period_steps (2),
-    /// zmp_margin (0.02 m), validator ("full" or "paper").
+    /// zmp_margin (0.02 m), window_steps (2), sample_gate_distance (0.1 m),
+    /// sample_gate_yaw (0.1 rad), validator ("full" or "paper").
     #[new]
     #[pyo3(signature = (model, scenario, posture, actuated, mode = "open-loop", settings = None))]
     fn new(model: &PyModel, scenario: &PyScenario, posture: Vec1<'_>, actuated: Vec<String>, mode: &str, settings: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
@@ -190,9 +191,12 @@ fn parse_mode(mode: &str, settings: Option<&Bound<'_, PyDict>>) -> PyResult<Mode
                 "outlier_yaw" => corr.outlier_yaw = x,
                 "period_steps" => corr.period_steps = x,
                 "zmp_margin" => corr.zmp_margin = x,
+                "window_steps" => corr.window_steps = x,
+                "sample_gate_distance" => corr.sample_gate_distance = x,
+                "sample_gate_yaw" => corr.sample_gate_yaw = x,
                 other => {
                     return Err(PyValueError::new_err(format!(
-                        "unknown key controller.{other} (allowed: naive_gain, naive_time_constant, max_forward, max_lateral, max_yaw, outlier_distance, outlier_yaw, period_steps, zmp_margin, validator)"
+                        "unknown key controller.{other} (allowed: naive_gain, naive_time_constant, max_forward, max_lateral, max_yaw, outlier_distance, outlier_yaw, period_steps, zmp_margin, window_steps, sample_gate_distance, sample_gate_yaw, validator)"
                     )))
                 }
             }
