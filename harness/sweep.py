@@ -150,15 +150,22 @@ def _local(tasks, workers, on_row):
             on_row(f.result())
 
 
+#: Seconds the last Ray engine run spent starting or joining Ray (for `bench sweep`).
+last_ray_init_s = 0.0
+
+
 def _ray(tasks, workers, address, on_row):
+    global last_ray_init_s
     try:
         import ray
     except ImportError:
         raise ValueError("--engine ray needs the ray extra: .tools/bin/uv sync --extra ray") from None
+    t0 = time.perf_counter()
     if address:
         ray.init(address=address, ignore_reinit_error=True, log_to_driver=False)
     else:
         ray.init(num_cpus=workers, include_dashboard=False, ignore_reinit_error=True, log_to_driver=False)
+    last_ray_init_s = time.perf_counter() - t0
     try:
         remote = ray.remote(num_cpus=1)(run_task)
         pending = [remote.remote(t) for t in tasks]
