@@ -96,6 +96,9 @@ def main(argv: list[str] | None = None) -> int:
         except (ValueError, FileNotFoundError) as e:
             print(f"harness compare: error: {e}", file=sys.stderr)
             return 2
+        table = (args.out / "comparison.md").read_text()
+        print(table[table.index("Summary per mode") :], end="")
+        print(f"wrote {args.out}/comparison.json, comparison.md, drift_compare.png, path_compare.png and one directory per run")
         return 0
     if args.command == "sweep":
         return _sweep(args)
