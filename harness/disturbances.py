@@ -6,7 +6,7 @@ the controller never sees them. Every key is checked, and a bad one raises
 
     [plant]
     friction = 0.9                  # sole-ground Coulomb friction (combined)
-    slope_deg = [0.0, 0.0]          # ground tilt: about y (uphill along +x), about x (uphill along -y)
+    slope_deg = [0.0, 0.0]          # ground tilt, degrees: rising along +x, rising along +y
     [plant.ankle_compliance]        # rubber bush under each sole (hrp2-data.md §6)
     stiffness_z = 4.0e4             # N/m
     damping_z = 600.0               # N·s/m
