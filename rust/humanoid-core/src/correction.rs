@@ -263,7 +263,10 @@ impl CorrectionLoop {
             this.log.push(d.clone());
             Some(d)
         };
-        if t < self.t_next {
+        // Tick times are k·dt and t_next is t + 2·T_step: without the
+        // tolerance 17.6 + 1.6 > 19.2 in floating point and a due double
+        // support is skipped.
+        if t + 1e-9 < self.t_next {
             if correctable {
                 self.decided_phase = Some(p);
                 return (None, log(self, Verdict::InProgress, None, None));
@@ -489,6 +492,30 @@ mod tests {
         let (_, log) = run(&mut lp, p.clone(), t0 - 0.6, t1, Some(Se2::new(0.01, 0.0, 0.0)));
         let reasons: Vec<_> = log.iter().map(|d| d.verdict.reason()).collect();
         assert_eq!(reasons, ["not-double-support", "applied", "in-progress"], "{log:?}");
+    }
+
+    #[test]
+    fn a_double_support_due_at_t_next_is_not_skipped() {
+        // With `paper`'s timing (2.5 s of standing, 0.8 s steps) double
+        // supports start at 17.6 s and 19.2 s, and 17.6 + 1.6 > 3840 · 0.005
+        // in floating point.
+        let f = |side, x: f64| Footstep { side, pose: Se2::new(x, side_y(side), 0.0), swing_height: None };
+        let mut steps = vec![f(Side::Left, 0.0), f(Side::Right, 0.0)];
+        let mut side = Side::Left;
+        for k in 1..=24 {
+            steps.push(f(side, 0.1 * k as f64));
+            side = side.other();
+        }
+        let gait = GaitParams { com_height: 0.8, standing_start: 2.5, ..GaitParams::default() };
+        let p = WalkingPlan::new(steps, gait, Vector2::zeros(), 0.8, Vector2::zeros()).unwrap();
+        let dt = p.gait.dt;
+        assert!(3520.0 * dt + 2.0 * p.gait.step_duration > 3840.0 * dt, "the case this test is about");
+        assert_eq!(p.phase_at(3840.0 * dt).kind, PhaseKind::DoubleSupport);
+        let mut lp = CorrectionLoop::new(p.clone(), CorrectionSettings::default());
+        lp.t_next = 3520.0 * dt + 2.0 * p.gait.step_duration;
+        let (_, log) = run(&mut lp, p, 3700.0 * dt, 3850.0 * dt, Some(Se2::new(0.01, 0.0, 0.0)));
+        let d = log.iter().find(|d| d.t >= 3840.0 * dt - 1e-9).expect("a decision at 19.2 s");
+        assert_eq!(d.verdict, Verdict::Applied, "{log:?}");
     }
 
     #[test]
