@@ -12,6 +12,9 @@ import numpy.typing as npt
 ArrayLike = npt.ArrayLike
 F64 = npt.NDArray[np.float64]
 
+SOLE_SHAPE: tuple[float, float, float, float]
+"""The sole rectangle around its frame: front, rear, inner, outer (m)."""
+
 class Model:
     def __init__(self, urdf_path: str) -> None: ...
     @property

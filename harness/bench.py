@@ -15,7 +15,7 @@ import time
 import numpy as np
 
 from harness import HRP2_HALF_SITTING, HRP2_URDF
-from harness._core import InverseGeometry, Model
+from harness._core import Controller, InverseGeometry, Model
 from harness import scenarios
 
 
@@ -36,23 +36,14 @@ def _targets(plan):
     return out
 
 
-def _start_q(model, plan):
-    q = model.load_posture(str(HRP2_HALF_SITTING))
-    f = plan.footsteps
-    mid = (f[0, 1:3] + f[1, 1:3]) / 2
-    sole_mid = (model.frame_pose(q, "RLEG_SOLE")[:3, 3] + model.frame_pose(q, "LLEG_SOLE")[:3, 3]) / 2
-    q[0:2] += mid - sole_mid[:2]
-    return q
-
-
 def _stats(us):
     us = np.asarray(us)
     return float(np.median(us)), float(np.percentile(us, 99))
 
 
-def bench_ours(model, plan, targets, always_qp=False):
+def bench_ours(model, plan, targets, q0, always_qp=False):
     ik = InverseGeometry(model, model.load_posture(str(HRP2_HALF_SITTING)), plan.dt, always_qp)
-    q = _start_q(model, plan)
+    q = q0.copy()
     times, worst = [], 0.0
     for com, rs, ls, yaw, sup in targets:
         t0 = time.perf_counter()
@@ -71,7 +62,7 @@ def _task_error(model, q, com, rs, ls):
     )
 
 
-def bench_drake(model, plan, targets):
+def bench_drake(model, plan, targets, q0):
     from pydrake.all import (
         DifferentialInverseKinematicsParameters,
         DoDifferentialInverseKinematics,
@@ -84,7 +75,7 @@ def bench_drake(model, plan, targets):
 
     plant, _ = kinematic_plant()
     ctx = plant.CreateDefaultContext()
-    set_configuration(plant, ctx, _start_q(model, plan), model.joint_names)
+    set_configuration(plant, ctx, q0.copy(), model.joint_names)
     params = DifferentialInverseKinematicsParameters(plant.num_positions(), plant.num_velocities())
     params.set_time_step(plan.dt)
     lo, hi = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
@@ -140,14 +131,14 @@ def _drake_to_rust(plant, ctx, model, out):
         out[7 + i] = plant.GetJointByName(n).get_angle(ctx)
 
 
-def bench_pink(model, plan, targets):
+def bench_pink(model, plan, targets, q0):
     import pinocchio as pin
     import pink
     from pink.tasks import ComTask, FrameTask, PostureTask
 
     pmodel = pin.buildModelFromUrdf(str(HRP2_URDF), pin.JointModelFreeFlyer())
     data = pmodel.createData()
-    q_r = _start_q(model, plan)
+    q_r = q0.copy()
     q = pin.neutral(pmodel)
     q[0:3] = q_r[0:3]
     q[3:7] = [q_r[4], q_r[5], q_r[6], q_r[3]]
@@ -181,10 +172,10 @@ def bench_pink(model, plan, targets):
     return times, worst
 
 
-def bench_dls_floor(model, plan, targets):
+def bench_dls_floor(model, plan, targets, q0):
     """One unconstrained damped-least-squares step of the same 18-variable
     problem, in numpy on precomputed Jacobians: the floor any IK pays."""
-    q = _start_q(model, plan)
+    q = q0.copy()
     jac = np.vstack([model.frame_jacobian(q, "RLEG_SOLE"), model.frame_jacobian(q, "LLEG_SOLE"), model.com_jacobian(q), model.frame_jacobian(q, "WAIST")[:3]])
     cols = list(range(6)) + [6 + i for i, n in enumerate(model.joint_names) if "LEG" in n]
     j = jac[:, cols]
@@ -202,16 +193,19 @@ def main(what: str) -> int:
         print(f"unknown benchmark '{what}' (available: ik)")
         return 2
     model = Model(str(HRP2_URDF))
-    plan = scenarios.load("paper", model).plan()
+    sc = scenarios.load("paper", model)
+    plan = sc.plan()
     targets = _targets(plan)
-    rows = [("ours (Rust, Clarabel when a bound binds)", bench_ours(model, plan, targets))]
-    rows.append(("ours, Clarabel every iteration", bench_ours(model, plan, targets, always_qp=True)))
-    rows.append(("Drake DoDifferentialInverseKinematics", bench_drake(model, plan, targets)))
+    # Where the controller starts: the posture placed on the plan's first stance.
+    q0 = Controller(model, sc, model.load_posture(str(HRP2_HALF_SITTING)), list(model.joint_names)).configuration()
+    rows = [("ours (Rust, Clarabel when a bound binds)", bench_ours(model, plan, targets, q0))]
+    rows.append(("ours, Clarabel every iteration", bench_ours(model, plan, targets, q0, always_qp=True)))
+    rows.append(("Drake DoDifferentialInverseKinematics", bench_drake(model, plan, targets, q0)))
     try:
-        rows.append(("Pink 4 + daqp", bench_pink(model, plan, targets)))
+        rows.append(("Pink 4 + daqp", bench_pink(model, plan, targets, q0)))
     except ImportError as e:
         print(f"Pink not installed ({e}); install the bench group: .tools/bin/uv sync --group bench")
-    rows.append(("DLS floor (numpy, 18 vars, one step)", bench_dls_floor(model, plan, targets)))
+    rows.append(("DLS floor (numpy, 18 vars, one step)", bench_dls_floor(model, plan, targets, q0)))
     print(f"paper plan, {plan.n_ticks} ticks, per-tick cost from Python")
     print(f"{'solver':<42} {'median µs':>10} {'p99 µs':>10} {'worst pos err m':>16}")
     for name, (times, worst) in rows:

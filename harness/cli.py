@@ -6,6 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from harness.config import MODES, VALIDATORS
+
 
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
@@ -25,11 +27,11 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument(
         "--mode",
         default="open-loop",
-        choices=["open-loop", "naive", "corrected"],
+        choices=MODES,
         help="open-loop: the plan as planned; naive: proportional CoM/waist correction from motion capture (paper Fig. 2); "
         "corrected: the paper's footstep correction (default: open-loop)",
     )
-    r.add_argument("--validator", choices=["full", "paper"], default=None, help="corrected mode's step validator (default: the scenario's, else full)")
+    r.add_argument("--validator", choices=VALIDATORS, default=None, help="corrected mode's step validator (default: the scenario's, else full)")
     r.add_argument("--plant", default="scenario", choices=["scenario", "nominal"], help="'scenario': the scenario's [plant] drift sources; 'nominal': none (default: scenario)")
     r.add_argument("--seed", type=int, default=0, help="random seed of the run's noise sources (default: 0)")
     r.add_argument("--dt", type=float, default=0.005, help="plant time step in s; must divide the 5 ms control period (default: 0.005)")
@@ -46,7 +48,7 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--scenario", required=True, metavar="NAME|FILE", help="a shipped scenario name or a TOML file")
     c.add_argument("--seeds", default="0-4", help="seeds as A-B or A,B,C (default: 0-4)")
     c.add_argument("--plant", default="scenario", choices=["scenario", "nominal"], help="drift sources (default: scenario)")
-    c.add_argument("--validator", choices=["full", "paper"], default=None, help="corrected mode's step validator")
+    c.add_argument("--validator", choices=VALIDATORS, default=None, help="corrected mode's step validator")
     c.add_argument("--dt", type=float, default=0.005, help="plant time step in s (default: 0.005)")
     c.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory (created)")
     c.add_argument("--no-recording", action="store_true", help="skip the run.rrd files")
@@ -59,7 +61,7 @@ def _parser() -> argparse.ArgumentParser:
         "Unknown keys or bad values fail before any run, with exit code 2.",
     )
     w.add_argument("--scenario", required=True, metavar="NAME|FILE", help="a shipped scenario name or a TOML file")
-    w.add_argument("--modes", default="open-loop,naive,corrected", help="comma-separated modes (default: all three)")
+    w.add_argument("--modes", default=",".join(MODES), help="comma-separated modes (default: all three)")
     w.add_argument("--seeds", default="0-49", help="seeds as A-B or A,B,C (default: 0-49)")
     w.add_argument("--vary", action="append", default=[], metavar="KEY=V1,V2,...", help="a scenario parameter by dotted key, e.g. mocap.sigma_xy=0.005,0.01,0.02 or plant.friction=0.4,0.9 (repeatable)")
     w.add_argument("--plant", default="scenario", choices=["scenario", "nominal"], help="drift sources (default: scenario)")

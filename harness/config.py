@@ -5,6 +5,10 @@ from __future__ import annotations
 
 import math
 
+#: Controller modes and step validators, as the Rust controller names them.
+MODES = ("open-loop", "naive", "corrected")
+VALIDATORS = ("full", "paper")
+
 
 class ScenarioConfigError(ValueError):
     """A scenario table the harness reads has a bad key or value."""
@@ -30,7 +34,7 @@ def table(where: str, v) -> dict:
     return v
 
 
-def only(where: str, table: dict, allowed) -> None:
-    for k in table:
+def only(where: str, t: dict, allowed) -> None:
+    for k in t:
         if k not in allowed:
             raise ScenarioConfigError(f"unknown key {where}.{k} (allowed: {', '.join(allowed)})")

@@ -19,7 +19,7 @@ import numpy as np
 
 from harness import HRP2_HALF_SITTING, HRP2_URDF
 from harness._core import Controller, Model, polygon_margin
-from harness.config import ScenarioConfigError
+from harness.config import MODES, VALIDATORS, ScenarioConfigError
 from harness.disturbances import PlantDrift, parse_plant
 from harness.mocap import MocapConfig, MotionCapture, parse_mocap
 from harness.measure import Probe, fallen
@@ -27,8 +27,6 @@ from harness.sensors import AnkleForceSensors
 from harness.plant import PlantOptions, build_robot_plant, set_configuration
 from harness import scenarios
 
-MODES = ("open-loop", "naive", "corrected")
-VALIDATORS = ("full", "paper")
 #: The measured CoP is a moving average over this many ticks: impacts make it jumpy.
 ZMP_FILTER_TICKS = 5
 #: Ticks after landing at which a footprint is read (mid double support).

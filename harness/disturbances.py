@@ -30,7 +30,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from harness.config import ScenarioConfigError, number as _number, only as _only, table as _table, vector as _vector
+from harness.config import ScenarioConfigError, number, only, table, vector
 
 
 @dataclass(frozen=True)
@@ -86,46 +86,44 @@ class PlantDrift:
         return out or ["none (nominal plant)"]
 
 
-def parse_plant(table: dict, joint_names: list[str], link_names: list[str]) -> PlantDrift:
+def _per_joint(where: str, value, joint_names: list[str], bound: float) -> dict[str, float]:
+    out = {}
+    for j, v in table(where, value).items():
+        if j not in joint_names:
+            raise ScenarioConfigError(f"{where}.{j}: no such joint")
+        out[j] = number(f"{where}.{j}", v, -bound, bound)
+    return out
+
+
+def parse_plant(raw: dict, joint_names: list[str], link_names: list[str]) -> PlantDrift:
     """A scenario's `[plant]` table as a PlantDrift; raises ScenarioConfigError."""
-    t = _table("plant", table)
-    _only("plant", t, ["friction", "slope_deg", "ankle_compliance", "joint_offsets", "joint_scale_errors", "mass_errors", "pushes"])
+    t = table("plant", raw)
+    only("plant", t, ["friction", "slope_deg", "ankle_compliance", "joint_offsets", "joint_scale_errors", "mass_errors", "pushes"])
     kw = {}
     if "friction" in t:
-        kw["friction"] = _number("plant.friction", t["friction"], 0.0, 1.5, lo_open=True)
+        kw["friction"] = number("plant.friction", t["friction"], 0.0, 1.5, lo_open=True)
     if "slope_deg" in t:
-        kw["slope_deg"] = _vector("plant.slope_deg", t["slope_deg"], 2, lo=-10.0, hi=10.0)
+        kw["slope_deg"] = vector("plant.slope_deg", t["slope_deg"], 2, lo=-10.0, hi=10.0)
     if "ankle_compliance" in t:
-        a = _table("plant.ankle_compliance", t["ankle_compliance"])
+        a = table("plant.ankle_compliance", t["ankle_compliance"])
         fields = list(AnkleCompliance.__dataclass_fields__)
-        _only("plant.ankle_compliance", a, fields)
+        only("plant.ankle_compliance", a, fields)
         kw["ankle_compliance"] = AnkleCompliance(
-            **{k: _number(f"plant.ankle_compliance.{k}", v, 0.0, 1e9, lo_open=k.startswith("stiffness")) for k, v in a.items()}
+            **{k: number(f"plant.ankle_compliance.{k}", v, 0.0, 1e9, lo_open=k.startswith("stiffness")) for k, v in a.items()}
         )
-    if "joint_offsets" in t:
-        offsets = {}
-        for j, v in _table("plant.joint_offsets", t["joint_offsets"]).items():
-            if j not in joint_names:
-                raise ScenarioConfigError(f"plant.joint_offsets.{j}: no such joint")
-            offsets[j] = _number(f"plant.joint_offsets.{j}", v, -0.2, 0.2)
-        kw["joint_offsets"] = offsets
-    if "joint_scale_errors" in t:
-        scales = {}
-        for j, v in _table("plant.joint_scale_errors", t["joint_scale_errors"]).items():
-            if j not in joint_names:
-                raise ScenarioConfigError(f"plant.joint_scale_errors.{j}: no such joint")
-            scales[j] = _number(f"plant.joint_scale_errors.{j}", v, -0.5, 0.5)
-        kw["joint_scale_errors"] = scales
+    for key, bound in (("joint_offsets", 0.2), ("joint_scale_errors", 0.5)):
+        if key in t:
+            kw[key] = _per_joint(f"plant.{key}", t[key], joint_names, bound)
     if "mass_errors" in t:
         errors = {}
-        for b, v in _table("plant.mass_errors", t["mass_errors"]).items():
+        for b, v in table("plant.mass_errors", t["mass_errors"]).items():
             if b not in link_names:
                 raise ScenarioConfigError(f"plant.mass_errors.{b}: no such link")
-            v = _table(f"plant.mass_errors.{b}", v)
-            _only(f"plant.mass_errors.{b}", v, ["scale", "com_shift"])
+            v = table(f"plant.mass_errors.{b}", v)
+            only(f"plant.mass_errors.{b}", v, ["scale", "com_shift"])
             errors[b] = MassError(
-                scale=_number(f"plant.mass_errors.{b}.scale", v.get("scale", 1.0), 0.0, 3.0, lo_open=True),
-                com_shift=_vector(f"plant.mass_errors.{b}.com_shift", v.get("com_shift", [0.0, 0.0, 0.0]), 3, lo=-0.1, hi=0.1),
+                scale=number(f"plant.mass_errors.{b}.scale", v.get("scale", 1.0), 0.0, 3.0, lo_open=True),
+                com_shift=vector(f"plant.mass_errors.{b}.com_shift", v.get("com_shift", [0.0, 0.0, 0.0]), 3, lo=-0.1, hi=0.1),
             )
         kw["mass_errors"] = errors
     if "pushes" in t:
@@ -134,8 +132,8 @@ def parse_plant(table: dict, joint_names: list[str], link_names: list[str]) -> P
         pushes = []
         for i, p in enumerate(t["pushes"]):
             w = f"plant.pushes[{i}]"
-            p = _table(w, p)
-            _only(w, p, ["time", "duration", "force", "link"])
+            p = table(w, p)
+            only(w, p, ["time", "duration", "force", "link"])
             for k in ("time", "duration", "force"):
                 if k not in p:
                     raise ScenarioConfigError(f"{w}.{k} is missing")
@@ -144,9 +142,9 @@ def parse_plant(table: dict, joint_names: list[str], link_names: list[str]) -> P
                 raise ScenarioConfigError(f"{w}.link = {link!r}: no such link")
             pushes.append(
                 Push(
-                    time=_number(f"{w}.time", p["time"], 0.0),
-                    duration=_number(f"{w}.duration", p["duration"], 0.0, lo_open=True),
-                    force=_vector(f"{w}.force", p["force"], 3, lo=-1000.0, hi=1000.0),
+                    time=number(f"{w}.time", p["time"], 0.0),
+                    duration=number(f"{w}.duration", p["duration"], 0.0, lo_open=True),
+                    force=vector(f"{w}.force", p["force"], 3, lo=-1000.0, hi=1000.0),
                     link=link,
                 )
             )

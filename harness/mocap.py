@@ -21,7 +21,7 @@ import random
 from collections import deque
 from dataclasses import dataclass
 
-from harness.config import ScenarioConfigError, number as _number, only as _only, table as _table
+from harness.config import ScenarioConfigError, number, only, table
 
 
 @dataclass(frozen=True)
@@ -40,24 +40,24 @@ class MocapConfig:
         return MocapConfig(sigma_xy=0.0, sigma_yaw=0.0, dropout=0.0, outlier_rate=0.0, latency=0.0)
 
 
-def parse_mocap(table: dict) -> MocapConfig:
-    t = _table("mocap", table)
+def parse_mocap(raw: dict) -> MocapConfig:
+    t = table("mocap", raw)
     fields = list(MocapConfig.__dataclass_fields__)
-    _only("mocap", t, fields)
+    only("mocap", t, fields)
     kw = {}
     for k in ("sigma_xy", "sigma_yaw", "outlier_magnitude"):
         if k in t:
-            kw[k] = _number(f"mocap.{k}", t[k], 0.0, 5.0)
+            kw[k] = number(f"mocap.{k}", t[k], 0.0, 5.0)
     for k in ("dropout", "outlier_rate"):
         if k in t:
-            kw[k] = _number(f"mocap.{k}", t[k], 0.0, 1.0)
+            kw[k] = number(f"mocap.{k}", t[k], 0.0, 1.0)
     if "latency" in t:
-        kw["latency"] = _number("mocap.latency", t["latency"], 0.0, 1.0)
+        kw["latency"] = number("mocap.latency", t["latency"], 0.0, 1.0)
     if "blackout" in t:
         b = t["blackout"]
         if not (isinstance(b, list) and len(b) == 2):
             raise ScenarioConfigError(f"mocap.blackout = {b!r} must be [start, end] in seconds")
-        t0, t1 = (_number(f"mocap.blackout[{i}]", x, 0.0) for i, x in enumerate(b))
+        t0, t1 = (number(f"mocap.blackout[{i}]", x, 0.0) for i, x in enumerate(b))
         if t1 <= t0:
             raise ScenarioConfigError(f"mocap.blackout = {b!r}: the end must come after the start")
         kw["blackout"] = (t0, t1)

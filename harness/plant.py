@@ -52,16 +52,13 @@ from harness.disturbances import PlantDrift
 # body carries little load.
 LEG_GAINS = (1e5, 1e3)
 UPPER_GAINS = (3e3, 30.0)
-GROUND_MU = 0.9
 
 
 @dataclass
 class PlantOptions:
     time_step: float = 0.005
-    ground_mu: float = GROUND_MU
     leg_gains: tuple[float, float] = LEG_GAINS
     upper_gains: tuple[float, float] = UPPER_GAINS
-    with_ground: bool = True
 
 
 @dataclass
@@ -125,10 +122,6 @@ class RobotPlant:
                 f.F_Bq_W = SpatialForce(np.zeros(3), np.asarray(p.force, dtype=float))
                 forces.append(f)
         self.plant.get_applied_spatial_force_input_port().FixValue(self.plant_context, forces)
-
-    @property
-    def root_context(self):
-        return self.simulator.get_mutable_context()
 
     @property
     def plant_context(self):
@@ -261,11 +254,10 @@ def build_robot_plant(urdf=HRP2_URDF, options: PlantOptions | None = None, drift
     robot = Parser(plant).AddModelsFromString(text, "urdf")[0]
 
     ground_ids, obstacle_ids = set(), {}
-    if options.with_ground:
-        mu = drift.friction if drift.friction != PlantDrift.friction else options.ground_mu
-        ground_mu = _combined_mu_partner(mu, SOLE_MU)
-        gid = plant.RegisterCollisionGeometry(plant.world_body(), _ground_pose(drift.slope_deg), HalfSpace(), "ground", _contact_props(ground_mu))
-        ground_ids.add(gid)
+    # Drake combines the two surfaces' μ: pick the ground's so the pair's is the drift set's friction.
+    ground_mu = _combined_mu_partner(drift.friction, SOLE_MU)
+    gid = plant.RegisterCollisionGeometry(plant.world_body(), _ground_pose(drift.slope_deg), HalfSpace(), "ground", _contact_props(ground_mu))
+    ground_ids.add(gid)
     obstacle_body = None
     if obstacles:
         scene = plant.AddModelInstance("scene")

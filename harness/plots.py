@@ -11,15 +11,13 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
 
+from harness._core import SOLE_SHAPE  # noqa: E402
 from harness.cosim import RunRecord  # noqa: E402
 from harness.metrics import drift  # noqa: E402
 
-# Sole rectangle in the sole frame (front, rear, inner, outer), from the URDF spheres.
-SOLE = (0.135, 0.105, 0.059, 0.079)
-
 
 def sole_outline(side: int, x: float, y: float, yaw: float) -> np.ndarray:
-    front, rear, inner, outer = SOLE
+    front, rear, inner, outer = SOLE_SHAPE
     sign = 1.0 if side == 1 else -1.0  # left feet have their outer edge at +y
     corners = np.array([[front, sign * outer], [-rear, sign * outer], [-rear, -sign * inner], [front, -sign * inner]])
     c, s = math.cos(yaw), math.sin(yaw)

@@ -110,16 +110,12 @@ def test_bad_keys_and_values_fail_before_any_run(tmp_path, capsys, extra, expect
     assert not (out / "runs.jsonl").exists()
 
 
-def test_a_crashing_run_is_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch):
-    calls = []
+def test_a_crashing_task_becomes_an_error_row(monkeypatch):
+    """Crashes inside a task become rows, so the engine never sees an exception."""
 
-    def flaky(task):
-        calls.append(task.seed)
-        if task.seed == 1:
-            raise RuntimeError("simulated crash")
-        return {"ok": True}
+    def crash(*args, **kwargs):
+        raise RuntimeError("simulated crash")
 
-    # Crashes inside a task become rows; the engine never sees an exception.
-    monkeypatch.setattr(sweep.cosim, "simulate", lambda *a, **k: flaky(a[2]))
+    monkeypatch.setattr(sweep.cosim, "simulate", crash)
     row = sweep.run_task(sweep.Task("lateral", "open-loop", 1, ()))
     assert row["status"] == "error" and "simulated crash" in row["error"] and row["success"] is False

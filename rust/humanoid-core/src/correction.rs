@@ -170,6 +170,8 @@ pub struct CorrectionLoop {
     samples: std::collections::VecDeque<(f64, Se2)>,
     /// Estimates discarded by the sample gate so far.
     pub discarded: usize,
+    gate_centre: Option<Se2>,
+    since_gate_centre: usize,
     /// The controller's own waist, (tick time, pose), for the last 5 s
     /// (longer than any motion-capture latency).
     own: std::collections::VecDeque<(f64, Se2)>,
@@ -180,7 +182,7 @@ pub struct CorrectionLoop {
 
 impl CorrectionLoop {
     pub fn new(original: WalkingPlan, settings: CorrectionSettings) -> Self {
-        CorrectionLoop { settings, original, t_next: 0.0, decided_phase: None, samples: Default::default(), discarded: 0, own: Default::default(), map: Se2::IDENTITY, log: Vec::new() }
+        CorrectionLoop { settings, original, t_next: 0.0, decided_phase: None, samples: Default::default(), discarded: 0, gate_centre: None, since_gate_centre: 0, own: Default::default(), map: Se2::IDENTITY, log: Vec::new() }
     }
 
     pub fn original(&self) -> &WalkingPlan {
@@ -235,14 +237,21 @@ impl CorrectionLoop {
         let Some(w) = self.own_at(t_meas) else { return };
         let m = w.compose(&x_hat.inverse());
         if self.samples.len() >= 5 {
-            let med = self.filtered().expect("non-empty");
-            let d = med.relative(&m);
+            // The gate needs a rough centre, not the decision's median: a
+            // median refreshed every 10 accepted samples (50 ms) is well
+            // inside a 0.1 m gate and spares sorting the window every tick.
+            if self.gate_centre.is_none() || self.since_gate_centre >= 10 {
+                self.gate_centre = self.filtered();
+                self.since_gate_centre = 0;
+            }
+            let d = self.gate_centre.expect("refreshed above").relative(&m);
             if d.translation().norm() > self.settings.sample_gate_distance || d.theta.abs() > self.settings.sample_gate_yaw {
                 self.discarded += 1;
                 return;
             }
         }
         self.samples.push_back((t_meas, m));
+        self.since_gate_centre += 1;
     }
 
     /// One control tick at time `t` with the current plan and the latest

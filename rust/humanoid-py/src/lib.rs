@@ -13,6 +13,10 @@ use pyo3::prelude::*;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let sole = humanoid_core::footstep::SoleShape::HRP2;
+    // (front, rear, inner, outer) of the sole around its frame, m: the plots
+    // and the footstep checks draw the same rectangle.
+    m.add("SOLE_SHAPE", (sole.front, sole.rear, sole.inner, sole.outer))?;
     m.add_class::<model::PyModel>()?;
     m.add_class::<plan::PyScenario>()?;
     m.add_class::<plan::PyPlan>()?;
