@@ -6,7 +6,7 @@ export UV_PYTHON := 3.12
 UV := .tools/bin/uv
 PY := .venv/bin/python
 
-.PHONY: setup run test test-rust test-python bench clean
+.PHONY: setup run test test-rust test-stub test-python bench report clean
 
 $(UV):
 	python3.12 -m venv .tools
@@ -29,7 +29,7 @@ run: setup
 	$(PY) -m harness model-check
 	$(PY) -m harness compare --scenario paper --seeds 0-4 --out out/paper
 
-test: setup .venv/.synced-ray test-rust test-python
+test: setup .venv/.synced-ray test-rust test-stub test-python
 
 # Printed figures, never asserted. The IK peers (Pink, daqp) are a bench-only group.
 bench: setup
@@ -41,6 +41,16 @@ bench: setup
 
 test-rust: setup
 	cargo test --workspace --release
+
+# The extension's type stub against the module itself.
+test-stub: setup
+	$(PY) -m mypy.stubtest harness._core
+
+# Every README figure and the committed study, regenerated from this tree
+# (about 10 minutes on 2 cores; not part of the tests, which pin its headline rows).
+report: setup
+	$(UV) sync --quiet --inexact --group bench
+	$(PY) -m harness report
 
 test-python: setup
 	$(PY) -m pytest -q -n 2

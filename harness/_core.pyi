@@ -1,4 +1,5 @@
-"""Type stub of the Rust extension `harness._core` (rust/humanoid-py).
+"""Type stub of the Rust extension `harness._core` (rust/humanoid-py),
+checked against the module by `python -m mypy.stubtest harness._core`.
 
 Configurations q are (37,): base xyz, base quaternion (w, x, y, z), then the
 30 joints in URDF order. Velocities v are (36,): base ω and v in world, then
@@ -6,17 +7,27 @@ joint rates. Bad input raises ValueError (FileNotFoundError for a missing
 file) with a message naming the problem.
 """
 
+from typing import Any, final
+
 import numpy as np
 import numpy.typing as npt
 
-ArrayLike = npt.ArrayLike
-F64 = npt.NDArray[np.float64]
+__all__ = [
+    "CONTROL_PERIOD", "MODES", "Controller", "Decision", "InverseGeometry", "Model", "Plan", "Scenario", "TaskErrors", "Tick",
+    "contact_zmp", "polygon_margin",
+]
 
-SOLE_SHAPE: tuple[float, float, float, float]
-"""The sole rectangle around its frame: front, rear, inner, outer (m)."""
+_ArrayLike = npt.ArrayLike
+_F64 = npt.NDArray[np.float64]
 
+CONTROL_PERIOD: float
+"""HRP-2's control period, s (0.005): the only one the controller runs at."""
+MODES: list[str]
+"""The controller modes: open-loop, naive, corrected."""
+
+@final
 class Model:
-    def __init__(self, urdf_path: str) -> None: ...
+    def __new__(cls, urdf_path: str) -> Model: ...
     @property
     def name(self) -> str: ...
     @property
@@ -30,25 +41,34 @@ class Model:
     @property
     def body_names(self) -> list[str]: ...
     @property
-    def lower_limits(self) -> F64: ...
+    def lower_limits(self) -> _F64: ...
     @property
-    def upper_limits(self) -> F64: ...
+    def upper_limits(self) -> _F64: ...
     @property
-    def velocity_limits(self) -> F64: ...
+    def velocity_limits(self) -> _F64: ...
     @property
-    def effort_limits(self) -> F64: ...
+    def effort_limits(self) -> _F64: ...
+    @property
+    def sole_shape(self) -> tuple[float, float, float, float]:
+        """(front, rear, inner, outer) of the sole around its frame, m, from the contact spheres."""
     def joint_index(self, name: str) -> int: ...
-    def load_posture(self, path: str) -> F64: ...
-    def frame_pose(self, q: ArrayLike, frame: str) -> F64: ...
-    def body_poses(self, q: ArrayLike) -> F64: ...
-    def frame_jacobian(self, q: ArrayLike, frame: str) -> F64: ...
-    def com(self, q: ArrayLike) -> F64: ...
-    def com_jacobian(self, q: ArrayLike) -> F64: ...
+    def load_posture(self, path: str) -> _F64: ...
+    def frame_pose(self, q: _ArrayLike, frame: str) -> _F64: ...
+    def body_poses(self, q: _ArrayLike) -> _F64: ...
+    def frame_jacobian(self, q: _ArrayLike, frame: str) -> _F64: ...
+    def com(self, q: _ArrayLike) -> _F64: ...
+    def com_jacobian(self, q: _ArrayLike) -> _F64: ...
+    def visual_boxes(self) -> list[tuple[str, _F64, tuple[float, float, float]]]:
+        """Every box visual: (link, 4x4 pose in the link frame, size)."""
+    def contact_spheres(self, link: str) -> list[tuple[tuple[float, float, float], float]]:
+        """A link's collision spheres: (centre in the link frame, radius)."""
 
+@final
 class Scenario:
-    """A scenario TOML; the model and posture file give the stance geometry."""
+    """A scenario TOML parsed once; `overrides` maps dotted keys under
+    plant., mocap. or controller. to values, applied before the checks."""
 
-    def __init__(self, path: str, model: Model, posture_path: str) -> None: ...
+    def __new__(cls, path: str, model: Model, posture_path: str, overrides: dict[str, Any] | None = None) -> Scenario: ...
     @property
     def name(self) -> str: ...
     @property
@@ -56,12 +76,23 @@ class Scenario:
     @property
     def start(self) -> tuple[float, float, float]: ...
     @property
-    def footsteps(self) -> F64:
+    def footsteps(self) -> _F64:
         """(n, 4): side (0 right, 1 left), x, y, yaw; the two initial feet first."""
     @property
-    def obstacles(self) -> list[dict]: ...
+    def obstacles(self) -> list[dict[str, Any]]:
+        """name, center (x, y), size (x, y, z), yaw, step_over."""
+    @property
+    def plant(self) -> dict[str, Any]:
+        """The [plant] table as written (for the harness to check)."""
+    @property
+    def mocap(self) -> dict[str, Any]:
+        """The [mocap] table as written."""
+    @property
+    def controller(self) -> dict[str, dict[str, Any]]:
+        """The controller settings in force: {"naive": {...}, "correction": {...}}."""
     def plan(self) -> Plan: ...
 
+@final
 class Plan:
     @property
     def duration(self) -> float: ...
@@ -72,43 +103,120 @@ class Plan:
     @property
     def com_height(self) -> float: ...
     @property
-    def footsteps(self) -> F64: ...
-    def zmp_knots(self) -> tuple[F64, F64]: ...
+    def footsteps(self) -> _F64: ...
+    def zmp_knots(self) -> tuple[_F64, _F64]: ...
     def waist_pose(self, t: float) -> tuple[float, float, float]: ...
-    def arrays(self) -> dict[str, np.ndarray]:
+    def arrays(self) -> dict[str, Any]:
         """t, zmp, com, com_vel, com_acc, feet (n,2,4), feet_vel (n,2,6), waist, phase, support, step."""
 
+@final
+class TaskErrors:
+    """The achieved residual of each walking task: m for positions, rad for rotations."""
+
+    @property
+    def com(self) -> float: ...
+    @property
+    def right_position(self) -> float: ...
+    @property
+    def left_position(self) -> float: ...
+    @property
+    def right_rotation(self) -> float: ...
+    @property
+    def left_rotation(self) -> float: ...
+    @property
+    def waist_rotation(self) -> float: ...
+
+@final
 class InverseGeometry:
-    def __init__(self, model: Model, posture: ArrayLike, dt: float = 0.005, always_qp: bool = False) -> None: ...
+    def __new__(cls, model: Model, posture: _ArrayLike, dt: float = 0.005, always_qp: bool = False) -> InverseGeometry: ...
     def solve(
         self,
-        q: ArrayLike,
-        com: ArrayLike,
-        right_sole: ArrayLike,
-        left_sole: ArrayLike,
+        q: _ArrayLike,
+        com: _ArrayLike,
+        right_sole: _ArrayLike,
+        left_sole: _ArrayLike,
         waist_yaw: float,
         support: str | None = None,
-    ) -> dict:
+    ) -> dict[str, Any]:
         """status ('solved', 'solved-limits-active', 'unreachable', 'solver-failed'),
-        q, joint_targets, joint_velocities, errors (6), active_limits, iterations, qp_solves."""
+        q, joint_targets, joint_velocities, errors (TaskErrors), active_limits, iterations, qp_solves."""
 
+@final
+class Decision:
+    """One correction decision."""
+
+    @property
+    def t(self) -> float: ...
+    @property
+    def step(self) -> int: ...
+    @property
+    def raw(self) -> tuple[float, float, float] | None:
+        """The error e in the waist frame (x, y, yaw)."""
+    @property
+    def bounded(self) -> tuple[float, float, float] | None:
+        """e bounded by the paper's limits."""
+    @property
+    def verdict(self) -> str:
+        """applied, not-double-support, in-progress, no-estimate, implausible-error, rejected-by-validator."""
+    @property
+    def check(self) -> str | None:
+        """The validator check that refused it: paper-inward, reach, sole-clearance, obstacle, zmp, ..."""
+    @property
+    def detail(self) -> str | None: ...
+    def as_dict(self) -> dict[str, Any]: ...
+
+@final
+class Tick:
+    """What one control tick returns."""
+
+    @property
+    def t(self) -> float: ...
+    @property
+    def targets(self) -> _F64:
+        """Joint targets in the controller's actuator order."""
+    @property
+    def velocities(self) -> _F64: ...
+    @property
+    def status(self) -> str:
+        """The inverse geometry's: solved, solved-limits-active, unreachable, solver-failed."""
+    @property
+    def errors(self) -> TaskErrors: ...
+    @property
+    def active_limits(self) -> int: ...
+    @property
+    def qp_solves(self) -> int: ...
+    @property
+    def phase(self) -> int:
+        """0 standing, 1 double support, 2 single support."""
+    @property
+    def support(self) -> int:
+        """−1 none (double support), 0 right, 1 left."""
+    @property
+    def step(self) -> int: ...
+    @property
+    def com(self) -> tuple[float, float, float]:
+        """The plan's CoM target (without the naive offset)."""
+    @property
+    def zmp(self) -> tuple[float, float]: ...
+    @property
+    def planned_waist(self) -> tuple[float, float, float]:
+        """The plan in force's waist (x, y, yaw): corrections included, the naive offset not."""
+    @property
+    def foot_dz(self) -> float:
+        """The foot force control's z_R − z_L, m."""
+    @property
+    def naive_offset(self) -> tuple[float, float, float]: ...
+    @property
+    def decision(self) -> Decision | None: ...
+
+@final
 class Controller:
-    """One control tick per call: plan sample, foot force control, the
-    correction (corrected mode) and inverse geometry, in Rust.
+    """One control tick per call, in Rust. `actuated` lists every joint
+    name once, in the plant's actuator order; targets come back in that
+    order. `mode`: "open-loop", "naive" or "corrected", with the
+    scenario's [controller] settings."""
 
-    `actuated` lists joint names in the plant's actuator order; targets come
-    back in that order. `mode`: "open-loop", "naive" or "corrected".
-    `settings` overrides the defaults: naive_gain (0.5), naive_time_constant
-    (0.5 s), max_forward (0.05 m), max_lateral (0.04 m), max_yaw (0.1 rad),
-    outlier_distance (0.25 m), outlier_yaw (0.35 rad), period_steps (2),
-    zmp_margin (0.02 m), window_steps (2), sample_gate_distance (0.1 m),
-    sample_gate_yaw (0.1 rad), validator ("full" | "paper"). Unknown keys and bad
-    values raise ValueError naming them.
-    """
-
-    def __init__(
-        self, model: Model, scenario: Scenario, posture: ArrayLike, actuated: list[str], mode: str = "open-loop", settings: dict | None = None
-    ) -> None: ...
+    def __new__(cls, model: Model, scenario: Scenario, posture: _ArrayLike, actuated: list[str], mode: str = "open-loop") -> Controller: ...
     @property
     def mode(self) -> str: ...
     @property
@@ -119,26 +227,29 @@ class Controller:
     def tick_index(self) -> int: ...
     @property
     def finished(self) -> bool: ...
+    def check_reachable(self) -> None:
+        """Raises ValueError if the inverse geometry cannot track the plan as planned."""
     def plan(self) -> Plan:
         """The plan in force now (corrections included), a copy."""
-    def configuration(self) -> F64:
+    def configuration(self) -> _F64:
         """The controller's own configuration q (nq): what it believes the robot does."""
-    def joint_targets(self) -> F64: ...
-    def decisions(self) -> list[dict]:
-        """Every correction decision so far: t, step, raw, bounded ((x, y, yaw)
-        in the waist frame, or None), verdict (applied, not-double-support,
-        in-progress, no-estimate, outlier, rejected-by-validator), check, detail."""
-    def tick(self, foot_forces: tuple[float, float] | None = None, waist_estimate: tuple[float, float, float, float] | None = None) -> dict:
+    def joint_targets(self) -> _F64: ...
+    def decisions(self) -> list[Decision]: ...
+    def tick(self, foot_forces: tuple[float, float] | None = None, waist_estimate: tuple[float, float, float, float] | None = None) -> Tick:
         """foot_forces: ankle sensors' normal forces (right, left), N.
-        waist_estimate: motion capture (t measured, x, y, yaw).
-        Returns t, targets, velocities, status, errors (6), active_limits,
-        qp_solves, phase, support, step, com (3), zmp (2), waist (planned
-        x, y, yaw), foot_dz, naive_offset (3), decision (dict or None)."""
+        waist_estimate: motion capture (t measured, x, y, yaw)."""
 
-def contact_zmp(points: ArrayLike, forces: ArrayLike, min_force: float = 1.0) -> tuple[F64, float, F64] | None:
-    """Centre of pressure on z = 0 of point contacts (n, 3) with forces (n, 3),
-    its signed margin to the hull of the loaded points, and that hull (m, 2).
-    None below min_force of total normal force."""
+def contact_zmp(
+    points: _ArrayLike,
+    forces: _ArrayLike,
+    ground_normal: tuple[float, float, float] = ...,
+    ground_point: tuple[float, float, float] = ...,
+    min_force: float = 1.0,
+) -> tuple[_F64, float, _F64] | None:
+    """Centre of pressure on the ground plane of point contacts (n, 3) with
+    forces (n, 3), its signed margin to the hull of the loaded points, and
+    that hull (m, 2). None below min_force normal to the ground. The ground
+    defaults to z = 0: normal (0, 0, 1) through the origin."""
 
-def polygon_margin(point: ArrayLike, hull: ArrayLike) -> float:
-    """Signed distance from a point (2,) to a counter-clockwise convex polygon (m, 2), positive inside."""
+def polygon_margin(point: _ArrayLike, hull: _ArrayLike) -> float:
+    """Signed distance from a point (2,) to a convex polygon (m, 2) of either orientation, positive inside."""

@@ -6,7 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from harness.config import MODES, VALIDATORS
+from harness._core import CONTROL_PERIOD, MODES
+from harness.config import PLANT_LABELS, VALIDATORS
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -31,10 +32,10 @@ def _parser() -> argparse.ArgumentParser:
         help="open-loop: the plan as planned; naive: proportional CoM/waist correction from motion capture (paper Fig. 2); "
         "corrected: the paper's footstep correction (default: open-loop)",
     )
-    r.add_argument("--validator", choices=VALIDATORS, default=None, help="corrected mode's step validator (default: the scenario's, else full)")
-    r.add_argument("--plant", default="scenario", choices=["scenario", "nominal"], help="'scenario': the scenario's [plant] drift sources; 'nominal': none (default: scenario)")
+    r.add_argument("--validator", choices=VALIDATORS, default=None, help="corrected mode's step validator (default: the scenario's, else full); corrected mode only")
+    r.add_argument("--plant", default="scenario", choices=PLANT_LABELS, help="'scenario': the scenario's [plant] drift sources; 'nominal': none (default: scenario)")
     r.add_argument("--seed", type=int, default=0, help="random seed of the run's noise sources (default: 0)")
-    r.add_argument("--dt", type=float, default=0.005, help="plant time step in s; must divide the 5 ms control period (default: 0.005)")
+    r.add_argument("--dt", type=float, default=CONTROL_PERIOD, help="plant time step in s, from 0.0001 to the 5 ms control period, which it must divide (default: 0.005)")
     r.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory (created)")
     r.add_argument("--no-recording", action="store_true", help="skip run.rrd")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -47,11 +48,12 @@ def _parser() -> argparse.ArgumentParser:
     )
     c.add_argument("--scenario", required=True, metavar="NAME|FILE", help="a shipped scenario name or a TOML file")
     c.add_argument("--seeds", default="0-4", help="seeds as A-B or A,B,C (default: 0-4)")
-    c.add_argument("--plant", default="scenario", choices=["scenario", "nominal"], help="drift sources (default: scenario)")
+    c.add_argument("--plant", default="scenario", choices=PLANT_LABELS, help="drift sources (default: scenario)")
     c.add_argument("--validator", choices=VALIDATORS, default=None, help="corrected mode's step validator")
-    c.add_argument("--dt", type=float, default=0.005, help="plant time step in s (default: 0.005)")
+    c.add_argument("--dt", type=float, default=CONTROL_PERIOD, help="plant time step in s (default: 0.005)")
     c.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory (created)")
     c.add_argument("--no-recording", action="store_true", help="skip the run.rrd files")
+    c.add_argument("--quiet", action="store_true", help="no progress bar and no summary table")
     w = sub.add_parser(
         "sweep",
         help="Monte Carlo co-simulations over modes, seeds and scenario parameters, locally or on Ray",
@@ -64,12 +66,21 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--modes", default=",".join(MODES), help="comma-separated modes (default: all three)")
     w.add_argument("--seeds", default="0-49", help="seeds as A-B or A,B,C (default: 0-49)")
     w.add_argument("--vary", action="append", default=[], metavar="KEY=V1,V2,...", help="a scenario parameter by dotted key, e.g. mocap.sigma_xy=0.005,0.01,0.02 or plant.friction=0.4,0.9 (repeatable)")
-    w.add_argument("--plant", default="scenario", choices=["scenario", "nominal"], help="drift sources (default: scenario)")
+    w.add_argument("--plant", default="scenario", choices=PLANT_LABELS, help="drift sources (default: scenario)")
+    w.add_argument("--dt", type=float, default=CONTROL_PERIOD, help="plant time step in s (default: 0.005)")
     w.add_argument("--engine", default="local", choices=["local", "ray"], help="local: a process pool; ray: Ray tasks (the 'ray' extra) (default: local)")
     w.add_argument("--address", default=None, help="Ray cluster address (default: start a local Ray instance)")
     w.add_argument("--workers", type=int, default=None, help="worker processes (default: the machine's cores)")
-    w.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory (created; reused to resume)")
+    w.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory (created; the same sweep rerun into it resumes)")
+    w.add_argument("--resume", action="store_true", help="DIR holds a different sweep: add this one's runs to it")
+    w.add_argument("--force", action="store_true", help="DIR holds a different sweep: discard its runs")
     w.add_argument("--quiet", action="store_true", help="no progress bar")
+    sub.add_parser(
+        "report",
+        help="regenerate every README figure and the committed study from this commit",
+        description="Runs the studies behind the README's tables (compare, sweeps, benches) and writes reports/, "
+        "then rewrites the README's generated tables between their markers.",
+    )
     b = sub.add_parser("bench", help="benchmarks that print figures (median, p99)")
     b.add_argument(
         "what",
@@ -90,60 +101,77 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "run":
         return _run(args)
     if args.command == "compare":
-        from harness import compare
+        return _compare(args)
+    if args.command == "sweep":
+        return _sweep(args)
+    if args.command == "report":
+        from harness import regenerate
 
-        try:
-            seeds = compare.parse_seeds(args.seeds)
-            compare.main(args.scenario, seeds, args.plant, args.validator, args.dt, args.out, record=not args.no_recording)
-        except (ValueError, FileNotFoundError) as e:
-            print(f"harness compare: error: {e}", file=sys.stderr)
-            return 2
+        return regenerate.main()
+    if args.command == "bench":
+        if args.what == "sim":
+            from harness.bench import sim
+
+            return sim.main()
+        if args.what == "sweep":
+            from harness.bench import sweep
+
+            return sweep.main()
+        from harness.bench import ik
+
+        return ik.main()
+    return 2
+
+
+def _error(command: str, e: Exception) -> int:
+    print(f"harness {command}: error: {e}", file=sys.stderr)
+    return 2
+
+
+def _compare(args) -> int:
+    from harness import compare
+    from harness.seeds import parse_seeds
+
+    try:
+        compare.main(args.scenario, parse_seeds(args.seeds), args.plant, args.validator, args.dt, args.out, record=not args.no_recording, progress=not args.quiet)
+    except (ValueError, FileNotFoundError) as e:
+        return _error("compare", e)
+    if not args.quiet:
         table = (args.out / "comparison.md").read_text()
         print(table[table.index("Summary per mode") :], end="")
         print(f"wrote {args.out}/comparison.json, comparison.md, drift_compare.png, path_compare.png and one directory per run")
-        return 0
-    if args.command == "sweep":
-        return _sweep(args)
-    if args.command == "bench":
-        if args.what == "sim":
-            from harness import bench_sim
-
-            return bench_sim.main()
-        if args.what == "sweep":
-            from harness import bench_sweep
-
-            return bench_sweep.main()
-        from harness import bench
-
-        return bench.main(args.what)
-    return 2
+    return 0
 
 
 def _sweep(args) -> int:
     from harness import sweep
-    from harness.compare import parse_seeds
+    from harness.seeds import parse_seeds
 
     try:
         if args.workers is not None and args.workers < 1:
             raise ValueError(f"--workers {args.workers} must be at least 1")
-        tasks = sweep.make_tasks(args.scenario, [m.strip() for m in args.modes.split(",")], parse_seeds(args.seeds), sweep.parse_vary(args.vary), args.plant)
-        rows = sweep.run_sweep(tasks, args.out, args.engine, args.workers, args.address, progress=not args.quiet)
+        if args.resume and args.force:
+            raise ValueError("--resume and --force say opposite things: give one")
+        tasks = sweep.make_tasks(args.scenario, [m.strip() for m in args.modes.split(",")], parse_seeds(args.seeds), sweep.parse_vary(args.vary), args.plant, args.dt)
+        rows = sweep.run_sweep(tasks, args.out, args.engine, args.workers, args.address, progress=not args.quiet, resume=args.resume, force=args.force)
     except (ValueError, FileNotFoundError) as e:
-        print(f"harness sweep: error: {e}", file=sys.stderr)
-        return 2
+        return _error("sweep", e)
     bad = sum(r["status"] != "ok" for r in rows)
     print(f"{len(rows)} runs ({bad} fell or failed); wrote {args.out}/runs.csv, summary.md and plots")
     return 0
 
 
 def _run(args) -> int:
+    from harness.outputs import prepare_out
     from harness.run import run_to_dir, summary_line
+    from harness.sim import cosim
 
     try:
-        m, _ = run_to_dir(args.scenario, args.mode, args.plant, args.seed, args.dt, args.out, progress=not args.quiet, record=not args.no_recording, validator=args.validator)
+        world = cosim.prepare(args.scenario, args.mode, args.plant, args.seed, args.dt, args.validator)
+        prepare_out(args.out)
     except (ValueError, FileNotFoundError) as e:
-        print(f"harness run: error: {e}", file=sys.stderr)
-        return 2
+        return _error("run", e)
+    m, _ = run_to_dir(world, args.out, progress=not args.quiet, record=not args.no_recording)
     print(summary_line(m))
     print(f"wrote {args.out}/metrics.json, corrections.jsonl, drift.png, path.png" + ("" if args.no_recording else ", run.rrd"))
     return 0

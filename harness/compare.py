@@ -3,143 +3,38 @@ disturbances, motion-capture noise and seeds, side by side."""
 
 from __future__ import annotations
 
-import json
-import math
 from pathlib import Path
 
-import numpy as np
-
-from harness import cosim
-from harness.metrics import drift
+from harness._core import MODES
+from harness.outputs import prepare_out
+from harness.report import comparison, metrics
 from harness.run import run_to_dir
-
-#: Columns of comparison.md: header, how to get the figure from metrics, format.
-COLUMNS = [
-    ("final error (cm)", lambda m: m["final_error"]["xy_m"] * 100, "{:.2f}"),
-    ("final yaw (deg)", lambda m: math.degrees(m["final_error"]["yaw_rad"]), "{:+.2f}"),
-    ("max error (cm)", lambda m: m["max_error_xy_m"] * 100, "{:.2f}"),
-    ("footstep error max (cm)", lambda m: m["footstep_error_m"]["max"] * 100, "{:.2f}"),
-    ("ZMP margin p01 (cm)", lambda m: m["zmp"]["p01_margin_m"] * 100, "{:.2f}"),
-    ("ZMP margin min (cm)", lambda m: m["zmp"]["min_margin_m"] * 100, "{:.2f}"),
-    ("corrections applied", lambda m: m["corrections"]["applied"], "{:d}"),
-    ("corrections rejected", lambda m: m["corrections"]["rejected"], "{:d}"),
-    ("obstacle contacts", lambda m: m["obstacle_contacts"], "{:d}"),
-    ("fell", lambda m: int(m["fell"]), "{:d}"),
-]
-#: How a mode's summary row aggregates its seeds, per column.
-SUMMARY = ["mean", "mean", "max", "max", "min", "min", "sum", "sum", "sum", "sum"]
-
-
-def parse_seeds(text: str) -> list[int]:
-    try:
-        if "-" in text:
-            a, b = (int(x) for x in text.split("-", 1))
-            seeds = list(range(a, b + 1))
-        else:
-            seeds = [int(x) for x in text.split(",")]
-    except ValueError:
-        raise ValueError(f"--seeds {text!r} must be A-B or A,B,C with non-negative integers") from None
-    if not seeds or min(seeds) < 0:
-        raise ValueError(f"--seeds {text!r} must name at least one non-negative seed")
-    return seeds
-
-
-def summarize(rows: list[dict]) -> dict:
-    """A mode's summary figures, by column header."""
-    out = {}
-    for (name, get, fmt), how in zip(COLUMNS, SUMMARY):
-        vals = [get(m) for m in rows]
-        agg = {"mean": np.mean, "max": np.max, "min": np.min, "sum": np.sum}[how](vals)
-        out[name] = int(agg) if fmt == "{:d}" else float(agg)
-    return out
-
-
-def _markdown(scenario: str, seeds: list[int], runs: list[dict], summary: dict) -> str:
-    head = "| mode | seed | " + " | ".join(c[0] for c in COLUMNS) + " |"
-    lines = [f"# {scenario}: open loop vs naive vs corrected, seeds {', '.join(map(str, seeds))}", "", head, "|" + "---|" * (len(COLUMNS) + 2)]
-    for r in runs:
-        cells = [fmt.format(get(r["metrics"])) for _, get, fmt in COLUMNS]
-        lines.append(f"| {r['mode']} | {r['seed']} | " + " | ".join(cells) + " |")
-    lines += ["", "Summary per mode (mean of the final errors, worst of the max errors and margins, totals of the counts):", "", head, "|" + "---|" * (len(COLUMNS) + 2)]
-    for mode, figs in summary.items():
-        cells = [fmt.format(figs[name]) for name, _, fmt in COLUMNS]
-        lines.append(f"| **{mode}** | all | " + " | ".join(cells) + " |")
-    return "\n".join(lines) + "\n"
-
-
-def _plots(records: dict, out: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.patches import Polygon
-
-    from harness.plots import obstacle_outline, sole_outline
-
-    colors = {"open-loop": "tab:red", "naive": "tab:orange", "corrected": "tab:green"}
-    fig, ax = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
-    for (mode, seed), rec in records.items():
-        d = drift(rec)
-        label = mode if seed == min(s for m, s in records if m == mode) else None
-        ax[0].plot(rec.t, np.hypot(d[:, 0], d[:, 1]) * 100, color=colors[mode], lw=0.8, label=label)
-        ax[1].plot(rec.t, np.degrees(d[:, 2]), color=colors[mode], lw=0.8)
-    ax[0].set_ylabel("waist drift |xy| (cm)")
-    ax[0].legend(loc="upper left")
-    ax[1].set_ylabel("yaw drift (deg)")
-    ax[1].set_xlabel("time (s)")
-    fig.suptitle("drift against the original plan, every seed")
-    fig.tight_layout()
-    fig.savefig(out / "drift_compare.png", dpi=110)
-    plt.close(fig)
-
-    fig, ax = plt.subplots(figsize=(8, 8))
-    first = min(s for _, s in records)
-    any_rec = next(iter(records.values()))
-    for ob in any_rec.obstacles:
-        ax.add_patch(Polygon(obstacle_outline(ob), closed=True, color="tab:brown", alpha=0.5))
-    for side, x, y, yaw in any_rec.footsteps:
-        ax.add_patch(Polygon(sole_outline(int(side), x, y, yaw), closed=True, fill=False, ec="tab:blue", lw=1.2))
-    ax.plot([], [], color="tab:blue", label="planned footsteps")
-    for (mode, seed), rec in records.items():
-        if seed != first:
-            continue
-        for _, side, _, (x, y, yaw) in rec.landings:
-            ax.add_patch(Polygon(sole_outline(side, x, y, yaw), closed=True, fill=False, ec=colors[mode], lw=0.7))
-        ax.plot(rec.waist[:, 0], rec.waist[:, 1], color=colors[mode], lw=0.8, label=f"{mode} (seed {seed})")
-    ax.set_aspect("equal")
-    ax.autoscale_view()
-    ax.legend(loc="best")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_title("planned footsteps and each mode's footprints and waist path")
-    fig.tight_layout()
-    fig.savefig(out / "path_compare.png", dpi=110)
-    plt.close(fig)
+from harness.sim import cosim
 
 
 def main(scenario: str, seeds: list[int], plant: str = "scenario", validator: str | None = None, dt: float = 0.005, out: Path = Path("out"), record: bool = True, overrides: dict | None = None, progress: bool = True) -> dict:
-    for mode in cosim.MODES:  # every input is checked before the first run
-        cosim.prepare(scenario, mode, plant, seeds[0], dt, validator, overrides)
-    out.mkdir(parents=True, exist_ok=True)
+    # Every input is checked before the first run. The validator is the
+    # corrected mode's only.
+    worlds = {(mode, seed): cosim.prepare(scenario, mode, plant, seed, dt, validator if mode == "corrected" else None, overrides, check_reach=(seed == seeds[0])) for mode in MODES for seed in seeds}
+    prepare_out(out)
     runs, records = [], {}
     bar = None
     if progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=len(seeds) * len(cosim.MODES), desc=f"compare {scenario}", unit="run")
-    for mode in cosim.MODES:
-        for seed in seeds:
-            m, rec = run_to_dir(scenario, mode, plant, seed, dt, out / mode / f"seed_{seed}", progress=False, record=record, validator=validator, overrides=overrides)
-            runs.append({"mode": mode, "seed": seed, "metrics": m})
-            rec.body_poses = []  # the plots need the paths only
-            records[(mode, seed)] = rec
-            if bar is not None:
-                bar.update(1)
+        bar = tqdm(total=len(worlds), desc=f"compare {scenario}", unit="run")
+    for (mode, seed), world in worlds.items():
+        m, rec = run_to_dir(world, out / mode / f"seed_{seed}", progress=False, record=record)
+        runs.append({"mode": mode, "seed": seed, "metrics": m})
+        rec.body_poses = []  # the plots need the paths only
+        records[(mode, seed)] = rec
+        if bar is not None:
+            bar.update(1)
     if bar is not None:
         bar.close()
-    summary = {mode: summarize([r["metrics"] for r in runs if r["mode"] == mode]) for mode in cosim.MODES}
+    summary = {mode: comparison.summarize([r["metrics"] for r in runs if r["mode"] == mode]) for mode in MODES}
     result = {"scenario": scenario, "seeds": seeds, "plant": plant, "validator": validator or "scenario default", "runs": runs, "summary": summary}
-    (out / "comparison.json").write_text(json.dumps(result, indent=2) + "\n")
-    (out / "comparison.md").write_text(_markdown(scenario, seeds, runs, summary))
-    _plots(records, out)
+    metrics.write_json(out / "comparison.json", result)
+    (out / "comparison.md").write_text(comparison.markdown(scenario, seeds, runs, summary))
+    comparison.plots(records, out)
     return result

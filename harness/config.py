@@ -1,13 +1,15 @@
-"""Checks for the scenario tables the harness reads ([plant], [mocap],
-[controller]): each bad key or value raises ScenarioConfigError naming it."""
+"""Checks for the scenario tables the harness reads itself ([plant],
+[mocap]): each bad key or value raises ScenarioConfigError naming it. The
+[controller] tables are the Rust core's (serde), checked there."""
 
 from __future__ import annotations
 
 import math
 
-#: Controller modes and step validators, as the Rust controller names them.
-MODES = ("open-loop", "naive", "corrected")
+#: The corrected mode's step validators, as the Rust core names them.
 VALIDATORS = ("full", "paper")
+#: --plant: the scenario's [plant] drift sources, or none.
+PLANT_LABELS = ("scenario", "nominal")
 
 
 class ScenarioConfigError(ValueError):

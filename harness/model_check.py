@@ -1,5 +1,6 @@
-"""`harness model-check`: load the model in Rust and in Drake, print a summary
-and the largest disagreement between the two at half-sitting."""
+"""`harness model-check`: load the model in Rust and in Drake, print a
+summary and the largest disagreement between the two at half-sitting.
+Exits 1 if they disagree (any pose or the CoM beyond 1e-9, or the mass)."""
 
 from __future__ import annotations
 
@@ -7,7 +8,10 @@ import numpy as np
 
 from harness import HRP2_HALF_SITTING, HRP2_URDF
 from harness._core import Model
-from harness.plant import kinematic_plant, set_configuration
+from harness.sim.plant import kinematic_plant, set_configuration
+
+#: What Rust and Drake may differ by: floating-point rounding, not modelling.
+TOLERANCE = 1e-9
 
 
 def summary(urdf=HRP2_URDF, posture=HRP2_HALF_SITTING) -> dict:
@@ -37,17 +41,32 @@ def summary(urdf=HRP2_URDF, posture=HRP2_HALF_SITTING) -> dict:
         "com_m": com.tolist(),
         "com_height_m": float(com[2] - soles["R"][2]),
         "sole_y_m": [float(soles["R"][1]), float(soles["L"][1])],
+        "sole_shape_m": model.sole_shape,
         "max_rust_drake_diff": worst,
     }
 
 
-def main() -> int:
-    s = summary()
+def mismatches(s: dict) -> list[str]:
+    out = []
+    if s["max_rust_drake_diff"] > TOLERANCE:
+        out.append(f"poses or CoM differ by {s['max_rust_drake_diff']:.2e} (> {TOLERANCE:g})")
+    if abs(s["mass_kg"] - s["drake_mass_kg"]) > TOLERANCE:
+        out.append(f"mass {s['mass_kg']:.6f} kg in Rust, {s['drake_mass_kg']:.6f} kg in Drake")
+    if s["joints"] != s["drake_actuators"]:
+        out.append(f"{s['joints']} joints in Rust, {s['drake_actuators']} actuators in Drake")
+    return out
+
+
+def main(urdf=HRP2_URDF, posture=HRP2_HALF_SITTING) -> int:
+    s = summary(urdf, posture)
     print(f"model      {s['urdf']}")
     print(f"joints     {s['joints']} actuated (Drake: {s['drake_actuators']} actuators), nq={s['nq']} nv={s['nv']}")
     print(f"mass       {s['mass_kg']:.4f} kg (Drake: {s['drake_mass_kg']:.4f} kg)")
     print(f"half-sit   waist {s['waist_height_m']:.4f} m, CoM {s['com_height_m']:.4f} m above the soles")
     print(f"CoM        {np.round(s['com_m'], 4).tolist()} m")
-    print(f"soles      y = {s['sole_y_m'][0]:+.3f} / {s['sole_y_m'][1]:+.3f} m")
+    print(f"soles      y = {s['sole_y_m'][0]:+.3f} / {s['sole_y_m'][1]:+.3f} m; front/rear/inner/outer {s['sole_shape_m']} m")
     print(f"Rust-Drake max |diff| at half-sitting: {s['max_rust_drake_diff']:.2e}")
-    return 0
+    bad = mismatches(s)
+    for b in bad:
+        print(f"MISMATCH: {b}")
+    return 1 if bad else 0

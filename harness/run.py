@@ -5,20 +5,21 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from harness import cosim, metrics, plots, recording
+from harness.outputs import prepare_out
+from harness.report import metrics, plots, recording
+from harness.sim import cosim
 
 
-def run_to_dir(scenario: str, mode: str, plant: str, seed: int, dt: float, out: Path, progress: bool = True, record: bool = True, validator: str | None = None, overrides: dict | None = None):
-    """One run: writes metrics.json, corrections.jsonl, drift.png, path.png
-    and run.rrd into `out`; returns (metrics, record)."""
-    model, sc, setup = cosim.prepare(scenario, mode, plant, seed, dt, validator, overrides)
-    rec = cosim.simulate(model, sc, setup, progress=progress, record_bodies=record)
+def run_to_dir(world: cosim.World, out: Path, progress: bool = True, record: bool = True):
+    """One prepared run: writes metrics.json, corrections.jsonl, drift.png,
+    path.png and run.rrd into `out`; returns (metrics, record)."""
+    prepare_out(out)
+    rec = cosim.simulate(world, cosim.SimOptions(progress=progress, record_bodies=record))
     m = metrics.compute(rec)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "metrics.json").write_text(json.dumps(m, indent=2) + "\n")
+    metrics.write_json(out / "metrics.json", m)
     with open(out / "corrections.jsonl", "w") as f:
         for d in rec.corrections:
-            f.write(json.dumps(d) + "\n")
+            f.write(json.dumps(d, allow_nan=False) + "\n")
     plots.drift_plot(rec, out / "drift.png")
     plots.path_plot(rec, out / "path.png")
     if record:
@@ -26,12 +27,20 @@ def run_to_dir(scenario: str, mode: str, plant: str, seed: int, dt: float, out: 
     return m, rec
 
 
+def _cm(x) -> str:
+    return "n/a" if x is None else f"{x * 100:.2f} cm"
+
+
 def summary_line(m: dict) -> str:
     fe = m["final_error"]
-    return (
-        f"{m['scenario']} {m['mode']} plant={m['plant']}: fell={m['fell']} final {fe['xy_m'] * 100:.2f} cm "
-        f"{fe['yaw_rad']:+.4f} rad, footstep max {m['footstep_error_m']['max'] * 100:.2f} cm, "
-        f"ZMP margin p01 {m['zmp']['p01_margin_m'] * 100:.2f} cm min {m['zmp']['min_margin_m'] * 100:.2f} cm, "
+    line = (
+        f"{m['scenario']} {m['mode']} plant={m['plant']}: fell={m['fell']} final {_cm(fe['xy_m'])} "
+        f"{fe['yaw_rad']:+.4f} rad, footstep max {_cm(m['footstep_error_m']['max'])}, "
+        f"ZMP margin p01 {_cm(m['zmp']['p01_margin_m'])} min {_cm(m['zmp']['min_margin_m'])}, "
         f"corrections {m['corrections']['applied']} applied / {m['corrections']['rejected']} rejected, "
         f"contacts {m['obstacle_contacts']}, RTF {m['real_time_factor']:.1f}, tick {m['tick_us']['median']:.0f}/{m['tick_us']['p99']:.0f} µs"
     )
+    ig = m["inverse_geometry"]
+    if ig["unreachable"]:
+        line += f"\nWARNING: the inverse geometry missed {ig['unreachable']} of {ig['ticks']} ticks: the targets were not met there"
+    return line

@@ -1,11 +1,19 @@
 """`harness sweep`: Monte Carlo over seeds, modes and scenario parameters.
 
-A task is one co-simulation, identified by (mode, seed, parameter values).
-The engine only schedules tasks: `local` is a process pool on this machine,
-`ray` the same tasks on a Ray cluster (a local instance by default). Each
-finished task appends one JSON line to DIR/runs.jsonl at once, so a sweep
-that is interrupted resumes where it stopped; runs.csv, summary.md and the
-plots are written from that file at the end.
+A task is one co-simulation, identified by its key: the scenario (name and
+the hash of its file), the plant, the plant time step, the mode, the seed
+and the parameter values. The engine only schedules tasks: `local` is a
+process pool on this machine, `ray` the same tasks on a Ray cluster (a
+local instance by default). Each finished task appends one JSON line to
+DIR/runs.jsonl at once, so a sweep that is interrupted resumes where it
+stopped; runs.csv, summary.md and the plots are written from that file at
+the end. DIR/sweep.json names the sweep a directory holds, so that a
+different sweep is never mixed into it.
+
+A mode runs once per value of the parameters it reads: open loop reads no
+`mocap.*` nor `controller.*` key, the naive mode reads `controller.naive.*`
+and the corrected mode `controller.correction.*`. A varied key a mode does
+not read is "n/a" in its rows.
 """
 
 from __future__ import annotations
@@ -15,6 +23,7 @@ import itertools
 import json
 import math
 import os
+import socket
 import time
 import traceback
 from dataclasses import dataclass
@@ -22,10 +31,30 @@ from pathlib import Path
 
 import numpy as np
 
-from harness import cosim, metrics
+from harness._core import CONTROL_PERIOD, MODES
+from harness.outputs import prepare_out
+from harness.report import metrics
+from harness.sim import cosim
 
 #: Final error at or under this, no fall and no obstacle contact: a success.
 SUCCESS_XY_M = 0.02
+#: The value of a varied key in the rows of a mode that does not read it.
+NOT_READ = "n/a"
+#: Seconds to reach a Ray cluster's address before giving up.
+RAY_CONNECT_TIMEOUT_S = 5.0
+
+
+def reads(mode: str, key: str) -> bool:
+    """Whether `mode` reads the scenario key `key` (dotted)."""
+    if key.startswith("plant."):
+        return True
+    if key.startswith("mocap."):
+        return mode != "open-loop"
+    if key.startswith("controller.naive."):
+        return mode == "naive"
+    if key.startswith("controller.correction."):
+        return mode == "corrected"
+    return True
 
 
 @dataclass(frozen=True)
@@ -33,12 +62,19 @@ class Task:
     scenario: str
     mode: str
     seed: int
-    params: tuple  # ((dotted key, value), ...)
+    params: tuple  # ((dotted key, value or NOT_READ), ...)
     plant: str = "scenario"
+    plant_dt: float = CONTROL_PERIOD
+    #: Hash of the scenario file's text (cosim.RunSetup.scenario_hash without overrides).
+    scenario_hash: str = ""
+
+    @property
+    def overrides(self) -> dict:
+        return {k: v for k, v in self.params if v != NOT_READ}
 
     @property
     def key(self) -> str:
-        return json.dumps([self.mode, self.seed, [list(p) for p in self.params]])
+        return json.dumps([self.scenario_hash, self.plant, self.plant_dt, self.mode, self.seed, [list(p) for p in self.params]])
 
 
 def parse_vary(items: list[str]) -> list[tuple[str, list]]:
@@ -60,35 +96,47 @@ def parse_vary(items: list[str]) -> list[tuple[str, list]]:
                 values.append({"true": True, "false": False}.get(v.lower(), v))
         if any(k == key for k, _ in out):
             raise ValueError(f"--vary {key} is given twice")
+        if len(set(map(repr, values))) != len(values):
+            raise ValueError(f"--vary {key} repeats a value")
         out.append((key, values))
     return out
 
 
-def make_tasks(scenario: str, modes: list[str], seeds: list[int], vary: list[tuple[str, list]], plant: str = "scenario") -> list[Task]:
-    """The cross product, each combination checked before any run starts."""
+def make_tasks(scenario: str, modes: list[str], seeds: list[int], vary: list[tuple[str, list]], plant: str = "scenario", plant_dt: float = CONTROL_PERIOD) -> list[Task]:
+    """The cross product, each mode over the keys it reads only, every
+    combination checked before any run starts."""
     for m in modes:
-        if m not in cosim.MODES:
-            raise ValueError(f"--modes: {m!r} is not one of {', '.join(cosim.MODES)}")
+        if m not in MODES:
+            raise ValueError(f"--modes: {m!r} is not one of {', '.join(MODES)}")
+    if len(set(modes)) != len(modes):
+        raise ValueError("--modes names a mode twice")
     keys = [k for k, _ in vary]
-    combos = list(itertools.product(*[v for _, v in vary])) or [()]
-    for combo in combos:
-        overrides = dict(zip(keys, combo))
-        for m in modes:
-            try:
-                cosim.prepare(scenario, m, plant, seeds[0], 0.005, None, overrides)
-            except (ValueError, FileNotFoundError) as e:
-                where = ", ".join(f"{k}={v}" for k, v in overrides.items()) or "no --vary"
-                raise ValueError(f"{e} (with {where})") from None
-    return [Task(scenario, m, s, tuple(zip(keys, combo)), plant) for combo in combos for m in modes for s in seeds]
+    first = cosim.prepare(scenario, modes[0], plant, seeds[0], plant_dt)  # the walk itself, once
+    digest = cosim.scenario_hash(first.setup.scenario_path, {})
+    tasks, checked = [], set()
+    for m in modes:
+        axes = [values if reads(m, k) else [NOT_READ] for k, values in vary]
+        for combo in itertools.product(*axes) if axes else [()]:
+            params = tuple(zip(keys, combo))
+            task0 = Task(str(first.setup.scenario_path), m, seeds[0], params, plant, plant_dt, digest)
+            if (m, params) not in checked:
+                checked.add((m, params))
+                try:
+                    cosim.prepare(task0.scenario, m, plant, seeds[0], plant_dt, None, task0.overrides, check_reach=False)
+                except (ValueError, FileNotFoundError) as e:
+                    where = ", ".join(f"{k}={v}" for k, v in task0.overrides.items()) or "no --vary"
+                    raise ValueError(f"{e} (with {where})") from None
+            tasks += [Task(task0.scenario, m, s, params, plant, plant_dt, digest) for s in seeds]
+    return tasks
 
 
 def run_task(task: Task) -> dict:
     """One co-simulation → one row. Never raises: a crash is a row too."""
-    row = {"key": task.key, "mode": task.mode, "seed": task.seed, **{f"param:{k}": v for k, v in task.params}}
+    row = {"key": task.key, "scenario": Path(task.scenario).stem, "mode": task.mode, "seed": task.seed, **{f"param:{k}": v for k, v in task.params}}
     t0 = time.perf_counter()
     try:
-        model, sc, setup = cosim.prepare(task.scenario, task.mode, task.plant, task.seed, 0.005, None, dict(task.params))
-        rec = cosim.simulate(model, sc, setup, record_bodies=False)
+        world = cosim.prepare(task.scenario, task.mode, task.plant, task.seed, task.plant_dt, None, task.overrides, check_reach=False)
+        rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False))
         m = metrics.compute(rec)
         row.update(
             status="fell" if m["fell"] else "ok",
@@ -114,29 +162,86 @@ def run_task(task: Task) -> dict:
     return row
 
 
-def done_keys(path: Path) -> set:
+def read_log(path: Path) -> list[dict]:
+    """The rows of runs.jsonl, the last of each key winning. A line cut by
+    an interruption can only be the last one, and `repair_log` removes it
+    first; any other malformed line is an error naming it."""
+    rows: dict[str, dict] = {}
     if not path.exists():
-        return set()
-    keys = set()
-    for line in path.read_text().splitlines():
-        try:
-            keys.add(json.loads(line)["key"])
-        except (json.JSONDecodeError, KeyError):
-            continue  # a line cut by an interruption is run again
-    return keys
-
-
-def load_rows(path: Path) -> list[dict]:
-    rows, seen = [], set()
-    for line in path.read_text().splitlines() if path.exists() else []:
+        return []
+    for n, line in enumerate(path.read_text().splitlines(), 1):
+        if not line.strip():
+            continue
         try:
             r = json.loads(line)
-        except json.JSONDecodeError:
-            continue
-        if r["key"] not in seen:
-            seen.add(r["key"])
-            rows.append(r)
-    return rows
+            key = r["key"]
+        except (json.JSONDecodeError, KeyError, TypeError):
+            raise ValueError(f"{path} line {n} is not a run record: {line[:80]!r}") from None
+        rows[key] = r
+    return list(rows.values())
+
+
+def repair_log(path: Path) -> bool:
+    """Drops a last line that a kill cut mid-write; True if it did."""
+    if not path.exists():
+        return False
+    data = path.read_bytes()
+    if not data or data.endswith(b"\n"):
+        return False
+    cut = data.rfind(b"\n") + 1
+    path.write_bytes(data[:cut])
+    return True
+
+
+def done_keys(path: Path) -> set:
+    """Keys of the runs that finished; error rows are run again."""
+    return {r["key"] for r in read_log(path) if r.get("status") != "error"}
+
+
+def _sweep_identity(tasks: list[Task]) -> dict:
+    t = tasks[0]
+    return {
+        "scenario": Path(t.scenario).stem,
+        "scenario_hash": t.scenario_hash,
+        "plant": t.plant,
+        "plant_dt": t.plant_dt,
+        "modes": sorted({x.mode for x in tasks}),
+        "seeds": sorted({x.seed for x in tasks}),
+        "vary": sorted({k for x in tasks for k, _ in x.params}),
+    }
+
+
+def claim_out(out: Path, tasks: list[Task], resume: bool = False, force: bool = False) -> None:
+    """Checks that `out` is empty or holds this sweep. A different sweep is
+    refused unless `force` (its rows are discarded) or `resume` (the new
+    sweep's rows are added; its keys differ, so none is mixed up)."""
+    prepare_out(out)
+    manifest, log = out / "sweep.json", out / "runs.jsonl"
+    ident = _sweep_identity(tasks)
+    if log.exists() and log.stat().st_size:
+        old = json.loads(manifest.read_text()) if manifest.exists() else None
+        if old != ident:
+            if force:
+                log.unlink()
+            elif not resume:
+                was = f"scenario {old['scenario']} ({old['scenario_hash']}), plant {old['plant']}, modes {','.join(old['modes'])}" if old else "an unnamed sweep"
+                raise ValueError(f"--out {out} holds a different sweep ({was}): give --force to replace it or --resume to add to it")
+    manifest.write_text(json.dumps(ident, indent=2) + "\n")
+
+
+def _worker_init(parent: int) -> None:
+    """Workers die with the sweep: a killed parent leaves no orphans (Linux).
+    A parent that died while this worker was still starting is caught by
+    the pid check after the death signal is armed."""
+    import ctypes
+    import signal
+
+    try:
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except OSError:
+        pass
+    if os.getppid() != parent:
+        os._exit(1)
 
 
 def _local(tasks, workers, on_row):
@@ -144,7 +249,7 @@ def _local(tasks, workers, on_row):
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
     # Spawned workers: Drake and the Rust extension are not fork-safe.
-    with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn")) as pool:
+    with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"), initializer=_worker_init, initargs=(os.getpid(),)) as pool:
         futures = [pool.submit(run_task, t) for t in tasks]
         for f in as_completed(futures):
             on_row(f.result())
@@ -152,6 +257,20 @@ def _local(tasks, workers, on_row):
 
 #: Seconds the last Ray engine run spent starting or joining Ray (for `bench sweep`).
 last_ray_init_s = 0.0
+
+
+def _check_reachable(address: str) -> None:
+    """A dead address would make ray.init wait for minutes: try it first."""
+    if address == "auto":
+        return
+    hostport = address.split("://", 1)[-1]
+    host, _, port = hostport.rpartition(":")
+    if not host or not port.isdigit():
+        raise ValueError(f"--address {address!r} must be HOST:PORT (or ray://HOST:PORT, or auto)")
+    try:
+        socket.create_connection((host, int(port)), timeout=RAY_CONNECT_TIMEOUT_S).close()
+    except OSError as e:
+        raise ValueError(f"--address {address}: no Ray cluster answers there within {RAY_CONNECT_TIMEOUT_S:g} s ({e})") from None
 
 
 def _ray(tasks, workers, address, on_row):
@@ -162,6 +281,7 @@ def _ray(tasks, workers, address, on_row):
         raise ValueError("--engine ray needs the ray extra: .tools/bin/uv sync --extra ray") from None
     t0 = time.perf_counter()
     if address:
+        _check_reachable(address)
         ray.init(address=address, ignore_reinit_error=True, log_to_driver=False)
     else:
         ray.init(num_cpus=workers, include_dashboard=False, ignore_reinit_error=True, log_to_driver=False)
@@ -177,9 +297,15 @@ def _ray(tasks, workers, address, on_row):
         ray.shutdown()
 
 
-def run_sweep(tasks: list[Task], out: Path, engine: str = "local", workers: int | None = None, address: str | None = None, progress: bool = True) -> list[dict]:
-    out.mkdir(parents=True, exist_ok=True)
+def run_sweep(tasks: list[Task], out: Path, engine: str = "local", workers: int | None = None, address: str | None = None, progress: bool = True, resume: bool = False, force: bool = False) -> list[dict]:
+    if engine not in ("local", "ray"):
+        raise ValueError(f"--engine {engine!r} must be local or ray")
+    if address and engine != "ray":
+        raise ValueError("--address needs --engine ray")
+    claim_out(out, tasks, resume, force)
     log = out / "runs.jsonl"
+    if repair_log(log):
+        print(f"note: dropped the cut last line of {log} (an interrupted write); that run is done again")
     done = done_keys(log)
     todo = [t for t in tasks if t.key not in done]
     workers = workers or os.cpu_count() or 1
@@ -193,7 +319,7 @@ def run_sweep(tasks: list[Task], out: Path, engine: str = "local", workers: int 
     def on_row(row):
         nonlocal failures
         with open(log, "a") as f:
-            f.write(json.dumps(row) + "\n")
+            f.write(json.dumps(row, allow_nan=False) + "\n")
             f.flush()
         if row["status"] != "ok":
             failures += 1
@@ -204,20 +330,18 @@ def run_sweep(tasks: list[Task], out: Path, engine: str = "local", workers: int 
     if todo:
         if engine == "local":
             _local(todo, workers, on_row)
-        elif engine == "ray":
-            _ray(todo, workers, address, on_row)
         else:
-            raise ValueError(f"--engine {engine!r} must be local or ray")
+            _ray(todo, workers, address, on_row)
     if bar is not None:
         bar.close()
     keys = {t.key for t in tasks}
-    rows = [r for r in load_rows(log) if r["key"] in keys]
+    rows = [r for r in read_log(log) if r["key"] in keys]
     write_outputs(rows, [k for k, _ in tasks[0].params] if tasks else [], out)
     return rows
 
 
 CSV_FIELDS = [
-    "mode", "seed", "status", "success", "fell", "final_xy_m", "final_x_m", "final_y_m", "final_yaw_rad", "max_error_xy_m",
+    "scenario", "mode", "seed", "status", "success", "fell", "final_xy_m", "final_x_m", "final_y_m", "final_yaw_rad", "max_error_xy_m",
     "footstep_error_max_m", "zmp_p01_margin_m", "zmp_min_margin_m", "obstacle_contacts", "corrections_applied",
     "corrections_rejected", "sim_time_s", "wall_s", "error",
 ]
@@ -225,7 +349,7 @@ CSV_FIELDS = [
 
 def write_outputs(rows: list[dict], params: list[str], out: Path) -> None:
     rows = sorted(rows, key=lambda r: (r["mode"], [str(r.get(f"param:{p}")) for p in params], r["seed"]))
-    fields = ["mode", *[f"param:{p}" for p in params], *CSV_FIELDS[1:]]
+    fields = ["scenario", "mode", *[f"param:{p}" for p in params], *CSV_FIELDS[2:]]
     with open(out / "runs.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
         w.writeheader()
@@ -233,7 +357,7 @@ def write_outputs(rows: list[dict], params: list[str], out: Path) -> None:
             w.writerow(r)
     groups = summarize(rows, params)
     (out / "summary.md").write_text(summary_markdown(groups, params))
-    (out / "summary.json").write_text(json.dumps(groups, indent=2) + "\n")
+    metrics.write_json(out / "summary.json", groups)
     _plots(rows, params, groups, out)
 
 
@@ -244,20 +368,20 @@ def summarize(rows: list[dict], params: list[str]) -> list[dict]:
     keyf = lambda r: (r["mode"], *[r.get(f"param:{p}") for p in params])  # noqa: E731
     for key in sorted({keyf(r) for r in rows}, key=str):
         g = [r for r in rows if keyf(r) == key]
-        errs = np.array([r["final_xy_m"] for r in g if "final_xy_m" in r])
-        p01 = np.array([r["zmp_p01_margin_m"] for r in g if "zmp_p01_margin_m" in r])
+        errs = np.array([r["final_xy_m"] for r in g if r.get("final_xy_m") is not None])
+        p01 = np.array([r["zmp_p01_margin_m"] for r in g if r.get("zmp_p01_margin_m") is not None])
         out.append(
             {
                 "mode": key[0],
                 **{p: v for p, v in zip(params, key[1:])},
                 "runs": len(g),
-                "final_xy_median_m": float(np.median(errs)) if len(errs) else math.nan,
-                "final_xy_p95_m": float(np.percentile(errs, 95)) if len(errs) else math.nan,
-                "final_xy_max_m": float(np.max(errs)) if len(errs) else math.nan,
+                "final_xy_median_m": float(np.median(errs)) if len(errs) else None,
+                "final_xy_p95_m": float(np.percentile(errs, 95)) if len(errs) else None,
+                "final_xy_max_m": float(np.max(errs)) if len(errs) else None,
                 "fall_rate": sum(bool(r.get("fell")) for r in g) / len(g),
                 "error_rate": sum(r["status"] == "error" for r in g) / len(g),
                 "success_rate": sum(bool(r.get("success")) for r in g) / len(g),
-                "zmp_p01_margin_median_m": float(np.median(p01)) if len(p01) else math.nan,
+                "zmp_p01_margin_median_m": float(np.median(p01)) if len(p01) else None,
             }
         )
     return out
@@ -266,14 +390,17 @@ def summarize(rows: list[dict], params: list[str]) -> list[dict]:
 def summary_markdown(groups: list[dict], params: list[str]) -> str:
     head = ["mode", *params, "runs", "final error median (cm)", "p95 (cm)", "max (cm)", "fall rate", "success rate", "ZMP margin p01, median (cm)"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    cm = lambda x: "n/a" if x is None else f"{x * 100:.2f}"  # noqa: E731
     for g in groups:
         cells = [
             g["mode"], *[str(g[p]) for p in params], str(g["runs"]),
-            f"{g['final_xy_median_m'] * 100:.2f}", f"{g['final_xy_p95_m'] * 100:.2f}", f"{g['final_xy_max_m'] * 100:.2f}",
-            f"{g['fall_rate']:.2f}", f"{g['success_rate']:.2f}", f"{g['zmp_p01_margin_median_m'] * 100:.2f}",
+            cm(g["final_xy_median_m"]), cm(g["final_xy_p95_m"]), cm(g["final_xy_max_m"]),
+            f"{g['fall_rate']:.2f}", f"{g['success_rate']:.2f}", cm(g["zmp_p01_margin_median_m"]),
         ]
         lines.append("| " + " | ".join(cells) + " |")
     note = f"Success: final waist error ≤ {SUCCESS_XY_M * 100:.0f} cm, no fall, no obstacle contact. Crashed runs count as failures."
+    if any(g.get(p) == NOT_READ for g in groups for p in params):
+        note += f" {NOT_READ}: the mode does not read that key, so it ran once, not once per value."
     return "\n".join(lines) + "\n\n" + note + "\n"
 
 
@@ -285,7 +412,7 @@ def _plots(rows, params, groups, out: Path) -> None:
 
     modes = sorted({r["mode"] for r in rows})
     fig, ax = plt.subplots(figsize=(8, 5))
-    data = [[r["final_xy_m"] * 100 for r in rows if r["mode"] == m and "final_xy_m" in r] for m in modes]
+    data = [[r["final_xy_m"] * 100 for r in rows if r["mode"] == m and r.get("final_xy_m") is not None] for m in modes]
     ax.boxplot(data, showfliers=True)
     ax.set_xticks(range(1, len(modes) + 1), modes)
     ax.set_yscale("log")
@@ -301,6 +428,9 @@ def _plots(rows, params, groups, out: Path) -> None:
         for m in modes:
             vals = sorted({g[p] for g in groups if g["mode"] == m}, key=lambda v: (isinstance(v, str), v))
             rates = [np.mean([g["success_rate"] for g in groups if g["mode"] == m and g[p] == v]) for v in vals]
+            if vals == [NOT_READ]:
+                ax.axhline(rates[0], ls=":", color="gray", label=f"{m} (does not read {p})")
+                continue
             ax.plot([str(v) for v in vals], rates, marker="o", label=m)
         ax.set_ylim(-0.05, 1.05)
         ax.set_xlabel(p)

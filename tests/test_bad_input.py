@@ -58,3 +58,41 @@ def test_bad_posture_file(model, tmp_path):
     path.write_text("[waist]\nxyz=[0,0,0.6]\nrpy=[0,0,0]\n[joints]\nWING = 0.0\n")
     with pytest.raises(ValueError, match="joint 'WING' is not in the model"):
         model.load_posture(str(path))
+
+
+def test_controller_refuses_duplicate_or_missing_joints(model, half_sitting):
+    from harness import scenarios
+    from harness._core import Controller
+
+    sc = scenarios.load(scenarios.resolve("straight"), model)
+    names = list(model.joint_names)
+    with pytest.raises(ValueError, match="'RLEG_JOINT0' is listed twice"):
+        Controller(model, sc, half_sitting, names + ["RLEG_JOINT0"])
+    with pytest.raises(ValueError, match="leave out .*LARM_JOINT6"):
+        Controller(model, sc, half_sitting, names[:-1])
+    with pytest.raises(ValueError, match="mode 'sideways' must be one of open-loop, naive, corrected"):
+        Controller(model, sc, half_sitting, names, "sideways")
+
+
+def test_polygon_margin_is_signed_the_same_for_either_orientation():
+    from harness._core import polygon_margin
+
+    ccw = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    for hull in (ccw, ccw[::-1]):
+        assert polygon_margin([0.5, 0.4], hull) == pytest.approx(0.4)
+        assert polygon_margin([1.5, 0.5], hull) == pytest.approx(-0.5)
+
+
+def test_scenario_overrides_are_checked(model):
+    from harness import HRP2_HALF_SITTING, scenarios
+    from harness._core import Scenario
+
+    path = str(scenarios.resolve("straight"))
+    sc = Scenario(path, model, str(HRP2_HALF_SITTING), {"controller.correction.max_yaw": 0.05, "mocap.blackout": [1.0, 2.0]})
+    assert sc.controller["correction"]["max_yaw"] == 0.05 and sc.mocap["blackout"] == [1.0, 2.0]
+    with pytest.raises(ValueError, match="max_yaw = \"fast\""):
+        Scenario(path, model, str(HRP2_HALF_SITTING), {"controller.correction.max_yaw": "fast"})
+    with pytest.raises(ValueError, match="must be a dotted key under plant., mocap., controller."):
+        Scenario(path, model, str(HRP2_HALF_SITTING), {"gait.dt": 0.01})
+    with pytest.raises(ValueError, match="a scenario value must be"):
+        Scenario(path, model, str(HRP2_HALF_SITTING), {"mocap.sigma_xy": object()})

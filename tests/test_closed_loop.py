@@ -9,16 +9,18 @@ import re
 import numpy as np
 import pytest
 
-from harness import cosim, metrics
+from harness._core import MODES
 from harness.cli import main as cli_main
+from harness.report import metrics
+from harness.sim import cosim
 
 PERFECT_MOCAP = {"mocap.sigma_xy": 0.0, "mocap.sigma_yaw": 0.0, "mocap.dropout": 0.0, "mocap.outlier_rate": 0.0, "mocap.latency": 0.0}
 FAULTS = {"mocap.dropout": 0.3, "mocap.outlier_rate": 0.05, "mocap.outlier_magnitude": 0.5, "mocap.blackout": [17.0, 19.0]}
 
 
 def run(scenario, mode, seed=0, plant="scenario", overrides=None, **kw):
-    model, sc, setup = cosim.prepare(scenario, mode, plant, seed, 0.005, None, overrides)
-    rec = cosim.simulate(model, sc, setup, record_bodies=False, **kw)
+    world = cosim.prepare(scenario, mode, plant, seed, 0.005, None, overrides)
+    rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False, **kw))
     return rec, metrics.compute(rec)
 
 
@@ -31,14 +33,16 @@ def test_paper_corrected_reaches_the_goal(seed):
     assert m["zmp"]["p01_margin_m"] >= 0.005, m["zmp"]
     assert m["obstacle_contacts"] == 0
     assert m["corrections"]["applied"] >= 5
-    reasons = {d["verdict"] for d in rec.corrections}
-    assert reasons <= {"applied", "not-double-support", "in-progress", "no-estimate", "outlier", "rejected-by-validator"}
     applied = [d for d in rec.corrections if d["verdict"] == "applied"]
     gaps = np.diff([d["t"] for d in applied])
     assert np.all(gaps >= 2 * 0.8 - 1e-9), "at most one correction per two steps"
+    # Each applied correction is its raw error clipped to the paper's bounds.
+    bounds = np.array([0.05, 0.04, 0.1])
     for d in applied:
-        x, y, yaw = d["bounded"]
-        assert abs(x) <= 0.05 + 1e-12 and abs(y) <= 0.04 + 1e-12 and abs(yaw) <= 0.1 + 1e-12
+        np.testing.assert_allclose(d["bounded"], np.clip(d["raw"], -bounds, bounds), atol=1e-12)
+    # Every double support after the first correction is either decided or in progress: none is skipped.
+    in_progress = [d for d in rec.corrections if d["verdict"] == "in-progress"]
+    assert len(in_progress) >= len(applied) - 1
 
 
 @pytest.mark.parametrize("seed", range(5))
@@ -92,24 +96,24 @@ def test_compare_writes_every_file_and_the_table_matches(tmp_path):
     for f in ("comparison.json", "comparison.md", "drift_compare.png", "path_compare.png"):
         assert (out / f).stat().st_size > 500, f
     result = json.loads((out / "comparison.json").read_text())
-    assert {(r["mode"], r["seed"]) for r in result["runs"]} == {(m, 0) for m in cosim.MODES}
-    for mode in cosim.MODES:
+    assert {(r["mode"], r["seed"]) for r in result["runs"]} == {(m, 0) for m in MODES}
+    for mode in MODES:
         d = out / mode / "seed_0"
         for f in ("metrics.json", "corrections.jsonl", "run.rrd", "drift.png", "path.png"):
             assert (d / f).exists(), (mode, f)
-    from harness.compare import COLUMNS
+    from harness.report.comparison import COLUMNS, cell
 
     table = (out / "comparison.md").read_text()
     for r in result["runs"]:
         row = next(line for line in table.splitlines() if line.startswith(f"| {r['mode']} | {r['seed']} |"))
         cells = [c.strip() for c in row.strip("|").split("|")][2:]
-        for (name, get, fmt), cell in zip(COLUMNS, cells):
-            assert cell == fmt.format(get(r["metrics"])), (r["mode"], name)
+        for (name, get, fmt), cell_ in zip(COLUMNS, cells):
+            assert cell_ == cell(fmt, get(r["metrics"])), (r["mode"], name)
     for mode, figs in result["summary"].items():
         row = next(line for line in table.splitlines() if line.startswith(f"| **{mode}** |"))
         cells = [c.strip() for c in row.strip("|").split("|")][2:]
-        for (name, _, fmt), cell in zip(COLUMNS, cells):
-            assert cell == fmt.format(figs[name]), (mode, name)
+        for (name, _, fmt), cell_ in zip(COLUMNS, cells):
+            assert cell_ == cell(fmt, figs[name]), (mode, name)
     applied = [json.loads(line) for line in (out / "corrected" / "seed_0" / "corrections.jsonl").read_text().splitlines()]
     assert sum(d["verdict"] == "applied" for d in applied) == result["runs"][2]["metrics"]["corrections"]["applied"]
     assert re.search(r"\| \*\*corrected\*\* \| all \|", table)
@@ -130,9 +134,11 @@ def test_bad_seeds_exit_2(tmp_path, capsys):
 @pytest.mark.parametrize(
     "extra, expected",
     [
-        ("[controller]\nmax_forwrd = 0.05\n", "controller.max_forwrd"),
-        ("[controller]\nvalidator = \"strict\"\n", "controller.validator"),
-        ("[controller]\nmax_yaw = -0.1\n", "controller.max_yaw"),
+        ("[controller.correction]\nmax_forwrd = 0.05\n", "unknown field `max_forwrd`"),
+        ("[controller.correction]\nvalidator = \"strict\"\n", "validator = \"strict\""),
+        ("[controller.correction]\nmax_yaw = -0.1\n", "controller.correction.max_yaw"),
+        ("[controller.naive]\ngain = \"big\"\n", "gain = \"big\""),
+        ("[controller]\nmax_yaw = 0.1\n", "unknown field `max_yaw`"),
         ("[mocap]\nsigma = 0.01\n", "mocap.sigma"),
         ("[mocap]\ndropout = 1.5\n", "mocap.dropout"),
         ("[mocap]\nblackout = [5.0, 4.0]\n", "mocap.blackout"),

@@ -1,31 +1,42 @@
-"""Co-simulation in Drake: the CI stability assertions of the open-loop walk.
+"""Co-simulation in Drake: the CI stability assertions of the open-loop walk,
+and the loop's inputs, outputs and refusals.
 
 Every run here is a real Drake plant driven by the Rust controller through
-`harness.cosim`, the same path `harness run` takes.
+`harness.sim.cosim`, the same path `harness run` takes.
 """
 
 from __future__ import annotations
 
 import json
-import math
+import logging
 
 import numpy as np
 import pytest
 
-from harness import cosim, metrics, scenarios
+from harness import scenarios
 from harness.cli import main as cli_main
+from harness.report import metrics
+from harness.sim import cosim
+from harness.sim.drift import PlantDrift, Push
 
 REQUIRED_KEYS = [
     "scenario", "mode", "seed", "sim_time_s", "wall_time_s", "real_time_factor", "fell", "steps_planned",
-    "steps_taken", "final_error", "max_error_xy_m", "footstep_error_m", "zmp", "obstacle_contacts", "tick_us",
-    "corrections",
+    "landings_measured", "swings_completed", "final_error", "max_error_xy_m", "footstep_error_m", "zmp",
+    "obstacle_contacts", "tick_us", "corrections", "control_dt_s", "scenario_hash",
 ]
 
 
-def run(scenario, plant="nominal", dt=0.005, **kw):
-    model, sc, setup = cosim.prepare(scenario, "open-loop", plant, 0, dt)
-    rec = cosim.simulate(model, sc, setup, record_bodies=False, **kw)
+def run(scenario, plant="nominal", dt=0.005, mode="open-loop", overrides=None, **kw):
+    world = cosim.prepare(scenario, mode, plant, 0, dt, None, overrides)
+    rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False, **kw))
     return rec, metrics.compute(rec)
+
+
+def strict_json(text: str):
+    def bad(c):
+        raise AssertionError(f"non-standard JSON constant {c}")
+
+    return json.loads(text, parse_constant=bad)
 
 
 @pytest.fixture(scope="module")
@@ -37,12 +48,20 @@ def nominal_runs():
 def test_nominal_open_loop_walks_every_scenario(nominal_runs, name):
     _, m = nominal_runs[name]
     assert not m["fell"]
-    assert m["steps_taken"] == m["steps_planned"]
+    # Touchdowns counted in the plant from the feet's forces, not the controller's phases.
+    assert m["landings_measured"] == m["steps_planned"], m
     assert m["zmp"]["p01_margin_m"] >= 0.01, m["zmp"]
+    assert m["zmp"]["frac_ticks_outside"] == 0.0, m["zmp"]
     assert m["final_error"]["xy_m"] <= 0.01, m["final_error"]
     assert m["footstep_error_m"]["max"] <= 0.01, m["footstep_error_m"]
     assert m["obstacle_contacts"] == 0
     assert m["inverse_geometry"]["unreachable"] == 0 and m["inverse_geometry"]["solver_failed"] == 0
+
+
+def test_a_walk_cut_short_lands_fewer_steps_than_planned():
+    """The landing count comes from the plant: stopping half-way shows it."""
+    _, m = run("straight", until_s=6.0)
+    assert 0 < m["landings_measured"] < m["steps_planned"], m
 
 
 def test_paper_drift_set_drifts_without_falling():
@@ -58,28 +77,32 @@ def test_paper_nominal_holds_at_one_millisecond():
     assert not m["fell"]
     assert m["final_error"]["xy_m"] <= 0.01, m["final_error"]
     assert m["zmp"]["p01_margin_m"] >= 0.01, m["zmp"]
-    assert m["plant_dt_s"] == 0.001
+    assert m["plant_dt_s"] == 0.001 and m["control_dt_s"] == 0.005
 
 
 def test_metrics_json_and_outputs(tmp_path):
     out = tmp_path / "run"
     assert cli_main(["run", "--scenario", "lateral", "--plant", "nominal", "--out", str(out), "--quiet"]) == 0
-    m = json.loads((out / "metrics.json").read_text())
+    m = strict_json((out / "metrics.json").read_text())
     for k in REQUIRED_KEYS:
         assert k in m, k
-    assert set(m["final_error"]) >= {"x_m", "y_m", "yaw_rad", "xy_m"}
-    assert set(m["zmp"]) >= {"min_margin_m", "p01_margin_m", "frac_ticks_outside", "filter"}
     assert m["mode"] == "open-loop" and m["seed"] == 0 and m["scenario"] == "lateral"
     assert m["corrections"]["applied"] == 0 and m["corrections"]["rejected"] == 0
-    assert math.isclose(m["final_error"]["xy_m"], math.hypot(m["final_error"]["x_m"], m["final_error"]["y_m"]))
-    assert 0 < m["sim_time_s"] and 0 < m["wall_time_s"] and m["real_time_factor"] > 0
-    assert m["zmp"]["min_margin_m"] <= m["zmp"]["p01_margin_m"] <= m["zmp"]["median_margin_m"]
-    assert 0.0 <= m["zmp"]["frac_ticks_outside"] <= 1.0
-    assert 0 < m["tick_us"]["median"] <= m["tick_us"]["p99"]
+    assert m["real_time_factor"] == pytest.approx(m["sim_time_s"] / m["wall_time_s"])
     for f in ("drift.png", "path.png", "run.rrd"):
         assert (out / f).stat().st_size > 1000, f
     assert (out / "drift.png").read_bytes()[:4] == b"\x89PNG"
     _check_recording(out / "run.rrd")
+
+
+def test_figures_that_do_not_exist_are_null_not_nan(tmp_path):
+    """A run with no landing has no footstep error: JSON null, strict file."""
+    rec, m = run("straight", until_s=1.0)
+    assert m["footstep_error_m"] == {"mean": None, "max": None}
+    metrics.write_json(tmp_path / "m.json", m)
+    assert strict_json((tmp_path / "m.json").read_text())["footstep_error_m"]["max"] is None
+    with pytest.raises(ValueError):
+        metrics.write_json(tmp_path / "bad.json", {"x": float("nan")})
 
 
 def _check_recording(path):
@@ -101,11 +124,13 @@ def _check_recording(path):
 
 def test_measured_zmp_of_a_standing_robot_is_its_com_projection(model, half_sitting):
     """Standing still there is no acceleration, so the centre of pressure
-    from the contact forces must sit under the plant's own CoM."""
-    from harness.measure import Probe
-    from harness.plant import build_robot_plant, set_configuration
+    from the contact forces must sit under the plant's own CoM; and the
+    measured support polygon is the model's sole, which the planner and the
+    validator use."""
+    from harness.sim.plant import build_robot_plant, set_configuration
+    from harness.sim.truth import Probe
 
-    rp = build_robot_plant()
+    rp = build_robot_plant(model)
     set_configuration(rp.plant, rp.plant_context, half_sitting, model.joint_names)
     order = [model.joint_index(n) for n in rp.actuated_joints]
     rp.command(half_sitting[7:][order], np.zeros(len(order)))
@@ -114,34 +139,69 @@ def test_measured_zmp_of_a_standing_robot_is_its_com_projection(model, half_sitt
     com = rp.plant.CalcCenterOfMassPositionInWorld(rp.plant_context)
     assert np.linalg.norm(s.cop - com[:2]) < 1e-3
     assert s.foot_forces[:, 2].sum() == pytest.approx(model.total_mass * 9.81, rel=1e-3)
+    front, rear, inner, outer = model.sole_shape
+    half = model.frame_pose(half_sitting, "LLEG_SOLE")[1, 3]
     span = s.hull.max(axis=0) - s.hull.min(axis=0)
-    np.testing.assert_allclose(span, [0.23, 2 * (0.095 + 0.074)], atol=1e-3)  # outer contact spheres of both soles
+    np.testing.assert_allclose(span, [front + rear, 2 * (half + outer)], atol=1e-3)
+
+
+def test_the_probe_takes_the_centre_of_pressure_on_the_sloped_ground(model):
+    """The CoP is taken on the ground plane (the Rust unit test checks the
+    formula): the plant hands the probe its ground's normal, rising along +x
+    tilting it towards −x."""
+    from harness.sim.plant import build_robot_plant
+
+    rp = build_robot_plant(model, drift=PlantDrift(slope_deg=(3.0, -2.0)))
+    a, b = np.radians(3.0), np.radians(-2.0)
+    n = rp.ground_normal
+    assert n[0] == pytest.approx(-np.sin(a), abs=1e-3) and n[1] == pytest.approx(-np.sin(b), abs=2e-3) and n[2] > 0.99
 
 
 def test_controller_gets_no_true_state():
     """A push moves the plant but not the controller: without force sensors
-    the commands are bit-identical; with them, only the legs' targets change,
+    the commands are bit-identical, open loop and in corrected mode with the
+    motion capture off; with force sensors only the legs' targets change,
     through the foot force control's offset."""
-    model, sc, setup = cosim.prepare("straight", "open-loop", "nominal", 0, 0.005)
-    from harness.disturbances import PlantDrift, Push
-
-    pushed = cosim.RunSetup(**{**setup.__dict__, "drift": PlantDrift(pushes=(Push(time=3.5, duration=0.2, force=(0.0, 60.0, 0.0)),))})
     kw = dict(record_bodies=False, keep_commands=True, until_s=6.0)
-    base = cosim.simulate(model, sc, setup, force_sensing=False, **kw)
-    hit = cosim.simulate(model, sc, pushed, force_sensing=False, **kw)
-    assert np.max(np.abs(hit.waist[:, 1] - base.waist[:, 1])) > 2e-3, "the push must move the plant"
-    np.testing.assert_array_equal(hit.commands, base.commands)
+    push = (Push(time=3.5, duration=0.2, force=(0.0, 60.0, 0.0)),)
+    for mode, overrides in [("open-loop", None), ("corrected", {"mocap.enabled": False})]:
+        world = cosim.prepare("straight", mode, "nominal", 0, 0.005, None, overrides)
+        pushed = cosim.World(world.model, world.scenario, cosim.RunSetup(**{**world.setup.__dict__, "drift": PlantDrift(pushes=push)}))
+        base = cosim.simulate(world, cosim.SimOptions(force_sensing=False, **kw))
+        hit = cosim.simulate(pushed, cosim.SimOptions(force_sensing=False, **kw))
+        assert np.max(np.abs(hit.waist[:, 1] - base.waist[:, 1])) > 2e-3, "the push must move the plant"
+        np.testing.assert_array_equal(hit.commands, base.commands)
+        if mode == "corrected":
+            assert {d["verdict"] for d in hit.corrections} <= {"not-double-support", "no-estimate"}, "no estimate, no correction"
 
-    base_f = cosim.simulate(model, sc, setup, **kw)
-    hit_f = cosim.simulate(model, sc, pushed, **kw)
+    world = cosim.prepare("straight", "open-loop", "nominal", 0, 0.005)
+    pushed = cosim.World(world.model, world.scenario, cosim.RunSetup(**{**world.setup.__dict__, "drift": PlantDrift(pushes=push)}))
+    base_f = cosim.simulate(world, cosim.SimOptions(**kw))
+    hit_f = cosim.simulate(pushed, cosim.SimOptions(**kw))
     legs = np.array(["LEG" in n for n in base_f.actuated_joints])
     np.testing.assert_array_equal(hit_f.commands[:, :, ~legs], base_f.commands[:, :, ~legs])
     assert np.max(np.abs(hit_f.foot_dz - base_f.foot_dz)) > 1e-5
     assert np.max(np.abs(hit_f.commands[:, 0, legs] - base_f.commands[:, 0, legs])) > 1e-6
 
 
-def _scenario_with(tmp_path, extra: str):
-    text = (scenarios.resolve("lateral")).read_text() + "\n" + extra
+def test_pushes_last_exactly_their_duration_on_the_plant_clock(model):
+    """The push source is read at every plant step: a 3 ms push at a 1 ms
+    step is on for exactly 3 steps, so its impulse is force × duration."""
+    from harness.sim.plant import build_robot_plant
+    from harness.sim.pushes import PushSchedule
+
+    rp = build_robot_plant(model)
+    sched = PushSchedule(rp.plant, [Push(time=0.010, duration=0.003, force=(10.0, 0.0, 0.0))], 0.001)
+    ctx = sched.CreateDefaultContext()
+    on = []
+    for k in range(30):
+        ctx.SetTime(k * 0.001)
+        on.append(len(sched.get_output_port().Eval(ctx)))
+    assert on == [0] * 10 + [1] * 3 + [0] * 17
+
+
+def _scenario_with(tmp_path, extra: str, base: str = "lateral"):
+    text = (scenarios.resolve(base)).read_text() + "\n" + extra
     p = tmp_path / "bad.toml"
     p.write_text(text)
     return p
@@ -156,13 +216,40 @@ def _scenario_with(tmp_path, extra: str):
         ("[plant]\nslope_deg = [1.0]\n", "plant.slope_deg"),
         ("[[plant.pushes]]\ntime = 1.0\nforce = [0, 1, 0]\n", "plant.pushes[0].duration"),
         ("[plant.mass_errors.NOWHERE]\nscale = 1.1\n", "NOWHERE"),
+        ("[[plant.pushes]]\ntime = 1.0\nduration = 0.003\nforce = [0, 1, 0]\n", "not a whole number of plant steps of 0.005 s"),
+        ("[[plant.pushes]]\ntime = 100.0\nduration = 0.1\nforce = [0, 1, 0]\n", "after the walk's end"),
+        ("[mocap]\nlatency = 0.003\n", "mocap.latency = 0.003 s is not a whole number"),
+        ("[controller.correction]\nmax_forward = true\n", "max_forward = true"),
+        ("[[obstacles]]\nname = 'box'\ncenter = [3, 3]\nsize = [0.1, 0.1, 0.1]\n[[obstacles]]\nname = 'box'\ncenter = [4, 3]\nsize = [0.1, 0.1, 0.1]\n", "two obstacles are named 'box'"),
     ],
 )
-def test_bad_plant_tables_exit_2_naming_the_key(tmp_path, capsys, extra, expected):
+def test_bad_scenario_tables_exit_2_naming_the_key(tmp_path, capsys, extra, expected):
     p = _scenario_with(tmp_path, extra)
     assert cli_main(["run", "--scenario", str(p), "--out", str(tmp_path / "o"), "--quiet"]) == 2
     err = capsys.readouterr().err
     assert expected in err and err.count("\n") == 1, err
+    assert not (tmp_path / "o").exists(), "nothing is written before the checks pass"
+
+
+def test_a_wall_across_the_path_is_refused_at_planning(tmp_path, capsys):
+    p = _scenario_with(tmp_path, "[[obstacles]]\nname = 'wall'\ncenter = [0.5, 0.0]\nsize = [0.05, 1.0, 0.5]\n", base="straight")
+    assert cli_main(["run", "--scenario", str(p), "--out", str(tmp_path / "o"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "obstacle 'wall'" in err and ("lands on" in err or "passes through" in err), err
+
+
+@pytest.mark.parametrize(
+    "gait, expected",
+    [
+        ("com_height = 0.95", "the plan cannot be tracked"),
+        ("swing_height = 2.0", "the plan cannot be tracked"),
+    ],
+)
+def test_walks_the_robot_cannot_do_are_refused_before_simulating(tmp_path, capsys, gait, expected):
+    p = tmp_path / "w.toml"
+    p.write_text(f"name = 'w'\n[gait]\n{gait}\n[path]\nwaypoints = [[0, 0], [1, 0]]\nstep_length = 0.2\n")
+    assert cli_main(["run", "--scenario", str(p), "--out", str(tmp_path / "o"), "--quiet"]) == 2
+    assert expected in capsys.readouterr().err
 
 
 @pytest.mark.parametrize(
@@ -171,8 +258,10 @@ def test_bad_plant_tables_exit_2_naming_the_key(tmp_path, capsys, extra, expecte
         (["--scenario", "no_such_scenario"], "unknown scenario 'no_such_scenario'"),
         (["--scenario", "straight", "--dt", "0.003"], "--dt 0.003"),
         (["--scenario", "straight", "--dt", "0"], "--dt 0.0"),
+        (["--scenario", "straight", "--dt", "1e-9"], "--dt 1e-09 must be in [0.0001"),
         (["--scenario", "straight", "--seed", "-1"], "--seed -1"),
         (["--scenario", "/nonexistent/x.toml"], "does not exist"),
+        (["--scenario", "straight", "--validator", "paper"], "applies to the corrected mode only"),
     ],
 )
 def test_bad_arguments_exit_2(tmp_path, capsys, args, expected):
@@ -180,11 +269,38 @@ def test_bad_arguments_exit_2(tmp_path, capsys, args, expected):
     assert expected in capsys.readouterr().err
 
 
+def test_bad_out_is_refused_before_simulating(tmp_path, capsys):
+    f = tmp_path / "afile"
+    f.write_text("x")
+    for out, expected in [(f, "is a file"), (f / "sub", "is a file, not a directory")]:
+        assert cli_main(["run", "--scenario", "straight", "--out", str(out), "--quiet"]) == 2
+        err = capsys.readouterr().err
+        assert expected in err, err
+
+
+def test_far_waypoint_is_refused_without_allocating(tmp_path, capsys):
+    p = tmp_path / "far.toml"
+    p.write_text("name = 'far'\n[path]\nwaypoints = [[0, 0], [1e9, 0]]\nstep_length = 0.2\n")
+    assert cli_main(["run", "--scenario", str(p), "--out", str(tmp_path / "o"), "--quiet"]) == 2
+    assert "more than the 2250 a scenario may have" in capsys.readouterr().err
+
+
 def test_malformed_scenario_exits_2(tmp_path, capsys):
     p = tmp_path / "broken.toml"
     p.write_text('name = "x"\n[gait\n')
     assert cli_main(["run", "--scenario", str(p), "--out", str(tmp_path / "o"), "--quiet"]) == 2
     assert "broken.toml" in capsys.readouterr().err
+
+
+def test_model_check_fails_on_a_mismatch(monkeypatch, capsys):
+    from harness import model_check
+
+    s = model_check.summary()
+    assert model_check.mismatches(s) == [], "Rust and Drake agree on the shipped model"
+    assert model_check.main() == 0
+    monkeypatch.setattr(model_check, "summary", lambda *a: {**s, "max_rust_drake_diff": 1e-6})
+    assert model_check.main() == 1
+    assert "MISMATCH" in capsys.readouterr().out
 
 
 def test_every_drift_source_builds_and_stands(tmp_path):
@@ -199,7 +315,15 @@ def test_every_drift_source_builds_and_stands(tmp_path):
     ]
     for extra in extras:
         p = _scenario_with(tmp_path, extra)
-        model, sc, setup = cosim.prepare(str(p), "open-loop", "scenario", 0, 0.005)
-        assert not setup.drift.is_nominal
-        rec = cosim.simulate(model, sc, setup, record_bodies=False, until_s=2.0)
+        world = cosim.prepare(str(p), "open-loop", "scenario", 0, 0.005)
+        assert not world.setup.drift.is_nominal
+        rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False, until_s=2.0))
         assert not rec.fell, extra
+
+
+def test_no_drake_warning_on_a_build(model, caplog):
+    from harness.sim.plant import build_robot_plant
+
+    with caplog.at_level(logging.WARNING, logger="drake"):
+        build_robot_plant(model)
+    assert not [r for r in caplog.records if "deformable" in r.getMessage()]

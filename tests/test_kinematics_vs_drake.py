@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from pydrake.all import JacobianWrtVariable
 
-from harness.plant import kinematic_plant, set_configuration, velocity_permutation
+from harness.sim.plant import kinematic_plant, set_configuration, velocity_permutation
 from tests.conftest import random_configuration
 
 TOL = 1e-9

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from harness import HRP2_URDF
-from harness.plant import kinematic_plant
+from harness.sim.plant import kinematic_plant
 
 HRP2_ORDER = (
     [f"RLEG_JOINT{i}" for i in range(6)]
@@ -23,7 +23,7 @@ def test_thirty_actuators_in_hrp2_order(model):
 
 def test_total_mass_in_range(model):
     # The issue's 56.9-58 kg: 56.9 is the URDF model's 56.868 kg rounded
-    # (hrp2-data.md §0, [S6]), 58 kg the nominal robot. The link masses sum to
+    # (models/hrp2/README.md, [S6]), 58 kg the nominal robot. The link masses sum to
     # 56.868 kg exactly, so the lower bound is that figure to the gram.
     assert model.total_mass == pytest.approx(56.868, abs=1e-3)
     assert 56.867 <= model.total_mass <= 58.0
@@ -60,7 +60,7 @@ def test_inertias_physical():
 
 def sole_corners_in_world(robot_plant, q, joint_names):
     """World centres of each sole's contact spheres, from Drake's SceneGraph."""
-    from harness.plant import set_configuration
+    from harness.sim.plant import set_configuration
 
     plant, ctx = robot_plant.plant, robot_plant.plant_context
     set_configuration(plant, ctx, q, joint_names)
@@ -78,9 +78,9 @@ def sole_corners_in_world(robot_plant, q, joint_names):
 
 
 def test_soles_do_not_overlap(model, half_sitting):
-    from harness.plant import build_robot_plant
+    from harness.sim.plant import build_robot_plant
 
-    corners = sole_corners_in_world(build_robot_plant(), half_sitting, model.joint_names)
+    corners = sole_corners_in_world(build_robot_plant(model), half_sitting, model.joint_names)
     (right, r), (left, _) = corners["R"], corners["L"]
     assert len(right) == 4 and len(left) == 4, "each sole carries four contact spheres"
     assert np.allclose(right[:, 2], r, atol=1e-6) and np.allclose(left[:, 2], r, atol=1e-6), "spheres rest on the ground"

@@ -10,14 +10,14 @@ from harness import scenarios
 
 @pytest.fixture(scope="module")
 def paper_plan(model):
-    return scenarios.load("paper", model).plan()
+    return scenarios.load(scenarios.resolve("paper"), model).plan()
 
 
 def test_every_shipped_scenario_plans(model):
     names = scenarios.shipped_names()
     assert {"straight", "turn", "lateral", "paper"} <= set(names)
     for name in names:
-        plan = scenarios.load(name, model).plan()
+        plan = scenarios.load(scenarios.resolve(name), model).plan()
         a = plan.arrays()
         assert a["t"].shape == (plan.n_ticks,)
         assert np.all(np.isfinite(a["com"])) and np.all(np.isfinite(a["feet"]))
@@ -47,13 +47,30 @@ def test_com_agrees_with_drake_zmp_planner(paper_plan):
 
 def test_bad_scenarios_raise_named_errors(model, tmp_path):
     with pytest.raises(ValueError, match="unknown scenario 'nowhere'"):
-        scenarios.load("nowhere", model)
+        scenarios.resolve("nowhere")
     bad = tmp_path / "bad.toml"
     bad.write_text("name = 'x'\nspeed = 3\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.2\n")
     with pytest.raises(ValueError, match="unknown field `speed`"):
-        scenarios.load(str(bad), model)
+        scenarios.load(scenarios.resolve(str(bad)), model)
     bad.write_text("name = 'x'\n[[steps]]\nside='right'\npose=[0.9,-0.095,0]\n")
     with pytest.raises(ValueError, match="footstep 2: forward step"):
-        scenarios.load(str(bad), model).plan()
+        scenarios.load(scenarios.resolve(str(bad)), model).plan()
     with pytest.raises(FileNotFoundError):
-        scenarios.load(str(tmp_path / "missing.toml"), model)
+        scenarios.resolve(str(tmp_path / "missing.toml"))
+
+
+def test_shipped_names_win_over_files_in_the_working_directory(tmp_path, monkeypatch):
+    """A file or folder named like a shipped scenario in the working
+    directory does not shadow it; a path-like argument is a file."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "paper").mkdir()
+    (tmp_path / "straight").write_text("not a scenario")
+    assert scenarios.resolve("paper") == scenarios.SCENARIOS_DIR / "paper.toml"
+    assert scenarios.resolve("straight") == scenarios.SCENARIOS_DIR / "straight.toml"
+    (tmp_path / "mine.toml").write_text("name = 'm'\n")
+    assert scenarios.resolve("mine.toml") == tmp_path / "mine.toml"
+    assert scenarios.resolve("./straight") == tmp_path / "straight"
+    with pytest.raises(ValueError, match="unknown scenario 'mine'.*./mine.toml"):
+        scenarios.resolve("mine")
+    with pytest.raises(FileNotFoundError, match="is not a file"):
+        scenarios.resolve("./paper")

@@ -2,11 +2,11 @@
 
 import numpy as np
 
-from harness.plant import build_robot_plant, set_configuration
+from harness.sim.plant import build_robot_plant, set_configuration
 
 
 def test_stands_five_seconds(model, half_sitting):
-    rp = build_robot_plant()
+    rp = build_robot_plant(model)
     plant, ctx = rp.plant, rp.plant_context
     set_configuration(plant, ctx, half_sitting, model.joint_names)
     order = [model.joint_index(n) for n in rp.actuated_joints]

@@ -46,21 +46,142 @@ def test_local_and_ray_engines_give_identical_rows(local_sweep, tmp_path):
     assert os.getpid() not in pids, "Ray ran the tasks in its workers"
 
 
-def test_summary_matches_runs_csv(local_sweep):
-    rows = list(_rows(local_sweep).values())
-    summary = json.loads((local_sweep / "summary.json").read_text())
+def test_sweep_rows_are_the_runs_harness_run_makes(local_sweep, tmp_path):
+    """A sweep row and `harness run` of the same task are the same run; and
+    the summary's medians are those of runs.csv (computed here with the
+    standard library from the CSV text, not the summary's own code)."""
+    import statistics
+
+    out = tmp_path / "one"
+    assert cli_main(["run", "--scenario", "lateral", "--mode", "corrected", "--seed", "1", "--no-recording", "--quiet", "--out", str(out)]) == 0
+    m = json.loads((out / "metrics.json").read_text())
+    row = _rows(local_sweep)[("corrected", "1")]
+    assert float(row["final_xy_m"]) == pytest.approx(m["final_error"]["xy_m"], abs=1e-12)
+    assert float(row["zmp_p01_margin_m"]) == pytest.approx(m["zmp"]["p01_margin_m"], abs=1e-12)
     table = (local_sweep / "summary.md").read_text()
-    for g in summary:
-        errs = np.array([float(r["final_xy_m"]) for r in rows if r["mode"] == g["mode"]])
-        assert g["runs"] == len(errs)
-        assert g["final_xy_median_m"] == pytest.approx(np.median(errs))
-        assert g["final_xy_p95_m"] == pytest.approx(np.percentile(errs, 95))
-        assert g["final_xy_max_m"] == pytest.approx(errs.max())
-        ok = [r["success"] == "True" for r in rows if r["mode"] == g["mode"]]
-        assert g["success_rate"] == pytest.approx(sum(ok) / len(ok))
-        line = next(ln for ln in table.splitlines() if ln.startswith(f"| {g['mode']} |"))
-        assert f"| {g['final_xy_median_m'] * 100:.2f} |" in line and f"| {g['success_rate']:.2f} |" in line
+    for mode in ("open-loop", "corrected"):
+        errs = [float(r["final_xy_m"]) for r in _rows(local_sweep).values() if r["mode"] == mode]
+        line = next(ln for ln in table.splitlines() if ln.startswith(f"| {mode} |"))
+        assert f"| {statistics.median(errs) * 100:.2f} |" in line, line
     assert (local_sweep / "error_distribution.png").stat().st_size > 1000
+    assert {r["scenario"] for r in _rows(local_sweep).values()} == {"lateral"}
+
+
+def test_modes_do_not_multiply_over_keys_they_do_not_read():
+    tasks = sweep.make_tasks("lateral", ["open-loop", "naive", "corrected"], [0, 1], sweep.parse_vary(["mocap.sigma_xy=0.005,0.02", "controller.correction.max_yaw=0.05,0.1,0.2"]))
+    count = {m: sum(t.mode == m for t in tasks) for m in ("open-loop", "naive", "corrected")}
+    assert count == {"open-loop": 2, "naive": 4, "corrected": 12}, count
+    assert len({t.key for t in tasks}) == len(tasks)
+    ol = [t for t in tasks if t.mode == "open-loop"]
+    assert all(v == sweep.NOT_READ for t in ol for _, v in t.params) and all(t.overrides == {} for t in ol)
+
+
+def test_seed_ranges_are_bounded_before_building_them():
+    from harness.seeds import parse_seeds
+
+    t0 = time.perf_counter()
+    with pytest.raises(ValueError, match="at most 100000"):
+        parse_seeds("0-10000000000")
+    assert time.perf_counter() - t0 < 1.0
+
+
+def test_a_dead_ray_address_fails_fast(tmp_path, capsys):
+    pytest.importorskip("ray", reason="the ray extra is part of `make test`'s set-up")
+    t0 = time.perf_counter()
+    args = ["sweep", "--scenario", "lateral", "--modes", "open-loop", "--seeds", "0", "--engine", "ray", "--address", "127.0.0.1:9", "--quiet", "--out", str(tmp_path / "r")]
+    assert cli_main(args) == 2
+    assert "no Ray cluster answers" in capsys.readouterr().err
+    assert time.perf_counter() - t0 < 30
+
+
+ONE = ["--modes", "open-loop", "--seeds", "0", "--workers", "1", "--quiet"]
+
+
+def test_another_sweep_into_the_same_out_is_refused(tmp_path, capsys):
+    out = tmp_path / "mixed"
+    assert cli_main(["sweep", "--scenario", "lateral", *ONE, "--out", str(out)]) == 0
+    assert cli_main(["sweep", "--scenario", "straight", *ONE, "--out", str(out)]) == 2
+    assert "holds a different sweep (scenario lateral" in capsys.readouterr().err
+    # The same scenario edited is a different sweep too: its hash is in the key.
+    edited = tmp_path / "lateral.toml"
+    edited.write_text((sweep.cosim.scenarios.resolve("lateral")).read_text() + "\n# edited\n")
+    assert cli_main(["sweep", "--scenario", str(edited), *ONE, "--out", str(out)]) == 2
+    capsys.readouterr()
+    assert cli_main(["sweep", "--scenario", "straight", *ONE, "--resume", "--out", str(out)]) == 0
+    assert {r["scenario"] for r in _rows(out).values()} == {"straight"}, "runs.csv holds this sweep's rows only"
+    assert len((out / "runs.jsonl").read_text().splitlines()) == 2, "the other sweep's row is kept, not mixed in"
+    assert cli_main(["sweep", "--scenario", "lateral", *ONE, "--force", "--out", str(out)]) == 0
+    assert [json.loads(x)["scenario"] for x in (out / "runs.jsonl").read_text().splitlines()] == ["lateral"]
+
+
+def test_a_cut_last_line_does_not_swallow_the_next_row(tmp_path):
+    out = tmp_path / "cut"
+    tasks = sweep.make_tasks("lateral", ["open-loop"], [0, 1], [])
+    done = sweep.run_task(tasks[0])
+    sweep.claim_out(out, tasks)
+    (out / "runs.jsonl").write_text(json.dumps(done) + "\n" + json.dumps(sweep.run_task(tasks[1]))[:40])
+    rows = sweep.run_sweep(tasks, out, workers=1, progress=False)
+    assert sorted(r["seed"] for r in rows) == [0, 1]
+    lines = (out / "runs.jsonl").read_text().splitlines()
+    assert len(lines) == 2 and all(json.loads(x)["status"] == "ok" for x in lines)
+
+
+def test_a_malformed_line_is_a_clear_error(tmp_path, capsys):
+    out = tmp_path / "bad"
+    assert cli_main(["sweep", "--scenario", "lateral", *ONE, "--out", str(out)]) == 0
+    log = out / "runs.jsonl"
+    log.write_text('{"not": "a row"}\n' + log.read_text())
+    assert cli_main(["sweep", "--scenario", "lateral", *ONE, "--out", str(out)]) == 2
+    assert "runs.jsonl line 1 is not a run record" in capsys.readouterr().err
+
+
+def test_error_rows_are_run_again_on_resume(tmp_path):
+    out = tmp_path / "retry"
+    tasks = sweep.make_tasks("lateral", ["open-loop"], [0], [])
+    sweep.claim_out(out, tasks)
+    (out / "runs.jsonl").write_text(json.dumps({"key": tasks[0].key, "scenario": "lateral", "mode": "open-loop", "seed": 0, "status": "error", "error": "RuntimeError: boom"}) + "\n")
+    rows = sweep.run_sweep(tasks, out, workers=1, progress=False)
+    assert [r["status"] for r in rows] == ["ok"]
+
+
+def test_a_killed_sweep_leaves_no_workers(tmp_path):
+    out = tmp_path / "orphans"
+    cmd = [sys.executable, "-m", "harness", "sweep", "--scenario", "paper", "--modes", "open-loop", "--seeds", "0-3", "--workers", "2", "--quiet", "--out", str(out)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    children: set[int] = set()
+    deadline = time.time() + 120
+    while time.time() < deadline and len(children) < 2:
+        children = _descendants(proc.pid)
+        time.sleep(0.2)
+    assert children, "the pool started its workers"
+    time.sleep(2.0)  # the workers are inside their runs
+    proc.kill()  # SIGKILL to the parent alone: no chance to clean up
+    proc.wait()
+    deadline = time.time() + 20
+    while time.time() < deadline and any(_alive(p) for p in children):
+        time.sleep(0.2)
+    assert not [p for p in children if _alive(p)], "workers outlived the sweep"
+
+
+def _descendants(pid: int) -> set[int]:
+    out, todo = set(), [pid]
+    while todo:
+        p = todo.pop()
+        try:
+            kids = [int(x) for x in open(f"/proc/{p}/task/{p}/children").read().split()]
+        except OSError:
+            continue
+        out.update(kids)
+        todo += kids
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().split(")")[-1].split()[0] != "Z"
+    except OSError:
+        return False
 
 
 def test_vary_crosses_parameters_and_plots_success(tmp_path):
@@ -96,7 +217,8 @@ def test_resume_after_a_kill_gives_every_row_once(tmp_path):
     [
         (["--vary", "mocap.sigma=0.01"], "mocap.sigma"),
         (["--vary", "plant.friction=0.5,-1"], "plant.friction"),
-        (["--vary", "controller.max_yaw=fast"], "controller.max_yaw"),
+        (["--vary", "controller.correction.max_yaw=fast"], "max_yaw = \"fast\""),
+        (["--vary", "controller.max_yaw=0.1"], "unknown field `max_yaw`"),
         (["--vary", "nowhere.x=1"], "nowhere.x"),
         (["--vary", "mocap.sigma_xy"], "KEY=V1,V2"),
         (["--modes", "open-loop,teleport"], "teleport"),

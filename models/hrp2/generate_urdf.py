@@ -2,7 +2,7 @@
 
 Run `python models/hrp2/generate_urdf.py` after editing a figure here; the
 URDF is committed so Drake and Rust read the same file without running this.
-Every figure comes from ../shared/hrp2-data.md; see models/hrp2/README.md
+Every figure and its source is listed in models/hrp2/README.md
 for the source of each and which ones are estimates.
 """
 
@@ -13,14 +13,14 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 
-# Sole geometry (hrp2-data.md §4): the sole frame sits 0.105 m below the
+# Sole geometry (README: sole, [S1a, S1c, S8]): the sole frame sits 0.105 m below the
 # ankle; the 0.24 x 0.138 m sole is centred 0.015 m forward and 0.01 m
 # outward of it.
 SOLE_DEPTH = 0.105
 SOLE_LEN, SOLE_WID = 0.24, 0.138
 SOLE_CX, SOLE_CY_OUT = 0.015, 0.01
 CONTACT_RADIUS = 0.005
-CONTACT_PROPS = {  # drake-notes.md: walked 45 steps with these
+CONTACT_PROPS = {  # README: contact; walked 45 steps with these in Drake
     "point_contact_stiffness": "1e6",
     "hunt_crossley_dissipation": "20",
     "mu_static": "0.9",
@@ -57,8 +57,8 @@ def build():
     links.append(Link("WAIST", 15.0295, (-0.01, 0.0, 0.19), (0.22, 0.28, 0.34)))
 
     # Legs: right first, then left (HRP-2 joint order). Left mirrors y and
-    # the roll/yaw limits (hrp2-data.md §1).
-    # EST effort limits: peak leg torque in the drake-notes walk was 98 N·m;
+    # the roll/yaw limits (README: position limits, [S3]).
+    # EST effort limits: peak leg torque in our first Drake walk was 98 N·m;
     # these leave about 2-3x headroom, sized with the gear ratios.
     leg = [
         # name  axis  xyz(right)          lower_R     upper_R    vmax  effort  mass     com(right)            box
@@ -86,13 +86,16 @@ def build():
         fixed.append((f"{side}LEG_SOLE_JOINT", parent, sole, (0.0, 0.0, -SOLE_DEPTH)))
         ankle = links[-1]
         cy = -sy * SOLE_CY_OUT
+        # Contact spheres centred on the sole's corners: their hull is the
+        # support polygon the plant measures, and the Rust model reads the
+        # sole rectangle from them, so planner, validator and plant agree.
         for cx_s in (-1, 1):
             for cy_s in (-1, 1):
-                x = SOLE_CX + cx_s * (SOLE_LEN / 2 - CONTACT_RADIUS)
-                y = cy + cy_s * (SOLE_WID / 2 - CONTACT_RADIUS)
+                x = SOLE_CX + cx_s * SOLE_LEN / 2
+                y = cy + cy_s * SOLE_WID / 2
                 ankle.collisions.append(((x, y, -SOLE_DEPTH + CONTACT_RADIUS), CONTACT_RADIUS))
 
-    # Chest and head (hrp2-data.md §1, S10 figures including published efforts).
+    # Chest and head ([S10] figures including published efforts).
     links.append(Link("CHEST_LINK0", 0.786369, (0, 0, 0), (0.1, 0.1, 0.1)))
     joints.append(Joint("CHEST_JOINT0", "z", "WAIST", "CHEST_LINK0", (0.032, 0.0, 0.3507), -0.785398, 0.785398, 4.402, 151.1))
     links.append(Link("CHEST_LINK1", 11.5246, (-0.04, 0.0, 0.21), (0.25, 0.32, 0.30)))
@@ -104,7 +107,7 @@ def build():
                       inertia=(5.40e-3, 4.57e-3, 5.91e-3, 6.9e-4)))
     joints.append(Joint("HEAD_JOINT1", "y", "HEAD_LINK0", "HEAD_LINK1", (0, 0, 0), -0.523599, 0.785398, 6.877, 9.6))
 
-    # Arms (hrp2-data.md §1; shoulder origin, wrist split, gripper axis EST).
+    # Arms ([S1a, S1c]; shoulder origin, wrist split, gripper axis EST).
     # EST effort limits: shoulder 100, elbow 60, wrist 30, gripper 10 N·m.
     arm = [
         ("0", "y", (0.008, -0.25, 0.181), -3.14159, 1.0472, 4.19, 100.0, 0.810076, (0, 0, 0), (0.08, 0.08, 0.08)),

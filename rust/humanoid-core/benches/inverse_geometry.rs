@@ -27,7 +27,7 @@ fn replay(always_qp: bool) -> Replay {
     let targets = (0..plan.n_ticks())
         .map(|k| {
             let r = plan.sample(k as f64 * plan.gait.dt);
-            IkTargets { com: r.com, feet: [r.feet[0].pose, r.feet[1].pose], waist_yaw: r.waist_yaw, support: r.support }
+            IkTargets::of(&r)
         })
         .collect();
     let ik = InverseGeometry::new(model, &q, IkSettings { always_qp, ..IkSettings::default() }).unwrap();

@@ -9,13 +9,41 @@
 //! motion-capture waist estimate.
 
 use crate::correction::{CorrectionLoop, CorrectionSettings, Decision};
-use crate::ik::{IkError, IkResult, IkSettings, IkTargets, InverseGeometry};
+use crate::ik::{IkError, IkResult, IkSettings, IkStatus, IkTargets, InverseGeometry};
 use crate::model::RobotModel;
+use crate::naive::{NaiveOffset, NaiveSettings};
+use crate::obstacle::Obstacle;
 use crate::plan::{TickReference, WalkingPlan};
 use crate::posture::StanceGeometry;
 use crate::se2::Se2;
 use crate::stabilizer::{FootForceControl, FootForceSettings};
+use serde::Deserialize;
 use thiserror::Error;
+
+/// `[controller]` of a scenario: each mode reads its own table.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControllerSettings {
+    pub naive: NaiveSettings,
+    pub correction: CorrectionSettings,
+}
+
+impl ControllerSettings {
+    pub fn validate(&self) -> Result<(), String> {
+        self.naive.validate()?;
+        self.correction.validate()
+    }
+
+    /// The mode of this name with these settings.
+    pub fn mode(&self, name: &str) -> Result<Mode, String> {
+        match name {
+            "open-loop" => Ok(Mode::OpenLoop),
+            "naive" => Ok(Mode::Naive(self.naive)),
+            "corrected" => Ok(Mode::Corrected(self.correction)),
+            other => Err(format!("mode '{other}' must be one of {}", Mode::NAMES.join(", "))),
+        }
+    }
+}
 
 /// What the robot's sensors report at one tick.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -32,15 +60,15 @@ pub struct Measurements {
 pub enum Mode {
     /// Ignores it: the plan is executed as planned.
     OpenLoop,
-    /// The mobile-robot scheme of the paper's Fig. 2: the CoM and waist yaw
-    /// targets get gain·(planned − estimated), low-pass filtered with
-    /// `time_constant`; the footsteps stay as planned.
-    Naive { gain: f64, time_constant: f64 },
+    /// The mobile-robot scheme of the paper's Fig. 2 ([`crate::naive`]).
+    Naive(NaiveSettings),
     /// The paper's scheme (§IV): bounded SE(2) corrections of the footsteps.
     Corrected(CorrectionSettings),
 }
 
 impl Mode {
+    pub const NAMES: [&'static str; 3] = ["open-loop", "naive", "corrected"];
+
     pub fn name(&self) -> &'static str {
         match self {
             Mode::OpenLoop => "open-loop",
@@ -58,6 +86,12 @@ pub enum ControllerError {
     PeriodMismatch { plan: f64, ik: f64 },
     #[error("actuated joint '{0}' is not a joint of the model")]
     UnknownJoint(String),
+    #[error("actuated joint '{0}' is listed twice")]
+    DuplicateJoint(String),
+    #[error("the actuated joints leave out {0:?}: every joint of the model must be driven")]
+    MissingJoints(Vec<String>),
+    #[error("the plan cannot be tracked: the inverse geometry misses {unreachable} of {ticks} ticks, the first at t = {first_t:.3} s (footstep {step}; CoM error {com_error:.4} m, worst sole error {foot_error:.4} m). Lower gait.com_height, shorten the steps or lower the swing")]
+    Unreachable { unreachable: usize, ticks: usize, first_t: f64, step: usize, com_error: f64, foot_error: f64 },
     #[error("measured {what} is not finite")]
     NonFiniteMeasurement { what: &'static str },
 }
@@ -65,8 +99,10 @@ pub enum ControllerError {
 /// One tick's output.
 #[derive(Clone, Debug)]
 pub struct TickOutput {
+    /// The plan's reference at this tick, before the naive offset.
     pub reference: TickReference,
-    /// The planned waist SE(2) pose at this tick (of the current, possibly corrected, plan).
+    /// The planned waist SE(2) pose at this tick, of the plan in force
+    /// (corrections included, the naive offset not).
     pub planned_waist: Se2,
     pub ik: IkResult,
     /// Joint targets and velocities in the caller's actuator order.
@@ -90,25 +126,60 @@ pub struct Controller {
     foot_force: FootForceControl,
     mode: Mode,
     correction: Option<CorrectionLoop>,
-    naive: [f64; 3],
+    naive: NaiveOffset,
 }
 
 impl Controller {
     /// Starts in `posture` placed on the plan's initial stance. `actuated`
     /// names the joints in the order the plant takes its targets.
     #[allow(clippy::too_many_arguments)]
-    pub fn new(model: RobotModel, plan: WalkingPlan, posture: &[f64], stance: &StanceGeometry, actuated: &[String], ik: IkSettings, foot_force: FootForceSettings, mode: Mode) -> Result<Self, ControllerError> {
+    /// `obstacles` are the scenario's, which the correction keeps clear of.
+    pub fn new(model: RobotModel, plan: WalkingPlan, obstacles: &[Obstacle], posture: &[f64], stance: &StanceGeometry, actuated: &[String], ik: IkSettings, foot_force: FootForceSettings, mode: Mode) -> Result<Self, ControllerError> {
         if (plan.gait.dt - ik.dt).abs() > 1e-12 {
             return Err(ControllerError::PeriodMismatch { plan: plan.gait.dt, ik: ik.dt });
         }
-        let order = actuated.iter().map(|n| model.joint(n).map_err(|_| ControllerError::UnknownJoint(n.clone()))).collect::<Result<Vec<_>, _>>()?;
+        let mut order = Vec::with_capacity(actuated.len());
+        for n in actuated {
+            let j = model.joint(n).map_err(|_| ControllerError::UnknownJoint(n.clone()))?;
+            if order.contains(&j) {
+                return Err(ControllerError::DuplicateJoint(n.clone()));
+            }
+            order.push(j);
+        }
+        let missing: Vec<String> = model.joints.iter().enumerate().filter(|(j, _)| !order.contains(j)).map(|(_, jt)| jt.name.clone()).collect();
+        if !missing.is_empty() {
+            return Err(ControllerError::MissingJoints(missing));
+        }
         let ik = InverseGeometry::new(model, posture, ik)?;
         let q = stance.place(posture, &plan.start_stance());
         let correction = match mode {
-            Mode::Corrected(s) => Some(CorrectionLoop::new(plan.clone(), s)),
+            Mode::Corrected(s) => Some(CorrectionLoop::new(&plan, obstacles.to_vec(), s)),
             _ => None,
         };
-        Ok(Controller { plan, ik, q, tick: 0, order, foot_force: FootForceControl::new(foot_force), mode, correction, naive: [0.0; 3] })
+        Ok(Controller { plan, ik, q, tick: 0, order, foot_force: FootForceControl::new(foot_force), mode, correction, naive: NaiveOffset::default() })
+    }
+
+    /// Runs the inverse geometry over every tick of the plan as planned,
+    /// from the start configuration, and fails if any tick is unreachable:
+    /// a walk the robot cannot do is refused before it is simulated.
+    pub fn check_reachable(&self) -> Result<(), ControllerError> {
+        let mut ik = InverseGeometry::new(self.ik.model().clone(), &self.ik.posture().to_vec(), self.ik.settings)?;
+        let mut q = self.q.clone();
+        let (mut unreachable, mut first) = (0, None);
+        let n = self.plan.n_ticks();
+        for k in 0..n {
+            let r = self.plan.sample(k as f64 * self.plan.gait.dt);
+            let out = ik.solve(&q, &IkTargets::of(&r))?;
+            if out.status == IkStatus::Unreachable {
+                unreachable += 1;
+                first.get_or_insert((r.t, r.step, out.errors));
+            }
+            q = out.q;
+        }
+        match first {
+            None => Ok(()),
+            Some((first_t, step, e)) => Err(ControllerError::Unreachable { unreachable, ticks: n, first_t, step, com_error: e.com, foot_error: e.worst_foot_position() }),
+        }
     }
 
     pub fn plan(&self) -> &WalkingPlan {
@@ -174,30 +245,18 @@ impl Controller {
             }
             decision = d;
         }
-        let mut reference = self.plan.sample(t);
-        if let Mode::Naive { gain, time_constant } = self.mode {
-            if let Some((tm, x_hat)) = measured.waist_estimate {
-                let x = self.plan.waist_pose(tm);
-                let target = [gain * (x.x - x_hat.x), gain * (x.y - x_hat.y), gain * crate::se2::wrap_angle(x.theta - x_hat.theta)];
-                let a = (self.plan.gait.dt / time_constant).min(1.0);
-                for (u, g) in self.naive.iter_mut().zip(target) {
-                    *u += a * (g - *u);
-                }
-            }
-            reference.com.x += self.naive[0];
-            reference.com.y += self.naive[1];
-            reference.waist_yaw += self.naive[2];
+        let reference = self.plan.sample(t);
+        let mut targets = IkTargets::of(&reference);
+        if let Mode::Naive(s) = self.mode {
+            self.naive.update(&s, &self.plan, measured.waist_estimate);
+            let [dx, dy, dyaw] = self.naive.offset;
+            targets.com.x += dx;
+            targets.com.y += dy;
+            targets.waist_yaw += dyaw;
         }
         let dz = self.foot_force.update(&reference, measured.foot_normal_forces, self.plan.gait.dt);
-        let mut feet = [reference.feet[0].pose, reference.feet[1].pose];
-        feet[0].translation.z += dz / 2.0;
-        feet[1].translation.z -= dz / 2.0;
-        let targets = IkTargets {
-            com: reference.com,
-            feet,
-            waist_yaw: reference.waist_yaw,
-            support: reference.support,
-        };
+        targets.feet[0].translation.z += dz / 2.0;
+        targets.feet[1].translation.z -= dz / 2.0;
         let ik = self.ik.solve(&self.q, &targets)?;
         self.q.clone_from(&ik.q);
         if let Some(corr) = self.correction.as_mut() {
@@ -206,6 +265,6 @@ impl Controller {
         self.tick += 1;
         let targets = self.in_actuator_order(&ik.joint_targets);
         let velocities = self.in_actuator_order(&ik.joint_velocities);
-        Ok(TickOutput { planned_waist: self.plan.waist_of(&reference), reference, ik, targets, velocities, foot_height_offset: dz, decision, naive_offset: self.naive })
+        Ok(TickOutput { planned_waist: self.plan.waist_of(&reference), reference, ik, targets, velocities, foot_height_offset: dz, decision, naive_offset: self.naive.offset })
     }
 }

@@ -1,7 +1,9 @@
 //! Footsteps and their validation against the leg's reach and self-collision.
 
+use crate::error::ModelError;
+use crate::model::RobotModel;
 use crate::se2::{wrap_angle, Se2};
-use nalgebra::Vector2;
+use nalgebra::{Vector2, Vector3};
 use serde::Deserialize;
 use thiserror::Error;
 
@@ -60,9 +62,42 @@ pub struct SoleShape {
 }
 
 impl SoleShape {
-    /// HRP-2's 0.24 x 0.138 m sole, 0.015 m forward and 0.01 m outward of the
-    /// ankle (models/hrp2/README.md).
-    pub const HRP2: SoleShape = SoleShape { front: 0.135, rear: 0.105, inner: 0.059, outer: 0.079 };
+    /// The sole of the model, read from the contact spheres of the link that
+    /// carries `sole_frame` (the URDF puts one on each corner of the sole):
+    /// the rectangle of their centres, in the sole frame. One source for the
+    /// planner, the validators, the plots and the plant's support polygon.
+    pub fn from_model(model: &RobotModel, sole_frame: &str, side: Side) -> Result<SoleShape, ModelError> {
+        let sole = model.body(sole_frame)?;
+        let bad = |reason: String| ModelError::MalformedUrdf { path: model.source.clone(), reason };
+        let link = model.bodies[sole].parent.ok_or_else(|| bad(format!("sole frame '{sole_frame}' is the root")))?;
+        let to_sole = model.bodies[sole].joint_origin.inverse();
+        let pts: Vec<Vector3<f64>> = model.bodies[link].spheres.iter().map(|s| to_sole.transform_point(&s.origin.translation)).collect();
+        if pts.len() < 3 {
+            return Err(bad(format!("link '{}' carries {} contact spheres; a sole needs at least 3", model.bodies[link].name, pts.len())));
+        }
+        let (lo, hi) = pts.iter().fold((Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY)), |(lo, hi), p| (lo.inf(p), hi.sup(p)));
+        // Lateral extents measured away from the robot's centre line.
+        let (inner, outer) = match side {
+            Side::Left => (-lo.y, hi.y),
+            Side::Right => (hi.y, -lo.y),
+        };
+        let shape = SoleShape { front: hi.x, rear: -lo.x, inner, outer };
+        if [shape.front, shape.rear, shape.inner, shape.outer].iter().any(|&x| x <= 0.0) {
+            return Err(bad(format!("the contact spheres of '{}' do not surround the sole frame: {shape:?}", model.bodies[link].name)));
+        }
+        Ok(shape)
+    }
+
+    /// Both soles; they must mirror each other.
+    pub fn of_robot(model: &RobotModel) -> Result<SoleShape, ModelError> {
+        let r = SoleShape::from_model(model, "RLEG_SOLE", Side::Right)?;
+        let l = SoleShape::from_model(model, "LLEG_SOLE", Side::Left)?;
+        let same = [(r.front, l.front), (r.rear, l.rear), (r.inner, l.inner), (r.outer, l.outer)].iter().all(|(a, b)| (a - b).abs() < 1e-9);
+        if !same {
+            return Err(ModelError::MalformedUrdf { path: model.source.clone(), reason: format!("the soles do not mirror each other: right {r:?}, left {l:?}") });
+        }
+        Ok(r)
+    }
 
     /// Corners in the world for a foot of `side` at `pose`, counter-clockwise.
     pub fn corners(&self, side: Side, pose: &Se2) -> [Vector2<f64>; 4] {
@@ -114,6 +149,10 @@ pub enum StepError {
     NotAlternating { step: usize, side: &'static str },
     #[error("footstep {step}: {axis} step of {value:.3} beyond the leg's reach ({limit:.3})")]
     OutOfReach { step: usize, axis: &'static str, value: f64, limit: f64 },
+    #[error("footstep {step}: the feet would be {lateral:.3} m apart across the stance, closer than the {min:.3} m the two soles need")]
+    TooClose { step: usize, lateral: f64, min: f64 },
+    #[error("footstep {step}: the {side} foot would land {by:.3} m on the wrong side of the other foot (crossed legs)")]
+    Crossed { step: usize, side: &'static str, by: f64 },
     #[error("footstep {step}: soles would overlap (gap {gap:.3} m, need {clearance:.3} m)")]
     Overlap { step: usize, gap: f64, clearance: f64 },
     #[error("footstep {step}: non-finite pose or swing height")]
@@ -141,8 +180,11 @@ pub fn check_step(step: usize, support: &Footstep, swing: &Footstep, limits: &Re
     if wrap_angle(rel.theta).abs() > limits.yaw {
         return out("yaw", wrap_angle(rel.theta).abs(), limits.yaw);
     }
+    if lateral < 0.0 {
+        return Err(StepError::Crossed { step, side: swing.side.name(), by: -lateral });
+    }
     if lateral < limits.lateral_min {
-        return out("inward", lateral, limits.lateral_min);
+        return Err(StepError::TooClose { step, lateral, min: limits.lateral_min });
     }
     let gap = polygon_gap(&sole.corners(support.side, &support.pose), &sole.corners(swing.side, &swing.pose));
     if gap < limits.clearance {
@@ -197,21 +239,36 @@ fn project(p: &[Vector2<f64>], n: &Vector2<f64>) -> (f64, f64) {
 }
 
 #[cfg(test)]
+pub(crate) fn test_sole() -> SoleShape {
+    SoleShape::of_robot(&crate::model::tests::hrp2()).expect("the model's soles")
+}
+
+#[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_sole_comes_from_the_urdf_contact_spheres() {
+        // generate_urdf.py: a 0.24 x 0.138 m sole, 0.015 m forward and 0.01 m
+        // outward of the ankle, with a contact sphere on each corner.
+        let s = test_sole();
+        for (got, want) in [(s.front, 0.135), (s.rear, 0.105), (s.inner, 0.059), (s.outer, 0.079)] {
+            assert!((got - want).abs() < 1e-9, "{s:?}");
+        }
+    }
 
     fn fs(side: Side, x: f64, y: f64, th: f64) -> Footstep {
         Footstep { side, pose: Se2::new(x, y, th), swing_height: None }
     }
 
     fn seq_err(steps: &[Footstep]) -> StepError {
-        validate_sequence(steps, &ReachLimits::hrp2(), &SoleShape::HRP2).unwrap_err()
+        validate_sequence(steps, &ReachLimits::hrp2(), &test_sole()).unwrap_err()
     }
 
     #[test]
     fn a_normal_walk_passes() {
         let steps = [fs(Side::Right, 0.0, -0.095, 0.0), fs(Side::Left, 0.0, 0.095, 0.0), fs(Side::Right, 0.2, -0.095, 0.0), fs(Side::Left, 0.4, 0.095, 0.1)];
-        validate_sequence(&steps, &ReachLimits::hrp2(), &SoleShape::HRP2).unwrap();
+        validate_sequence(&steps, &ReachLimits::hrp2(), &test_sole()).unwrap();
     }
 
     #[test]
@@ -223,9 +280,14 @@ mod tests {
         assert!(matches!(seq_err(&[r0, l0, fs(Side::Right, -0.3, -0.095, 0.0)]), StepError::OutOfReach { step: 2, axis: "backward", .. }));
         assert!(matches!(seq_err(&[r0, l0, fs(Side::Right, 0.0, -0.4, 0.0)]), StepError::OutOfReach { step: 2, axis: "lateral", .. }));
         assert!(matches!(seq_err(&[r0, l0, fs(Side::Right, 0.0, -0.095, 0.8)]), StepError::OutOfReach { step: 2, axis: "yaw", .. }));
-        assert!(matches!(seq_err(&[r0, l0, fs(Side::Right, 0.05, 0.02, 0.0)]), StepError::OutOfReach { step: 2, axis: "inward", .. }));
+        assert!(matches!(seq_err(&[r0, l0, fs(Side::Right, 0.05, 0.02, 0.0)]), StepError::TooClose { step: 2, .. }));
+        let e = seq_err(&[r0, l0, fs(Side::Right, 0.05, 0.02, 0.0)]).to_string();
+        assert!(e.contains("0.075 m apart") && !e.contains("reach"), "{e}");
+        let e = seq_err(&[r0, l0, fs(Side::Right, 0.05, 0.15, 0.0)]);
+        assert!(matches!(e, StepError::Crossed { step: 2, side: "right", .. }), "{e}");
+        assert!(e.to_string().contains("0.055 m on the wrong side"), "{e}");
         // Toes-in far enough that the inner corners meet, though the ankles are apart.
-        let e = check_step(2, &l0, &fs(Side::Right, 0.12, -0.05, 0.5), &ReachLimits { lateral_min: 0.0, yaw: 1.0, ..ReachLimits::hrp2() }, &SoleShape::HRP2);
+        let e = check_step(2, &l0, &fs(Side::Right, 0.12, -0.05, 0.5), &ReachLimits { lateral_min: 0.0, yaw: 1.0, ..ReachLimits::hrp2() }, &test_sole());
         assert!(matches!(e, Err(StepError::Overlap { step: 2, .. })), "{e:?}");
         assert!(matches!(seq_err(&[r0, l0, fs(Side::Right, f64::NAN, 0.0, 0.0)]), StepError::NonFinite { step: 2 }));
         assert!(matches!(seq_err(&[r0, l0]), StepError::TooShort(2)));

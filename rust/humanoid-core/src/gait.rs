@@ -8,7 +8,7 @@ pub const GRAVITY: f64 = 9.81;
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct GaitParams {
-    /// Single + double support, s. 0.8 s was "tested on the real robot" (hrp2-data.md §5).
+    /// Single + double support, s. 0.8 s was "tested on the real robot" (jrl-walkgen, models/hrp2/README.md).
     pub step_duration: f64,
     /// Fraction of a step spent in double support; 0.125 is jrl-walkgen's 0.7/0.1.
     pub double_support_ratio: f64,
@@ -16,12 +16,14 @@ pub struct GaitParams {
     pub swing_height: f64,
     /// Constant CoM height of the LIPM, m. 0 means "take it from the model's half-sitting".
     pub com_height: f64,
-    /// Standing before the first ZMP shift; longer than the 1.6 s preview horizon (drake-notes #9).
+    /// Standing before the first ZMP shift; longer than HRP-2's 1.6 s preview horizon: shorter, and the planned ZMP jumped about 5 cm at t = 0 in our first trials.
     pub standing_start: f64,
     pub standing_end: f64,
     /// Duration of the first ZMP shift onto the support foot and of the last one back to the middle.
     pub shift_duration: f64,
-    /// Control period, s.
+    /// Control period, s: HRP-2's 5 ms (200 Hz), the only one supported,
+    /// since the servo gains and the inverse geometry's rate limits are set
+    /// for it.
     pub dt: f64,
     /// ZMP position in the support sole frame: x forward, y toward the other foot.
     pub zmp_offset: [f64; 2],
@@ -37,16 +39,21 @@ impl Default for GaitParams {
             standing_start: 2.0,
             standing_end: 2.0,
             shift_duration: 0.8,
-            dt: 0.005,
+            dt: CONTROL_PERIOD,
             zmp_offset: [0.0, 0.0],
         }
     }
 }
 
+/// HRP-2's control period (models/hrp2/README.md).
+pub const CONTROL_PERIOD: f64 = 0.005;
+
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum GaitError {
     #[error("gait parameter {name} = {value} must be {rule}")]
     Invalid { name: &'static str, value: f64, rule: &'static str },
+    #[error("gait.step_duration = {step_duration} s with double_support_ratio = {ratio} gives a {ds:.4} s double support, shorter than one {dt} s control period: lengthen step_duration or raise double_support_ratio")]
+    DoubleSupportTooShort { step_duration: f64, ratio: f64, ds: f64, dt: f64 },
 }
 
 impl GaitParams {
@@ -88,8 +95,11 @@ impl GaitParams {
                 return bad(if i == 0 { "zmp_offset[0]" } else { "zmp_offset[1]" }, *v, "finite");
             }
         }
-        if self.dt > self.double_support() {
-            return bad("dt", self.dt, "no longer than the double-support time");
+        if self.dt != CONTROL_PERIOD {
+            return bad("dt", self.dt, "0.005 (HRP-2's 5 ms control period, the only one supported)");
+        }
+        if self.double_support() < self.dt {
+            return Err(GaitError::DoubleSupportTooShort { step_duration: self.step_duration, ratio: r, ds: self.double_support(), dt: self.dt });
         }
         Ok(())
     }

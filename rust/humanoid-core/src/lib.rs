@@ -14,6 +14,8 @@ pub mod ik;
 pub mod kinematics;
 pub mod lipm;
 pub mod model;
+pub mod naive;
+pub mod obstacle;
 pub mod plan;
 pub mod posture;
 pub mod scenario;

@@ -11,7 +11,7 @@
 
 use crate::error::{check_vector, ModelError};
 use crate::se3::Se3;
-use crate::urdf::{parse_urdf, UrdfJointKind, UrdfRobot};
+use crate::urdf::{parse_urdf, UrdfBox, UrdfJointKind, UrdfRobot, UrdfSphere};
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use std::collections::HashMap;
 
@@ -34,6 +34,9 @@ pub struct Body {
     pub com: Vector3<f64>,
     /// Rotational inertia about the CoM, in the body frame.
     pub inertia: Matrix3<f64>,
+    /// The URDF's box visuals and sphere collisions, in the body frame.
+    pub boxes: Vec<UrdfBox>,
+    pub spheres: Vec<UrdfSphere>,
 }
 
 #[derive(Clone, Debug)]
@@ -120,7 +123,7 @@ impl RobotModel {
                 }
             };
             body_index.insert(name.to_string(), bodies.len());
-            bodies.push(Body { name: name.to_string(), parent, joint_origin, axis, joint: None, mass, com, inertia });
+            bodies.push(Body { name: name.to_string(), parent, joint_origin, axis, joint: None, mass, com, inertia, boxes: link.boxes.clone(), spheres: link.spheres.clone() });
         }
 
         let mut joints = Vec::new();

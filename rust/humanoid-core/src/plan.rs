@@ -49,7 +49,12 @@ pub enum PlanError {
     NonFinite { what: &'static str },
     #[error("the CoM height changes from {from:.4} m to {to:.4} m, which needs standing_start > 0")]
     HeightChangeNeedsStanding { from: f64, to: f64 },
+    #[error("the walk lasts {duration:.1} s; a plan may last at most {max} s")]
+    TooLong { duration: f64, max: f64 },
 }
+
+/// The longest plan, s: half an hour of walking, 360 000 ticks.
+pub const MAX_DURATION: f64 = 1800.0;
 
 /// Everything a control tick needs from the plan at one instant.
 #[derive(Clone, Copy, Debug)]
@@ -77,18 +82,20 @@ pub struct WalkingPlan {
     /// planned waist pose follows from the planned CoM.
     pub waist_to_com: Vector2<f64>,
     pub duration: f64,
+    /// The robot's sole, for the footstep checks and support polygons.
+    pub sole: SoleShape,
 }
 
 impl WalkingPlan {
     /// `footsteps[0]`, `[1]` are where the feet start; `initial_com` is the
     /// CoM's ground projection at t = 0.
     /// `start_height` is the CoM height of the posture at t = 0.
-    pub fn new(footsteps: Vec<Footstep>, gait: GaitParams, initial_com: Vector2<f64>, start_height: f64, waist_to_com: Vector2<f64>) -> Result<Self, PlanError> {
+    pub fn new(footsteps: Vec<Footstep>, gait: GaitParams, initial_com: Vector2<f64>, start_height: f64, waist_to_com: Vector2<f64>, sole: SoleShape) -> Result<Self, PlanError> {
         gait.validate()?;
         if !(initial_com.iter().chain(waist_to_com.iter()).all(|x| x.is_finite())) || !start_height.is_finite() {
             return Err(PlanError::NonFinite { what: "initial CoM or waist-to-CoM offset" });
         }
-        validate_sequence(&footsteps, &ReachLimits::hrp2(), &SoleShape::HRP2)?;
+        validate_sequence(&footsteps, &ReachLimits::hrp2(), &sole)?;
         let n = footsteps.len();
         let zf = |f: &Footstep| {
             let off = Vector2::new(gait.zmp_offset[0], -f.side.sign() * gait.zmp_offset[1]);
@@ -119,6 +126,9 @@ impl WalkingPlan {
         let mid = (zf(&footsteps[n - 1]) + zf(&footsteps[n - 2])) / 2.0;
         push(PhaseKind::DoubleSupport, gait.shift_duration, n, feet, mid, &mut t);
         push(PhaseKind::Standing, gait.standing_end, n, feet, mid, &mut t);
+        if t > MAX_DURATION {
+            return Err(PlanError::TooLong { duration: t, max: MAX_DURATION });
+        }
         // Zero-length standing phases would give repeated knots.
         let keep: Vec<usize> = (0..times.len()).filter(|&k| k == 0 || times[k] > times[k - 1] + 1e-12).collect();
         let zmp = ZmpPolyline { times: keep.iter().map(|&k| times[k]).collect(), points: keep.iter().map(|&k| points[k]).collect() };
@@ -129,7 +139,7 @@ impl WalkingPlan {
             return Err(PlanError::HeightChangeNeedsStanding { from: start_height, to: gait.com_height });
         }
         let com = ComTrajectory { lipm, transition: None, height: gait.com_height, start_height, settle_time };
-        Ok(WalkingPlan { gait, footsteps, phases, com, waist_to_com, duration: t })
+        Ok(WalkingPlan { gait, footsteps, phases, com, waist_to_com, duration: t, sole })
     }
 
     /// The stance frame at t = 0: midway between the two initial feet.
@@ -180,10 +190,6 @@ impl WalkingPlan {
         Se2::new(r.com.x - off.x, r.com.y - off.y, r.waist_yaw)
     }
 
-    pub fn waist_yaw(&self, t: f64) -> f64 {
-        mean_yaw(&[self.foot_state(Side::Right, t), self.foot_state(Side::Left, t)])
-    }
-
     pub fn sample(&self, t: f64) -> TickReference {
         let phase = *self.phase_at(t);
         let (c, cd, cdd) = self.com.eval(t);
@@ -213,7 +219,7 @@ impl WalkingPlan {
         for (s, p) in steps[from..].iter_mut().zip(poses) {
             s.pose = *p;
         }
-        let mut plan = WalkingPlan::new(steps, self.gait, self.com.lipm.zmp.points[0], self.com.start_height, self.waist_to_com)?;
+        let mut plan = WalkingPlan::new(steps, self.gait, self.com.lipm.zmp.points[0], self.com.start_height, self.waist_to_com, self.sole)?;
         let mut previous = self.com.clone();
         // A finished transition is never evaluated again: drop it so chains of
         // corrections do not nest.

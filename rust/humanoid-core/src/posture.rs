@@ -58,6 +58,8 @@ pub struct StanceGeometry {
     pub com_height: f64,
     /// Waist origin in the stance frame (x, y, z above the soles).
     pub waist_in_stance: Vector3<f64>,
+    /// The sole rectangle, from the model's contact spheres.
+    pub sole: crate::footstep::SoleShape,
 }
 
 impl StanceGeometry {
@@ -76,18 +78,8 @@ impl StanceGeometry {
             waist_to_com: nalgebra::Vector2::new(w2c.x, w2c.y),
             com_height: com.z - mid.z,
             waist_in_stance: waist.translation - mid,
+            sole: crate::footstep::SoleShape::of_robot(model)?,
         })
-    }
-
-    /// HRP-2 half-sitting figures, for tests that do not load the model.
-    pub fn hrp2() -> Self {
-        StanceGeometry {
-            half_spacing: 0.095,
-            com_in_stance: nalgebra::Vector2::new(0.00447, 0.0),
-            waist_to_com: nalgebra::Vector2::new(0.01396, 0.0),
-            com_height: 0.8141,
-            waist_in_stance: Vector3::new(-0.00949, 0.0, 0.6487),
-        }
     }
 }
 
@@ -104,4 +96,11 @@ impl StanceGeometry {
         out[3..7].copy_from_slice(&[uq.w, uq.i, uq.j, uq.k]);
         out
     }
+}
+
+#[cfg(test)]
+pub(crate) fn test_stance() -> StanceGeometry {
+    let model = crate::model::tests::hrp2();
+    let q = load_posture(&model, concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/hrp2/half_sitting.toml")).expect("half-sitting");
+    StanceGeometry::from_posture(&model, &q, "RLEG_SOLE", "LLEG_SOLE").expect("stance")
 }

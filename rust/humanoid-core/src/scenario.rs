@@ -1,16 +1,23 @@
 //! Scenario files (`models/scenarios/*.toml`): footsteps, explicit or
-//! generated from waypoints, the gait parameters, and the world's obstacles.
-//! Sections for the plant, motion capture and controller belong to the
-//! harness; they are kept as raw tables for it to validate.
+//! generated from waypoints, the gait parameters, the world's obstacles and
+//! the controller's settings, parsed once. The `[plant]` and `[mocap]`
+//! tables describe the simulated world, not the robot: they are kept as
+//! tables for the harness, which checks them.
 
-use crate::footstep::{Footstep, Side, SoleShape};
+use crate::controller::ControllerSettings;
+use crate::footstep::{Footstep, ReachLimits, Side, SoleShape};
 use crate::gait::GaitParams;
+pub use crate::obstacle::Obstacle;
+use crate::obstacle::{check_clearance, ClearanceError};
 use crate::plan::{PlanError, WalkingPlan};
 use crate::posture::StanceGeometry;
 use crate::se2::{wrap_angle, Se2};
 use nalgebra::Vector2;
 use serde::Deserialize;
 use thiserror::Error;
+
+/// Footsteps a scenario may have: a 30 min walk at 0.8 s a step.
+pub const MAX_FOOTSTEPS: usize = 2250;
 
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum ScenarioError {
@@ -20,6 +27,8 @@ pub enum ScenarioError {
     Malformed { path: String, reason: String },
     #[error("scenario {path}: {source}")]
     Plan { path: String, source: PlanError },
+    #[error("scenario {path}: {source}")]
+    Clearance { path: String, source: ClearanceError },
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -38,7 +47,8 @@ struct ScenarioFile {
     obstacles: Vec<Obstacle>,
     plant: Option<toml::Table>,
     mocap: Option<toml::Table>,
-    controller: Option<toml::Table>,
+    #[serde(default)]
+    controller: ControllerSettings,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -92,20 +102,6 @@ struct StepSpec {
     swing_height: Option<f64>,
 }
 
-/// A box on the ground: `size` = (x, y, z) extent in its own frame.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct Obstacle {
-    pub name: String,
-    pub center: [f64; 2],
-    pub size: [f64; 3],
-    #[serde(default)]
-    pub yaw: f64,
-    /// The path generator plans a step over it (low obstacles only).
-    #[serde(default)]
-    pub step_over: bool,
-}
-
 #[derive(Clone, Debug)]
 pub struct Scenario {
     pub name: String,
@@ -115,23 +111,46 @@ pub struct Scenario {
     pub start: Se2,
     pub footsteps: Vec<Footstep>,
     pub obstacles: Vec<Obstacle>,
+    /// The harness's world tables, as written (overrides applied).
     pub plant: toml::Table,
     pub mocap: toml::Table,
-    pub controller: toml::Table,
+    pub controller: ControllerSettings,
 }
+
+/// The sections a dotted override may reach.
+const OVERRIDABLE: [&str; 3] = ["plant", "mocap", "controller"];
 
 impl Scenario {
     pub fn from_file(path: &str, stance: &StanceGeometry) -> Result<Self, ScenarioError> {
+        Self::from_file_with(path, stance, &[])
+    }
+
+    /// Reads the file once, then applies `overrides` (dotted keys under
+    /// `plant.`, `mocap.` or `controller.`) before anything is checked.
+    pub fn from_file_with(path: &str, stance: &StanceGeometry, overrides: &[(String, toml::Value)]) -> Result<Self, ScenarioError> {
         let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io { path: path.to_string(), reason: e.to_string() })?;
-        Self::from_str(&text, path, stance)
+        Self::from_str_with(&text, path, stance, overrides)
     }
 
     pub fn from_str(text: &str, path: &str, stance: &StanceGeometry) -> Result<Self, ScenarioError> {
+        Self::from_str_with(text, path, stance, &[])
+    }
+
+    pub fn from_str_with(text: &str, path: &str, stance: &StanceGeometry, overrides: &[(String, toml::Value)]) -> Result<Self, ScenarioError> {
         let bad = |reason: String| ScenarioError::Malformed { path: path.to_string(), reason };
-        let file: ScenarioFile = toml::from_str(text).map_err(|e| {
-            let span = e.span().map(|s| line_of(text, s.start)).map(|l| format!(" (line {l})")).unwrap_or_default();
-            bad(format!("{}{span}", e.message()))
-        })?;
+        let file: ScenarioFile = if overrides.is_empty() {
+            toml::from_str(text).map_err(|e| bad(describe(text, &e)))?
+        } else {
+            let mut doc: toml::Table = toml::from_str(text).map_err(|e| bad(describe(text, &e)))?;
+            for (key, value) in overrides {
+                set_dotted(&mut doc, key, value.clone()).map_err(bad)?;
+            }
+            // Written out again so that a bad overridden value is reported
+            // with the line that holds it.
+            let again = toml::to_string(&doc).map_err(|e| bad(e.to_string()))?;
+            toml::from_str(&again).map_err(|e| bad(format!("{} (after the overrides)", describe(&again, &e))))?
+        };
+        file.controller.validate().map_err(bad)?;
         let mut gait = file.gait;
         if gait.com_height == 0.0 {
             gait.com_height = stance.com_height;
@@ -140,18 +159,27 @@ impl Scenario {
             return Err(bad("start.stance is not finite".into()));
         }
         let start = Se2::new(file.start.stance[0], file.start.stance[1], file.start.stance[2]);
-        for o in &file.obstacles {
+        for (i, o) in file.obstacles.iter().enumerate() {
             if o.center.iter().chain(o.size.iter()).chain([o.yaw].iter()).any(|x| !x.is_finite()) || o.size.iter().any(|&x| x <= 0.0) {
                 return Err(bad(format!("obstacle '{}' needs a finite centre and a positive size", o.name)));
+            }
+            if o.name.is_empty() {
+                return Err(bad(format!("obstacles[{i}] has an empty name")));
+            }
+            if file.obstacles[..i].iter().any(|p| p.name == o.name) {
+                return Err(bad(format!("two obstacles are named '{}': names must be unique", o.name)));
             }
         }
         let footsteps = match (&file.path, &file.steps) {
             (Some(_), Some(_)) => return Err(bad("give either [path] or [[steps]], not both".into())),
             (None, None) => return Err(bad("no footsteps: give [path] or [[steps]]".into())),
-            (Some(p), None) => generate_from_path(p, &start, file.start.first_side, stance.half_spacing, &file.obstacles).map_err(bad)?,
+            (Some(p), None) => generate_from_path(p, &start, file.start.first_side, stance.half_spacing, &stance.sole, &file.obstacles).map_err(bad)?,
             (None, Some(s)) => {
                 if s.is_empty() {
                     return Err(bad("[[steps]] is empty".into()));
+                }
+                if s.len() + 2 > MAX_FOOTSTEPS {
+                    return Err(bad(format!("{} [[steps]]: at most {} footsteps", s.len(), MAX_FOOTSTEPS - 2)));
                 }
                 let first = s[0].side;
                 let mut all = initial_feet(&start, first, stance.half_spacing).to_vec();
@@ -171,15 +199,43 @@ impl Scenario {
             obstacles: file.obstacles,
             plant: file.plant.unwrap_or_default(),
             mocap: file.mocap.unwrap_or_default(),
-            controller: file.controller.unwrap_or_default(),
+            controller: file.controller,
         })
     }
 
+    /// The reference walk; fails if it cannot be walked: a step out of
+    /// reach, a sole on an obstacle, a swing through one.
     pub fn plan(&self, stance: &StanceGeometry) -> Result<WalkingPlan, ScenarioError> {
         let c0 = self.start.transform_point(stance.com_in_stance);
-        WalkingPlan::new(self.footsteps.clone(), self.gait, c0, stance.com_height, stance.waist_to_com)
-            .map_err(|source| ScenarioError::Plan { path: self.source.clone(), source })
+        let plan = WalkingPlan::new(self.footsteps.clone(), self.gait, c0, stance.com_height, stance.waist_to_com, stance.sole)
+            .map_err(|source| ScenarioError::Plan { path: self.source.clone(), source })?;
+        check_clearance(&plan, &self.obstacles, 0).map_err(|source| ScenarioError::Clearance { path: self.source.clone(), source })?;
+        Ok(plan)
     }
+}
+
+fn set_dotted(doc: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), String> {
+    let parts: Vec<&str> = key.split('.').collect();
+    if parts.len() < 2 || !OVERRIDABLE.contains(&parts[0]) || parts.iter().any(|p| p.is_empty()) {
+        return Err(format!("override key '{key}' must be a dotted key under {}", OVERRIDABLE.map(|s| format!("{s}.")).join(", ")));
+    }
+    let mut node = doc;
+    for part in &parts[..parts.len() - 1] {
+        let entry = node.entry(part.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        node = entry.as_table_mut().ok_or_else(|| format!("override key '{key}': '{part}' is not a table"))?;
+    }
+    node.insert(parts[parts.len() - 1].to_string(), value);
+    Ok(())
+}
+
+/// A TOML error with the line it is on and the table that line is in, so
+/// that the message names the key.
+fn describe(text: &str, e: &toml::de::Error) -> String {
+    let Some(span) = e.span() else { return e.message().to_string() };
+    let line_no = line_of(text, span.start);
+    let line = text.lines().nth(line_no - 1).unwrap_or("").trim();
+    let table = text.lines().take(line_no).filter(|l| l.trim_start().starts_with('[')).last().map(|l| format!(" in {}", l.trim()));
+    format!("{} (line {line_no}{}: `{line}`)", e.message(), table.unwrap_or_default())
 }
 
 fn line_of(text: &str, offset: usize) -> usize {
@@ -222,7 +278,7 @@ impl Walker {
 /// Footsteps along a polyline: turn on the spot at each corner, walk each
 /// segment in equal steps no longer than `step_length`, and step over any
 /// `step_over` obstacle the segment crosses, feet together before and after.
-fn generate_from_path(p: &PathSpec, start: &Se2, first: Side, half: f64, obstacles: &[Obstacle]) -> Result<Vec<Footstep>, String> {
+fn generate_from_path(p: &PathSpec, start: &Se2, first: Side, half: f64, sole: &SoleShape, obstacles: &[Obstacle]) -> Result<Vec<Footstep>, String> {
     if p.waypoints.len() < 2 {
         return Err("path.waypoints needs at least two points".into());
     }
@@ -231,10 +287,36 @@ fn generate_from_path(p: &PathSpec, start: &Se2, first: Side, half: f64, obstacl
             return Err(format!("path.{name} = {v} must be a positive finite number"));
         }
     }
+    if !p.step_over_clearance.is_finite() || p.step_over_clearance < 0.0 {
+        return Err(format!("path.step_over_clearance = {} must be a non-negative finite number", p.step_over_clearance));
+    }
+    let reach = ReachLimits::hrp2();
+    if p.step_length > reach.forward {
+        return Err(format!("path.step_length = {} m is longer than the leg's forward reach, {} m", p.step_length, reach.forward));
+    }
+    if p.turn_step > reach.yaw {
+        return Err(format!("path.turn_step = {} rad is more than the hip-yaw reach, {} rad per step", p.turn_step, reach.yaw));
+    }
     if p.waypoints.iter().flatten().any(|x| !x.is_finite()) {
         return Err("path.waypoints has a non-finite coordinate".into());
     }
-    let sole = SoleShape::HRP2;
+    // Counted before any is made: a far waypoint or a tiny step must not
+    // allocate millions of footsteps.
+    let mut estimate = 0.0;
+    for seg in p.waypoints.windows(2) {
+        estimate += (Vector2::from(seg[1]) - Vector2::from(seg[0])).norm() / p.step_length + std::f64::consts::PI / p.turn_step + 4.0;
+    }
+    if estimate > MAX_FOOTSTEPS as f64 {
+        return Err(format!(
+            "path.waypoints and path.step_length = {} m need about {estimate:.0} footsteps, more than the {MAX_FOOTSTEPS} a scenario may have",
+            p.step_length
+        ));
+    }
+    for o in obstacles.iter().filter(|o| o.step_over) {
+        if o.height() >= p.step_over_height {
+            return Err(format!("obstacle '{}' is {} m tall, not below path.step_over_height = {} m", o.name, o.height(), p.step_over_height));
+        }
+    }
     let mut w = Walker { steps: initial_feet(start, first, half).to_vec(), next: first, half, at: [*start; 2] };
     let mut cur = *start;
     for (k, seg) in p.waypoints.windows(2).enumerate() {
@@ -308,7 +390,7 @@ mod tests {
     use super::*;
 
     fn parse(text: &str) -> Result<Scenario, ScenarioError> {
-        Scenario::from_str(text, "t.toml", &StanceGeometry::hrp2())
+        Scenario::from_str(text, "t.toml", &crate::posture::test_stance())
     }
 
     #[test]
@@ -318,7 +400,7 @@ mod tests {
         let (a, b) = (s.footsteps[n - 1].pose, s.footsteps[n - 2].pose);
         assert!((a.theta - b.theta).abs() < 1e-9 && ((a.x + b.x) / 2.0 - 1.0).abs() < 1e-9);
         assert!((wrap_angle(a.theta) - std::f64::consts::FRAC_PI_2).abs() < 1e-9);
-        s.plan(&StanceGeometry::hrp2()).unwrap();
+        s.plan(&crate::posture::test_stance()).unwrap();
     }
 
     #[test]
@@ -328,32 +410,100 @@ mod tests {
         let high: Vec<_> = s.footsteps.iter().filter(|f| f.swing_height.is_some()).collect();
         assert_eq!(high.len(), 2);
         for f in high {
-            assert!(f.pose.x - SoleShape::HRP2.rear > 0.7 + 0.015);
+            assert!(f.pose.x - crate::posture::test_stance().sole.rear > 0.7 + 0.015);
         }
-        s.plan(&StanceGeometry::hrp2()).unwrap();
+        s.plan(&crate::posture::test_stance()).unwrap();
     }
 
     #[test]
     fn errors_name_the_problem() {
         let e = parse("name='s'\nbogus=1\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.2\n").unwrap_err().to_string();
         assert!(e.contains("unknown field `bogus`") && e.contains("line 2"), "{e}");
-        let e = parse("name='s'\n[gait]\nstep_duration=0.0\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.2\n").unwrap().plan(&StanceGeometry::hrp2()).unwrap_err().to_string();
+        let e = parse("name='s'\n[gait]\nstep_duration=0.0\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.2\n").unwrap().plan(&crate::posture::test_stance()).unwrap_err().to_string();
         assert!(e.contains("step_duration = 0 must be a positive"), "{e}");
-        let e = parse("name='s'\n[gait]\nstep_duration=-1.0\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.2\n").unwrap().plan(&StanceGeometry::hrp2()).unwrap_err().to_string();
+        let e = parse("name='s'\n[gait]\nstep_duration=-1.0\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.2\n").unwrap().plan(&crate::posture::test_stance()).unwrap_err().to_string();
         assert!(e.contains("step_duration = -1"), "{e}");
         let e = parse("name='s'\nsteps=[]\n").unwrap_err().to_string();
         assert!(e.contains("empty"), "{e}");
         let e = parse("name='s'\n").unwrap_err().to_string();
         assert!(e.contains("no footsteps"), "{e}");
-        let e = parse("name='s'\n[[steps]]\nside='left'\npose=[0.1,0.095,0]\n[[steps]]\nside='left'\npose=[0.2,0.095,0]\n").unwrap().plan(&StanceGeometry::hrp2()).unwrap_err().to_string();
+        let e = parse("name='s'\n[[steps]]\nside='left'\npose=[0.1,0.095,0]\n[[steps]]\nside='left'\npose=[0.2,0.095,0]\n").unwrap().plan(&crate::posture::test_stance()).unwrap_err().to_string();
         assert!(e.contains("footstep 3") && e.contains("alternate"), "{e}");
-        let e = parse("name='s'\n[[steps]]\nside='right'\npose=[0.6,-0.095,0]\n").unwrap().plan(&StanceGeometry::hrp2()).unwrap_err().to_string();
+        let e = parse("name='s'\n[[steps]]\nside='right'\npose=[0.6,-0.095,0]\n").unwrap().plan(&crate::posture::test_stance()).unwrap_err().to_string();
         assert!(e.contains("footstep 2") && e.contains("forward"), "{e}");
-        let e = parse("name='s'\n[[steps]]\nside='right'\npose=[nan,-0.095,0]\n").unwrap().plan(&StanceGeometry::hrp2()).unwrap_err().to_string();
+        let e = parse("name='s'\n[[steps]]\nside='right'\npose=[nan,-0.095,0]\n").unwrap().plan(&crate::posture::test_stance()).unwrap_err().to_string();
         assert!(e.contains("footstep 2") && e.contains("non-finite"), "{e}");
         let e = parse("name='s'\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=inf\n").unwrap_err().to_string();
         assert!(e.contains("step_length"), "{e}");
         let e = parse("name='s'\n[[steps]]\nside='up'\npose=[0,0,0]\n").unwrap_err().to_string();
         assert!(e.contains("unknown variant `up`"), "{e}");
+    }
+
+    fn plan_err(text: &str) -> String {
+        let st = crate::posture::test_stance();
+        match parse(text) {
+            Err(e) => e.to_string(),
+            Ok(s) => s.plan(&st).unwrap_err().to_string(),
+        }
+    }
+
+    const WALK: &str = "name='s'\n[path]\nwaypoints=[[0,0],[1.5,0]]\nstep_length=0.15\n";
+
+    #[test]
+    fn walks_that_cannot_be_done_are_refused_at_planning() {
+        let bar = |h: f64, over: bool| format!("{WALK}[[obstacles]]\nname='bar'\ncenter=[0.7,0]\nsize=[0.03,0.6,{h}]\nstep_over={over}\n");
+        parse(&bar(0.04, true)).unwrap().plan(&crate::posture::test_stance()).unwrap();
+        let e = plan_err(&bar(0.04, false));
+        assert!(e.contains("obstacle 'bar'") && (e.contains("lands on") || e.contains("passes through")), "{e}");
+        let e = plan_err(&bar(0.15, true));
+        assert!(e.contains("obstacle 'bar' is 0.15 m tall") && e.contains("step_over_height = 0.12"), "{e}");
+        // A bar lower than the apex but higher than the sole passes over it.
+        let e = plan_err(&format!("{}\n", bar(0.11, true)));
+        assert!(e.contains("the swing to footstep") && e.contains("passes through obstacle 'bar'"), "{e}");
+    }
+
+    #[test]
+    fn plan_size_is_bounded_before_allocation() {
+        let e = plan_err("name='s'\n[path]\nwaypoints=[[0,0],[1e9,0]]\nstep_length=0.2\n");
+        assert!(e.contains("footsteps, more than the 2250"), "{e}");
+        let e = plan_err("name='s'\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=1e-6\n");
+        assert!(e.contains("path.step_length = 0.000001 m need about"), "{e}");
+        let e = plan_err("name='s'\n[gait]\nstanding_end=1e7\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.2\n");
+        assert!(e.contains("lasts") && e.contains("at most"), "{e}");
+    }
+
+    #[test]
+    fn messages_name_the_key_at_fault() {
+        let e = plan_err("name='s'\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.2\nturn_step=3\n");
+        assert!(e.contains("path.turn_step = 3"), "{e}");
+        let e = plan_err("name='s'\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.5\n");
+        assert!(e.contains("path.step_length = 0.5"), "{e}");
+        let e = plan_err("name='s'\n[gait]\nstep_duration=0.01\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.2\n");
+        assert!(e.contains("gait.step_duration = 0.01") && e.contains("double support"), "{e}");
+        let e = plan_err("name='s'\n[gait]\ndt=0.001\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.2\n");
+        assert!(e.contains("dt = 0.001") && e.contains("5 ms"), "{e}");
+        let e = plan_err(&format!("{WALK}[controller.correction]\nmax_forward = true\n"));
+        assert!(e.contains("invalid type: boolean") && e.contains("max_forward = true") && e.contains("[controller.correction]"), "{e}");
+        let e = plan_err(&format!("{WALK}[controller.correction]\nmax_forwrd = 0.1\n"));
+        assert!(e.contains("unknown field `max_forwrd`") && e.contains("max_lateral"), "{e}");
+        let e = plan_err(&format!("{WALK}[controller.naive]\ngain = -1.0\n"));
+        assert!(e.contains("controller.naive.gain = -1"), "{e}");
+        let two = "[[obstacles]]\nname='box'\ncenter=[3,3]\nsize=[0.1,0.1,0.1]\n";
+        let e = plan_err(&format!("{WALK}{two}{two}"));
+        assert!(e.contains("two obstacles are named 'box'"), "{e}");
+    }
+
+    #[test]
+    fn overrides_apply_before_the_checks() {
+        let st = crate::posture::test_stance();
+        let ov = |k: &str, v: toml::Value| vec![(k.to_string(), v)];
+        let s = Scenario::from_str_with(WALK, "t.toml", &st, &ov("controller.correction.max_yaw", toml::Value::Float(0.05))).unwrap();
+        assert_eq!(s.controller.correction.max_yaw, 0.05);
+        let s = Scenario::from_str_with(WALK, "t.toml", &st, &ov("mocap.dropout", toml::Value::Float(0.3))).unwrap();
+        assert_eq!(s.mocap.get("dropout"), Some(&toml::Value::Float(0.3)));
+        let e = Scenario::from_str_with(WALK, "t.toml", &st, &ov("controller.correction.max_yaw", toml::Value::String("fast".into()))).unwrap_err().to_string();
+        assert!(e.contains("max_yaw = \"fast\"") && e.contains("after the overrides"), "{e}");
+        let e = Scenario::from_str_with(WALK, "t.toml", &st, &ov("gait.dt", toml::Value::Float(0.01))).unwrap_err().to_string();
+        assert!(e.contains("must be a dotted key under plant., mocap., controller."), "{e}");
     }
 }

@@ -60,29 +60,6 @@ impl Se2 {
         self.inverse().compose(other)
     }
 
-    /// Exponential map of a twist (v_x, v_y, ω) applied for unit time.
-    pub fn exp(tw: Vector3<f64>) -> Se2 {
-        let w = tw.z;
-        let (a, b) = if w.abs() < 1e-9 {
-            (1.0 - w * w / 6.0, w / 2.0)
-        } else {
-            (w.sin() / w, (1.0 - w.cos()) / w)
-        };
-        Se2::new(a * tw.x - b * tw.y, b * tw.x + a * tw.y, w)
-    }
-
-    /// Inverse of [`Se2::exp`]; θ is taken in (−π, π].
-    pub fn log(&self) -> Vector3<f64> {
-        let w = self.theta;
-        let (a, b) = if w.abs() < 1e-9 {
-            (1.0 - w * w / 6.0, w / 2.0)
-        } else {
-            (w.sin() / w, (1.0 - w.cos()) / w)
-        };
-        let det = a * a + b * b;
-        Vector3::new((a * self.x + b * self.y) / det, (-b * self.x + a * self.y) / det, w)
-    }
-
     /// Lifts onto the ground plane at height `z`.
     pub fn to_se3(&self, z: f64) -> Se3 {
         Se3::new(Rotation3::from_axis_angle(&Vector3::z_axis(), self.theta), Vector3::new(self.x, self.y, z))
@@ -126,13 +103,6 @@ mod tests {
         close(&a.compose(&b).compose(&c), &a.compose(&b.compose(&c)));
         let via3 = Se2::from_se3(&a.to_se3(0.0).compose(&b.to_se3(0.0)));
         close(&via3, &a.compose(&b));
-    }
-
-    #[test]
-    fn exp_log_round_trip() {
-        for p in [Se2::new(0.3, -1.2, 2.1), Se2::new(0.1, 0.0, 0.0), Se2::new(0.0, 0.2, -3.0)] {
-            close(&Se2::exp(p.log()), &p);
-        }
     }
 
     #[test]

@@ -68,33 +68,6 @@ impl Se3 {
         m
     }
 
-    /// se(3) exponential of a twist (ω, v), ω first: the convention of our Jacobians.
-    pub fn exp(omega: &Vector3<f64>, v: &Vector3<f64>) -> Se3 {
-        let th = omega.norm();
-        let w = skew(omega);
-        let (a, b) = if th < 1e-8 {
-            (0.5 - th * th / 24.0, 1.0 / 6.0 - th * th / 120.0)
-        } else {
-            ((1.0 - th.cos()) / (th * th), (th - th.sin()) / (th * th * th))
-        };
-        let vmat = Matrix3::identity() + a * w + b * w * w;
-        Se3 { rotation: Rotation3::from_scaled_axis(*omega), translation: vmat * v }
-    }
-
-    /// Inverse of [`Se3::exp`]: returns (ω, v).
-    pub fn log(&self) -> (Vector3<f64>, Vector3<f64>) {
-        let omega = log_so3(&self.rotation);
-        let th = omega.norm();
-        let w = skew(&omega);
-        let c = if th < 1e-8 {
-            1.0 / 12.0 + th * th / 720.0
-        } else {
-            (1.0 - th * th.sin() / (2.0 * (1.0 - th.cos()))) / (th * th)
-        };
-        let vinv = Matrix3::identity() - 0.5 * w + c * w * w;
-        (omega, vinv * self.translation)
-    }
-
     pub fn is_finite(&self) -> bool {
         self.translation.iter().all(|x| x.is_finite()) && self.rotation.matrix().iter().all(|x| x.is_finite())
     }
@@ -104,19 +77,6 @@ impl Se3 {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
-
-    #[test]
-    fn exp_log_round_trip() {
-        for (w, v) in [
-            (Vector3::new(0.3, -0.2, 1.1), Vector3::new(0.5, 0.1, -0.3)),
-            (Vector3::new(1e-10, 0.0, 0.0), Vector3::new(0.0, 2.0, 0.0)),
-            (Vector3::new(0.0, 3.0, 0.0), Vector3::new(1.0, 0.0, 0.0)),
-        ] {
-            let (w2, v2) = Se3::exp(&w, &v).log();
-            assert_relative_eq!(w, w2, epsilon = 1e-9);
-            assert_relative_eq!(v, v2, epsilon = 1e-9);
-        }
-    }
 
     #[test]
     fn inverse_and_rpy_convention() {

@@ -108,7 +108,7 @@ mod tests {
         let f = |side, x: f64, y: f64| Footstep { side, pose: Se2::new(x, y, 0.0), swing_height: None };
         let steps = vec![f(Side::Right, 0.0, -0.095), f(Side::Left, 0.0, 0.095), f(Side::Right, 0.2, -0.095), f(Side::Left, 0.4, 0.095), f(Side::Right, 0.4, -0.095)];
         let gait = GaitParams { com_height: 0.8, ..GaitParams::default() };
-        WalkingPlan::new(steps, gait, Vector2::zeros(), 0.8, Vector2::zeros()).unwrap()
+        WalkingPlan::new(steps, gait, Vector2::zeros(), 0.8, Vector2::zeros(), crate::footstep::test_sole()).unwrap()
     }
 
     #[test]

@@ -3,8 +3,8 @@
 
 use nalgebra::{Vector2, Vector3};
 
-/// The measured ZMP of one instant: centre of pressure on the ground plane
-/// z = 0, support polygon and margin.
+/// The measured ZMP of one instant: centre of pressure on the ground plane,
+/// support polygon and margin, in world x, y.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ContactZmp {
     pub cop: Vector2<f64>,
@@ -14,24 +14,41 @@ pub struct ContactZmp {
     pub margin: f64,
 }
 
-/// Centre of pressure of point contact forces (world frame), from the total
-/// moment about the origin: p_x = −M_y / f_z, p_y = M_x / f_z. `None` when
-/// the total normal force is below `min_force` (airborne, or nearly).
-pub fn contact_zmp(points: &[Vector3<f64>], forces: &[Vector3<f64>], min_force: f64) -> Option<ContactZmp> {
+/// A ground plane: a point on it and its unit normal (world frame).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GroundPlane {
+    pub point: Vector3<f64>,
+    pub normal: Vector3<f64>,
+}
+
+impl GroundPlane {
+    pub const FLAT: GroundPlane = GroundPlane { point: Vector3::new(0.0, 0.0, 0.0), normal: Vector3::new(0.0, 0.0, 1.0) };
+}
+
+/// Centre of pressure of point contact forces (world frame) on `ground`:
+/// the point p of the plane about which the contact moment has no
+/// component along the plane, p = o + (n × M_o) / (n · f) for the total
+/// force f and moment M_o about the plane's point o. On flat ground this is
+/// p_x = −M_y / f_z, p_y = M_x / f_z. `None` when the force normal to the
+/// plane is below `min_force` (airborne, or nearly).
+pub fn contact_zmp(points: &[Vector3<f64>], forces: &[Vector3<f64>], ground: &GroundPlane, min_force: f64) -> Option<ContactZmp> {
+    let n = ground.normal.normalize();
     let mut f = Vector3::zeros();
     let mut m = Vector3::zeros();
     for (p, fi) in points.iter().zip(forces) {
         f += fi;
-        m += p.cross(fi);
+        m += (p - ground.point).cross(fi);
     }
-    if !(f.z > min_force) {
+    let fn_ = n.dot(&f);
+    if !(fn_ > min_force) {
         return None;
     }
-    let cop = Vector2::new(-m.y / f.z, m.x / f.z);
-    let xy: Vec<Vector2<f64>> = points.iter().zip(forces).filter(|(_, fi)| fi.z > 0.0).map(|(p, _)| p.xy()).collect();
+    let p = ground.point + n.cross(&m) / fn_;
+    let cop = p.xy();
+    let xy: Vec<Vector2<f64>> = points.iter().zip(forces).filter(|(_, fi)| n.dot(fi) > 0.0).map(|(p, _)| p.xy()).collect();
     let hull = convex_hull(&xy);
     let margin = signed_distance(&cop, &hull);
-    Some(ContactZmp { cop, normal_force: f.z, hull, margin })
+    Some(ContactZmp { cop, normal_force: fn_, hull, margin })
 }
 
 /// Convex hull, counter-clockwise, without collinear points (monotone chain).
@@ -58,10 +75,16 @@ pub fn convex_hull(points: &[Vector2<f64>]) -> Vec<Vector2<f64>> {
     hull
 }
 
-/// Signed distance from `p` to the boundary of a counter-clockwise convex
-/// polygon: positive inside, negative outside. Degenerate hulls (a point or
-/// a segment) give minus the distance to them.
+/// Twice the signed area of a polygon: positive when counter-clockwise.
+fn signed_area2(poly: &[Vector2<f64>]) -> f64 {
+    (0..poly.len()).map(|i| poly[i].perp(&poly[(i + 1) % poly.len()])).sum()
+}
+
+/// Signed distance from `p` to the boundary of a convex polygon of either
+/// orientation: positive inside, negative outside. Degenerate hulls (a
+/// point or a segment) give minus the distance to them.
 pub fn signed_distance(p: &Vector2<f64>, hull: &[Vector2<f64>]) -> f64 {
+    let orientation = if signed_area2(hull) < 0.0 { -1.0 } else { 1.0 };
     match hull.len() {
         0 => f64::NEG_INFINITY,
         1 => -(p - hull[0]).norm(),
@@ -72,7 +95,7 @@ pub fn signed_distance(p: &Vector2<f64>, hull: &[Vector2<f64>]) -> f64 {
             for i in 0..n {
                 let (a, b) = (hull[i], hull[(i + 1) % n]);
                 let e = b - a;
-                let side = e.perp(&(p - a)) / e.norm();
+                let side = orientation * e.perp(&(p - a)) / e.norm();
                 if side < 0.0 {
                     inside = false;
                 }
@@ -102,14 +125,44 @@ mod tests {
     fn centre_of_pressure_of_two_unequal_forces() {
         let pts = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.2, 0.1, 0.0), Vector3::new(0.2, 0.0, 0.0), Vector3::new(0.0, 0.1, 0.0)];
         let f = [Vector3::new(1.0, 0.0, 300.0), Vector3::new(0.0, 2.0, 100.0), Vector3::zeros(), Vector3::zeros()];
-        let z = contact_zmp(&pts, &f, 1.0).unwrap();
+        let z = contact_zmp(&pts, &f, &GroundPlane::FLAT, 1.0).unwrap();
         // Weighted mean of the points by normal force; tangential forces at z = 0 add no moment.
         assert!((z.cop - Vector2::new(0.05, 0.025)).norm() < 1e-12);
         assert_eq!(z.hull.len(), 2, "unloaded points are not support");
-        assert!(contact_zmp(&pts, &[Vector3::zeros(); 4], 1.0).is_none());
+        assert!(contact_zmp(&pts, &[Vector3::zeros(); 4], &GroundPlane::FLAT, 1.0).is_none());
         let all = [Vector3::new(0.0, 0.0, 100.0); 4];
-        let z = contact_zmp(&pts, &all, 1.0).unwrap();
+        let z = contact_zmp(&pts, &all, &GroundPlane::FLAT, 1.0).unwrap();
         assert!((z.margin - 0.05).abs() < 1e-12);
+    }
+
+    #[test]
+    fn centre_of_pressure_on_a_slope_is_on_the_slope() {
+        // A plane through (0, 0, 0.1) rising 10° along +x; two contacts on
+        // it carrying forces along its normal in the ratio 3:1: the CoP is
+        // their weighted mean, on the plane, whatever the tangential forces.
+        let a = 10f64.to_radians();
+        let n = Vector3::new(-a.sin(), 0.0, a.cos());
+        let along = Vector3::new(a.cos(), 0.0, a.sin());
+        let o = Vector3::new(0.0, 0.0, 0.1);
+        let ground = GroundPlane { point: o, normal: n };
+        let (p1, p2) = (o + along * 0.2 + Vector3::new(0.0, 0.05, 0.0), o - along * 0.1);
+        let f = [n * 300.0 + along * 20.0, n * 100.0 - along * 5.0];
+        let z = contact_zmp(&[p1, p2], &f, &ground, 1.0).unwrap();
+        let want = (p1 * 3.0 + p2) / 4.0;
+        assert!((z.cop - want.xy()).norm() < 1e-12, "{:?} vs {:?}", z.cop, want);
+        // The flat-ground formula puts it elsewhere: the slope matters.
+        let flat = contact_zmp(&[p1, p2], &f, &GroundPlane::FLAT, 1.0).unwrap();
+        assert!((flat.cop - want.xy()).norm() > 1e-3);
+    }
+
+    #[test]
+    fn margin_is_the_same_for_either_orientation() {
+        let ccw = [Vector2::new(0.0, 0.0), Vector2::new(1.0, 0.0), Vector2::new(1.0, 1.0), Vector2::new(0.0, 1.0)];
+        let cw: Vec<_> = ccw.iter().rev().copied().collect();
+        for p in [Vector2::new(0.5, 0.4), Vector2::new(1.5, 0.5)] {
+            assert_eq!(signed_distance(&p, &ccw), signed_distance(&p, &cw));
+        }
+        assert!((signed_distance(&Vector2::new(0.5, 0.4), &cw) - 0.4).abs() < 1e-12);
     }
 
     #[test]

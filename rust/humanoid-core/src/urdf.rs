@@ -15,10 +15,28 @@ pub struct UrdfInertial {
     pub inertia: Matrix3<f64>,
 }
 
+/// A `<box>` visual: the robot's drawn hull, also used for obstacle contacts.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UrdfBox {
+    pub origin: Se3,
+    pub size: Vector3<f64>,
+}
+
+/// A `<sphere>` collision: the sole's contact points.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UrdfSphere {
+    pub origin: Se3,
+    pub radius: f64,
+}
+
 #[derive(Clone, Debug)]
 pub struct UrdfLink {
     pub name: String,
     pub inertial: Option<UrdfInertial>,
+    /// Box visuals; other visual shapes are not read.
+    pub boxes: Vec<UrdfBox>,
+    /// Sphere collisions; other collision shapes are not read.
+    pub spheres: Vec<UrdfSphere>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -125,7 +143,28 @@ pub fn parse_urdf(text: &str, path: &str) -> Result<UrdfRobot, ModelError> {
         if links.iter().any(|x: &UrdfLink| x.name == lname) {
             return Err(cx.err(format!("link '{lname}' is defined twice")));
         }
-        links.push(UrdfLink { name: lname, inertial });
+        let mut boxes = Vec::new();
+        for v in elements(l, "visual") {
+            if let Some(b) = child(v, "geometry").and_then(|g| child(g, "box")) {
+                let s = b.attribute("size").ok_or_else(|| cx.err(format!("{what}: a visual <box> has no size")))?;
+                let s = cx.floats(s, 3, &format!("{what} visual box size"))?;
+                if s.iter().any(|&x| x <= 0.0) {
+                    return Err(cx.err(format!("{what}: visual box size {s:?} must be positive")));
+                }
+                boxes.push(UrdfBox { origin: cx.origin(v, &format!("{what} visual"))?, size: Vector3::new(s[0], s[1], s[2]) });
+            }
+        }
+        let mut spheres = Vec::new();
+        for c in elements(l, "collision") {
+            if let Some(s) = child(c, "geometry").and_then(|g| child(g, "sphere")) {
+                let radius = cx.attr_f64(s, "radius", &format!("{what} collision sphere"))?;
+                if radius <= 0.0 {
+                    return Err(cx.err(format!("{what}: collision sphere radius {radius} must be positive")));
+                }
+                spheres.push(UrdfSphere { origin: cx.origin(c, &format!("{what} collision"))?, radius });
+            }
+        }
+        links.push(UrdfLink { name: lname, inertial, boxes, spheres });
     }
     if links.is_empty() {
         return Err(cx.err("no <link> elements"));

@@ -1,7 +1,7 @@
 //! The QP inverse geometry on real walking targets, on unreachable ones, and
 //! on random ones.
 
-use humanoid_core::ik::{IkSettings, IkStatus, IkTargets, InverseGeometry};
+use humanoid_core::ik::{IkSettings, IkStatus, IkTargets, InverseGeometry, TaskErrors};
 use humanoid_core::plan::WalkingPlan;
 use humanoid_core::posture::{load_posture, StanceGeometry};
 use humanoid_core::scenario::Scenario;
@@ -21,7 +21,7 @@ fn setup() -> (RobotModel, Vec<f64>, StanceGeometry) {
 
 fn targets(plan: &WalkingPlan, t: f64) -> IkTargets {
     let r = plan.sample(t);
-    IkTargets { com: r.com, feet: [r.feet[0].pose, r.feet[1].pose], waist_yaw: r.waist_yaw, support: r.support }
+    IkTargets::of(&r)
 }
 
 fn check_limits(model: &RobotModel, prev: &[f64], next: &[f64], dt: f64) {
@@ -40,26 +40,31 @@ fn tracks_every_tick_of_the_paper_plan() {
     let plan = Scenario::from_file(&format!("{ROOT}/models/scenarios/paper.toml"), &st).unwrap().plan(&st).unwrap();
     let mut ik = InverseGeometry::new(model.clone(), &q0, IkSettings::default()).unwrap();
     let mut q = st.place(&q0, &plan.start_stance());
-    let mut worst = [0.0f64; 6];
+    let mut worst = TaskErrors::default();
     let mut qp_ticks = 0;
     for k in 0..plan.n_ticks() {
         let t = k as f64 * plan.gait.dt;
         let res = ik.solve(&q, &targets(&plan, t)).unwrap();
         assert!(matches!(res.status, IkStatus::Solved | IkStatus::SolvedLimitsActive), "tick {k}: {:?} {:?} {} {:?} it {} qp {}", res.status, res.errors, res.detail, res.active_limits, res.iterations, res.qp_solves);
         check_limits(&model, &q, &res.q, plan.gait.dt);
-        for i in 0..6 {
-            worst[i] = worst[i].max(res.errors[i]);
-        }
+        let e = res.errors;
+        worst = TaskErrors {
+            com: worst.com.max(e.com),
+            right_position: worst.right_position.max(e.right_position),
+            left_position: worst.left_position.max(e.left_position),
+            right_rotation: worst.right_rotation.max(e.right_rotation),
+            left_rotation: worst.left_rotation.max(e.left_rotation),
+            waist_rotation: worst.waist_rotation.max(e.waist_rotation),
+        };
         qp_ticks += (res.qp_solves > 0) as usize;
         q = res.q;
     }
-    println!("paper: worst errors com {:.1e} m, R sole {:.1e} m / {:.1e} rad, L sole {:.1e} m / {:.1e} rad, waist {:.1e} rad; ticks using Clarabel: {qp_ticks}/{}", worst[0], worst[1], worst[2], worst[3], worst[4], worst[5], plan.n_ticks());
-    for k in [0, 1, 3] {
-        assert!(worst[k] <= 1e-4, "position error {}", worst[k]);
-    }
-    for k in [2, 4, 5] {
-        assert!(worst[k] <= 1e-3, "rotation error {}", worst[k]);
-    }
+    println!("paper: worst errors {worst:?}; ticks using Clarabel: {qp_ticks}/{}", plan.n_ticks());
+    assert!(worst.within(1e-4, 1e-3), "{worst:?}");
+}
+
+fn finite(e: &TaskErrors) -> bool {
+    [e.com, e.right_position, e.left_position, e.right_rotation, e.left_rotation, e.waist_rotation].iter().all(|x| x.is_finite())
 }
 
 fn standing_targets(model: &RobotModel, q: &[f64]) -> IkTargets {
@@ -88,7 +93,7 @@ fn targets_beyond_reach_are_reported_unreachable() {
         }
         let r = last.unwrap();
         assert_eq!(r.status, IkStatus::Unreachable, "{what}: {:?}", r.errors);
-        assert!(r.errors.iter().all(|e| e.is_finite()), "{what}");
+        assert!(finite(&r.errors), "{what}");
         if needs_limit {
             assert!(!r.active_limits.is_empty(), "{what}: a limit should bind");
         }
@@ -145,7 +150,7 @@ proptest! {
         for _ in 0..3 {
             let r = ik.solve(&prev, &t).unwrap();
             check_limits(&model, &prev, &r.q, 0.005);
-            prop_assert!(r.errors.iter().all(|e| e.is_finite()));
+            prop_assert!(finite(&r.errors));
             prop_assert!(r.joint_velocities.iter().all(|v| v.is_finite()));
             prev = r.q;
         }

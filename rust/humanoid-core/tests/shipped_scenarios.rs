@@ -1,7 +1,7 @@
 //! Every shipped scenario's reference walk: ZMP inside the support polygon,
 //! cart-table consistency, continuity, and exact landings.
 
-use humanoid_core::footstep::{Side, SoleShape};
+use humanoid_core::footstep::Side;
 use humanoid_core::gait::GRAVITY;
 use humanoid_core::plan::{PhaseKind, WalkingPlan};
 use humanoid_core::posture::{load_posture, StanceGeometry};
@@ -26,7 +26,7 @@ fn plan(name: &str) -> WalkingPlan {
 }
 
 fn sole_corners(side: Side, pose: &Se2) -> Vec<Vector2<f64>> {
-    SoleShape::HRP2.corners(side, pose).to_vec()
+    stance().sole.corners(side, pose).to_vec()
 }
 
 #[test]

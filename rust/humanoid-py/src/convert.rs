@@ -1,10 +1,12 @@
-//! numpy <-> Rust conversions and error mapping shared by every binding.
+//! numpy <-> Rust conversions, TOML <-> Python values, and error mapping
+//! shared by every binding.
 
 use humanoid_core::ModelError;
 use numpy::ndarray::{Array2, Array3};
 use numpy::{AllowTypeChange, PyArray2, PyArray3, PyArrayLike1};
 use pyo3::exceptions::{PyFileNotFoundError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 
 pub type Vec1<'py> = PyArrayLike1<'py, f64, AllowTypeChange>;
 
@@ -30,4 +32,55 @@ pub fn matrix_to_py<'py, R: nalgebra::Dim, C: nalgebra::Dim, S: nalgebra::RawSto
 pub fn matrices_to_py<'py>(py: Python<'py>, ms: &[nalgebra::Matrix4<f64>]) -> Bound<'py, PyArray3<f64>> {
     let arr = Array3::from_shape_fn((ms.len(), 4, 4), |(k, i, j)| ms[k][(i, j)]);
     PyArray3::from_owned_array(py, arr)
+}
+
+/// A TOML value as the Python value `tomllib` would give.
+pub fn toml_to_py<'py>(py: Python<'py>, v: &toml::Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        toml::Value::String(s) => PyString::new(py, s).into_any(),
+        toml::Value::Integer(i) => i.into_pyobject(py)?.into_any(),
+        toml::Value::Float(f) => PyFloat::new(py, *f).into_any(),
+        toml::Value::Boolean(b) => PyBool::new(py, *b).to_owned().into_any(),
+        toml::Value::Datetime(d) => PyString::new(py, &d.to_string()).into_any(),
+        toml::Value::Array(a) => PyList::new(py, a.iter().map(|x| toml_to_py(py, x)).collect::<PyResult<Vec<_>>>()?)?.into_any(),
+        toml::Value::Table(t) => table_to_py(py, t)?.into_any(),
+    })
+}
+
+pub fn table_to_py<'py>(py: Python<'py>, t: &toml::Table) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (k, v) in t {
+        d.set_item(k, toml_to_py(py, v)?)?;
+    }
+    Ok(d)
+}
+
+/// A Python value (bool, int, float, str, list, tuple, dict) as TOML; `key`
+/// names it in the error.
+pub fn py_to_toml(key: &str, v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
+    if v.is_instance_of::<PyBool>() {
+        return Ok(toml::Value::Boolean(v.extract()?));
+    }
+    if v.is_instance_of::<PyInt>() {
+        return Ok(toml::Value::Integer(v.extract().map_err(|_| PyValueError::new_err(format!("{key}: integer {v} is out of range")))?));
+    }
+    if v.is_instance_of::<PyFloat>() {
+        return Ok(toml::Value::Float(v.extract()?));
+    }
+    if v.is_instance_of::<PyString>() {
+        return Ok(toml::Value::String(v.extract()?));
+    }
+    if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
+        let items: Vec<Bound<'_, PyAny>> = v.try_iter()?.collect::<PyResult<_>>()?;
+        return Ok(toml::Value::Array(items.iter().map(|x| py_to_toml(key, x)).collect::<PyResult<_>>()?));
+    }
+    if let Ok(d) = v.cast::<PyDict>() {
+        let mut t = toml::Table::new();
+        for (k, x) in d.iter() {
+            let k: String = k.extract()?;
+            t.insert(k.clone(), py_to_toml(&format!("{key}.{k}"), &x)?);
+        }
+        return Ok(toml::Value::Table(t));
+    }
+    Err(PyValueError::new_err(format!("{key} = {v}: a scenario value must be a bool, number, string, list or table")))
 }

@@ -54,7 +54,7 @@ impl PyInverseGeometry {
 
     /// One tick. `support`: None (double support), "right" or "left".
     /// Returns a dict: status, q (nq), joint_targets (30), joint_velocities (30),
-    /// errors (6: CoM, R pos, R rot, L pos, L rot, waist rot), active_limits
+    /// errors (TaskErrors), active_limits
     /// [(joint name, kind)], iterations, qp_solves.
     #[pyo3(signature = (q, com, right_sole, left_sole, waist_yaw, support = None))]
     #[allow(clippy::too_many_arguments)]
@@ -90,7 +90,7 @@ impl PyInverseGeometry {
         d.set_item("q", PyArray1::from_vec(py, r.q))?;
         d.set_item("joint_targets", PyArray1::from_vec(py, r.joint_targets))?;
         d.set_item("joint_velocities", PyArray1::from_vec(py, r.joint_velocities))?;
-        d.set_item("errors", PyArray1::from_slice(py, &r.errors))?;
+        d.set_item("errors", crate::controller::PyTaskErrors::from(&r.errors))?;
         let names: Vec<(String, &str)> = r.active_limits.iter().map(|(j, k)| (self.inner.model().joints[*j].name.clone(), k.name())).collect();
         d.set_item("active_limits", names)?;
         d.set_item("iterations", r.iterations)?;

@@ -13,15 +13,16 @@ use pyo3::prelude::*;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    let sole = humanoid_core::footstep::SoleShape::HRP2;
-    // (front, rear, inner, outer) of the sole around its frame, m: the plots
-    // and the footstep checks draw the same rectangle.
-    m.add("SOLE_SHAPE", (sole.front, sole.rear, sole.inner, sole.outer))?;
+    m.add("CONTROL_PERIOD", humanoid_core::gait::CONTROL_PERIOD)?;
+    m.add("MODES", humanoid_core::controller::Mode::NAMES.to_vec())?;
     m.add_class::<model::PyModel>()?;
     m.add_class::<plan::PyScenario>()?;
     m.add_class::<plan::PyPlan>()?;
     m.add_class::<ik::PyInverseGeometry>()?;
     m.add_class::<controller::PyController>()?;
+    m.add_class::<controller::PyTick>()?;
+    m.add_class::<controller::PyTaskErrors>()?;
+    m.add_class::<controller::PyDecision>()?;
     m.add_function(wrap_pyfunction!(support::contact_zmp, m)?)?;
     m.add_function(wrap_pyfunction!(support::polygon_margin, m)?)?;
     Ok(())

@@ -103,6 +103,34 @@ impl PyModel {
         Ok(matrix_to_py(py, &self.kin(&q)?.com_jacobian(&self.inner)))
     }
 
+    /// The sole rectangle around its frame, (front, rear, inner, outer) m,
+    /// read from the URDF's contact spheres.
+    #[getter]
+    fn sole_shape(&self) -> PyResult<(f64, f64, f64, f64)> {
+        let s = humanoid_core::footstep::SoleShape::of_robot(&self.inner).map_err(model_err)?;
+        Ok((s.front, s.rear, s.inner, s.outer))
+    }
+
+    /// Every box visual of the URDF: (link, 4x4 pose in the link frame, size (3,)).
+    fn visual_boxes<'py>(&self, py: Python<'py>) -> Vec<(String, Bound<'py, PyArray2<f64>>, (f64, f64, f64))> {
+        let mut out = Vec::new();
+        for b in &self.inner.bodies {
+            for v in &b.boxes {
+                out.push((b.name.clone(), matrix_to_py(py, &v.origin.to_homogeneous()), (v.size.x, v.size.y, v.size.z)));
+            }
+        }
+        out
+    }
+
+    /// The collision spheres of a link: [(centre (3,) in the link frame, radius)].
+    fn contact_spheres(&self, link: &str) -> PyResult<Vec<((f64, f64, f64), f64)>> {
+        let b = self.inner.body(link).map_err(model_err)?;
+        Ok(self.inner.bodies[b].spheres.iter().map(|s| {
+            let p = s.origin.translation;
+            ((p.x, p.y, p.z), s.radius)
+        }).collect())
+    }
+
     fn __repr__(&self) -> String {
         format!("Model('{}', {} joints, {:.3} kg)", self.inner.source, self.inner.njoints(), self.inner.total_mass)
     }

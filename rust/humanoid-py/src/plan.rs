@@ -1,6 +1,6 @@
 //! `harness._core.Scenario` and `Plan`: scenario files and their reference walks.
 
-use crate::convert::model_err;
+use crate::convert::{model_err, py_to_toml, table_to_py};
 use crate::model::PyModel;
 use humanoid_core::plan::{PhaseKind, WalkingPlan};
 use humanoid_core::posture::{load_posture, StanceGeometry};
@@ -28,13 +28,68 @@ pub struct PyScenario {
 
 #[pymethods]
 impl PyScenario {
-    /// Loads a scenario TOML; the model and its posture give the stance geometry.
+    /// Loads a scenario TOML once; the model and its posture give the
+    /// stance geometry. `overrides` maps dotted keys under plant., mocap.
+    /// or controller. to values, applied before anything is checked.
     #[new]
-    fn new(path: &str, model: &PyModel, posture_path: &str) -> PyResult<Self> {
+    #[pyo3(signature = (path, model, posture_path, overrides = None))]
+    fn new(path: &str, model: &PyModel, posture_path: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let q = load_posture(&model.inner, posture_path).map_err(model_err)?;
         let stance = StanceGeometry::from_posture(&model.inner, &q, "RLEG_SOLE", "LLEG_SOLE").map_err(model_err)?;
-        let inner = Scenario::from_file(path, &stance).map_err(scenario_err)?;
+        let mut ov = Vec::new();
+        if let Some(d) = overrides {
+            for (k, v) in d.iter() {
+                let k: String = k.extract().map_err(|_| PyValueError::new_err("override keys must be strings"))?;
+                let v = py_to_toml(&k, &v)?;
+                ov.push((k, v));
+            }
+        }
+        let inner = Scenario::from_file_with(path, &stance, &ov).map_err(scenario_err)?;
         Ok(PyScenario { inner: Arc::new(inner), stance })
+    }
+
+    /// The `[plant]` table as written (overrides applied), for the harness to check.
+    #[getter]
+    fn plant<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        table_to_py(py, &self.inner.plant)
+    }
+
+    /// The `[mocap]` table as written (overrides applied).
+    #[getter]
+    fn mocap<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        table_to_py(py, &self.inner.mocap)
+    }
+
+    /// The controller settings in force, defaults filled in: {"naive": {...}, "correction": {...}}.
+    #[getter]
+    fn controller<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let c = &self.inner.controller;
+        let n = PyDict::new(py);
+        n.set_item("gain", c.naive.gain)?;
+        n.set_item("time_constant", c.naive.time_constant)?;
+        let s = &c.correction;
+        let k = PyDict::new(py);
+        for (name, v) in [
+            ("max_forward", s.max_forward),
+            ("max_lateral", s.max_lateral),
+            ("max_yaw", s.max_yaw),
+            ("implausible_distance", s.implausible_distance),
+            ("implausible_yaw", s.implausible_yaw),
+            ("period_steps", s.period_steps),
+            ("window_steps", s.window_steps),
+            ("max_age", s.max_age),
+            ("outlier_gate_distance", s.outlier_gate_distance),
+            ("outlier_gate_yaw", s.outlier_gate_yaw),
+            ("zmp_margin", s.zmp_margin),
+        ] {
+            k.set_item(name, v)?;
+        }
+        k.set_item("min_samples", s.min_samples)?;
+        k.set_item("validator", s.validator.name())?;
+        let d = PyDict::new(py);
+        d.set_item("naive", n)?;
+        d.set_item("correction", k)?;
+        Ok(d)
     }
 
     #[getter]
@@ -75,7 +130,7 @@ impl PyScenario {
             .collect()
     }
 
-    fn plan(&self) -> PyResult<PyPlan> {
+    pub fn plan(&self) -> PyResult<PyPlan> {
         Ok(PyPlan { inner: Arc::new(self.inner.plan(&self.stance).map_err(scenario_err)?) })
     }
 }

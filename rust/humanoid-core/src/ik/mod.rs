@@ -8,4 +8,4 @@ pub mod qp;
 pub mod solver;
 pub mod task;
 
-pub use solver::{IkError, IkResult, IkSettings, IkStatus, IkTargets, InverseGeometry};
+pub use solver::{IkError, IkResult, IkSettings, IkStatus, IkTargets, InverseGeometry, TaskErrors};

@@ -12,7 +12,6 @@ pub struct BoxQp {
     bounded: Vec<usize>,
     solver: Option<DefaultSolver<f64>>,
     settings: DefaultSettings<f64>,
-    pub last_iterations: u32,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -34,7 +33,7 @@ impl BoxQp {
             .max_iter(60)
             .build()
             .expect("static Clarabel settings are valid");
-        BoxQp { n, bounded, solver: None, settings, last_iterations: 0 }
+        BoxQp { n, bounded, solver: None, settings }
     }
 
     fn upper_triangle(&self, h: &DMatrix<f64>) -> Vec<f64> {
@@ -96,7 +95,6 @@ impl BoxQp {
         }
         let s = self.solver.as_mut().expect("built above");
         s.solve();
-        self.last_iterations = s.info.iterations;
         match s.solution.status {
             SolverStatus::Solved | SolverStatus::AlmostSolved => {
                 let x = DVector::from_column_slice(&s.solution.x);

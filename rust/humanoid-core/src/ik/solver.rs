@@ -11,7 +11,7 @@
 
 use super::limits::{LimitKind, TickBounds};
 use super::qp::BoxQp;
-use super::task::{ComTask, FrameTask, OrientationTask, TaskTerm};
+use super::task::{ComTask, FrameTask, OrientationTask, Task, TaskTerm};
 use crate::footstep::Side;
 use crate::kinematics::{integrate, Kinematics};
 use crate::model::{RobotModel, BASE_NV};
@@ -71,6 +71,75 @@ pub struct IkTargets {
     pub support: Option<Side>,
 }
 
+impl IkTargets {
+    /// The plan's reference as it stands.
+    pub fn of(r: &crate::plan::TickReference) -> Self {
+        IkTargets { com: r.com, feet: [r.feet[0].pose, r.feet[1].pose], waist_yaw: r.waist_yaw, support: r.support }
+    }
+}
+
+/// The achieved residual of each walking task.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TaskErrors {
+    /// m
+    pub com: f64,
+    pub right_position: f64,
+    pub left_position: f64,
+    /// rad
+    pub right_rotation: f64,
+    pub left_rotation: f64,
+    pub waist_rotation: f64,
+}
+
+impl TaskErrors {
+    pub fn within(&self, tol_m: f64, tol_rad: f64) -> bool {
+        [self.com, self.right_position, self.left_position].iter().all(|&e| e <= tol_m)
+            && [self.right_rotation, self.left_rotation, self.waist_rotation].iter().all(|&e| e <= tol_rad)
+    }
+
+    pub fn worst_foot_position(&self) -> f64 {
+        self.right_position.max(self.left_position)
+    }
+}
+
+/// The four walking tasks of one tick.
+struct WalkingTasks {
+    right: FrameTask,
+    left: FrameTask,
+    com: ComTask,
+    waist: OrientationTask,
+}
+
+struct WalkingTerms {
+    right: TaskTerm,
+    left: TaskTerm,
+    com: TaskTerm,
+    waist: TaskTerm,
+}
+
+impl WalkingTasks {
+    fn terms(&self, model: &RobotModel, kin: &Kinematics) -> WalkingTerms {
+        WalkingTerms { right: self.right.term(model, kin), left: self.left.term(model, kin), com: self.com.term(model, kin), waist: self.waist.term(model, kin) }
+    }
+}
+
+impl WalkingTerms {
+    fn all(&self) -> [&TaskTerm; 4] {
+        [&self.right, &self.left, &self.com, &self.waist]
+    }
+
+    fn errors(&self) -> TaskErrors {
+        TaskErrors {
+            com: self.com.position_error(),
+            right_position: self.right.position_error(),
+            left_position: self.left.position_error(),
+            right_rotation: self.right.rotation_error(),
+            left_rotation: self.left.rotation_error(),
+            waist_rotation: self.waist.rotation_error(),
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum IkStatus {
     Solved,
@@ -100,8 +169,7 @@ pub struct IkResult {
     /// The 30 joint targets and their velocities.
     pub joint_targets: Vec<f64>,
     pub joint_velocities: Vec<f64>,
-    /// Achieved errors: CoM (m), right sole pos (m) and rot (rad), left sole pos and rot, waist rot.
-    pub errors: [f64; 6],
+    pub errors: TaskErrors,
     /// (joint index, which limit) for every joint sitting on a bound.
     pub active_limits: Vec<(usize, LimitKind)>,
     pub iterations: usize,
@@ -147,29 +215,28 @@ impl InverseGeometry {
         &self.model
     }
 
-    fn tasks(&self, t: &IkTargets) -> (FrameTask, FrameTask, ComTask, OrientationTask) {
+    /// The upper body's reference posture (nq).
+    pub fn posture(&self) -> &[f64] {
+        &self.posture
+    }
+
+    fn tasks(&self, t: &IkTargets) -> WalkingTasks {
         let s = &self.settings;
         let w = |side: Side| match t.support {
             None => s.weight_support_foot,
             Some(sup) if sup == side => s.weight_support_foot,
             _ => s.weight_swing_foot,
         };
-        (
-            FrameTask { body: self.soles[0], target: t.feet[0], weight: w(Side::Right) },
-            FrameTask { body: self.soles[1], target: t.feet[1], weight: w(Side::Left) },
-            ComTask { target: t.com, weight: s.weight_com },
-            OrientationTask { body: 0, target: Rotation3::from_axis_angle(&Vector3::z_axis(), t.waist_yaw), weight: s.weight_waist },
-        )
+        WalkingTasks {
+            right: FrameTask { body: self.soles[0], target: t.feet[0], weight: w(Side::Right) },
+            left: FrameTask { body: self.soles[1], target: t.feet[1], weight: w(Side::Left) },
+            com: ComTask { target: t.com, weight: s.weight_com },
+            waist: OrientationTask { body: 0, target: Rotation3::from_axis_angle(&Vector3::z_axis(), t.waist_yaw), weight: s.weight_waist },
+        }
     }
 
-    fn errors(terms: &[TaskTerm; 4]) -> [f64; 6] {
-        let e = |k: usize, r: std::ops::Range<usize>| terms[k].error.rows(r.start, r.len()).norm();
-        [e(2, 0..3), e(0, 3..6), e(0, 0..3), e(1, 3..6), e(1, 0..3), e(3, 0..3)]
-    }
-
-    fn converged(&self, err: &[f64; 6]) -> bool {
-        let s = &self.settings;
-        [0, 1, 3].iter().all(|&k| err[k] <= s.tolerance_m) && [2, 4, 5].iter().all(|&k| err[k] <= s.tolerance_rad)
+    fn converged(&self, err: &TaskErrors) -> bool {
+        err.within(self.settings.tolerance_m, self.settings.tolerance_rad)
     }
 
     fn check_targets(t: &IkTargets) -> Result<(), IkError> {
@@ -198,21 +265,18 @@ impl InverseGeometry {
         for &j in &self.upper_joints {
             q[7 + j] = bounds.clamp(j, self.posture[7 + j]);
         }
-        let (rt, lt, ct, wt) = self.tasks(targets);
-        let terms = |q: &[f64]| {
-            let k = Kinematics::compute_unchecked(&self.model, q);
-            [rt.term(&self.model, &k), lt.term(&self.model, &k), ct.term(&self.model, &k), wt.term(&self.model, &k)]
-        };
+        let tasks = self.tasks(targets);
+        let terms = |q: &[f64]| tasks.terms(&self.model, &Kinematics::compute_unchecked(&self.model, q));
         let nvar = self.vars.len();
         let (mut iterations, mut qp_solves) = (0, 0);
         let mut current = terms(&q);
         let mut failure: Option<String> = None;
-        while iterations < s.max_iterations && !self.converged(&Self::errors(&current)) {
+        while iterations < s.max_iterations && !self.converged(&current.errors()) {
             iterations += 1;
             let mut h = DMatrix::zeros(nvar, nvar);
             let mut g = DVector::zeros(nvar);
             let mut err2 = 0.0;
-            for t in &current {
+            for t in current.all() {
                 let j = t.jacobian.select_columns(&self.vars);
                 h += t.weight * j.transpose() * &j;
                 g -= t.weight * j.transpose() * &t.error;
@@ -253,10 +317,10 @@ impl InverseGeometry {
         }
         if let Some(detail) = failure {
             let joints = q_prev[7..].to_vec();
-            let errors = Self::errors(&terms(&q_prev));
+            let errors = terms(&q_prev).errors();
             return Ok(IkResult { status: IkStatus::SolverFailed, q: q_prev, joint_targets: joints, joint_velocities: vec![0.0; nj], errors, active_limits: Vec::new(), iterations, qp_solves, detail });
         }
-        let errors = Self::errors(&current);
+        let errors = current.errors();
         let mut active = Vec::new();
         for j in 0..nj {
             let x = q[7 + j];
@@ -284,6 +348,6 @@ const ACTIVE_TOLERANCE: f64 = 1e-6;
 
 /// A tick that stops at the iteration cap slightly above the convergence
 /// tolerance still tracks: the unreachable verdict is for real misses.
-fn within_tracking(e: &[f64; 6]) -> bool {
-    [0, 1, 3].iter().all(|&k| e[k] <= 1e-5) && [2, 4, 5].iter().all(|&k| e[k] <= 1e-4)
+fn within_tracking(e: &TaskErrors) -> bool {
+    e.within(1e-5, 1e-4)
 }

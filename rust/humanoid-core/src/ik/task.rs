@@ -6,11 +6,34 @@ use crate::model::RobotModel;
 use crate::se3::{log_so3, Se3};
 use nalgebra::{DMatrix, DVector, Rotation3, Vector3};
 
-/// One weighted least-squares term: minimise w‖J·dq − e‖².
+/// A task of the inverse geometry, in the spirit of Pink/mink: at a
+/// configuration it gives a weighted residual and its Jacobian.
+pub trait Task {
+    fn term(&self, model: &RobotModel, kin: &Kinematics) -> TaskTerm;
+}
+
+/// One weighted least-squares term: minimise w‖J·dq − e‖². `rotation` and
+/// `position` say which rows of e are which, so the errors can be named.
 pub struct TaskTerm {
     pub error: DVector<f64>,
     pub jacobian: DMatrix<f64>,
     pub weight: f64,
+    pub rotation: Option<std::ops::Range<usize>>,
+    pub position: Option<std::ops::Range<usize>>,
+}
+
+impl TaskTerm {
+    fn norm_of(&self, rows: &Option<std::ops::Range<usize>>) -> f64 {
+        rows.as_ref().map_or(0.0, |r| self.error.rows(r.start, r.len()).norm())
+    }
+    /// ‖position residual‖, m (0 for a task without one).
+    pub fn position_error(&self) -> f64 {
+        self.norm_of(&self.position)
+    }
+    /// ‖rotation residual‖, rad (0 for a task without one).
+    pub fn rotation_error(&self) -> f64 {
+        self.norm_of(&self.rotation)
+    }
 }
 
 /// Full pose of a body frame: rotation error log(R_target·Rᵀ), position error.
@@ -20,8 +43,8 @@ pub struct FrameTask {
     pub weight: f64,
 }
 
-impl FrameTask {
-    pub fn term(&self, model: &RobotModel, kin: &Kinematics) -> TaskTerm {
+impl Task for FrameTask {
+    fn term(&self, model: &RobotModel, kin: &Kinematics) -> TaskTerm {
         let pose = kin.pose(self.body);
         let rot = log_so3(&(self.target.rotation * pose.rotation.inverse()));
         let pos = self.target.translation - pose.translation;
@@ -29,7 +52,7 @@ impl FrameTask {
         let mut error = DVector::zeros(6);
         error.fixed_rows_mut::<3>(0).copy_from(&rot);
         error.fixed_rows_mut::<3>(3).copy_from(&pos);
-        TaskTerm { error, jacobian: DMatrix::from_iterator(6, j.ncols(), j.iter().copied()), weight: self.weight }
+        TaskTerm { error, jacobian: DMatrix::from_iterator(6, j.ncols(), j.iter().copied()), weight: self.weight, rotation: Some(0..3), position: Some(3..6) }
     }
 }
 
@@ -40,14 +63,16 @@ pub struct OrientationTask {
     pub weight: f64,
 }
 
-impl OrientationTask {
-    pub fn term(&self, model: &RobotModel, kin: &Kinematics) -> TaskTerm {
+impl Task for OrientationTask {
+    fn term(&self, model: &RobotModel, kin: &Kinematics) -> TaskTerm {
         let rot = log_so3(&(self.target * kin.pose(self.body).rotation.inverse()));
         let j = kin.frame_jacobian(model, self.body, &Vector3::zeros());
         TaskTerm {
             error: DVector::from_column_slice(rot.as_slice()),
             jacobian: DMatrix::from_fn(3, j.ncols(), |r, c| j[(r, c)]),
             weight: self.weight,
+            rotation: Some(0..3),
+            position: None,
         }
     }
 }
@@ -58,14 +83,16 @@ pub struct ComTask {
     pub weight: f64,
 }
 
-impl ComTask {
-    pub fn term(&self, model: &RobotModel, kin: &Kinematics) -> TaskTerm {
+impl Task for ComTask {
+    fn term(&self, model: &RobotModel, kin: &Kinematics) -> TaskTerm {
         let e = self.target - kin.com(model);
         let j = kin.com_jacobian(model);
         TaskTerm {
             error: DVector::from_column_slice(e.as_slice()),
             jacobian: DMatrix::from_iterator(3, j.ncols(), j.iter().copied()),
             weight: self.weight,
+            rotation: None,
+            position: Some(0..3),
         }
     }
 }

@@ -1,12 +1,16 @@
-"""Run metrics: what `metrics.json` reports, derived from a RunRecord."""
+"""Run metrics: what `metrics.json` reports, derived from a RunRecord.
+Figures that do not exist (a margin after an early fall, say) are None,
+written as JSON null: the file is strict JSON."""
 
 from __future__ import annotations
 
+import json
 import math
+from pathlib import Path
 
 import numpy as np
 
-from harness.cosim import ZMP_FILTER_TICKS, RunRecord
+from harness.sim.cosim import ZMP_FILTER_TICKS, RunRecord
 
 #: Margins are scored after the robot has settled on its soles.
 STARTUP_S = 0.5
@@ -21,6 +25,17 @@ def drift(record: RunRecord) -> np.ndarray:
     d = record.waist - record.planned_waist
     d[:, 2] = _wrap(d[:, 2])
     return d
+
+
+def _f(x) -> float | None:
+    """A float, or None where the figure does not exist (NaN)."""
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def write_json(path: Path, obj) -> None:
+    """Strict JSON: a NaN or infinity left anywhere is a bug, not a value."""
+    Path(path).write_text(json.dumps(obj, indent=2, allow_nan=False) + "\n")
 
 
 def compute(record: RunRecord) -> dict:
@@ -42,14 +57,20 @@ def compute(record: RunRecord) -> dict:
         "plant": s.plant_label,
         "drift_sources": record.setup.drift.sources(),
         "plant_dt_s": s.plant_dt,
-        "control_dt_s": 0.005,
+        "control_dt_s": s.control_dt,
+        "scenario_hash": s.scenario_hash,
+        "overrides": dict(s.overrides),
         "sim_time_s": sim_time,
         "wall_time_s": record.wall_time_s,
-        "real_time_factor": sim_time / record.wall_time_s if record.wall_time_s > 0 else float("nan"),
+        "real_time_factor": _f(sim_time / record.wall_time_s) if record.wall_time_s > 0 else None,
         "fell": bool(record.fell),
         "fall_time_s": record.fall_time,
         "steps_planned": steps_planned,
-        "steps_taken": int(sum(1 for i, *_ in record.landings if i >= 2)),
+        # Touchdowns detected in the plant from the feet's true forces; the
+        # controller's count of finished swings is beside it.
+        "landings_measured": len(record.landings),
+        "relandings": record.relandings,
+        "swings_completed": record.swings_completed,
         "final_error": {
             "x_m": float(final[0]),
             "y_m": float(final[1]),
@@ -58,21 +79,21 @@ def compute(record: RunRecord) -> dict:
         },
         "max_error_xy_m": float(np.max(np.hypot(d[:, 0], d[:, 1]))),
         "footstep_error_m": {
-            "mean": float(np.mean(foot_err)) if foot_err else float("nan"),
-            "max": float(np.max(foot_err)) if foot_err else float("nan"),
+            "mean": _f(np.mean(foot_err)) if foot_err else None,
+            "max": _f(np.max(foot_err)) if foot_err else None,
         },
         "zmp": {
-            "min_margin_m": float(np.min(scored)) if len(scored) else float("nan"),
-            "p01_margin_m": float(np.percentile(scored, 1)) if len(scored) else float("nan"),
-            "median_margin_m": float(np.median(scored)) if len(scored) else float("nan"),
-            "frac_ticks_outside": outside / n_scored if n_scored else float("nan"),
+            "min_margin_m": _f(np.min(scored)) if len(scored) else None,
+            "p01_margin_m": _f(np.percentile(scored, 1)) if len(scored) else None,
+            "median_margin_m": _f(np.median(scored)) if len(scored) else None,
+            "frac_ticks_outside": outside / n_scored if n_scored else None,
             "filter": f"moving average of the raw centre of pressure over {ZMP_FILTER_TICKS} control ticks "
-            f"({ZMP_FILTER_TICKS * 5} ms); margin to the current tick's support polygon; ticks before "
-            f"{STARTUP_S} s are not scored",
+            f"({ZMP_FILTER_TICKS * s.control_dt * 1000:g} ms); margin to the current tick's support polygon "
+            f"(the hull of the loaded sole contact points, on the sole's corners); ticks before {STARTUP_S} s are not scored",
         },
         "obstacle_contacts": len(record.obstacle_contacts),
         "obstacle_contact_events": [{"t_s": t, "obstacle": name} for t, name in record.obstacle_contacts],
-        "tick_us": {"median": float(np.median(record.tick_us)), "p99": float(np.percentile(record.tick_us, 99))},
+        "tick_us": {"median": _f(np.median(record.tick_us)), "p99": _f(np.percentile(record.tick_us, 99))} if len(record.tick_us) else {"median": None, "p99": None},
         "inverse_geometry": {
             "ticks": len(statuses),
             "unreachable": statuses.count("unreachable"),

@@ -9,7 +9,8 @@ Built from the plant's true waist pose with seeded faults, from a scenario's
     dropout = 0.10           # probability that a sample is missing
     outlier_rate = 0.02      # probability that a sample is aberrant ...
     outlier_magnitude = 0.3  # ... off by this much (m in a random direction, and ±rad in yaw)
-    latency = 0.02           # s between the pose and its estimate reaching the controller
+    latency = 0.02           # s between the pose and its estimate reaching the controller,
+                             # a whole number of control periods (5 ms)
     blackout = [12.0, 14.0]  # no estimate at all over this window (s); absent by default
     enabled = true           # false: no estimates (open loop never uses them)
 """
@@ -20,6 +21,8 @@ import math
 import random
 from collections import deque
 from dataclasses import dataclass
+
+import numpy as np
 
 from harness.config import ScenarioConfigError, number, only, table
 
@@ -35,12 +38,10 @@ class MocapConfig:
     blackout: tuple[float, float] | None = None
     enabled: bool = True
 
-    @staticmethod
-    def perfect() -> "MocapConfig":
-        return MocapConfig(sigma_xy=0.0, sigma_yaw=0.0, dropout=0.0, outlier_rate=0.0, latency=0.0)
 
-
-def parse_mocap(raw: dict) -> MocapConfig:
+def parse_mocap(raw: dict, control_dt: float) -> MocapConfig:
+    """The `[mocap]` table; the latency must be whole control periods,
+    since estimates reach the controller once per tick."""
     t = table("mocap", raw)
     fields = list(MocapConfig.__dataclass_fields__)
     only("mocap", t, fields)
@@ -53,6 +54,9 @@ def parse_mocap(raw: dict) -> MocapConfig:
             kw[k] = number(f"mocap.{k}", t[k], 0.0, 1.0)
     if "latency" in t:
         kw["latency"] = number("mocap.latency", t["latency"], 0.0, 1.0)
+        ticks = kw["latency"] / control_dt
+        if abs(ticks - round(ticks)) > 1e-6:
+            raise ScenarioConfigError(f"mocap.latency = {t['latency']} s is not a whole number of {control_dt} s control periods")
     if "blackout" in t:
         b = t["blackout"]
         if not (isinstance(b, list) and len(b) == 2):

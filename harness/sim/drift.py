@@ -7,7 +7,7 @@ the controller never sees them. Every key is checked, and a bad one raises
     [plant]
     friction = 0.9                  # sole-ground Coulomb friction (combined)
     slope_deg = [0.0, 0.0]          # ground tilt, degrees: rising along +x, rising along +y
-    [plant.ankle_compliance]        # rubber bush under each sole (hrp2-data.md §6)
+    [plant.ankle_compliance]        # rubber bush under each sole (models/hrp2/README.md)
     stiffness_z = 4.0e4             # N/m
     damping_z = 600.0               # N·s/m
     stiffness_tilt = 600.0          # N·m/rad, roll and pitch
@@ -20,8 +20,8 @@ the controller never sees them. Every key is checked, and a bad one raises
     scale = 1.05
     com_shift = [0.01, 0.0, 0.0]
     [[plant.pushes]]                # external force on a link, world frame
-    time = 10.0                     # s
-    duration = 0.1                  # s
+    time = 10.0                     # s, a whole number of plant steps
+    duration = 0.1                  # s, a whole number of plant steps
     force = [0.0, 40.0, 0.0]        # N
     link = "WAIST"
 """
@@ -84,6 +84,20 @@ class PlantDrift:
         out += [f"{b} mass ×{m.scale}, CoM +{list(m.com_shift)} m" for b, m in self.mass_errors.items()]
         out += [f"push {list(p.force)} N on {p.link} at {p.time} s for {p.duration} s" for p in self.pushes]
         return out or ["none (nominal plant)"]
+
+
+def check_pushes(pushes, plant_dt: float, walk_end: float) -> None:
+    """Each push starts and lasts a whole number of plant steps (the plant
+    samples its input at step starts, so anything else would be rounded
+    into a different impulse) and starts before the walk ends."""
+    for i, p in enumerate(pushes):
+        w = f"plant.pushes[{i}]"
+        for key, v in (("time", p.time), ("duration", p.duration)):
+            k = v / plant_dt
+            if abs(k - round(k)) > 1e-6:
+                raise ScenarioConfigError(f"{w}.{key} = {v} s is not a whole number of plant steps of {plant_dt} s")
+        if p.time >= walk_end:
+            raise ScenarioConfigError(f"{w}.time = {p.time} s is after the walk's end at {walk_end:.3f} s")
 
 
 def _per_joint(where: str, value, joint_names: list[str], bound: float) -> dict[str, float]:

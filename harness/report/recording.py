@@ -11,10 +11,10 @@ import numpy as np
 import rerun as rr
 
 from harness import HRP2_URDF
-from harness.cosim import RunRecord
-from harness.metrics import drift
-from harness.plots import obstacle_outline, sole_outline
-from harness.plant import visual_boxes
+from harness._core import Model
+from harness.report.metrics import drift
+from harness.report.plots import sole_outline
+from harness.sim.cosim import RunRecord
 
 
 def _outline3(pts2, z=0.001):
@@ -26,11 +26,11 @@ def write(record: RunRecord, path) -> None:
     s = record.setup
     rec = rr.RecordingStream(application_id="humanoid_walk", recording_id=f"{s.scenario_name}-{s.mode}-{s.seed}")
     rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-    for name, center, size in visual_boxes(HRP2_URDF):
-        rec.log(f"robot/{name}/box", rr.Boxes3D(centers=[center], half_sizes=[size / 2], colors=[(180, 180, 200)]), static=True)
+    for name, pose, size in Model(str(HRP2_URDF)).visual_boxes():
+        rec.log(f"robot/{name}/box", rr.Boxes3D(centers=[pose[:3, 3]], half_sizes=[np.asarray(size) / 2], colors=[(180, 180, 200)]), static=True)
     rec.log(
         "plan/footsteps",
-        rr.LineStrips3D([_outline3(sole_outline(int(sd), x, y, yaw)) for sd, x, y, yaw in record.footsteps], colors=[(40, 90, 220)]),
+        rr.LineStrips3D([_outline3(sole_outline(record.sole_shape, int(sd), x, y, yaw)) for sd, x, y, yaw in record.footsteps], colors=[(40, 90, 220)]),
         static=True,
     )
     rec.log("plan/waist_path", rr.LineStrips3D([np.column_stack([record.planned_waist[:, :2], np.zeros(len(record.t))])], colors=[(40, 90, 220)]), static=True)
@@ -49,7 +49,7 @@ def write(record: RunRecord, path) -> None:
     d = drift(record)
     names = record.body_names
     for t_pose, poses in record.body_poses:
-        k = min(int(round(t_pose / 0.005)) - 1, len(record.t) - 1)
+        k = min(int(round(t_pose / s.control_dt)) - 1, len(record.t) - 1)
         rec.set_time("sim_time", duration=float(t_pose))
         for name, m in zip(names, poses):
             rec.log(f"robot/{name}", rr.Transform3D(translation=m[:3, 3], mat3x3=m[:3, :3]))
@@ -65,7 +65,7 @@ def write(record: RunRecord, path) -> None:
             rec.log("series/zmp_margin_m", rr.Scalars(float(record.margin[k])))
     rec.log(
         "actual/footprints",
-        rr.LineStrips3D([_outline3(sole_outline(sd, x, y, yaw), 0.002) for _, sd, _, (x, y, yaw) in record.landings], colors=[(220, 30, 30)]),
+        rr.LineStrips3D([_outline3(sole_outline(record.sole_shape, sd, x, y, yaw), 0.002) for _, sd, _, (x, y, yaw) in record.landings], colors=[(220, 30, 30)]),
         static=True,
     )
     rec.save(str(path))

@@ -14,14 +14,16 @@ import time
 
 import numpy as np
 
-from harness import HRP2_URDF, cosim
-from harness.plant import PlantOptions, build_robot_plant, set_configuration
+from harness import HRP2_URDF
+from harness.sim import cosim
+from harness.sim.plant import PlantOptions, build_robot_plant, set_configuration
 
 
-def replay(model, sc, setup, record) -> tuple[float, np.ndarray]:
-    rp = build_robot_plant(HRP2_URDF, PlantOptions(time_step=setup.plant_dt), setup.drift, sc.obstacles)
-    set_configuration(rp.plant, rp.plant_context, record.initial_q, model.joint_names)
-    dt = 0.005
+def replay(world: cosim.World, record) -> tuple[float, np.ndarray]:
+    setup = world.setup
+    rp = build_robot_plant(world.model, HRP2_URDF, PlantOptions(time_step=setup.plant_dt), setup.drift, world.scenario.obstacles)
+    set_configuration(rp.plant, rp.plant_context, record.initial_q, world.model.joint_names)
+    dt = setup.control_dt
     step_us = np.empty(len(record.commands))
     t0 = time.perf_counter()
     for k, (q_d, v_d) in enumerate(record.commands):
@@ -35,13 +37,13 @@ def replay(model, sc, setup, record) -> tuple[float, np.ndarray]:
 def main(scenario: str = "paper", repeats: int = 3) -> int:
     """Alternates the three runs `repeats` times: this machine's speed drifts
     by a quarter within a minute, so one run of each would compare moods."""
-    model, sc, setup = cosim.prepare(scenario, "open-loop", "scenario", 0, 0.005)
-    _, sc_c, setup_c = cosim.prepare(scenario, "corrected", "scenario", 0, 0.005)
+    world = cosim.prepare(scenario, "open-loop", "scenario", 0)
+    world_c = cosim.prepare(scenario, "corrected", "scenario", 0)
     loop, bare, corr, ticks, ticks_c, steps = [], [], [], [], [], []
     for _ in range(repeats):
-        rec = cosim.simulate(model, sc, setup, record_bodies=False, keep_commands=True)
-        wall, step_us = replay(model, sc, setup, rec)
-        rec_c = cosim.simulate(model, sc_c, setup_c, record_bodies=False)
+        rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False, keep_commands=True))
+        wall, step_us = replay(world, rec)
+        rec_c = cosim.simulate(world_c, cosim.SimOptions(record_bodies=False))
         loop.append(rec.wall_time_s)
         bare.append(wall)
         corr.append(rec_c.wall_time_s)
@@ -51,7 +53,8 @@ def main(scenario: str = "paper", repeats: int = 3) -> int:
     n = len(rec.t)
     sim_t = float(rec.t[-1])
     med = lambda xs: float(np.median(xs))  # noqa: E731
-    print(f"{scenario} walk, {n} ticks of 5 ms ({sim_t:.1f} s simulated), plant time step 5 ms; median of {repeats} alternated runs")
+    dt = world.setup.control_dt
+    print(f"{scenario} walk, {n} ticks of {dt * 1e3:g} ms ({sim_t:.1f} s simulated), plant time step {world.setup.plant_dt * 1e3:g} ms; median of {repeats} alternated runs")
     print(f"{'run':<48} {'wall s':>8} {'RTF':>6} {'per tick µs':>12}")
     for name, walls in [
         ("open loop: controller + sensors + probe", loop),

@@ -50,7 +50,8 @@ def bench_ours(model, plan, targets, q0, always_qp=False):
         r = ik.solve(q, com, rs, ls, yaw, sup)
         times.append((time.perf_counter() - t0) * 1e6)
         q = r["q"]
-        worst = max(worst, float(r["errors"][[0, 1, 3]].max()))
+        e = r["errors"]
+        worst = max(worst, e.com, e.right_position, e.left_position)
     return times, worst
 
 
@@ -71,7 +72,7 @@ def bench_drake(model, plan, targets, q0):
         RotationMatrix,
     )
 
-    from harness.plant import kinematic_plant, set_configuration
+    from harness.sim.plant import kinematic_plant, set_configuration
 
     plant, _ = kinematic_plant()
     ctx = plant.CreateDefaultContext()
@@ -188,12 +189,9 @@ def bench_dls_floor(model, plan, targets, q0):
     return times, float("nan")
 
 
-def main(what: str) -> int:
-    if what != "ik":
-        print(f"unknown benchmark '{what}' (available: ik)")
-        return 2
+def main() -> int:
     model = Model(str(HRP2_URDF))
-    sc = scenarios.load("paper", model)
+    sc = scenarios.load(scenarios.resolve("paper"), model)
     plan = sc.plan()
     targets = _targets(plan)
     # Where the controller starts: the posture placed on the plan's first stance.

@@ -1,33 +1,32 @@
 """Drake MultibodyPlant of the robot: the simulated world the controller drives.
 
-Settings follow ../shared/drake-notes.md (walked 45 steps): discrete plant,
-lagged contact approximation, point contact on four sphere corners per sole,
-PD position control through the plant's own actuators.
+Discrete plant, lagged contact approximation, point contact on the four
+sphere corners of each sole, PD position control through the plant's own
+actuators: this set-up walked 45 steps in our first trials (models/hrp2/README.md).
 
-The plant loads the same URDF as the Rust controller. Drift sources
-(harness/disturbances.py) change the plant only: the ankle bush splits each
-foot into the ankle link and a sole pad joined by three spring joints, the
-friction and slope change the ground, joint offsets shift the servo's zero,
-mass errors change link inertias, pushes apply external forces.
+The plant loads the same URDF as the Rust controller, and takes what else it
+needs of the model (the visual boxes, the sole's contact spheres) from the
+Rust model. Drift sources (`drift`) change the plant only: the ankle bush
+splits each foot into the ankle link and a sole pad joined by three spring
+joints, the friction and slope change the ground, joint offsets shift the
+servo's zero, mass errors change link inertias, pushes apply external forces.
 """
 
 from __future__ import annotations
 
+import logging
 import math
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.all import (
     AddMultibodyPlant,
     Box,
-    ExternallyAppliedSpatialForce,
     FixedOffsetFrame,
     GeometrySet,
     PrismaticJoint,
     RevoluteJoint,
     RollPitchYaw,
-    SpatialForce,
     SpatialInertia,
     CollisionFilterDeclaration,
     CoulombFriction,
@@ -45,8 +44,11 @@ from pydrake.all import (
     Sphere,
 )
 
+from harness import HRP2_HALF_SITTING as _POSTURE
 from harness import HRP2_URDF
-from harness.disturbances import PlantDrift
+from harness._core import Model
+from harness.sim.drift import PlantDrift
+from harness.sim.pushes import PushSchedule
 
 # Legs need stiff servos (Kp 1e4 rocked and fell in the notes); the upper
 # body carries little load.
@@ -85,13 +87,14 @@ class RobotPlant:
     contact_bodies: tuple = ()
     offsets: np.ndarray | None = None
     gains: np.ndarray | None = None
+    #: Unit normal of the ground plane (world), for the centre of pressure.
+    ground_normal: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
 
     def __post_init__(self):
         # Called every tick: look the port and context up once.
         self._ctx = self.plant.GetMyMutableContextFromRoot(self.simulator.get_mutable_context())
         self._desired = self.plant.get_desired_state_input_port(self.robot)
         self._buffer = np.zeros(2 * self.n_actuators)
-        self._pushing = None
 
     def command(self, targets, velocities) -> None:
         """Feeds the PD servos: the controller's targets, shifted by the
@@ -106,22 +109,6 @@ class RobotPlant:
         if self.offsets is not None:
             b[:n] += self.offsets
         self._desired.FixValue(self._ctx, b)
-
-    def apply_pushes(self, t: float) -> None:
-        """External forces active at time t (world frame, at the link origin)."""
-        active = tuple(i for i, p in enumerate(self.drift.pushes) if p.time <= t < p.time + p.duration)
-        if active == self._pushing:
-            return
-        self._pushing = active
-        forces = []
-        for p in self.drift.pushes:
-            if p.time <= t < p.time + p.duration:
-                f = ExternallyAppliedSpatialForce()
-                f.body_index = self.plant.GetBodyByName(p.link).index()
-                f.p_BoBq_B = np.zeros(3)
-                f.F_Bq_W = SpatialForce(np.zeros(3), np.asarray(p.force, dtype=float))
-                forces.append(f)
-        self.plant.get_applied_spatial_force_input_port().FixValue(self.plant_context, forces)
 
     @property
     def plant_context(self):
@@ -166,52 +153,27 @@ PAD_MASS = 0.3  # kg moved from each ankle link to its sole pad
 BUSH_LINK_MASS = 0.05  # kg, each of the two links between the bush joints
 
 
-def _urdf_for_plant(urdf, compliant: bool) -> tuple[str, dict]:
-    """The URDF text Drake loads, and the sole contact spheres removed from
-    the ankle links when they move to bush pads: {link: [(xyz, radius)]}."""
-    tree = ET.parse(str(urdf))
-    spheres = {}
-    if compliant:
-        for link in tree.getroot().findall("link"):
-            name = link.get("name")
-            if not name.endswith("LEG_LINK5"):
-                continue
-            found = []
-            for col in link.findall("collision"):
-                xyz = [float(x) for x in col.find("origin").get("xyz").split()]
-                found.append((np.array(xyz), float(col.find("geometry/sphere").get("radius"))))
-                link.remove(col)
-            mass = link.find("inertial/mass")
-            mass.set("value", str(float(mass.get("value")) - PAD_MASS - 2 * BUSH_LINK_MASS))
-            spheres[name] = found
-    return ET.tostring(tree.getroot(), encoding="unicode"), spheres
-
-
-def visual_boxes(urdf) -> list[tuple[str, np.ndarray, np.ndarray]]:
-    """(link, box centre, box size) of every link's visual box."""
-    out = []
-    for link in ET.parse(str(urdf)).getroot().findall("link"):
-        for vis in link.findall("visual"):
-            box = vis.find("geometry/box")
-            if box is None:
-                continue
-            org = vis.find("origin")
-            xyz = np.array([float(x) for x in org.get("xyz").split()]) if org is not None else np.zeros(3)
-            out.append((link.get("name"), xyz, np.array([float(x) for x in box.get("size").split()])))
-    return out
-
-
 def _contact_props(mu: float) -> ProximityProperties:
     props = ProximityProperties()
     AddContactMaterial(dissipation=20.0, point_stiffness=1e6, friction=CoulombFriction(mu, mu), properties=props)
     return props
 
 
-def _add_bush(plant, robot, side: str, spheres, bush) -> object:
+class _NoDeformableHalfSpaceWarning(logging.Filter):
+    """Drake warns on every build that a rigid half space cannot touch
+    deformable bodies; there are none here, so that one message says nothing."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        return "half spaces are not currently supported for deformable contact" not in record.getMessage()
+
+
+logging.getLogger("drake").addFilter(_NoDeformableHalfSpaceWarning())
+
+
+def _add_bush(plant, robot, side: str, spheres, bush, sole_in_ankle: RigidTransform) -> object:
     """Sole pad under `side`'s ankle link on three spring joints (z, roll,
     pitch) at the sole frame, as OpenHRP's *_BUSH_* joints. Returns the pad."""
     ankle = plant.GetBodyByName(f"{side}_LINK5")
-    sole_in_ankle = RigidTransform([0.0, 0.0, -0.105])
     mount = plant.AddFrame(FixedOffsetFrame(f"{side}_BUSH_MOUNT", ankle.body_frame(), sole_in_ankle))
     small = SpatialInertia.SolidBoxWithMass(BUSH_LINK_MASS, 0.03, 0.03, 0.01)
     z_link = plant.AddRigidBody(f"{side}_BUSH_Z_LINK", robot, small)
@@ -230,19 +192,20 @@ def _add_bush(plant, robot, side: str, spheres, bush) -> object:
         act.set_controller_gains(PdControllerGains(p=k, d=d))
     props = _contact_props(SOLE_MU)
     for i, (xyz, r) in enumerate(spheres):
-        plant.RegisterCollisionGeometry(pad, RigidTransform(xyz - sole_in_ankle.translation()), Sphere(r), f"{side}_pad_contact_{i}", props)
+        plant.RegisterCollisionGeometry(pad, RigidTransform(np.asarray(xyz) - sole_in_ankle.translation()), Sphere(r), f"{side}_pad_contact_{i}", props)
     return pad
 
 
 def _ground_pose(slope_deg) -> RigidTransform:
     pitch, roll = (math.radians(a) for a in slope_deg)
-    # Rising along +x tilts the normal towards −x; rising along +y towards −y.
+    # Rising along +x tilts the normal towards −x; rising along +y towards +y's opposite.
     return RigidTransform(RollPitchYaw(roll, -pitch, 0.0), np.zeros(3))
 
 
-def build_robot_plant(urdf=HRP2_URDF, options: PlantOptions | None = None, drift: PlantDrift | None = None, obstacles=()) -> RobotPlant:
-    """The robot on the ground among `obstacles` (dicts: name, center, size,
-    yaw), with `drift` applied to the plant only."""
+def build_robot_plant(model: Model, urdf=HRP2_URDF, options: PlantOptions | None = None, drift: PlantDrift | None = None, obstacles=()) -> RobotPlant:
+    """The robot of `urdf` (loaded by `model` in Rust) on the ground among
+    `obstacles` (dicts: name, center, size, yaw), with `drift` applied to the
+    plant only."""
     options = options or PlantOptions()
     drift = drift or PlantDrift()
     builder = DiagramBuilder()
@@ -250,13 +213,14 @@ def build_robot_plant(urdf=HRP2_URDF, options: PlantOptions | None = None, drift
         time_step=options.time_step, discrete_contact_approximation="lagged", contact_model="point"
     )
     plant, scene_graph = AddMultibodyPlant(config, builder)
-    text, spheres = _urdf_for_plant(urdf, drift.ankle_compliance is not None)
-    robot = Parser(plant).AddModelsFromString(text, "urdf")[0]
+    robot = Parser(plant).AddModels(str(urdf))[0]
+    compliant = drift.ankle_compliance is not None
 
     ground_ids, obstacle_ids = set(), {}
     # Drake combines the two surfaces' μ: pick the ground's so the pair's is the drift set's friction.
     ground_mu = _combined_mu_partner(drift.friction, SOLE_MU)
-    gid = plant.RegisterCollisionGeometry(plant.world_body(), _ground_pose(drift.slope_deg), HalfSpace(), "ground", _contact_props(ground_mu))
+    ground_pose = _ground_pose(drift.slope_deg)
+    gid = plant.RegisterCollisionGeometry(plant.world_body(), ground_pose, HalfSpace(), "ground", _contact_props(ground_mu))
     ground_ids.add(gid)
     obstacle_body = None
     if obstacles:
@@ -271,27 +235,35 @@ def build_robot_plant(urdf=HRP2_URDF, options: PlantOptions | None = None, drift
         plant.RegisterVisualGeometry(obstacle_body, pose, Box(sx, sy, sz), f"obstacle_{ob['name']}_visual", np.array([0.6, 0.4, 0.2, 1.0]))
         obstacle_ids[gid] = ob["name"]
 
-    pads = {}
-    if drift.ankle_compliance is not None:
+    pads, unused_soles = {}, []
+    if compliant:
         for side in ("RLEG", "LLEG"):
-            pads[side] = _add_bush(plant, robot, side, spheres[f"{side}_LINK5"], drift.ankle_compliance)
+            # The sole's contact spheres move from the ankle link to the pad
+            # under the bush; the ankle's own stay registered but never touch.
+            ankle = plant.GetBodyByName(f"{side}_LINK5", robot)
+            unused_soles += plant.GetCollisionGeometriesForBody(ankle)
+            sole_in_ankle = _relative_pose(model, f"{side}_LINK5", f"{side}_SOLE")
+            pads[side] = _add_bush(plant, robot, side, model.contact_spheres(f"{side}_LINK5"), drift.ankle_compliance, sole_in_ankle)
 
     # Link hulls detect obstacle contacts; they never touch the ground (the
     # sole spheres carry the robot) nor each other.
     hulls = []
     if obstacles:
         props = _contact_props(SOLE_MU)
-        for link, xyz, size in visual_boxes(urdf):
-            gid = plant.RegisterCollisionGeometry(plant.GetBodyByName(link, robot), RigidTransform(xyz), Box(*size), f"{link}_hull", props)
+        for link, pose, size in model.visual_boxes():
+            gid = plant.RegisterCollisionGeometry(plant.GetBodyByName(link, robot), RigidTransform(pose), Box(*size), f"{link}_hull", props)
             hulls.append(gid)
     robot_geoms = plant.CollectRegisteredGeometries(_robot_bodies(plant, robot))
     filters = scene_graph.collision_filter_manager()
     filters.Apply(CollisionFilterDeclaration().ExcludeWithin(robot_geoms))
-    if hulls and ground_ids:
+    world = GeometrySet(list(ground_ids) + list(obstacle_ids))
+    if hulls:
         filters.Apply(CollisionFilterDeclaration().ExcludeBetween(GeometrySet(hulls), GeometrySet(list(ground_ids))))
+    if unused_soles:
+        filters.Apply(CollisionFilterDeclaration().ExcludeBetween(GeometrySet(unused_soles), world))
 
     # Gains by global actuator index: before Finalize() the per-instance index
-    # list is empty and a loop over it silently sets nothing (drake-notes #1).
+    # list is empty and a loop over it silently sets nothing.
     actuated = []
     for i in range(plant.num_actuators()):
         act = plant.get_mutable_joint_actuator(JointActuatorIndex(i))
@@ -308,6 +280,9 @@ def build_robot_plant(urdf=HRP2_URDF, options: PlantOptions | None = None, drift
     n_bush = plant.num_actuators() - len(actuated)
     if any(plant.get_joint_actuator(JointActuatorIndex(i)).joint().name() in actuated for i in range(len(actuated), plant.num_actuators())):
         raise RuntimeError("the bush springs must come after the servoed joints in actuator order")
+    if drift.pushes:
+        schedule = builder.AddSystem(PushSchedule(plant, drift.pushes, options.time_step))
+        builder.Connect(schedule.get_output_port(), plant.get_applied_spatial_force_input_port())
 
     diagram = builder.Build()
     simulator = Simulator(diagram)
@@ -322,15 +297,26 @@ def build_robot_plant(urdf=HRP2_URDF, options: PlantOptions | None = None, drift
         gains = np.array([1.0 + drift.joint_scale_errors.get(n, 0.0) for n in actuated])
     contact_bodies = tuple(pads[s] if s in pads else plant.GetBodyByName(f"{s}_LINK5", robot) for s in ("RLEG", "LLEG"))
     rp = RobotPlant(
-        diagram, plant, robot, simulator, options, drift, actuated, len(actuated) + n_bush, ground_ids, obstacle_ids, obstacle_body, soles, contact_bodies, offsets, gains
+        diagram, plant, robot, simulator, options, drift, actuated, len(actuated) + n_bush, ground_ids, obstacle_ids, obstacle_body, soles, contact_bodies, offsets, gains,
+        ground_normal=ground_pose.rotation().matrix()[:, 2].copy(),
     )
     ctx = rp.plant_context
+    for side in pads:
+        # The pad and the two bush links take their mass from the ankle link.
+        ankle = plant.GetBodyByName(f"{side}_LINK5", robot)
+        ankle.SetMass(ctx, ankle.default_mass() - PAD_MASS - 2 * BUSH_LINK_MASS)
     for link, err in drift.mass_errors.items():
         body = plant.GetBodyByName(link, robot)
-        body.SetMass(ctx, body.default_mass() * err.scale)
+        body.SetMass(ctx, body.get_mass(ctx) * err.scale)
         body.SetCenterOfMassInBodyFrame(ctx, body.default_com() + np.asarray(err.com_shift))
-    rp.apply_pushes(0.0)
     return rp
+
+
+def _relative_pose(model: Model, a: str, b: str) -> RigidTransform:
+    """Pose of frame b in frame a, for two frames welded together (any
+    configuration gives it; the reference posture is at hand)."""
+    q = model.load_posture(str(_POSTURE))
+    return RigidTransform(np.linalg.inv(model.frame_pose(q, a)) @ model.frame_pose(q, b))
 
 
 def _robot_bodies(plant, robot):

@@ -1,7 +1,7 @@
 """Sensor models: the only way the controller learns about the robot.
 
 The ankle force sensors report each sole's normal force. HRP-2 carries a
-six-axis force/torque sensor in each ankle (hrp2-data.md §4: 0.085 m below the ankle); the foot force
+six-axis force/torque sensor in each ankle (0.085 m below the ankle, models/hrp2/README.md); the foot force
 control uses the normal component. The model takes the true contact force
 on each foot (the foot's own weight, about 1.6 kg, is below the sensor in
 the real robot and ignored here) and adds seeded Gaussian noise.

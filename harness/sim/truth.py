@@ -1,8 +1,9 @@
-"""Ground-truth measurements of the simulated robot, for metrics only.
+"""Ground truth of the simulated robot, for scoring only.
 
-Nothing here feeds the controller: it reads the plant's true state to score
-the run (drift, measured ZMP, contacts, falls). The controller's only outside
-measurement is the motion-capture model.
+It reads the plant's true state: to score the run (drift, measured ZMP,
+contacts, falls), and as the physical quantity the sensor models
+(`sensors`, `mocap`) measure. The controller never sees a `Sample`: the
+loop hands it sensor outputs only.
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ class Sample:
     waist: np.ndarray  # (x, y, yaw)
     waist_height: float
     tilt: float
-    cop: np.ndarray | None  # raw centre of pressure on z = 0
+    cop: np.ndarray | None  # raw centre of pressure on the ground plane (world x, y)
     hull: np.ndarray | None  # (m, 2) support polygon, counter-clockwise
     obstacle_contacts: frozenset  # names of obstacles touched now
     foot_forces: np.ndarray  # (2, 3) total ground force on each foot (right, left), world frame
@@ -55,6 +56,7 @@ class Probe:
         self._foot_of = {int(b.index()): side for side, b in enumerate(rp.contact_bodies)}
         self._port = rp.plant.get_contact_results_output_port()
         self._ctx = rp.plant_context
+        self._ground = (tuple(rp.ground_normal), (0.0, 0.0, 0.0))
 
     def soles(self) -> np.ndarray:
         """(2, 3): right and left sole frames' (x, y, yaw)."""
@@ -89,7 +91,7 @@ class Probe:
             forces.append(f)
         cop = hull = None
         if pts:
-            z = contact_zmp(np.array(pts), np.array(forces))
+            z = contact_zmp(np.array(pts), np.array(forces), *self._ground)
             if z is not None:
                 cop, _, hull = z
         return Sample(

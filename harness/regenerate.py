@@ -1,0 +1,151 @@
+"""`harness report`: every figure the README shows, regenerated from the
+working tree, into `reports/`, and the README's generated tables rewritten
+between their markers (`<!-- report:NAME -->` … `<!-- /report:NAME -->`).
+
+- `open-loop`: each shipped scenario open loop on the nominal plant, `paper`
+  at a 1 ms plant step and with its drift set (reports/open-loop.json);
+- `compare`: `harness compare` of `paper`, seeds 0–4 (reports/paper-compare/);
+- `sweep`: the motion-capture noise study (reports/paper-sweep/);
+- `bench-ik`, `bench-sim`, `bench-sweep`: the benchmarks' printed tables.
+
+`tests/test_report.py` reruns the headline runs (seed 0) and checks them
+against the committed JSON, and the README against both.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import re
+import shutil
+import tempfile
+from pathlib import Path
+
+from harness import REPO_ROOT, scenarios
+from harness.report import metrics
+from harness.report.comparison import COLUMNS, cell
+
+REPORTS = REPO_ROOT / "reports"
+README = REPO_ROOT / "README.md"
+#: The open-loop table's runs: (scenario, plant, plant time step).
+OPEN_LOOP_RUNS = [(name, "nominal", 0.005) for name in scenarios.shipped_names()] + [("paper", "nominal", 0.001), ("paper", "scenario", 0.005)]
+COMPARE_SEEDS = [0, 1, 2, 3, 4]
+SWEEP_ARGS = ["--scenario", "paper", "--modes", "open-loop,corrected", "--seeds", "0-19", "--vary", "mocap.sigma_xy=0.005,0.01,0.02"]
+
+
+def _cm(x) -> str:
+    return "n/a" if x is None else f"{x * 100:.2f}"
+
+
+def open_loop_row(m: dict) -> dict:
+    """The figures of one open-loop run the README shows."""
+    return {
+        "scenario": m["scenario"],
+        "plant": m["plant"],
+        "plant_dt_s": m["plant_dt_s"],
+        "fell": m["fell"],
+        "final_xy_m": m["final_error"]["xy_m"],
+        "final_yaw_rad": m["final_error"]["yaw_rad"],
+        "footstep_error_max_m": m["footstep_error_m"]["max"],
+        "zmp_p01_margin_m": m["zmp"]["p01_margin_m"],
+        "zmp_min_margin_m": m["zmp"]["min_margin_m"],
+        "landings": f"{m['landings_measured']}/{m['steps_planned']}",
+        "real_time_factor": m["real_time_factor"],
+    }
+
+
+def open_loop_markdown(rows: list[dict]) -> str:
+    lines = [
+        "| scenario | plant | plant step | fell | final error (cm) | footstep error max (cm) | ZMP margin p01 / min (cm) | landings | RTF |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {r['scenario']} | {r['plant']} | {r['plant_dt_s'] * 1000:g} ms | {'yes' if r['fell'] else 'no'} | {_cm(r['final_xy_m'])} | "
+            f"{_cm(r['footstep_error_max_m'])} | {_cm(r['zmp_p01_margin_m'])} / {_cm(r['zmp_min_margin_m'])} | {r['landings']} | {r['real_time_factor']:.1f} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def compare_markdown(summary: dict) -> str:
+    head = "| mode | " + " | ".join(c[0] for c in COLUMNS) + " |"
+    lines = [head, "|" + "---|" * (len(COLUMNS) + 1)]
+    for mode, figs in summary.items():
+        cells = [cell(fmt, figs[name]) for name, _, fmt in COLUMNS]
+        lines.append(f"| {mode} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def replace_block(text: str, name: str, body: str) -> str:
+    """`text` with the block between the markers of `name` replaced."""
+    pattern = re.compile(rf"(<!-- report:{re.escape(name)} -->\n).*?(<!-- /report:{re.escape(name)} -->)", re.S)
+    if not pattern.search(text):
+        raise ValueError(f"README.md has no <!-- report:{name} --> block")
+    return pattern.sub(lambda m: m.group(1) + body + m.group(2), text)
+
+
+def block(text: str, name: str) -> str:
+    m = re.search(rf"<!-- report:{re.escape(name)} -->\n(.*?)<!-- /report:{re.escape(name)} -->", text, re.S)
+    if not m:
+        raise ValueError(f"README.md has no <!-- report:{name} --> block")
+    return m.group(1)
+
+
+def _captured(fn) -> str:
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        fn()
+    return "```\n" + buf.getvalue() + "```\n"
+
+
+def main() -> int:
+    from harness import compare
+    from harness.bench import ik as bench_ik
+    from harness.bench import sim as bench_sim
+    from harness.bench import sweep as bench_sweep
+    from harness.cli import main as cli_main
+    from harness.sim import cosim
+
+    REPORTS.mkdir(exist_ok=True)
+    text = README.read_text()
+
+    print("open-loop runs ...", flush=True)
+    rows = []
+    for name, plant, dt in OPEN_LOOP_RUNS:
+        rec = cosim.simulate(cosim.prepare(name, "open-loop", plant, 0, dt), cosim.SimOptions(record_bodies=False))
+        rows.append(open_loop_row(metrics.compute(rec)))
+    metrics.write_json(REPORTS / "open-loop.json", rows)
+    text = replace_block(text, "open-loop", open_loop_markdown(rows))
+
+    print("compare paper, seeds 0-4 ...", flush=True)
+    out = REPORTS / "paper-compare"
+    with tempfile.TemporaryDirectory() as tmp:
+        result = compare.main("paper", COMPARE_SEEDS, out=Path(tmp), record=False, progress=False)
+        if out.exists():
+            shutil.rmtree(out)
+        out.mkdir()
+        for f in ("comparison.json", "comparison.md", "drift_compare.png", "path_compare.png"):
+            shutil.copy(Path(tmp) / f, out / f)
+    text = replace_block(text, "compare", compare_markdown(result["summary"]))
+
+    print("sweep ...", flush=True)
+    sweep_out = REPORTS / "paper-sweep"
+    if sweep_out.exists():
+        shutil.rmtree(sweep_out)
+    if cli_main(["sweep", *SWEEP_ARGS, "--quiet", "--out", str(sweep_out)]) != 0:
+        raise RuntimeError("the report's sweep failed")
+    text = replace_block(text, "sweep", (sweep_out / "summary.md").read_text())
+
+    print("benches ...", flush=True)
+    text = replace_block(text, "bench-ik", _captured(bench_ik.main))
+    text = replace_block(text, "bench-sim", _captured(bench_sim.main))
+    text = replace_block(text, "bench-sweep", _captured(bench_sweep.main))
+    README.write_text(text)
+    print(f"wrote {REPORTS}/ and the README's generated tables")
+    return 0
+
+
+def load_committed() -> tuple[list[dict], dict]:
+    """The committed open-loop rows and comparison.json, for the tests."""
+    return json.loads((REPORTS / "open-loop.json").read_text()), json.loads((REPORTS / "paper-compare" / "comparison.json").read_text())

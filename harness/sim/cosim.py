@@ -1,0 +1,405 @@
+"""The co-simulation loop: Rust controller ↔ Drake plant, one control
+period per tick, read as
+
+    sense → tick → actuate → step → record
+
+The controller's only inputs are the sensor models' outputs (`sensors`,
+`mocap`); the plant's true state (`truth`) goes to the recorder, for
+scoring. The plant time step may be finer than the control period (it must
+divide it).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import time
+from collections import deque
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from harness import HRP2_HALF_SITTING, HRP2_URDF, scenarios
+from harness._core import CONTROL_PERIOD, MODES, Controller, Model, Scenario, polygon_margin
+from harness.config import PLANT_LABELS, VALIDATORS, ScenarioConfigError
+from harness.sim.drift import PlantDrift, check_pushes, parse_plant
+from harness.sim.mocap import MocapConfig, MotionCapture, parse_mocap
+from harness.sim.plant import PlantOptions, build_robot_plant, set_configuration
+from harness.sim.sensors import AnkleForceSensors
+from harness.sim.truth import Probe, Sample, fallen
+
+#: The measured CoP is a moving average over this many ticks: impacts make it jumpy.
+ZMP_FILTER_TICKS = 5
+#: Ticks after a touchdown at which a footprint is read (mid double support).
+LANDING_SETTLE_TICKS = 10
+#: How often body poses are kept for the recording (ticks).
+RECORD_EVERY = 10
+#: Plant time steps allowed, s: finer than 0.1 ms only costs time.
+MIN_PLANT_DT = 1e-4
+
+
+@dataclass(frozen=True)
+class RunSetup:
+    """Everything a run is, checked before it starts."""
+
+    scenario_path: Path
+    scenario_name: str
+    #: sha256 of the scenario file's text and the overrides: what a run's results depend on.
+    scenario_hash: str
+    mode: str
+    seed: int
+    plant_dt: float
+    control_dt: float
+    drift: PlantDrift
+    plant_label: str
+    mocap: MocapConfig
+    #: The dotted-key overrides applied to the scenario.
+    overrides: tuple = ()
+
+
+@dataclass(frozen=True)
+class SimOptions:
+    """How to run: `initial_offset` (x, y, yaw) displaces the real robot
+    from where the plan (and so the controller) believes it starts;
+    `force_sensing=False` runs without the ankle force sensors (no foot
+    force control); `until_s` stops early; `keep_commands` keeps the joint
+    targets for a replay."""
+
+    record_bodies: bool = True
+    keep_commands: bool = False
+    force_sensing: bool = True
+    until_s: float | None = None
+    initial_offset: tuple[float, float, float] | None = None
+    progress: bool = False
+
+
+@dataclass
+class RunRecord:
+    """Everything measured, tick by tick; metrics and recordings derive from it."""
+
+    setup: RunSetup
+    t: np.ndarray
+    planned_waist: np.ndarray  # (n, 3) original plan
+    waist: np.ndarray  # (n, 3) actual
+    ref_zmp: np.ndarray  # (n, 2)
+    ref_com: np.ndarray  # (n, 3)
+    cop: np.ndarray  # (n, 2) filtered, NaN when airborne
+    margin: np.ndarray  # (n,) filtered CoP to current hull, NaN when airborne
+    hulls: list  # per tick (m, 2) or None
+    support: np.ndarray  # (n,) −1 double, 0 right, 1 left
+    ik_status: list
+    ik_active_limits: np.ndarray
+    foot_dz: np.ndarray  # (n,) foot force control's z_R − z_L offset
+    tick_us: np.ndarray
+    step_us: np.ndarray
+    landings: list  # (step index, side, planned (x,y,yaw), actual (x,y,yaw)), from touchdowns in the plant
+    relandings: int  # touchdowns of a foot on the footstep it had already landed on
+    swings_completed: int  # swing phases the controller finished
+    obstacle_contacts: list  # (t, obstacle name) at each contact's start
+    fell: bool
+    fall_time: float | None
+    wall_time_s: float
+    footsteps: np.ndarray  # original plan (n, 4)
+    obstacles: list
+    body_names: list
+    sole_shape: tuple
+    body_poses: list = field(default_factory=list)  # (t, (nb, 4, 4)) every RECORD_EVERY ticks
+    commands: np.ndarray | None = None  # (n, 2, n_joints) targets and velocities, when kept
+    actuated_joints: list = field(default_factory=list)  # the commands' joint order
+    initial_q: np.ndarray | None = None
+    corrections: list = field(default_factory=list)  # the controller's decision log, as dicts
+    naive_offset: np.ndarray | None = None  # (n, 3) naive mode's CoM/yaw offset
+
+
+def scenario_hash(path: Path, overrides: dict) -> str:
+    h = hashlib.sha256(path.read_bytes())
+    h.update(json.dumps(sorted(overrides.items()), default=str).encode())
+    return h.hexdigest()[:16]
+
+
+def load_drift(table: dict, plant_label: str, model: Model) -> PlantDrift:
+    """The scenario's [plant] drift set, or none with plant_label 'nominal'."""
+    if plant_label not in PLANT_LABELS:
+        raise ScenarioConfigError(f"--plant {plant_label!r}: expected one of {', '.join(PLANT_LABELS)}")
+    drift = parse_plant(table, model.joint_names, model.body_names)  # checked even when unused
+    return PlantDrift() if plant_label == "nominal" else drift
+
+
+def check_plant_dt(plant_dt: float, control_dt: float) -> None:
+    if not (math.isfinite(plant_dt) and MIN_PLANT_DT <= plant_dt <= control_dt):
+        raise ValueError(f"--dt {plant_dt} must be in [{MIN_PLANT_DT}, {control_dt}] s (the control period)")
+    if abs(round(control_dt / plant_dt) * plant_dt - control_dt) > 1e-12:
+        raise ValueError(f"--dt {plant_dt} must divide the {control_dt * 1000:g} ms control period")
+
+
+@dataclass
+class World:
+    """A prepared run: the model, the scenario parsed once, the setup."""
+
+    model: Model
+    scenario: Scenario
+    setup: RunSetup
+
+
+def prepare(scenario: str, mode: str = "open-loop", plant_label: str = "scenario", seed: int = 0, plant_dt: float = CONTROL_PERIOD, validator: str | None = None, overrides: dict | None = None, check_reach: bool = True) -> World:
+    """Validates everything before any simulation; raises ValueError subclasses naming the problem.
+
+    `overrides` replaces keys of the scenario by dotted key (e.g.
+    {"mocap.dropout": 0.3}); `validator` sets controller.correction.validator
+    and needs the corrected mode. `check_reach` runs the inverse geometry
+    over the whole plan first, so a walk the robot cannot do is refused.
+    """
+    if mode not in MODES:
+        raise ValueError(f"mode {mode!r} is not one of {', '.join(MODES)}")
+    check_plant_dt(plant_dt, CONTROL_PERIOD)
+    if seed < 0:
+        raise ValueError(f"--seed {seed} must be non-negative")
+    overrides = dict(overrides or {})
+    if validator is not None:
+        if validator not in VALIDATORS:
+            raise ValueError(f"--validator {validator!r} is not one of {', '.join(VALIDATORS)}")
+        if mode != "corrected":
+            raise ValueError(f"--validator {validator} applies to the corrected mode only, not {mode}")
+        overrides["controller.correction.validator"] = validator
+    model = Model(str(HRP2_URDF))
+    path = scenarios.resolve(scenario)
+    sc = scenarios.load(path, model, overrides)
+    plan = sc.plan()  # an unplannable walk fails here, with the planner's reason
+    drift = load_drift(sc.plant, plant_label, model)
+    check_pushes(drift.pushes, plant_dt, plan.duration)
+    mocap = parse_mocap(sc.mocap, plan.dt)
+    ctrl = Controller(model, sc, model.load_posture(str(HRP2_HALF_SITTING)), list(model.joint_names), mode)
+    if check_reach:
+        ctrl.check_reachable()
+    setup = RunSetup(path, sc.name, scenario_hash(path, overrides), mode, seed, plant_dt, ctrl.dt, drift, plant_label, mocap, tuple(sorted(overrides.items())))
+    return World(model, sc, setup)
+
+
+class CopFilter:
+    """Moving average of the raw centre of pressure over the last ticks;
+    cleared when the robot leaves the ground."""
+
+    def __init__(self, ticks: int = ZMP_FILTER_TICKS):
+        self._recent: deque = deque(maxlen=ticks)
+
+    def update(self, cop) -> tuple[float, float] | None:
+        if cop is None:
+            self._recent.clear()
+            return None
+        self._recent.append(cop)
+        n = len(self._recent)
+        return (sum(c[0] for c in self._recent) / n, sum(c[1] for c in self._recent) / n)
+
+
+class LandingDetector:
+    """Touchdowns in the plant, from each foot's true normal force with
+    hysteresis: a foot that has carried less than `off` newtons for `air`
+    ticks in a row is in the air (a bounce at landing is shorter), and it
+    lands when it carries more than `on`. Each touchdown is paired with the
+    footstep that foot was last swinging to in the controller's plan, and
+    its footprint read `settle` ticks later; a foot that lifts and lands
+    again on the same footstep is counted apart, as a re-landing."""
+
+    def __init__(self, footsteps: np.ndarray, on: float = 100.0, off: float = 20.0, air: int = 20, settle: int = LANDING_SETTLE_TICKS):
+        self.footsteps = footsteps
+        self.on, self.off, self.air, self.settle = on, off, air, settle
+        self.airborne = [False, False]
+        self.unloaded = [0, 0]  # consecutive ticks under `off`
+        self.target = [None, None]  # footstep each side is swinging to
+        self.landed = [None, None]  # footstep each side last landed on
+        self.pending: list = []  # (tick to read, step, side)
+        self.landings: list = []
+        self.relandings = 0
+
+    def update(self, k: int, phase: int, step: int, foot_forces: np.ndarray, probe: Probe) -> None:
+        if phase == 2:
+            self.target[int(self.footsteps[step, 0])] = step
+        for side in (0, 1):
+            fz = foot_forces[side, 2]
+            self.unloaded[side] = self.unloaded[side] + 1 if fz < self.off else 0
+            if not self.airborne[side] and self.unloaded[side] >= self.air:
+                self.airborne[side] = True
+            elif self.airborne[side] and fz > self.on:
+                self.airborne[side] = False
+                if self.target[side] is None:
+                    continue
+                if self.target[side] == self.landed[side]:
+                    self.relandings += 1
+                    continue
+                self.landed[side] = self.target[side]
+                self.pending.append((k + self.settle, self.target[side], side))
+        if self.pending and self.pending[0][0] <= k:
+            self.read(probe, until=k)
+
+    def read(self, probe: Probe, until: int | None = None) -> None:
+        soles = probe.soles()
+        while self.pending and (until is None or self.pending[0][0] <= until):
+            _, i, side = self.pending.pop(0)
+            self.landings.append((i, side, self.footsteps[i, 1:].copy(), soles[side].copy()))
+
+
+class Recorder:
+    """Preallocated per-tick arrays of what the run measured."""
+
+    def __init__(self, n: int, n_joints: int, keep_commands: bool):
+        self.waist = np.full((n, 3), np.nan)
+        self.ref_zmp = np.empty((n, 2))
+        self.ref_com = np.empty((n, 3))
+        self.cop = np.full((n, 2), np.nan)
+        self.margin = np.full(n, np.nan)
+        self.hulls: list = [None] * n
+        self.support = np.empty(n, dtype=int)
+        self.status: list = []
+        self.active = np.zeros(n, dtype=int)
+        self.foot_dz = np.zeros(n)
+        self.naive = np.zeros((n, 3))
+        self.tick_us = np.empty(n)
+        self.step_us = np.empty(n)
+        self.commands = np.zeros((n, 2, n_joints)) if keep_commands else None
+        self.contacts: list = []
+        self._touching: frozenset = frozenset()
+        self.swings = 0
+        self._prev = (0, 0)
+
+    def record(self, k: int, t: float, out, s: Sample, cop) -> None:
+        self.waist[k] = s.waist
+        self.ref_zmp[k] = out.zmp
+        self.ref_com[k] = out.com
+        self.support[k] = out.support
+        self.status.append(out.status)
+        self.active[k] = out.active_limits
+        self.foot_dz[k] = out.foot_dz
+        self.naive[k] = out.naive_offset
+        if self.commands is not None:
+            self.commands[k] = out.targets, out.velocities
+        if cop is not None:
+            self.cop[k] = cop
+            self.hulls[k] = s.hull
+            self.margin[k] = polygon_margin(cop, s.hull)
+        for name in s.obstacle_contacts - self._touching:
+            self.contacts.append((t, name))
+        self._touching = s.obstacle_contacts
+        prev_phase, prev_step = self._prev
+        if prev_phase == 2 and (out.phase != 2 or out.step != prev_step):
+            self.swings += 1
+        self._prev = (out.phase, out.step)
+
+
+def simulate(world: World, options: SimOptions = SimOptions()) -> RunRecord:
+    """Runs one walk to the plan's end or a fall."""
+    model, sc, setup = world.model, world.scenario, world.setup
+    posture = model.load_posture(str(HRP2_HALF_SITTING))
+    rp = build_robot_plant(model, HRP2_URDF, PlantOptions(time_step=setup.plant_dt), setup.drift, sc.obstacles)
+    ctrl = Controller(model, sc, posture, rp.actuated_joints, setup.mode)
+    dt = ctrl.dt
+    mocap = MotionCapture(setup.mocap, setup.seed, dt)
+    uses_mocap = setup.mode != "open-loop"
+    original = ctrl.plan().arrays()
+    footsteps = ctrl.plan().footsteps
+    n = ctrl.n_ticks if options.until_s is None else min(ctrl.n_ticks, int(round(options.until_s / dt)))
+
+    q0 = ctrl.configuration()
+    if options.initial_offset is not None:
+        q0 = _displace(q0, options.initial_offset)
+    set_configuration(rp.plant, rp.plant_context, q0, model.joint_names)
+    rp.command(ctrl.joint_targets(), np.zeros(len(rp.actuated_joints)))
+    probe = Probe(rp)
+    ankle = AnkleForceSensors(setup.seed)
+    bodies = [rp.plant.get_body(i) for i in rp.plant.GetBodyIndices(rp.robot)]
+    rec = Recorder(n, len(rp.actuated_joints), options.keep_commands)
+    cops = CopFilter()
+    landings = LandingDetector(footsteps)
+    body_poses = []
+    fell, fall_time, last = False, None, n
+    bar = _progress(n, setup, options.progress)
+    truth = probe.read()
+    wall0 = time.perf_counter()
+    for k in range(n):
+        t = k * dt
+        # sense: the sensor models are the controller's only view of the plant
+        forces = ankle.read(truth.foot_forces) if options.force_sensing else None
+        estimate = mocap.observe(t, truth.waist) if uses_mocap else None
+        # tick
+        t0 = time.perf_counter_ns()
+        out = ctrl.tick(forces, estimate)
+        rec.tick_us[k] = (time.perf_counter_ns() - t0) / 1e3
+        # actuate, step
+        rp.command(out.targets, out.velocities)
+        t1 = time.perf_counter_ns()
+        rp.simulator.AdvanceTo((k + 1) * dt)
+        rec.step_us[k] = (time.perf_counter_ns() - t1) / 1e3
+        # record: the plant's true state, for scoring only
+        truth = probe.read()
+        rec.record(k, t, out, truth, cops.update(truth.cop))
+        landings.update(k, out.phase, out.step, truth.foot_forces, probe)
+        if options.record_bodies and k % RECORD_EVERY == 0:
+            body_poses.append(((k + 1) * dt, np.array([rp.plant.EvalBodyPoseInWorld(rp.plant_context, b).GetAsMatrix4() for b in bodies])))
+        if bar is not None:
+            bar.update(1)
+        if fallen(truth):
+            fell, fall_time, last = True, (k + 1) * dt, k + 1
+            break
+    wall = time.perf_counter() - wall0
+    if bar is not None:
+        bar.close()
+    if not fell:
+        landings.read(probe)
+    cut = slice(0, last)
+    return RunRecord(
+        setup=setup,
+        t=original["t"][cut] + dt,
+        planned_waist=original["waist"][cut],
+        waist=rec.waist[cut],
+        ref_zmp=rec.ref_zmp[cut],
+        ref_com=rec.ref_com[cut],
+        cop=rec.cop[cut],
+        margin=rec.margin[cut],
+        hulls=rec.hulls[:last],
+        support=rec.support[cut],
+        ik_status=rec.status,
+        ik_active_limits=rec.active[cut],
+        foot_dz=rec.foot_dz[cut],
+        tick_us=rec.tick_us[cut],
+        step_us=rec.step_us[cut],
+        landings=landings.landings,
+        relandings=landings.relandings,
+        swings_completed=rec.swings,
+        obstacle_contacts=rec.contacts,
+        fell=fell,
+        fall_time=fall_time,
+        wall_time_s=wall,
+        footsteps=footsteps,
+        obstacles=sc.obstacles,
+        body_names=[b.name() for b in bodies],
+        sole_shape=model.sole_shape,
+        body_poses=body_poses,
+        commands=rec.commands[cut] if rec.commands is not None else None,
+        initial_q=np.asarray(q0),
+        actuated_joints=list(rp.actuated_joints),
+        corrections=[d.as_dict() for d in ctrl.decisions()],
+        naive_offset=rec.naive[cut],
+    )
+
+
+def _displace(q, offset):
+    """q with its base moved by the SE(2) offset (x, y, yaw) about the world origin."""
+    x, y, yaw = offset
+    c, s = math.cos(yaw), math.sin(yaw)
+    out = np.array(q, dtype=float)
+    px, py = out[0], out[1]
+    out[0], out[1] = c * px - s * py + x, s * px + c * py + y
+    w, qx, qy, qz = out[3:7]
+    hw, hz = math.cos(yaw / 2), math.sin(yaw / 2)
+    # (hw + hz k) ⊗ (w + qx i + qy j + qz k)
+    out[3:7] = [hw * w - hz * qz, hw * qx - hz * qy, hw * qy + hz * qx, hw * qz + hz * w]
+    return out
+
+
+def _progress(n, setup, enabled):
+    if not enabled:
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=n, desc=f"{setup.scenario_name} {setup.mode}", unit="tick", mininterval=0.5)

@@ -1,0 +1,107 @@
+//! Validation of a proposed correction (paper §IV-D): is the new step
+//! feasible? `paper` is the paper's heuristic; `full` replans and checks
+//! reach, sole clearance, obstacles and the ZMP the reshaped CoM induces.
+
+use super::{CorrectionSettings, Verdict};
+use crate::footstep::{Side, StepError};
+use crate::obstacle::{check_clearance, Obstacle};
+use crate::plan::{PhaseKind, PlanError, WalkingPlan};
+use crate::se2::Se2;
+use crate::support::{convex_hull, signed_distance};
+use nalgebra::Vector2;
+use serde::Deserialize;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Validator {
+    /// The paper's heuristic: a corrected foot may only move outward.
+    Paper,
+    /// Reach and sole clearance of every corrected step, and the ZMP the
+    /// correction induces kept inside the support polygon with a margin.
+    Full,
+}
+
+impl Validator {
+    pub fn name(self) -> &'static str {
+        match self {
+            Validator::Paper => "paper",
+            Validator::Full => "full",
+        }
+    }
+}
+
+/// The CoM transition runs from now to the end of the step after next:
+/// "applied during the next two steps" (paper §IV-C).
+pub fn transition_window(plan: &WalkingPlan, t: f64, step: usize) -> (f64, f64) {
+    let end_of = |s: usize| plan.phases.iter().find(|ph| ph.kind == PhaseKind::SingleSupport && ph.step == s).map(|ph| ph.t1);
+    let t2 = end_of(step + 1).or_else(|| end_of(step)).unwrap_or(plan.duration);
+    (t, t2.max(t + plan.gait.step_duration))
+}
+
+/// The corrected plan, or the verdict that refuses it.
+pub fn validate(s: &CorrectionSettings, obstacles: &[Obstacle], t: f64, plan: &WalkingPlan, step: usize, poses: &[Se2]) -> Result<WalkingPlan, Verdict> {
+    if s.validator == Validator::Paper {
+        // The next flying foot may only move away from the other foot.
+        let f = &plan.footsteps[step];
+        let rel = f.pose.relative(&poses[0]);
+        let ok = match f.side {
+            Side::Left => rel.y >= 0.0,
+            Side::Right => rel.y <= 0.0,
+        };
+        if !ok {
+            return Err(Verdict::Rejected { check: "paper-inward", detail: format!("the {} foot would move {:.4} m inward", f.side.name(), rel.y.abs()) });
+        }
+    }
+    let (t1, t2) = transition_window(plan, t, step);
+    let new_plan = plan.with_footsteps_from(step, poses, t1, t2).map_err(|e| match e {
+        PlanError::Step(s) => Verdict::Rejected { check: step_check(&s), detail: s.to_string() },
+        other => Verdict::Rejected { check: "plan", detail: other.to_string() },
+    })?;
+    if s.validator == Validator::Full {
+        check_clearance(&new_plan, obstacles, step).map_err(|e| Verdict::Rejected { check: "obstacle", detail: e.to_string() })?;
+        let (worst, at) = induced_zmp_margin(&new_plan, t1, t2);
+        if worst < s.zmp_margin {
+            return Err(Verdict::Rejected {
+                check: "zmp",
+                detail: format!("induced ZMP {:.4} m from the support polygon's edge at t = {at:.3} s (need {:.3})", worst, s.zmp_margin),
+            });
+        }
+    }
+    Ok(new_plan)
+}
+
+fn step_check(e: &StepError) -> &'static str {
+    match e {
+        StepError::OutOfReach { .. } | StepError::TooClose { .. } | StepError::Crossed { .. } => "reach",
+        StepError::Overlap { .. } => "sole-clearance",
+        _ => "footstep",
+    }
+}
+
+/// The worst margin, over [t1, t2], of the ZMP the corrected CoM implies,
+/// c − (z_c/g)·c̈ = z_ref + δz with δz = Δ − (z_c/g)·Δ̈ (Eq. 4), to the
+/// support polygon of the corrected plan. Returns (margin, time).
+pub fn induced_zmp_margin(plan: &WalkingPlan, t1: f64, t2: f64) -> (f64, f64) {
+    let k = 1.0 / (plan.gait.omega() * plan.gait.omega());
+    let dt = plan.gait.dt;
+    let (mut worst, mut at) = (f64::INFINITY, t1);
+    let mut t = t1;
+    while t <= t2 + 1e-9 {
+        let (c, _, cdd) = plan.com.eval(t);
+        let zmp = c - cdd * k;
+        let r = plan.sample(t);
+        let mut corners: Vec<Vector2<f64>> = Vec::with_capacity(8);
+        for side in [Side::Right, Side::Left] {
+            if r.support.is_none() || r.support == Some(side) {
+                corners.extend(plan.sole.corners(side, &Se2::from_se3(&r.feet[side.index()].pose)));
+            }
+        }
+        let m = signed_distance(&zmp, &convex_hull(&corners));
+        if m < worst {
+            worst = m;
+            at = t;
+        }
+        t += dt;
+    }
+    (worst, at)
+}

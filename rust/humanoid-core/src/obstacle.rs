@@ -1,0 +1,88 @@
+//! Obstacles on the ground and the feet's clearance from them: a planned
+//! sole must not land on one, and a swinging sole must pass above it.
+
+use crate::footstep::polygon_gap;
+use crate::plan::{PhaseKind, WalkingPlan};
+use crate::se2::Se2;
+use nalgebra::{Vector2, Vector3};
+use serde::Deserialize;
+use thiserror::Error;
+
+/// A box on the ground: `size` = (x, y, z) extent in its own frame.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Obstacle {
+    pub name: String,
+    pub center: [f64; 2],
+    pub size: [f64; 3],
+    #[serde(default)]
+    pub yaw: f64,
+    /// The path generator plans a step over it (low obstacles only).
+    #[serde(default)]
+    pub step_over: bool,
+}
+
+impl Obstacle {
+    /// The box's outline on the ground, counter-clockwise.
+    pub fn footprint(&self) -> [Vector2<f64>; 4] {
+        let frame = Se2::new(self.center[0], self.center[1], self.yaw);
+        let (hx, hy) = (self.size[0] / 2.0, self.size[1] / 2.0);
+        [(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)].map(|(x, y)| frame.transform_point(Vector2::new(x, y)))
+    }
+
+    pub fn height(&self) -> f64 {
+        self.size[2]
+    }
+}
+
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum ClearanceError {
+    #[error("footstep {step} ({side} foot at x = {x:.3}, y = {y:.3}) lands on obstacle '{obstacle}'")]
+    LandsOn { step: usize, side: &'static str, x: f64, y: f64, obstacle: String },
+    #[error("the swing to footstep {step} passes through obstacle '{obstacle}': the sole is {z:.3} m above the ground over it at t = {t:.2} s, and it is {height:.3} m tall (a step over needs `step_over = true` and a swing higher than the obstacle)")]
+    SwingHits { step: usize, obstacle: String, z: f64, height: f64, t: f64 },
+}
+
+/// Samples per swing for the clearance check: 2 mm of travel at 0.2 m steps.
+const SWING_SAMPLES: usize = 100;
+
+/// Checks every footstep from `from` on, and every swing landing there,
+/// against the obstacles.
+pub fn check_clearance(plan: &WalkingPlan, obstacles: &[Obstacle], from: usize) -> Result<(), ClearanceError> {
+    if obstacles.is_empty() {
+        return Ok(());
+    }
+    let prints: Vec<[Vector2<f64>; 4]> = obstacles.iter().map(Obstacle::footprint).collect();
+    for (i, f) in plan.footsteps.iter().enumerate().skip(from) {
+        let sole = plan.sole.corners(f.side, &f.pose);
+        for (o, print) in obstacles.iter().zip(&prints) {
+            if polygon_gap(&sole, print) < 0.0 {
+                return Err(ClearanceError::LandsOn { step: i, side: f.side.name(), x: f.pose.x, y: f.pose.y, obstacle: o.name.clone() });
+            }
+        }
+    }
+    for phase in plan.phases.iter().filter(|p| p.kind == PhaseKind::SingleSupport && p.step >= from) {
+        let swing = plan.swing_of(phase);
+        let side = plan.footsteps[phase.step].side;
+        for k in 0..=SWING_SAMPLES {
+            let t = phase.t0 + (phase.t1 - phase.t0) * k as f64 / SWING_SAMPLES as f64;
+            let pose = swing.eval(t).pose;
+            let flat = Se2::from_se3(&pose);
+            let corners = plan.sole.corners(side, &flat);
+            // The lowest corner of the (possibly tilted) sole.
+            let z = corners
+                .iter()
+                .map(|c| {
+                    let local = flat.inverse().transform_point(*c);
+                    pose.transform_point(&Vector3::new(local.x, local.y, 0.0)).z
+                })
+                .fold(f64::INFINITY, f64::min);
+            for (o, print) in obstacles.iter().zip(&prints) {
+                if z < o.height() && polygon_gap(&corners, print) < 0.0 {
+                    return Err(ClearanceError::SwingHits { step: phase.step, obstacle: o.name.clone(), z, height: o.height(), t });
+                }
+            }
+        }
+    }
+    Ok(())
+}

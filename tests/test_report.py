@@ -1,0 +1,59 @@
+"""The README's tables and the committed study come from this tree: the
+README shows exactly what `harness report` wrote into reports/, and the
+headline runs, rerun here, give the committed figures.
+
+Tolerance: a seeded run is deterministic on one machine; 1 mm on errors and
+margins leaves room for another CPU's floating point, and none for a
+changed result (a change in the controller or the plant moves these by
+centimetres, or at least by several millimetres)."""
+
+from __future__ import annotations
+
+import pytest
+
+from harness import regenerate
+from harness._core import MODES
+from harness.report import metrics
+from harness.sim import cosim
+
+TOL_M = 1e-3
+
+
+def test_readme_tables_are_the_committed_reports():
+    text = regenerate.README.read_text()
+    rows, comp = regenerate.load_committed()
+    assert regenerate.block(text, "open-loop") == regenerate.open_loop_markdown(rows)
+    assert regenerate.block(text, "compare") == regenerate.compare_markdown(comp["summary"])
+    assert regenerate.block(text, "sweep") == (regenerate.REPORTS / "paper-sweep" / "summary.md").read_text()
+    assert comp["seeds"] == regenerate.COMPARE_SEEDS
+    for name in ("bench-ik", "bench-sim", "bench-sweep"):
+        assert "median" in regenerate.block(text, name) or "runs/min" in regenerate.block(text, name), name
+
+
+def _close(got, want, what):
+    if want is None:
+        assert got is None, what
+    else:
+        assert got == pytest.approx(want, abs=TOL_M), what
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_the_compare_headline_runs_are_reproduced(mode):
+    _, comp = regenerate.load_committed()
+    want = next(r["metrics"] for r in comp["runs"] if r["mode"] == mode and r["seed"] == 0)
+    got = metrics.compute(cosim.simulate(cosim.prepare("paper", mode, "scenario", 0), cosim.SimOptions(record_bodies=False)))
+    assert got["fell"] == want["fell"]
+    _close(got["final_error"]["xy_m"], want["final_error"]["xy_m"], "final error")
+    _close(got["max_error_xy_m"], want["max_error_xy_m"], "max error")
+    _close(got["zmp"]["p01_margin_m"], want["zmp"]["p01_margin_m"], "ZMP p01")
+    assert got["corrections"]["applied"] == want["corrections"]["applied"]
+    assert got["obstacle_contacts"] == want["obstacle_contacts"]
+
+
+def test_the_open_loop_drift_row_is_reproduced():
+    rows, _ = regenerate.load_committed()
+    want = next(r for r in rows if r["scenario"] == "paper" and r["plant"] == "scenario")
+    got = regenerate.open_loop_row(metrics.compute(cosim.simulate(cosim.prepare("paper", "open-loop", "scenario", 0), cosim.SimOptions(record_bodies=False))))
+    assert got["fell"] == want["fell"] and got["landings"] == want["landings"]
+    for k in ("final_xy_m", "footstep_error_max_m", "zmp_p01_margin_m", "zmp_min_margin_m"):
+        _close(got[k], want[k], k)
