@@ -112,21 +112,21 @@ def make_tasks(scenario: str, modes: list[str], seeds: list[int], vary: list[tup
         raise ValueError("--modes names a mode twice")
     keys = [k for k, _ in vary]
     first = cosim.prepare(scenario, modes[0], plant, seeds[0], plant_dt)  # the walk itself, once
-    digest = cosim.scenario_hash(first.setup.scenario_path, {})
-    tasks, checked = [], set()
+    path, digest = str(first.setup.scenario_path), cosim.scenario_hash(first.setup.scenario_path, {})
+    # Every value is checked, whichever mode reads it: the scenario checks
+    # all its tables in any mode, so a bad value never hides behind one.
+    for combo in itertools.product(*[v for _, v in vary]):
+        overrides = dict(zip(keys, combo))
+        try:
+            cosim.prepare(path, modes[0], plant, seeds[0], plant_dt, None, overrides, check_reach=False)
+        except (ValueError, FileNotFoundError) as e:
+            where = ", ".join(f"{k}={v}" for k, v in overrides.items()) or "no --vary"
+            raise ValueError(f"{e} (with {where})") from None
+    tasks = []
     for m in modes:
         axes = [values if reads(m, k) else [NOT_READ] for k, values in vary]
-        for combo in itertools.product(*axes) if axes else [()]:
-            params = tuple(zip(keys, combo))
-            task0 = Task(str(first.setup.scenario_path), m, seeds[0], params, plant, plant_dt, digest)
-            if (m, params) not in checked:
-                checked.add((m, params))
-                try:
-                    cosim.prepare(task0.scenario, m, plant, seeds[0], plant_dt, None, task0.overrides, check_reach=False)
-                except (ValueError, FileNotFoundError) as e:
-                    where = ", ".join(f"{k}={v}" for k, v in task0.overrides.items()) or "no --vary"
-                    raise ValueError(f"{e} (with {where})") from None
-            tasks += [Task(task0.scenario, m, s, params, plant, plant_dt, digest) for s in seeds]
+        for combo in itertools.product(*axes):
+            tasks += [Task(path, m, s, tuple(zip(keys, combo)), plant, plant_dt, digest) for s in seeds]
     return tasks
 
 

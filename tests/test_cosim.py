@@ -289,7 +289,8 @@ def test_malformed_scenario_exits_2(tmp_path, capsys):
     p = tmp_path / "broken.toml"
     p.write_text('name = "x"\n[gait\n')
     assert cli_main(["run", "--scenario", str(p), "--out", str(tmp_path / "o"), "--quiet"]) == 2
-    assert "broken.toml" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "broken.toml" in err and "line 2" in err and err.count("\n") == 1, err
 
 
 def test_model_check_fails_on_a_mismatch(monkeypatch, capsys):

@@ -216,6 +216,7 @@ def test_resume_after_a_kill_gives_every_row_once(tmp_path):
     "extra, expected",
     [
         (["--vary", "mocap.sigma=0.01"], "mocap.sigma"),
+        (["--modes", "open-loop", "--vary", "mocap.sigmaa=0.01"], "mocap.sigmaa"),
         (["--vary", "plant.friction=0.5,-1"], "plant.friction"),
         (["--vary", "controller.correction.max_yaw=fast"], "max_yaw = \"fast\""),
         (["--vary", "controller.max_yaw=0.1"], "unknown field `max_yaw`"),

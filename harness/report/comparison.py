@@ -96,13 +96,13 @@ def plots(records: dict, out: Path) -> None:
     for ob in any_rec.obstacles:
         ax.add_patch(Polygon(obstacle_outline(ob), closed=True, color="tab:brown", alpha=0.5))
     for side, x, y, yaw in any_rec.footsteps:
-        ax.add_patch(Polygon(sole_outline(any_rec.sole_shape, int(side), x, y, yaw), closed=True, fill=False, ec="tab:blue", lw=1.2))
+        ax.add_patch(Polygon(sole_outline(any_rec.sole_outline, int(side), x, y, yaw), closed=True, fill=False, ec="tab:blue", lw=1.2))
     ax.plot([], [], color="tab:blue", label="planned footsteps")
     for (mode, seed), rec in records.items():
         if seed != first:
             continue
         for _, side, _, (x, y, yaw) in rec.landings:
-            ax.add_patch(Polygon(sole_outline(rec.sole_shape, side, x, y, yaw), closed=True, fill=False, ec=colors[mode], lw=0.7))
+            ax.add_patch(Polygon(sole_outline(rec.sole_outline, side, x, y, yaw), closed=True, fill=False, ec=colors[mode], lw=0.7))
         ax.plot(rec.waist[:, 0], rec.waist[:, 1], color=colors[mode], lw=0.8, label=f"{mode} (seed {seed})")
     ax.set_aspect("equal")
     ax.autoscale_view()

@@ -17,7 +17,7 @@ from harness.sim.cosim import RunRecord  # noqa: E402
 
 def sole_outline(shape, side: int, x: float, y: float, yaw: float) -> np.ndarray:
     """The sole rectangle `shape` = (front, rear, inner, outer), the
-    model's (`RunRecord.sole_shape`), of a `side` foot at (x, y, yaw)."""
+    model's (`RunRecord.sole_outline`), of a `side` foot at (x, y, yaw)."""
     front, rear, inner, outer = shape
     sign = 1.0 if side == 1 else -1.0  # left feet have their outer edge at +y
     corners = np.array([[front, sign * outer], [-rear, sign * outer], [-rear, -sign * inner], [front, -sign * inner]])
@@ -58,9 +58,9 @@ def path_plot(record: RunRecord, path) -> None:
     for ob in record.obstacles:
         ax.add_patch(Polygon(obstacle_outline(ob), closed=True, color="tab:brown", alpha=0.5))
     for side, x, y, yaw in record.footsteps:
-        ax.add_patch(Polygon(sole_outline(record.sole_shape, int(side), x, y, yaw), closed=True, fill=False, ec="tab:blue", lw=0.8))
+        ax.add_patch(Polygon(sole_outline(record.sole_outline, int(side), x, y, yaw), closed=True, fill=False, ec="tab:blue", lw=0.8))
     for _, side, _, (x, y, yaw) in record.landings:
-        ax.add_patch(Polygon(sole_outline(record.sole_shape, side, x, y, yaw), closed=True, fill=False, ec="tab:red", lw=0.8))
+        ax.add_patch(Polygon(sole_outline(record.sole_outline, side, x, y, yaw), closed=True, fill=False, ec="tab:red", lw=0.8))
     ax.plot(record.planned_waist[:, 0], record.planned_waist[:, 1], "b--", lw=1, label="planned waist")
     ax.plot(record.waist[:, 0], record.waist[:, 1], "r", lw=1, label="actual waist")
     ax.plot([], [], color="tab:blue", label="planned footsteps")

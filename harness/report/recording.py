@@ -30,7 +30,7 @@ def write(record: RunRecord, path) -> None:
         rec.log(f"robot/{name}/box", rr.Boxes3D(centers=[pose[:3, 3]], half_sizes=[np.asarray(size) / 2], colors=[(180, 180, 200)]), static=True)
     rec.log(
         "plan/footsteps",
-        rr.LineStrips3D([_outline3(sole_outline(record.sole_shape, int(sd), x, y, yaw)) for sd, x, y, yaw in record.footsteps], colors=[(40, 90, 220)]),
+        rr.LineStrips3D([_outline3(sole_outline(record.sole_outline, int(sd), x, y, yaw)) for sd, x, y, yaw in record.footsteps], colors=[(40, 90, 220)]),
         static=True,
     )
     rec.log("plan/waist_path", rr.LineStrips3D([np.column_stack([record.planned_waist[:, :2], np.zeros(len(record.t))])], colors=[(40, 90, 220)]), static=True)
@@ -65,7 +65,7 @@ def write(record: RunRecord, path) -> None:
             rec.log("series/zmp_margin_m", rr.Scalars(float(record.margin[k])))
     rec.log(
         "actual/footprints",
-        rr.LineStrips3D([_outline3(sole_outline(record.sole_shape, sd, x, y, yaw), 0.002) for _, sd, _, (x, y, yaw) in record.landings], colors=[(220, 30, 30)]),
+        rr.LineStrips3D([_outline3(sole_outline(record.sole_outline, sd, x, y, yaw), 0.002) for _, sd, _, (x, y, yaw) in record.landings], colors=[(220, 30, 30)]),
         static=True,
     )
     rec.save(str(path))

@@ -104,7 +104,7 @@ class RunRecord:
     footsteps: np.ndarray  # original plan (n, 4)
     obstacles: list
     body_names: list
-    sole_shape: tuple
+    sole_outline: tuple  # the model's sole, (front, rear, inner, outer), for the plots
     body_poses: list = field(default_factory=list)  # (t, (nb, 4, 4)) every RECORD_EVERY ticks
     commands: np.ndarray | None = None  # (n, 2, n_joints) targets and velocities, when kept
     actuated_joints: list = field(default_factory=list)  # the commands' joint order
@@ -373,7 +373,7 @@ def simulate(world: World, options: SimOptions = SimOptions()) -> RunRecord:
         footsteps=footsteps,
         obstacles=sc.obstacles,
         body_names=[b.name() for b in bodies],
-        sole_shape=model.sole_shape,
+        sole_outline=model.sole_outline,
         body_poses=body_poses,
         commands=rec.commands[cut] if rec.commands is not None else None,
         initial_q=np.asarray(q0),

@@ -86,13 +86,13 @@ def build():
         fixed.append((f"{side}LEG_SOLE_JOINT", parent, sole, (0.0, 0.0, -SOLE_DEPTH)))
         ankle = links[-1]
         cy = -sy * SOLE_CY_OUT
-        # Contact spheres centred on the sole's corners: their hull is the
-        # support polygon the plant measures, and the Rust model reads the
-        # sole rectangle from them, so planner, validator and plant agree.
+        # Contact spheres just inside the sole's corners: the hull of their
+        # centres is the support polygon the plant measures, and the Rust
+        # model reads it (and the sole's outline, one radius out) from them.
         for cx_s in (-1, 1):
             for cy_s in (-1, 1):
-                x = SOLE_CX + cx_s * SOLE_LEN / 2
-                y = cy + cy_s * SOLE_WID / 2
+                x = SOLE_CX + cx_s * (SOLE_LEN / 2 - CONTACT_RADIUS)
+                y = cy + cy_s * (SOLE_WID / 2 - CONTACT_RADIUS)
                 ankle.collisions.append(((x, y, -SOLE_DEPTH + CONTACT_RADIUS), CONTACT_RADIUS))
 
     # Chest and head ([S10] figures including published efforts).

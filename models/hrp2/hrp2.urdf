@@ -57,7 +57,7 @@
     </inertial>
     <visual><origin xyz="0.015 -0.01 -0.095" rpy="0 0 0"/><geometry><box size="0.24 0.138 0.02"/></geometry></visual>
     <collision name="RLEG_LINK5_sole_contact_0">
-      <origin xyz="-0.105 -0.079 -0.1" rpy="0 0 0"/>
+      <origin xyz="-0.1 -0.074 -0.1" rpy="0 0 0"/>
       <geometry><sphere radius="0.005"/></geometry>
       <drake:proximity_properties>
         <drake:point_contact_stiffness value="1e6"/>
@@ -67,7 +67,7 @@
       </drake:proximity_properties>
     </collision>
     <collision name="RLEG_LINK5_sole_contact_1">
-      <origin xyz="-0.105 0.059 -0.1" rpy="0 0 0"/>
+      <origin xyz="-0.1 0.054 -0.1" rpy="0 0 0"/>
       <geometry><sphere radius="0.005"/></geometry>
       <drake:proximity_properties>
         <drake:point_contact_stiffness value="1e6"/>
@@ -77,7 +77,7 @@
       </drake:proximity_properties>
     </collision>
     <collision name="RLEG_LINK5_sole_contact_2">
-      <origin xyz="0.135 -0.079 -0.1" rpy="0 0 0"/>
+      <origin xyz="0.13 -0.074 -0.1" rpy="0 0 0"/>
       <geometry><sphere radius="0.005"/></geometry>
       <drake:proximity_properties>
         <drake:point_contact_stiffness value="1e6"/>
@@ -87,7 +87,7 @@
       </drake:proximity_properties>
     </collision>
     <collision name="RLEG_LINK5_sole_contact_3">
-      <origin xyz="0.135 0.059 -0.1" rpy="0 0 0"/>
+      <origin xyz="0.13 0.054 -0.1" rpy="0 0 0"/>
       <geometry><sphere radius="0.005"/></geometry>
       <drake:proximity_properties>
         <drake:point_contact_stiffness value="1e6"/>
@@ -145,7 +145,7 @@
     </inertial>
     <visual><origin xyz="0.015 0.01 -0.095" rpy="0 0 0"/><geometry><box size="0.24 0.138 0.02"/></geometry></visual>
     <collision name="LLEG_LINK5_sole_contact_0">
-      <origin xyz="-0.105 -0.059 -0.1" rpy="0 0 0"/>
+      <origin xyz="-0.1 -0.054 -0.1" rpy="0 0 0"/>
       <geometry><sphere radius="0.005"/></geometry>
       <drake:proximity_properties>
         <drake:point_contact_stiffness value="1e6"/>
@@ -155,7 +155,7 @@
       </drake:proximity_properties>
     </collision>
     <collision name="LLEG_LINK5_sole_contact_1">
-      <origin xyz="-0.105 0.079 -0.1" rpy="0 0 0"/>
+      <origin xyz="-0.1 0.074 -0.1" rpy="0 0 0"/>
       <geometry><sphere radius="0.005"/></geometry>
       <drake:proximity_properties>
         <drake:point_contact_stiffness value="1e6"/>
@@ -165,7 +165,7 @@
       </drake:proximity_properties>
     </collision>
     <collision name="LLEG_LINK5_sole_contact_2">
-      <origin xyz="0.135 -0.059 -0.1" rpy="0 0 0"/>
+      <origin xyz="0.13 -0.054 -0.1" rpy="0 0 0"/>
       <geometry><sphere radius="0.005"/></geometry>
       <drake:proximity_properties>
         <drake:point_contact_stiffness value="1e6"/>
@@ -175,7 +175,7 @@
       </drake:proximity_properties>
     </collision>
     <collision name="LLEG_LINK5_sole_contact_3">
-      <origin xyz="0.135 0.079 -0.1" rpy="0 0 0"/>
+      <origin xyz="0.13 0.074 -0.1" rpy="0 0 0"/>
       <geometry><sphere radius="0.005"/></geometry>
       <drake:proximity_properties>
         <drake:point_contact_stiffness value="1e6"/>

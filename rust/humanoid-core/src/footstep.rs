@@ -51,21 +51,25 @@ pub struct Footstep {
     pub swing_height: Option<f64>,
 }
 
-/// The sole's rectangle in its own frame: x ∈ [−rear, front], lateral
-/// ∈ [−inner, outer] measured away from the robot's centre line.
+/// The sole's support rectangle in its own frame, the hull of its contact
+/// points: x ∈ [−rear, front], lateral ∈ [−inner, outer] measured away from
+/// the robot's centre line. The sole itself reaches `radius` further (the
+/// contact spheres' radius): [`SoleShape::outline`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SoleShape {
     pub front: f64,
     pub rear: f64,
     pub inner: f64,
     pub outer: f64,
+    pub radius: f64,
 }
 
 impl SoleShape {
     /// The sole of the model, read from the contact spheres of the link that
-    /// carries `sole_frame` (the URDF puts one on each corner of the sole):
-    /// the rectangle of their centres, in the sole frame. One source for the
-    /// planner, the validators, the plots and the plant's support polygon.
+    /// carries `sole_frame` (the URDF puts one in each corner of the sole):
+    /// the rectangle of their centres, in the sole frame, and their radius.
+    /// One source for the planner, the validators, the plots and the
+    /// plant's support polygon.
     pub fn from_model(model: &RobotModel, sole_frame: &str, side: Side) -> Result<SoleShape, ModelError> {
         let sole = model.body(sole_frame)?;
         let bad = |reason: String| ModelError::MalformedUrdf { path: model.source.clone(), reason };
@@ -76,12 +80,13 @@ impl SoleShape {
             return Err(bad(format!("link '{}' carries {} contact spheres; a sole needs at least 3", model.bodies[link].name, pts.len())));
         }
         let (lo, hi) = pts.iter().fold((Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY)), |(lo, hi), p| (lo.inf(p), hi.sup(p)));
+        let radius = model.bodies[link].spheres.iter().map(|s| s.radius).fold(0.0, f64::max);
         // Lateral extents measured away from the robot's centre line.
         let (inner, outer) = match side {
             Side::Left => (-lo.y, hi.y),
             Side::Right => (hi.y, -lo.y),
         };
-        let shape = SoleShape { front: hi.x, rear: -lo.x, inner, outer };
+        let shape = SoleShape { front: hi.x, rear: -lo.x, inner, outer, radius };
         if [shape.front, shape.rear, shape.inner, shape.outer].iter().any(|&x| x <= 0.0) {
             return Err(bad(format!("the contact spheres of '{}' do not surround the sole frame: {shape:?}", model.bodies[link].name)));
         }
@@ -97,6 +102,13 @@ impl SoleShape {
             return Err(ModelError::MalformedUrdf { path: model.source.clone(), reason: format!("the soles do not mirror each other: right {r:?}, left {l:?}") });
         }
         Ok(r)
+    }
+
+    /// The sole's physical extent: the support rectangle grown by the
+    /// contact radius. Clearances (between the feet, to obstacles) use it.
+    pub fn outline(&self) -> SoleShape {
+        let r = self.radius;
+        SoleShape { front: self.front + r, rear: self.rear + r, inner: self.inner + r, outer: self.outer + r, radius: 0.0 }
     }
 
     /// Corners in the world for a foot of `side` at `pose`, counter-clockwise.
@@ -186,7 +198,8 @@ pub fn check_step(step: usize, support: &Footstep, swing: &Footstep, limits: &Re
     if lateral < limits.lateral_min {
         return Err(StepError::TooClose { step, lateral, min: limits.lateral_min });
     }
-    let gap = polygon_gap(&sole.corners(support.side, &support.pose), &sole.corners(swing.side, &swing.pose));
+    let outline = sole.outline();
+    let gap = polygon_gap(&outline.corners(support.side, &support.pose), &outline.corners(swing.side, &swing.pose));
     if gap < limits.clearance {
         return Err(StepError::Overlap { step, gap, clearance: limits.clearance });
     }
@@ -250,10 +263,14 @@ mod tests {
     #[test]
     fn the_sole_comes_from_the_urdf_contact_spheres() {
         // generate_urdf.py: a 0.24 x 0.138 m sole, 0.015 m forward and 0.01 m
-        // outward of the ankle, with a contact sphere on each corner.
+        // outward of the ankle, with a 5 mm contact sphere in each corner.
         let s = test_sole();
-        for (got, want) in [(s.front, 0.135), (s.rear, 0.105), (s.inner, 0.059), (s.outer, 0.079)] {
+        for (got, want) in [(s.front, 0.13), (s.rear, 0.1), (s.inner, 0.054), (s.outer, 0.074), (s.radius, 0.005)] {
             assert!((got - want).abs() < 1e-9, "{s:?}");
+        }
+        let o = s.outline();
+        for (got, want) in [(o.front, 0.135), (o.rear, 0.105), (o.inner, 0.059), (o.outer, 0.079)] {
+            assert!((got - want).abs() < 1e-9, "{o:?}");
         }
     }
 

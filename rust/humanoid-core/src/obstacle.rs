@@ -53,8 +53,9 @@ pub fn check_clearance(plan: &WalkingPlan, obstacles: &[Obstacle], from: usize) 
         return Ok(());
     }
     let prints: Vec<[Vector2<f64>; 4]> = obstacles.iter().map(Obstacle::footprint).collect();
+    let outline = plan.sole.outline();
     for (i, f) in plan.footsteps.iter().enumerate().skip(from) {
-        let sole = plan.sole.corners(f.side, &f.pose);
+        let sole = outline.corners(f.side, &f.pose);
         for (o, print) in obstacles.iter().zip(&prints) {
             if polygon_gap(&sole, print) < 0.0 {
                 return Err(ClearanceError::LandsOn { step: i, side: f.side.name(), x: f.pose.x, y: f.pose.y, obstacle: o.name.clone() });
@@ -68,7 +69,7 @@ pub fn check_clearance(plan: &WalkingPlan, obstacles: &[Obstacle], from: usize) 
             let t = phase.t0 + (phase.t1 - phase.t0) * k as f64 / SWING_SAMPLES as f64;
             let pose = swing.eval(t).pose;
             let flat = Se2::from_se3(&pose);
-            let corners = plan.sole.corners(side, &flat);
+            let corners = outline.corners(side, &flat);
             // The lowest corner of the (possibly tilted) sole.
             let z = corners
                 .iter()

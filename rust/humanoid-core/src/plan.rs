@@ -49,6 +49,8 @@ pub enum PlanError {
     NonFinite { what: &'static str },
     #[error("the CoM height changes from {from:.4} m to {to:.4} m, which needs standing_start > 0")]
     HeightChangeNeedsStanding { from: f64, to: f64 },
+    #[error("gait.zmp_offset = [{x}, {y}] puts the planned ZMP off the sole (x from {xmin} to {xmax} m, y toward the other foot from {ymin} to {ymax} m)")]
+    ZmpOffOfSole { x: f64, y: f64, xmin: f64, xmax: f64, ymin: f64, ymax: f64 },
     #[error("the walk lasts {duration:.1} s; a plan may last at most {max} s")]
     TooLong { duration: f64, max: f64 },
 }
@@ -96,6 +98,10 @@ impl WalkingPlan {
             return Err(PlanError::NonFinite { what: "initial CoM or waist-to-CoM offset" });
         }
         validate_sequence(&footsteps, &ReachLimits::hrp2(), &sole)?;
+        let [ox, oy] = gait.zmp_offset;
+        if !(-sole.rear < ox && ox < sole.front && -sole.outer < oy && oy < sole.inner) {
+            return Err(PlanError::ZmpOffOfSole { x: ox, y: oy, xmin: -sole.rear, xmax: sole.front, ymin: -sole.outer, ymax: sole.inner });
+        }
         let n = footsteps.len();
         let zf = |f: &Footstep| {
             let off = Vector2::new(gait.zmp_offset[0], -f.side.sign() * gait.zmp_offset[1]);

@@ -231,11 +231,12 @@ fn set_dotted(doc: &mut toml::Table, key: &str, value: toml::Value) -> Result<()
 /// A TOML error with the line it is on and the table that line is in, so
 /// that the message names the key.
 fn describe(text: &str, e: &toml::de::Error) -> String {
-    let Some(span) = e.span() else { return e.message().to_string() };
+    let message = e.message().trim().replace('\n', "; ");
+    let Some(span) = e.span() else { return message };
     let line_no = line_of(text, span.start);
     let line = text.lines().nth(line_no - 1).unwrap_or("").trim();
     let table = text.lines().take(line_no).filter(|l| l.trim_start().starts_with('[')).last().map(|l| format!(" in {}", l.trim()));
-    format!("{} (line {line_no}{}: `{line}`)", e.message(), table.unwrap_or_default())
+    format!("{message} (line {line_no}{}: `{line}`)", table.unwrap_or_default())
 }
 
 fn line_of(text: &str, offset: usize) -> usize {
@@ -365,8 +366,8 @@ fn generate_from_path(p: &PathSpec, start: &Se2, first: Side, half: f64, sole: &
             *s = target;
         };
         for (along, half_along) in crossings {
-            let before = along - half_along - p.step_over_clearance - sole.front;
-            let after = along + half_along + p.step_over_clearance + sole.rear;
+            let before = along - half_along - p.step_over_clearance - sole.outline().front;
+            let after = along + half_along + p.step_over_clearance + sole.outline().rear;
             if before < s {
                 return Err(format!("obstacle at {along:.2} m along segment {k} is too close to the segment start to step over"));
             }
@@ -410,7 +411,7 @@ mod tests {
         let high: Vec<_> = s.footsteps.iter().filter(|f| f.swing_height.is_some()).collect();
         assert_eq!(high.len(), 2);
         for f in high {
-            assert!(f.pose.x - crate::posture::test_stance().sole.rear > 0.7 + 0.015);
+            assert!(f.pose.x - crate::posture::test_stance().sole.outline().rear > 0.7 + 0.015);
         }
         s.plan(&crate::posture::test_stance()).unwrap();
     }
@@ -423,6 +424,8 @@ mod tests {
         assert!(e.contains("step_duration = 0 must be a positive"), "{e}");
         let e = parse("name='s'\n[gait]\nstep_duration=-1.0\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.2\n").unwrap().plan(&crate::posture::test_stance()).unwrap_err().to_string();
         assert!(e.contains("step_duration = -1"), "{e}");
+        let e = parse("name = 'x'\n[gait\n").unwrap_err().to_string();
+        assert!(!e.contains('\n') && e.contains("line 2"), "{e}");
         let e = parse("name='s'\nsteps=[]\n").unwrap_err().to_string();
         assert!(e.contains("empty"), "{e}");
         let e = parse("name='s'\n").unwrap_err().to_string();
@@ -480,6 +483,8 @@ mod tests {
         assert!(e.contains("path.step_length = 0.5"), "{e}");
         let e = plan_err("name='s'\n[gait]\nstep_duration=0.01\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.2\n");
         assert!(e.contains("gait.step_duration = 0.01") && e.contains("double support"), "{e}");
+        let e = plan_err("name='s'\n[gait]\nzmp_offset=[1.0,0.0]\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.2\n");
+        assert!(e.contains("gait.zmp_offset = [1, 0] puts the planned ZMP off the sole"), "{e}");
         let e = plan_err("name='s'\n[gait]\ndt=0.001\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.2\n");
         assert!(e.contains("dt = 0.001") && e.contains("5 ms"), "{e}");
         let e = plan_err(&format!("{WALK}[controller.correction]\nmax_forward = true\n"));

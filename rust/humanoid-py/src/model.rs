@@ -103,11 +103,19 @@ impl PyModel {
         Ok(matrix_to_py(py, &self.kin(&q)?.com_jacobian(&self.inner)))
     }
 
-    /// The sole rectangle around its frame, (front, rear, inner, outer) m,
-    /// read from the URDF's contact spheres.
+    /// The sole's support rectangle around its frame, (front, rear, inner,
+    /// outer) m: the hull of the URDF's contact-sphere centres.
     #[getter]
     fn sole_shape(&self) -> PyResult<(f64, f64, f64, f64)> {
         let s = humanoid_core::footstep::SoleShape::of_robot(&self.inner).map_err(model_err)?;
+        Ok((s.front, s.rear, s.inner, s.outer))
+    }
+
+    /// The sole's outline (its physical extent, the support rectangle grown
+    /// by the contact radius), (front, rear, inner, outer) m.
+    #[getter]
+    fn sole_outline(&self) -> PyResult<(f64, f64, f64, f64)> {
+        let s = humanoid_core::footstep::SoleShape::of_robot(&self.inner).map_err(model_err)?.outline();
         Ok((s.front, s.rear, s.inner, s.outer))
     }
 

@@ -1,0 +1,142 @@
+"""The bad inputs a new user tries, each refused before any simulation:
+exit code 2 and one line on stderr that names the thing at fault. (The
+issue that asked for this counted 160 clear errors, 11 tracebacks, 27
+silent wrong results and 5 crashes or hangs in 249 such inputs.)"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from harness.cli import main as cli_main
+
+
+def _cases(tmp: Path) -> list:
+    BASE = "name = 't'\n[path]\nwaypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 0.2\n"
+    afile = tmp / "afile"
+    afile.write_text("x")
+
+    def sc(text, name="s.toml"):
+        p = tmp / f"{abs(hash(text))}_{name}"
+        p.write_text(text)
+        return str(p)
+
+    cases = []
+    def run(label, *args, expect="refuse"):
+        cases.append((label, ["run", *args], expect))
+    def cmp(label, *args):
+        cases.append((label, ["compare", *args], "refuse"))
+    def swp(label, *args):
+        cases.append((label, ["sweep", *args], "refuse"))
+
+    O = ["--out", str(tmp / "o"), "--quiet", "--no-recording"]
+    run("unknown scenario", "--scenario", "nosuch", *O)
+    run("missing file", "--scenario", "./nosuch.toml", *O)
+    for dt in ["0", "-1", "1e-9", "0.003", "nan", "inf", "0.01"]:
+        run(f"--dt {dt}", "--scenario", "straight", "--dt", dt, *O)
+    run("--seed -1", "--scenario", "straight", "--seed", "-1", *O)
+    run("--mode bogus", "--scenario", "straight", "--mode", "bogus", *O)
+    run("--validator with open-loop", "--scenario", "straight", "--validator", "paper", *O)
+    run("--out is a file", "--scenario", "straight", "--out", str(afile), "--quiet")
+    run("--out under a file", "--scenario", "straight", "--out", str(afile / "x"), "--quiet")
+    run("--plant bogus", "--scenario", "straight", "--plant", "bogus", *O)
+    for s in ["", "3-1", "a", "0-10000000000", "1,1", "-1"]:
+        cmp(f"--seeds {s!r}", "--scenario", "straight", "--seeds", s, "--out", str(tmp / "c"), "--quiet")
+    SW = ["--scenario", "straight", "--seeds", "0", "--quiet", "--out", str(tmp / "w")]
+    swp("--workers 0", *SW, "--workers", "0")
+    swp("--modes teleport", *SW, "--modes", "teleport")
+    swp("--modes twice", *SW, "--modes", "open-loop,open-loop")
+    swp("--vary no =", *SW, "--vary", "mocap.sigma_xy")
+    swp("--vary empty", *SW, "--vary", "mocap.sigma_xy=")
+    swp("--vary repeated value", *SW, "--vary", "mocap.sigma_xy=1,1")
+    swp("--vary unknown section", *SW, "--vary", "nowhere.x=1")
+    swp("--vary bad value", *SW, "--vary", "plant.friction=-1")
+    swp("--vary string for number", *SW, "--vary", "controller.correction.max_yaw=fast")
+    swp("--vary old flat key", *SW, "--vary", "controller.max_yaw=0.1")
+    swp("--address dead", *SW, "--modes", "open-loop", "--engine", "ray", "--address", "127.0.0.1:9")
+    swp("--address without ray", *SW, "--address", "127.0.0.1:9")
+    swp("--resume and --force", *SW, "--resume", "--force")
+
+    def bad(label, text):
+        run(label, "--scenario", sc(text), *O)
+
+    for g in ["step_duration = 0", "step_duration = -1", "step_duration = 0.01", "step_duration = nan", "step_duration = 1e9",
+              "dt = 0.001", "swing_height = 2.0", "swing_height = -0.1", "com_height = 0.95", "double_support_ratio = 0",
+              "double_support_ratio = 1", "double_support_ratio = 1.5", "standing_start = -1", "standing_end = 1e7",
+              "zmp_offset = [1.0, 0.0]", "zmp_offset = [0.0]", "speed = 3", "com_height = true"]:
+        bad(f"gait {g}", f"name = 't'\n[gait]\n{g}\n[path]\nwaypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 0.2\n")
+    for p in ["waypoints = [[0.0, 0.0]]\nstep_length = 0.2", "waypoints = [[0.0, 0.0], [0.0, 0.0]]\nstep_length = 0.2",
+              "waypoints = [[0.0, 0.0], [nan, 0.0]]\nstep_length = 0.2", "waypoints = [[0.5, 0.0], [1.0, 0.0]]\nstep_length = 0.2",
+              "waypoints = [[0.0, 0.0], [1e9, 0.0]]\nstep_length = 0.2", "waypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 1e-6",
+              "waypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 0", "waypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 0.5",
+              "waypoints = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]\nstep_length = 0.2\nturn_step = 3", "waypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 0.2\nturn_step = 0",
+              "waypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 0.2\nstep_over_height = 0", "waypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 0.2\nstep_over_clearance = -1"]:
+        bad(f"path {p.splitlines()[-1] if 'step_length = 0.2' not in p.splitlines()[-1] else p.splitlines()[0]}", f"name = 't'\n[path]\n{p}\n")
+    STEP = "[[steps]]\nside = '{s}'\npose = [{x}, {y}, {th}]\n{extra}"
+    def steps(label, *st):
+        bad(label, "name = 't'\n" + "".join(STEP.format(s=s, x=x, y=y, th=th, extra=e) for s, x, y, th, e in st))
+    bad("steps empty", "name = 't'\nsteps = []\n")
+    steps("steps not alternating", ("right", 0.1, -0.095, 0, ""), ("right", 0.2, -0.095, 0, ""))
+    steps("steps too far", ("right", 0.9, -0.095, 0, ""))
+    steps("steps crossed", ("right", 0.1, 0.2, 0, ""))
+    steps("steps too close", ("right", 0.1, 0.03, 0, ""))
+    steps("steps nan", ("right", "nan", -0.095, 0, ""))
+    steps("steps swing 0", ("right", 0.1, -0.095, 0, "swing_height = 0\n"))
+    steps("steps side up", ("up", 0.1, -0.095, 0, ""))
+    bad("3000 steps", "name = 't'\n" + "".join(STEP.format(s="right" if i % 2 == 0 else "left", x=0.1 * (i // 2 + 1), y=-0.095 if i % 2 == 0 else 0.095, th=0, extra="") for i in range(3000)))
+    OB = "[[obstacles]]\nname = '{n}'\ncenter = [{cx}, {cy}]\nsize = [{sx}, {sy}, {sz}]\n{extra}"
+    def obst(label, *obs):
+        bad(label, BASE + "".join(OB.format(n=n, cx=cx, cy=cy, sx=sx, sy=sy, sz=sz, extra=e) for n, cx, cy, sx, sy, sz, e in obs))
+    obst("obstacles duplicate names", ("b", 3, 3, 0.1, 0.1, 0.1, ""), ("b", 4, 3, 0.1, 0.1, 0.1, ""))
+    obst("obstacle negative size", ("b", 3, 3, -0.1, 0.1, 0.1, ""))
+    obst("wall across the path", ("w", 0.5, 0, 0.05, 1.0, 0.5, ""))
+    obst("bar taller than step_over_height", ("b", 0.5, 0, 0.02, 1.0, 0.15, "step_over = true\n"))
+    obst("obstacle empty name", ("", 3, 3, 0.1, 0.1, 0.1, ""))
+    obst("foot on obstacle", ("m", 0.0, 0.095, 0.1, 0.1, 0.01, ""))
+    obst("step_over bar below apex but above the sole's path", ("b", 0.5, 0, 0.02, 1.0, 0.11, "step_over = true\n"))
+    for pl in ["[plant]\nfrobnicate = 1", "[plant]\nfriction = -0.3", "[plant]\nfriction = 0", "[plant]\nfriction = 2",
+               "[plant]\nslope_deg = [1.0]", "[plant]\nslope_deg = [20.0, 0.0]", "[plant.ankle_compliance]\nstiffness_z = 0",
+               "[plant.joint_offsets]\nNOPE = 0.01", "[plant.joint_offsets]\nRLEG_JOINT0 = 1.0", "[plant.joint_scale_errors]\nRLEG_JOINT0 = 0.9",
+               "[plant.mass_errors.NOWHERE]\nscale = 1.1", "[plant.mass_errors.WAIST]\nscale = 0", "[plant.mass_errors.WAIST]\ncom_shift = [1.0, 0.0, 0.0]",
+               "[[plant.pushes]]\ntime = 1.0\nforce = [0, 1, 0]", "[[plant.pushes]]\ntime = 1.0\nduration = 0.003\nforce = [0, 1, 0]",
+               "[[plant.pushes]]\ntime = 100.0\nduration = 0.1\nforce = [0, 1, 0]", "[[plant.pushes]]\ntime = 1.0\nduration = 0.1\nforce = [0, 1, 0]\nlink = 'TAIL'",
+               "[[plant.pushes]]\ntime = 1.0\nduration = 0.1\nforce = [1e6, 0, 0]", "[plant]\nfriction = true"]:
+        bad(f"plant {pl.splitlines()[-1]}", BASE + pl + "\n")
+    for mc in ["frobnicate = 1", "sigma_xy = -0.01", "dropout = 1.5", "latency = 0.003", "latency = 2.0", "blackout = [5.0, 4.0]", "enabled = 'yes'", "sigma_xy = true"]:
+        cases.append((f"mocap {mc}", ["run", "--scenario", sc(BASE + "[mocap]\n" + mc + "\n"), "--mode", "corrected", *O], "refuse"))
+    for ct in ["[controller]\nmax_yaw = 0.1", "[controller.correction]\nmax_forward = true", "[controller.correction]\nmax_yaw = -0.1",
+               "[controller.correction]\nvalidator = 'strict'", "[controller.correction]\nmin_samples = 0", "[controller.naive]\ngain = 'big'",
+               "[controller.correction]\nmin_samples = 2.5", "[controller.naive]\ntime_constant = 0"]:
+        cases.append((f"controller {ct.splitlines()[-1]}", ["run", "--scenario", sc(BASE + ct + "\n"), "--mode", "corrected", *O], "refuse"))
+    bad("malformed TOML", "name = 'x'\n[gait\n")
+    bad("no name", "[path]\nwaypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 0.2\n")
+    bad("unknown top-level key", BASE + "speed = 3\n")
+    bad("path and steps", BASE + STEP.format(s="right", x=0.1, y=-0.095, th=0, extra=""))
+    bad("no footsteps", "name = 't'\n")
+
+    return cases
+
+
+@pytest.fixture(scope="module")
+def cases(tmp_path_factory):
+    return _cases(tmp_path_factory.mktemp("bad"))
+
+
+def test_every_bad_input_is_a_clear_error(cases, capsys):
+    assert len(cases) >= 100
+    failures = []
+    for label, args, _ in cases:
+        usage = False
+        try:
+            code = cli_main(args)
+        except SystemExit as e:  # argparse's own refusals: a usage line, then the error
+            code, usage = e.code, True
+        except Exception as e:  # noqa: BLE001 - a traceback is what this test catches
+            failures.append(f"{label}: traceback {type(e).__name__}: {e}")
+            continue
+        lines = capsys.readouterr().err.strip().splitlines()
+        one_line = len(lines) == 1 or (usage and lines[0].startswith("usage:"))
+        if code != 2 or not lines or not one_line or "error:" not in lines[-1]:
+            failures.append(f"{label}: exit {code}, stderr {lines!r}")
+    assert not failures, "\n".join(failures)
