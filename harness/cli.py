@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -54,6 +55,7 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory (created)")
     c.add_argument("--no-recording", action="store_true", help="skip the run.rrd files")
     c.add_argument("--quiet", action="store_true", help="no progress bar and no summary table")
+    c.add_argument("--workers", type=int, default=None, help="worker processes (default: the machine's cores)")
     w = sub.add_parser(
         "sweep",
         help="Monte Carlo co-simulations over modes, seeds and scenario parameters, locally or on Ray",
@@ -133,7 +135,8 @@ def _compare(args) -> int:
     from harness.seeds import parse_seeds
 
     try:
-        compare.main(args.scenario, parse_seeds(args.seeds), args.plant, args.validator, args.dt, args.out, record=not args.no_recording, progress=not args.quiet)
+        workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
+        compare.main(args.scenario, parse_seeds(args.seeds), args.plant, args.validator, args.dt, args.out, record=not args.no_recording, progress=not args.quiet, workers=workers)
     except (ValueError, FileNotFoundError) as e:
         return _error("compare", e)
     if not args.quiet:

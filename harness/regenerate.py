@@ -17,19 +17,21 @@ from __future__ import annotations
 import contextlib
 import io
 import json
+import os
 import re
 import shutil
 import tempfile
 from pathlib import Path
 
 from harness import REPO_ROOT, scenarios
+from harness._core import CONTROL_PERIOD
 from harness.report import metrics
 from harness.report.comparison import COLUMNS, cell
 
 REPORTS = REPO_ROOT / "reports"
 README = REPO_ROOT / "README.md"
 #: The open-loop table's runs: (scenario, plant, plant time step).
-OPEN_LOOP_RUNS = [(name, "nominal", 0.005) for name in scenarios.shipped_names()] + [("paper", "nominal", 0.001), ("paper", "scenario", 0.005)]
+OPEN_LOOP_RUNS = [(name, "nominal", CONTROL_PERIOD) for name in scenarios.shipped_names()] + [("paper", "nominal", 0.001), ("paper", "scenario", CONTROL_PERIOD)]
 COMPARE_SEEDS = [0, 1, 2, 3, 4]
 SWEEP_ARGS = ["--scenario", "paper", "--modes", "open-loop,corrected", "--seeds", "0-19", "--vary", "mocap.sigma_xy=0.005,0.01,0.02"]
 
@@ -121,7 +123,7 @@ def main() -> int:
     print("compare paper, seeds 0-4 ...", flush=True)
     out = REPORTS / "paper-compare"
     with tempfile.TemporaryDirectory() as tmp:
-        result = compare.main("paper", COMPARE_SEEDS, out=Path(tmp), record=False, progress=False)
+        result = compare.main("paper", COMPARE_SEEDS, out=Path(tmp), record=False, progress=False, workers=os.cpu_count() or 1)
         if out.exists():
             shutil.rmtree(out)
         out.mkdir()

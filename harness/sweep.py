@@ -21,7 +21,6 @@ from __future__ import annotations
 import csv
 import itertools
 import json
-import math
 import os
 import socket
 import time
@@ -229,27 +228,12 @@ def claim_out(out: Path, tasks: list[Task], resume: bool = False, force: bool = 
     manifest.write_text(json.dumps(ident, indent=2) + "\n")
 
 
-def _worker_init(parent: int) -> None:
-    """Workers die with the sweep: a killed parent leaves no orphans (Linux).
-    A parent that died while this worker was still starting is caught by
-    the pid check after the death signal is armed."""
-    import ctypes
-    import signal
-
-    try:
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-    except OSError:
-        pass
-    if os.getppid() != parent:
-        os._exit(1)
-
-
 def _local(tasks, workers, on_row):
-    import multiprocessing as mp
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures import as_completed
 
-    # Spawned workers: Drake and the Rust extension are not fork-safe.
-    with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"), initializer=_worker_init, initargs=(os.getpid(),)) as pool:
+    from harness.pool import process_pool
+
+    with process_pool(workers) as pool:
         futures = [pool.submit(run_task, t) for t in tasks]
         for f in as_completed(futures):
             on_row(f.result())

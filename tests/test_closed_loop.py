@@ -119,6 +119,17 @@ def test_compare_writes_every_file_and_the_table_matches(tmp_path):
     assert re.search(r"\| \*\*corrected\*\* \| all \|", table)
 
 
+def test_compare_on_one_worker_gives_the_same_runs(tmp_path):
+    """The pool only schedules: one worker and two give the same figures."""
+    from harness import compare
+
+    timing = {"wall_time_s", "real_time_factor", "tick_us"}
+    results = [compare.main("lateral", [0], out=tmp_path / f"w{w}", record=False, progress=False, workers=w) for w in (1, 2)]
+    for a, b in zip(*(r["runs"] for r in results)):
+        assert (a["mode"], a["seed"]) == (b["mode"], b["seed"])
+        assert {k: v for k, v in a["metrics"].items() if k not in timing} == {k: v for k, v in b["metrics"].items() if k not in timing}
+
+
 def test_unknown_mode_is_an_argument_error(tmp_path, capsys):
     with pytest.raises(SystemExit) as e:
         cli_main(["run", "--scenario", "straight", "--mode", "sideways", "--out", str(tmp_path / "o")])

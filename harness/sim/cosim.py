@@ -296,8 +296,8 @@ def simulate(world: World, options: SimOptions = SimOptions()) -> RunRecord:
     dt = ctrl.dt
     mocap = MotionCapture(setup.mocap, setup.seed, dt)
     uses_mocap = setup.mode != "open-loop"
-    original = ctrl.plan().arrays()
-    footsteps = ctrl.plan().footsteps
+    plan = ctrl.plan()
+    original, footsteps = plan.arrays(), plan.footsteps
     n = ctrl.n_ticks if options.until_s is None else min(ctrl.n_ticks, int(round(options.until_s / dt)))
 
     q0 = ctrl.configuration()

@@ -46,7 +46,7 @@ from pydrake.all import (
 
 from harness import HRP2_HALF_SITTING as _POSTURE
 from harness import HRP2_URDF
-from harness._core import Model
+from harness._core import CONTROL_PERIOD, Model
 from harness.sim.drift import PlantDrift
 from harness.sim.pushes import PushSchedule
 
@@ -58,7 +58,7 @@ UPPER_GAINS = (3e3, 30.0)
 
 @dataclass
 class PlantOptions:
-    time_step: float = 0.005
+    time_step: float = CONTROL_PERIOD
     leg_gains: tuple[float, float] = LEG_GAINS
     upper_gains: tuple[float, float] = UPPER_GAINS
 
