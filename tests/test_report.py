@@ -26,8 +26,10 @@ def test_readme_tables_are_the_committed_reports():
     assert regenerate.block(text, "compare") == regenerate.compare_markdown(comp["summary"])
     assert regenerate.block(text, "sweep") == (regenerate.REPORTS / "paper-sweep" / "summary.md").read_text()
     assert comp["seeds"] == regenerate.COMPARE_SEEDS
-    for name in ("bench-ik", "bench-sim", "bench-sweep"):
-        assert "median" in regenerate.block(text, name) or "runs/min" in regenerate.block(text, name), name
+    # The benchmarks' timings cannot be pinned; their blocks must be the
+    # benches' own output, each with its table header.
+    for name, header in (("bench-ik", "per-tick cost from Python"), ("bench-sim", "overhead ratio (loop / bare)"), ("bench-sweep", "runs/min")):
+        assert header in regenerate.block(text, name), name
 
 
 def _close(got, want, what):
