@@ -13,7 +13,7 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
-    "CONTROL_PERIOD", "MODES", "Controller", "Decision", "InverseGeometry", "Model", "Plan", "Scenario", "TaskErrors", "Tick",
+    "CONTROL_PERIOD", "GRAVITY", "MODES", "Controller", "Decision", "InverseGeometry", "Model", "Plan", "Scenario", "TaskErrors", "Tick",
     "contact_zmp", "polygon_margin",
 ]
 
@@ -22,6 +22,8 @@ _F64 = npt.NDArray[np.float64]
 
 CONTROL_PERIOD: float
 """HRP-2's control period, s (0.005): the only one the controller runs at."""
+GRAVITY: float
+"""m/s², the value the controller plans with."""
 MODES: list[str]
 """The controller modes: open-loop, naive, corrected."""
 
@@ -211,6 +213,30 @@ class Tick:
     def naive_offset(self) -> tuple[float, float, float]: ...
     @property
     def decision(self) -> Decision | None: ...
+    @property
+    def zmp_desired(self) -> tuple[float, float]:
+        """The stabilizer's desired ZMP, inside the support polygon."""
+    @property
+    def dcm_ref(self) -> tuple[float, float]: ...
+    @property
+    def dcm_est(self) -> tuple[float, float] | None:
+        """The estimated DCM; None without IMU and encoders."""
+    @property
+    def com_est(self) -> tuple[float, float, float] | None: ...
+    @property
+    def tilt_est(self) -> tuple[float, float] | None:
+        """The estimated roll and pitch of the base, rad."""
+    @property
+    def zmp_measured(self) -> tuple[float, float] | None:
+        """The ZMP of the ankle sensors; None without them or in the air."""
+    @property
+    def foot_tilts(self) -> tuple[float, float, float, float]:
+        """The CoP control's (roll, pitch) of the right then the left sole target, rad."""
+    @property
+    def com_offset(self) -> tuple[float, float]: ...
+    @property
+    def feet_xy(self) -> tuple[float, float, float, float]:
+        """The planned soles (right x, y, left x, y) the estimate is anchored at."""
 
 @final
 class Controller:
@@ -225,6 +251,9 @@ class Controller:
     @property
     def dt(self) -> float: ...
     @property
+    def omega(self) -> float:
+        """The plan's LIPM ω = √(g / z_c), 1/s."""
+    @property
     def n_ticks(self) -> int: ...
     @property
     def tick_index(self) -> int: ...
@@ -238,9 +267,17 @@ class Controller:
         """The controller's own configuration q (nq): what it believes the robot does."""
     def joint_targets(self) -> _F64: ...
     def decisions(self) -> list[Decision]: ...
-    def tick(self, foot_forces: tuple[float, float] | None = None, waist_estimate: tuple[float, float, float, float] | None = None) -> Tick:
-        """foot_forces: ankle sensors' normal forces (right, left), N.
-        waist_estimate: motion capture (t measured, x, y, yaw)."""
+    def tick(
+        self,
+        foot_wrenches: _ArrayLike | None = None,
+        imu: _ArrayLike | None = None,
+        encoders: _ArrayLike | None = None,
+        waist_estimate: tuple[float, float, float, float] | None = None,
+    ) -> Tick:
+        """foot_wrenches (12): right force, moment, left force, moment in the
+        ankle sensor frames, N and N·m. imu (6): gyro rad/s, accelerometer
+        m/s², IMU frame. encoders: joint angles in actuator order. Each None
+        for a robot without it. waist_estimate: motion capture (t measured, x, y, yaw)."""
 
 def contact_zmp(
     points: _ArrayLike,

@@ -8,8 +8,22 @@ import math
 
 #: The corrected mode's step validators, as the Rust core names them.
 VALIDATORS = ("full", "paper")
-#: --plant: the scenario's [plant] drift sources, or none.
-PLANT_LABELS = ("scenario", "nominal")
+#: --plant: the scenario's [plant] drift sources; none (the bush stays); or
+#: the scenario's drift sources on rigid ankles.
+PLANT_LABELS = ("scenario", "nominal", "rigid")
+
+
+#: HRP-2's bush per foot (models/hrp2/README.md), as dotted-key overrides.
+HRP2_BUSH = {"plant.ankle_compliance.stiffness_z": 4.0e4, "plant.ankle_compliance.stiffness_tilt": 600.0}
+#: The stabilizer's settings for the bush: every part on but the CoM
+#: admittance, and the foot force loop closed through the bush's 4e4 N/m,
+#: fifty times softer than the point contact its 3e-5 default is tuned for.
+BUSH_STABILIZER = {
+    "controller.stabilizer.dcm.enabled": True,
+    "controller.stabilizer.cop.enabled": True,
+    "controller.stabilizer.feedforward.enabled": True,
+    "controller.stabilizer.foot_force.gain": 3e-4,
+}
 
 
 class ScenarioConfigError(ValueError):

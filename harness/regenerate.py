@@ -4,6 +4,8 @@ between their markers (`<!-- report:NAME -->` … `<!-- /report:NAME -->`).
 
 - `open-loop`: each shipped scenario open loop on the nominal plant, `paper`
   at a 1 ms plant step and with its drift set (reports/open-loop.json);
+- `bush`: each shipped scenario open loop on the HRP-2 bush with the
+  stabilizer's settings for it, and `paper` at a 1 ms plant step (reports/bush.json);
 - `compare`: `harness compare` of `paper`, seeds 0–4 (reports/paper-compare/);
 - `sweep`: the motion-capture noise study (reports/paper-sweep/);
 - `bench-ik`, `bench-sim`, `bench-sweep`: the benchmarks' printed tables.
@@ -25,6 +27,7 @@ from pathlib import Path
 
 from harness import REPO_ROOT, scenarios
 from harness._core import CONTROL_PERIOD
+from harness.config import BUSH_STABILIZER, HRP2_BUSH
 from harness.report import metrics
 from harness.report.comparison import COLUMNS, cell
 
@@ -32,6 +35,7 @@ REPORTS = REPO_ROOT / "reports"
 README = REPO_ROOT / "README.md"
 #: The open-loop table's runs: (scenario, plant, plant time step).
 OPEN_LOOP_RUNS = [(name, "nominal", CONTROL_PERIOD) for name in scenarios.shipped_names()] + [("paper", "nominal", 0.001), ("paper", "scenario", CONTROL_PERIOD)]
+BUSH_RUNS = [(name, CONTROL_PERIOD) for name in scenarios.shipped_names()] + [("paper", 0.001)]
 COMPARE_SEEDS = [0, 1, 2, 3, 4]
 SWEEP_ARGS = ["--scenario", "paper", "--modes", "open-loop,corrected", "--seeds", "0-19", "--vary", "mocap.sigma_xy=0.005,0.01,0.02"]
 
@@ -66,6 +70,32 @@ def open_loop_markdown(rows: list[dict]) -> str:
         lines.append(
             f"| {r['scenario']} | {r['plant']} | {r['plant_dt_s'] * 1000:g} ms | {'yes' if r['fell'] else 'no'} | {_cm(r['final_xy_m'])} | "
             f"{_cm(r['footstep_error_max_m'])} | {_cm(r['zmp_p01_margin_m'])} / {_cm(r['zmp_min_margin_m'])} | {r['landings']} | {r['real_time_factor']:.1f} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def bush_row(m: dict) -> dict:
+    s = m["stabilizer"]
+    return open_loop_row(m) | {
+        "zmp_tracking_rms_m": s["zmp_tracking_rms_m"],
+        "dcm_error_true_rms_m": s["dcm_error_true_rms_m"],
+        "dcm_error_true_max_m": s["dcm_error_true_max_m"],
+        "dcm_error_estimated_rms_m": s["dcm_error_estimated_rms_m"],
+        "bush_max_tilt_rad": s["bush_max_tilt_rad"],
+    }
+
+
+def bush_markdown(rows: list[dict]) -> str:
+    lines = [
+        "| scenario | plant step | fell | final error (cm) | footstep error max (cm) | ZMP margin p01 / min (cm) | ZMP tracking RMS (cm) | DCM error true RMS / max (cm) | DCM error estimated RMS (cm) | bush tilt max (rad) | RTF |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        tilt = "n/a" if r["bush_max_tilt_rad"] is None else f"{r['bush_max_tilt_rad']:.3f}"
+        lines.append(
+            f"| {r['scenario']} | {r['plant_dt_s'] * 1000:g} ms | {'yes' if r['fell'] else 'no'} | {_cm(r['final_xy_m'])} | {_cm(r['footstep_error_max_m'])} | "
+            f"{_cm(r['zmp_p01_margin_m'])} / {_cm(r['zmp_min_margin_m'])} | {_cm(r['zmp_tracking_rms_m'])} | {_cm(r['dcm_error_true_rms_m'])} / {_cm(r['dcm_error_true_max_m'])} | "
+            f"{_cm(r['dcm_error_estimated_rms_m'])} | {tilt} | {r['real_time_factor']:.1f} |"
         )
     return "\n".join(lines) + "\n"
 
@@ -119,6 +149,14 @@ def main() -> int:
         rows.append(open_loop_row(metrics.compute(rec)))
     metrics.write_json(REPORTS / "open-loop.json", rows)
     text = replace_block(text, "open-loop", open_loop_markdown(rows))
+
+    print("bush runs ...", flush=True)
+    rows = []
+    for name, dt in BUSH_RUNS:
+        rec = cosim.simulate(cosim.prepare(name, "open-loop", "nominal", 0, dt, overrides=HRP2_BUSH | BUSH_STABILIZER), cosim.SimOptions(record_bodies=False))
+        rows.append(bush_row(metrics.compute(rec)))
+    metrics.write_json(REPORTS / "bush.json", rows)
+    text = replace_block(text, "bush", bush_markdown(rows))
 
     print("compare paper, seeds 0-4 ...", flush=True)
     out = REPORTS / "paper-compare"

@@ -107,7 +107,11 @@ def _cases(tmp: Path) -> list:
         cases.append((f"mocap {mc}", ["run", "--scenario", sc(BASE + "[mocap]\n" + mc + "\n"), "--mode", "corrected", *O], "refuse"))
     for ct in ["[controller]\nmax_yaw = 0.1", "[controller.correction]\nmax_forward = true", "[controller.correction]\nmax_yaw = -0.1",
                "[controller.correction]\nvalidator = 'strict'", "[controller.correction]\nmin_samples = 0", "[controller.naive]\ngain = 'big'",
-               "[controller.correction]\nmin_samples = 2.5", "[controller.naive]\ntime_constant = 0"]:
+               "[controller.correction]\nmin_samples = 2.5", "[controller.naive]\ntime_constant = 0",
+               "[controller.stabilizer.dcm]\ngain_p = -1.0", "[controller.stabilizer.cop]\nadmittance = 'soft'", "[controller.stabilizer.cop]\nleak_time = 0",
+               "[controller.stabilizer.foot_force]\nlimit = 1.0", "[controller.stabilizer.com]\nadmittance = [0.1]", "[controller.stabilizer]\nzmp_margin = 0.5",
+               "[controller.stabilizer.dcm]\nenabled = 'yes'", "[controller.stabilizer]\nankle = 1", "[controller.estimator]\ntilt_time_constant = 0",
+               "[controller.estimator]\nvelocity_cutoff = 1e9"]:
         cases.append((f"controller {ct.splitlines()[-1]}", ["run", "--scenario", sc(BASE + ct + "\n"), "--mode", "corrected", *O], "refuse"))
     bad("malformed TOML", "name = 'x'\n[gait\n")
     bad("no name", "[path]\nwaypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 0.2\n")

@@ -167,8 +167,8 @@ def test_controller_gets_no_true_state():
     for mode, overrides in [("open-loop", None), ("corrected", {"mocap.enabled": False})]:
         world = cosim.prepare("straight", mode, "nominal", 0, 0.005, None, overrides)
         pushed = cosim.World(world.model, world.scenario, cosim.RunSetup(**{**world.setup.__dict__, "drift": PlantDrift(pushes=push)}))
-        base = cosim.simulate(world, cosim.SimOptions(force_sensing=False, **kw))
-        hit = cosim.simulate(pushed, cosim.SimOptions(force_sensing=False, **kw))
+        base = cosim.simulate(world, cosim.SimOptions(sensing=False, **kw))
+        hit = cosim.simulate(pushed, cosim.SimOptions(sensing=False, **kw))
         assert np.max(np.abs(hit.waist[:, 1] - base.waist[:, 1])) > 2e-3, "the push must move the plant"
         np.testing.assert_array_equal(hit.commands, base.commands)
         if mode == "corrected":
@@ -305,8 +305,8 @@ def test_model_check_fails_on_a_mismatch(monkeypatch, capsys):
 
 
 def test_every_drift_source_builds_and_stands(tmp_path):
-    """Each [plant] source on its own: the plant builds, and 2 s of standing
-    and shifting neither crashes nor falls."""
+    """Each [plant] source on its own, and the bush: the plant builds, and
+    2 s of standing and shifting neither crashes nor falls."""
     extras = [
         "[plant]\nfriction = 0.5\nslope_deg = [0.5, -0.5]\n",
         "[plant.ankle_compliance]\nstiffness_z = 1.0e5\nstiffness_tilt = 5000.0\n",
@@ -317,7 +317,8 @@ def test_every_drift_source_builds_and_stands(tmp_path):
     for extra in extras:
         p = _scenario_with(tmp_path, extra)
         world = cosim.prepare(str(p), "open-loop", "scenario", 0, 0.005)
-        assert not world.setup.drift.is_nominal
+        assert world.setup.drift != PlantDrift()
+        assert world.setup.drift.is_nominal == ("ankle_compliance" in extra), "the bush is the robot's, not a drift source"
         rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False, until_s=2.0))
         assert not rec.fell, extra
 

@@ -9,6 +9,8 @@ centimetres, or at least by several millimetres)."""
 
 from __future__ import annotations
 
+import json
+
 import pytest
 
 from harness import regenerate
@@ -23,6 +25,8 @@ def test_readme_tables_are_the_committed_reports():
     text = regenerate.README.read_text()
     rows, comp = regenerate.load_committed()
     assert regenerate.block(text, "open-loop") == regenerate.open_loop_markdown(rows)
+    bush = json.loads((regenerate.REPORTS / "bush.json").read_text())
+    assert regenerate.block(text, "bush") == regenerate.bush_markdown(bush)
     assert regenerate.block(text, "compare") == regenerate.compare_markdown(comp["summary"])
     assert regenerate.block(text, "sweep") == (regenerate.REPORTS / "paper-sweep" / "summary.md").read_text()
     assert comp["seeds"] == regenerate.COMPARE_SEEDS

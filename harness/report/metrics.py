@@ -56,6 +56,7 @@ def compute(record: RunRecord) -> dict:
         "seed": s.seed,
         "plant": s.plant_label,
         "drift_sources": record.setup.drift.sources(),
+        "ankle": record.setup.drift.ankle(),
         "plant_dt_s": s.plant_dt,
         "control_dt_s": s.control_dt,
         "scenario_hash": s.scenario_hash,
@@ -101,10 +102,42 @@ def compute(record: RunRecord) -> dict:
             "limits_active_ticks": int((record.ik_active_limits > 0).sum()),
         },
         "corrections": corrections(record.corrections),
+        "stabilizer": stabilizer(record),
         "naive": {
             "max_com_offset_m": float(np.max(np.hypot(record.naive_offset[:, 0], record.naive_offset[:, 1]))) if record.naive_offset is not None and len(record.naive_offset) else 0.0,
             "max_yaw_offset_rad": float(np.max(np.abs(record.naive_offset[:, 2]))) if record.naive_offset is not None and len(record.naive_offset) else 0.0,
         },
+    }
+
+
+def _rms(a: np.ndarray) -> float | None:
+    ok = np.isfinite(a).all(axis=1)
+    return _f(np.sqrt(np.mean(np.sum(a[ok] ** 2, axis=1)))) if ok.any() else None
+
+
+def _max(a: np.ndarray) -> float | None:
+    ok = np.isfinite(a).all(axis=1)
+    return _f(np.max(np.linalg.norm(a[ok], axis=1))) if ok.any() else None
+
+
+def stabilizer(record: RunRecord) -> dict:
+    """How well the stabilizer tracks, scored after the start-up like the ZMP:
+    the plant's measured ZMP (filtered as in `zmp`) against the desired ZMP,
+    and the DCM's error from the reference, as the controller estimated it
+    and as it truly was; the plant's are moved into the plan's frame as the
+    estimator anchors its own (at the planned soles, by load), so the drift
+    of the whole walk does not count as a tracking error."""
+    keep = record.t >= STARTUP_S
+    est, true = (record.dcm_est - record.dcm_ref)[keep], (record.dcm_true - record.dcm_ref)[keep]
+    bush = record.bush[keep] if record.bush is not None else None
+    return {
+        "zmp_tracking_rms_m": _rms((record.zmp_anchored - record.zmp_desired)[keep]),
+        "dcm_error_estimated_rms_m": _rms(est),
+        "dcm_error_estimated_max_m": _max(est),
+        "dcm_error_true_rms_m": _rms(true),
+        "dcm_error_true_max_m": _max(true),
+        "bush_max_tilt_rad": _f(np.nanmax(np.abs(bush[:, :, 1:]))) if bush is not None and len(bush) else None,
+        "bush_max_z_m": _f(np.nanmax(np.abs(bush[:, :, 0]))) if bush is not None and len(bush) else None,
     }
 
 

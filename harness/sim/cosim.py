@@ -11,6 +11,7 @@ divide it).
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import math
@@ -27,7 +28,7 @@ from harness.config import PLANT_LABELS, VALIDATORS, ScenarioConfigError
 from harness.sim.drift import PlantDrift, check_pushes, parse_plant
 from harness.sim.mocap import MocapConfig, MotionCapture, parse_mocap
 from harness.sim.plant import PlantOptions, build_robot_plant, set_configuration
-from harness.sim.sensors import AnkleForceSensors
+from harness.sim.sensors import Encoders, ForceTorqueSensors, Imu
 from harness.sim.truth import Probe, Sample, fallen
 
 #: The measured CoP is a moving average over this many ticks: impacts make it jumpy.
@@ -63,13 +64,13 @@ class RunSetup:
 class SimOptions:
     """How to run: `initial_offset` (x, y, yaw) displaces the real robot
     from where the plan (and so the controller) believes it starts;
-    `force_sensing=False` runs without the ankle force sensors (no foot
-    force control); `until_s` stops early; `keep_commands` keeps the joint
+    `sensing=False` runs without the robot's own sensors (force/torque,
+    IMU, encoders: the stabilizer has nothing to act on); `until_s` stops early; `keep_commands` keeps the joint
     targets for a replay."""
 
     record_bodies: bool = True
     keep_commands: bool = False
-    force_sensing: bool = True
+    sensing: bool = True
     until_s: float | None = None
     initial_offset: tuple[float, float, float] | None = None
     progress: bool = False
@@ -92,6 +93,13 @@ class RunRecord:
     ik_status: list
     ik_active_limits: np.ndarray
     foot_dz: np.ndarray  # (n,) foot force control's z_R − z_L offset
+    zmp_desired: np.ndarray  # (n, 2) the stabilizer's desired ZMP
+    zmp_measured: np.ndarray  # (n, 2) the ZMP of the ankle sensors, NaN in the air or without them
+    dcm_ref: np.ndarray  # (n, 2)
+    dcm_est: np.ndarray  # (n, 2) the estimator's, NaN without IMU and encoders
+    dcm_true: np.ndarray  # (n, 2) the plant's, anchored at the planned soles as the estimate is
+    zmp_anchored: np.ndarray  # (n, 2) the plant's filtered CoP, anchored the same way; NaN in the air
+    bush: np.ndarray | None  # (n, 2, 3) bush deflection per foot (z, roll, pitch); None when rigid
     tick_us: np.ndarray
     step_us: np.ndarray
     landings: list  # (step index, side, planned (x,y,yaw), actual (x,y,yaw)), from touchdowns in the plant
@@ -120,11 +128,16 @@ def scenario_hash(path: Path, overrides: dict) -> str:
 
 
 def load_drift(table: dict, plant_label: str, model: Model) -> PlantDrift:
-    """The scenario's [plant] drift set, or none with plant_label 'nominal'."""
+    """The scenario's [plant]: its drift set ('scenario'), none but the
+    bush ('nominal'), or its drift set on rigid ankles ('rigid')."""
     if plant_label not in PLANT_LABELS:
         raise ScenarioConfigError(f"--plant {plant_label!r}: expected one of {', '.join(PLANT_LABELS)}")
     drift = parse_plant(table, model.joint_names, model.body_names)  # checked even when unused
-    return PlantDrift() if plant_label == "nominal" else drift
+    if plant_label == "nominal":
+        return drift.without_drift()
+    if plant_label == "rigid":
+        return dataclasses.replace(drift, ankle_compliance=None)
+    return drift
 
 
 def check_plant_dt(plant_dt: float, control_dt: float) -> None:
@@ -254,6 +267,13 @@ class Recorder:
         self.status: list = []
         self.active = np.zeros(n, dtype=int)
         self.foot_dz = np.zeros(n)
+        self.zmp_desired = np.full((n, 2), np.nan)
+        self.zmp_measured = np.full((n, 2), np.nan)
+        self.dcm_ref = np.full((n, 2), np.nan)
+        self.dcm_est = np.full((n, 2), np.nan)
+        self.dcm_true = np.full((n, 2), np.nan)
+        self.zmp_anchored = np.full((n, 2), np.nan)
+        self.bush = np.full((n, 2, 3), np.nan)
         self.naive = np.zeros((n, 3))
         self.tick_us = np.empty(n)
         self.step_us = np.empty(n)
@@ -263,8 +283,20 @@ class Recorder:
         self.swings = 0
         self._prev = (0, 0)
 
-    def record(self, k: int, t: float, out, s: Sample, cop) -> None:
+    def record(self, k: int, t: float, out, s: Sample, cop, soles: np.ndarray, omega: float) -> None:
         self.waist[k] = s.waist
+        self.zmp_desired[k] = out.zmp_desired
+        self.dcm_ref[k] = out.dcm_ref
+        if out.dcm_est is not None:
+            self.dcm_est[k] = out.dcm_est
+        if out.zmp_measured is not None:
+            self.zmp_measured[k] = out.zmp_measured
+        shift = anchoring(s, soles, np.asarray(out.feet_xy).reshape(2, 2))
+        self.dcm_true[k] = s.com[:2] + s.com_velocity[:2] / omega + shift
+        if cop is not None:
+            self.zmp_anchored[k] = np.asarray(cop) + shift
+        if s.bush is not None:
+            self.bush[k] = s.bush
         self.ref_zmp[k] = out.zmp
         self.ref_com[k] = out.com
         self.support[k] = out.support
@@ -287,6 +319,16 @@ class Recorder:
         self._prev = (out.phase, out.step)
 
 
+def anchoring(s: Sample, soles: np.ndarray, planned: np.ndarray) -> np.ndarray:
+    """What moves a point of the plant into the plan's frame as the
+    estimator anchors its own: each foot's error from its planned place,
+    weighted by the load it carries. The plant's DCM and ZMP plus this are
+    comparable with the stabilizer's references whatever the drift."""
+    fz = np.maximum(s.foot_forces[:, 2], 0.0)
+    w = fz / fz.sum() if fz.sum() > 1.0 else np.full(2, 0.5)
+    return w @ (planned - soles[:, :2])
+
+
 def simulate(world: World, options: SimOptions = SimOptions()) -> RunRecord:
     """Runs one walk to the plan's end or a fall."""
     model, sc, setup = world.model, world.scenario, world.setup
@@ -306,7 +348,10 @@ def simulate(world: World, options: SimOptions = SimOptions()) -> RunRecord:
     set_configuration(rp.plant, rp.plant_context, q0, model.joint_names)
     rp.command(ctrl.joint_targets(), np.zeros(len(rp.actuated_joints)))
     probe = Probe(rp)
-    ankle = AnkleForceSensors(setup.seed)
+    ft = ForceTorqueSensors(setup.seed)
+    imu = Imu(setup.seed, dt)
+    encoders = Encoders(rp.offsets, rp.gains)
+    omega = ctrl.omega
     bodies = [rp.plant.get_body(i) for i in rp.plant.GetBodyIndices(rp.robot)]
     rec = Recorder(n, len(rp.actuated_joints), options.keep_commands)
     cops = CopFilter()
@@ -319,11 +364,14 @@ def simulate(world: World, options: SimOptions = SimOptions()) -> RunRecord:
     for k in range(n):
         t = k * dt
         # sense: the sensor models are the controller's only view of the plant
-        forces = ankle.read(truth.foot_forces) if options.force_sensing else None
+        if options.sensing:
+            wrenches, gyro_acc, angles = ft.read(truth.wrenches), imu.read(*truth.imu), encoders.read(truth.joints)
+        else:
+            wrenches = gyro_acc = angles = None
         estimate = mocap.observe(t, truth.waist) if uses_mocap else None
         # tick
         t0 = time.perf_counter_ns()
-        out = ctrl.tick(forces, estimate)
+        out = ctrl.tick(wrenches, gyro_acc, angles, estimate)
         rec.tick_us[k] = (time.perf_counter_ns() - t0) / 1e3
         # actuate, step
         rp.command(out.targets, out.velocities)
@@ -332,7 +380,7 @@ def simulate(world: World, options: SimOptions = SimOptions()) -> RunRecord:
         rec.step_us[k] = (time.perf_counter_ns() - t1) / 1e3
         # record: the plant's true state, for scoring only
         truth = probe.read()
-        rec.record(k, t, out, truth, cops.update(truth.cop))
+        rec.record(k, t, out, truth, cops.update(truth.cop), probe.soles(), omega)
         landings.update(k, out.phase, out.step, truth.foot_forces, probe)
         if options.record_bodies and k % RECORD_EVERY == 0:
             body_poses.append(((k + 1) * dt, np.array([rp.plant.EvalBodyPoseInWorld(rp.plant_context, b).GetAsMatrix4() for b in bodies])))
@@ -361,6 +409,13 @@ def simulate(world: World, options: SimOptions = SimOptions()) -> RunRecord:
         ik_status=rec.status,
         ik_active_limits=rec.active[cut],
         foot_dz=rec.foot_dz[cut],
+        zmp_desired=rec.zmp_desired[cut],
+        zmp_measured=rec.zmp_measured[cut],
+        dcm_ref=rec.dcm_ref[cut],
+        dcm_est=rec.dcm_est[cut],
+        dcm_true=rec.dcm_true[cut],
+        zmp_anchored=rec.zmp_anchored[cut],
+        bush=rec.bush[cut] if rp.bush_q_index is not None else None,
         tick_us=rec.tick_us[cut],
         step_us=rec.step_us[cut],
         landings=landings.landings,

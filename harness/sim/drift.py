@@ -4,14 +4,21 @@ They come from a scenario's `[plant]` table and act on the Drake plant only;
 the controller never sees them. Every key is checked, and a bad one raises
 `ScenarioConfigError` naming it.
 
+The rubber bush under each sole is not a drift source but part of HRP-2:
+`[plant.ankle_compliance]` puts it on the plant (the figures below are
+HRP-2's), `--plant nominal` removes the drift sources and keeps the bush,
+and `--plant rigid` takes the bush away and keeps the drift sources. The
+shipped scenarios do not carry it yet: walking on it needs the stabilizer's
+`[controller.stabilizer]` settings for the bush (README).
+
     [plant]
     friction = 0.9                  # sole-ground Coulomb friction (combined)
     slope_deg = [0.0, 0.0]          # ground tilt, degrees: rising along +x, rising along +y
-    [plant.ankle_compliance]        # rubber bush under each sole (models/hrp2/README.md)
-    stiffness_z = 4.0e4             # N/m
-    damping_z = 600.0               # N·s/m
-    stiffness_tilt = 600.0          # N·m/rad, roll and pitch
-    damping_tilt = 30.0             # N·m·s/rad
+    [plant.ankle_compliance]        # HRP-2's bush under each sole, per foot (models/hrp2/README.md)
+    stiffness_z = 4.0e4             # N/m, the LAAS flexibility estimator's
+    damping_z = 600.0               # N·s/m, idem
+    stiffness_tilt = 600.0          # N·m/rad, roll and pitch, idem
+    damping_tilt = 30.0             # N·m·s/rad, within its 10–60
     [plant.joint_offsets]           # encoder zero errors, rad: the joint sits at target + offset
     RLEG_JOINT0 = 0.005
     [plant.joint_scale_errors]      # transmission/encoder gain errors: the joint sits at (1 + e)·target
@@ -59,6 +66,7 @@ class Push:
 class PlantDrift:
     friction: float = 0.9
     slope_deg: tuple[float, float] = (0.0, 0.0)
+    #: The bush; None is a rigid ankle.
     ankle_compliance: AnkleCompliance | None = None
     joint_offsets: dict[str, float] = field(default_factory=dict)
     joint_scale_errors: dict[str, float] = field(default_factory=dict)
@@ -67,7 +75,17 @@ class PlantDrift:
 
     @property
     def is_nominal(self) -> bool:
-        return self == PlantDrift()
+        return self.without_drift() == self
+
+    def without_drift(self) -> PlantDrift:
+        """The same robot (its bush as it is) with no drift source."""
+        return PlantDrift(ankle_compliance=self.ankle_compliance)
+
+    def ankle(self) -> str:
+        a = self.ankle_compliance
+        if a is None:
+            return "rigid"
+        return f"bush kz {a.stiffness_z:g} N/m, k_tilt {a.stiffness_tilt:g} N·m/rad, damping {a.damping_z:g} N·s/m, {a.damping_tilt:g} N·m·s/rad"
 
     def sources(self) -> list[str]:
         """Human-readable list of the active drift sources."""
@@ -76,9 +94,6 @@ class PlantDrift:
             out.append(f"friction {self.friction}")
         if any(self.slope_deg):
             out.append(f"slope {self.slope_deg[0]}°/{self.slope_deg[1]}°")
-        if self.ankle_compliance:
-            a = self.ankle_compliance
-            out.append(f"ankle bush kz {a.stiffness_z:g} N/m, k_tilt {a.stiffness_tilt:g} N·m/rad")
         out += [f"{j} offset {v:+.4f} rad" for j, v in self.joint_offsets.items()]
         out += [f"{j} scale error {v:+.3f}" for j, v in self.joint_scale_errors.items()]
         out += [f"{b} mass ×{m.scale}, CoM +{list(m.com_shift)} m" for b, m in self.mass_errors.items()]

@@ -89,6 +89,13 @@ class RobotPlant:
     gains: np.ndarray | None = None
     #: Unit normal of the ground plane (world), for the centre of pressure.
     ground_normal: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
+    #: The ankle force/torque sensor frames (right, left) and the chest IMU's.
+    force_sensor_frames: tuple = ()
+    imu_frame: object = None
+    #: Index in the plant's q of each actuated joint, in actuator order.
+    joint_q_index: np.ndarray | None = None
+    #: Index in q of each foot's bush joints (z, roll, pitch), (2, 3); None when rigid.
+    bush_q_index: np.ndarray | None = None
 
     def __post_init__(self):
         # Called every tick: look the port and context up once.
@@ -235,13 +242,11 @@ def build_robot_plant(model: Model, urdf=HRP2_URDF, options: PlantOptions | None
         plant.RegisterVisualGeometry(obstacle_body, pose, Box(sx, sy, sz), f"obstacle_{ob['name']}_visual", np.array([0.6, 0.4, 0.2, 1.0]))
         obstacle_ids[gid] = ob["name"]
 
-    pads, unused_soles = {}, []
+    pads = {}
     if compliant:
         for side in ("RLEG", "LLEG"):
             # The sole's contact spheres move from the ankle link to the pad
             # under the bush; the ankle's own stay registered but never touch.
-            ankle = plant.GetBodyByName(f"{side}_LINK5", robot)
-            unused_soles += plant.GetCollisionGeometriesForBody(ankle)
             sole_in_ankle = _relative_pose(model, f"{side}_LINK5", f"{side}_SOLE")
             pads[side] = _add_bush(plant, robot, side, model.contact_spheres(f"{side}_LINK5"), drift.ankle_compliance, sole_in_ankle)
 
@@ -253,6 +258,9 @@ def build_robot_plant(model: Model, urdf=HRP2_URDF, options: PlantOptions | None
         for link, pose, size in model.visual_boxes():
             gid = plant.RegisterCollisionGeometry(plant.GetBodyByName(link, robot), RigidTransform(pose), Box(*size), f"{link}_hull", props)
             hulls.append(gid)
+    # Read after every registration: the plant hands out a reference to its
+    # own list, which later registrations reallocate. The ankle's hull stays.
+    unused_soles = [g for side in pads for g in plant.GetCollisionGeometriesForBody(plant.GetBodyByName(f"{side}_LINK5", robot)) if g not in hulls]
     robot_geoms = plant.CollectRegisteredGeometries(_robot_bodies(plant, robot))
     filters = scene_graph.collision_filter_manager()
     filters.Apply(CollisionFilterDeclaration().ExcludeWithin(robot_geoms))
@@ -296,9 +304,16 @@ def build_robot_plant(model: Model, urdf=HRP2_URDF, options: PlantOptions | None
     if drift.joint_scale_errors:
         gains = np.array([1.0 + drift.joint_scale_errors.get(n, 0.0) for n in actuated])
     contact_bodies = tuple(pads[s] if s in pads else plant.GetBodyByName(f"{s}_LINK5", robot) for s in ("RLEG", "LLEG"))
+    bush_q = None
+    if pads:
+        bush_q = np.array([[plant.GetJointByName(f"{s}_BUSH_{a}", robot).position_start() for a in ("Z", "ROLL", "PITCH")] for s in ("RLEG", "LLEG")])
     rp = RobotPlant(
         diagram, plant, robot, simulator, options, drift, actuated, len(actuated) + n_bush, ground_ids, obstacle_ids, obstacle_body, soles, contact_bodies, offsets, gains,
         ground_normal=ground_pose.rotation().matrix()[:, 2].copy(),
+        force_sensor_frames=tuple(plant.GetFrameByName(f"{s}_FORCE_SENSOR", robot) for s in ("RLEG", "LLEG")),
+        imu_frame=plant.GetFrameByName("CHEST_IMU", robot),
+        joint_q_index=np.array([plant.GetJointByName(n, robot).position_start() for n in actuated]),
+        bush_q_index=bush_q,
     )
     ctx = rp.plant_context
     for side in pads:

@@ -1,28 +1,108 @@
 """Sensor models: the only way the controller learns about the robot.
 
-The ankle force sensors report each sole's normal force. HRP-2 carries a
-six-axis force/torque sensor in each ankle (0.085 m below the ankle, models/hrp2/README.md); the foot force
-control uses the normal component. The model takes the true contact force
-on each foot (the foot's own weight, about 1.6 kg, is below the sensor in
-the real robot and ignored here) and adds seeded Gaussian noise.
+HRP-2's own sensors (frames in the URDF, figures in models/hrp2/README.md):
+
+- a six-axis force/torque sensor in each ankle, 0.085 m below the ankle
+  joint (`*_FORCE_SENSOR`). It reads the wrench the sole transmits to the
+  ankle, in its own frame. The model takes the plant's contact forces on the
+  sole (the pad under the bush), and ignores the weight and inertia of what
+  hangs below the sensor (about 0.4 kg in the plant).
+- an IMU in the chest (`CHEST_IMU`, in CHEST_LINK1): a gyro and an
+  accelerometer. The accelerometer reads the specific force R^T (a − g); a
+  is the frame's acceleration over the last control period, from the
+  plant's velocities.
+- joint encoders: the angle each servo believes its joint is at. With the
+  plant's calibration errors (a zero offset, a transmission scale error)
+  that is not the joint's true angle, and the controller is not told.
+
+No noise figures of HRP-2's own sensors are published: the defaults below
+are estimates from typical parts, each marked in models/hrp2/README.md.
+Every model draws its noise and its per-run bias from its own seeded stream.
 """
 
 from __future__ import annotations
 
-import random
+from dataclasses import dataclass
 
 import numpy as np
 
-#: Noise of a normal-force reading, N (1σ).
-FORCE_NOISE_N = 2.0
+from harness._core import GRAVITY
 
 
-class AnkleForceSensors:
-    def __init__(self, seed: int, noise_n: float = FORCE_NOISE_N):
-        self.rng = random.Random(f"ankle-force-{seed}")
-        self.noise = noise_n
+@dataclass(frozen=True)
+class ForceTorqueNoise:
+    #: white noise per reading (1σ): N, N·m. Estimate: 6-axis strain-gauge
+    #: sensors of this size resolve about 0.5–2 N and 0.05–0.2 N·m.
+    force: float = 2.0
+    moment: float = 0.2
+    #: residual offset after the sensor is zeroed, drawn per run (1σ).
+    force_bias: float = 1.0
+    moment_bias: float = 0.1
 
-    def read(self, foot_forces: np.ndarray) -> tuple[float, float]:
-        """(right, left) normal forces, N, from the true (2, 3) foot forces."""
-        g = self.rng.gauss
-        return float(foot_forces[0, 2]) + self.noise * g(0.0, 1.0), float(foot_forces[1, 2]) + self.noise * g(0.0, 1.0)
+
+@dataclass(frozen=True)
+class ImuNoise:
+    #: gyro white noise per 5 ms reading, rad/s, and per-run bias, rad/s (1σ).
+    #: Estimate: a MEMS-class gyro, 0.01 °/s/√Hz and 0.1 °/s of bias.
+    gyro: float = 0.002
+    gyro_bias: float = 0.002
+    #: accelerometer white noise per reading and per-run bias, m/s² (1σ).
+    accel: float = 0.02
+    accel_bias: float = 0.02
+
+
+#: Encoder resolution, rad. Estimate: motor-side incremental encoders
+#: behind a 1:100 (or more) harmonic drive resolve far below this.
+ENCODER_STEP = 1e-5
+
+
+class ForceTorqueSensors:
+    """Both ankles' sensors: a (12,) reading, right force, right moment,
+    left force, left moment, each in its sensor frame."""
+
+    def __init__(self, seed: int, noise: ForceTorqueNoise = ForceTorqueNoise()):
+        self.rng = np.random.default_rng([seed, 1])
+        scale = np.tile(np.r_[np.full(3, noise.force), np.full(3, noise.moment)], 2)
+        self.white = scale
+        self.bias = self.rng.standard_normal(12) * np.tile(np.r_[np.full(3, noise.force_bias), np.full(3, noise.moment_bias)], 2)
+
+    def read(self, wrenches: np.ndarray) -> np.ndarray:
+        """From the true (2, 6) wrenches (force, moment) in the sensor frames."""
+        return wrenches.reshape(12) + self.bias + self.white * self.rng.standard_normal(12)
+
+
+class Imu:
+    """Gyro and accelerometer, (6,): ω then specific force, in the IMU frame."""
+
+    def __init__(self, seed: int, period: float, noise: ImuNoise = ImuNoise()):
+        self.rng = np.random.default_rng([seed, 2])
+        self.period = period
+        self.noise = noise
+        b = self.rng.standard_normal(6)
+        self.bias = np.r_[b[:3] * noise.gyro_bias, b[3:] * noise.accel_bias]
+        self.white = np.r_[np.full(3, noise.gyro), np.full(3, noise.accel)]
+        self._last_v: np.ndarray | None = None
+
+    def read(self, rotation: np.ndarray, omega_world: np.ndarray, v_world: np.ndarray) -> np.ndarray:
+        """From the frame's true orientation (3, 3), angular and linear
+        velocity (world); called once per control period."""
+        a = np.zeros(3) if self._last_v is None else (v_world - self._last_v) / self.period
+        self._last_v = v_world.copy()
+        specific = a + np.array([0.0, 0.0, GRAVITY])
+        true = np.r_[rotation.T @ omega_world, rotation.T @ specific]
+        return true + self.bias + self.white * self.rng.standard_normal(6)
+
+
+class Encoders:
+    """Joint angles as the servos' encoders read them, in actuator order."""
+
+    def __init__(self, offsets: np.ndarray | None, gains: np.ndarray | None, step: float = ENCODER_STEP):
+        self.offsets = offsets
+        self.gains = gains
+        self.step = step
+
+    def read(self, angles: np.ndarray) -> np.ndarray:
+        q = angles - self.offsets if self.offsets is not None else angles.copy()
+        if self.gains is not None:
+            q /= self.gains
+        return np.round(q / self.step) * self.step

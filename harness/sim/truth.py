@@ -37,6 +37,12 @@ class Sample:
     hull: np.ndarray | None  # (m, 2) support polygon, counter-clockwise
     obstacle_contacts: frozenset  # names of obstacles touched now
     foot_forces: np.ndarray  # (2, 3) total ground force on each foot (right, left), world frame
+    wrenches: np.ndarray  # (2, 6) force, moment of the ground on each foot at its ankle sensor, sensor frame
+    imu: tuple  # the IMU frame's rotation (3, 3), angular and linear velocity (world)
+    joints: np.ndarray  # true angles of the actuated joints, actuator order
+    com: np.ndarray  # (3,) whole-robot CoM, world
+    com_velocity: np.ndarray  # (3,)
+    bush: np.ndarray | None  # (2, 3) bush deflection (z m, roll, pitch rad) per foot; None when rigid
 
 
 class Probe:
@@ -57,20 +63,21 @@ class Probe:
         self._port = rp.plant.get_contact_results_output_port()
         self._ctx = rp.plant_context
         self._ground = (tuple(rp.ground_normal), (0.0, 0.0, 0.0))
+        self._robot = [rp.robot]
 
     def soles(self) -> np.ndarray:
         """(2, 3): right and left sole frames' (x, y, yaw)."""
         ctx = self.rp.plant_context
         return np.array([se2_of(f.CalcPoseInWorld(ctx)) for f in self.rp.sole_frames])
 
-    def read(self) -> Sample:
-        ctx = self._ctx
-        x_w = self.plant.EvalBodyPoseInWorld(ctx, self.waist)
-        r = x_w.rotation().matrix()
-        p = x_w.translation()
-        contacts = self._port.Eval(ctx)
+    def _contacts(self):
+        """The ground's point contacts on the robot: points, forces on the
+        robot, which of them are on each foot, each foot's total force, and
+        the obstacles touched."""
+        contacts = self._port.Eval(self._ctx)
         pts, forces, touched = [], [], set()
         feet = np.zeros((2, 3))
+        on_foot: list[list[int]] = [[], []]
         for i in range(contacts.num_point_pair_contacts()):
             info = contacts.point_pair_contact_info(i)
             a, b = int(info.bodyA_index()), int(info.bodyB_index())
@@ -87,8 +94,43 @@ class Probe:
             side = self._foot_of.get(b)
             if side is not None:
                 feet[side] += f
+                on_foot[side].append(len(pts))
             pts.append(info.contact_point())
             forces.append(f)
+        return pts, forces, on_foot, feet, touched
+
+    def _wrenches(self, pts, forces, on_foot) -> np.ndarray:
+        """(2, 6): each foot's contact wrench at its ankle sensor, sensor frame."""
+        wrenches = np.zeros((2, 6))
+        for side, idx in enumerate(on_foot):
+            if idx:
+                x_s = self.rp.force_sensor_frames[side].CalcPoseInWorld(self._ctx)
+                rot = x_s.rotation().matrix()
+                p_i = np.array([pts[i] for i in idx]) - x_s.translation()
+                f_i = np.array([forces[i] for i in idx])
+                wrenches[side, :3] = rot.T @ f_i.sum(axis=0)
+                wrenches[side, 3:] = rot.T @ np.cross(p_i, f_i).sum(axis=0)
+        return wrenches
+
+    def foot_wrenches(self) -> np.ndarray:
+        """The feet's wrenches alone, for the sensors between control ticks."""
+        pts, forces, on_foot, _, _ = self._contacts()
+        return self._wrenches(pts, forces, on_foot)
+
+    def read(self) -> Sample:
+        ctx = self._ctx
+        x_w = self.plant.EvalBodyPoseInWorld(ctx, self.waist)
+        r = x_w.rotation().matrix()
+        p = x_w.translation()
+        pts, forces, on_foot, feet, touched = self._contacts()
+        plant = self.plant
+        wrenches = self._wrenches(pts, forces, on_foot)
+        x_imu = self.rp.imu_frame.CalcPoseInWorld(ctx)
+        v_imu = self.rp.imu_frame.CalcSpatialVelocityInWorld(ctx)
+        q = plant.GetPositions(ctx)
+        bush = None
+        if self.rp.bush_q_index is not None:
+            bush = q[self.rp.bush_q_index]
         cop = hull = None
         if pts:
             z = contact_zmp(np.array(pts), np.array(forces), *self._ground)
@@ -102,6 +144,12 @@ class Probe:
             hull=hull,
             obstacle_contacts=frozenset(touched),
             foot_forces=feet,
+            wrenches=wrenches,
+            imu=(x_imu.rotation().matrix(), v_imu.rotational(), v_imu.translational()),
+            joints=q[self.rp.joint_q_index],
+            com=plant.CalcCenterOfMassPositionInWorld(ctx, self._robot),
+            com_velocity=plant.CalcCenterOfMassTranslationalVelocityInWorld(ctx, self._robot),
+            bush=bush,
         )
 
 

@@ -331,6 +331,9 @@
   </link>
   <link name="RLEG_SOLE"/>
   <link name="LLEG_SOLE"/>
+  <link name="RLEG_FORCE_SENSOR"/>
+  <link name="LLEG_FORCE_SENSOR"/>
+  <link name="CHEST_IMU"/>
   <joint name="RLEG_JOINT0" type="revolute">
     <parent link="WAIST"/>
     <child link="RLEG_LINK0"/>
@@ -700,5 +703,20 @@
     <parent link="LLEG_LINK5"/>
     <child link="LLEG_SOLE"/>
     <origin xyz="0 0 -0.105" rpy="0 0 0"/>
+  </joint>
+  <joint name="RLEG_FORCE_SENSOR_JOINT" type="fixed">
+    <parent link="RLEG_LINK5"/>
+    <child link="RLEG_FORCE_SENSOR"/>
+    <origin xyz="0 0 -0.085" rpy="0 0 0"/>
+  </joint>
+  <joint name="LLEG_FORCE_SENSOR_JOINT" type="fixed">
+    <parent link="LLEG_LINK5"/>
+    <child link="LLEG_FORCE_SENSOR"/>
+    <origin xyz="0 0 -0.085" rpy="0 0 0"/>
+  </joint>
+  <joint name="CHEST_IMU_JOINT" type="fixed">
+    <parent link="CHEST_LINK1"/>
+    <child link="CHEST_IMU"/>
+    <origin xyz="-0.13 0 0.118" rpy="0 0 0"/>
   </joint>
 </robot>

@@ -4,9 +4,10 @@
 //! Like the real HRP-2's, the controller never sees the true robot state: it
 //! integrates its own configuration `q` from its own inverse geometry, and the
 //! joint servos (the plant's PD actuators) close the loop on the encoders.
-//! Its outside measurements are explicit sensors: the ankle force sensors'
-//! normal forces (for the foot force control) and, in closed loop, the
-//! motion-capture waist estimate.
+//! Its outside measurements are explicit sensors: the ankle force/torque
+//! sensors, the chest IMU and the joint encoders (for the state estimator
+//! and the stabilizer) and, in closed loop, the motion-capture waist
+//! estimate.
 
 use crate::correction::{CorrectionLoop, CorrectionSettings, Decision};
 use crate::ik::{IkError, IkResult, IkSettings, IkStatus, IkTargets, InverseGeometry};
@@ -16,7 +17,11 @@ use crate::obstacle::Obstacle;
 use crate::plan::{TickReference, WalkingPlan};
 use crate::posture::StanceGeometry;
 use crate::se2::Se2;
-use crate::stabilizer::{FootForceControl, FootForceSettings};
+use crate::estimator::{Estimate, EstimatorSettings, StateEstimator};
+use crate::kinematics::Kinematics;
+use crate::sensors::{FootContacts, FootWrench, ImuReading, FORCE_SENSOR_FRAMES, SOLE_FRAMES};
+use crate::stabilizer::{Stabilizer, StabilizerOutput, StabilizerSettings};
+use nalgebra::{Rotation3, Vector2};
 use serde::Deserialize;
 use thiserror::Error;
 
@@ -26,12 +31,16 @@ use thiserror::Error;
 pub struct ControllerSettings {
     pub naive: NaiveSettings,
     pub correction: CorrectionSettings,
+    pub estimator: EstimatorSettings,
+    pub stabilizer: StabilizerSettings,
 }
 
 impl ControllerSettings {
     pub fn validate(&self) -> Result<(), String> {
         self.naive.validate()?;
-        self.correction.validate()
+        self.correction.validate()?;
+        self.estimator.validate()?;
+        self.stabilizer.validate()
     }
 
     /// The mode of this name with these settings.
@@ -45,11 +54,15 @@ impl ControllerSettings {
     }
 }
 
-/// What the robot's sensors report at one tick.
+/// What the robot's sensors report at one tick; `None` for a sensor the
+/// robot runs without.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Measurements {
-    /// Normal force on each sole, [right, left], N; `None` with no sensors.
-    pub foot_normal_forces: Option<[f64; 2]>,
+pub struct Measurements<'a> {
+    /// The ankle force/torque sensors, [right, left].
+    pub foot_wrenches: Option<[FootWrench; 2]>,
+    pub imu: Option<ImuReading>,
+    /// Joint angles, in the actuator order the controller was built with.
+    pub encoders: Option<&'a [f64]>,
     /// The latest motion-capture estimate of the waist: (time it was
     /// measured, pose in the world); `None` when there is none.
     pub waist_estimate: Option<(f64, Se2)>,
@@ -94,6 +107,10 @@ pub enum ControllerError {
     Unreachable { unreachable: usize, ticks: usize, first_t: f64, step: usize, com_error: f64, foot_error: f64 },
     #[error("measured {what} is not finite")]
     NonFiniteMeasurement { what: &'static str },
+    #[error("{got} encoder readings for {expected} actuated joints")]
+    EncoderCount { got: usize, expected: usize },
+    #[error(transparent)]
+    Model(#[from] crate::ModelError),
 }
 
 /// One tick's output.
@@ -110,6 +127,12 @@ pub struct TickOutput {
     pub velocities: Vec<f64>,
     /// The foot force control's sole height offset z_R − z_L, m.
     pub foot_height_offset: f64,
+    /// The stabilizer's references and offsets.
+    pub stabilizer: StabilizerOutput,
+    /// The state estimate (none without IMU and encoders).
+    pub estimate: Option<Estimate>,
+    /// The ZMP the ankle sensors measure (none without them, or in the air).
+    pub measured_zmp: Option<Vector2<f64>>,
     /// The correction decision logged at this tick, if any.
     pub decision: Option<Decision>,
     /// The naive mode's current CoM/yaw offset (x, y, yaw).
@@ -123,7 +146,13 @@ pub struct Controller {
     tick: usize,
     /// actuator k drives model joint `order[k]`.
     order: Vec<usize>,
-    foot_force: FootForceControl,
+    stabilizer: Stabilizer,
+    estimator: StateEstimator,
+    /// Depth of the sole plane below the ankle force sensor, m.
+    sensor_depth: f64,
+    min_contact_force: f64,
+    /// Encoder readings in model order.
+    joints: Vec<f64>,
     mode: Mode,
     correction: Option<CorrectionLoop>,
     naive: NaiveOffset,
@@ -132,9 +161,10 @@ pub struct Controller {
 impl Controller {
     /// Starts in `posture` placed on the plan's initial stance. `actuated`
     /// names the joints in the order the plant takes its targets.
+    /// `obstacles` are the scenario's, which the correction keeps clear of;
+    /// `settings` give the estimator's and the stabilizer's.
     #[allow(clippy::too_many_arguments)]
-    /// `obstacles` are the scenario's, which the correction keeps clear of.
-    pub fn new(model: RobotModel, plan: WalkingPlan, obstacles: &[Obstacle], posture: &[f64], stance: &StanceGeometry, actuated: &[String], ik: IkSettings, foot_force: FootForceSettings, mode: Mode) -> Result<Self, ControllerError> {
+    pub fn new(model: RobotModel, plan: WalkingPlan, obstacles: &[Obstacle], posture: &[f64], stance: &StanceGeometry, actuated: &[String], ik: IkSettings, settings: &ControllerSettings, mode: Mode) -> Result<Self, ControllerError> {
         if (plan.gait.dt - ik.dt).abs() > 1e-12 {
             return Err(ControllerError::PeriodMismatch { plan: plan.gait.dt, ik: ik.dt });
         }
@@ -150,13 +180,32 @@ impl Controller {
         if !missing.is_empty() {
             return Err(ControllerError::MissingJoints(missing));
         }
+        let estimator = StateEstimator::new(&model, settings.estimator)?;
+        let k = Kinematics::compute(&model, posture)?;
+        let sensor_depth = k.pose(model.body(FORCE_SENSOR_FRAMES[0])?).translation.z - k.pose(model.body(SOLE_FRAMES[0])?).translation.z;
+        let joints = vec![0.0; model.njoints()];
+        let mass = model.bodies.iter().map(|b| b.mass).sum();
         let ik = InverseGeometry::new(model, posture, ik)?;
         let q = stance.place(posture, &plan.start_stance());
         let correction = match mode {
             Mode::Corrected(s) => Some(CorrectionLoop::new(&plan, obstacles.to_vec(), s)),
             _ => None,
         };
-        Ok(Controller { plan, ik, q, tick: 0, order, foot_force: FootForceControl::new(foot_force), mode, correction, naive: NaiveOffset::default() })
+        Ok(Controller {
+            plan,
+            ik,
+            q,
+            tick: 0,
+            order,
+            stabilizer: Stabilizer::new(settings.stabilizer, mass),
+            estimator,
+            sensor_depth,
+            min_contact_force: settings.estimator.min_contact_force,
+            joints,
+            mode,
+            correction,
+            naive: NaiveOffset::default(),
+        })
     }
 
     /// Runs the inverse geometry over every tick of the plan as planned,
@@ -223,12 +272,25 @@ impl Controller {
     }
 
     /// Advances one control period: the reference at the current tick, the
-    /// foot force control from the measured forces, then inverse geometry
-    /// from the controller's configuration.
+    /// state estimate and the stabilizer from the robot's sensors, then
+    /// inverse geometry from the controller's configuration.
     pub fn tick(&mut self, measured: &Measurements) -> Result<TickOutput, ControllerError> {
-        if let Some(f) = measured.foot_normal_forces {
-            if !f.iter().all(|x| x.is_finite()) {
-                return Err(ControllerError::NonFiniteMeasurement { what: "foot normal force" });
+        if let Some(w) = &measured.foot_wrenches {
+            if !w.iter().all(FootWrench::is_finite) {
+                return Err(ControllerError::NonFiniteMeasurement { what: "foot wrench" });
+            }
+        }
+        if let Some(imu) = &measured.imu {
+            if !imu.is_finite() {
+                return Err(ControllerError::NonFiniteMeasurement { what: "IMU reading" });
+            }
+        }
+        if let Some(e) = measured.encoders {
+            if e.len() != self.order.len() {
+                return Err(ControllerError::EncoderCount { got: e.len(), expected: self.order.len() });
+            }
+            if !e.iter().all(|x| x.is_finite()) {
+                return Err(ControllerError::NonFiniteMeasurement { what: "encoder angle" });
             }
         }
         if let Some((tm, x)) = measured.waist_estimate {
@@ -254,9 +316,28 @@ impl Controller {
             targets.com.y += dy;
             targets.waist_yaw += dyaw;
         }
-        let dz = self.foot_force.update(&reference, measured.foot_normal_forces, self.plan.gait.dt);
+        let (dt, omega) = (self.plan.gait.dt, self.plan.gait.omega());
+        let feet = [Se2::from_se3(&reference.feet[0].pose), Se2::from_se3(&reference.feet[1].pose)];
+        let contacts = measured.foot_wrenches.map(|w| FootContacts::measure(&w, feet, self.sensor_depth, self.min_contact_force / 2.0));
+        let estimate = match (measured.imu, measured.encoders) {
+            (Some(imu), Some(enc)) => {
+                for (k, &j) in self.order.iter().enumerate() {
+                    self.joints[j] = enc[k];
+                }
+                let fz = contacts.map(|c| c.normal_forces);
+                Some(self.estimator.update(self.ik.model(), &reference, &self.q, &imu, &self.joints, fz, omega, dt))
+            }
+            _ => None,
+        };
+        let stab = self.stabilizer.update(&reference, estimate.as_ref(), contacts.as_ref(), &self.plan.sole, omega, dt);
+        let dz = stab.foot_dz;
         targets.feet[0].translation.z += dz / 2.0;
         targets.feet[1].translation.z -= dz / 2.0;
+        for (foot, tilt) in targets.feet.iter_mut().zip(stab.foot_tilts) {
+            foot.rotation *= Rotation3::from_euler_angles(tilt.x, tilt.y, 0.0);
+        }
+        targets.com.x += stab.com_offset.x;
+        targets.com.y += stab.com_offset.y;
         let ik = self.ik.solve(&self.q, &targets)?;
         self.q.clone_from(&ik.q);
         if let Some(corr) = self.correction.as_mut() {
@@ -265,6 +346,6 @@ impl Controller {
         self.tick += 1;
         let targets = self.in_actuator_order(&ik.joint_targets);
         let velocities = self.in_actuator_order(&ik.joint_velocities);
-        Ok(TickOutput { planned_waist: self.plan.waist_of(&reference), reference, ik, targets, velocities, foot_height_offset: dz, decision, naive_offset: self.naive.offset })
+        Ok(TickOutput { planned_waist: self.plan.waist_of(&reference), reference, ik, targets, velocities, foot_height_offset: dz, stabilizer: stab, estimate, measured_zmp: contacts.and_then(|c| c.zmp), decision, naive_offset: self.naive.offset })
     }
 }

@@ -110,16 +110,33 @@ pub fn signed_distance(p: &Vector2<f64>, hull: &[Vector2<f64>]) -> f64 {
     }
 }
 
-fn segment_distance(p: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
+fn segment_closest(p: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> Vector2<f64> {
     let e = b - a;
     let l2 = e.norm_squared();
     let t = if l2 > 0.0 { ((p - a).dot(&e) / l2).clamp(0.0, 1.0) } else { 0.0 };
-    (p - (a + e * t)).norm()
+    a + e * t
+}
+
+fn segment_distance(p: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
+    (p - segment_closest(p, a, b)).norm()
+}
+
+/// The point of a polygon's boundary closest to `p` (`p` itself for an empty polygon).
+pub fn closest_point(p: &Vector2<f64>, poly: &[Vector2<f64>]) -> Vector2<f64> {
+    let n = poly.len();
+    (0..n).map(|i| segment_closest(p, &poly[i], &poly[(i + 1) % n])).min_by(|a, b| (a - p).norm_squared().total_cmp(&(b - p).norm_squared())).unwrap_or(*p)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn closest_point_on_a_square() {
+        let sq = [Vector2::new(0.0, 0.0), Vector2::new(1.0, 0.0), Vector2::new(1.0, 1.0), Vector2::new(0.0, 1.0)];
+        assert!((closest_point(&Vector2::new(2.0, 0.5), &sq) - Vector2::new(1.0, 0.5)).norm() < 1e-12);
+        assert!((closest_point(&Vector2::new(-1.0, -2.0), &sq) - Vector2::new(0.0, 0.0)).norm() < 1e-12);
+    }
 
     #[test]
     fn centre_of_pressure_of_two_unequal_forces() {

@@ -10,7 +10,8 @@ use humanoid_core::correction::{Decision, Verdict};
 use humanoid_core::ik::{IkError, IkSettings, TaskErrors};
 use humanoid_core::plan::PhaseKind;
 use humanoid_core::se2::Se2;
-use humanoid_core::stabilizer::FootForceSettings;
+use humanoid_core::sensors::{FootWrench, ImuReading};
+use nalgebra::Vector3;
 use numpy::PyArray1;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -101,7 +102,12 @@ impl From<&Decision> for PyDecision {
 /// the footstep being swung to or next. `com`, `zmp`, `planned_waist`: the
 /// plan in force (corrections included, the naive offset not);
 /// `naive_offset`: the naive mode's CoM/yaw offset; `foot_dz`: the foot
-/// force control's z_R − z_L, m.
+/// force control's z_R − z_L, m. The stabilizer's: `zmp_desired`,
+/// `dcm_ref`, `dcm_est` (None without IMU and encoders),
+/// `com_est`, `tilt_est` (the base's roll and pitch), `zmp_measured`
+/// (from the ankle sensors; None without them or in the air), `foot_tilts`
+/// (right roll, pitch, left roll, pitch, rad), `com_offset`; `feet_xy`: the
+/// planned soles (right x, y, left x, y) its estimate is anchored at.
 #[pyclass(name = "Tick", module = "harness._core", frozen, get_all)]
 pub struct PyTick {
     pub t: f64,
@@ -120,6 +126,27 @@ pub struct PyTick {
     pub foot_dz: f64,
     pub naive_offset: (f64, f64, f64),
     pub decision: Option<PyDecision>,
+    pub zmp_desired: (f64, f64),
+    pub dcm_ref: (f64, f64),
+    pub dcm_est: Option<(f64, f64)>,
+    pub com_est: Option<(f64, f64, f64)>,
+    pub tilt_est: Option<(f64, f64)>,
+    pub zmp_measured: Option<(f64, f64)>,
+    pub foot_tilts: (f64, f64, f64, f64),
+    pub com_offset: (f64, f64),
+    pub feet_xy: (f64, f64, f64, f64),
+}
+
+fn vec3(a: &[f64]) -> Vector3<f64> {
+    Vector3::new(a[0], a[1], a[2])
+}
+
+fn sized<'a>(what: &str, a: &'a [f64], n: usize) -> PyResult<&'a [f64]> {
+    if a.len() == n {
+        Ok(a)
+    } else {
+        Err(PyValueError::new_err(format!("{what} must hold {n} numbers, not {}", a.len())))
+    }
 }
 
 #[pyclass(name = "Controller", module = "harness._core", unsendable)]
@@ -139,7 +166,8 @@ impl PyController {
         let plan = scenario.plan()?.inner.as_ref().clone();
         let ik = IkSettings { dt: plan.gait.dt, ..IkSettings::default() };
         let mode = scenario.inner.controller.mode(mode).map_err(PyValueError::new_err)?;
-        let inner = Controller::new((*model.inner).clone(), plan, &scenario.inner.obstacles, &to_vec(&posture), &scenario.stance, &actuated, ik, FootForceSettings::default(), mode)
+        let settings = scenario.inner.controller;
+        let inner = Controller::new((*model.inner).clone(), plan, &scenario.inner.obstacles, &to_vec(&posture), &scenario.stance, &actuated, ik, &settings, mode)
             .map_err(controller_err)?;
         Ok(PyController { inner })
     }
@@ -170,6 +198,11 @@ impl PyController {
     fn dt(&self) -> f64 {
         self.inner.plan().gait.dt
     }
+    /// The LIPM's ω = √(g / z_c) of the plan, 1/s.
+    #[getter]
+    fn omega(&self) -> f64 {
+        self.inner.plan().gait.omega()
+    }
     #[getter]
     fn n_ticks(&self) -> usize {
         self.inner.plan().n_ticks()
@@ -196,19 +229,35 @@ impl PyController {
     /// One control tick: the correction's decision (corrected mode), the
     /// plan sampled at the tick, the naive offset (naive mode), the foot
     /// force control, then inverse geometry from the controller's own
-    /// configuration. `foot_forces`: the ankle sensors' normal forces
-    /// (right, left) in N, or None without force sensing.
-    /// `waist_estimate`: the latest motion-capture estimate (t measured, x,
-    /// y, yaw), or None.
-    #[pyo3(signature = (foot_forces = None, waist_estimate = None))]
-    fn tick(&mut self, py: Python<'_>, foot_forces: Option<(f64, f64)>, waist_estimate: Option<(f64, f64, f64, f64)>) -> PyResult<PyTick> {
-        let measured = Measurements {
-            foot_normal_forces: foot_forces.map(|(r, l)| [r, l]),
-            waist_estimate: waist_estimate.map(|(t, x, y, yaw)| (t, Se2 { x, y, theta: yaw })),
+    /// configuration. `foot_wrenches` (12): the ankle force/torque sensors,
+    /// right force, right moment, left force, left moment, N and N·m, in
+    /// each sensor's frame; `imu` (6): gyro (rad/s) and accelerometer
+    /// (m/s²) in the IMU frame; `encoders`: joint angles in actuator order;
+    /// each None for a robot without that sensor. `waist_estimate`: the
+    /// latest motion-capture estimate (t measured, x, y, yaw), or None.
+    #[pyo3(signature = (foot_wrenches = None, imu = None, encoders = None, waist_estimate = None))]
+    fn tick(&mut self, py: Python<'_>, foot_wrenches: Option<Vec1<'_>>, imu: Option<Vec1<'_>>, encoders: Option<Vec1<'_>>, waist_estimate: Option<(f64, f64, f64, f64)>) -> PyResult<PyTick> {
+        let w = foot_wrenches.map(|a| to_vec(&a));
+        let wrenches = match &w {
+            Some(a) => {
+                let a = sized("foot_wrenches", a, 12)?;
+                Some([FootWrench { force: vec3(&a[0..3]), moment: vec3(&a[3..6]) }, FootWrench { force: vec3(&a[6..9]), moment: vec3(&a[9..12]) }])
+            }
+            None => None,
         };
+        let imu = match imu.map(|a| to_vec(&a)) {
+            Some(a) => {
+                let a = sized("imu", &a, 6)?;
+                Some(ImuReading { gyro: vec3(&a[0..3]), accel: vec3(&a[3..6]) })
+            }
+            None => None,
+        };
+        let enc = encoders.map(|a| to_vec(&a));
+        let measured = Measurements { foot_wrenches: wrenches, imu, encoders: enc.as_deref(), waist_estimate: waist_estimate.map(|(t, x, y, yaw)| (t, Se2 { x, y, theta: yaw })) };
         let out = self.inner.tick(&measured).map_err(controller_err)?;
         let r = &out.reference;
         let w = out.planned_waist;
+        let st = out.stabilizer;
         Ok(PyTick {
             t: r.t,
             targets: PyArray1::from_vec(py, out.targets).unbind(),
@@ -226,6 +275,15 @@ impl PyController {
             foot_dz: out.foot_height_offset,
             naive_offset: (out.naive_offset[0], out.naive_offset[1], out.naive_offset[2]),
             decision: out.decision.as_ref().map(PyDecision::from),
+            zmp_desired: (st.zmp_desired.x, st.zmp_desired.y),
+            dcm_ref: (st.dcm_reference.x, st.dcm_reference.y),
+            dcm_est: out.estimate.map(|e| (e.dcm.x, e.dcm.y)),
+            com_est: out.estimate.map(|e| (e.com.x, e.com.y, e.com.z)),
+            tilt_est: out.estimate.map(|e| (e.base_tilt.x, e.base_tilt.y)),
+            zmp_measured: out.measured_zmp.map(|z| (z.x, z.y)),
+            foot_tilts: (st.foot_tilts[0].x, st.foot_tilts[0].y, st.foot_tilts[1].x, st.foot_tilts[1].y),
+            com_offset: (st.com_offset.x, st.com_offset.y),
+            feet_xy: (r.feet[0].pose.translation.x, r.feet[0].pose.translation.y, r.feet[1].pose.translation.x, r.feet[1].pose.translation.y),
         })
     }
 }

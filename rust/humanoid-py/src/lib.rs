@@ -14,6 +14,7 @@ use pyo3::prelude::*;
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("CONTROL_PERIOD", humanoid_core::gait::CONTROL_PERIOD)?;
+    m.add("GRAVITY", humanoid_core::gait::GRAVITY)?;
     m.add("MODES", humanoid_core::controller::Mode::NAMES.to_vec())?;
     m.add_class::<model::PyModel>()?;
     m.add_class::<plan::PyScenario>()?;

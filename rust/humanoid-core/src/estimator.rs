@@ -1,0 +1,239 @@
+//! The robot's state as its own sensors tell it: the chest attitude from the
+//! IMU, the CoM, its velocity and the divergent component of motion (DCM)
+//! from the encoders and that attitude, anchored at the support foot or feet
+//! in proportion to the normal force each carries.
+//!
+//! Why this form (Kajita et al., IROS 2010, §III-A): on HRP-2 the bush under
+//! each sole tilts under load; the joints do not see it, the IMU does. Taking
+//! the attitude from the IMU and the joint angles from the encoders, the CoM
+//! relative to a sole frame is right up to the bush's vertical deflection,
+//! and the bush's tilt shows up as the body's attitude. The sole is taken to
+//! be where the plan put it (that is what the reference is relative to), so
+//! the DCM error is the error relative to the feet the robot stands on.
+//!
+//! What it leaves out: the bush deflection itself is not estimated (the
+//! LAAS flexibility estimator does, with an extended Kalman filter on the
+//! same sensors). Without it the sole is assumed flat, which puts the
+//! sole-frame origin up to the bush's vertical deflection (about 1.4 cm on
+//! one foot at 4e4 N/m) too low; that shifts the CoM height, not its ground
+//! projection, so the DCM error in x-y stays unaffected to first order.
+//!
+//! The attitude is the gyro's integral, pulled towards the accelerometer's
+//! gravity with a time constant (a complementary filter). The gyro's bias is
+//! taken out by averaging it while the robot stands before its first step,
+//! once it has settled.
+//!
+//! Yaw is not observable from gravity and a gyro's yaw drifts: the heading
+//! comes from the controller's own configuration, as on the real robot
+//! between motion-capture corrections.
+
+use crate::footstep::Side;
+use crate::gait::GRAVITY;
+use crate::kinematics::Kinematics;
+use crate::model::RobotModel;
+use crate::plan::TickReference;
+use crate::sensors::{ImuReading, IMU_FRAME, SOLE_FRAMES};
+use nalgebra::{Rotation3, UnitQuaternion, Vector2, Vector3};
+use serde::Deserialize;
+
+/// The gyro's bias is averaged from this time of the standing start (s): the
+/// robot settles on its joints and bush first, and that motion is real.
+const BIAS_SETTLE_TIME: f64 = 1.0;
+
+/// `[controller.estimator]`.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EstimatorSettings {
+    /// Time constant of the accelerometer's pull on the gyro-integrated
+    /// tilt, s (a complementary filter). Longer rejects more of the walking
+    /// accelerations the reference does not predict; shorter rejects more
+    /// gyro bias (a bias b leaves a tilt error of about b·τ). Measured on
+    /// `straight`, noise-free sensors: the DCM estimate's error RMS is
+    /// 9 mm at 2 s, 2.4 mm at 20 s, 1.1 mm at 100 s; with the IMU's noise
+    /// and bias 2.8 mm at 20 s.
+    pub tilt_time_constant: f64,
+    /// Cut-off of the CoM velocity's first-order low-pass, Hz.
+    pub velocity_cutoff: f64,
+    /// A foot carrying less than this normal force (N) is not a support.
+    pub min_contact_force: f64,
+    /// The accelerometer is trusted only while its reading's magnitude is
+    /// within this of what the reference predicts, m/s²: a foot's impact
+    /// shakes the chest for a few ticks, and those ticks would tilt the
+    /// estimate by milliradians each.
+    pub accel_gate: f64,
+}
+
+impl Default for EstimatorSettings {
+    fn default() -> Self {
+        EstimatorSettings { tilt_time_constant: 20.0, velocity_cutoff: 40.0, min_contact_force: 30.0, accel_gate: 1.0 }
+    }
+}
+
+impl EstimatorSettings {
+    pub fn validate(&self) -> Result<(), String> {
+        let pos = |k: &str, v: f64, hi: f64| if v.is_finite() && v > 0.0 && v <= hi { Ok(()) } else { Err(format!("controller.estimator.{k} = {v} must be in (0, {hi}]")) };
+        pos("tilt_time_constant", self.tilt_time_constant, 100.0)?;
+        pos("velocity_cutoff", self.velocity_cutoff, 100.0)?;
+        pos("min_contact_force", self.min_contact_force, 1000.0)?;
+        pos("accel_gate", self.accel_gate, 100.0)
+    }
+}
+
+/// One tick's estimate, world frame (the plan's).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Estimate {
+    pub com: Vector3<f64>,
+    pub com_velocity: Vector3<f64>,
+    pub dcm: Vector2<f64>,
+    /// Roll and pitch of the base (WAIST), rad.
+    pub base_tilt: Vector2<f64>,
+    /// Share of the weight each foot carries, [right, left], summing to 1.
+    pub weights: [f64; 2],
+}
+
+pub struct StateEstimator {
+    pub settings: EstimatorSettings,
+    imu: usize,
+    soles: [usize; 2],
+    attitude: Option<UnitQuaternion<f64>>,
+    /// The gyro's bias, averaged while the plan stands still before it walks
+    /// (as a robot calibrates its gyro before it moves), and the count.
+    gyro_bias: Vector3<f64>,
+    bias_samples: usize,
+    walking: bool,
+    /// CoM relative to each sole frame at the last tick, world axes.
+    last_relative: Option<[Vector3<f64>; 2]>,
+    velocity: Vector3<f64>,
+    q: Vec<f64>,
+}
+
+impl StateEstimator {
+    pub fn new(model: &RobotModel, settings: EstimatorSettings) -> Result<Self, crate::ModelError> {
+        let imu = model.body(IMU_FRAME)?;
+        let soles = [model.body(SOLE_FRAMES[0])?, model.body(SOLE_FRAMES[1])?];
+        let q = model.make_q(&crate::Se3::identity(), &vec![0.0; model.njoints()])?;
+        Ok(StateEstimator { settings, imu, soles, attitude: None, gyro_bias: Vector3::zeros(), bias_samples: 0, walking: false, last_relative: None, velocity: Vector3::zeros(), q })
+    }
+
+    /// The weight each foot carries, from the measured normal forces, or
+    /// from the plan when the feet report nothing usable.
+    fn weights(&self, r: &TickReference, fz: Option<[f64; 2]>) -> [f64; 2] {
+        if let Some([a, b]) = fz {
+            let (a, b) = (a.max(0.0), b.max(0.0));
+            if a + b >= self.settings.min_contact_force {
+                return [a / (a + b), b / (a + b)];
+            }
+        }
+        match r.support {
+            Some(Side::Right) => [1.0, 0.0],
+            Some(Side::Left) => [0.0, 1.0],
+            None => [0.5, 0.5],
+        }
+    }
+
+    /// One control period. `joints` are the encoder angles in model order;
+    /// `own` is the controller's configuration, which gives the heading;
+    /// `normal_forces` are the feet's measured ones, if any.
+    #[allow(clippy::too_many_arguments)]
+    pub fn update(&mut self, model: &RobotModel, r: &TickReference, own: &[f64], imu: &ImuReading, joints: &[f64], normal_forces: Option<[f64; 2]>, omega: f64, dt: f64) -> Estimate {
+        self.q[7..].copy_from_slice(joints);
+        let k0 = Kinematics::compute_unchecked(model, &self.q);
+        let imu_in_base = k0.pose(self.imu).rotation;
+        let own_imu = RobotModel::base_pose(own).rotation * imu_in_base;
+        let mut att = self.attitude.unwrap_or_else(|| UnitQuaternion::from_rotation_matrix(&own_imu));
+        let starts_walking = !self.walking && r.phase != crate::plan::PhaseKind::Standing;
+        if !self.walking && r.t >= BIAS_SETTLE_TIME {
+            self.bias_samples += 1;
+            self.gyro_bias += (imu.gyro - self.gyro_bias) / self.bias_samples as f64;
+        }
+        if starts_walking {
+            // Until now the raw gyro was integrated; the filter has turned
+            // its bias b into a tilt error b·τ·(1 − e^(−t/τ)): take it out.
+            let tau = self.settings.tilt_time_constant;
+            att *= UnitQuaternion::from_scaled_axis(-self.gyro_bias * tau * (1.0 - (-r.t / tau).exp()));
+            self.walking = true;
+        }
+        let bias = if self.walking { self.gyro_bias } else { Vector3::zeros() };
+        att *= UnitQuaternion::from_scaled_axis((imu.gyro - bias) * dt);
+        // The accelerometer reads R·(a − g); the chest accelerates about as
+        // the reference CoM does, so what is left points along −g.
+        let measured = att * imu.accel;
+        let expected = r.com_acceleration + Vector3::new(0.0, 0.0, GRAVITY);
+        if (measured.norm() - expected.norm()).abs() < self.settings.accel_gate {
+            let axis = measured.normalize().cross(&expected.normalize());
+            att = UnitQuaternion::from_scaled_axis(axis * (dt / self.settings.tilt_time_constant)) * att;
+        }
+        let (roll, pitch, _) = att.euler_angles();
+        let (_, _, yaw) = own_imu.euler_angles();
+        let att = UnitQuaternion::from_euler_angles(roll, pitch, yaw);
+        self.attitude = Some(att);
+        let base: Rotation3<f64> = att.to_rotation_matrix() * imu_in_base.inverse();
+        let com0 = k0.com(model);
+        let relative = [0, 1].map(|i| base * (com0 - k0.pose(self.soles[i]).translation));
+        let weights = self.weights(r, normal_forces);
+        let anchors = [0, 1].map(|i| r.feet[i].pose.translation);
+        let com = (0..2).map(|i| weights[i] * (anchors[i] + relative[i])).sum::<Vector3<f64>>();
+        if let Some(last) = self.last_relative {
+            // Each anchor's own rate, blended: moving the weight from one
+            // foot to the other is not a CoM velocity.
+            let raw = (0..2).map(|i| weights[i] * (relative[i] - last[i]) / dt).sum::<Vector3<f64>>();
+            let alpha = dt / (dt + 1.0 / (2.0 * std::f64::consts::PI * self.settings.velocity_cutoff));
+            self.velocity += (raw - self.velocity) * alpha;
+        }
+        self.last_relative = Some(relative);
+        let dcm = com.xy() + self.velocity.xy() / omega;
+        let (b_roll, b_pitch, _) = base.euler_angles();
+        Estimate { com, com_velocity: self.velocity, dcm, base_tilt: Vector2::new(b_roll, b_pitch), weights }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::footstep::{Footstep, Side};
+    use crate::gait::GaitParams;
+    use crate::plan::WalkingPlan;
+    use crate::se2::Se2;
+    use crate::se3::Se3;
+
+    /// The robot leans on its right foot's bush by 0.03 rad of roll and
+    /// 0.02 of pitch about that sole, joints as commanded: the estimate
+    /// must find the lean from the IMU alone and put the CoM where it is.
+    #[test]
+    fn finds_the_lean_the_joints_do_not_see() {
+        let model = crate::model::tests::hrp2();
+        let stance = crate::posture::test_stance();
+        let posture = crate::posture::load_posture(&model, concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/hrp2/half_sitting.toml")).unwrap();
+        let f = |side, x: f64, y: f64| Footstep { side, pose: Se2::new(x, y, 0.0), swing_height: None };
+        let h = stance.half_spacing;
+        let steps = vec![f(Side::Right, 0.0, -h), f(Side::Left, 0.0, h), f(Side::Right, 0.2, -h), f(Side::Left, 0.2, h)];
+        let plan = WalkingPlan::new(steps, GaitParams { com_height: stance.com_height, ..GaitParams::default() }, stance.com_in_stance, stance.com_height, Vector2::zeros(), crate::footstep::test_sole()).unwrap();
+        let mut r = plan.sample(0.0);
+        r.com_acceleration = Vector3::zeros();
+        let own = stance.place(&posture, &plan.start_stance());
+        // The true robot: `own` rotated about the right sole's origin.
+        let k = Kinematics::compute(&model, &own).unwrap();
+        let sole = k.pose(model.body("RLEG_SOLE").unwrap()).translation;
+        let lean = Rotation3::from_euler_angles(0.03, 0.02, 0.0);
+        let about = |p: Vector3<f64>| sole + lean * (p - sole);
+        let base = RobotModel::base_pose(&own);
+        let true_base = Se3::new(lean * base.rotation, about(base.translation));
+        let q_true = model.make_q(&true_base, &own[7..]).unwrap();
+        let kt = Kinematics::compute(&model, &q_true).unwrap();
+        let imu_rot = kt.pose(model.body(IMU_FRAME).unwrap()).rotation;
+        let reading = ImuReading { gyro: Vector3::zeros(), accel: imu_rot.inverse() * Vector3::new(0.0, 0.0, GRAVITY) };
+        let fast = EstimatorSettings { tilt_time_constant: 0.05, ..EstimatorSettings::default() };
+        let mut est = StateEstimator::new(&model, fast).unwrap();
+        let mut e = None;
+        for _ in 0..400 {
+            e = Some(est.update(&model, &r, &own, &reading, &own[7..], Some([560.0, 0.0]), plan.gait.omega(), 0.005));
+        }
+        let e = e.unwrap();
+        let com_true = kt.com(&model);
+        assert!((e.com - com_true).norm() < 1e-4, "{} vs {}", e.com, com_true);
+        assert!((e.base_tilt - Vector2::new(0.03, 0.02)).norm() < 2e-3, "{}", e.base_tilt);
+        assert!(e.com_velocity.norm() < 1e-3 && e.weights == [1.0, 0.0]);
+        // Upright, the same joints put the CoM 0.8·0.03 m elsewhere: the lean is seen.
+        assert!((k.com(&model) - com_true).norm() > 0.02);
+    }
+}

@@ -1,0 +1,83 @@
+//! CoM admittance (the "ZMP compensation" of Kajita et al., IROS 2010, and
+//! the CoM admittance of lipm_walking_controller): the CoM target shifted
+//! against the measured ZMP's error, so that the whole body, not only the
+//! ankles, makes the ZMP track:
+//!
+//!   dΔc/dt = A·(p − p_d) − Δc/T
+//!
+//! Accelerating the CoM backwards pushes the ZMP forwards, so a ZMP that
+//! lags behind its target moves the CoM target back. lipm_walking_controller
+//! ships it off on HRP-2 (A = 0) and at (0.1, 0.5) on HRP-4; off by default.
+
+use nalgebra::Vector2;
+use serde::Deserialize;
+
+/// `[controller.stabilizer.com]`.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ComSettings {
+    pub enabled: bool,
+    /// A, 1/s, along (x, y) of the world.
+    pub admittance: [f64; 2],
+    /// T, s.
+    pub leak_time: f64,
+    /// |Δc| never exceeds this per axis, m.
+    pub limit: f64,
+}
+
+impl Default for ComSettings {
+    fn default() -> Self {
+        ComSettings { enabled: false, admittance: [0.5, 0.5], leak_time: 1.0, limit: 0.03 }
+    }
+}
+
+impl ComSettings {
+    pub fn validate(&self) -> Result<(), String> {
+        let w = "controller.stabilizer.com";
+        super::check(w, "admittance[0]", self.admittance[0], 0.0, 20.0)?;
+        super::check(w, "admittance[1]", self.admittance[1], 0.0, 20.0)?;
+        super::check_positive(w, "leak_time", self.leak_time, 1000.0)?;
+        super::check(w, "limit", self.limit, 0.0, 0.1)
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ComAdmittance {
+    pub settings: ComSettings,
+    offset: Vector2<f64>,
+}
+
+impl ComAdmittance {
+    pub fn new(settings: ComSettings) -> Self {
+        ComAdmittance { settings, offset: Vector2::zeros() }
+    }
+
+    /// One period with the desired and the measured ZMP (none in the air).
+    pub fn update(&mut self, desired: Vector2<f64>, measured: Option<Vector2<f64>>, dt: f64) -> Vector2<f64> {
+        let s = self.settings;
+        let mut rate = -self.offset / s.leak_time;
+        if let (true, Some(p)) = (s.enabled, measured) {
+            rate += (p - desired).component_mul(&Vector2::from(s.admittance));
+        }
+        self.offset = (self.offset + rate * dt).map(|x| x.clamp(-s.limit, s.limit));
+        self.offset
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_lagging_zmp_moves_the_com_back_and_off_does_nothing() {
+        let mut c = ComAdmittance::new(ComSettings { enabled: true, ..ComSettings::default() });
+        let d = c.update(Vector2::new(0.02, 0.0), Some(Vector2::zeros()), 0.005);
+        assert!(d.x < 0.0 && d.y == 0.0);
+        for _ in 0..10_000 {
+            c.update(Vector2::new(1.0, 0.0), Some(Vector2::zeros()), 0.005);
+        }
+        assert_eq!(c.update(Vector2::new(1.0, 0.0), Some(Vector2::zeros()), 0.005).x, -0.03, "limited");
+        let mut off = ComAdmittance::new(ComSettings::default());
+        assert_eq!(off.update(Vector2::new(0.02, 0.0), Some(Vector2::zeros()), 0.005), Vector2::zeros());
+    }
+}

@@ -1,0 +1,66 @@
+//! The bush's compression, taken out before it happens.
+//!
+//! HRP-2's rubber bush is a spring between the ankle and the sole: a normal
+//! force f compresses it by f/k_z. Which foot carries how much of the weight
+//! in double support is then set by how far each bush is compressed, so a
+//! position-controlled robot that ignores the bush shifts its weight only
+//! as fast as the foot force feedback moves the feet. Measured on
+//! `straight`, that left the ZMP 0.1 s and up to 16 cm behind the weight
+//! transfer of each 0.1 s double support. The feedforward sets the feet's
+//! height difference to the desired force difference over k_z, so the
+//! feedback (`foot_force`) only trims the rest.
+//!
+//! The bush's tilt is left to the CoP feedback (`cop`): tilting the soles'
+//! targets by the deflection their desired CoP would cause, either way,
+//! made `straight` fall within two steps, the feedforward and the CoP loop
+//! fighting over the same joints.
+//!
+//! The stiffness is the controller's model of its robot, as the LAAS
+//! flexibility estimator has it (models/hrp2/README.md).
+
+use serde::Deserialize;
+
+/// `[controller.stabilizer.feedforward]`.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FeedforwardSettings {
+    /// Off by default while the shipped plants have rigid ankles.
+    pub enabled: bool,
+    /// The bush's vertical stiffness per foot the controller assumes, N/m.
+    pub stiffness_z: f64,
+}
+
+impl Default for FeedforwardSettings {
+    fn default() -> Self {
+        FeedforwardSettings { enabled: false, stiffness_z: 4.0e4 }
+    }
+}
+
+impl FeedforwardSettings {
+    pub fn validate(&self) -> Result<(), String> {
+        super::check_positive("controller.stabilizer.feedforward", "stiffness_z", self.stiffness_z, 1e9)
+    }
+
+    /// z_R − z_L, m, for the desired normal forces [right, left], N: the
+    /// heavier foot goes down by what its bush will give.
+    pub fn height_difference(&self, forces: [f64; 2]) -> f64 {
+        if self.enabled {
+            -(forces[0] - forces[1]) / self.stiffness_z
+        } else {
+            0.0
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_heavier_foot_goes_down_by_its_bush_compression() {
+        let ff = FeedforwardSettings { enabled: true, ..FeedforwardSettings::default() };
+        assert!((ff.height_difference([400.0, 160.0]) + 240.0 / 4e4).abs() < 1e-15);
+        assert!((ff.height_difference([0.0, 560.0]) - 0.014).abs() < 1e-15);
+        assert_eq!(FeedforwardSettings { enabled: false, ..ff }.height_difference([400.0, 160.0]), 0.0);
+    }
+}
