@@ -34,7 +34,7 @@ def _parser() -> argparse.ArgumentParser:
         "corrected: the paper's footstep correction (default: open-loop)",
     )
     r.add_argument("--validator", choices=VALIDATORS, default=None, help="corrected mode's step validator (default: the scenario's, else full); corrected mode only")
-    r.add_argument("--plant", default="scenario", choices=PLANT_LABELS, help="'scenario': the scenario's [plant] drift sources; 'nominal': none (the ankle bush stays, it is the robot's); 'rigid': the drift sources on rigid ankles (default: scenario)")
+    r.add_argument("--plant", default="scenario", choices=PLANT_LABELS, help="'scenario': the scenario's [plant] drift sources; 'nominal': none (the ankle bush stays, it is the robot's); 'rigid': the drift sources on rigid ankles, with the stabilizer tuned for them (default: scenario)")
     r.add_argument("--seed", type=int, default=0, help="random seed of the run's noise sources (default: 0)")
     r.add_argument("--dt", type=float, default=CONTROL_PERIOD, help="plant time step in s, from 0.0001 to the 5 ms control period, which it must divide (default: 0.005)")
     r.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory (created)")

@@ -24,6 +24,17 @@ BUSH_STABILIZER = {
     "controller.stabilizer.feedforward.enabled": True,
     "controller.stabilizer.foot_force.gain": 3e-4,
 }
+#: `--plant rigid`'s controller: the stabilizer as tuned for rigid ankles,
+#: foot force difference control alone at the point contacts' gain (today's
+#: defaults, written out so that a scenario's bush settings do not carry
+#: over): on point contacts the CoP loop and the bush feedforward rock the
+#: robot off its feet.
+RIGID_STABILIZER = {
+    "controller.stabilizer.dcm.enabled": False,
+    "controller.stabilizer.cop.enabled": False,
+    "controller.stabilizer.feedforward.enabled": False,
+    "controller.stabilizer.foot_force.gain": 3e-5,
+}
 
 
 class ScenarioConfigError(ValueError):

@@ -4,10 +4,12 @@ between their markers (`<!-- report:NAME -->` … `<!-- /report:NAME -->`).
 
 - `open-loop`: each shipped scenario open loop on the nominal plant, `paper`
   at a 1 ms plant step and with its drift set (reports/open-loop.json);
-- `bush`: each shipped scenario open loop on the HRP-2 bush with the
-  stabilizer's settings for it, and `paper` at a 1 ms plant step (reports/bush.json);
+- `bush`: the same runs on HRP-2's bush with the stabilizer's settings for
+  it (`harness.config.BUSH_STABILIZER`; reports/bush.json);
 - `compare`: `harness compare` of `paper`, seeds 0–4 (reports/paper-compare/);
 - `sweep`: the motion-capture noise study (reports/paper-sweep/);
+- `ankle-sweep`: the bush's tilt stiffness study (reports/paper-ankle-sweep/,
+  reports/paper-rigid-sweep/);
 - `bench-ik`, `bench-sim`, `bench-sweep`: the benchmarks' printed tables.
 
 `tests/test_report.py` reruns the headline runs (seed 0) and checks them
@@ -35,9 +37,15 @@ REPORTS = REPO_ROOT / "reports"
 README = REPO_ROOT / "README.md"
 #: The open-loop table's runs: (scenario, plant, plant time step).
 OPEN_LOOP_RUNS = [(name, "nominal", CONTROL_PERIOD) for name in scenarios.shipped_names()] + [("paper", "nominal", 0.001), ("paper", "scenario", CONTROL_PERIOD)]
-BUSH_RUNS = [(name, CONTROL_PERIOD) for name in scenarios.shipped_names()] + [("paper", 0.001)]
 COMPARE_SEEDS = [0, 1, 2, 3, 4]
 SWEEP_ARGS = ["--scenario", "paper", "--modes", "open-loop,corrected", "--seeds", "0-19", "--vary", "mocap.sigma_xy=0.005,0.01,0.02"]
+#: How soft an ankle the stabilizer walks on: `paper` open loop with its
+#: drift set, seeds 0-4, on bushes of five tilt stiffnesses, and on rigid
+#: ankles (with the rigid ankles' settings).
+ANKLE_SWEEP_ARGS = ["--scenario", "paper", "--modes", "open-loop", "--seeds", "0-4", "--vary", "plant.ankle_compliance.stiffness_tilt=300,450,600,1000,3000"] + [
+    a for k, v in BUSH_STABILIZER.items() for a in ("--vary", f"{k}={str(v).lower()}")
+]
+RIGID_SWEEP_ARGS = ["--scenario", "paper", "--modes", "open-loop", "--seeds", "0-4", "--plant", "rigid"]
 
 
 def _cm(x) -> str:
@@ -46,6 +54,7 @@ def _cm(x) -> str:
 
 def open_loop_row(m: dict) -> dict:
     """The figures of one open-loop run the README shows."""
+    s = m["stabilizer"]
     return {
         "scenario": m["scenario"],
         "plant": m["plant"],
@@ -58,6 +67,11 @@ def open_loop_row(m: dict) -> dict:
         "zmp_min_margin_m": m["zmp"]["min_margin_m"],
         "landings": f"{m['landings_measured']}/{m['steps_planned']}",
         "real_time_factor": m["real_time_factor"],
+        "zmp_tracking_rms_m": s["zmp_tracking_rms_m"],
+        "dcm_error_true_rms_m": s["dcm_error_true_rms_m"],
+        "dcm_error_true_max_m": s["dcm_error_true_max_m"],
+        "dcm_error_estimated_rms_m": s["dcm_error_estimated_rms_m"],
+        "bush_max_tilt_rad": s["bush_max_tilt_rad"],
     }
 
 
@@ -74,30 +88,24 @@ def open_loop_markdown(rows: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def bush_row(m: dict) -> dict:
-    s = m["stabilizer"]
-    return open_loop_row(m) | {
-        "zmp_tracking_rms_m": s["zmp_tracking_rms_m"],
-        "dcm_error_true_rms_m": s["dcm_error_true_rms_m"],
-        "dcm_error_true_max_m": s["dcm_error_true_max_m"],
-        "dcm_error_estimated_rms_m": s["dcm_error_estimated_rms_m"],
-        "bush_max_tilt_rad": s["bush_max_tilt_rad"],
-    }
-
-
-def bush_markdown(rows: list[dict]) -> str:
+def stabilizer_markdown(rows: list[dict]) -> str:
+    """The bush runs: the open-loop columns, then the stabilizer's."""
     lines = [
-        "| scenario | plant step | fell | final error (cm) | footstep error max (cm) | ZMP margin p01 / min (cm) | ZMP tracking RMS (cm) | DCM error true RMS / max (cm) | DCM error estimated RMS (cm) | bush tilt max (rad) | RTF |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| scenario | plant | plant step | fell | final error (cm) | footstep error max (cm) | ZMP margin p01 / min (cm) | ZMP tracking RMS (cm) | DCM error true RMS / max (cm) | DCM error estimated RMS (cm) | bush tilt max (rad) | RTF |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         tilt = "n/a" if r["bush_max_tilt_rad"] is None else f"{r['bush_max_tilt_rad']:.3f}"
         lines.append(
-            f"| {r['scenario']} | {r['plant_dt_s'] * 1000:g} ms | {'yes' if r['fell'] else 'no'} | {_cm(r['final_xy_m'])} | {_cm(r['footstep_error_max_m'])} | "
-            f"{_cm(r['zmp_p01_margin_m'])} / {_cm(r['zmp_min_margin_m'])} | {_cm(r['zmp_tracking_rms_m'])} | {_cm(r['dcm_error_true_rms_m'])} / {_cm(r['dcm_error_true_max_m'])} | "
-            f"{_cm(r['dcm_error_estimated_rms_m'])} | {tilt} | {r['real_time_factor']:.1f} |"
+            f"| {r['scenario']} | {r['plant']} | {r['plant_dt_s'] * 1000:g} ms | {'yes' if r['fell'] else 'no'} | {_cm(r['final_xy_m'])} | {_cm(r['footstep_error_max_m'])} | "
+            f"{_cm(r['zmp_p01_margin_m'])} / {_cm(r['zmp_min_margin_m'])} | {_cm(r['zmp_tracking_rms_m'])} | "
+            f"{_cm(r['dcm_error_true_rms_m'])} / {_cm(r['dcm_error_true_max_m'])} | {_cm(r['dcm_error_estimated_rms_m'])} | {tilt} | {r['real_time_factor']:.1f} |"
         )
     return "\n".join(lines) + "\n"
+
+
+def ankle_sweep_markdown(bush: str, rigid: str) -> str:
+    return bush + "\nRigid ankles (`--plant rigid`):\n\n" + rigid
 
 
 def compare_markdown(summary: dict) -> str:
@@ -152,11 +160,11 @@ def main() -> int:
 
     print("bush runs ...", flush=True)
     rows = []
-    for name, dt in BUSH_RUNS:
-        rec = cosim.simulate(cosim.prepare(name, "open-loop", "nominal", 0, dt, overrides=HRP2_BUSH | BUSH_STABILIZER), cosim.SimOptions(record_bodies=False))
-        rows.append(bush_row(metrics.compute(rec)))
+    for name, plant, dt in OPEN_LOOP_RUNS:
+        rec = cosim.simulate(cosim.prepare(name, "open-loop", plant, 0, dt, overrides=HRP2_BUSH | BUSH_STABILIZER), cosim.SimOptions(record_bodies=False))
+        rows.append(open_loop_row(metrics.compute(rec)))
     metrics.write_json(REPORTS / "bush.json", rows)
-    text = replace_block(text, "bush", bush_markdown(rows))
+    text = replace_block(text, "bush", stabilizer_markdown(rows))
 
     print("compare paper, seeds 0-4 ...", flush=True)
     out = REPORTS / "paper-compare"
@@ -176,6 +184,17 @@ def main() -> int:
     if cli_main(["sweep", *SWEEP_ARGS, "--quiet", "--out", str(sweep_out)]) != 0:
         raise RuntimeError("the report's sweep failed")
     text = replace_block(text, "sweep", (sweep_out / "summary.md").read_text())
+
+    print("ankle sweep ...", flush=True)
+    parts = []
+    for name, args in (("paper-ankle-sweep", ANKLE_SWEEP_ARGS), ("paper-rigid-sweep", RIGID_SWEEP_ARGS)):
+        out_dir = REPORTS / name
+        if out_dir.exists():
+            shutil.rmtree(out_dir)
+        if cli_main(["sweep", *args, "--quiet", "--out", str(out_dir)]) != 0:
+            raise RuntimeError(f"the report's {name} failed")
+        parts.append((out_dir / "summary.md").read_text())
+    text = replace_block(text, "ankle-sweep", ankle_sweep_markdown(*parts))
 
     print("benches ...", flush=True)
     text = replace_block(text, "bench-ik", _captured(bench_ik.main))

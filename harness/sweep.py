@@ -11,9 +11,10 @@ the end. DIR/sweep.json names the sweep a directory holds, so that a
 different sweep is never mixed into it.
 
 A mode runs once per value of the parameters it reads: open loop reads no
-`mocap.*` nor `controller.*` key, the naive mode reads `controller.naive.*`
-and the corrected mode `controller.correction.*`. A varied key a mode does
-not read is "n/a" in its rows.
+`mocap.*` key, the naive mode alone reads `controller.naive.*` and the
+corrected mode alone `controller.correction.*`; every mode reads
+`controller.estimator.*` and `controller.stabilizer.*`. A varied key a mode
+does not read is "n/a" in its rows.
 """
 
 from __future__ import annotations

@@ -26,9 +26,11 @@ def test_readme_tables_are_the_committed_reports():
     rows, comp = regenerate.load_committed()
     assert regenerate.block(text, "open-loop") == regenerate.open_loop_markdown(rows)
     bush = json.loads((regenerate.REPORTS / "bush.json").read_text())
-    assert regenerate.block(text, "bush") == regenerate.bush_markdown(bush)
+    assert regenerate.block(text, "bush") == regenerate.stabilizer_markdown(bush)
     assert regenerate.block(text, "compare") == regenerate.compare_markdown(comp["summary"])
     assert regenerate.block(text, "sweep") == (regenerate.REPORTS / "paper-sweep" / "summary.md").read_text()
+    parts = [(regenerate.REPORTS / d / "summary.md").read_text() for d in ("paper-ankle-sweep", "paper-rigid-sweep")]
+    assert regenerate.block(text, "ankle-sweep") == regenerate.ankle_sweep_markdown(*parts)
     assert comp["seeds"] == regenerate.COMPARE_SEEDS
     # The benchmarks' timings cannot be pinned; their blocks must be the
     # benches' own output, each with its table header.

@@ -3,8 +3,9 @@
 The plant carries the HRP-2 bush (4e4 N/m and 600 N·m/rad per foot, damping
 600 N·s/m and 30 N·m·s/rad, `harness.sim.drift.AnkleCompliance`) and no
 drift source. Every shipped scenario is walked open loop with the
-stabilizer's settings for the bush; `straight` is walked again with the
-controller as it was before the stabilizer (foot force difference only).
+stabilizer's settings for the bush (`BUSH_STABILIZER`), `paper` at 5 ms and
+1 ms plant steps; `straight` is walked again with the controller as it was
+before the stabilizer (foot force difference only, `RIGID_STABILIZER`).
 """
 
 from __future__ import annotations
@@ -12,20 +13,19 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from harness.config import BUSH_STABILIZER as STABILIZER
-from harness.config import HRP2_BUSH as BUSH
+from harness.config import BUSH_STABILIZER, HRP2_BUSH, RIGID_STABILIZER
 from harness.report import metrics
 from harness.sim import cosim
 
-def run(scenario, overrides):
-    world = cosim.prepare(scenario, "open-loop", "nominal", 0, overrides=overrides)
+def run(scenario, overrides=BUSH_STABILIZER, dt=0.005):
+    world = cosim.prepare(scenario, "open-loop", "nominal", 0, dt, overrides=HRP2_BUSH | overrides)
     rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False))
     return rec, metrics.compute(rec)
 
 
 @pytest.mark.parametrize("scenario", ["straight", "lateral", "turn", "paper"])
 def test_every_shipped_scenario_walks_on_the_hrp2_bush(scenario):
-    rec, m = run(scenario, BUSH | STABILIZER)
+    rec, m = run(scenario)
     assert not m["fell"], m["fall_time_s"]
     assert m["landings_measured"] == m["steps_planned"]
     # Measured at this commit: p01 3.2–3.7 cm, footstep error max 0.5–1.0 cm.
@@ -43,6 +43,55 @@ def test_every_shipped_scenario_walks_on_the_hrp2_bush(scenario):
     assert np.sqrt(np.mean(err**2)) <= 0.02
 
 
+def test_a_1_ms_plant_step_walks_as_the_5_ms_one():
+    # The 5 ms step damps the bush's own dynamics numerically; 1 ms does not.
+    _, fine = run("paper", dt=0.001)
+    _, coarse = run("paper")
+    assert not fine["fell"] and fine["zmp"]["p01_margin_m"] >= 0.01 and fine["footstep_error_m"]["max"] <= 0.03
+    assert fine["obstacle_contacts"] == 0
+    # Where the two walks end: 1.45 cm apart at this commit (the goal is 1 cm).
+    a, b = fine["final_error"], coarse["final_error"]
+    assert np.hypot(a["x_m"] - b["x_m"], a["y_m"] - b["y_m"]) <= 0.02, (a, b)
+
+
 def test_without_the_stabilizer_the_robot_falls_on_its_bush():
-    _, off = run("straight", BUSH)
+    _, off = run("straight", RIGID_STABILIZER)
     assert off["fell"], "the foot force difference control alone should not carry the robot on its bush"
+
+
+STAND = """name = "stand"
+description = "Standing on both feet for 6 s, then two short steps."
+[gait]
+standing_start = 6.0
+standing_end = 1.0
+[path]
+waypoints = [[0.0, 0.0], [0.2, 0.0]]
+step_length = 0.1
+"""
+
+
+@pytest.mark.parametrize(
+    "force",
+    [
+        # 0.1 s pushes on the waist at t = 2 s. Measured at this commit, the
+        # largest survived: sagittal 25 N·s with the stabilizer (26 fails),
+        # 20 without (21 fails); lateral 40 with it (50 fails), 30 without
+        # (40 fails).
+        pytest.param((250.0, 0.0, 0.0), id="sagittal-25Ns"),
+        pytest.param((0.0, 400.0, 0.0), id="lateral-40Ns"),
+    ],
+)
+def test_a_standing_push_is_survived_with_the_stabilizer_and_not_without(tmp_path, force):
+    path = tmp_path / "stand.toml"
+    path.write_text(STAND)
+    push = {"plant.pushes": [{"time": 2.0, "duration": 0.1, "force": list(force), "link": "WAIST"}]}
+
+    def after_push(stabilizer):
+        world = cosim.prepare(str(path), "open-loop", "scenario", 0, overrides=HRP2_BUSH | stabilizer | push)
+        rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False, until_s=5.0))
+        return rec.fell, float(np.min(rec.margin[rec.t >= 2.0]))
+
+    fell, margin = after_push(BUSH_STABILIZER)
+    assert not fell and margin >= 0.0, f"with the stabilizer: margin {margin:.4f} m"
+    fell, margin = after_push(RIGID_STABILIZER)
+    assert fell or margin < 0.0, f"without it the CoP should reach the sole's edge: margin {margin:.4f} m"

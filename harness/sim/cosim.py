@@ -24,7 +24,7 @@ import numpy as np
 
 from harness import HRP2_HALF_SITTING, HRP2_URDF, scenarios
 from harness._core import CONTROL_PERIOD, MODES, Controller, Model, Scenario, polygon_margin
-from harness.config import PLANT_LABELS, VALIDATORS, ScenarioConfigError
+from harness.config import PLANT_LABELS, RIGID_STABILIZER, VALIDATORS, ScenarioConfigError
 from harness.sim.drift import PlantDrift, check_pushes, parse_plant
 from harness.sim.mocap import MocapConfig, MotionCapture, parse_mocap
 from harness.sim.plant import PlantOptions, build_robot_plant, set_configuration
@@ -170,6 +170,8 @@ def prepare(scenario: str, mode: str = "open-loop", plant_label: str = "scenario
     if seed < 0:
         raise ValueError(f"--seed {seed} must be non-negative")
     overrides = dict(overrides or {})
+    if plant_label == "rigid":
+        overrides = RIGID_STABILIZER | overrides
     if validator is not None:
         if validator not in VALIDATORS:
             raise ValueError(f"--validator {validator!r} is not one of {', '.join(VALIDATORS)}")
@@ -352,6 +354,7 @@ def simulate(world: World, options: SimOptions = SimOptions()) -> RunRecord:
     imu = Imu(setup.seed, dt)
     encoders = Encoders(rp.offsets, rp.gains)
     omega = ctrl.omega
+    substeps = int(round(dt / setup.plant_dt))
     bodies = [rp.plant.get_body(i) for i in rp.plant.GetBodyIndices(rp.robot)]
     rec = Recorder(n, len(rp.actuated_joints), options.keep_commands)
     cops = CopFilter()
@@ -376,10 +379,21 @@ def simulate(world: World, options: SimOptions = SimOptions()) -> RunRecord:
         # actuate, step
         rp.command(out.targets, out.velocities)
         t1 = time.perf_counter_ns()
-        rp.simulator.AdvanceTo((k + 1) * dt)
+        if substeps == 1:
+            rp.simulator.AdvanceTo((k + 1) * dt)
+        else:
+            # The ankle sensors read the mean over the control period, as a
+            # sensor's anti-aliasing filter does, not the last plant step's.
+            wrench_sum = np.zeros((2, 6))
+            for j in range(1, substeps):
+                rp.simulator.AdvanceTo(k * dt + j * setup.plant_dt)
+                wrench_sum += probe.foot_wrenches()
+            rp.simulator.AdvanceTo((k + 1) * dt)
         rec.step_us[k] = (time.perf_counter_ns() - t1) / 1e3
         # record: the plant's true state, for scoring only
         truth = probe.read()
+        if substeps > 1:
+            truth.wrenches = (wrench_sum + truth.wrenches) / substeps
         rec.record(k, t, out, truth, cops.update(truth.cop), probe.soles(), omega)
         landings.update(k, out.phase, out.step, truth.foot_forces, probe)
         if options.record_bodies and k % RECORD_EVERY == 0:

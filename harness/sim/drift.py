@@ -7,9 +7,10 @@ the controller never sees them. Every key is checked, and a bad one raises
 The rubber bush under each sole is not a drift source but part of HRP-2:
 `[plant.ankle_compliance]` puts it on the plant (the figures below are
 HRP-2's), `--plant nominal` removes the drift sources and keeps the bush,
-and `--plant rigid` takes the bush away and keeps the drift sources. The
-shipped scenarios do not carry it yet: walking on it needs the stabilizer's
-`[controller.stabilizer]` settings for the bush (README).
+and `--plant rigid` takes the bush away and keeps the drift sources, with
+the stabilizer as tuned for rigid ankles (`harness.config.RIGID_STABILIZER`).
+The shipped scenarios do not carry the bush yet: walking on it needs the
+stabilizer's settings for it (`harness.config.BUSH_STABILIZER`, README).
 
     [plant]
     friction = 0.9                  # sole-ground Coulomb friction (combined)

@@ -22,6 +22,7 @@ Every model draws its noise and its per-run bias from its own seeded stream.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -82,15 +83,31 @@ class Imu:
         self.bias = np.r_[b[:3] * noise.gyro_bias, b[3:] * noise.accel_bias]
         self.white = np.r_[np.full(3, noise.gyro), np.full(3, noise.accel)]
         self._last_v: np.ndarray | None = None
+        self._last_r = np.eye(3)
 
     def read(self, rotation: np.ndarray, omega_world: np.ndarray, v_world: np.ndarray) -> np.ndarray:
         """From the frame's true orientation (3, 3), angular and linear
-        velocity (world); called once per control period."""
-        a = np.zeros(3) if self._last_v is None else (v_world - self._last_v) / self.period
-        self._last_v = v_world.copy()
+        velocity (world); called once per control period. Both readings are
+        the means over the period (a delta-angle and delta-velocity IMU):
+        an instantaneous sample would alias the chest's vibration on a fine
+        plant step into the attitude."""
+        if self._last_v is None:
+            a, gyro = np.zeros(3), rotation.T @ omega_world
+        else:
+            a = (v_world - self._last_v) / self.period
+            gyro = _rotation_vector(self._last_r.T @ rotation) / self.period
+        self._last_v, self._last_r = v_world.copy(), rotation.copy()
         specific = a + np.array([0.0, 0.0, GRAVITY])
-        true = np.r_[rotation.T @ omega_world, rotation.T @ specific]
+        true = np.r_[gyro, rotation.T @ specific]
         return true + self.bias + self.white * self.rng.standard_normal(6)
+
+
+def _rotation_vector(r: np.ndarray) -> np.ndarray:
+    """The axis-angle vector of a rotation matrix (angles well below π)."""
+    w = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]]) / 2.0
+    s = np.linalg.norm(w)
+    angle = math.atan2(s, (np.trace(r) - 1.0) / 2.0)
+    return w * (angle / s) if s > 1e-12 else w
 
 
 class Encoders:

@@ -37,7 +37,7 @@ class Sample:
     hull: np.ndarray | None  # (m, 2) support polygon, counter-clockwise
     obstacle_contacts: frozenset  # names of obstacles touched now
     foot_forces: np.ndarray  # (2, 3) total ground force on each foot (right, left), world frame
-    wrenches: np.ndarray  # (2, 6) force, moment of the ground on each foot at its ankle sensor, sensor frame
+    wrenches: np.ndarray  # (2, 6) force, moment of the ground on each foot at its ankle sensor, sensor frame (the loop averages it over the control period)
     imu: tuple  # the IMU frame's rotation (3, 3), angular and linear velocity (world)
     joints: np.ndarray  # true angles of the actuated joints, actuator order
     com: np.ndarray  # (3,) whole-robot CoM, world
