@@ -1,6 +1,6 @@
 //! `harness._core.Controller`: the whole control tick (correction, plan
-//! sample, foot force control, inverse geometry) in one call, and its typed
-//! results `Tick`, `TaskErrors` and `Decision`.
+//! sample, state estimate, stabilizer, inverse geometry) in one call, and its
+//! typed results `Tick`, `TaskErrors` and `Decision`.
 
 use crate::convert::{model_err, to_vec, Vec1};
 use crate::model::PyModel;
@@ -227,9 +227,9 @@ impl PyController {
     }
 
     /// One control tick: the correction's decision (corrected mode), the
-    /// plan sampled at the tick, the naive offset (naive mode), the foot
-    /// force control, then inverse geometry from the controller's own
-    /// configuration. `foot_wrenches` (12): the ankle force/torque sensors,
+    /// plan sampled at the tick, the naive offset (naive mode), the state
+    /// estimate and the stabilizer, then inverse geometry from the
+    /// controller's own configuration. `foot_wrenches` (12): the ankle force/torque sensors,
     /// right force, right moment, left force, left moment, N and N·m, in
     /// each sensor's frame; `imu` (6): gyro (rad/s) and accelerometer
     /// (m/s²) in the IMU frame; `encoders`: joint angles in actuator order;
