@@ -78,7 +78,6 @@ class Imu:
     def __init__(self, seed: int, period: float, noise: ImuNoise = ImuNoise()):
         self.rng = np.random.default_rng([seed, 2])
         self.period = period
-        self.noise = noise
         b = self.rng.standard_normal(6)
         self.bias = np.r_[b[:3] * noise.gyro_bias, b[3:] * noise.accel_bias]
         self.white = np.r_[np.full(3, noise.gyro), np.full(3, noise.accel)]

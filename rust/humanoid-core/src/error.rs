@@ -32,3 +32,21 @@ pub fn check_vector(what: &str, v: &[f64], expected: usize) -> Result<(), ModelE
     }
     Ok(())
 }
+
+/// A setting's value in [lo, hi], or the error naming `table.key`.
+pub(crate) fn check(table: &str, key: &str, v: f64, lo: f64, hi: f64) -> Result<(), String> {
+    if v.is_finite() && (lo..=hi).contains(&v) {
+        Ok(())
+    } else {
+        Err(format!("{table}.{key} = {v} must be in [{lo}, {hi}]"))
+    }
+}
+
+/// A setting's value in (0, hi], or the error naming `table.key`.
+pub(crate) fn check_positive(table: &str, key: &str, v: f64, hi: f64) -> Result<(), String> {
+    if v.is_finite() && v > 0.0 && v <= hi {
+        Ok(())
+    } else {
+        Err(format!("{table}.{key} = {v} must be in (0, {hi}]"))
+    }
+}

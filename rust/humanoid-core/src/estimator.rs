@@ -71,7 +71,7 @@ impl Default for EstimatorSettings {
 
 impl EstimatorSettings {
     pub fn validate(&self) -> Result<(), String> {
-        let pos = |k: &str, v: f64, hi: f64| if v.is_finite() && v > 0.0 && v <= hi { Ok(()) } else { Err(format!("controller.estimator.{k} = {v} must be in (0, {hi}]")) };
+        let pos = |k: &str, v: f64, hi: f64| crate::error::check_positive("controller.estimator", k, v, hi);
         pos("tilt_time_constant", self.tilt_time_constant, 100.0)?;
         pos("velocity_cutoff", self.velocity_cutoff, 100.0)?;
         pos("min_contact_force", self.min_contact_force, 1000.0)?;

@@ -34,10 +34,10 @@ impl Default for ComSettings {
 impl ComSettings {
     pub fn validate(&self) -> Result<(), String> {
         let w = "controller.stabilizer.com";
-        super::check(w, "admittance[0]", self.admittance[0], 0.0, 20.0)?;
-        super::check(w, "admittance[1]", self.admittance[1], 0.0, 20.0)?;
-        super::check_positive(w, "leak_time", self.leak_time, 1000.0)?;
-        super::check(w, "limit", self.limit, 0.0, 0.1)
+        crate::error::check(w, "admittance[0]", self.admittance[0], 0.0, 20.0)?;
+        crate::error::check(w, "admittance[1]", self.admittance[1], 0.0, 20.0)?;
+        crate::error::check_positive(w, "leak_time", self.leak_time, 1000.0)?;
+        crate::error::check(w, "limit", self.limit, 0.0, 0.1)
     }
 }
 

@@ -50,12 +50,12 @@ impl Default for CopSettings {
 impl CopSettings {
     pub fn validate(&self) -> Result<(), String> {
         let w = "controller.stabilizer.cop";
-        super::check(w, "admittance", self.admittance, 0.0, 1.0)?;
-        super::check_positive(w, "leak_time", self.leak_time, 1000.0)?;
-        super::check_positive(w, "swing_leak_time", self.swing_leak_time, 1000.0)?;
-        super::check_positive(w, "max_rate", self.max_rate, 10.0)?;
-        super::check_positive(w, "max_angle", self.max_angle, 0.5)?;
-        super::check(w, "min_force", self.min_force, 0.0, 1000.0)
+        crate::error::check(w, "admittance", self.admittance, 0.0, 1.0)?;
+        crate::error::check_positive(w, "leak_time", self.leak_time, 1000.0)?;
+        crate::error::check_positive(w, "swing_leak_time", self.swing_leak_time, 1000.0)?;
+        crate::error::check_positive(w, "max_rate", self.max_rate, 10.0)?;
+        crate::error::check_positive(w, "max_angle", self.max_angle, 0.5)?;
+        crate::error::check(w, "min_force", self.min_force, 0.0, 1000.0)
     }
 }
 

@@ -42,10 +42,10 @@ impl Default for DcmSettings {
 impl DcmSettings {
     pub fn validate(&self) -> Result<(), String> {
         let w = "controller.stabilizer.dcm";
-        super::check(w, "gain_p", self.gain_p, 0.0, 50.0)?;
-        super::check(w, "gain_i", self.gain_i, 0.0, 50.0)?;
-        super::check_positive(w, "integral_time", self.integral_time, 1000.0)?;
-        super::check_positive(w, "max_offset", self.max_offset, 0.5)
+        crate::error::check(w, "gain_p", self.gain_p, 0.0, 50.0)?;
+        crate::error::check(w, "gain_i", self.gain_i, 0.0, 50.0)?;
+        crate::error::check_positive(w, "integral_time", self.integral_time, 1000.0)?;
+        crate::error::check_positive(w, "max_offset", self.max_offset, 0.5)
     }
 }
 

@@ -38,7 +38,7 @@ impl Default for FeedforwardSettings {
 
 impl FeedforwardSettings {
     pub fn validate(&self) -> Result<(), String> {
-        super::check_positive("controller.stabilizer.feedforward", "stiffness_z", self.stiffness_z, 1e9)
+        crate::error::check_positive("controller.stabilizer.feedforward", "stiffness_z", self.stiffness_z, 1e9)
     }
 
     /// z_R − z_L, m, for the desired normal forces [right, left], N: the

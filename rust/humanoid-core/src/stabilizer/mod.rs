@@ -35,22 +35,6 @@ use foot_force::{FootForceControl, FootForceSettings};
 use nalgebra::Vector2;
 use serde::Deserialize;
 
-pub(crate) fn check(table: &str, key: &str, v: f64, lo: f64, hi: f64) -> Result<(), String> {
-    if v.is_finite() && (lo..=hi).contains(&v) {
-        Ok(())
-    } else {
-        Err(format!("{table}.{key} = {v} must be in [{lo}, {hi}]"))
-    }
-}
-
-pub(crate) fn check_positive(table: &str, key: &str, v: f64, hi: f64) -> Result<(), String> {
-    if v.is_finite() && v > 0.0 && v <= hi {
-        Ok(())
-    } else {
-        Err(format!("{table}.{key} = {v} must be in (0, {hi}]"))
-    }
-}
-
 /// `[controller.stabilizer]`.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -71,24 +55,13 @@ impl Default for StabilizerSettings {
 }
 
 impl StabilizerSettings {
-    /// Every part switched off: the plan as planned.
-    pub fn off() -> Self {
-        let mut s = StabilizerSettings::default();
-        s.dcm.enabled = false;
-        s.cop.enabled = false;
-        s.foot_force.enabled = false;
-        s.com.enabled = false;
-        s.feedforward.enabled = false;
-        s
-    }
-
     pub fn validate(&self) -> Result<(), String> {
         self.dcm.validate()?;
         self.cop.validate()?;
         self.foot_force.validate()?;
         self.com.validate()?;
         self.feedforward.validate()?;
-        check("controller.stabilizer", "zmp_margin", self.zmp_margin, 0.0, 0.05)
+        crate::error::check("controller.stabilizer", "zmp_margin", self.zmp_margin, 0.0, 0.05)
     }
 }
 
