@@ -13,22 +13,10 @@ VALIDATORS = ("full", "paper")
 PLANT_LABELS = ("scenario", "nominal", "rigid")
 
 
-#: HRP-2's bush per foot (models/hrp2/README.md), as dotted-key overrides.
-HRP2_BUSH = {"plant.ankle_compliance.stiffness_z": 4.0e4, "plant.ankle_compliance.stiffness_tilt": 600.0}
-#: The stabilizer's settings for the bush: every part on but the CoM
-#: admittance, and the foot force loop closed through the bush's 4e4 N/m,
-#: fifty times softer than the point contact its 3e-5 default is tuned for.
-BUSH_STABILIZER = {
-    "controller.stabilizer.dcm.enabled": True,
-    "controller.stabilizer.cop.enabled": True,
-    "controller.stabilizer.feedforward.enabled": True,
-    "controller.stabilizer.foot_force.gain": 3e-4,
-}
-#: `--plant rigid`'s controller: the stabilizer as tuned for rigid ankles,
-#: foot force difference control alone at the point contacts' gain (today's
-#: defaults, written out so that a scenario's bush settings do not carry
-#: over): on point contacts the CoP loop and the bush feedforward rock the
-#: robot off its feet.
+#: The controller on rigid ankles (`--plant rigid`, `rigid_ankles = true`):
+#: foot force difference control alone, at the point contacts' gain. On
+#: point contacts the CoP loop and the bush feedforward, which the defaults
+#: switch on for HRP-2's bush, rock the robot off its feet.
 RIGID_STABILIZER = {
     "controller.stabilizer.dcm.enabled": False,
     "controller.stabilizer.cop.enabled": False,

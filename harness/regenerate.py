@@ -2,11 +2,12 @@
 working tree, into `reports/`, and the README's generated tables rewritten
 between their markers (`<!-- report:NAME -->` … `<!-- /report:NAME -->`).
 
-- `open-loop`: each shipped scenario open loop on the nominal plant, `paper`
-  at a 1 ms plant step and with its drift set (reports/open-loop.json);
-- `bush`: the same runs on HRP-2's bush with the stabilizer's settings for
-  it (`harness.config.BUSH_STABILIZER`; reports/bush.json);
-- `compare`: `harness compare` of `paper`, seeds 0–4 (reports/paper-compare/);
+- `open-loop`: each shipped scenario open loop on the nominal plant (on
+  HRP-2's bush), `paper` at a 1 ms plant step and with its drift set
+  (reports/open-loop.json);
+- `bush`: the stabilizer's figures of the same runs;
+- `compare`, `late`: `harness compare` of `paper` and of `paper-late`, seeds
+  0–4 (reports/paper-compare/, reports/paper-late-compare/);
 - `sweep`: the motion-capture noise study (reports/paper-sweep/);
 - `ankle-sweep`: the bush's tilt stiffness study (reports/paper-ankle-sweep/,
   reports/paper-rigid-sweep/);
@@ -29,7 +30,6 @@ from pathlib import Path
 
 from harness import REPO_ROOT, scenarios
 from harness._core import CONTROL_PERIOD
-from harness.config import BUSH_STABILIZER, HRP2_BUSH
 from harness.report import metrics
 from harness.report.comparison import COLUMNS, cell
 
@@ -42,9 +42,7 @@ SWEEP_ARGS = ["--scenario", "paper", "--modes", "open-loop,corrected", "--seeds"
 #: How soft an ankle the stabilizer walks on: `paper` open loop with its
 #: drift set, seeds 0-4, on bushes of five tilt stiffnesses, and on rigid
 #: ankles (with the rigid ankles' settings).
-ANKLE_SWEEP_ARGS = ["--scenario", "paper", "--modes", "open-loop", "--seeds", "0-4", "--vary", "plant.ankle_compliance.stiffness_tilt=300,450,600,1000,3000"] + [
-    a for k, v in BUSH_STABILIZER.items() for a in ("--vary", f"{k}={str(v).lower()}")
-]
+ANKLE_SWEEP_ARGS = ["--scenario", "paper", "--modes", "open-loop", "--seeds", "0-4", "--vary", "plant.ankle_compliance.stiffness_tilt=300,450,600,1000,3000"]
 RIGID_SWEEP_ARGS = ["--scenario", "paper", "--modes", "open-loop", "--seeds", "0-4", "--plant", "rigid"]
 
 
@@ -157,25 +155,19 @@ def main() -> int:
         rows.append(open_loop_row(metrics.compute(rec)))
     metrics.write_json(REPORTS / "open-loop.json", rows)
     text = replace_block(text, "open-loop", open_loop_markdown(rows))
-
-    print("bush runs ...", flush=True)
-    rows = []
-    for name, plant, dt in OPEN_LOOP_RUNS:
-        rec = cosim.simulate(cosim.prepare(name, "open-loop", plant, 0, dt, overrides=HRP2_BUSH | BUSH_STABILIZER), cosim.SimOptions(record_bodies=False))
-        rows.append(open_loop_row(metrics.compute(rec)))
-    metrics.write_json(REPORTS / "bush.json", rows)
     text = replace_block(text, "bush", stabilizer_markdown(rows))
 
-    print("compare paper, seeds 0-4 ...", flush=True)
-    out = REPORTS / "paper-compare"
-    with tempfile.TemporaryDirectory() as tmp:
-        result = compare.main("paper", COMPARE_SEEDS, out=Path(tmp), record=False, progress=False, workers=os.cpu_count() or 1)
-        if out.exists():
-            shutil.rmtree(out)
-        out.mkdir()
-        for f in ("comparison.json", "comparison.md", "drift_compare.png", "path_compare.png"):
-            shutil.copy(Path(tmp) / f, out / f)
-    text = replace_block(text, "compare", compare_markdown(result["summary"]))
+    for scenario, block in (("paper", "compare"), ("paper-late", "late")):
+        print(f"compare {scenario}, seeds 0-4 ...", flush=True)
+        out = REPORTS / f"{scenario}-compare"
+        with tempfile.TemporaryDirectory() as tmp:
+            result = compare.main(scenario, COMPARE_SEEDS, out=Path(tmp), record=False, progress=False, workers=os.cpu_count() or 1)
+            if out.exists():
+                shutil.rmtree(out)
+            out.mkdir()
+            for f in ("comparison.json", "comparison.md", "drift_compare.png", "path_compare.png"):
+                shutil.copy(Path(tmp) / f, out / f)
+        text = replace_block(text, block, compare_markdown(result["summary"]))
 
     print("sweep ...", flush=True)
     sweep_out = REPORTS / "paper-sweep"
@@ -205,6 +197,6 @@ def main() -> int:
     return 0
 
 
-def load_committed() -> tuple[list[dict], dict]:
-    """The committed open-loop rows and comparison.json, for the tests."""
-    return json.loads((REPORTS / "open-loop.json").read_text()), json.loads((REPORTS / "paper-compare" / "comparison.json").read_text())
+def load_committed(scenario: str = "paper") -> tuple[list[dict], dict]:
+    """The committed open-loop rows and a scenario's comparison.json, for the tests."""
+    return json.loads((REPORTS / "open-loop.json").read_text()), json.loads((REPORTS / f"{scenario}-compare" / "comparison.json").read_text())

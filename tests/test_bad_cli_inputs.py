@@ -101,7 +101,12 @@ def _cases(tmp: Path) -> list:
                "[plant.mass_errors.NOWHERE]\nscale = 1.1", "[plant.mass_errors.WAIST]\nscale = 0", "[plant.mass_errors.WAIST]\ncom_shift = [1.0, 0.0, 0.0]",
                "[[plant.pushes]]\ntime = 1.0\nforce = [0, 1, 0]", "[[plant.pushes]]\ntime = 1.0\nduration = 0.003\nforce = [0, 1, 0]",
                "[[plant.pushes]]\ntime = 100.0\nduration = 0.1\nforce = [0, 1, 0]", "[[plant.pushes]]\ntime = 1.0\nduration = 0.1\nforce = [0, 1, 0]\nlink = 'TAIL'",
-               "[[plant.pushes]]\ntime = 1.0\nduration = 0.1\nforce = [1e6, 0, 0]", "[plant]\nfriction = true"]:
+               "[[plant.pushes]]\ntime = 1.0\nduration = 0.1\nforce = [1e6, 0, 0]", "[plant]\nfriction = true",
+               "[plant]\nrigid_ankles = 'yes'", "[plant]\nrigid_ankles = true\n[plant.ankle_compliance]\nstiffness_z = 1e5",
+               "[plant.random]\njoint_offset_sigma = -0.001", "[plant.random]\njoint_offset_sigma = 0.5", "[plant.random]\nmass_links = ['TAIL']",
+               "[plant.random]\nmass_links = ['WAIST', 'WAIST']", "[plant.random]\nmass_links = 'WAIST'", "[plant.random]\nfriction = [0.9, 0.5]",
+               "[plant.random]\nfriction = [0.0, 0.5]", "[plant.random]\nfriction = 0.7", "[plant]\nfriction = 0.7\n[plant.random]\nfriction = [0.5, 0.9]",
+               "[plant.random]\nslope_sigma_deg = 10.0", "[plant.random]\nsigma = 0.01"]:
         bad(f"plant {pl.splitlines()[-1]}", BASE + pl + "\n")
     for mc in ["frobnicate = 1", "sigma_xy = -0.01", "dropout = 1.5", "latency = 0.003", "latency = 2.0", "blackout = [5.0, 4.0]", "enabled = 'yes'", "sigma_xy = true"]:
         cases.append((f"mocap {mc}", ["run", "--scenario", sc(BASE + "[mocap]\n" + mc + "\n"), "--mode", "corrected", *O], "refuse"))

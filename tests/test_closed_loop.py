@@ -53,6 +53,23 @@ def test_paper_open_loop_drifts(seed):
     assert m["corrections"] == {"applied": 0, "rejected": 0, "rejected_by_check": {}, "by_reason": {}}
 
 
+@pytest.mark.parametrize("seed", range(3))
+def test_the_late_bar_stops_open_loop_and_not_the_corrected_walk(seed):
+    """`paper-late`: a bar across the last leg, after the drift has built up
+    (paper §I). Open loop meets it (measured, seeds 0–1: contacts from
+    28.6 s, then a fall at 31 s); corrected steps over it with none (final
+    error 0.2–0.3 cm). Until the full validator checked the obstacles where
+    the world has them, rather than in the drifted controller's frame, it
+    refused every correction near the bar and the corrected walk fell too."""
+    _, open_loop = run("paper-late", "open-loop", seed, until_s=32.0)
+    assert open_loop["obstacle_contacts"] > 0 or open_loop["fell"], open_loop["obstacle_contact_events"]
+    assert any(e["obstacle"] == "bar_3" for e in open_loop["obstacle_contact_events"])
+    _, corrected = run("paper-late", "corrected", seed)
+    assert not corrected["fell"]
+    assert corrected["obstacle_contacts"] == 0, corrected["obstacle_contact_events"]
+    assert corrected["final_error"]["xy_m"] <= 0.02, corrected["final_error"]
+
+
 def test_corrected_survives_localization_faults():
     rec, m = run("paper", "corrected", 0, overrides=FAULTS)
     assert not m["fell"]

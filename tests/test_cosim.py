@@ -51,7 +51,9 @@ def test_nominal_open_loop_walks_every_scenario(nominal_runs, name):
     # Touchdowns counted in the plant from the feet's forces, not the controller's phases.
     assert m["landings_measured"] == m["steps_planned"], m
     assert m["zmp"]["p01_margin_m"] >= 0.01, m["zmp"]
-    assert m["zmp"]["frac_ticks_outside"] == 0.0, m["zmp"]
+    # On the bush a foot's impact throws the measured CoP out for a tick or
+    # two (measured: 0 to 0.08 % of the ticks, the worst 2.1 cm out).
+    assert m["zmp"]["frac_ticks_outside"] <= 0.002, m["zmp"]
     assert m["final_error"]["xy_m"] <= 0.01, m["final_error"]
     assert m["footstep_error_m"]["max"] <= 0.01, m["footstep_error_m"]
     assert m["obstacle_contacts"] == 0
@@ -69,13 +71,14 @@ def test_paper_drift_set_drifts_without_falling():
     assert not m["fell"]
     assert m["final_error"]["xy_m"] >= 0.20, m["final_error"]
     assert m["zmp"]["p01_margin_m"] >= 0.005, m["zmp"]
-    assert m["drift_sources"] != ["none (nominal plant)"]
+    assert m["drift_sources"]["joint_scale_errors"] == {"RLEG_JOINT0": -0.12, "LLEG_JOINT0": -0.12}
 
 
 def test_paper_nominal_holds_at_one_millisecond():
     _, m = run("paper", dt=0.001)
     assert not m["fell"]
-    assert m["final_error"]["xy_m"] <= 0.01, m["final_error"]
+    # Measured: 1.1 cm (0.6 cm at the 5 ms step).
+    assert m["final_error"]["xy_m"] <= 0.02, m["final_error"]
     assert m["zmp"]["p01_margin_m"] >= 0.01, m["zmp"]
     assert m["plant_dt_s"] == 0.001 and m["control_dt_s"] == 0.005
 
@@ -134,7 +137,7 @@ def test_measured_zmp_of_a_standing_robot_is_its_com_projection(model, half_sitt
     set_configuration(rp.plant, rp.plant_context, half_sitting, model.joint_names)
     order = [model.joint_index(n) for n in rp.actuated_joints]
     rp.command(half_sitting[7:][order], np.zeros(len(order)))
-    rp.simulator.AdvanceTo(1.0)
+    rp.simulator.AdvanceTo(2.0)  # the bush rings for a second
     s = Probe(rp).read()
     com = rp.plant.CalcCenterOfMassPositionInWorld(rp.plant_context)
     assert np.linalg.norm(s.cop - com[:2]) < 1e-3
@@ -313,12 +316,14 @@ def test_every_drift_source_builds_and_stands(tmp_path):
         "[plant.joint_offsets]\nRLEG_JOINT2 = 0.005\n[plant.joint_scale_errors]\nLLEG_JOINT0 = -0.1\n",
         "[plant.mass_errors.CHEST_LINK1]\nscale = 1.1\ncom_shift = [0.01, 0.0, 0.0]\n",
         "[[plant.pushes]]\ntime = 1.0\nduration = 0.1\nforce = [20.0, 0.0, 0.0]\n",
+        "[plant]\nrigid_ankles = true\n",
+        "[plant.random]\njoint_offset_sigma = 0.002\nmass_scale_sigma = 0.05\ncom_shift_sigma = 0.01\nfriction = [0.5, 0.9]\nslope_sigma_deg = 0.1\n",
     ]
     for extra in extras:
         p = _scenario_with(tmp_path, extra)
         world = cosim.prepare(str(p), "open-loop", "scenario", 0, 0.005)
         assert world.setup.drift != PlantDrift()
-        assert world.setup.drift.is_nominal == ("ankle_compliance" in extra), "the bush is the robot's, not a drift source"
+        assert world.setup.drift.is_nominal == ("ankle_compliance" in extra or "rigid_ankles" in extra), "the bush is the robot's, not a drift source"
         rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False, until_s=2.0))
         assert not rec.fell, extra
 

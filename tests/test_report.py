@@ -9,8 +9,6 @@ centimetres, or at least by several millimetres)."""
 
 from __future__ import annotations
 
-import json
-
 import pytest
 
 from harness import regenerate
@@ -25,9 +23,10 @@ def test_readme_tables_are_the_committed_reports():
     text = regenerate.README.read_text()
     rows, comp = regenerate.load_committed()
     assert regenerate.block(text, "open-loop") == regenerate.open_loop_markdown(rows)
-    bush = json.loads((regenerate.REPORTS / "bush.json").read_text())
-    assert regenerate.block(text, "bush") == regenerate.stabilizer_markdown(bush)
+    assert regenerate.block(text, "bush") == regenerate.stabilizer_markdown(rows)
     assert regenerate.block(text, "compare") == regenerate.compare_markdown(comp["summary"])
+    _, late = regenerate.load_committed("paper-late")
+    assert regenerate.block(text, "late") == regenerate.compare_markdown(late["summary"])
     assert regenerate.block(text, "sweep") == (regenerate.REPORTS / "paper-sweep" / "summary.md").read_text()
     parts = [(regenerate.REPORTS / d / "summary.md").read_text() for d in ("paper-ankle-sweep", "paper-rigid-sweep")]
     assert regenerate.block(text, "ankle-sweep") == regenerate.ankle_sweep_markdown(*parts)

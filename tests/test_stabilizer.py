@@ -2,10 +2,11 @@
 
 The plant carries the HRP-2 bush (4e4 N/m and 600 N·m/rad per foot, damping
 600 N·s/m and 30 N·m·s/rad, `harness.sim.drift.AnkleCompliance`) and no
-drift source. Every shipped scenario is walked open loop with the
-stabilizer's settings for the bush (`BUSH_STABILIZER`), `paper` at 5 ms and
-1 ms plant steps; `straight` is walked again with the controller as it was
-before the stabilizer (foot force difference only, `RIGID_STABILIZER`).
+drift source, as every plant does by default. Every shipped scenario is
+walked open loop with the stabilizer at its defaults (tuned for the bush),
+`paper` at 5 ms and 1 ms plant steps; `straight` is walked again with the
+controller as it was before the stabilizer (foot force difference only, at
+the rigid ankles' gain, `RIGID_STABILIZER`).
 """
 
 from __future__ import annotations
@@ -13,12 +14,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from harness.config import BUSH_STABILIZER, HRP2_BUSH, RIGID_STABILIZER
+from harness.config import RIGID_STABILIZER
 from harness.report import metrics
 from harness.sim import cosim
 
-def run(scenario, overrides=BUSH_STABILIZER, dt=0.005):
-    world = cosim.prepare(scenario, "open-loop", "nominal", 0, dt, overrides=HRP2_BUSH | overrides)
+
+def run(scenario, overrides=None, dt=0.005):
+    world = cosim.prepare(scenario, "open-loop", "nominal", 0, dt, overrides=overrides)
     rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False))
     return rec, metrics.compute(rec)
 
@@ -87,11 +89,11 @@ def test_a_standing_push_is_survived_with_the_stabilizer_and_not_without(tmp_pat
     push = {"plant.pushes": [{"time": 2.0, "duration": 0.1, "force": list(force), "link": "WAIST"}]}
 
     def after_push(stabilizer):
-        world = cosim.prepare(str(path), "open-loop", "scenario", 0, overrides=HRP2_BUSH | stabilizer | push)
+        world = cosim.prepare(str(path), "open-loop", "scenario", 0, overrides=stabilizer | push)
         rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False, until_s=5.0))
         return rec.fell, float(np.min(rec.margin[rec.t >= 2.0]))
 
-    fell, margin = after_push(BUSH_STABILIZER)
+    fell, margin = after_push({})
     assert not fell and margin >= 0.0, f"with the stabilizer: margin {margin:.4f} m"
     fell, margin = after_push(RIGID_STABILIZER)
     assert fell or margin < 0.0, f"without it the CoP should reach the sole's edge: margin {margin:.4f} m"

@@ -1,12 +1,14 @@
 """`harness bench sim`: what the co-simulation costs, measured in one run.
 
-1. The `paper` walk (its drift set) with the Rust controller, sensors and
-   probe in the loop, as `harness run` does it (no recording).
+1. The `paper` walk (its drift set, on HRP-2's bush) with the Rust
+   controller, sensors and probe in the loop, as `harness run` does it (no
+   recording).
 2. The same plant replaying the recorded joint targets with no controller:
    one FixValue and one AdvanceTo per tick, i.e. bare Drake.
 3. The corrected mode's walk, for the cost of the correction in the tick.
-4. The walk on HRP-2's bush with the stabilizer's settings for it, for the
-   cost of the compliant plant and of the estimator and stabilizer in the tick.
+4. The walk on rigid ankles (`--plant rigid`, the stabilizer as tuned for
+   them), for the cost of the compliant plant and of the stabilizer's parts
+   the rigid settings switch off.
 The overhead ratio is the wall time of (1), or (3), over (2).
 """
 
@@ -17,7 +19,6 @@ import time
 import numpy as np
 
 from harness import HRP2_URDF
-from harness.config import BUSH_STABILIZER, HRP2_BUSH
 from harness.sim import cosim
 from harness.sim.plant import PlantOptions, build_robot_plant, set_configuration
 
@@ -42,7 +43,7 @@ def main(scenario: str = "paper", repeats: int = 3) -> int:
     by a quarter within a minute, so one run of each would compare moods."""
     world = cosim.prepare(scenario, "open-loop", "scenario", 0)
     world_c = cosim.prepare(scenario, "corrected", "scenario", 0)
-    world_b = cosim.prepare(scenario, "open-loop", "scenario", 0, overrides=HRP2_BUSH | BUSH_STABILIZER)
+    world_b = cosim.prepare(scenario, "open-loop", "rigid", 0)
     loop, bare, corr, bush, ticks, ticks_c, ticks_b, steps = [], [], [], [], [], [], [], []
     for _ in range(repeats):
         rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False, keep_commands=True))
@@ -67,12 +68,12 @@ def main(scenario: str = "paper", repeats: int = 3) -> int:
         ("open loop: controller + sensors + probe", loop),
         ("bare Drake replaying the recorded targets", bare),
         ("corrected mode, same loop (motion capture on)", corr),
-        ("on the bush, stabilizer on (rigid: the first row)", bush),
+        ("rigid ankles, rigid settings (bush: first row)", bush),
     ]:
         print(f"{name:<48} {med(walls):>8.2f} {sim_t / med(walls):>6.1f} {med(walls) / n * 1e6:>12.0f}")
     print(f"overhead ratio (loop / bare): {med(loop) / med(bare):.2f} open loop, {med(corr) / med(bare):.2f} corrected")
     print(f"{'per-tick cost':<34} {'median µs':>10} {'p99 µs':>10}")
-    for name, xs in [("Rust tick, open loop", ticks), ("Rust tick, corrected", ticks_c), ("Rust tick, bush stabilizer", ticks_b), ("bare physics step", steps)]:
+    for name, xs in [("Rust tick, open loop", ticks), ("Rust tick, corrected", ticks_c), ("Rust tick, rigid ankles", ticks_b), ("bare physics step", steps)]:
         allx = np.concatenate(xs)
         print(f"{name:<34} {np.median(allx):>10.1f} {np.percentile(allx, 99):>10.1f}")
     return 0

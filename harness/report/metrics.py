@@ -55,7 +55,7 @@ def compute(record: RunRecord) -> dict:
         "mode": s.mode,
         "seed": s.seed,
         "plant": s.plant_label,
-        "drift_sources": record.setup.drift.sources(),
+        "drift_sources": record.setup.drift.values(),
         "ankle": record.setup.drift.ankle(),
         "plant_dt_s": s.plant_dt,
         "control_dt_s": s.control_dt,

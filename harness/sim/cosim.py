@@ -127,17 +127,18 @@ def scenario_hash(path: Path, overrides: dict) -> str:
     return h.hexdigest()[:16]
 
 
-def load_drift(table: dict, plant_label: str, model: Model) -> PlantDrift:
-    """The scenario's [plant]: its drift set ('scenario'), none but the
-    bush ('nominal'), or its drift set on rigid ankles ('rigid')."""
+def load_drift(table: dict, plant_label: str, model: Model, seed: int = 0) -> PlantDrift:
+    """The scenario's [plant] as seed `seed` runs it: its drift set
+    ('scenario'), none but the bush ('nominal'), or its drift set on rigid
+    ankles ('rigid')."""
     if plant_label not in PLANT_LABELS:
         raise ScenarioConfigError(f"--plant {plant_label!r}: expected one of {', '.join(PLANT_LABELS)}")
     drift = parse_plant(table, model.joint_names, model.body_names)  # checked even when unused
     if plant_label == "nominal":
         return drift.without_drift()
     if plant_label == "rigid":
-        return dataclasses.replace(drift, ankle_compliance=None)
-    return drift
+        drift = dataclasses.replace(drift, ankle_compliance=None)
+    return drift.drawn(seed)
 
 
 def check_plant_dt(plant_dt: float, control_dt: float) -> None:
@@ -170,8 +171,6 @@ def prepare(scenario: str, mode: str = "open-loop", plant_label: str = "scenario
     if seed < 0:
         raise ValueError(f"--seed {seed} must be non-negative")
     overrides = dict(overrides or {})
-    if plant_label == "rigid":
-        overrides = RIGID_STABILIZER | overrides
     if validator is not None:
         if validator not in VALIDATORS:
             raise ValueError(f"--validator {validator!r} is not one of {', '.join(VALIDATORS)}")
@@ -181,8 +180,13 @@ def prepare(scenario: str, mode: str = "open-loop", plant_label: str = "scenario
     model = Model(str(HRP2_URDF))
     path = scenarios.resolve(scenario)
     sc = scenarios.load(path, model, overrides)
+    drift = load_drift(sc.plant, plant_label, model, seed)
+    if drift.ankle_compliance is None:
+        # Rigid ankles take the stabilizer as tuned for them; the caller's
+        # overrides still win.
+        overrides = RIGID_STABILIZER | overrides
+        sc = scenarios.load(path, model, overrides)
     plan = sc.plan()  # an unplannable walk fails here, with the planner's reason
-    drift = load_drift(sc.plant, plant_label, model)
     check_pushes(drift.pushes, plant_dt, plan.duration)
     mocap = parse_mocap(sc.mocap, plan.dt)
     ctrl = Controller(model, sc, model.load_posture(str(HRP2_HALF_SITTING)), list(model.joint_names), mode)

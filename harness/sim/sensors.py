@@ -43,10 +43,21 @@ class ForceTorqueNoise:
 
 @dataclass(frozen=True)
 class ImuNoise:
-    #: gyro white noise per 5 ms reading, rad/s, and per-run bias, rad/s (1σ).
-    #: Estimate: a MEMS-class gyro, 0.01 °/s/√Hz and 0.1 °/s of bias.
+    #: gyro white noise per 5 ms reading, rad/s (1σ). Estimate: a MEMS-class
+    #: gyro, 0.01 °/s/√Hz.
     gyro: float = 0.002
-    gyro_bias: float = 0.002
+    #: what is left of the gyro's bias when the run starts, rad/s (1σ). A
+    #: robot's gyro is zeroed while the robot is held still before it is
+    #: run; what remains is the bias's drift within the run, about 10 °/h
+    #: for a tactical-grade MEMS gyro (estimate). The turn-on bias itself
+    #: (about 0.1 °/s, 0.002 rad/s) cannot be left to the controller's own
+    #: standing average: the stabilizer acts on the attitude from the first
+    #: tick, turns an integrated bias into a real rotation of the robot,
+    #: and the gyro then reads about zero. Measured on `paper` with the bush,
+    #: nominal plant, seeds 4 and 5 at 0.002 rad/s: a fall at 18 s and a
+    #: 9 cm footstep error; at 5e-5 rad/s seeds 0–6 all walk, ending within
+    #: 1 cm.
+    gyro_bias: float = 5e-5
     #: accelerometer white noise per reading and per-run bias, m/s² (1σ).
     accel: float = 0.02
     accel_bias: float = 0.02

@@ -21,7 +21,15 @@
 //! The attitude is the gyro's integral, pulled towards the accelerometer's
 //! gravity with a time constant (a complementary filter). The gyro's bias is
 //! taken out by averaging it while the robot stands before its first step,
-//! once it has settled.
+//! once it has settled. That average sees only what is left after the
+//! gyro was zeroed before the run (the sensor model's 5e-5 rad/s): the
+//! stabilizer acts on the attitude from the first tick, so a large bias,
+//! integrated, becomes a real rotation of the robot, the gyro reads it back
+//! with the opposite sign, and the average misses it. Measured on `paper`
+//! at a 0.002 rad/s turn-on bias, seed 4: a 0.06 rad lean by the turn and a
+//! fall at 18.5 s. Holding the attitude still while averaging, or pulling
+//! it to the accelerometer (τ = 0.2 s; it reads the sway as tilt) while
+//! standing, made it fall on every seed of six.
 //!
 //! Yaw is not observable from gravity and a gyro's yaw drifts: the heading
 //! comes from the controller's own configuration, as on the real robot
@@ -52,7 +60,10 @@ pub struct EstimatorSettings {
     /// 9 mm at 2 s, 2.4 mm at 20 s, 1.1 mm at 100 s; with the IMU's noise
     /// and bias 2.8 mm at 20 s.
     pub tilt_time_constant: f64,
-    /// Cut-off of the CoM velocity's first-order low-pass, Hz.
+    /// Cut-off of the CoM velocity's first-order low-pass, Hz. At 40 Hz
+    /// the DCM loop rang at about 25 Hz at the first step of `lateral`
+    /// (seed 0: a ±10 cm DCM estimate, a 0.1 rad yaw slip, ZMP p01 −9 cm);
+    /// 20 Hz walked seeds 0–2 of every shipped scenario with p01 ≥ 4 cm.
     pub velocity_cutoff: f64,
     /// A foot carrying less than this normal force (N) is not a support.
     pub min_contact_force: f64,
@@ -65,7 +76,7 @@ pub struct EstimatorSettings {
 
 impl Default for EstimatorSettings {
     fn default() -> Self {
-        EstimatorSettings { tilt_time_constant: 20.0, velocity_cutoff: 40.0, min_contact_force: 30.0, accel_gate: 1.0 }
+        EstimatorSettings { tilt_time_constant: 20.0, velocity_cutoff: 20.0, min_contact_force: 30.0, accel_gate: 1.0 }
     }
 }
 

@@ -30,6 +30,13 @@ impl Obstacle {
         [(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)].map(|(x, y)| frame.transform_point(Vector2::new(x, y)))
     }
 
+    /// The same box seen from another frame: `to` maps this box's frame
+    /// into that one.
+    pub fn transformed(&self, to: &Se2) -> Obstacle {
+        let pose = to.compose(&Se2::new(self.center[0], self.center[1], self.yaw));
+        Obstacle { center: [pose.x, pose.y], yaw: pose.theta, ..self.clone() }
+    }
+
     pub fn height(&self) -> f64 {
         self.size[2]
     }

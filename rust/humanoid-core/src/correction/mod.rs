@@ -183,7 +183,8 @@ pub struct CorrectionLoop {
     pub settings: CorrectionSettings,
     /// The original footsteps, which every correction rewrites from.
     original: Vec<Footstep>,
-    /// The scenario's obstacles, known to the controller as to the planner.
+    /// The scenario's obstacles, known to the controller as to the planner,
+    /// in the world frame.
     obstacles: Vec<Obstacle>,
     gate: Gate,
     pub filter: DriftFilter,
@@ -238,7 +239,12 @@ impl CorrectionLoop {
             Ok(p) => p,
             Err(e) => return (None, self.log(t, step, Verdict::Implausible, Some(e), None)),
         };
-        match validation::validate(&s, &self.obstacles, t, plan, step, &p.poses) {
+        // The footsteps are the controller's own; the obstacles are where the
+        // world has them. m, own ← world, is the estimate's own view of the
+        // drift: a step the correction puts back on the plan in the world
+        // sits off it in the controller's frame, and so do the obstacles.
+        let seen: Vec<Obstacle> = self.obstacles.iter().map(|o| o.transformed(&m)).collect();
+        match validation::validate(&s, &seen, t, plan, step, &p.poses) {
             Ok(new_plan) => {
                 self.gate.applied(t, s.period_steps * plan.gait.step_duration);
                 self.map = p.map;
@@ -481,6 +487,54 @@ mod tests {
             Err(Verdict::Rejected { check, detail }) => assert_eq!(check, "sole-clearance", "{detail}"),
             other => panic!("expected a rejection, got {other:?}"),
         }
+    }
+
+    #[test]
+    fn rejected_where_the_corrected_step_lands_on_an_obstacle() {
+        // A box 3 cm tall, 2 cm in front of the toe of the last footstep
+        // (the sole reaches 0.135 m ahead of the ankle; no swing passes
+        // there): the plan clears it, and a correction at step 4 of 5 cm
+        // forward, within the paper's bounds, puts that sole over it. The
+        // full validator knows the scenario's obstacles; the paper's
+        // heuristic does not look.
+        let p = plan();
+        let (t1, _) = first_ds(&p, 4);
+        let step = p.footsteps.last().unwrap().pose;
+        let ahead = step.transform_point(Vector2::new(0.135 + 0.02 + 0.01, 0.0));
+        let bar = Obstacle { name: "box".into(), center: [ahead.x, ahead.y], size: [0.02, 0.05, 0.03], yaw: step.theta, step_over: false };
+        let same: Vec<Se2> = p.footsteps[4..].iter().map(|s| s.pose).collect();
+        let forward: Vec<Se2> = same.iter().map(|s| s.compose(&Se2::new(0.05, 0.0, 0.0))).collect();
+        let full = CorrectionSettings::default();
+        assert!(validation::validate(&full, std::slice::from_ref(&bar), t1, &p, 4, &same).is_ok(), "the plan itself clears the box");
+        match validation::validate(&full, std::slice::from_ref(&bar), t1, &p, 4, &forward) {
+            Err(Verdict::Rejected { check, detail }) => assert_eq!(check, "obstacle", "{detail}"),
+            other => panic!("expected a rejection, got {other:?}"),
+        }
+        let paper = CorrectionSettings { validator: Validator::Paper, ..full };
+        assert!(validation::validate(&paper, std::slice::from_ref(&bar), t1, &p, 4, &forward).is_ok());
+    }
+
+    #[test]
+    fn obstacles_are_checked_where_the_world_has_them() {
+        // The robot is 3 cm behind its own belief. The correction moves its
+        // own footsteps 3 cm forward so they land on the plan in the world,
+        // and a box 1 cm in front of the last toe in the world stays 1 cm
+        // in front of it: the correction passes. Checked in the
+        // controller's frame without the drift, that toe would be 2 cm
+        // into the box.
+        let p = plan();
+        let last = p.footsteps.last().unwrap().pose;
+        let ahead = last.transform_point(Vector2::new(0.135 + 0.01 + 0.01, 0.0));
+        let bar = Obstacle { name: "box".into(), center: [ahead.x, ahead.y], size: [0.02, 0.05, 0.03], yaw: 0.0, step_over: false };
+        let mut lp = CorrectionLoop::new(&p, vec![bar.clone()], CorrectionSettings::default());
+        let (t0, t1) = first_ds(&p, 4);
+        let drift = Se2::new(-0.03, 0.0, 0.0);
+        let (new_plan, log) = run(&mut lp, p.clone(), t0 - 0.6, t1, Some(drift));
+        assert!(log.iter().any(|d| d.verdict == Verdict::Applied), "{log:?}");
+        let moved = new_plan.footsteps.last().unwrap().pose.x - last.x;
+        assert!((moved - 0.03).abs() < 1e-6, "{moved}");
+        let own_frame = validation::validate(&lp.settings, &[bar], t1, &p, 4, &new_plan.footsteps[4..].iter().map(|f| f.pose).collect::<Vec<_>>());
+        assert!(matches!(own_frame, Err(Verdict::Rejected { check: "obstacle", .. })), "{own_frame:?}");
     }
 
     #[test]

@@ -23,9 +23,9 @@ use serde::Deserialize;
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CopSettings {
-    /// Tuned for the bush, and off by default while the shipped plants have
-    /// rigid ankles: there the sole's point contacts (1e6 N/m each) make the
-    /// loop about twenty times faster, and it rocks the robot off its feet.
+    /// Tuned for the bush. On rigid ankles (`--plant rigid`) the sole's
+    /// point contacts (1e6 N/m each) make the loop about twenty times
+    /// faster, and it rocks the robot off its feet: turn it off there.
     pub enabled: bool,
     /// A, rad/(N·m·s).
     pub admittance: f64,
@@ -43,7 +43,7 @@ pub struct CopSettings {
 
 impl Default for CopSettings {
     fn default() -> Self {
-        CopSettings { enabled: false, admittance: 0.01, leak_time: 2.0, swing_leak_time: 0.1, max_rate: 0.5, max_angle: 0.1, min_force: 30.0 }
+        CopSettings { enabled: true, admittance: 0.01, leak_time: 2.0, swing_leak_time: 0.1, max_rate: 0.5, max_angle: 0.1, min_force: 30.0 }
     }
 }
 

@@ -19,7 +19,7 @@ use serde::Deserialize;
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DcmSettings {
-    /// Off by default while the shipped plants have rigid ankles (see `cop`).
+    /// Off on rigid ankles (see `cop`).
     pub enabled: bool,
     /// k_p, 1/s. lipm_walking_controller ships 4 (HRP-2 DRC) and 5 (HRP-4)
     /// for its equivalent gain; 4 walks `straight` on the HRP-2 bush here.
@@ -35,7 +35,7 @@ pub struct DcmSettings {
 
 impl Default for DcmSettings {
     fn default() -> Self {
-        DcmSettings { enabled: false, gain_p: 4.0, gain_i: 1.0, integral_time: 10.0, max_offset: 0.1 }
+        DcmSettings { enabled: true, gain_p: 4.0, gain_i: 1.0, integral_time: 10.0, max_offset: 0.1 }
     }
 }
 

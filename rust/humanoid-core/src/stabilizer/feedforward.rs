@@ -24,7 +24,7 @@ use serde::Deserialize;
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FeedforwardSettings {
-    /// Off by default while the shipped plants have rigid ankles.
+    /// Off on rigid ankles, which do not compress.
     pub enabled: bool,
     /// The bush's vertical stiffness per foot the controller assumes, N/m.
     pub stiffness_z: f64,
@@ -32,7 +32,7 @@ pub struct FeedforwardSettings {
 
 impl Default for FeedforwardSettings {
     fn default() -> Self {
-        FeedforwardSettings { enabled: false, stiffness_z: 4.0e4 }
+        FeedforwardSettings { enabled: true, stiffness_z: 4.0e4 }
     }
 }
 

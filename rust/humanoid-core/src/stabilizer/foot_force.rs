@@ -27,11 +27,11 @@ use serde::Deserialize;
 pub struct FootForceSettings {
     pub enabled: bool,
     /// K, m/(N·s). The loop closes through the two feet's vertical
-    /// stiffness in series: on HRP-2's bush, 4e4 N/m per foot, 3e-4 corrects
-    /// a force error with a 40 ms time constant, short enough for the 0.1 s
-    /// double support. lipm_walking_controller uses 1e-4 on HRP-2Kai and
-    /// HRP-4. On rigid ankles (point contacts, about 2e6 N/m per foot) that
-    /// gain would oscillate: the default, 3e-5, is theirs (a 17 ms time
+    /// stiffness in series: on HRP-2's bush, 4e4 N/m per foot, the default
+    /// 3e-4 corrects a force error with a 40 ms time constant, short enough
+    /// for the 0.1 s double support. lipm_walking_controller uses 1e-4 on
+    /// HRP-2Kai and HRP-4. On rigid ankles (point contacts, about 2e6 N/m
+    /// per foot) that gain would oscillate: 3e-5 suits them (a 17 ms time
     /// constant, a third of the gain at which the 5 ms loop oscillates).
     pub gain: f64,
     /// T, s.
@@ -44,7 +44,7 @@ pub struct FootForceSettings {
 
 impl Default for FootForceSettings {
     fn default() -> Self {
-        FootForceSettings { enabled: true, gain: 3e-5, time_constant: 1.0, limit: 0.01, min_force: 50.0 }
+        FootForceSettings { enabled: true, gain: 3e-4, time_constant: 1.0, limit: 0.01, min_force: 50.0 }
     }
 }
 
@@ -102,7 +102,7 @@ mod tests {
         let mut c = FootForceControl::new(FootForceSettings::default());
         // Even shares wanted; the right foot carries 100 N more than its half: it must go up.
         let dz = c.update(0.5, Some([330.0, 230.0]), 0.005);
-        assert!((dz - 0.005 * 3e-5 * 100.0).abs() < 1e-15);
+        assert!((dz - 0.005 * 3e-4 * 100.0).abs() < 1e-15);
         for _ in 0..100 {
             c.update(0.5, Some([330.0, 230.0]), 0.005);
         }

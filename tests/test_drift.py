@@ -1,0 +1,94 @@
+"""`[plant.random]`: drift sources drawn per seed, reproducibly, from the
+spreads the scenario states, and each source's draw independent of the
+others' spreads (so a one-source-at-a-time run sees the full run's error)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from harness._core import Model
+from harness import HRP2_URDF, scenarios
+from harness.sim import cosim
+from harness.sim.drift import LEG_JOINTS, MASS_LINKS, MassError, PlantDrift, parse_plant
+
+FULL = {"joint_offset_sigma": 0.002, "mass_scale_sigma": 0.05, "com_shift_sigma": 0.01, "friction": [0.5, 0.9], "slope_sigma_deg": 0.1}
+
+
+@pytest.fixture(scope="module")
+def names():
+    m = Model(str(HRP2_URDF))
+    return list(m.joint_names), list(m.body_names)
+
+
+def plant(names, random, **fixed) -> PlantDrift:
+    return parse_plant({"random": random, **fixed}, *names)
+
+
+def test_a_seed_draws_the_same_plant_and_another_seed_another(names):
+    p = plant(names, FULL)
+    a, b, c = p.drawn(3), p.drawn(3), p.drawn(4)
+    assert a == b
+    assert a.joint_offsets != c.joint_offsets and a.friction != c.friction and a.slope_deg != c.slope_deg
+    assert a.random is None and not a.is_nominal
+    assert set(a.joint_offsets) == set(LEG_JOINTS) and set(a.mass_errors) == set(MASS_LINKS)
+
+
+def test_each_source_draws_the_same_value_whatever_the_others_spreads(names):
+    full = plant(names, FULL).drawn(7)
+    alone = {
+        "joint_offset_sigma": lambda d: d.joint_offsets,
+        "friction": lambda d: d.friction,
+        "slope_sigma_deg": lambda d: d.slope_deg,
+    }
+    for key, get in alone.items():
+        one = plant(names, {key: FULL[key]}).drawn(7)
+        assert get(one) == get(full), key
+    masses = plant(names, {"mass_scale_sigma": 0.05, "com_shift_sigma": 0.01}).drawn(7)
+    assert masses.mass_errors == full.mass_errors
+    assert masses.joint_offsets == {} and masses.friction == PlantDrift.friction and masses.slope_deg == (0.0, 0.0)
+
+
+def test_the_draws_have_the_stated_spreads(names):
+    p = plant(names, FULL)
+    draws = [p.drawn(s) for s in range(400)]
+    offsets = np.array([[d.joint_offsets[j] for j in LEG_JOINTS] for d in draws])
+    scales = np.array([[d.mass_errors[b].scale for b in MASS_LINKS] for d in draws])
+    shifts = np.array([[d.mass_errors[b].com_shift for b in MASS_LINKS] for d in draws])
+    friction = np.array([d.friction for d in draws])
+    slope = np.array([d.slope_deg for d in draws])
+    # 400 × 12 draws: the sample σ is within 5 % of the stated one (3σ of its
+    # own spread is 3 %); a mean 0.1σ off would also show.
+    assert offsets.std() == pytest.approx(0.002, rel=0.05) and abs(offsets.mean()) < 2e-4
+    assert scales.std() == pytest.approx(0.05, rel=0.05) and scales.mean() == pytest.approx(1.0, abs=5e-3)
+    assert shifts.std() == pytest.approx(0.01, rel=0.05)
+    assert slope.std() == pytest.approx(0.1, rel=0.1)
+    assert friction.min() >= 0.5 and friction.max() <= 0.9 and friction.std() == pytest.approx(0.4 / np.sqrt(12), rel=0.1)
+    # Different joints and links draw independently.
+    assert abs(np.corrcoef(offsets[:, 0], offsets[:, 6])[0, 1]) < 0.15
+
+
+def test_draws_add_to_the_fixed_sources(names):
+    fixed = {"joint_offsets": {"RLEG_JOINT3": 0.01}, "mass_errors": {"WAIST": {"scale": 1.2}}, "slope_deg": [1.0, 0.0]}
+    base = plant(names, FULL)
+    both = plant(names, FULL, **fixed)
+    a, b = base.drawn(2), both.drawn(2)
+    assert b.joint_offsets["RLEG_JOINT3"] == pytest.approx(a.joint_offsets["RLEG_JOINT3"] + 0.01)
+    assert b.mass_errors["WAIST"].scale == pytest.approx(1.2 * a.mass_errors["WAIST"].scale)
+    assert b.slope_deg[0] == pytest.approx(a.slope_deg[0] + 1.0)
+    assert b.mass_errors["WAIST"] != MassError()
+
+
+def test_the_run_carries_its_draws_and_nominal_drops_them(tmp_path):
+    text = scenarios.resolve("straight").read_text() + "\n[plant.random]\njoint_offset_sigma = 0.002\nfriction = [0.5, 0.9]\n"
+    path = tmp_path / "random.toml"
+    path.write_text(text)
+    a = cosim.prepare(str(path), "open-loop", "scenario", 5, check_reach=False).setup.drift
+    b = cosim.prepare(str(path), "open-loop", "scenario", 6, check_reach=False).setup.drift
+    assert a != b and a.random is None
+    values = a.values()
+    assert values["friction"] == a.friction and values["joint_offsets"] == a.joint_offsets
+    nominal = cosim.prepare(str(path), "open-loop", "nominal", 5, check_reach=False).setup.drift
+    assert nominal.is_nominal and nominal.joint_offsets == {}
+    rigid = cosim.prepare(str(path), "open-loop", "rigid", 5, check_reach=False).setup.drift
+    assert rigid.ankle_compliance is None and rigid.joint_offsets == a.joint_offsets
