@@ -8,6 +8,8 @@ between their markers (`<!-- report:NAME -->` … `<!-- /report:NAME -->`).
 - `bush`: the stabilizer's figures of the same runs;
 - `compare`, `late`: `harness compare` of `paper` and of `paper-late`, seeds
   0–4 (reports/paper-compare/, reports/paper-late-compare/);
+- `drift-sources`: `paper-random` open loop with each of its drift sources
+  alone, none and all, and corrected with all (reports/drift-sources.json);
 - `sweep`: the motion-capture noise study (reports/paper-sweep/);
 - `ankle-sweep`: the bush's tilt stiffness study (reports/paper-ankle-sweep/,
   reports/paper-rigid-sweep/);
@@ -44,6 +46,33 @@ SWEEP_ARGS = ["--scenario", "paper", "--modes", "open-loop,corrected", "--seeds"
 #: ankles (with the rigid ankles' settings).
 ANKLE_SWEEP_ARGS = ["--scenario", "paper", "--modes", "open-loop", "--seeds", "0-4", "--vary", "plant.ankle_compliance.stiffness_tilt=300,450,600,1000,3000"]
 RIGID_SWEEP_ARGS = ["--scenario", "paper", "--modes", "open-loop", "--seeds", "0-4", "--plant", "rigid"]
+#: `paper-random`'s [plant.random] sources one at a time: the others'
+#: spreads set to zero (each seed draws the same value of a source whatever
+#: the others' spreads are, so a row shows that very error's share).
+_SPREADS_OFF = {
+    "encoder zeros": ("plant.random.joint_offset_sigma",),
+    "link masses and CoMs": ("plant.random.mass_scale_sigma", "plant.random.com_shift_sigma"),
+    "friction": ("plant.random.friction",),
+    "floor tilt": ("plant.random.slope_sigma_deg",),
+}
+DRIFT_SOURCE_SEEDS = [0, 1, 2, 3, 4]
+
+
+def _only(source: str) -> dict:
+    """The overrides that leave `source` alone of paper-random's spreads."""
+    out = {}
+    for other, keys in _SPREADS_OFF.items():
+        if other != source:
+            out |= {k: [0.9, 0.9] if k.endswith(".friction") else 0.0 for k in keys}
+    return out
+
+
+#: (row label, mode, plant, overrides).
+DRIFT_SOURCE_RUNS = (
+    [("none", "open-loop", "nominal", {})]
+    + [(source, "open-loop", "scenario", _only(source)) for source in _SPREADS_OFF]
+    + [("all", "open-loop", "scenario", {}), ("all", "corrected", "scenario", {})]
+)
 
 
 def _cm(x) -> str:
@@ -98,6 +127,45 @@ def stabilizer_markdown(rows: list[dict]) -> str:
             f"| {r['scenario']} | {r['plant']} | {r['plant_dt_s'] * 1000:g} ms | {'yes' if r['fell'] else 'no'} | {_cm(r['final_xy_m'])} | {_cm(r['footstep_error_max_m'])} | "
             f"{_cm(r['zmp_p01_margin_m'])} / {_cm(r['zmp_min_margin_m'])} | {_cm(r['zmp_tracking_rms_m'])} | "
             f"{_cm(r['dcm_error_true_rms_m'])} / {_cm(r['dcm_error_true_max_m'])} | {_cm(r['dcm_error_estimated_rms_m'])} | {tilt} | {r['real_time_factor']:.1f} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def drift_source_rows(workers: int) -> list[dict]:
+    """The drift-sources study's runs, one row per (source, mode, seed)."""
+    from harness import sweep
+    from harness.pool import process_pool
+
+    path = scenarios.resolve("paper-random")
+    tasks, labels = [], []
+    for label, mode, plant, overrides in DRIFT_SOURCE_RUNS:
+        for seed in DRIFT_SOURCE_SEEDS:
+            tasks.append(sweep.Task(str(path), mode, seed, tuple(overrides.items()), plant))
+            labels.append(label)
+    with process_pool(workers) as pool:
+        rows = list(pool.map(sweep.run_task, tasks))
+    keep = ("mode", "seed", "status", "fell", "final_xy_m", "final_yaw_rad", "footstep_error_max_m", "zmp_p01_margin_m", "obstacle_contacts")
+    return [{"source": label, **{k: r.get(k) for k in keep}} for label, r in zip(labels, rows)]
+
+
+def drift_sources_markdown(rows: list[dict]) -> str:
+    import numpy as np
+
+    lines = [
+        "| drift source | mode | runs | final error median / max (cm) | final yaw median abs (deg) | footstep error max, median (cm) | falls | obstacle contacts | failed |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    groups: dict = {}
+    for r in rows:
+        groups.setdefault((r["source"], r["mode"]), []).append(r)
+    for (source, mode), rs in groups.items():
+        ok = [r for r in rs if r["status"] != "error"]
+        xy = np.array([r["final_xy_m"] for r in ok]) if ok else np.array([np.nan])
+        yaw = np.degrees(np.abs([r["final_yaw_rad"] for r in ok])) if ok else np.array([np.nan])
+        foot = np.array([r["footstep_error_max_m"] for r in ok]) if ok else np.array([np.nan])
+        lines.append(
+            f"| {source} | {mode} | {len(rs)} | {_cm(float(np.median(xy)))} / {_cm(float(xy.max()))} | {float(np.median(yaw)):.2f} | "
+            f"{_cm(float(np.median(foot)))} | {sum(bool(r['fell']) for r in ok)} | {sum(r['obstacle_contacts'] for r in ok)} | {len(rs) - len(ok)} |"
         )
     return "\n".join(lines) + "\n"
 
@@ -168,6 +236,11 @@ def main() -> int:
             for f in ("comparison.json", "comparison.md", "drift_compare.png", "path_compare.png"):
                 shutil.copy(Path(tmp) / f, out / f)
         text = replace_block(text, block, compare_markdown(result["summary"]))
+
+    print("drift sources ...", flush=True)
+    rows = drift_source_rows(os.cpu_count() or 1)
+    metrics.write_json(REPORTS / "drift-sources.json", rows)
+    text = replace_block(text, "drift-sources", drift_sources_markdown(rows))
 
     print("sweep ...", flush=True)
     sweep_out = REPORTS / "paper-sweep"

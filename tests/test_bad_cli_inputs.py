@@ -102,6 +102,7 @@ def _cases(tmp: Path) -> list:
                "[[plant.pushes]]\ntime = 1.0\nforce = [0, 1, 0]", "[[plant.pushes]]\ntime = 1.0\nduration = 0.003\nforce = [0, 1, 0]",
                "[[plant.pushes]]\ntime = 100.0\nduration = 0.1\nforce = [0, 1, 0]", "[[plant.pushes]]\ntime = 1.0\nduration = 0.1\nforce = [0, 1, 0]\nlink = 'TAIL'",
                "[[plant.pushes]]\ntime = 1.0\nduration = 0.1\nforce = [1e6, 0, 0]", "[plant]\nfriction = true",
+               "[[plant.pushes]]\ntime = 1.0\nduration = 0.1\nforce = [0, 0, 0]\ntorque = [0, 0, 1e4]", "[[plant.pushes]]\ntime = 1.0\nduration = 0.1\nforce = [0, 0, 0]\ntorque = [0, 0]",
                "[plant]\nrigid_ankles = 'yes'", "[plant]\nrigid_ankles = true\n[plant.ankle_compliance]\nstiffness_z = 1e5",
                "[plant.random]\njoint_offset_sigma = -0.001", "[plant.random]\njoint_offset_sigma = 0.5", "[plant.random]\nmass_links = ['TAIL']",
                "[plant.random]\nmass_links = ['WAIST', 'WAIST']", "[plant.random]\nmass_links = 'WAIST'", "[plant.random]\nfriction = [0.9, 0.5]",

@@ -9,6 +9,8 @@ centimetres, or at least by several millimetres)."""
 
 from __future__ import annotations
 
+import json
+
 import pytest
 
 from harness import regenerate
@@ -25,6 +27,8 @@ def test_readme_tables_are_the_committed_reports():
     assert regenerate.block(text, "open-loop") == regenerate.open_loop_markdown(rows)
     assert regenerate.block(text, "bush") == regenerate.stabilizer_markdown(rows)
     assert regenerate.block(text, "compare") == regenerate.compare_markdown(comp["summary"])
+    sources = json.loads((regenerate.REPORTS / "drift-sources.json").read_text())
+    assert regenerate.block(text, "drift-sources") == regenerate.drift_sources_markdown(sources)
     _, late = regenerate.load_committed("paper-late")
     assert regenerate.block(text, "late") == regenerate.compare_markdown(late["summary"])
     assert regenerate.block(text, "sweep") == (regenerate.REPORTS / "paper-sweep" / "summary.md").read_text()

@@ -45,6 +45,7 @@ very error the full run had.
     time = 10.0                     # s, a whole number of plant steps
     duration = 0.1                  # s, a whole number of plant steps
     force = [0.0, 40.0, 0.0]        # N
+    torque = [0.0, 0.0, 0.0]        # N·m, about the link's origin (a twist)
     link = "WAIST"
 """
 
@@ -78,6 +79,7 @@ class Push:
     duration: float
     force: tuple[float, float, float]
     link: str = "WAIST"
+    torque: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
 #: The legs' joints, whose zeros `[plant.random]` perturbs (in this order).
@@ -181,7 +183,7 @@ class PlantDrift:
         out += [f"{j} offset {v:+.4f} rad" for j, v in self.joint_offsets.items()]
         out += [f"{j} scale error {v:+.3f}" for j, v in self.joint_scale_errors.items()]
         out += [f"{b} mass ×{m.scale}, CoM +{list(m.com_shift)} m" for b, m in self.mass_errors.items()]
-        out += [f"push {list(p.force)} N on {p.link} at {p.time} s for {p.duration} s" for p in self.pushes]
+        out += [f"push {list(p.force)} N, {list(p.torque)} N·m on {p.link} at {p.time} s for {p.duration} s" for p in self.pushes]
         return out or ["none (nominal plant)"]
 
 
@@ -283,7 +285,7 @@ def parse_plant(raw: dict, joint_names: list[str], link_names: list[str]) -> Pla
         for i, p in enumerate(t["pushes"]):
             w = f"plant.pushes[{i}]"
             p = table(w, p)
-            only(w, p, ["time", "duration", "force", "link"])
+            only(w, p, ["time", "duration", "force", "torque", "link"])
             for k in ("time", "duration", "force"):
                 if k not in p:
                     raise ScenarioConfigError(f"{w}.{k} is missing")
@@ -296,6 +298,7 @@ def parse_plant(raw: dict, joint_names: list[str], link_names: list[str]) -> Pla
                     duration=number(f"{w}.duration", p["duration"], 0.0, lo_open=True),
                     force=vector(f"{w}.force", p["force"], 3, lo=-1000.0, hi=1000.0),
                     link=link,
+                    torque=vector(f"{w}.torque", p.get("torque", [0.0, 0.0, 0.0]), 3, lo=-500.0, hi=500.0),
                 )
             )
         kw["pushes"] = tuple(pushes)

@@ -20,7 +20,7 @@ class PushSchedule(LeafSystem):
             f = ExternallyAppliedSpatialForce()
             f.body_index = plant.GetBodyByName(p.link).index()
             f.p_BoBq_B = np.zeros(3)
-            f.F_Bq_W = SpatialForce(np.zeros(3), np.asarray(p.force, dtype=float))
+            f.F_Bq_W = SpatialForce(np.asarray(p.torque, dtype=float), np.asarray(p.force, dtype=float))
             # Whole plant steps: [first, last) step indices of the push.
             first = round(p.time / time_step)
             self._forces.append((first, first + round(p.duration / time_step), f))
