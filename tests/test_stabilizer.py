@@ -30,14 +30,17 @@ def test_every_shipped_scenario_walks_on_the_hrp2_bush(scenario):
     rec, m = run(scenario)
     assert not m["fell"], m["fall_time_s"]
     assert m["landings_measured"] == m["steps_planned"]
-    # Measured at this commit: p01 3.2–3.7 cm, footstep error max 0.5–1.0 cm.
+    # Measured at this commit: p01 4.1–4.7 cm, footstep error max 0.2–0.7 cm.
     assert m["zmp"]["p01_margin_m"] >= 0.01, m["zmp"]
     assert m["footstep_error_m"]["max"] <= 0.03, m["footstep_error_m"]
     assert m["obstacle_contacts"] == 0, m["obstacle_contact_events"]
     s = m["stabilizer"]
-    # Measured: ZMP tracking RMS 1.6–2.0 cm, true DCM error RMS 1.3–1.9 cm.
+    # Measured: ZMP tracking RMS 0.95–1.7 cm, true DCM error RMS 0.6–1.1 cm;
+    # on `paper`, the goals' walk, 1.16 and 0.75 cm against 1.5 and 1.0.
     assert s["zmp_tracking_rms_m"] <= 0.03, s
     assert s["dcm_error_true_rms_m"] <= 0.03, s
+    if scenario == "paper":
+        assert s["zmp_tracking_rms_m"] <= 0.015 and s["dcm_error_true_rms_m"] <= 0.01, s
     assert 0.01 < s["bush_max_tilt_rad"] < 0.1, "the bush works, within its range"
     # The estimate follows the plant's DCM to within the sensors' errors.
     ok = np.isfinite(rec.dcm_est[1:, 0])
@@ -51,9 +54,9 @@ def test_a_1_ms_plant_step_walks_as_the_5_ms_one():
     _, coarse = run("paper")
     assert not fine["fell"] and fine["zmp"]["p01_margin_m"] >= 0.01 and fine["footstep_error_m"]["max"] <= 0.03
     assert fine["obstacle_contacts"] == 0
-    # Where the two walks end: 1.45 cm apart at this commit (the goal is 1 cm).
+    # Where the two walks end: 0.49 cm apart at this commit.
     a, b = fine["final_error"], coarse["final_error"]
-    assert np.hypot(a["x_m"] - b["x_m"], a["y_m"] - b["y_m"]) <= 0.02, (a, b)
+    assert np.hypot(a["x_m"] - b["x_m"], a["y_m"] - b["y_m"]) <= 0.01, (a, b)
 
 
 def test_without_the_stabilizer_the_robot_falls_on_its_bush():
@@ -77,8 +80,8 @@ step_length = 0.1
     [
         # 0.1 s pushes on the waist at t = 2 s. Measured at this commit, the
         # largest survived: sagittal 25 N·s with the stabilizer (26 fails),
-        # 20 without (21 fails); lateral 40 with it (50 fails), 30 without
-        # (40 fails).
+        # 20 without (21 fails); lateral 42 with it (45 fails), 35 without
+        # (40 fails, its CoP 1.7 mm past the sole's edge).
         pytest.param((250.0, 0.0, 0.0), id="sagittal-25Ns"),
         pytest.param((0.0, 400.0, 0.0), id="lateral-40Ns"),
     ],

@@ -102,7 +102,8 @@ class RandomDrift:
 
     def draw(self, seed: int, fixed: PlantDrift) -> PlantDrift:
         """`fixed` with this seed's draws added. Every number is drawn,
-        whatever its spread, so each source's draw depends on the seed alone."""
+        whatever its spread, so each source's draw depends on the seed (and
+        `mass_links`) alone."""
         rng = np.random.default_rng([seed, 3])
         unit_offsets = rng.standard_normal(len(LEG_JOINTS))
         unit_mass = {b: (rng.standard_normal(), rng.standard_normal(3)) for b in self.mass_links}
@@ -172,19 +173,6 @@ class PlantDrift:
             "mass_errors": {b: {"scale": m.scale, "com_shift": list(m.com_shift)} for b, m in self.mass_errors.items()},
             "pushes": [dataclasses.asdict(p) for p in self.pushes],
         }
-
-    def sources(self) -> list[str]:
-        """Human-readable list of the active drift sources."""
-        out = []
-        if self.friction != PlantDrift.friction:
-            out.append(f"friction {self.friction}")
-        if any(self.slope_deg):
-            out.append(f"slope {self.slope_deg[0]}°/{self.slope_deg[1]}°")
-        out += [f"{j} offset {v:+.4f} rad" for j, v in self.joint_offsets.items()]
-        out += [f"{j} scale error {v:+.3f}" for j, v in self.joint_scale_errors.items()]
-        out += [f"{b} mass ×{m.scale}, CoM +{list(m.com_shift)} m" for b, m in self.mass_errors.items()]
-        out += [f"push {list(p.force)} N, {list(p.torque)} N·m on {p.link} at {p.time} s for {p.duration} s" for p in self.pushes]
-        return out or ["none (nominal plant)"]
 
 
 def check_pushes(pushes, plant_dt: float, walk_end: float) -> None:
