@@ -116,17 +116,16 @@ def open_loop_markdown(rows: list[dict]) -> str:
 
 
 def stabilizer_markdown(rows: list[dict]) -> str:
-    """The bush runs: the open-loop columns, then the stabilizer's."""
+    """The stabilizer's figures of the open-loop runs."""
     lines = [
-        "| scenario | plant | plant step | fell | final error (cm) | footstep error max (cm) | ZMP margin p01 / min (cm) | ZMP tracking RMS (cm) | DCM error true RMS / max (cm) | DCM error estimated RMS (cm) | bush tilt max (rad) | RTF |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| scenario | plant | plant step | ZMP tracking RMS (cm) | DCM error true RMS / max (cm) | DCM error estimated RMS (cm) | bush tilt max (rad) |",
+        "|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         tilt = "n/a" if r["bush_max_tilt_rad"] is None else f"{r['bush_max_tilt_rad']:.3f}"
         lines.append(
-            f"| {r['scenario']} | {r['plant']} | {r['plant_dt_s'] * 1000:g} ms | {'yes' if r['fell'] else 'no'} | {_cm(r['final_xy_m'])} | {_cm(r['footstep_error_max_m'])} | "
-            f"{_cm(r['zmp_p01_margin_m'])} / {_cm(r['zmp_min_margin_m'])} | {_cm(r['zmp_tracking_rms_m'])} | "
-            f"{_cm(r['dcm_error_true_rms_m'])} / {_cm(r['dcm_error_true_max_m'])} | {_cm(r['dcm_error_estimated_rms_m'])} | {tilt} | {r['real_time_factor']:.1f} |"
+            f"| {r['scenario']} | {r['plant']} | {r['plant_dt_s'] * 1000:g} ms | {_cm(r['zmp_tracking_rms_m'])} | "
+            f"{_cm(r['dcm_error_true_rms_m'])} / {_cm(r['dcm_error_true_max_m'])} | {_cm(r['dcm_error_estimated_rms_m'])} | {tilt} |"
         )
     return "\n".join(lines) + "\n"
 
@@ -160,9 +159,8 @@ def drift_sources_markdown(rows: list[dict]) -> str:
         groups.setdefault((r["source"], r["mode"]), []).append(r)
     for (source, mode), rs in groups.items():
         ok = [r for r in rs if r["status"] != "error"]
-        xy = np.array([r["final_xy_m"] for r in ok]) if ok else np.array([np.nan])
-        yaw = np.degrees(np.abs([r["final_yaw_rad"] for r in ok])) if ok else np.array([np.nan])
-        foot = np.array([r["footstep_error_max_m"] for r in ok]) if ok else np.array([np.nan])
+        col = lambda key: np.array([r[key] for r in ok] or [np.nan], dtype=float)  # noqa: E731, B023
+        xy, yaw, foot = col("final_xy_m"), np.degrees(np.abs(col("final_yaw_rad"))), col("footstep_error_max_m")
         lines.append(
             f"| {source} | {mode} | {len(rs)} | {_cm(float(np.median(xy)))} / {_cm(float(xy.max()))} | {float(np.median(yaw)):.2f} | "
             f"{_cm(float(np.median(foot)))} | {sum(bool(r['fell']) for r in ok)} | {sum(r['obstacle_contacts'] for r in ok)} | {len(rs) - len(ok)} |"

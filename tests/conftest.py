@@ -15,6 +15,25 @@ def half_sitting(model):
     return model.load_posture(str(HRP2_HALF_SITTING))
 
 
+STAND = """name = "stand"
+description = "Standing on both feet for 6 s, then two short steps."
+[gait]
+standing_start = 6.0
+standing_end = 1.0
+[path]
+waypoints = [[0.0, 0.0], [0.2, 0.0]]
+step_length = 0.1
+"""
+
+
+@pytest.fixture
+def stand_scenario(tmp_path):
+    """A scenario file that stands still long enough to push or twist the robot."""
+    path = tmp_path / "stand.toml"
+    path.write_text(STAND)
+    return path
+
+
 def random_configuration(model, rng):
     """Random floating-base pose and joints inside their limits, Rust layout."""
     from pydrake.all import RollPitchYaw

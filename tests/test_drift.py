@@ -94,28 +94,16 @@ def test_the_run_carries_its_draws_and_nominal_drops_them(tmp_path):
     assert rigid.ankle_compliance is None and rigid.joint_offsets == a.joint_offsets
 
 
-STAND = """name = "stand"
-description = "Standing on both feet, then two short steps."
-[gait]
-standing_start = 6.0
-standing_end = 1.0
-[path]
-waypoints = [[0.0, 0.0], [0.2, 0.0]]
-step_length = 0.1
-"""
-
 
 @pytest.mark.parametrize("mu, slips", [(0.9, False), (0.2, True)])
-def test_a_twist_turns_the_soles_only_past_their_torsional_friction(tmp_path, mu, slips):
+def test_a_twist_turns_the_soles_only_past_their_torsional_friction(stand_scenario, mu, slips):
     """Slip is the plant's own: a 25 N·m yaw twist on the waist for 0.5 s,
-    standing on both feet. The corner contacts hold about μ·m·g·0.14 m
-    (0.14 m is a sole corner's mean distance from the robot's vertical
-    axis): 70 N·m at μ = 0.9, 16 N·m at 0.2. Measured: 2 mrad left after
-    the twist at 0.9 (creep), 0.88 rad at 0.2."""
-    path = tmp_path / "stand.toml"
-    path.write_text(STAND)
+    standing on both feet. The corner contacts hold about μ·m·g·0.16 m
+    (0.163 m is the soles' corners' mean distance from their centre in
+    half-sitting): 82 N·m at μ = 0.9, 18 N·m at 0.2. Measured: 2 mrad left
+    after the twist at 0.9 (creep), 0.88 rad at 0.2."""
     twist = {"plant.friction": mu, "plant.pushes": [{"time": 2.0, "duration": 0.5, "force": [0.0, 0.0, 0.0], "torque": [0.0, 0.0, 25.0], "link": "WAIST"}]}
-    world = cosim.prepare(str(path), "open-loop", "scenario", 0, overrides=twist)
+    world = cosim.prepare(str(stand_scenario), "open-loop", "scenario", 0, overrides=twist)
     rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False, until_s=4.0))
     assert not rec.fell
     turned = rec.waist[-1, 2] - rec.waist[rec.t < 2.0][-1, 2]

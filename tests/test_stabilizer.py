@@ -64,17 +64,6 @@ def test_without_the_stabilizer_the_robot_falls_on_its_bush():
     assert off["fell"], "the foot force difference control alone should not carry the robot on its bush"
 
 
-STAND = """name = "stand"
-description = "Standing on both feet for 6 s, then two short steps."
-[gait]
-standing_start = 6.0
-standing_end = 1.0
-[path]
-waypoints = [[0.0, 0.0], [0.2, 0.0]]
-step_length = 0.1
-"""
-
-
 @pytest.mark.parametrize(
     "force",
     [
@@ -86,13 +75,11 @@ step_length = 0.1
         pytest.param((0.0, 400.0, 0.0), id="lateral-40Ns"),
     ],
 )
-def test_a_standing_push_is_survived_with_the_stabilizer_and_not_without(tmp_path, force):
-    path = tmp_path / "stand.toml"
-    path.write_text(STAND)
+def test_a_standing_push_is_survived_with_the_stabilizer_and_not_without(stand_scenario, force):
     push = {"plant.pushes": [{"time": 2.0, "duration": 0.1, "force": list(force), "link": "WAIST"}]}
 
     def after_push(stabilizer):
-        world = cosim.prepare(str(path), "open-loop", "scenario", 0, overrides=stabilizer | push)
+        world = cosim.prepare(str(stand_scenario), "open-loop", "scenario", 0, overrides=stabilizer | push)
         rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False, until_s=5.0))
         return rec.fell, float(np.min(rec.margin[rec.t >= 2.0]))
 

@@ -74,9 +74,9 @@ class ForceTorqueSensors:
 
     def __init__(self, seed: int, noise: ForceTorqueNoise = ForceTorqueNoise()):
         self.rng = np.random.default_rng([seed, 1])
-        scale = np.tile(np.r_[np.full(3, noise.force), np.full(3, noise.moment)], 2)
-        self.white = scale
-        self.bias = self.rng.standard_normal(12) * np.tile(np.r_[np.full(3, noise.force_bias), np.full(3, noise.moment_bias)], 2)
+        per_axis = lambda f, m: np.tile(np.r_[np.full(3, f), np.full(3, m)], 2)  # noqa: E731
+        self.white = per_axis(noise.force, noise.moment)
+        self.bias = self.rng.standard_normal(12) * per_axis(noise.force_bias, noise.moment_bias)
 
     def read(self, wrenches: np.ndarray) -> np.ndarray:
         """From the true (2, 6) wrenches (force, moment) in the sensor frames."""

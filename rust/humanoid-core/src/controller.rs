@@ -184,7 +184,7 @@ impl Controller {
         let k = Kinematics::compute(&model, posture)?;
         let sensor_depth = k.pose(model.body(FORCE_SENSOR_FRAMES[0])?).translation.z - k.pose(model.body(SOLE_FRAMES[0])?).translation.z;
         let joints = vec![0.0; model.njoints()];
-        let mass = model.bodies.iter().map(|b| b.mass).sum();
+        let mass = model.total_mass;
         let ik = InverseGeometry::new(model, posture, ik)?;
         let q = stance.place(posture, &plan.start_stance());
         let correction = match mode {
