@@ -39,8 +39,10 @@ bench: setup
 	$(PY) -m harness bench sim
 	$(PY) -m harness bench sweep
 
+# The benches are compiled too, so an API change cannot leave them broken.
 test-rust: setup
 	cargo test --workspace --release
+	cargo bench -p humanoid-core --no-run --quiet
 
 # The extension's type stub against the module itself.
 test-stub: setup

@@ -44,7 +44,7 @@ fn run(r: &mut Replay, times: Option<&mut Vec<f64>>) -> f64 {
         if let Some(v) = times.as_deref_mut() {
             v.push(start.elapsed().as_secs_f64() * 1e6);
         }
-        worst = worst.max(res.errors[0]).max(res.errors[1]).max(res.errors[3]);
+        worst = worst.max(res.errors.com).max(res.errors.worst_foot_position());
         q = res.q;
     }
     worst

@@ -24,7 +24,16 @@ impl Kinematics {
 
     /// `q` must have the right length and a unit quaternion.
     pub fn compute_unchecked(model: &RobotModel, q: &[f64]) -> Self {
-        let mut poses: Vec<Se3> = Vec::with_capacity(model.bodies.len());
+        let mut k = Kinematics { poses: Vec::with_capacity(model.bodies.len()) };
+        k.update_unchecked(model, q);
+        k
+    }
+
+    /// Recomputes the poses in place, for a loop that would otherwise
+    /// allocate them each iteration.
+    pub fn update_unchecked(&mut self, model: &RobotModel, q: &[f64]) {
+        let poses = &mut self.poses;
+        poses.clear();
         for b in &model.bodies {
             let pose = match b.parent {
                 None => RobotModel::base_pose(q),
@@ -41,7 +50,6 @@ impl Kinematics {
             };
             poses.push(pose);
         }
-        Kinematics { poses }
     }
 
     pub fn pose(&self, body: usize) -> &Se3 {
@@ -95,22 +103,29 @@ impl Kinematics {
 
     /// 3 x nv Jacobian of the whole-body CoM, same velocity layout.
     pub fn com_jacobian(&self, model: &RobotModel) -> Matrix3xX<f64> {
-        let n = model.bodies.len();
-        // Subtree mass and first moment, accumulated leaves-first.
-        let mut mass = vec![0.0; n];
-        let mut moment = vec![Vector3::zeros(); n];
-        for i in (0..n).rev() {
-            let b = &model.bodies[i];
-            mass[i] += b.mass;
-            moment[i] += b.mass * self.poses[i].transform_point(&b.com);
-            if let Some(p) = b.parent {
+        let mut jac = Matrix6xX::zeros(model.nv());
+        self.com_jacobian_into(model, &mut jac);
+        Matrix3xX::from_fn(model.nv(), |r, c| jac[(r, c)])
+    }
+
+    /// The CoM Jacobian in the first three rows of `jac`, the others zeroed.
+    pub fn com_jacobian_into(&self, model: &RobotModel, jac: &mut Matrix6xX<f64>) {
+        jac.fill(0.0);
+        // Subtree mass and first moment, accumulated leaves-first; the
+        // floating base's columns are the whole body's.
+        let total = model.total_mass;
+        let (mut mass, mut moment) = (Vec::with_capacity(model.bodies.len()), Vec::with_capacity(model.bodies.len()));
+        for (b, p) in model.bodies.iter().zip(&self.poses) {
+            mass.push(b.mass);
+            moment.push(b.mass * p.transform_point(&b.com));
+        }
+        for i in (1..model.bodies.len()).rev() {
+            if let Some(p) = model.bodies[i].parent {
                 mass[p] += mass[i];
                 let m = moment[i];
                 moment[p] += m;
             }
         }
-        let total = model.total_mass;
-        let mut jac = Matrix3xX::zeros(model.nv());
         let c = moment[0] / total;
         let s = -skew(&(c - self.poses[0].translation));
         jac.fixed_view_mut::<3, 3>(0, 0).copy_from(&s);
@@ -122,7 +137,6 @@ impl Kinematics {
                 jac.fixed_view_mut::<3, 1>(0, BASE_NV + j).copy_from(&col);
             }
         }
-        jac
     }
 }
 

@@ -7,16 +7,17 @@
 //! reference directly, rate-limited, and enter the CoM through forward
 //! kinematics. When the unconstrained minimiser of an iteration respects
 //! every bound it *is* the QP's solution, so Clarabel is called only when a
-//! bound could bind.
+//! bound could bind. The 18 × 18 system is fixed-size and nothing is
+//! allocated per iteration: this solve is most of a control tick's cost.
 
 use super::limits::{LimitKind, TickBounds};
 use super::qp::BoxQp;
-use super::task::{ComTask, FrameTask, OrientationTask, Task, TaskTerm};
+use super::task::{ComTask, FrameTask, OrientationTask, Residual, Task};
 use crate::footstep::Side;
 use crate::kinematics::{integrate, Kinematics};
 use crate::model::{RobotModel, BASE_NV};
 use crate::se3::Se3;
-use nalgebra::{DMatrix, DVector, Rotation3, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix6xX, Rotation3, SMatrix, SVector, Vector3};
 use thiserror::Error;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -102,6 +103,12 @@ impl TaskErrors {
     }
 }
 
+/// The decision variables: the floating base and the 12 leg joints.
+pub const LEG_JOINTS: usize = 12;
+const NVAR: usize = BASE_NV + LEG_JOINTS;
+type Hessian = SMatrix<f64, NVAR, NVAR>;
+type Step = SVector<f64, NVAR>;
+
 /// The four walking tasks of one tick.
 struct WalkingTasks {
     right: FrameTask,
@@ -110,33 +117,25 @@ struct WalkingTasks {
     waist: OrientationTask,
 }
 
-struct WalkingTerms {
-    right: TaskTerm,
-    left: TaskTerm,
-    com: TaskTerm,
-    waist: TaskTerm,
-}
-
 impl WalkingTasks {
-    fn terms(&self, model: &RobotModel, kin: &Kinematics) -> WalkingTerms {
-        WalkingTerms { right: self.right.term(model, kin), left: self.left.term(model, kin), com: self.com.term(model, kin), waist: self.waist.term(model, kin) }
-    }
-}
-
-impl WalkingTerms {
-    fn all(&self) -> [&TaskTerm; 4] {
+    fn all(&self) -> [&dyn Task; 4] {
         [&self.right, &self.left, &self.com, &self.waist]
     }
 
-    fn errors(&self) -> TaskErrors {
-        TaskErrors {
-            com: self.com.position_error(),
-            right_position: self.right.position_error(),
-            left_position: self.left.position_error(),
-            right_rotation: self.right.rotation_error(),
-            left_rotation: self.left.rotation_error(),
-            waist_rotation: self.waist.rotation_error(),
-        }
+    fn residuals(&self, model: &RobotModel, kin: &Kinematics) -> [Residual; 4] {
+        self.all().map(|t| t.residual(model, kin))
+    }
+}
+
+fn task_errors(r: &[Residual; 4]) -> TaskErrors {
+    let [right, left, com, waist] = r;
+    TaskErrors {
+        com: com.position_error(),
+        right_position: right.position_error(),
+        left_position: left.position_error(),
+        right_rotation: right.rotation_error(),
+        left_rotation: left.rotation_error(),
+        waist_rotation: waist.rotation_error(),
     }
 }
 
@@ -183,14 +182,16 @@ pub enum IkError {
     Model(#[from] crate::error::ModelError),
     #[error("IK target {what} is not finite")]
     NonFiniteTarget { what: &'static str },
+    #[error("the inverse geometry solves for {expected} leg joints (names containing LEG_JOINT); the model has {found}")]
+    LegJointCount { found: usize, expected: usize },
 }
 
 pub struct InverseGeometry {
     model: RobotModel,
     pub settings: IkSettings,
     posture: Vec<f64>,
-    vars: Vec<usize>,
-    leg_joints: Vec<usize>,
+    vars: [usize; NVAR],
+    leg_joints: [usize; LEG_JOINTS],
     upper_joints: Vec<usize>,
     soles: [usize; 2],
     qp: BoxQp,
@@ -202,12 +203,11 @@ impl InverseGeometry {
     pub fn new(model: RobotModel, posture: &[f64], settings: IkSettings) -> Result<Self, IkError> {
         let posture = model.checked_q("posture", posture)?.into_owned();
         let soles = [model.body("RLEG_SOLE")?, model.body("LLEG_SOLE")?];
-        let leg_joints: Vec<usize> = (0..model.njoints()).filter(|&j| model.joints[j].name.contains("LEG_JOINT")).collect();
+        let legs: Vec<usize> = (0..model.njoints()).filter(|&j| model.joints[j].name.contains("LEG_JOINT")).collect();
+        let leg_joints: [usize; LEG_JOINTS] = legs.as_slice().try_into().map_err(|_| IkError::LegJointCount { found: legs.len(), expected: LEG_JOINTS })?;
         let upper_joints: Vec<usize> = (0..model.njoints()).filter(|j| !leg_joints.contains(j)).collect();
-        let mut vars: Vec<usize> = (0..BASE_NV).collect();
-        vars.extend(leg_joints.iter().map(|j| BASE_NV + j));
-        let bounded: Vec<usize> = (BASE_NV..vars.len()).collect();
-        let qp = BoxQp::new(vars.len(), bounded);
+        let vars: [usize; NVAR] = std::array::from_fn(|k| if k < BASE_NV { k } else { BASE_NV + leg_joints[k - BASE_NV] });
+        let qp = BoxQp::new(NVAR, (BASE_NV..NVAR).collect());
         Ok(InverseGeometry { model, settings, posture, vars, leg_joints, upper_joints, soles, qp })
     }
 
@@ -266,36 +266,40 @@ impl InverseGeometry {
             q[7 + j] = bounds.clamp(j, self.posture[7 + j]);
         }
         let tasks = self.tasks(targets);
-        let terms = |q: &[f64]| tasks.terms(&self.model, &Kinematics::compute_unchecked(&self.model, q));
-        let nvar = self.vars.len();
+        let mut kin = Kinematics::compute_unchecked(&self.model, &q);
+        let mut jac = Matrix6xX::zeros(self.model.nv());
+        let mut v = vec![0.0; self.model.nv()];
         let (mut iterations, mut qp_solves) = (0, 0);
-        let mut current = terms(&q);
+        let mut current = tasks.residuals(&self.model, &kin);
         let mut failure: Option<String> = None;
-        while iterations < s.max_iterations && !self.converged(&current.errors()) {
+        while iterations < s.max_iterations && !self.converged(&task_errors(&current)) {
             iterations += 1;
-            let mut h = DMatrix::zeros(nvar, nvar);
-            let mut g = DVector::zeros(nvar);
+            let mut h = Hessian::zeros();
+            let mut g = Step::zeros();
             let mut err2 = 0.0;
-            for t in current.all() {
-                let j = t.jacobian.select_columns(&self.vars);
-                h += t.weight * j.transpose() * &j;
-                g -= t.weight * j.transpose() * &t.error;
-                err2 += t.weight * t.error.norm_squared();
+            for (task, r) in tasks.all().into_iter().zip(&current) {
+                task.jacobian_into(&self.model, &kin, &mut jac);
+                let j = SMatrix::<f64, 6, NVAR>::from_fn(|row, k| jac[(row, self.vars[k])]);
+                let w = task.weight();
+                h += w * j.transpose() * j;
+                g -= w * j.transpose() * r.error;
+                err2 += w * r.error.norm_squared();
             }
             let lambda = s.damping + s.damping_error * err2;
-            for i in 0..nvar {
+            for i in 0..NVAR {
                 h[(i, i)] += lambda;
             }
-            let lo: Vec<f64> = self.leg_joints.iter().map(|&j| bounds.lower[j] - q[7 + j]).collect();
-            let hi: Vec<f64> = self.leg_joints.iter().map(|&j| bounds.upper[j] - q[7 + j]).collect();
-            let within = |dx: &DVector<f64>| (0..lo.len()).all(|k| dx[6 + k] >= lo[k] && dx[6 + k] <= hi[k]);
-            let free = if s.always_qp { None } else { h.clone().cholesky().map(|c| c.solve(&(-&g))).filter(|dx| within(dx)) };
+            let lo: [f64; LEG_JOINTS] = std::array::from_fn(|k| bounds.lower[self.leg_joints[k]] - q[7 + self.leg_joints[k]]);
+            let hi: [f64; LEG_JOINTS] = std::array::from_fn(|k| bounds.upper[self.leg_joints[k]] - q[7 + self.leg_joints[k]]);
+            let within = |dx: &Step| (0..LEG_JOINTS).all(|k| dx[BASE_NV + k] >= lo[k] && dx[BASE_NV + k] <= hi[k]);
+            let free = if s.always_qp { None } else { h.cholesky().map(|c| c.solve(&(-g))).filter(within) };
             let dx = match free {
                 Some(dx) => dx,
                 None => {
                     qp_solves += 1;
-                    match self.qp.solve(&h, &g, &lo, &hi) {
-                        Ok(dx) => dx,
+                    let (hd, gd) = (DMatrix::from_fn(NVAR, NVAR, |r, c| h[(r, c)]), DVector::from_column_slice(g.as_slice()));
+                    match self.qp.solve(&hd, &gd, &lo, &hi) {
+                        Ok(dx) => Step::from_column_slice(dx.as_slice()),
                         Err(e) => {
                             failure = Some(format!("{e:?}"));
                             break;
@@ -303,7 +307,6 @@ impl InverseGeometry {
                     }
                 }
             };
-            let mut v = vec![0.0; self.model.nv()];
             for (k, &var) in self.vars.iter().enumerate() {
                 v[var] = dx[k];
             }
@@ -313,14 +316,15 @@ impl InverseGeometry {
             for &j in &self.leg_joints {
                 q[7 + j] = bounds.clamp(j, q[7 + j]);
             }
-            current = terms(&q);
+            kin.update_unchecked(&self.model, &q);
+            current = tasks.residuals(&self.model, &kin);
         }
         if let Some(detail) = failure {
             let joints = q_prev[7..].to_vec();
-            let errors = terms(&q_prev).errors();
+            let errors = task_errors(&tasks.residuals(&self.model, &Kinematics::compute_unchecked(&self.model, &q_prev)));
             return Ok(IkResult { status: IkStatus::SolverFailed, q: q_prev, joint_targets: joints, joint_velocities: vec![0.0; nj], errors, active_limits: Vec::new(), iterations, qp_solves, detail });
         }
-        let errors = current.errors();
+        let errors = task_errors(&current);
         let mut active = Vec::new();
         for j in 0..nj {
             let x = q[7 + j];

@@ -1,39 +1,50 @@
 //! Tasks: each gives a residual e (target − current, in world) and the
 //! Jacobian J with J·v ≈ ė, in the velocity layout of [`crate::model`].
+//! The two are separate calls because the solver needs the Jacobian only
+//! when the residual says another iteration is due.
 
 use crate::kinematics::Kinematics;
 use crate::model::RobotModel;
 use crate::se3::{log_so3, Se3};
-use nalgebra::{DMatrix, DVector, Rotation3, Vector3};
+use nalgebra::{Matrix6xX, Rotation3, Vector3, Vector6};
 
 /// A task of the inverse geometry, in the spirit of Pink/mink: at a
 /// configuration it gives a weighted residual and its Jacobian.
 pub trait Task {
-    fn term(&self, model: &RobotModel, kin: &Kinematics) -> TaskTerm;
+    fn residual(&self, model: &RobotModel, kin: &Kinematics) -> Residual;
+    /// The Jacobian of the residual's rows, written into the first rows of
+    /// `out` (6 × nv); the rows past the residual's are zeroed.
+    fn jacobian_into(&self, model: &RobotModel, kin: &Kinematics, out: &mut Matrix6xX<f64>);
+    fn weight(&self) -> f64;
 }
 
-/// One weighted least-squares term: minimise w‖J·dq − e‖². `rotation` and
-/// `position` say which rows of e are which, so the errors can be named.
-pub struct TaskTerm {
-    pub error: DVector<f64>,
-    pub jacobian: DMatrix<f64>,
-    pub weight: f64,
-    pub rotation: Option<std::ops::Range<usize>>,
-    pub position: Option<std::ops::Range<usize>>,
+/// The residual of one weighted least-squares term, min w‖J·dq − e‖².
+/// Rows past `rows` are zero; `rotation` and `position` say which rows are
+/// which, so the errors can be named.
+#[derive(Clone, Copy, Debug)]
+pub struct Residual {
+    pub error: Vector6<f64>,
+    pub rows: usize,
+    pub rotation: Option<(usize, usize)>,
+    pub position: Option<(usize, usize)>,
 }
 
-impl TaskTerm {
-    fn norm_of(&self, rows: &Option<std::ops::Range<usize>>) -> f64 {
-        rows.as_ref().map_or(0.0, |r| self.error.rows(r.start, r.len()).norm())
+impl Residual {
+    fn norm_of(&self, rows: Option<(usize, usize)>) -> f64 {
+        rows.map_or(0.0, |(start, len)| self.error.rows(start, len).norm())
     }
     /// ‖position residual‖, m (0 for a task without one).
     pub fn position_error(&self) -> f64 {
-        self.norm_of(&self.position)
+        self.norm_of(self.position)
     }
     /// ‖rotation residual‖, rad (0 for a task without one).
     pub fn rotation_error(&self) -> f64 {
-        self.norm_of(&self.rotation)
+        self.norm_of(self.rotation)
     }
+}
+
+fn three(v: &Vector3<f64>) -> Vector6<f64> {
+    Vector6::new(v.x, v.y, v.z, 0.0, 0.0, 0.0)
 }
 
 /// Full pose of a body frame: rotation error log(R_target·Rᵀ), position error.
@@ -44,15 +55,18 @@ pub struct FrameTask {
 }
 
 impl Task for FrameTask {
-    fn term(&self, model: &RobotModel, kin: &Kinematics) -> TaskTerm {
+    fn residual(&self, _model: &RobotModel, kin: &Kinematics) -> Residual {
         let pose = kin.pose(self.body);
         let rot = log_so3(&(self.target.rotation * pose.rotation.inverse()));
         let pos = self.target.translation - pose.translation;
-        let j = kin.frame_jacobian(model, self.body, &Vector3::zeros());
-        let mut error = DVector::zeros(6);
-        error.fixed_rows_mut::<3>(0).copy_from(&rot);
-        error.fixed_rows_mut::<3>(3).copy_from(&pos);
-        TaskTerm { error, jacobian: DMatrix::from_iterator(6, j.ncols(), j.iter().copied()), weight: self.weight, rotation: Some(0..3), position: Some(3..6) }
+        let error = Vector6::new(rot.x, rot.y, rot.z, pos.x, pos.y, pos.z);
+        Residual { error, rows: 6, rotation: Some((0, 3)), position: Some((3, 3)) }
+    }
+    fn jacobian_into(&self, model: &RobotModel, kin: &Kinematics, out: &mut Matrix6xX<f64>) {
+        kin.frame_jacobian_into(model, self.body, &Vector3::zeros(), out);
+    }
+    fn weight(&self) -> f64 {
+        self.weight
     }
 }
 
@@ -64,16 +78,17 @@ pub struct OrientationTask {
 }
 
 impl Task for OrientationTask {
-    fn term(&self, model: &RobotModel, kin: &Kinematics) -> TaskTerm {
+    fn residual(&self, _model: &RobotModel, kin: &Kinematics) -> Residual {
         let rot = log_so3(&(self.target * kin.pose(self.body).rotation.inverse()));
-        let j = kin.frame_jacobian(model, self.body, &Vector3::zeros());
-        TaskTerm {
-            error: DVector::from_column_slice(rot.as_slice()),
-            jacobian: DMatrix::from_fn(3, j.ncols(), |r, c| j[(r, c)]),
-            weight: self.weight,
-            rotation: Some(0..3),
-            position: None,
-        }
+        Residual { error: three(&rot), rows: 3, rotation: Some((0, 3)), position: None }
+    }
+    fn jacobian_into(&self, model: &RobotModel, kin: &Kinematics, out: &mut Matrix6xX<f64>) {
+        // The frame Jacobian's angular rows are this task's; its linear rows go.
+        kin.frame_jacobian_into(model, self.body, &Vector3::zeros(), out);
+        out.rows_mut(3, 3).fill(0.0);
+    }
+    fn weight(&self) -> f64 {
+        self.weight
     }
 }
 
@@ -84,16 +99,14 @@ pub struct ComTask {
 }
 
 impl Task for ComTask {
-    fn term(&self, model: &RobotModel, kin: &Kinematics) -> TaskTerm {
-        let e = self.target - kin.com(model);
-        let j = kin.com_jacobian(model);
-        TaskTerm {
-            error: DVector::from_column_slice(e.as_slice()),
-            jacobian: DMatrix::from_iterator(3, j.ncols(), j.iter().copied()),
-            weight: self.weight,
-            rotation: None,
-            position: Some(0..3),
-        }
+    fn residual(&self, model: &RobotModel, kin: &Kinematics) -> Residual {
+        Residual { error: three(&(self.target - kin.com(model))), rows: 3, rotation: None, position: Some((0, 3)) }
+    }
+    fn jacobian_into(&self, model: &RobotModel, kin: &Kinematics, out: &mut Matrix6xX<f64>) {
+        kin.com_jacobian_into(model, out);
+    }
+    fn weight(&self) -> f64 {
+        self.weight
     }
 }
 
@@ -122,13 +135,12 @@ mod tests {
             let mut dv = vec![0.0; m.nv()];
             dv[col] = 1.0;
             let k1 = Kinematics::compute(&m, &integrate(&m, &q, &dv, h)).unwrap();
-            for (t0, t1) in [
-                (at_target.term(&m, &k0), at_target.term(&m, &k1)),
-                (com.term(&m, &k0), com.term(&m, &k1)),
-                (waist.term(&m, &k0), waist.term(&m, &k1)),
-            ] {
-                let fd = (&t1.error - &t0.error) / h;
-                let diff = (fd + t0.jacobian.column(col)).norm();
+            let tasks: [&dyn Task; 3] = [&at_target, &com, &waist];
+            for task in tasks {
+                let mut jac = Matrix6xX::from_element(m.nv(), f64::NAN);
+                task.jacobian_into(&m, &k0, &mut jac);
+                let fd = (task.residual(&m, &k1).error - task.residual(&m, &k0).error) / h;
+                let diff = (fd + jac.column(col)).norm();
                 assert!(diff < 1e-5, "column {col}: {diff}");
             }
         }
