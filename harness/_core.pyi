@@ -162,7 +162,7 @@ class Decision:
         """e bounded by the paper's limits."""
     @property
     def verdict(self) -> str:
-        """applied, not-double-support, in-progress, no-estimate, implausible-error, rejected-by-validator."""
+        """applied, not-double-support, in-progress, no-estimate, rejected-by-validator."""
     @property
     def check(self) -> str | None:
         """The validator check that refused it: paper-inward, reach, sole-clearance, obstacle, zmp, ..."""

@@ -39,13 +39,15 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--dt", type=float, default=CONTROL_PERIOD, help="plant time step in s, from 0.0001 to the 5 ms control period, which it must divide (default: 0.005)")
     r.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory (created)")
     r.add_argument("--no-recording", action="store_true", help="skip run.rrd")
+    r.add_argument("--html", action="store_true", help="also write run.html, a Meshcat replay that opens in a browser offline")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     c = sub.add_parser(
         "compare",
         help="run open-loop, naive and corrected on the same plant, disturbances and seeds; write comparison.json/.md and plots",
         description="Runs the three modes on identical plant, disturbances, motion-capture noise and seeds. "
         "Writes DIR/comparison.json, DIR/comparison.md, DIR/drift_compare.png, DIR/path_compare.png and "
-        "DIR/MODE/seed_N/ (everything `harness run` writes, with run.rrd). Exit code 2 on bad input.",
+        "DIR/ROW/seed_N/ (everything `harness run` writes, with run.rrd, and run.html for the first seed), a row being a mode or, with --ablation, a variant of the correction. "
+        "Exit code 2 on bad input.",
     )
     c.add_argument("--scenario", required=True, metavar="NAME|FILE", help="a shipped scenario name or a TOML file")
     c.add_argument("--seeds", default="0-4", help="seeds as A-B or A,B,C (default: 0-4)")
@@ -56,6 +58,11 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--no-recording", action="store_true", help="skip the run.rrd files")
     c.add_argument("--quiet", action="store_true", help="no progress bar and no summary table")
     c.add_argument("--workers", type=int, default=None, help="worker processes (default: the machine's cores)")
+    c.add_argument(
+        "--ablation",
+        action="store_true",
+        help="instead of the three modes: the paper's scheme as written (paper filter, validator and CoM blend), each addition of this project in turn, open loop and naive",
+    )
     w = sub.add_parser(
         "sweep",
         help="Monte Carlo co-simulations over modes, seeds and scenario parameters, locally or on Ray",
@@ -136,7 +143,7 @@ def _compare(args) -> int:
 
     try:
         workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
-        compare.main(args.scenario, parse_seeds(args.seeds), args.plant, args.validator, args.dt, args.out, record=not args.no_recording, progress=not args.quiet, workers=workers)
+        compare.main(args.scenario, parse_seeds(args.seeds), args.plant, args.validator, args.dt, args.out, record=not args.no_recording, progress=not args.quiet, workers=workers, ablation=args.ablation)
     except (ValueError, FileNotFoundError) as e:
         return _error("compare", e)
     if not args.quiet:
@@ -174,9 +181,9 @@ def _run(args) -> int:
         prepare_out(args.out)
     except (ValueError, FileNotFoundError) as e:
         return _error("run", e)
-    m, _ = run_to_dir(world, args.out, progress=not args.quiet, record=not args.no_recording)
+    m, _ = run_to_dir(world, args.out, progress=not args.quiet, record=not args.no_recording, html=args.html)
     print(summary_line(m))
-    print(f"wrote {args.out}/metrics.json, corrections.jsonl, drift.png, path.png" + ("" if args.no_recording else ", run.rrd"))
+    print(f"wrote {args.out}/metrics.json, corrections.jsonl, drift.png, path.png" + ("" if args.no_recording else ", run.rrd") + (", run.html" if args.html else ""))
     return 0
 
 

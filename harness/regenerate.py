@@ -10,9 +10,14 @@ between their markers (`<!-- report:NAME -->` … `<!-- /report:NAME -->`).
   0–4 (reports/paper-compare/, reports/paper-late-compare/);
 - `drift-sources`: `paper-random` open loop with each of its drift sources
   alone, none and all, and corrected with all (reports/drift-sources.json);
+- `ablation`: `harness compare --ablation` of `paper`, seeds 0–9: the
+  paper's scheme as written, each addition in turn, open loop and naive
+  (reports/paper-ablation/);
+- `naive-sweep`: the naive mode's Fig. 2 gain K (reports/paper-naive-sweep/);
 - `sweep`: the motion-capture noise study (reports/paper-sweep/);
 - `ankle-sweep`: the bush's tilt stiffness study (reports/paper-ankle-sweep/,
   reports/paper-rigid-sweep/);
+- `reports/paper-replay.png`: the corrected `paper` walk in its run.html;
 - `bench-ik`, `bench-sim`, `bench-sweep`: the benchmarks' printed tables.
 
 `tests/test_report.py` reruns the headline runs (seed 0) and checks them
@@ -40,6 +45,8 @@ README = REPO_ROOT / "README.md"
 #: The open-loop table's runs: (scenario, plant, plant time step).
 OPEN_LOOP_RUNS = [(name, "nominal", CONTROL_PERIOD) for name in scenarios.shipped_names()] + [("paper", "nominal", 0.001), ("paper", "scenario", CONTROL_PERIOD)]
 COMPARE_SEEDS = [0, 1, 2, 3, 4]
+ABLATION_SEEDS = list(range(10))
+NAIVE_SWEEP_ARGS = ["--scenario", "paper", "--modes", "naive", "--seeds", "0-4", "--vary", "controller.naive.rate_gain=0.25,0.5,1.0"]
 SWEEP_ARGS = ["--scenario", "paper", "--modes", "open-loop,corrected", "--seeds", "0-19", "--vary", "mocap.sigma_xy=0.005,0.01,0.02"]
 #: How soft an ankle the stabilizer walks on: `paper` open loop with its
 #: drift set, seeds 0-4, on bushes of five tilt stiffnesses, and on rigid
@@ -181,6 +188,94 @@ def compare_markdown(summary: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+def ablation_rows(result: dict) -> list[dict]:
+    """Per ablation row, its figures over the seeds."""
+    import numpy as np
+
+    out = []
+    for row in result["summary"]:
+        ms = [r["metrics"] for r in result["runs"] if r["row"] == row]
+        xy = np.array([m["final_error"]["xy_m"] for m in ms])
+        p01 = [m["zmp"]["p01_margin_m"] for m in ms if m["zmp"]["p01_margin_m"] is not None]
+        low = [m["zmp"]["min_margin_m"] for m in ms if m["zmp"]["min_margin_m"] is not None]
+        out.append(
+            {
+                "row": row,
+                "runs": len(ms),
+                "final_xy_median_m": float(np.median(xy)),
+                "final_xy_p95_m": float(np.percentile(xy, 95)),
+                "final_xy_max_m": float(xy.max()),
+                "final_yaw_max_abs_rad": max(abs(m["final_error"]["yaw_rad"]) for m in ms),
+                "max_error_xy_m": max(m["max_error_xy_m"] for m in ms),
+                "zmp_p01_worst_m": min(p01) if p01 else None,
+                "zmp_min_worst_m": min(low) if low else None,
+                "applied": sum(m["corrections"]["applied"] for m in ms),
+                "rejected": sum(m["corrections"]["rejected"] for m in ms),
+                "falls": sum(bool(m["fell"]) for m in ms),
+                "contacts": sum(m["obstacle_contacts"] for m in ms),
+            }
+        )
+    return out
+
+
+def ablation_markdown(rows: list[dict]) -> str:
+    import math
+
+    lines = [
+        "| row | runs | final error median / p95 / max (cm) | final yaw max abs (deg) | max error along the way (cm) | ZMP margin p01 / min, worst (cm) | corrections applied / rejected | falls | obstacle contacts |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {r['row']} | {r['runs']} | {_cm(r['final_xy_median_m'])} / {_cm(r['final_xy_p95_m'])} / {_cm(r['final_xy_max_m'])} | "
+            f"{math.degrees(r['final_yaw_max_abs_rad']):.2f} | {_cm(r['max_error_xy_m'])} | {_cm(r['zmp_p01_worst_m'])} / {_cm(r['zmp_min_worst_m'])} | "
+            f"{r['applied']} / {r['rejected']} | {r['falls']} | {r['contacts']} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def _compare_into(out: Path, **kw) -> dict:
+    """`harness compare` into `out` (emptied), its tables and plots only."""
+    from harness import compare
+
+    with tempfile.TemporaryDirectory() as tmp:
+        result = compare.main(out=Path(tmp), record=False, progress=False, workers=os.cpu_count() or 1, **kw)
+        if out.exists():
+            shutil.rmtree(out)
+        out.mkdir()
+        for f in ("comparison.json", "comparison.md", "drift_compare.png", "path_compare.png"):
+            shutil.copy(Path(tmp) / f, out / f)
+    return result
+
+
+def _sweep_into(name: str, args: list[str]) -> str:
+    """`harness sweep` into reports/NAME (emptied); its summary table."""
+    from harness.cli import main as cli_main
+
+    out = REPORTS / name
+    if out.exists():
+        shutil.rmtree(out)
+    if cli_main(["sweep", *args, "--quiet", "--out", str(out)]) != 0:
+        raise RuntimeError(f"the report's {name} failed")
+    return (out / "summary.md").read_text()
+
+
+def replay_screenshot(png: Path) -> None:
+    """The README's picture of the `paper` walk: the corrected run, seed 0,
+    in its run.html replay at 9 s, between the bars."""
+    from harness.report import replay
+    from harness.sim import cosim
+
+    rec = cosim.simulate(cosim.prepare("paper", "corrected", "scenario", 0), cosim.SimOptions(until_s=12.0))
+    with tempfile.TemporaryDirectory() as tmp:
+        html = Path(tmp) / "run.html"
+        replay.write(rec, html)
+        (shot,), errors = replay.screenshots(html, [(9.0, True)])
+    if errors:
+        raise RuntimeError(f"the replay page reported script errors: {errors}")
+    png.write_bytes(shot)
+
+
 def replace_block(text: str, name: str, body: str) -> str:
     """`text` with the block between the markers of `name` replaced."""
     pattern = re.compile(rf"(<!-- report:{re.escape(name)} -->\n).*?(<!-- /report:{re.escape(name)} -->)", re.S)
@@ -204,11 +299,9 @@ def _captured(fn) -> str:
 
 
 def main() -> int:
-    from harness import compare
     from harness.bench import ik as bench_ik
     from harness.bench import sim as bench_sim
     from harness.bench import sweep as bench_sweep
-    from harness.cli import main as cli_main
     from harness.sim import cosim
 
     REPORTS.mkdir(exist_ok=True)
@@ -223,17 +316,16 @@ def main() -> int:
     text = replace_block(text, "open-loop", open_loop_markdown(rows))
     text = replace_block(text, "bush", stabilizer_markdown(rows))
 
-    for scenario, block in (("paper", "compare"), ("paper-late", "late")):
+    for scenario, name in (("paper", "compare"), ("paper-late", "late")):
         print(f"compare {scenario}, seeds 0-4 ...", flush=True)
-        out = REPORTS / f"{scenario}-compare"
-        with tempfile.TemporaryDirectory() as tmp:
-            result = compare.main(scenario, COMPARE_SEEDS, out=Path(tmp), record=False, progress=False, workers=os.cpu_count() or 1)
-            if out.exists():
-                shutil.rmtree(out)
-            out.mkdir()
-            for f in ("comparison.json", "comparison.md", "drift_compare.png", "path_compare.png"):
-                shutil.copy(Path(tmp) / f, out / f)
-        text = replace_block(text, block, compare_markdown(result["summary"]))
+        result = _compare_into(REPORTS / f"{scenario}-compare", scenario=scenario, seeds=COMPARE_SEEDS)
+        text = replace_block(text, name, compare_markdown(result["summary"]))
+
+    print("ablation, seeds 0-9 ...", flush=True)
+    result = _compare_into(REPORTS / "paper-ablation", scenario="paper", seeds=ABLATION_SEEDS, ablation=True)
+    text = replace_block(text, "ablation", ablation_markdown(ablation_rows(result)))
+    print("naive gain sweep ...", flush=True)
+    text = replace_block(text, "naive-sweep", _sweep_into("paper-naive-sweep", NAIVE_SWEEP_ARGS))
 
     print("drift sources ...", flush=True)
     rows = drift_source_rows(os.cpu_count() or 1)
@@ -241,23 +333,14 @@ def main() -> int:
     text = replace_block(text, "drift-sources", drift_sources_markdown(rows))
 
     print("sweep ...", flush=True)
-    sweep_out = REPORTS / "paper-sweep"
-    if sweep_out.exists():
-        shutil.rmtree(sweep_out)
-    if cli_main(["sweep", *SWEEP_ARGS, "--quiet", "--out", str(sweep_out)]) != 0:
-        raise RuntimeError("the report's sweep failed")
-    text = replace_block(text, "sweep", (sweep_out / "summary.md").read_text())
+    text = replace_block(text, "sweep", _sweep_into("paper-sweep", SWEEP_ARGS))
 
     print("ankle sweep ...", flush=True)
-    parts = []
-    for name, args in (("paper-ankle-sweep", ANKLE_SWEEP_ARGS), ("paper-rigid-sweep", RIGID_SWEEP_ARGS)):
-        out_dir = REPORTS / name
-        if out_dir.exists():
-            shutil.rmtree(out_dir)
-        if cli_main(["sweep", *args, "--quiet", "--out", str(out_dir)]) != 0:
-            raise RuntimeError(f"the report's {name} failed")
-        parts.append((out_dir / "summary.md").read_text())
+    parts = [_sweep_into(name, args) for name, args in (("paper-ankle-sweep", ANKLE_SWEEP_ARGS), ("paper-rigid-sweep", RIGID_SWEEP_ARGS))]
     text = replace_block(text, "ankle-sweep", ankle_sweep_markdown(*parts))
+
+    print("replay screenshot ...", flush=True)
+    replay_screenshot(REPORTS / "paper-replay.png")
 
     print("benches ...", flush=True)
     text = replace_block(text, "bench-ik", _captured(bench_ik.main))

@@ -10,11 +10,12 @@ from harness.report import metrics, plots, recording
 from harness.sim import cosim
 
 
-def run_to_dir(world: cosim.World, out: Path, progress: bool = True, record: bool = True):
+def run_to_dir(world: cosim.World, out: Path, progress: bool = True, record: bool = True, html: bool = False):
     """One prepared run: writes metrics.json, corrections.jsonl, drift.png,
-    path.png and run.rrd into `out`; returns (metrics, record)."""
+    path.png, run.rrd (`record`) and run.html (`html`) into `out`; returns
+    (metrics, record)."""
     prepare_out(out)
-    rec = cosim.simulate(world, cosim.SimOptions(progress=progress, record_bodies=record))
+    rec = cosim.simulate(world, cosim.SimOptions(progress=progress, record_bodies=record or html))
     m = metrics.compute(rec)
     metrics.write_json(out / "metrics.json", m)
     with open(out / "corrections.jsonl", "w") as f:
@@ -24,6 +25,10 @@ def run_to_dir(world: cosim.World, out: Path, progress: bool = True, record: boo
     plots.path_plot(rec, out / "path.png")
     if record:
         recording.write(rec, out / "run.rrd")
+    if html:
+        from harness.report import replay
+
+        replay.write(rec, out / "run.html")
     return m, rec
 
 

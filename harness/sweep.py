@@ -351,7 +351,9 @@ def summarize(rows: list[dict], params: list[str]) -> list[dict]:
     finished (fallen runs included; crashed runs have none), rates, ZMP p01."""
     out = []
     keyf = lambda r: (r["mode"], *[r.get(f"param:{p}") for p in params])  # noqa: E731
-    for key in sorted({keyf(r) for r in rows}, key=str):
+    # Numbers in numeric order (300 before 1000), words after them.
+    order = lambda key: [(isinstance(v, str), 0 if isinstance(v, str) or v is None else v, str(v)) for v in key]  # noqa: E731
+    for key in sorted({keyf(r) for r in rows}, key=order):
         g = [r for r in rows if keyf(r) == key]
         errs = np.array([r["final_xy_m"] for r in g if r.get("final_xy_m") is not None])
         p01 = np.array([r["zmp_p01_margin_m"] for r in g if r.get("zmp_p01_margin_m") is not None])

@@ -109,11 +109,13 @@ def _cases(tmp: Path) -> list:
                "[plant.random]\nfriction = [0.0, 0.5]", "[plant.random]\nfriction = 0.7", "[plant]\nfriction = 0.7\n[plant.random]\nfriction = [0.5, 0.9]",
                "[plant.random]\nslope_sigma_deg = 10.0", "[plant.random]\nsigma = 0.01"]:
         bad(f"plant {pl.splitlines()[-1]}", BASE + pl + "\n")
-    for mc in ["frobnicate = 1", "sigma_xy = -0.01", "dropout = 1.5", "latency = 0.003", "latency = 2.0", "blackout = [5.0, 4.0]", "enabled = 'yes'", "sigma_xy = true"]:
+    for mc in ["frobnicate = 1", "sigma_xy = -0.01", "dropout = 1.5", "latency_jitter = 0.05", "latency = 2.0", "rate = 0", "correlation_time = 0", "synchronized = 1", "bias_xy = -0.001", "blackout = [5.0, 4.0]", "enabled = 'yes'", "sigma_xy = true"]:
         cases.append((f"mocap {mc}", ["run", "--scenario", sc(BASE + "[mocap]\n" + mc + "\n"), "--mode", "corrected", *O], "refuse"))
     for ct in ["[controller]\nmax_yaw = 0.1", "[controller.correction]\nmax_forward = true", "[controller.correction]\nmax_yaw = -0.1",
                "[controller.correction]\nvalidator = 'strict'", "[controller.correction]\nmin_samples = 0", "[controller.naive]\ngain = 'big'",
                "[controller.correction]\nmin_samples = 2.5", "[controller.naive]\ntime_constant = 0",
+               "[controller.correction]\nfilter = 'mean'", "[controller.correction]\ncom_blend = 'spline'", "[controller.correction]\nwindow_steps = 0",
+               "[controller.correction]\nobstacle_margin = -0.01", "[controller.naive]\nlaw = 'integral'", "[controller.naive]\nrate_gain = -1",
                "[controller.stabilizer.dcm]\ngain_p = -1.0", "[controller.stabilizer.cop]\nadmittance = 'soft'", "[controller.stabilizer.cop]\nleak_time = 0",
                "[controller.stabilizer.foot_force]\nlimit = 1.0", "[controller.stabilizer.com]\nadmittance = [0.1]", "[controller.stabilizer]\nzmp_margin = 0.5",
                "[controller.stabilizer.dcm]\nenabled = 'yes'", "[controller.stabilizer]\nankle = 1", "[controller.estimator]\ntilt_time_constant = 0",

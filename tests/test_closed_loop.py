@@ -14,7 +14,12 @@ from harness.cli import main as cli_main
 from harness.report import metrics
 from harness.sim import cosim
 
-PERFECT_MOCAP = {"mocap.sigma_xy": 0.0, "mocap.sigma_yaw": 0.0, "mocap.dropout": 0.0, "mocap.outlier_rate": 0.0, "mocap.latency": 0.0}
+# One exact frame per tick (the motion capture synchronised with the controller).
+PERFECT_MOCAP = {
+    **{f"mocap.{k}": 0.0 for k in ("sigma_xy", "sigma_yaw", "correlated_sigma_xy", "correlated_sigma_yaw", "bias_xy", "bias_yaw", "dropout", "outlier_rate", "latency", "latency_jitter")},
+    "mocap.rate": 200.0,
+    "mocap.synchronized": True,
+}
 FAULTS = {"mocap.dropout": 0.3, "mocap.outlier_rate": 0.05, "mocap.outlier_magnitude": 0.5, "mocap.blackout": [17.0, 19.0]}
 
 
@@ -36,10 +41,12 @@ def test_paper_corrected_reaches_the_goal(seed):
     applied = [d for d in rec.corrections if d["verdict"] == "applied"]
     gaps = np.diff([d["t"] for d in applied])
     assert np.all(gaps >= 2 * 0.8 - 1e-9), "at most one correction per two steps"
-    # Each applied correction is its raw error clipped to the paper's bounds.
+    # Each applied correction is its raw error clipped to the paper's bounds
+    # (or a half or a quarter of that, where the full validator refused it).
     bounds = np.array([0.05, 0.04, 0.1])
     for d in applied:
-        np.testing.assert_allclose(d["bounded"], np.clip(d["raw"], -bounds, bounds), atol=1e-12)
+        clipped = np.clip(d["raw"], -bounds, bounds)
+        assert any(np.allclose(d["bounded"], f * clipped, atol=1e-12) for f in (1.0, 0.5, 0.25)), d
     # Every double support after the first correction is either decided or in progress: none is skipped.
     in_progress = [d for d in rec.corrections if d["verdict"] == "in-progress"]
     assert len(in_progress) >= len(applied) - 1
@@ -68,6 +75,43 @@ def test_the_late_bar_stops_open_loop_and_not_the_corrected_walk(seed):
     assert not corrected["fell"]
     assert corrected["obstacle_contacts"] == 0, corrected["obstacle_contact_events"]
     assert corrected["final_error"]["xy_m"] <= 0.02, corrected["final_error"]
+
+
+LONG_WALK = """name = "long-straight"
+description = "8 m straight ahead at 0.2 m steps: time for a large error to be corrected."
+[path]
+waypoints = [[0.0, 0.0], [8.0, 0.0]]
+step_length = 0.2
+"""
+# A 26 N·m yaw twist on the waist for 0.5 s, on a μ 0.3 floor, 0.5 s into a
+# 3 s blackout of the motion capture: the soles slip and the robot turns.
+TWIST_IN_BLACKOUT = {
+    "plant.friction": 0.3,
+    "mocap.blackout": [3.5, 6.5],
+    "plant.pushes": [{"time": 4.0, "duration": 0.5, "force": [0.0, 0.0, 0.0], "torque": [0.0, 0.0, 26.0], "link": "WAIST"}],
+}
+
+
+def test_a_real_error_found_after_a_blackout_is_corrected(tmp_path):
+    """The twist turns the robot 0.30 rad while nothing is measured; at the
+    blackout's end it is 16 cm off its path, and open loop ends 2.4 m off.
+    The estimates after it all agree, so the error is real and is corrected
+    one bounded step at a time (halved where the full bound is out of
+    reach): it peaks at 0.39 m and the walk ends 0.2 cm from the goal. At
+    92dbba8, whose filter called any error above 0.25 m or 0.35 rad
+    implausible and never acted on it again, the same walk ended 2.36 m off:
+    two no-estimate decisions after the blackout, then implausible-error at
+    every double support to the end."""
+    path = tmp_path / "long.toml"
+    path.write_text(LONG_WALK)
+    rec, m = run(str(path), "corrected", overrides=TWIST_IN_BLACKOUT)
+    err = np.hypot(*(rec.waist[:, :2] - rec.planned_waist[:, :2]).T)
+    assert err[int(6.5 / 0.005)] >= 0.15, "the twist must move the robot 15 cm off its path during the blackout"
+    assert not m["fell"]
+    assert m["final_error"]["xy_m"] <= 0.02, m["final_error"]
+    assert abs(m["final_error"]["yaw_rad"]) <= 0.02
+    first = next(d for d in rec.corrections if d["verdict"] == "applied" and d["t"] >= 6.5)
+    assert first["t"] < 7.5 and math.hypot(*first["raw"][:2]) >= 0.15, first
 
 
 def test_corrected_survives_localization_faults():
@@ -102,9 +146,12 @@ def test_naive_mode_moves_the_com_not_the_feet():
     rec, m = run("paper", "naive", 0)
     assert m["corrections"]["applied"] == 0
     assert m["naive"]["max_com_offset_m"] > 0.05, "the naive scheme pulls the CoM target towards the plan"
-    # Its footprints drift like open loop's, since the footsteps never move.
-    assert m["footstep_error_m"]["max"] >= 0.15
-    assert m["zmp"]["min_margin_m"] < 0.0, "and its ZMP leaves the support polygon"
+    # Its footprints drift like open loop's, since the footsteps never move
+    # (14 cm by its fall at 27 s, against 25 cm open loop at the goal) ...
+    assert m["footstep_error_m"]["max"] >= 0.10
+    # ... while Fig. 2's law integrates the error into the CoM over fixed
+    # feet until the ZMP leaves the support polygon (Eq. 4).
+    assert m["fell"] and m["zmp"]["min_margin_m"] < 0.0
 
 
 def test_compare_writes_every_file_and_the_table_matches(tmp_path):

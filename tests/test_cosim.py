@@ -221,7 +221,7 @@ def _scenario_with(tmp_path, extra: str, base: str = "lateral"):
         ("[plant.mass_errors.NOWHERE]\nscale = 1.1\n", "NOWHERE"),
         ("[[plant.pushes]]\ntime = 1.0\nduration = 0.003\nforce = [0, 1, 0]\n", "not a whole number of plant steps of 0.005 s"),
         ("[[plant.pushes]]\ntime = 100.0\nduration = 0.1\nforce = [0, 1, 0]\n", "after the walk's end"),
-        ("[mocap]\nlatency = 0.003\n", "mocap.latency = 0.003 s is not a whole number"),
+        ("[mocap]\nlatency_jitter = 0.03\n", "mocap.latency_jitter = 0.03 s exceeds mocap.latency = 0.02 s"),
         ("[controller.correction]\nmax_forward = true\n", "max_forward = true"),
         ("[[obstacles]]\nname = 'box'\ncenter = [3, 3]\nsize = [0.1, 0.1, 0.1]\n[[obstacles]]\nname = 'box'\ncenter = [4, 3]\nsize = [0.1, 0.1, 0.1]\n", "two obstacles are named 'box'"),
     ],

@@ -35,10 +35,18 @@ def test_readme_tables_are_the_committed_reports():
     parts = [(regenerate.REPORTS / d / "summary.md").read_text() for d in ("paper-ankle-sweep", "paper-rigid-sweep")]
     assert regenerate.block(text, "ankle-sweep") == regenerate.ankle_sweep_markdown(*parts)
     assert comp["seeds"] == regenerate.COMPARE_SEEDS
+    ablation = _ablation()
+    assert ablation["seeds"] == regenerate.ABLATION_SEEDS and ablation["ablation"]
+    assert regenerate.block(text, "ablation") == regenerate.ablation_markdown(regenerate.ablation_rows(ablation))
+    assert regenerate.block(text, "naive-sweep") == (regenerate.REPORTS / "paper-naive-sweep" / "summary.md").read_text()
     # The benchmarks' timings cannot be pinned; their blocks must be the
     # benches' own output, each with its table header.
     for name, header in (("bench-ik", "per-tick cost from Python"), ("bench-sim", "overhead ratio (loop / bare)"), ("bench-sweep", "runs/min")):
         assert header in regenerate.block(text, name), name
+
+
+def _ablation() -> dict:
+    return json.loads((regenerate.REPORTS / "paper-ablation" / "comparison.json").read_text())
 
 
 def _close(got, want, what):
@@ -68,3 +76,16 @@ def test_the_open_loop_drift_row_is_reproduced():
     assert got["fell"] == want["fell"] and got["landings"] == want["landings"]
     for k in ("final_xy_m", "footstep_error_max_m", "zmp_p01_margin_m", "zmp_min_margin_m"):
         _close(got[k], want[k], k)
+
+
+def test_the_paper_exact_ablation_row_is_reproduced():
+    """Algorithm 1 as written, seed 0, against the committed ablation."""
+    from harness.compare import ABLATION
+
+    label, mode, overrides = ABLATION[0]
+    want = next(r["metrics"] for r in _ablation()["runs"] if r["row"] == label and r["seed"] == 0)
+    got = metrics.compute(cosim.simulate(cosim.prepare("paper", mode, "scenario", 0, overrides=overrides), cosim.SimOptions(record_bodies=False)))
+    assert got["fell"] == want["fell"]
+    _close(got["final_error"]["xy_m"], want["final_error"]["xy_m"], "final error")
+    _close(got["zmp"]["p01_margin_m"], want["zmp"]["p01_margin_m"], "ZMP p01")
+    assert (got["corrections"]["applied"], got["corrections"]["rejected"]) == (want["corrections"]["applied"], want["corrections"]["rejected"])

@@ -54,10 +54,10 @@ def summarize(rows: list[dict]) -> dict:
 
 def markdown(scenario: str, seeds: list[int], runs: list[dict], summary: dict) -> str:
     head = "| mode | seed | " + " | ".join(c[0] for c in COLUMNS) + " |"
-    lines = [f"# {scenario}: open loop vs naive vs corrected, seeds {', '.join(map(str, seeds))}", "", head, "|" + "---|" * (len(COLUMNS) + 2)]
+    lines = [f"# {scenario}: {' vs '.join(summary)}, seeds {', '.join(map(str, seeds))}", "", head, "|" + "---|" * (len(COLUMNS) + 2)]
     for r in runs:
         cells = [cell(fmt, get(r["metrics"])) for _, get, fmt in COLUMNS]
-        lines.append(f"| {r['mode']} | {r['seed']} | " + " | ".join(cells) + " |")
+        lines.append(f"| {r['row']} | {r['seed']} | " + " | ".join(cells) + " |")
     lines += ["", "Summary per mode (mean of the final errors, worst of the max errors and margins, totals of the counts):", "", head, "|" + "---|" * (len(COLUMNS) + 2)]
     for mode, figs in summary.items():
         cells = [cell(fmt, figs[name]) for name, _, fmt in COLUMNS]
@@ -65,7 +65,8 @@ def markdown(scenario: str, seeds: list[int], runs: list[dict], summary: dict) -
     return "\n".join(lines) + "\n"
 
 
-def plots(records: dict, out: Path) -> None:
+def plots(records: dict, modes: dict, out: Path) -> None:
+    """`records` by (row, seed); `modes` gives each row's mode."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -74,13 +75,18 @@ def plots(records: dict, out: Path) -> None:
 
     from harness.report.plots import obstacle_outline, sole_outline
 
-    colors = {"open-loop": "tab:red", "naive": "tab:orange", "corrected": "tab:green"}
+    base = {"open-loop": "tab:red", "naive": "tab:orange", "corrected": "tab:green"}
+    rows = list(modes)
+    # One colour per row: the mode's own when it is the mode's only row.
+    shared = {m: [r for r in rows if modes[r] == m] for m in set(modes.values())}
+    cycle = iter(plt.rcParams["axes.prop_cycle"].by_key()["color"])
+    colors = {r: base[modes[r]] if len(shared[modes[r]]) == 1 else next(cycle) for r in rows}
     fig, ax = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
-    for (mode, seed), rec in records.items():
+    for (row, seed), rec in records.items():
         d = drift(rec)
-        label = mode if seed == min(s for m, s in records if m == mode) else None
-        ax[0].plot(rec.t, np.hypot(d[:, 0], d[:, 1]) * 100, color=colors[mode], lw=0.8, label=label)
-        ax[1].plot(rec.t, np.degrees(d[:, 2]), color=colors[mode], lw=0.8)
+        label = row if seed == min(s for r, s in records if r == row) else None
+        ax[0].plot(rec.t, np.hypot(d[:, 0], d[:, 1]) * 100, color=colors[row], lw=0.8, label=label)
+        ax[1].plot(rec.t, np.degrees(d[:, 2]), color=colors[row], lw=0.8)
     ax[0].set_ylabel("waist drift |xy| (cm)")
     ax[0].legend(loc="upper left")
     ax[1].set_ylabel("yaw drift (deg)")
@@ -98,12 +104,12 @@ def plots(records: dict, out: Path) -> None:
     for side, x, y, yaw in any_rec.footsteps:
         ax.add_patch(Polygon(sole_outline(any_rec.sole_outline, int(side), x, y, yaw), closed=True, fill=False, ec="tab:blue", lw=1.2))
     ax.plot([], [], color="tab:blue", label="planned footsteps")
-    for (mode, seed), rec in records.items():
+    for (row, seed), rec in records.items():
         if seed != first:
             continue
         for _, side, _, (x, y, yaw) in rec.landings:
-            ax.add_patch(Polygon(sole_outline(rec.sole_outline, side, x, y, yaw), closed=True, fill=False, ec=colors[mode], lw=0.7))
-        ax.plot(rec.waist[:, 0], rec.waist[:, 1], color=colors[mode], lw=0.8, label=f"{mode} (seed {seed})")
+            ax.add_patch(Polygon(sole_outline(rec.sole_outline, side, x, y, yaw), closed=True, fill=False, ec=colors[row], lw=0.7))
+        ax.plot(rec.waist[:, 0], rec.waist[:, 1], color=colors[row], lw=0.8, label=f"{row} (seed {seed})")
     ax.set_aspect("equal")
     ax.autoscale_view()
     ax.legend(loc="best")

@@ -118,6 +118,8 @@ class RunRecord:
     actuated_joints: list = field(default_factory=list)  # the commands' joint order
     initial_q: np.ndarray | None = None
     corrections: list = field(default_factory=list)  # the controller's decision log, as dicts
+    landing_times: list = field(default_factory=list)  # s, when each of `landings` was read
+    plan_footsteps: list = field(default_factory=list)  # (t, (n, 4)) the plan's footsteps after each applied correction
     naive_offset: np.ndarray | None = None  # (n, 3) naive mode's CoM/yaw offset
 
 
@@ -180,7 +182,11 @@ def prepare(scenario: str, mode: str = "open-loop", plant_label: str = "scenario
     model = Model(str(HRP2_URDF))
     path = scenarios.resolve(scenario)
     sc = scenarios.load(path, model, overrides)
-    drift = load_drift(sc.plant, plant_label, model, seed)
+    try:
+        drift = load_drift(sc.plant, plant_label, model, seed)
+        mocap = parse_mocap(sc.mocap)
+    except ScenarioConfigError as e:
+        raise ScenarioConfigError(f"scenario {path}: {e}") from None
     if drift.ankle_compliance is None:
         # Rigid ankles take the stabilizer as tuned for them; the caller's
         # overrides still win.
@@ -188,7 +194,6 @@ def prepare(scenario: str, mode: str = "open-loop", plant_label: str = "scenario
         sc = scenarios.load(path, model, overrides)
     plan = sc.plan()  # an unplannable walk fails here, with the planner's reason
     check_pushes(drift.pushes, plant_dt, plan.duration)
-    mocap = parse_mocap(sc.mocap, plan.dt)
     ctrl = Controller(model, sc, model.load_posture(str(HRP2_HALF_SITTING)), list(model.joint_names), mode)
     if check_reach:
         ctrl.check_reachable()
@@ -230,6 +235,7 @@ class LandingDetector:
         self.landed = [None, None]  # footstep each side last landed on
         self.pending: list = []  # (tick to read, step, side)
         self.landings: list = []
+        self.landing_ticks: list = []
         self.relandings = 0
 
     def update(self, k: int, phase: int, step: int, foot_forces: np.ndarray, probe: Probe) -> None:
@@ -255,8 +261,9 @@ class LandingDetector:
     def read(self, probe: Probe, until: int | None = None) -> None:
         soles = probe.soles()
         while self.pending and (until is None or self.pending[0][0] <= until):
-            _, i, side = self.pending.pop(0)
+            k, i, side = self.pending.pop(0)
             self.landings.append((i, side, self.footsteps[i, 1:].copy(), soles[side].copy()))
+            self.landing_ticks.append(k)
 
 
 class Recorder:
@@ -363,7 +370,7 @@ def simulate(world: World, options: SimOptions = SimOptions()) -> RunRecord:
     rec = Recorder(n, len(rp.actuated_joints), options.keep_commands)
     cops = CopFilter()
     landings = LandingDetector(footsteps)
-    body_poses = []
+    body_poses, plan_footsteps = [], []
     fell, fall_time, last = False, None, n
     bar = _progress(n, setup, options.progress)
     truth = probe.read()
@@ -380,6 +387,8 @@ def simulate(world: World, options: SimOptions = SimOptions()) -> RunRecord:
         t0 = time.perf_counter_ns()
         out = ctrl.tick(wrenches, gyro_acc, angles, estimate)
         rec.tick_us[k] = (time.perf_counter_ns() - t0) / 1e3
+        if out.decision is not None and out.decision.verdict == "applied":
+            plan_footsteps.append(((k + 1) * dt, ctrl.plan().footsteps))
         # actuate, step
         rp.command(out.targets, out.velocities)
         t1 = time.perf_counter_ns()
@@ -453,6 +462,8 @@ def simulate(world: World, options: SimOptions = SimOptions()) -> RunRecord:
         actuated_joints=list(rp.actuated_joints),
         corrections=[d.as_dict() for d in ctrl.decisions()],
         naive_offset=rec.naive[cut],
+        landing_times=[(k + 1) * dt for k in landings.landing_ticks],
+        plan_footsteps=plan_footsteps,
     )
 
 

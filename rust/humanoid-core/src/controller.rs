@@ -308,14 +308,19 @@ impl Controller {
             decision = d;
         }
         let reference = self.plan.sample(t);
-        let mut targets = IkTargets::of(&reference);
+        // The naive scheme moves the reference the stabilizer tracks, not only
+        // the inverse geometry's CoM target: the DCM loop would otherwise pull
+        // the CoM back onto the plan and the offset would wind up unopposed.
+        let mut commanded = reference.clone();
         if let Mode::Naive(s) = self.mode {
             self.naive.update(&s, &self.plan, measured.waist_estimate);
             let [dx, dy, dyaw] = self.naive.offset;
-            targets.com.x += dx;
-            targets.com.y += dy;
-            targets.waist_yaw += dyaw;
+            commanded.com.x += dx;
+            commanded.com.y += dy;
+            commanded.zmp += nalgebra::Vector2::new(dx, dy);
+            commanded.waist_yaw += dyaw;
         }
+        let mut targets = IkTargets::of(&commanded);
         let (dt, omega) = (self.plan.gait.dt, self.plan.gait.omega());
         let feet = [Se2::from_se3(&reference.feet[0].pose), Se2::from_se3(&reference.feet[1].pose)];
         let contacts = measured.foot_wrenches.map(|w| FootContacts::measure(&w, feet, self.sensor_depth, self.min_contact_force / 2.0));
@@ -325,11 +330,11 @@ impl Controller {
                     self.joints[j] = enc[k];
                 }
                 let fz = contacts.map(|c| c.normal_forces);
-                Some(self.estimator.update(self.ik.model(), &reference, &self.q, &imu, &self.joints, fz, omega, dt))
+                Some(self.estimator.update(self.ik.model(), &commanded, &self.q, &imu, &self.joints, fz, omega, dt))
             }
             _ => None,
         };
-        let stab = self.stabilizer.update(&reference, estimate.as_ref(), contacts.as_ref(), &self.plan.sole, omega, dt);
+        let stab = self.stabilizer.update(&commanded, estimate.as_ref(), contacts.as_ref(), &self.plan.sole, omega, dt);
         let dz = stab.foot_dz;
         targets.feet[0].translation.z += dz / 2.0;
         targets.feet[1].translation.z -= dz / 2.0;

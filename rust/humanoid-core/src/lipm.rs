@@ -115,6 +115,27 @@ impl LipmSegment {
     }
 }
 
+/// How a correction reshapes the CoM over [t1, t2] (`[controller.correction]
+/// com_blend`; see [`ComTrajectory`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ComBlend {
+    /// The previous CoM blended into the LIPM of the corrected footsteps.
+    Lipm,
+    /// The paper's Eq. 6–7: the previous CoM plus the cubic Δ(t) that ends at
+    /// the constant offset δ the corrected footsteps need at t2.
+    Paper,
+}
+
+impl ComBlend {
+    pub fn name(self) -> &'static str {
+        match self {
+            ComBlend::Lipm => "lipm",
+            ComBlend::Paper => "paper",
+        }
+    }
+}
+
 /// A correction's CoM transition: from the trajectory in force before it to
 /// the LIPM of the corrected footsteps, over [t1, t2].
 #[derive(Clone, Debug)]
@@ -122,6 +143,9 @@ pub struct ComTransition {
     pub t1: f64,
     pub t2: f64,
     pub previous: ComTrajectory,
+    pub blend: ComBlend,
+    /// The paper blend's δ = c_LIPM(t2) − c_prev(t2).
+    pub offset: Vector2<f64>,
 }
 
 /// Eq. 6: c(t) = c_LIPM(t) + Δ(t).
@@ -135,6 +159,12 @@ pub struct ComTransition {
 /// Δ(t1) = Δ'(t1) = Δ'(t2) = 0, Δ(t2) = δ added to the old solution. Solving
 /// the corrected footsteps instead of adding a constant keeps the CoM on the
 /// new path after a yaw correction, which a translation alone would not.
+///
+/// The `paper` blend is Eq. 6–7 as written: c = c_prev + b(s)·δ on [t1, t2]
+/// with δ = c_LIPM(t2) − c_prev(t2), then c_LIPM. Eq. 7's Δ'(t2) = 0 assumes
+/// the correction is a translation: after a yaw correction the CoM velocity
+/// turns at t2 by the corrected yaw, a jump of |θ|·|ċ| (about 2 cm/s for
+/// 0.1 rad at walking speed).
 #[derive(Clone, Debug)]
 pub struct ComTrajectory {
     pub lipm: LipmSolution,
@@ -181,7 +211,10 @@ impl ComTrajectory {
         let blend = CubicBlend::new(tr.t1, tr.t2, Vector2::new(1.0, 0.0));
         let (b, db, ddb) = blend.eval(t);
         let (b, db, ddb) = (b.x, db.x, ddb.x);
-        (e * (1.0 - b), ed * (1.0 - b) - e * db, edd * (1.0 - b) - ed * (2.0 * db) - e * ddb)
+        match tr.blend {
+            ComBlend::Lipm => (e * (1.0 - b), ed * (1.0 - b) - e * db, edd * (1.0 - b) - ed * (2.0 * db) - e * ddb),
+            ComBlend::Paper => (e + tr.offset * b, ed + tr.offset * db, edd + tr.offset * ddb),
+        }
     }
 }
 

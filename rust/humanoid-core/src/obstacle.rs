@@ -46,6 +46,8 @@ impl Obstacle {
 pub enum ClearanceError {
     #[error("footstep {step} ({side} foot at x = {x:.3}, y = {y:.3}) lands on obstacle '{obstacle}'")]
     LandsOn { step: usize, side: &'static str, x: f64, y: f64, obstacle: String },
+    #[error("footstep {step} ({side} foot at x = {x:.3}, y = {y:.3}) lands {gap:.3} m from obstacle '{obstacle}', inside the {margin:.3} m the localization's uncertainty needs")]
+    TooNear { step: usize, side: &'static str, x: f64, y: f64, obstacle: String, gap: f64, margin: f64 },
     #[error("the swing to footstep {step} passes through obstacle '{obstacle}': the sole is {z:.3} m above the ground over it at t = {t:.2} s, and it is {height:.3} m tall (a step over needs `step_over = true` and a swing higher than the obstacle)")]
     SwingHits { step: usize, obstacle: String, z: f64, height: f64, t: f64 },
 }
@@ -54,8 +56,9 @@ pub enum ClearanceError {
 const SWING_SAMPLES: usize = 100;
 
 /// Checks every footstep from `from` on, and every swing landing there,
-/// against the obstacles.
-pub fn check_clearance(plan: &WalkingPlan, obstacles: &[Obstacle], from: usize) -> Result<(), ClearanceError> {
+/// against the obstacles; the footsteps in `guarded` (and their swings) keep
+/// `margin` from them.
+pub fn check_clearance(plan: &WalkingPlan, obstacles: &[Obstacle], from: usize, guarded: std::ops::Range<usize>, margin: f64) -> Result<(), ClearanceError> {
     if obstacles.is_empty() {
         return Ok(());
     }
@@ -63,15 +66,21 @@ pub fn check_clearance(plan: &WalkingPlan, obstacles: &[Obstacle], from: usize) 
     let outline = plan.sole.outline();
     for (i, f) in plan.footsteps.iter().enumerate().skip(from) {
         let sole = outline.corners(f.side, &f.pose);
+        let need = if guarded.contains(&i) { margin } else { 0.0 };
         for (o, print) in obstacles.iter().zip(&prints) {
-            if polygon_gap(&sole, print) < 0.0 {
+            let gap = polygon_gap(&sole, print);
+            if gap < 0.0 {
                 return Err(ClearanceError::LandsOn { step: i, side: f.side.name(), x: f.pose.x, y: f.pose.y, obstacle: o.name.clone() });
+            }
+            if gap < need {
+                return Err(ClearanceError::TooNear { step: i, side: f.side.name(), x: f.pose.x, y: f.pose.y, obstacle: o.name.clone(), gap, margin });
             }
         }
     }
     for phase in plan.phases.iter().filter(|p| p.kind == PhaseKind::SingleSupport && p.step >= from) {
         let swing = plan.swing_of(phase);
         let side = plan.footsteps[phase.step].side;
+        let need = if guarded.contains(&phase.step) { margin } else { 0.0 };
         for k in 0..=SWING_SAMPLES {
             let t = phase.t0 + (phase.t1 - phase.t0) * k as f64 / SWING_SAMPLES as f64;
             let pose = swing.eval(t).pose;
@@ -86,7 +95,7 @@ pub fn check_clearance(plan: &WalkingPlan, obstacles: &[Obstacle], from: usize) 
                 })
                 .fold(f64::INFINITY, f64::min);
             for (o, print) in obstacles.iter().zip(&prints) {
-                if z < o.height() && polygon_gap(&corners, print) < 0.0 {
+                if z < o.height() && polygon_gap(&corners, print) < need {
                     return Err(ClearanceError::SwingHits { step: phase.step, obstacle: o.name.clone(), z, height: o.height(), t });
                 }
             }

@@ -3,7 +3,7 @@
 
 use crate::footstep::{validate_sequence, Footstep, ReachLimits, Side, SoleShape, StepError};
 use crate::gait::{GaitError, GaitParams};
-use crate::lipm::{ComTrajectory, ComTransition, LipmSolution, ZmpPolyline};
+use crate::lipm::{ComBlend, ComTrajectory, ComTransition, LipmSolution, ZmpPolyline};
 use crate::se2::{wrap_angle, Se2};
 use crate::swing::{FootState, SwingTrajectory};
 use nalgebra::{Vector2, Vector3};
@@ -220,7 +220,7 @@ impl WalkingPlan {
     /// CoM passes from this plan's trajectory to the new one over [t1, t2]
     /// (see [`ComTrajectory`]). Fails, naming the step, if a new footstep is
     /// out of reach or its sole would overlap the other.
-    pub fn with_footsteps_from(&self, from: usize, poses: &[Se2], t1: f64, t2: f64) -> Result<WalkingPlan, PlanError> {
+    pub fn with_footsteps_from(&self, from: usize, poses: &[Se2], t1: f64, t2: f64, blend: ComBlend) -> Result<WalkingPlan, PlanError> {
         let mut steps = self.footsteps.clone();
         for (s, p) in steps[from..].iter_mut().zip(poses) {
             s.pose = *p;
@@ -232,7 +232,8 @@ impl WalkingPlan {
         if previous.transition.as_ref().is_some_and(|tr| t1 >= tr.t2) {
             previous.transition = None;
         }
-        plan.com.transition = Some(Box::new(ComTransition { t1, t2, previous }));
+        let offset = plan.com.lipm.eval(t2).0 - previous.eval(t2).0;
+        plan.com.transition = Some(Box::new(ComTransition { t1, t2, previous, blend, offset }));
         Ok(plan)
     }
 }

@@ -209,7 +209,7 @@ impl Scenario {
         let c0 = self.start.transform_point(stance.com_in_stance);
         let plan = WalkingPlan::new(self.footsteps.clone(), self.gait, c0, stance.com_height, stance.waist_to_com, stance.sole)
             .map_err(|source| ScenarioError::Plan { path: self.source.clone(), source })?;
-        check_clearance(&plan, &self.obstacles, 0).map_err(|source| ScenarioError::Clearance { path: self.source.clone(), source })?;
+        check_clearance(&plan, &self.obstacles, 0, 0..0, 0.0).map_err(|source| ScenarioError::Clearance { path: self.source.clone(), source })?;
         Ok(plan)
     }
 }

@@ -65,6 +65,8 @@ impl PyScenario {
     fn controller<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let c = &self.inner.controller;
         let n = PyDict::new(py);
+        n.set_item("law", c.naive.law.name())?;
+        n.set_item("rate_gain", c.naive.rate_gain)?;
         n.set_item("gain", c.naive.gain)?;
         n.set_item("time_constant", c.naive.time_constant)?;
         let s = &c.correction;
@@ -73,19 +75,20 @@ impl PyScenario {
             ("max_forward", s.max_forward),
             ("max_lateral", s.max_lateral),
             ("max_yaw", s.max_yaw),
-            ("implausible_distance", s.implausible_distance),
-            ("implausible_yaw", s.implausible_yaw),
             ("period_steps", s.period_steps),
             ("window_steps", s.window_steps),
             ("max_age", s.max_age),
             ("outlier_gate_distance", s.outlier_gate_distance),
             ("outlier_gate_yaw", s.outlier_gate_yaw),
             ("zmp_margin", s.zmp_margin),
+            ("obstacle_margin", s.obstacle_margin),
         ] {
             k.set_item(name, v)?;
         }
         k.set_item("min_samples", s.min_samples)?;
         k.set_item("validator", s.validator.name())?;
+        k.set_item("filter", s.filter.name())?;
+        k.set_item("com_blend", s.com_blend.name())?;
         let d = PyDict::new(py);
         d.set_item("naive", n)?;
         d.set_item("correction", k)?;

@@ -1,39 +1,77 @@
-//! The drift filter: turns motion-capture estimates into one filtered
-//! estimate of the inverse drift, beyond the paper (which took the single
-//! estimate at hand).
+//! The drift filter: turns motion-capture estimates into the estimate of the
+//! inverse drift a correction acts on.
 //!
 //! Every estimate x̂ taken at time t_m gives a sample M = w(t_m)·x̂⁻¹ of the
 //! inverse drift, w being the controller's own waist at t_m. M stays
 //! constant while the robot follows its own plan, even in the middle of a
-//! correction's transition, so the samples of the last `window` seconds can
-//! be pooled: their component-wise median turns 1 cm of noise into about
-//! 1 mm. A sample far from the running median is an outlier and never
-//! enters the window.
+//! correction's transition, so samples can be pooled. Two filters
+//! (`[controller.correction] filter`):
+//! - `paper`: the newest sample alone, as Algorithm 1 takes the estimate at
+//!   hand; the correction's bound is its only low-pass.
+//! - `median`: the component-wise median of the samples of the last
+//!   `window` seconds, which turns white noise into a fraction of itself
+//!   (it cannot remove a bias or an error correlated over longer than the
+//!   window). A sample far from the window's median is held aside: alone it
+//!   is an outlier, but once `min_samples` held-aside samples agree with one
+//!   another, the robot really has moved (a push, a slip) and they replace
+//!   the window.
 
 use crate::se2::Se2;
+use serde::Deserialize;
 use std::collections::VecDeque;
 
 /// How long the controller's own waist history reaches back, s: longer
 /// than any motion-capture latency.
 const OWN_HISTORY_S: f64 = 5.0;
 
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FilterKind {
+    Paper,
+    Median,
+}
+
+impl FilterKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            FilterKind::Paper => "paper",
+            FilterKind::Median => "median",
+        }
+    }
+}
+
+/// What the filter is told each tick.
+#[derive(Clone, Copy, Debug)]
+pub struct FilterParams {
+    pub kind: FilterKind,
+    /// Samples older than this (s) leave the window.
+    pub window: f64,
+    /// The gate around the window's median: (m, rad).
+    pub gate_distance: f64,
+    pub gate_yaw: f64,
+    /// Held-aside samples that must agree before they count as a real move.
+    pub min_samples: usize,
+}
+
 #[derive(Clone, Debug, Default)]
 pub struct DriftFilter {
     /// (time measured, M) of the accepted samples in the window.
     samples: VecDeque<(f64, Se2)>,
-    /// Samples the outlier gate has discarded so far.
+    /// Samples outside the gate, held aside in case they agree.
+    aside: VecDeque<(f64, Se2)>,
+    /// Samples the gate has held aside so far.
     pub discarded_outliers: usize,
+    /// How often agreeing held-aside samples replaced the window.
+    pub jumps: usize,
     gate_centre: Option<Se2>,
     since_gate_centre: usize,
     /// The controller's own waist, (tick time, pose).
     own: VecDeque<(f64, Se2)>,
 }
 
-/// The outlier gate around the window's median: (m, rad).
-#[derive(Clone, Copy, Debug)]
-pub struct SampleGate {
-    pub distance: f64,
-    pub yaw: f64,
+fn within(a: &Se2, b: &Se2, p: &FilterParams) -> bool {
+    let d = a.relative(b);
+    d.translation().norm() <= p.gate_distance && d.theta.abs() <= p.gate_yaw
 }
 
 impl DriftFilter {
@@ -64,31 +102,54 @@ impl DriftFilter {
         self.samples.back().is_some_and(|(tm, _)| *tm >= since)
     }
 
-    /// Drops samples older than `window` at time `t`, then takes one
+    /// Drops samples older than the window at time `t`, then takes one
     /// estimate (time measured, pose), if any.
-    pub fn observe(&mut self, t: f64, window: f64, gate: SampleGate, estimate: Option<(f64, Se2)>) {
-        while self.samples.front().is_some_and(|(tm, _)| *tm < t - window) {
+    pub fn observe(&mut self, t: f64, p: &FilterParams, estimate: Option<(f64, Se2)>) {
+        let old = |q: &VecDeque<(f64, Se2)>| q.front().is_some_and(|(tm, _)| *tm < t - p.window);
+        while old(&self.samples) {
             self.samples.pop_front();
+        }
+        while old(&self.aside) {
+            self.aside.pop_front();
         }
         let Some((t_meas, x_hat)) = estimate.filter(|(tm, x)| tm.is_finite() && x.is_finite() && *tm <= t) else { return };
         let Some(w) = self.own_at(t_meas) else { return };
         let m = w.compose(&x_hat.inverse());
+        if p.kind == FilterKind::Paper {
+            self.samples.clear();
+            self.samples.push_back((t_meas, m));
+            return;
+        }
         if self.samples.len() >= 5 {
             // The gate needs a rough centre, not the decision's median: a
-            // median refreshed every 10 accepted samples (50 ms) is well
-            // inside a 0.1 m gate and spares sorting the window every tick.
+            // median refreshed every 10 accepted samples is well inside a
+            // 0.1 m gate and spares sorting the window every tick.
             if self.gate_centre.is_none() || self.since_gate_centre >= 10 {
                 self.gate_centre = self.median();
                 self.since_gate_centre = 0;
             }
-            let d = self.gate_centre.expect("refreshed above").relative(&m);
-            if d.translation().norm() > gate.distance || d.theta.abs() > gate.yaw {
-                self.discarded_outliers += 1;
+            if !within(&self.gate_centre.expect("refreshed above"), &m, p) {
+                self.hold_aside(t_meas, m, p);
                 return;
             }
         }
         self.samples.push_back((t_meas, m));
         self.since_gate_centre += 1;
+    }
+
+    /// A sample outside the gate. Aberrant samples point every which way;
+    /// after a real move every new sample lands in the same place, so
+    /// `min_samples` of them within the gate of the newest is a move.
+    fn hold_aside(&mut self, t_meas: f64, m: Se2, p: &FilterParams) {
+        self.aside.push_back((t_meas, m));
+        self.discarded_outliers += 1;
+        let agreeing = self.aside.iter().filter(|(_, a)| within(&m, a, p)).count();
+        if agreeing < p.min_samples.max(2) {
+            return;
+        }
+        self.samples = self.aside.drain(..).filter(|(_, a)| within(&m, a, p)).collect();
+        self.gate_centre = None;
+        self.jumps += 1;
     }
 
     /// The component-wise median of the window's inverse-drift samples.
@@ -107,5 +168,14 @@ impl DriftFilter {
             }
         };
         Some(Se2::new(med(|m| m.x), med(|m| m.y), med(|m| m.theta)))
+    }
+
+    /// The estimate a decision acts on: the newest sample (`paper`) or the
+    /// window's median.
+    pub fn estimate(&self, kind: FilterKind) -> Option<Se2> {
+        match kind {
+            FilterKind::Paper => self.samples.back().map(|(_, m)| *m),
+            FilterKind::Median => self.median(),
+        }
     }
 }

@@ -52,7 +52,8 @@ use crate::footstep::Footstep;
 use crate::obstacle::Obstacle;
 use crate::plan::WalkingPlan;
 use crate::se2::Se2;
-use filter::{DriftFilter, SampleGate};
+use crate::lipm::ComBlend;
+use filter::{DriftFilter, FilterKind, FilterParams};
 use gate::{Gate, Opening};
 use serde::Deserialize;
 pub use validation::{induced_zmp_margin, Validator};
@@ -65,31 +66,41 @@ pub struct CorrectionSettings {
     pub max_forward: f64,
     pub max_lateral: f64,
     pub max_yaw: f64,
-    /// A filtered error further than this from the plan (m, rad) is
-    /// implausible for drift and not acted on: the real drift between two
-    /// corrections is a few centimetres.
-    pub implausible_distance: f64,
-    pub implausible_yaw: f64,
     /// After a correction the next waits this many step durations.
     pub period_steps: f64,
-    /// Estimates older than this many step durations leave the filter
+    /// The estimate a decision acts on ([`filter`]): `median` over a window,
+    /// or `paper`, the newest sample as Algorithm 1 takes it.
+    pub filter: FilterKind,
+    /// Estimates older than this many step durations leave the median's
     /// window: two steps are one full left-right sway of the waist, which
     /// then averages out of the median instead of biasing it ...
     pub window_steps: f64,
-    /// ... which needs this many samples to decide, the newest at most
-    /// `max_age` seconds old: without a fresh estimate there is no
-    /// correction ("no estimate"), however many old ones the window holds.
+    /// ... which needs this many samples to decide (the paper filter, one),
+    /// the newest at most `max_age` seconds old: without a fresh estimate
+    /// there is no correction ("no estimate"), however many old ones the
+    /// window holds.
     pub min_samples: usize,
     pub max_age: f64,
-    /// A sample further than this from the window's median (m, rad) is an
-    /// outlier and never enters the window. Far wider than the noise (a gate
-    /// at 2.5σ of 2 cm noise clipped one tail and biased the median by 1 cm),
-    /// far narrower than an aberrant estimate (0.3 m).
+    /// A sample further than this from the window's median (m, rad) is held
+    /// aside: an outlier unless `min_samples` such samples agree. Far wider
+    /// than the noise (a gate at 2.5σ of 2 cm noise clipped one tail and
+    /// biased the median by 1 cm), far narrower than an aberrant estimate
+    /// (0.3 m).
     pub outlier_gate_distance: f64,
     pub outlier_gate_yaw: f64,
+    /// How the CoM follows a correction: `lipm` re-solves the corrected
+    /// footsteps, `paper` adds Eq. 7's cubic to the old CoM.
+    pub com_blend: ComBlend,
     pub validator: Validator,
     /// The `full` validator's ZMP margin to the support polygon, m.
     pub zmp_margin: f64,
+    /// The `full` validator keeps the next two corrected footsteps and their
+    /// swings this far from every obstacle, m: a correction acts on the
+    /// estimate, which is off by the localization's own error (a marker
+    /// offset of about a centimetre, invisible to any filter), so a step the
+    /// estimate places just clear of a bar may land on it. Where the plan
+    /// itself passes closer, no correction is made until it is past.
+    pub obstacle_margin: f64,
 }
 
 impl Default for CorrectionSettings {
@@ -98,16 +109,17 @@ impl Default for CorrectionSettings {
             max_forward: 0.05,
             max_lateral: 0.04,
             max_yaw: 0.1,
-            implausible_distance: 0.25,
-            implausible_yaw: 0.35,
             period_steps: 2.0,
             window_steps: 2.0,
             min_samples: 10,
             max_age: 0.25,
             outlier_gate_distance: 0.1,
             outlier_gate_yaw: 0.1,
+            filter: FilterKind::Median,
+            com_blend: ComBlend::Lipm,
             validator: Validator::Full,
             zmp_margin: 0.02,
+            obstacle_margin: 0.01,
         }
     }
 }
@@ -119,8 +131,6 @@ impl CorrectionSettings {
             ("max_forward", self.max_forward),
             ("max_lateral", self.max_lateral),
             ("max_yaw", self.max_yaw),
-            ("implausible_distance", self.implausible_distance),
-            ("implausible_yaw", self.implausible_yaw),
             ("period_steps", self.period_steps),
             ("window_steps", self.window_steps),
             ("max_age", self.max_age),
@@ -132,8 +142,10 @@ impl CorrectionSettings {
                 return Err(format!("controller.correction.{k} = {v} must be a positive finite number"));
             }
         }
-        if !(self.zmp_margin.is_finite() && self.zmp_margin >= 0.0) {
-            return Err(format!("controller.correction.zmp_margin = {} must be a non-negative finite number (m)", self.zmp_margin));
+        for (k, v) in [("zmp_margin", self.zmp_margin), ("obstacle_margin", self.obstacle_margin)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("controller.correction.{k} = {v} must be a non-negative finite number (m)"));
+            }
         }
         if self.min_samples == 0 {
             return Err("controller.correction.min_samples = 0 must be at least 1".into());
@@ -148,8 +160,6 @@ pub enum Verdict {
     NotDoubleSupport,
     InProgress,
     NoEstimate,
-    /// The filtered error is larger than drift can be (see `implausible_distance`).
-    Implausible,
     /// Which check refused it, and why.
     Rejected { check: &'static str, detail: String },
 }
@@ -161,7 +171,6 @@ impl Verdict {
             Verdict::NotDoubleSupport => "not-double-support",
             Verdict::InProgress => "in-progress",
             Verdict::NoEstimate => "no-estimate",
-            Verdict::Implausible => "implausible-error",
             Verdict::Rejected { .. } => "rejected-by-validator",
         }
     }
@@ -214,8 +223,8 @@ impl CorrectionLoop {
     /// a correction is applied, and the decision when one is logged.
     pub fn tick(&mut self, t: f64, plan: &WalkingPlan, estimate: Option<(f64, Se2)>) -> (Option<WalkingPlan>, Option<Decision>) {
         let s = self.settings;
-        let gate = SampleGate { distance: s.outlier_gate_distance, yaw: s.outlier_gate_yaw };
-        self.filter.observe(t, s.window_steps * plan.gait.step_duration, gate, estimate);
+        let params = FilterParams { kind: s.filter, window: s.window_steps * plan.gait.step_duration, gate_distance: s.outlier_gate_distance, gate_yaw: s.outlier_gate_yaw, min_samples: s.min_samples };
+        self.filter.observe(t, &params, estimate);
         let step_now = plan.phase_at(t).step;
         let (phase, step, last_tick) = match self.gate.check(t, plan) {
             Opening::Closed => return (None, None),
@@ -223,7 +232,8 @@ impl CorrectionLoop {
             Opening::InProgress => return (None, self.log(t, step_now, Verdict::InProgress, None, None)),
             Opening::Open { phase, step, last_tick } => (phase, step, last_tick),
         };
-        if self.filter.len() < s.min_samples || !self.filter.has_sample_since(t - s.max_age) {
+        let needed = if s.filter == FilterKind::Paper { 1 } else { s.min_samples };
+        if self.filter.len() < needed || !self.filter.has_sample_since(t - s.max_age) {
             // Wait for a fresh estimate until the double support's last tick.
             if last_tick {
                 self.gate.settle(phase);
@@ -233,30 +243,36 @@ impl CorrectionLoop {
         }
         let Some(w) = self.filter.own_at(t) else { return (None, None) };
         self.gate.settle(phase);
-        let m = self.filter.median().expect("enough samples");
+        let m = self.filter.estimate(s.filter).expect("enough samples");
         let x_hat = m.inverse().compose(&w);
-        let p = match proposal::propose(&s, &x_hat, &w, &self.map, &self.original[step..]) {
-            Ok(p) => p,
-            Err(e) => return (None, self.log(t, step, Verdict::Implausible, Some(e), None)),
-        };
-        // The footsteps are the controller's own; the obstacles are where the
+        // However large, an error the estimates agree on is corrected, one
+        // bounded step at a time, as the paper's bound alone would. The
+        // footsteps are the controller's own; the obstacles are where the
         // world has them. m, own ← world, is the estimate's own view of the
         // drift: a step the correction puts back on the plan in the world
         // sits off it in the controller's frame, and so do the obstacles.
         let seen: Vec<Obstacle> = self.obstacles.iter().map(|o| o.transformed(&m)).collect();
-        match validation::validate(&s, &seen, t, plan, step, &p.poses) {
-            Ok(new_plan) => {
-                self.gate.applied(t, s.period_steps * plan.gait.step_duration);
-                self.map = p.map;
-                (Some(new_plan), self.log(t, step, Verdict::Applied, Some(p.raw), Some(p.bounded)))
+        let mut refused = None;
+        for &fraction in s.validator.fractions() {
+            let p = proposal::propose(&s, &x_hat, &w, &self.map, &self.original[step..], fraction);
+            match validation::validate(&s, &seen, t, plan, step, &p.poses) {
+                Ok(new_plan) => {
+                    self.gate.applied(t, s.period_steps * plan.gait.step_duration);
+                    self.map = p.map;
+                    return (Some(new_plan), self.log(t, step, Verdict::Applied, Some(p.raw), Some(p.bounded)));
+                }
+                Err(verdict) => {
+                    refused.get_or_insert((verdict, p.raw, p.bounded));
+                }
             }
-            Err(verdict) => (None, self.log(t, step, verdict, Some(p.raw), Some(p.bounded))),
         }
+        let (verdict, raw, bounded) = refused.expect("at least one fraction is tried");
+        (None, self.log(t, step, verdict, Some(raw), Some(bounded)))
     }
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::footstep::Side;
     use crate::gait::GaitParams;
@@ -264,7 +280,7 @@ mod tests {
     use nalgebra::Vector2;
 
     /// Eight 0.2 m steps straight ahead from the origin, left foot first.
-    fn plan() -> WalkingPlan {
+    pub(crate) fn plan() -> WalkingPlan {
         let f = |side, x: f64| Footstep { side, pose: Se2::new(x, side_y(side), 0.0), swing_height: None };
         let mut steps = vec![f(Side::Left, 0.0), f(Side::Right, 0.0)];
         let mut side = Side::Left;
@@ -409,15 +425,79 @@ mod tests {
     }
 
     #[test]
-    fn implausible_error() {
+    fn a_large_error_the_samples_agree_on_is_corrected_one_bound_at_a_time() {
         let p = plan();
-        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default());
+        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings { validator: Validator::Paper, ..Default::default() });
         let (t0, t1) = first_ds(&p, 4);
-        // Every estimate 0.4 m off: aberrant, rejected rather than clamped to 5 cm.
-        let (new_plan, log) = run(&mut lp, p.clone(), t0 - 0.6, t1, Some(Se2::new(0.4, 0.0, 0.0)));
+        // Every estimate 0.4 m behind: a real error, clamped to the 5 cm bound.
+        let (new_plan, log) = run(&mut lp, p.clone(), t0 - 0.6, t1, Some(Se2::new(-0.4, 0.0, 0.0)));
         let d = log.iter().find(|d| d.verdict.reason() != "not-double-support").unwrap();
-        assert_eq!(d.verdict, Verdict::Implausible);
-        assert_eq!(new_plan.footsteps[4].pose, p.footsteps[4].pose);
+        assert_eq!(d.verdict, Verdict::Applied, "{log:?}");
+        assert!((d.raw.unwrap().x - 0.4).abs() < 1e-9 && (d.bounded.unwrap().x - 0.05).abs() < 1e-12);
+        assert!((new_plan.footsteps[4].pose.x - p.footsteps[4].pose.x - 0.05).abs() < 1e-9);
+    }
+
+    /// Runs the loop over [t0, t1] with estimates of the robot at `before`
+    /// drift until `t_jump` and at `after` from then on.
+    fn run_jump(lp: &mut CorrectionLoop, p: &WalkingPlan, t0: f64, t1: f64, t_jump: f64, before: Se2, after: Se2) -> Vec<Decision> {
+        let dt = p.gait.dt;
+        let mut k = (t0 / dt).round() as usize;
+        let mut log = Vec::new();
+        while k as f64 * dt <= t1 {
+            let t = k as f64 * dt;
+            let d = if t < t_jump { before } else { after };
+            log.extend(lp.tick(t, p, Some((t - dt, d.compose(&p.waist_pose(t - dt))))).1);
+            lp.record_own_waist(t, p.waist_pose(t));
+            k += 1;
+        }
+        log
+    }
+
+    #[test]
+    fn a_real_jump_replaces_the_window_once_enough_samples_agree() {
+        let p = plan();
+        let (t0, t1) = first_ds(&p, 4);
+        let s = CorrectionSettings { validator: Validator::Paper, ..Default::default() };
+        // A push moves the robot 0.15 m to the right 0.3 s before the double
+        // support: every sample after it is outside the gate of the window.
+        let mut lp = CorrectionLoop::new(&p, Vec::new(), s);
+        let log = run_jump(&mut lp, &p, t0 - 0.6, t1, t0 - 0.3, Se2::new(0.0, 0.0, 0.0), Se2::new(0.0, -0.15, 0.0));
+        let d = log.iter().find(|d| d.verdict.reason() == "applied").unwrap_or_else(|| panic!("{log:?}"));
+        assert!((d.raw.unwrap().y - 0.15).abs() < 1e-9, "{d:?}");
+        assert_eq!(lp.filter.jumps, 1);
+        // With min_samples above the samples a 0.3 s run gives, the move is
+        // not yet believed and the decision acts on the old window.
+        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings { min_samples: 100, ..s });
+        let log = run_jump(&mut lp, &p, t0 - 0.6, t1, t0 - 0.3, Se2::new(0.0, 0.0, 0.0), Se2::new(0.0, -0.15, 0.0));
+        assert_eq!(lp.filter.jumps, 0, "{log:?}");
+    }
+
+    #[test]
+    fn the_paper_filter_acts_on_the_newest_estimate_alone() {
+        let p = plan();
+        let (t0, t1) = first_ds(&p, 4);
+        let s = CorrectionSettings { filter: FilterKind::Paper, validator: Validator::Paper, ..Default::default() };
+        // One estimate, at the double support's first tick: the median
+        // filter would need ten.
+        let single = |s: CorrectionSettings| {
+            let mut lp = CorrectionLoop::new(&p, Vec::new(), s);
+            let dt = p.gait.dt;
+            let mut k = ((t0 - 0.6) / dt).round() as usize;
+            let mut decided = None;
+            while k as f64 * dt <= t1 {
+                let t = k as f64 * dt;
+                let est = ((t - t0).abs() < 1e-9).then(|| (t - dt, Se2::new(-0.01, -0.02, 0.0).compose(&p.waist_pose(t - dt))));
+                let (_, d) = lp.tick(t, &p, est);
+                decided = decided.or(d.filter(|d| d.verdict.reason() != "not-double-support"));
+                lp.record_own_waist(t, p.waist_pose(t));
+                k += 1;
+            }
+            decided.expect("a decision")
+        };
+        assert_eq!(single(CorrectionSettings { filter: FilterKind::Median, ..s }).verdict, Verdict::NoEstimate);
+        let applied = Some(single(s)).filter(|d| d.verdict == Verdict::Applied);
+        let raw = applied.unwrap_or_else(|| panic!("{:?}", single(s))).raw.unwrap();
+        assert!((raw.x - 0.01).abs() < 1e-9 && (raw.y - 0.02).abs() < 1e-9, "{raw:?}");
     }
 
     #[test]
@@ -467,9 +547,25 @@ mod tests {
 
     #[test]
     fn rejected_for_reach() {
-        let s = CorrectionSettings { max_forward: 1.0, implausible_distance: 1.0, outlier_gate_distance: 1.0, ..Default::default() };
-        let (check, detail) = rejected_check(s, Se2::new(-0.3, 0.0, 0.0));
+        let s = CorrectionSettings { max_forward: 1.0, outlier_gate_distance: 1.0, ..Default::default() };
+        let (check, detail) = rejected_check(s, Se2::new(-0.9, 0.0, 0.0));
         assert_eq!(check, "reach", "{detail}");
+    }
+
+    #[test]
+    fn the_full_validator_applies_a_fraction_of_a_refused_correction() {
+        // 0.3 m forward is out of reach; the paper's scheme refuses it and
+        // waits, the full validator applies half or a quarter of it.
+        let s = CorrectionSettings { max_forward: 1.0, outlier_gate_distance: 1.0, ..Default::default() };
+        let (check, detail) = rejected_check(CorrectionSettings { validator: Validator::Paper, ..s }, Se2::new(-0.3, 0.0, 0.0));
+        assert_eq!(check, "reach", "{detail}");
+        let p = plan();
+        let mut lp = CorrectionLoop::new(&p, Vec::new(), s);
+        let (t0, t1) = first_ds(&p, 4);
+        let (_, log) = run(&mut lp, p, t0 - 0.6, t1, Some(Se2::new(-0.3, 0.0, 0.0)));
+        let d = log.iter().find(|d| d.verdict == Verdict::Applied).unwrap_or_else(|| panic!("{log:?}"));
+        let (raw, bounded) = (d.raw.unwrap().x, d.bounded.unwrap().x);
+        assert!((raw - 0.3).abs() < 1e-9 && [0.15, 0.075].iter().any(|f| (bounded - f).abs() < 1e-9), "{d:?}");
     }
 
     #[test]
@@ -515,6 +611,32 @@ mod tests {
     }
 
     #[test]
+    fn the_next_two_steps_keep_the_localization_margin_from_obstacles() {
+        // A box 5 mm outside step k's sole, where no swing passes: the plan
+        // clears it, but not by the 1 cm margin, so a correction is refused
+        // while step k is one of the next two, and made once it is not.
+        let p = plan();
+        let (t1, _) = first_ds(&p, 4);
+        let near = |k: usize| {
+            let f = &p.footsteps[k];
+            let outer = p.sole.outline().corners(f.side, &Se2::IDENTITY).iter().map(|c| f.side.sign() * c.y).fold(f64::MIN, f64::max);
+            let c = f.pose.transform_point(Vector2::new(0.0, f.side.sign() * (outer + 0.005 + 0.01)));
+            Obstacle { name: "box".into(), center: [c.x, c.y], size: [0.05, 0.02, 0.03], yaw: f.pose.theta, step_over: false }
+        };
+        let same: Vec<Se2> = p.footsteps[4..].iter().map(|s| s.pose).collect();
+        let full = CorrectionSettings::default();
+        let verdict = |o: Obstacle, s: &CorrectionSettings| validation::validate(s, &[o], t1, &p, 4, &same).err();
+        for k in [4, 5] {
+            match verdict(near(k), &full) {
+                Some(Verdict::Rejected { check: "obstacle", detail }) => assert!(detail.contains("0.005 m from obstacle"), "{detail}"),
+                other => panic!("step {k}: expected a rejection, got {other:?}"),
+            }
+            assert_eq!(verdict(near(k), &CorrectionSettings { obstacle_margin: 0.0, ..full }), None);
+        }
+        assert_eq!(verdict(near(6), &full), None, "step 6 lands after the next decision");
+    }
+
+    #[test]
     fn obstacles_are_checked_where_the_world_has_them() {
         // The robot is 3 cm behind its own belief. The correction moves its
         // own footsteps 3 cm forward so they land on the plan in the world,
@@ -548,7 +670,7 @@ mod tests {
         let (t1, _) = first_ds(&p, 4);
         let (a, b) = validation::transition_window(&p, t1, 4);
         let same: Vec<Se2> = p.footsteps[4..].iter().map(|s| s.pose).collect();
-        let (own, _) = induced_zmp_margin(&p.with_footsteps_from(4, &same, a, b).unwrap(), a, b);
+        let (own, _) = induced_zmp_margin(&p.with_footsteps_from(4, &same, a, b, ComBlend::Lipm).unwrap(), a, b);
         let s = CorrectionSettings { zmp_margin: own - 0.002, ..Default::default() };
         let mut lp = CorrectionLoop::new(&p, Vec::new(), s);
         let (_, log) = run(&mut lp, p.clone(), t1 - 0.6, first_ds(&p, 4).1, Some(Se2::IDENTITY));
@@ -569,7 +691,7 @@ mod tests {
         let t2 = t1 + 1.6;
         let delta = Vector2::new(0.03, -0.02);
         let poses: Vec<Se2> = p.footsteps[4..].iter().map(|s| Se2::new(s.pose.x + delta.x, s.pose.y + delta.y, s.pose.theta)).collect();
-        let q = p.with_footsteps_from(4, &poses, t1, t2).unwrap();
+        let q = p.with_footsteps_from(4, &poses, t1, t2, ComBlend::Lipm).unwrap();
         let h = 1e-6;
         // No jump at t1: value and velocity equal the old trajectory's.
         let (c_old, cd_old, _) = p.com.eval(t1);
@@ -599,5 +721,28 @@ mod tests {
             t += 0.05;
         }
         assert!(induced_zmp_margin(&q, t1, t2).0 >= 0.02);
+    }
+
+    /// Eq. 7 on the paper blend, from positions alone: the offset from the
+    /// old CoM starts at zero with zero slope at t1 and reaches the constant
+    /// the corrected footsteps need with zero slope at t2, where the CoM
+    /// joins the new LIPM without a jump.
+    #[test]
+    fn the_paper_blend_meets_eq7_on_top_of_the_old_com() {
+        let p = plan();
+        let (t1, _) = first_ds(&p, 4);
+        let t2 = t1 + 1.6;
+        let poses: Vec<Se2> = p.footsteps[4..].iter().map(|s| Se2::new(s.pose.x + 0.03, s.pose.y - 0.02, s.pose.theta)).collect();
+        let q = p.with_footsteps_from(4, &poses, t1, t2, ComBlend::Paper).unwrap();
+        let offset = |t: f64| q.com.eval(t).0 - p.com.eval(t).0;
+        let h = 1e-5;
+        let slope = |t: f64| (offset(t + h) - offset(t - h)) / (2.0 * h);
+        assert!(offset(t1).norm() < 1e-12 && slope(t1 + h).norm() < 1e-4);
+        let delta = q.com.lipm.eval(t2).0 - p.com.eval(t2).0;
+        assert!((offset(t2 - 1e-9) - delta).norm() < 1e-9 && slope(t2 - h).norm() < 1e-4);
+        assert!((q.com.eval(t2 - 1e-9).0 - q.com.eval(t2 + 1e-9).0).norm() < 1e-8);
+        // The blend's shape is the cubic's, not the LIPM re-solve's.
+        let r = p.with_footsteps_from(4, &poses, t1, t2, ComBlend::Lipm).unwrap();
+        assert!((r.com.eval(t1 + 0.8).0 - q.com.eval(t1 + 0.8).0).norm() > 1e-3);
     }
 }

@@ -23,17 +23,14 @@ pub fn bound(s: &CorrectionSettings, e: &Se2) -> Se2 {
 }
 
 /// `x_hat` the filtered estimate, `w` the own waist now, `map` the
-/// correction in force, `original` the original footsteps from `step` on.
-/// `Err(e)` when the error is implausibly large for drift (see
-/// [`CorrectionSettings::implausible_distance`]).
-pub fn propose(s: &CorrectionSettings, x_hat: &Se2, w: &Se2, map: &Se2, original: &[Footstep]) -> Result<Proposal, Se2> {
+/// correction in force, `original` the original footsteps from `step` on;
+/// `fraction` of the bounded error is corrected.
+pub fn propose(s: &CorrectionSettings, x_hat: &Se2, w: &Se2, map: &Se2, original: &[Footstep], fraction: f64) -> Proposal {
     let x = map.inverse().compose(w);
     let e = x_hat.relative(&x);
-    if e.translation().norm() > s.implausible_distance || e.theta.abs() > s.implausible_yaw {
-        return Err(e);
-    }
-    let eb = bound(s, &e);
+    let b = bound(s, &e);
+    let eb = Se2::new(b.x * fraction, b.y * fraction, b.theta * fraction);
     let map = w.compose(&eb).compose(&x.inverse());
     let poses = original.iter().map(|f| map.compose(&f.pose)).collect();
-    Ok(Proposal { raw: e, bounded: eb, map, poses })
+    Proposal { raw: e, bounded: eb, map, poses }
 }

@@ -22,6 +22,18 @@ pub enum Validator {
 }
 
 impl Validator {
+    /// The fractions of the bounded error tried in turn at one decision. An
+    /// error beyond the bounds on every axis at once asks for a step the
+    /// reach or ZMP checks refuse, at every double support while the error
+    /// grows; the full validator then tries half and a quarter of it. The
+    /// paper's scheme waits for the next double support.
+    pub fn fractions(self) -> &'static [f64] {
+        match self {
+            Validator::Paper => &[1.0],
+            Validator::Full => &[1.0, 0.5, 0.25],
+        }
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Validator::Paper => "paper",
@@ -53,12 +65,14 @@ pub fn validate(s: &CorrectionSettings, obstacles: &[Obstacle], t: f64, plan: &W
         }
     }
     let (t1, t2) = transition_window(plan, t, step);
-    let new_plan = plan.with_footsteps_from(step, poses, t1, t2).map_err(|e| match e {
+    let new_plan = plan.with_footsteps_from(step, poses, t1, t2, s.com_blend).map_err(|e| match e {
         PlanError::Step(s) => Verdict::Rejected { check: step_check(&s), detail: s.to_string() },
         other => Verdict::Rejected { check: "plan", detail: other.to_string() },
     })?;
     if s.validator == Validator::Full {
-        check_clearance(&new_plan, obstacles, step).map_err(|e| Verdict::Rejected { check: "obstacle", detail: e.to_string() })?;
+        // The next two steps land before the next correction can undo this
+        // one: they keep the localization's uncertainty from the obstacles.
+        check_clearance(&new_plan, obstacles, step, step..step + 2, s.obstacle_margin).map_err(|e| Verdict::Rejected { check: "obstacle", detail: e.to_string() })?;
         let (worst, at) = induced_zmp_margin(&new_plan, t1, t2);
         if worst < s.zmp_margin {
             return Err(Verdict::Rejected {

@@ -1,0 +1,122 @@
+"""The motion-capture model against the statistics its docstring states,
+on a synthetic waist path (no Drake)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from harness.sim.mocap import MocapConfig, MotionCapture
+
+DT = 0.005
+SPEED, YAW_RATE = 0.25, 0.1
+QUIET = MocapConfig(sigma_xy=0.0, sigma_yaw=0.0, correlated_sigma_xy=0.0, correlated_sigma_yaw=0.0, bias_xy=0.0, bias_yaw=0.0, dropout=0.0, outlier_rate=0.0)
+
+
+def truth(t: float) -> np.ndarray:
+    """A waist walking at 0.25 m/s along x while turning at 0.1 rad/s."""
+    return np.array([SPEED * t, 0.0, YAW_RATE * t])
+
+
+def frames(config: MocapConfig, seconds: float, seed: int = 0) -> np.ndarray:
+    """(tick time, stamp, x, y, yaw) of every estimate delivered."""
+    mc = MotionCapture(config, seed, DT)
+    out = []
+    for k in range(int(round(seconds / DT))):
+        t = k * DT
+        e = mc.observe(t, truth(t))
+        if e is not None:
+            out.append((t, *e))
+    return np.array(out)
+
+
+def test_frames_come_at_the_cameras_rate_stamped_with_the_nominal_latency():
+    rate = lambda f: (len(f) - 1) / (f[-1, 0] - f[0, 0])  # noqa: E731
+    assert abs(rate(frames(replace(QUIET, latency_jitter=0.0), 20.0)) - 100.0) < 0.1
+    # With ±5 ms of jitter, frames 10 ms apart sometimes land in one tick or
+    # out of order; the controller reads the newest, the rest are lost.
+    f = frames(QUIET, 20.0)
+    assert 90.0 < rate(f) < 99.0, rate(f)
+    np.testing.assert_allclose(f[:, 1], f[:, 0] - 0.02, atol=1e-12)
+    # With no error at all, x/speed is when the frame was really taken: the
+    # stamp is off by the jitter and the tick's quantisation, never more.
+    taken = f[:, 2] / SPEED
+    off = f[:, 1] - taken
+    assert off.min() >= -0.005 - 1e-9 and off.max() <= 0.005 + DT + 1e-9, (off.min(), off.max())
+    assert off.std() > 1e-3, "the timestamps must jitter"
+
+
+def test_the_old_white_noise_model_is_reachable_with_exact_stamps():
+    old = replace(QUIET, rate=200.0, synchronized=True, latency_jitter=0.0)
+    f = frames(old, 5.0)
+    assert len(f) == int(round((5.0 - 0.02) / DT))
+    np.testing.assert_allclose(f[:, 2] / SPEED, f[:, 1], atol=1e-9)
+
+
+def test_the_correlated_error_has_its_sigma_and_correlation_time():
+    c = replace(QUIET, synchronized=True, latency_jitter=0.0, correlated_sigma_xy=0.002, correlation_time=1.0)
+    f = frames(c, 600.0)
+    e = f[:, 2] - SPEED * f[:, 1]
+    assert abs(e.std() - 0.002) < 0.0003, e.std()
+    lag = 100  # frames: 1 s
+    r = np.corrcoef(e[:-lag], e[lag:])[0, 1]
+    assert abs(r - math.exp(-1.0)) < 0.12, r
+    # White noise alone decorrelates from one frame to the next.
+    w = frames(replace(QUIET, synchronized=True, latency_jitter=0.0, sigma_xy=0.002), 60.0)
+    ew = w[:, 2] - SPEED * w[:, 1]
+    assert abs(np.corrcoef(ew[:-1], ew[1:])[0, 1]) < 0.05
+
+
+def _waist_frame_error(f: np.ndarray) -> np.ndarray:
+    """The estimate's error in the waist frame (forward, left, yaw)."""
+    x, yaw = SPEED * f[:, 1], YAW_RATE * f[:, 1]
+    dx, dy = f[:, 2] - x, f[:, 3]
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.column_stack([c * dx + s * dy, -s * dx + c * dy, f[:, 4] - yaw])
+
+
+def test_the_bias_is_fixed_per_seed_and_turns_with_the_waist():
+    c = replace(QUIET, synchronized=True, latency_jitter=0.0, bias_xy=0.003, bias_yaw=0.005)
+    per_seed = []
+    for seed in range(200):
+        e = _waist_frame_error(frames(c, 0.2 if seed else 30.0, seed))
+        # Constant in the waist frame over the run, while the waist turns 3 rad.
+        assert np.ptp(e, axis=0).max() < 1e-9, seed
+        per_seed.append(e[0])
+    spread = np.std(per_seed, axis=0)
+    np.testing.assert_allclose(spread, [0.003, 0.003, 0.005], rtol=0.2)
+
+
+def test_each_error_source_draws_its_own_numbers():
+    """Turning the bias on changes the estimates by the bias alone: the
+    white, correlated and fault sequences are the same."""
+    base = MocapConfig()
+    a = frames(replace(base, bias_xy=0.0, bias_yaw=0.0), 10.0)
+    b = frames(base, 10.0)
+    assert len(a) == len(b)
+    np.testing.assert_array_equal(a[:, 1], b[:, 1])
+    d = _waist_frame_error(b) - _waist_frame_error(a)
+    # Outliers wrap the yaw differently; the frames without them agree.
+    clean = np.abs(d[:, 2] - np.median(d[:, 2])) < 1e-6
+    assert clean.mean() > 0.9
+    assert np.ptp(d[clean], axis=0).max() < 1e-6 and np.abs(np.median(d[clean], axis=0)).max() > 1e-4
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_dropouts_and_outliers_come_at_their_rates(seed):
+    c = replace(QUIET, dropout=0.1, outlier_rate=0.02, outlier_magnitude=0.3, synchronized=True, latency_jitter=0.0)
+    f = frames(c, 200.0, seed)
+    assert abs(len(f) / (100 * (200.0 - 0.02)) - 0.9) < 0.01
+    off = np.hypot(f[:, 2] - SPEED * f[:, 1], f[:, 3])
+    assert abs((off > 0.2).mean() - 0.02) < 0.005
+    assert np.allclose(off[off > 0.2], 0.3, atol=1e-9)
+
+
+def test_a_blackout_delivers_nothing_taken_inside_it():
+    f = frames(replace(QUIET, blackout=(2.0, 3.0)), 5.0)
+    taken = f[:, 2] / SPEED
+    assert not np.any((taken >= 2.0) & (taken < 3.0))
+    assert np.any(taken < 2.0) and np.any(taken >= 3.0)
