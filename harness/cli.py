@@ -40,6 +40,7 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory (created)")
     r.add_argument("--no-recording", action="store_true", help="skip run.rrd")
     r.add_argument("--html", action="store_true", help="also write run.html, a Meshcat replay that opens in a browser offline")
+    r.add_argument("--meshcat", action="store_true", help="serve a live Meshcat view of the walk (its URL is printed), then its replay, until Ctrl-C")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     c = sub.add_parser(
         "compare",
@@ -181,9 +182,26 @@ def _run(args) -> int:
         prepare_out(args.out)
     except (ValueError, FileNotFoundError) as e:
         return _error("run", e)
-    m, _ = run_to_dir(world, args.out, progress=not args.quiet, record=not args.no_recording, html=args.html)
+    live = None
+    if args.meshcat:
+        from harness.report import replay
+
+        live = replay.LiveView(world.scenario.obstacles)
+        print(f"Meshcat live view: {live.url}", flush=True)
+    m, rec = run_to_dir(world, args.out, progress=not args.quiet, record=not args.no_recording, html=args.html, on_bodies=live.bodies if live else None)
     print(summary_line(m))
-    print(f"wrote {args.out}/metrics.json, corrections.jsonl, drift.png, path.png" + ("" if args.no_recording else ", run.rrd") + (", run.html" if args.html else ""))
+    print(f"wrote {args.out}/metrics.json, corrections.jsonl, drift.png, path.png" + ("" if args.no_recording else ", run.rrd") + (", run.html" if args.html else ""), flush=True)
+    if live is not None:
+        import signal
+        import threading
+
+        replay.publish(rec, live.mc)
+        # Our own handler: the process's SIGINT disposition is not Python's
+        # once Drake's Meshcat server runs, and Ctrl-C would kill it.
+        stop = threading.Event()
+        signal.signal(signal.SIGINT, lambda *_: stop.set())
+        print(f"the replay is served at {live.url}; Ctrl-C to stop", flush=True)
+        stop.wait()
     return 0
 
 

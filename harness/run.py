@@ -10,12 +10,12 @@ from harness.report import metrics, plots, recording
 from harness.sim import cosim
 
 
-def run_to_dir(world: cosim.World, out: Path, progress: bool = True, record: bool = True, html: bool = False):
+def run_to_dir(world: cosim.World, out: Path, progress: bool = True, record: bool = True, html: bool = False, on_bodies=None):
     """One prepared run: writes metrics.json, corrections.jsonl, drift.png,
     path.png, run.rrd (`record`) and run.html (`html`) into `out`; returns
-    (metrics, record)."""
+    (metrics, record). `on_bodies` sees the body poses as they are taken."""
     prepare_out(out)
-    rec = cosim.simulate(world, cosim.SimOptions(progress=progress, record_bodies=record or html))
+    rec = cosim.simulate(world, cosim.SimOptions(progress=progress, record_bodies=record or html or on_bodies is not None, on_bodies=on_bodies))
     m = metrics.compute(rec)
     metrics.write_json(out / "metrics.json", m)
     with open(out / "corrections.jsonl", "w") as f:

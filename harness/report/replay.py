@@ -51,6 +51,42 @@ def _visible(mc: Meshcat, path: str, t0: float, t1: float | None, end: float) ->
         mc.SetProperty(path, "visible", False, t1)
 
 
+def _draw_robot(mc: Meshcat) -> None:
+    for name, pose, size in Model(str(HRP2_URDF)).visual_boxes():
+        mc.SetObject(f"/robot/{name}/box", Box(*size), Rgba(0.75, 0.75, 0.8, 1))
+        mc.SetTransform(f"/robot/{name}/box", RigidTransform(np.asarray(pose)))
+
+
+def _draw_obstacles(mc: Meshcat, obstacles: list) -> None:
+    for ob in obstacles:
+        sx, sy, sz = ob["size"]
+        mc.SetObject(f"/world/obstacles/{ob['name']}", Box(sx, sy, sz), Rgba(0.55, 0.38, 0.2, 1))
+        mc.SetTransform(f"/world/obstacles/{ob['name']}", RigidTransform(RotationMatrix.MakeZRotation(ob.get("yaw", 0.0)), [*ob["center"], sz / 2]))
+
+
+class LiveView:
+    """`harness run --meshcat`: the robot in a Meshcat server as it walks,
+    then the run's whole replay in the same page."""
+
+    def __init__(self, obstacles: list):
+        self.mc = Meshcat()
+        _draw_robot(self.mc)
+        _draw_obstacles(self.mc, obstacles)
+        self.mc.SetCameraPose(*CAMERA)
+
+    @property
+    def url(self) -> str:
+        return self.mc.web_url()
+
+    def bodies(self, t: float, names: list, poses: np.ndarray) -> None:
+        for name, m in zip(names, poses):
+            self.mc.SetTransform(f"/robot/{name}", RigidTransform(m))
+
+
+#: Behind the start and above it, looking down the first corridor.
+CAMERA = (np.array([-1.3, -0.4, 1.9]), np.array([0.9, 0.5, 0.3]))
+
+
 def publish(record: RunRecord, mc: Meshcat) -> None:
     """Draws `record` into `mc` and publishes it as Meshcat's recording."""
     if not record.body_poses:
@@ -59,13 +95,8 @@ def publish(record: RunRecord, mc: Meshcat) -> None:
     mc.DeleteRecording()
     mc.StartRecording(frames_per_second=FPS, set_visualizations_while_recording=False)
     end = float(record.t[-1])
-    for name, pose, size in Model(str(HRP2_URDF)).visual_boxes():
-        mc.SetObject(f"/robot/{name}/box", Box(*size), Rgba(0.75, 0.75, 0.8, 1))
-        mc.SetTransform(f"/robot/{name}/box", RigidTransform(np.asarray(pose)))
-    for ob in record.obstacles:
-        sx, sy, sz = ob["size"]
-        mc.SetObject(f"/world/obstacles/{ob['name']}", Box(sx, sy, sz), Rgba(0.55, 0.38, 0.2, 1))
-        mc.SetTransform(f"/world/obstacles/{ob['name']}", RigidTransform(RotationMatrix.MakeZRotation(ob.get("yaw", 0.0)), [*ob["center"], sz / 2]))
+    _draw_robot(mc)
+    _draw_obstacles(mc, record.obstacles)
     mc.SetLineSegments("/plan/footsteps", *_pairs(_soles(record, record.footsteps, 0.002)), 2.0, BLUE)
     # The footsteps in force: the plan's own until the first correction, then each corrected set.
     sets = [(0.0, record.footsteps)] + [(t, steps) for t, steps in record.plan_footsteps]
@@ -87,8 +118,7 @@ def publish(record: RunRecord, mc: Meshcat) -> None:
         zmp = record.cop[k]
         if np.all(np.isfinite(zmp)):
             mc.SetTransform("/measured/zmp", RigidTransform([*zmp, 0.008]), float(t_pose))
-    # Behind the start and above it, looking down the first corridor.
-    mc.SetCameraPose(np.array([-1.3, -0.4, 1.9]), np.array([0.9, 0.5, 0.3]))
+    mc.SetCameraPose(*CAMERA)
     mc.StopRecording()
     mc.PublishRecording()
 

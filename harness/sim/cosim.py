@@ -17,6 +17,7 @@ import json
 import math
 import time
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -66,7 +67,8 @@ class SimOptions:
     from where the plan (and so the controller) believes it starts;
     `sensing=False` runs without the robot's own sensors (force/torque,
     IMU, encoders: the stabilizer has nothing to act on); `until_s` stops early; `keep_commands` keeps the joint
-    targets for a replay."""
+    targets for a replay; `on_bodies(t, names, poses)` sees each recorded
+    set of body poses as it is taken (a live view)."""
 
     record_bodies: bool = True
     keep_commands: bool = False
@@ -74,6 +76,7 @@ class SimOptions:
     until_s: float | None = None
     initial_offset: tuple[float, float, float] | None = None
     progress: bool = False
+    on_bodies: Callable[[float, list, np.ndarray], None] | None = None
 
 
 @dataclass
@@ -215,6 +218,22 @@ class CopFilter:
         self._recent.append(cop)
         n = len(self._recent)
         return (sum(c[0] for c in self._recent) / n, sum(c[1] for c in self._recent) / n)
+
+
+def _in_world(steps: np.ndarray, waist: np.ndarray, q_own: np.ndarray) -> np.ndarray:
+    """The controller's footsteps (its own frame) where they fall in the
+    world: moved by the drift, the true waist composed with the inverse of
+    the controller's own waist (SE(2), for display)."""
+    w, x, y, z = q_own[3:7]
+    own_yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    d_yaw = waist[2] - own_yaw
+    c, s = math.cos(d_yaw), math.sin(d_yaw)
+    rot = np.array([[c, -s], [s, c]])
+    t = waist[:2] - rot @ q_own[:2]
+    out = steps.copy()
+    out[:, 1:3] = steps[:, 1:3] @ rot.T + t
+    out[:, 3] = steps[:, 3] + d_yaw
+    return out
 
 
 class LandingDetector:
@@ -367,6 +386,7 @@ def simulate(world: World, options: SimOptions = SimOptions()) -> RunRecord:
     omega = ctrl.omega
     substeps = int(round(dt / setup.plant_dt))
     bodies = [rp.plant.get_body(i) for i in rp.plant.GetBodyIndices(rp.robot)]
+    names = [b.name() for b in bodies]
     rec = Recorder(n, len(rp.actuated_joints), options.keep_commands)
     cops = CopFilter()
     landings = LandingDetector(footsteps)
@@ -388,7 +408,7 @@ def simulate(world: World, options: SimOptions = SimOptions()) -> RunRecord:
         out = ctrl.tick(wrenches, gyro_acc, angles, estimate)
         rec.tick_us[k] = (time.perf_counter_ns() - t0) / 1e3
         if out.decision is not None and out.decision.verdict == "applied":
-            plan_footsteps.append(((k + 1) * dt, ctrl.plan().footsteps))
+            plan_footsteps.append(((k + 1) * dt, _in_world(ctrl.plan().footsteps, truth.waist, ctrl.configuration())))
         # actuate, step
         rp.command(out.targets, out.velocities)
         t1 = time.perf_counter_ns()
@@ -411,6 +431,8 @@ def simulate(world: World, options: SimOptions = SimOptions()) -> RunRecord:
         landings.update(k, out.phase, out.step, truth.foot_forces, probe)
         if options.record_bodies and k % RECORD_EVERY == 0:
             body_poses.append(((k + 1) * dt, np.array([rp.plant.EvalBodyPoseInWorld(rp.plant_context, b).GetAsMatrix4() for b in bodies])))
+            if options.on_bodies is not None:
+                options.on_bodies(body_poses[-1][0], names, body_poses[-1][1])
         if bar is not None:
             bar.update(1)
         if fallen(truth):
@@ -454,7 +476,7 @@ def simulate(world: World, options: SimOptions = SimOptions()) -> RunRecord:
         wall_time_s=wall,
         footsteps=footsteps,
         obstacles=sc.obstacles,
-        body_names=[b.name() for b in bodies],
+        body_names=names,
         sole_outline=model.sole_outline,
         body_poses=body_poses,
         commands=rec.commands[cut] if rec.commands is not None else None,
