@@ -63,9 +63,10 @@ def test_paper_open_loop_drifts(seed):
 @pytest.mark.parametrize("seed", range(3))
 def test_the_late_bar_stops_open_loop_and_not_the_corrected_walk(seed):
     """`paper-late`: a bar across the last leg, after the drift has built up
-    (paper §I). Open loop meets it (measured, seeds 0–1: contacts from
-    28.6 s, then a fall at 31 s); corrected steps over it with none (final
-    error 0.2–0.3 cm). Until the full validator checked the obstacles where
+    (paper §I). Open loop meets it (measured at c46b5a1, seeds 0–2: bar_3
+    touched at 29.5 s, then a fall at 30.3 s); corrected steps over it with
+    none (final error 0.26–1.24 cm, about the motion capture's marker
+    offset). Until the full validator checked the obstacles where
     the world has them, rather than in the drifted controller's frame, it
     refused every correction near the bar and the corrected walk fell too."""
     _, open_loop = run("paper-late", "open-loop", seed, until_s=32.0)
