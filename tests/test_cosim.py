@@ -159,6 +159,18 @@ def test_measured_zmp_of_a_standing_robot_is_its_com_projection(model, half_sitt
     half = model.frame_pose(half_sitting, "LLEG_SOLE")[1, 3]
     span = s.hull.max(axis=0) - s.hull.min(axis=0)
     np.testing.assert_allclose(span, [front + rear, 2 * (half + outer)], atol=1e-3)
+    # The ankle sensors' wrenches, taken back to the world origin, put the
+    # centre of pressure where the contact points do: the moments are
+    # about each foot's own sensor, in its frame.
+    total_f, total_m = np.zeros(3), np.zeros(3)
+    for side, frame in enumerate(rp.force_sensor_frames):
+        x = frame.CalcPoseInWorld(rp.plant_context)
+        rot, o = x.rotation().matrix(), x.translation()
+        f, m = rot @ s.wrenches[side, :3], rot @ s.wrenches[side, 3:]
+        np.testing.assert_allclose(f, s.foot_forces[side], atol=1e-9)
+        total_f += f
+        total_m += m + np.cross(o, f)
+    np.testing.assert_allclose([-total_m[1] / total_f[2], total_m[0] / total_f[2]], s.cop, atol=1e-9)
 
 
 def test_the_probe_takes_the_centre_of_pressure_on_the_sloped_ground(model):

@@ -367,9 +367,13 @@ def anchoring(s: Sample, soles: np.ndarray, planned: np.ndarray) -> np.ndarray:
     estimator anchors its own: each foot's error from its planned place,
     weighted by the load it carries. The plant's DCM and ZMP plus this are
     comparable with the stabilizer's references whatever the drift."""
-    fz = np.maximum(s.foot_forces[:, 2], 0.0)
-    w = fz / fz.sum() if fz.sum() > 1.0 else np.full(2, 0.5)
+    right, left = max(float(s.foot_forces[0, 2]), 0.0), max(float(s.foot_forces[1, 2]), 0.0)
+    total = right + left
+    w = np.array([right / total, left / total]) if total > 1.0 else _HALVES
     return w @ (planned - soles[:, :2])
+
+
+_HALVES = np.full(2, 0.5)
 
 
 def simulate(world: World, options: SimOptions = SimOptions()) -> RunRecord:

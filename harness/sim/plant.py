@@ -19,30 +19,31 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.all import (
-    AddMultibodyPlant,
-    Box,
-    FixedOffsetFrame,
-    GeometrySet,
-    PrismaticJoint,
-    RevoluteJoint,
-    RollPitchYaw,
-    SpatialInertia,
-    CollisionFilterDeclaration,
-    CoulombFriction,
-    DiagramBuilder,
-    HalfSpace,
-    JointActuatorIndex,
-    MultibodyPlant,
-    MultibodyPlantConfig,
-    Parser,
-    PdControllerGains,
-    ProximityProperties,
-    RigidTransform,
-    Simulator,
+# The submodules, not pydrake.all: that one also imports matplotlib and
+# the visualizers, about a second of every worker's start.
+from pydrake.common.eigen_geometry import Quaternion
+from pydrake.geometry import (
     AddContactMaterial,
+    Box,
+    CollisionFilterDeclaration,
+    GeometrySet,
+    HalfSpace,
+    ProximityProperties,
     Sphere,
 )
+from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, MultibodyPlant, MultibodyPlantConfig
+from pydrake.multibody.tree import (
+    FixedOffsetFrame,
+    JointActuatorIndex,
+    PdControllerGains,
+    PrismaticJoint,
+    RevoluteJoint,
+    SpatialInertia,
+)
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
 
 from harness import HRP2_HALF_SITTING as _POSTURE
 from harness import HRP2_URDF
@@ -132,8 +133,6 @@ def kinematic_plant(urdf=HRP2_URDF):
 
 def set_configuration(plant, context, q, joint_names, base_body="WAIST"):
     """Sets a Rust-layout configuration (xyz, quat wxyz, joints) on a Drake context."""
-    from pydrake.all import Quaternion
-
     quat = Quaternion(w=q[3], x=q[4], y=q[5], z=q[6])
     plant.SetFreeBodyPose(context, plant.GetBodyByName(base_body), RigidTransform(quat, q[0:3]))
     for i, name in enumerate(joint_names):

@@ -9,7 +9,10 @@ refuses the rest).
 from __future__ import annotations
 
 import numpy as np
-from pydrake.all import AbstractValue, ExternallyAppliedSpatialForce, LeafSystem, SpatialForce
+from pydrake.common.value import AbstractValue
+from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+from pydrake.systems.framework import LeafSystem
 
 
 class PushSchedule(LeafSystem):

@@ -118,8 +118,8 @@ _UP_G = np.array([0.0, 0.0, GRAVITY])
 def _rotation_vector(r: np.ndarray) -> np.ndarray:
     """The axis-angle vector of a rotation matrix (angles well below π)."""
     w = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]]) / 2.0
-    s = np.linalg.norm(w)
-    angle = math.atan2(s, (np.trace(r) - 1.0) / 2.0)
+    s = math.sqrt(w.dot(w))  # np.linalg.norm's own sum, without its wrapper's cost
+    angle = math.atan2(s, (r[0, 0] + r[1, 1] + r[2, 2] - 1.0) / 2.0)
     return w * (angle / s) if s > 1e-12 else w
 
 

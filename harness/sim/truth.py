@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from harness._core import contact_zmp
+from harness._core import ground_contacts
 
 #: A fall: the waist origin below this height (m; 0.61 m when walking) ...
 FALL_WAIST_HEIGHT = 0.40
@@ -64,6 +64,7 @@ class Probe:
         self._ctx = rp.plant_context
         self._ground = (tuple(rp.ground_normal), (0.0, 0.0, 0.0))
         self._robot = [rp.robot]
+        self._none = np.zeros((0, 3))
 
     def soles(self) -> np.ndarray:
         """(2, 3): right and left sole frames' (x, y, yaw)."""
@@ -71,12 +72,13 @@ class Probe:
         return np.array([se2_of(f.CalcPoseInWorld(ctx)) for f in self.rp.sole_frames])
 
     def _contacts(self):
-        """The ground's point contacts on the robot: points (n, 3), forces on
-        the robot (n, 3), which rows are on each foot, each foot's total
-        force, and the obstacles touched."""
+        """The ground's point contacts on the robot, summed per foot in Rust
+        (`ground_contacts`): each foot's force and moment at its ankle
+        sensor (world), how many contacts it has, the centre of pressure and
+        support hull, and the obstacles touched. Python only collects the
+        contacts: Drake hands them out one pair at a time."""
         contacts = self._port.Eval(self._ctx)
-        pts, forces, touched = [], [], set()
-        on_foot: list[list[int]] = [[], []]
+        pts, forces, feet, touched = [], [], [], set()
         world, obstacles, foot_of = self._world, self._obstacles, self._foot_of
         info_of = contacts.point_pair_contact_info
         for i in range(contacts.num_point_pair_contacts()):
@@ -92,49 +94,39 @@ class Probe:
             f = info.contact_force()
             if b == world:
                 f, b = -f, a
-            side = foot_of.get(b)
-            if side is not None:
-                on_foot[side].append(len(pts))
+            feet.append(foot_of.get(b, -1))
             pts.append(info.contact_point())
             forces.append(f)
-        p, f = (np.array(pts), np.array(forces)) if pts else (np.zeros((0, 3)), np.zeros((0, 3)))
-        feet = np.zeros((2, 3))
-        for side, idx in enumerate(on_foot):
-            for i in idx:  # in contact order, as the sums always were
-                feet[side] += f[i]
-        return p, f, on_foot, feet, touched
+        sensors = [frame.CalcPoseInWorld(self._ctx) for frame in self.rp.force_sensor_frames]
+        origins = [x.translation() for x in sensors]
+        if not pts:
+            pts = forces = self._none
+        force, moment, counts, zmp = ground_contacts(pts, forces, feet, origins, *self._ground)
+        return sensors, force, moment, counts, zmp, touched
 
-    def _wrenches(self, pts: np.ndarray, forces: np.ndarray, on_foot) -> np.ndarray:
+    @staticmethod
+    def _wrenches(sensors, force, moment, counts) -> np.ndarray:
         """(2, 6): each foot's contact wrench at its ankle sensor, sensor frame."""
         wrenches = np.zeros((2, 6))
-        for side, idx in enumerate(on_foot):
-            if idx:
-                x_s = self.rp.force_sensor_frames[side].CalcPoseInWorld(self._ctx)
-                rot = x_s.rotation().matrix()
-                p_i = pts[idx] - x_s.translation()
-                f_i = forces[idx]
-                # p × f by columns: the products and differences np.cross forms, without its overhead
-                moment = np.empty_like(p_i)
-                moment[:, 0] = p_i[:, 1] * f_i[:, 2] - p_i[:, 2] * f_i[:, 1]
-                moment[:, 1] = p_i[:, 2] * f_i[:, 0] - p_i[:, 0] * f_i[:, 2]
-                moment[:, 2] = p_i[:, 0] * f_i[:, 1] - p_i[:, 1] * f_i[:, 0]
-                wrenches[side, :3] = rot.T @ f_i.sum(axis=0)
-                wrenches[side, 3:] = rot.T @ moment.sum(axis=0)
+        for side in (0, 1):
+            if counts[side]:
+                rot = sensors[side].rotation().matrix()
+                wrenches[side, :3] = rot.T @ force[side]
+                wrenches[side, 3:] = rot.T @ moment[side]
         return wrenches
 
     def foot_wrenches(self) -> np.ndarray:
         """The feet's wrenches alone, for the sensors between control ticks."""
-        pts, forces, on_foot, _, _ = self._contacts()
-        return self._wrenches(pts, forces, on_foot)
+        sensors, force, moment, counts, _, _ = self._contacts()
+        return self._wrenches(sensors, force, moment, counts)
 
     def read(self) -> Sample:
         ctx = self._ctx
         x_w = self.plant.EvalBodyPoseInWorld(ctx, self.waist)
         r = x_w.rotation().matrix()
         p = x_w.translation()
-        pts, forces, on_foot, feet, touched = self._contacts()
+        sensors, force, moment, counts, zmp, touched = self._contacts()
         plant = self.plant
-        wrenches = self._wrenches(pts, forces, on_foot)
         x_imu = self.rp.imu_frame.CalcPoseInWorld(ctx)
         v_imu = self.rp.imu_frame.CalcSpatialVelocityInWorld(ctx)
         q = plant.GetPositions(ctx)
@@ -142,10 +134,8 @@ class Probe:
         if self.rp.bush_q_index is not None:
             bush = q[self.rp.bush_q_index]
         cop = hull = None
-        if len(pts):
-            z = contact_zmp(pts, forces, *self._ground)
-            if z is not None:
-                cop, _, hull = z
+        if zmp is not None:
+            cop, _, hull = zmp
         return Sample(
             waist=np.array([p[0], p[1], math.atan2(r[1, 0], r[0, 0])]),
             waist_height=float(p[2]),
@@ -153,8 +143,8 @@ class Probe:
             cop=cop,
             hull=hull,
             obstacle_contacts=frozenset(touched),
-            foot_forces=feet,
-            wrenches=wrenches,
+            foot_forces=force,
+            wrenches=self._wrenches(sensors, force, moment, counts),
             imu=(x_imu.rotation().matrix(), v_imu.rotational(), v_imu.translational()),
             joints=q[self.rp.joint_q_index],
             com=plant.CalcCenterOfMassPositionInWorld(ctx, self._robot),

@@ -51,6 +51,33 @@ pub fn contact_zmp(points: &[Vector3<f64>], forces: &[Vector3<f64>], ground: &Gr
     Some(ContactZmp { cop, normal_force: fn_, hull, margin })
 }
 
+/// The ground's point contacts on the two feet, summed per foot: each
+/// foot's total force and its moment about that foot's origin (its ankle
+/// sensor), world frame. What an ankle force/torque sensor reads, but for
+/// the weight of what hangs below it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FootLoads {
+    pub force: [Vector3<f64>; 2],
+    pub moment: [Vector3<f64>; 2],
+    /// How many of the contacts each foot carries.
+    pub contacts: [usize; 2],
+}
+
+/// Sums `forces` at `points` (world) onto the feet: `foot[i]` is 0 (right),
+/// 1 (left) or None (a contact on neither, which counts towards neither).
+/// The sums run in contact order, so the same contacts give the same bits.
+pub fn foot_loads(points: &[Vector3<f64>], forces: &[Vector3<f64>], foot: &[Option<usize>], origins: &[Vector3<f64>; 2]) -> FootLoads {
+    let mut loads = FootLoads { force: [Vector3::zeros(); 2], moment: [Vector3::zeros(); 2], contacts: [0; 2] };
+    for ((p, f), side) in points.iter().zip(forces).zip(foot) {
+        if let Some(s) = side.filter(|s| *s < 2) {
+            loads.force[s] += f;
+            loads.moment[s] += (p - origins[s]).cross(f);
+            loads.contacts[s] += 1;
+        }
+    }
+    loads
+}
+
 /// Convex hull, counter-clockwise, without collinear points (monotone chain).
 pub fn convex_hull(points: &[Vector2<f64>]) -> Vec<Vector2<f64>> {
     let mut p: Vec<Vector2<f64>> = points.to_vec();
@@ -130,6 +157,24 @@ pub fn closest_point(p: &Vector2<f64>, poly: &[Vector2<f64>]) -> Vector2<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn foot_loads_sum_each_foot_about_its_own_sensor() {
+        // Right foot: 100 N straight up under its toe, 0.1 m ahead of and
+        // 0.1 m below its sensor: the sensor feels the sole pitch it nose-up
+        // (−10 N·m about y). Left foot: a symmetric pair, no moment but the
+        // one the sideways push makes. A contact on neither foot is left out.
+        let points = [Vector3::new(0.1, -0.1, 0.0), Vector3::new(0.0, 0.05, 0.0), Vector3::new(0.0, 0.15, 0.0), Vector3::new(5.0, 5.0, 0.0)];
+        let forces = [Vector3::new(0.0, 0.0, 100.0), Vector3::new(0.0, 0.0, 50.0), Vector3::new(10.0, 0.0, 50.0), Vector3::new(0.0, 0.0, 1e3)];
+        let origins = [Vector3::new(0.0, -0.1, 0.1), Vector3::new(0.0, 0.1, 0.1)];
+        let l = foot_loads(&points, &forces, &[Some(0), Some(1), Some(1), None], &origins);
+        assert_eq!(l.contacts, [1, 2]);
+        assert_eq!(l.force[0], Vector3::new(0.0, 0.0, 100.0));
+        assert!((l.moment[0] - Vector3::new(0.0, -10.0, 0.0)).norm() < 1e-12);
+        assert_eq!(l.force[1], Vector3::new(10.0, 0.0, 100.0));
+        // the pair's moments about y cancel; 10 N along x, 0.1 m below: −1 N·m about y; 0.05 m to the side: −0.5 N·m about z
+        assert!((l.moment[1] - Vector3::new(0.0, -1.0, -0.5)).norm() < 1e-12, "{:?}", l.moment[1]);
+    }
 
     #[test]
     fn closest_point_on_a_square() {

@@ -24,7 +24,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controller::PyTick>()?;
     m.add_class::<controller::PyTaskErrors>()?;
     m.add_class::<controller::PyDecision>()?;
-    m.add_function(wrap_pyfunction!(support::contact_zmp, m)?)?;
+    m.add_function(wrap_pyfunction!(support::ground_contacts, m)?)?;
     m.add_function(wrap_pyfunction!(support::polygon_margin, m)?)?;
     Ok(())
 }

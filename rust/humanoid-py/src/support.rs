@@ -1,34 +1,47 @@
-//! Support-polygon geometry for the measured ZMP, vectorised in Rust so the
-//! per-tick Python stays small.
+//! The plant's contacts summed and the support-polygon geometry of the
+//! measured ZMP, vectorised in Rust so the per-tick Python stays small.
 
-use humanoid_core::support::{contact_zmp as core_contact_zmp, signed_distance, GroundPlane};
+use humanoid_core::support::{contact_zmp as core_contact_zmp, foot_loads, signed_distance, GroundPlane};
 use nalgebra::{Vector2, Vector3};
 use numpy::ndarray::Array2;
 use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLike1, PyArrayLike2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-/// Centre of pressure of point contacts on the ground plane through
-/// `ground_point` with normal `ground_normal` (default: z = 0), the convex
-/// hull of the loaded contact points and the CoP's signed margin to it
-/// (positive inside), in world x, y. `points`, `forces`: (n, 3) in world.
-/// Returns None below `min_force` N normal to the ground.
+/// What the plant's point contacts on the ground add up to, in one call per
+/// tick: each foot's total force and its moment about that foot's sensor
+/// origin (world frame, summed in contact order), how many contacts each
+/// foot carries, and the centre of pressure on the ground plane through
+/// `ground_point` with normal `ground_normal`, the convex hull of the loaded
+/// points and the CoP's signed margin to it (positive inside, world x, y;
+/// None below `min_force` N normal to the ground). `points`, `forces`:
+/// (n, 3) in world, the force on the robot; `feet`: (n,) 0 right, 1 left,
+/// −1 neither; `origins`: (2, 3).
 #[pyfunction]
-#[pyo3(signature = (points, forces, ground_normal = (0.0, 0.0, 1.0), ground_point = (0.0, 0.0, 0.0), min_force = 1.0))]
-pub fn contact_zmp<'py>(
+#[pyo3(signature = (points, forces, feet, origins, ground_normal = (0.0, 0.0, 1.0), ground_point = (0.0, 0.0, 0.0), min_force = 1.0))]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+pub fn ground_contacts<'py>(
     py: Python<'py>,
     points: PyArrayLike2<'py, f64, AllowTypeChange>,
     forces: PyArrayLike2<'py, f64, AllowTypeChange>,
+    feet: PyArrayLike1<'py, i64, AllowTypeChange>,
+    origins: PyArrayLike2<'py, f64, AllowTypeChange>,
     ground_normal: (f64, f64, f64),
     ground_point: (f64, f64, f64),
     min_force: f64,
-) -> PyResult<Option<(Bound<'py, PyArray1<f64>>, f64, Bound<'py, PyArray2<f64>>)>> {
-    let (p, f) = (points.as_array(), forces.as_array());
-    if p.ncols() != 3 || f.ncols() != 3 || p.nrows() != f.nrows() {
-        return Err(PyValueError::new_err(format!("points {:?} and forces {:?} must both be (n, 3)", p.shape(), f.shape())));
+) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, (usize, usize), Option<(Bound<'py, PyArray1<f64>>, f64, Bound<'py, PyArray2<f64>>)>)> {
+    let (p, f, side, o) = (points.as_array(), forces.as_array(), feet.as_array(), origins.as_array());
+    if p.ncols() != 3 || f.ncols() != 3 || p.nrows() != f.nrows() || side.len() != p.nrows() {
+        return Err(PyValueError::new_err(format!("points {:?} and forces {:?} must both be (n, 3), feet {:?} (n,)", p.shape(), f.shape(), side.shape())));
     }
-    if p.iter().chain(f.iter()).any(|x| !x.is_finite()) {
-        return Err(PyValueError::new_err("contact points or forces are not finite"));
+    if o.shape() != [2, 3] {
+        return Err(PyValueError::new_err(format!("origins {:?} must be (2, 3)", o.shape())));
+    }
+    if p.iter().chain(f.iter()).chain(o.iter()).any(|x| !x.is_finite()) {
+        return Err(PyValueError::new_err("contact points, forces or sensor origins are not finite"));
+    }
+    if let Some(bad) = side.iter().find(|s| !(-1..=1).contains(*s)) {
+        return Err(PyValueError::new_err(format!("feet holds {bad}: each contact's foot must be 0 (right), 1 (left) or -1 (neither)")));
     }
     let normal = Vector3::new(ground_normal.0, ground_normal.1, ground_normal.2);
     let point = Vector3::new(ground_point.0, ground_point.1, ground_point.2);
@@ -38,10 +51,15 @@ pub fn contact_zmp<'py>(
     let ground = GroundPlane { point, normal: normal.normalize() };
     let pts: Vec<Vector3<f64>> = p.rows().into_iter().map(|r| Vector3::new(r[0], r[1], r[2])).collect();
     let fs: Vec<Vector3<f64>> = f.rows().into_iter().map(|r| Vector3::new(r[0], r[1], r[2])).collect();
-    Ok(core_contact_zmp(&pts, &fs, &ground, min_force).map(|z| {
+    let foot: Vec<Option<usize>> = side.iter().map(|s| usize::try_from(*s).ok()).collect();
+    let origin = |i: usize| Vector3::new(o[[i, 0]], o[[i, 1]], o[[i, 2]]);
+    let loads = foot_loads(&pts, &fs, &foot, &[origin(0), origin(1)]);
+    let rows = |v: &[Vector3<f64>; 2]| PyArray2::from_owned_array(py, Array2::from_shape_fn((2, 3), |(i, j)| v[i][j]));
+    let zmp = core_contact_zmp(&pts, &fs, &ground, min_force).map(|z| {
         let hull = Array2::from_shape_fn((z.hull.len(), 2), |(i, j)| z.hull[i][j]);
         (PyArray1::from_slice(py, z.cop.as_slice()), z.margin, PyArray2::from_owned_array(py, hull))
-    }))
+    });
+    Ok((rows(&loads.force), rows(&loads.moment), (loads.contacts[0], loads.contacts[1]), zmp))
 }
 
 /// Signed distance from `point` (2) to the convex polygon `hull` (m, 2),
