@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import logging
+import time
 
 import numpy as np
 import pytest
@@ -77,6 +78,24 @@ def test_the_loop_parts_account_for_the_loop_time():
     parts_s = sum(a.sum() for a in rec.part_us.values()) / 1e6
     assert 0.9 * rec.wall_time_s <= parts_s <= rec.wall_time_s, (parts_s, rec.wall_time_s)
     assert rec.part_us["step"].sum() > rec.part_us["tick"].sum()  # the physics outweighs the controller
+
+
+def test_work_between_ticks_is_off_the_clock_and_changes_nothing():
+    """`bench sim` steps a replay in lockstep with the walk through
+    `between_ticks`: the walk must not feel it, nor its clock count it."""
+    world = cosim.prepare("straight", "open-loop", "nominal", 0)
+    plain = cosim.simulate(world, cosim.SimOptions(record_bodies=False, until_s=1.0))
+    seen = []
+
+    def busy(k):
+        seen.append(k)
+        time.sleep(0.002)
+
+    hooked = cosim.simulate(world, cosim.SimOptions(record_bodies=False, until_s=1.0, between_ticks=busy))
+    assert seen == list(range(len(plain.t)))
+    np.testing.assert_array_equal(hooked.waist, plain.waist)
+    parts_s = sum(a.sum() for a in hooked.part_us.values()) / 1e6
+    assert 0.9 * hooked.wall_time_s <= parts_s <= hooked.wall_time_s, (parts_s, hooked.wall_time_s, 0.002 * len(seen))
 
 
 def test_paper_drift_set_drifts_without_falling():

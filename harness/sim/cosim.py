@@ -68,7 +68,9 @@ class SimOptions:
     `sensing=False` runs without the robot's own sensors (force/torque,
     IMU, encoders: the stabilizer has nothing to act on); `until_s` stops early; `keep_commands` keeps the joint
     targets for a replay; `on_bodies(t, names, poses)` sees each recorded
-    set of body poses as it is taken (a live view)."""
+    set of body poses as it is taken (a live view); `between_ticks(k)` runs
+    after tick k off the run's clock (a bench steps another plant in
+    lockstep with the walk)."""
 
     record_bodies: bool = True
     keep_commands: bool = False
@@ -77,6 +79,7 @@ class SimOptions:
     initial_offset: tuple[float, float, float] | None = None
     progress: bool = False
     on_bodies: Callable[[float, list, np.ndarray], None] | None = None
+    between_ticks: Callable[[int], None] | None = None
 
 
 @dataclass
@@ -410,6 +413,7 @@ def simulate(world: World, options: SimOptions = SimOptions()) -> RunRecord:
     bar = _progress(n, setup, options.progress)
     truth = probe.read()
     wall0 = time.perf_counter()
+    paused = 0  # ns spent in between_ticks
     us = rec.part_us
     clock = time.perf_counter_ns
     for k in range(n):
@@ -460,7 +464,11 @@ def simulate(world: World, options: SimOptions = SimOptions()) -> RunRecord:
         if fallen(truth):
             fell, fall_time, last = True, (k + 1) * dt, k + 1
             break
-    wall = time.perf_counter() - wall0
+        if options.between_ticks is not None:
+            p0 = clock()
+            options.between_ticks(k)
+            paused += clock() - p0
+    wall = time.perf_counter() - wall0 - paused / 1e9
     if bar is not None:
         bar.close()
     if not fell:
