@@ -13,11 +13,11 @@ its bare replay run in lockstep, in chunks of `CHUNK` ticks (a second of
 walk, a fraction of a second of wall time): the loop pauses off its clock
 while the replay catches up, and both see the machine as it is then. The
 walk is deterministic: the paired loop's waist path is checked to be the
-recorded one whose targets the replay plays. The ratio per row is the median over the repetitions of
-loop wall time over bare wall time. The per-part table splits a loop tick as
-`cosim.LOOP_PARTS` times it: median and p99 per tick of each part, and the
-mean, whose sum is the loop's wall time but for the loop statement itself
-("other").
+recorded one whose targets the replay plays. The ratio per row is the
+median over the repetitions of loop wall time over bare wall time. The
+per-part table splits a loop tick as `cosim.LOOP_PARTS` times it: median
+and p99 per tick of each part, and the mean, whose sum is the loop's wall
+time but for the loop statement itself ("other").
 """
 
 from __future__ import annotations
