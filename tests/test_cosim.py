@@ -98,6 +98,18 @@ def test_work_between_ticks_is_off_the_clock_and_changes_nothing():
     assert 0.9 * hooked.wall_time_s <= parts_s <= hooked.wall_time_s, (parts_s, hooked.wall_time_s, 0.002 * len(seen))
 
 
+def test_bench_sim_replays_the_same_walk_in_lockstep():
+    """The bench's pair: the loop walks as far as the record did, and the
+    bare plant replays every one of its ticks, each timed."""
+    from harness.bench import sim as bench_sim
+
+    world = cosim.prepare("straight", "open-loop", "nominal", 0)
+    record = cosim.simulate(world, cosim.SimOptions(record_bodies=False, keep_commands=True, until_s=1.5))
+    rec, bare = bench_sim.paired(world, record)
+    assert len(rec.t) == len(record.t) == bare.k == 300
+    assert np.all(bare.step_us > 0) and bare.wall >= bare.step_us.sum() / 1e6
+
+
 def test_paper_drift_set_drifts_without_falling():
     _, m = run("paper", plant="scenario")
     assert not m["fell"]

@@ -60,14 +60,14 @@ class Replay:
 
 
 def paired(world: cosim.World, record: cosim.RunRecord) -> tuple[cosim.RunRecord, Replay]:
-    """The loop again, with the replay of `record` in lockstep."""
+    """The loop again, as far as `record` went, with its replay in lockstep."""
     bare = Replay(world, record)
 
     def turn(k: int) -> None:
         if (k + 1) % CHUNK == 0:
             bare.advance(k + 1)
 
-    rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False, between_ticks=turn))
+    rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False, until_s=float(record.t[-1]), between_ticks=turn))
     bare.advance(len(record.commands))
     if not np.array_equal(rec.waist, record.waist):
         raise RuntimeError(f"{world.setup.mode} on {world.setup.plant_label}: the walk changed between two runs; the replay would be another walk")
@@ -82,8 +82,8 @@ def main(scenario: str = "paper", repeats: int = 3) -> int:
         record = cosim.simulate(world, cosim.SimOptions(record_bodies=False, keep_commands=True))
         results[name] = [paired(world, record) for _ in range(repeats)]
     rec = results[ROWS[0][0]][0][0]
-    n, dt = len(rec.t), world.setup.control_dt
-    print(f"{scenario} walk, {n} ticks of {dt * 1e3:g} ms ({float(rec.t[-1]):.1f} s simulated), plant time step {world.setup.plant_dt * 1e3:g} ms")
+    n, dt = len(rec.t), rec.setup.control_dt
+    print(f"{scenario} walk, {n} ticks of {dt * 1e3:g} ms ({float(rec.t[-1]):.1f} s simulated), plant time step {rec.setup.plant_dt * 1e3:g} ms")
     print(f"each row: the loop and bare Drake replaying its targets, in lockstep by {CHUNK} ticks; median of {repeats} runs")
     print(f"{'row':<20} {'loop s':>8} {'RTF':>6} {'bare s':>8} {'RTF':>6} {'loop/bare':>10}")
     for name, runs in results.items():

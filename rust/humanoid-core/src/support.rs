@@ -162,8 +162,9 @@ mod tests {
     fn foot_loads_sum_each_foot_about_its_own_sensor() {
         // Right foot: 100 N straight up under its toe, 0.1 m ahead of and
         // 0.1 m below its sensor: the sensor feels the sole pitch it nose-up
-        // (−10 N·m about y). Left foot: a symmetric pair, no moment but the
-        // one the sideways push makes. A contact on neither foot is left out.
+        // (−10 N·m about y). Left foot: a pair on either side of its sensor,
+        // whose moments cancel but for the one its forward push makes. A
+        // contact on neither foot is left out.
         let points = [Vector3::new(0.1, -0.1, 0.0), Vector3::new(0.0, 0.05, 0.0), Vector3::new(0.0, 0.15, 0.0), Vector3::new(5.0, 5.0, 0.0)];
         let forces = [Vector3::new(0.0, 0.0, 100.0), Vector3::new(0.0, 0.0, 50.0), Vector3::new(10.0, 0.0, 50.0), Vector3::new(0.0, 0.0, 1e3)];
         let origins = [Vector3::new(0.0, -0.1, 0.1), Vector3::new(0.0, 0.1, 0.1)];
@@ -172,7 +173,7 @@ mod tests {
         assert_eq!(l.force[0], Vector3::new(0.0, 0.0, 100.0));
         assert!((l.moment[0] - Vector3::new(0.0, -10.0, 0.0)).norm() < 1e-12);
         assert_eq!(l.force[1], Vector3::new(10.0, 0.0, 100.0));
-        // the pair's moments about y cancel; 10 N along x, 0.1 m below: −1 N·m about y; 0.05 m to the side: −0.5 N·m about z
+        // the pair's moments about x cancel; 10 N along x, 0.1 m below: −1 N·m about y; 0.05 m to the side: −0.5 N·m about z
         assert!((l.moment[1] - Vector3::new(0.0, -1.0, -0.5)).norm() < 1e-12, "{:?}", l.moment[1]);
     }
 
