@@ -40,8 +40,10 @@ bench: setup
 	$(PY) -m harness bench sweep
 	$(PY) -m harness bench compare
 
-# The benches are compiled too, so an API change cannot leave them broken.
+# The benches are compiled too, so an API change cannot leave them broken;
+# clippy's warnings fail the tests.
 test-rust: setup
+	cargo clippy --workspace --all-targets --release --quiet -- -D warnings
 	cargo test --workspace --release
 	cargo bench -p humanoid-core --no-run --quiet
 

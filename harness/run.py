@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 from harness.outputs import prepare_out
-from harness.report import metrics, plots, recording
+from harness.report import metrics
 from harness.sim import cosim
 
 
@@ -14,6 +14,10 @@ def run_to_dir(world: cosim.World, out: Path, progress: bool = True, record: boo
     """One prepared run: writes metrics.json, corrections.jsonl, drift.png,
     path.png, run.rrd (`record`) and run.html (`html`) into `out`; returns
     (metrics, record). `on_bodies` sees the body poses as they are taken."""
+    # matplotlib and rerun take seconds to import: not before a bad scenario
+    # has been refused.
+    from harness.report import plots, recording
+
     prepare_out(out)
     rec = cosim.simulate(world, cosim.SimOptions(progress=progress, record_bodies=record or html or on_bodies is not None, on_bodies=on_bodies))
     m = metrics.compute(rec)

@@ -64,7 +64,7 @@ def _cases(tmp: Path) -> list:
     for g in ["step_duration = 0", "step_duration = -1", "step_duration = 0.01", "step_duration = nan", "step_duration = 1e9",
               "dt = 0.001", "swing_height = 2.0", "swing_height = -0.1", "com_height = 0.95", "double_support_ratio = 0",
               "double_support_ratio = 1", "double_support_ratio = 1.5", "standing_start = -1", "standing_end = 1e7",
-              "zmp_offset = [1.0, 0.0]", "zmp_offset = [0.0]", "speed = 3", "com_height = true"]:
+              "zmp_offset = [1.0, 0.0]", "zmp_offset = [0.0]", "speed = 3", "com_height = true", "com_height = 0"]:
         bad(f"gait {g}", f"name = 't'\n[gait]\n{g}\n[path]\nwaypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 0.2\n")
     for p in ["waypoints = [[0.0, 0.0]]\nstep_length = 0.2", "waypoints = [[0.0, 0.0], [0.0, 0.0]]\nstep_length = 0.2",
               "waypoints = [[0.0, 0.0], [nan, 0.0]]\nstep_length = 0.2", "waypoints = [[0.5, 0.0], [1.0, 0.0]]\nstep_length = 0.2",
@@ -119,7 +119,8 @@ def _cases(tmp: Path) -> list:
                "[controller.stabilizer.dcm]\ngain_p = -1.0", "[controller.stabilizer.cop]\nadmittance = 'soft'", "[controller.stabilizer.cop]\nleak_time = 0",
                "[controller.stabilizer.foot_force]\nlimit = 1.0", "[controller.stabilizer.com]\nadmittance = [0.1]", "[controller.stabilizer]\nzmp_margin = 0.5",
                "[controller.stabilizer.dcm]\nenabled = 'yes'", "[controller.stabilizer]\nankle = 1", "[controller.estimator]\ntilt_time_constant = 0",
-               "[controller.estimator]\nvelocity_cutoff = 1e9"]:
+               "[controller.estimator]\nvelocity_cutoff = 1e9", "[controller.correction]\nmax_age = 0.01", "[controller.correction]\nwindow_steps = 0.01",
+               "[controller.correction]\nzmp_margin = 0.08", "[controller.correction]\nvalidator = 1", "[controller.naive]\nlaw = {}"]:
         cases.append((f"controller {ct.splitlines()[-1]}", ["run", "--scenario", sc(BASE + ct + "\n"), "--mode", "corrected", *O], "refuse"))
     bad("malformed TOML", "name = 'x'\n[gait\n")
     bad("no name", "[path]\nwaypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 0.2\n")
@@ -152,3 +153,31 @@ def test_every_bad_input_is_a_clear_error(cases, capsys):
         if code != 2 or not lines or not one_line or "error:" not in lines[-1]:
             failures.append(f"{label}: exit {code}, stderr {lines!r}")
     assert not failures, "\n".join(failures)
+
+
+@pytest.mark.parametrize(
+    "setting, named",
+    [
+        # Accepted once: each left the corrected walk waiting for ever, open loop in all but name.
+        ("[controller.correction]\nmax_age = 0.015", ["controller.correction.max_age = 0.015 s", "mocap.latency = 0.02 s"]),
+        ("[controller.correction]\nwindow_steps = 0.1", ["window_steps = 0.1 (0.08 s", "at most 9 frames at mocap.rate = 100 Hz", "min_samples = 10"]),
+        ("[controller.correction]\nzmp_margin = 0.08", ["controller.correction.zmp_margin = 0.08 m must be less than 0.06"]),
+        # serde's "wanted string or table" named no word.
+        ("[controller.correction]\nvalidator = 1", ["integer `1`, expected one of `paper` or `full`", "[controller.correction]"]),
+        ("[controller.correction]\nfilter = {}", ["expected one of `paper` or `median`"]),
+    ],
+)
+def test_settings_that_could_never_act_name_the_key_and_the_limit(tmp_path, setting, named):
+    from harness.sim import cosim
+
+    f = tmp_path / "s.toml"
+    f.write_text("name = 't'\n[path]\nwaypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 0.2\n" + setting + "\n")
+    with pytest.raises(ValueError) as e:
+        cosim.prepare(str(f), "corrected", check_reach=False)
+    assert all(n in str(e.value) for n in named), str(e.value)
+    # The limit is where it says: just inside it, the same walk is accepted.
+    inside = {"max_age = 0.015": "max_age = 0.025", "window_steps = 0.1": "window_steps = 0.12", "zmp_margin = 0.08": "zmp_margin = 0.05"}
+    for was, now in inside.items():
+        if was in setting:
+            f.write_text(f.read_text().replace(was, now))
+            cosim.prepare(str(f), "corrected", check_reach=False)

@@ -27,7 +27,7 @@ from harness import HRP2_HALF_SITTING, HRP2_URDF, scenarios
 from harness._core import CONTROL_PERIOD, MODES, Controller, Model, Scenario, polygon_margin
 from harness.config import PLANT_LABELS, RIGID_STABILIZER, VALIDATORS, ScenarioConfigError
 from harness.sim.drift import PlantDrift, check_pushes, parse_plant
-from harness.sim.mocap import MocapConfig, MotionCapture, parse_mocap
+from harness.sim.mocap import MocapConfig, MotionCapture, check_supply, parse_mocap
 from harness.sim.plant import PlantOptions, build_robot_plant, set_configuration
 from harness.sim.sensors import Encoders, ForceTorqueSensors, Imu
 from harness.sim.truth import Probe, Sample, fallen
@@ -204,6 +204,11 @@ def prepare(scenario: str, mode: str = "open-loop", plant_label: str = "scenario
         overrides = RIGID_STABILIZER | overrides
         sc = scenarios.load(path, model, overrides)
     plan = sc.plan()  # an unplannable walk fails here, with the planner's reason
+    if mode == "corrected":
+        try:
+            check_supply(mocap, sc.controller["correction"], plan.step_duration)
+        except ScenarioConfigError as e:
+            raise ScenarioConfigError(f"scenario {path}: {e}") from None
     check_pushes(drift.pushes, plant_dt, plan.duration)
     ctrl = Controller(model, sc, model.load_posture(str(HRP2_HALF_SITTING)), list(model.joint_names), mode)
     if check_reach:

@@ -127,6 +127,27 @@ def parse_mocap(raw: dict) -> MocapConfig:
     return MocapConfig(**kw)
 
 
+def check_supply(c: MocapConfig, correction: dict, step_duration: float) -> None:
+    """Refuse a `[controller.correction]` this motion capture can never
+    satisfy: the corrected walk would wait for an estimate it never gets and
+    quietly walk open loop."""
+    if not c.enabled:
+        return  # no estimates at all is a stress case of its own
+    max_age = correction["max_age"]
+    if max_age <= c.latency:
+        raise ScenarioConfigError(
+            f"controller.correction.max_age = {max_age:g} s must exceed mocap.latency = {c.latency:g} s: a frame is stamped that old when it arrives, so no estimate would be fresh enough to correct on"
+        )
+    if correction["filter"] == "median":
+        window = correction["window_steps"] * step_duration
+        most = math.floor(window * c.rate) + 1
+        if most < correction["min_samples"]:
+            raise ScenarioConfigError(
+                f"controller.correction.window_steps = {correction['window_steps']:g} ({window:.3g} s of {step_duration:g} s steps) holds at most "
+                f"{most} frame{'' if most == 1 else 's'} at mocap.rate = {c.rate:g} Hz, fewer than min_samples = {correction['min_samples']}: no correction could be decided"
+            )
+
+
 class MotionCapture:
     """Frames on the cameras' clock, delivered to the controller's ticks.
 

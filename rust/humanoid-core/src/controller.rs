@@ -212,7 +212,7 @@ impl Controller {
     /// from the start configuration, and fails if any tick is unreachable:
     /// a walk the robot cannot do is refused before it is simulated.
     pub fn check_reachable(&self) -> Result<(), ControllerError> {
-        let mut ik = InverseGeometry::new(self.ik.model().clone(), &self.ik.posture().to_vec(), self.ik.settings)?;
+        let mut ik = InverseGeometry::new(self.ik.model().clone(), self.ik.posture(), self.ik.settings)?;
         let mut q = self.q.clone();
         let (mut unreachable, mut first) = (0, None);
         let n = self.plan.n_ticks();
@@ -311,7 +311,7 @@ impl Controller {
         // The naive scheme moves the reference the stabilizer tracks, not only
         // the inverse geometry's CoM target: the DCM loop would otherwise pull
         // the CoM back onto the plan and the offset would wind up unopposed.
-        let mut commanded = reference.clone();
+        let mut commanded = reference;
         if let Mode::Naive(s) = self.mode {
             self.naive.update(&s, &self.plan, measured.waist_estimate);
             let [dx, dy, dyaw] = self.naive.offset;

@@ -4,15 +4,15 @@ use crate::error::ModelError;
 use crate::model::RobotModel;
 use crate::se2::{wrap_angle, Se2};
 use nalgebra::{Vector2, Vector3};
-use serde::Deserialize;
 use thiserror::Error;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Side {
     Right,
     Left,
 }
+
+crate::keyword::keyword!(Side { Right => "right", Left => "left" });
 
 impl Side {
     pub fn other(self) -> Side {
@@ -32,12 +32,6 @@ impl Side {
         match self {
             Side::Right => 0,
             Side::Left => 1,
-        }
-    }
-    pub fn name(self) -> &'static str {
-        match self {
-            Side::Right => "right",
-            Side::Left => "left",
         }
     }
 }
@@ -149,9 +143,9 @@ impl ReachLimits {
     /// - backward: half of that (the knee bends forward only), 0.17 m;
     /// - lateral: the hip spacing plus one leg's reach, 0.19 + 0.171 = 0.36 m;
     ///   at least the two inner sole half-widths plus clearance, 0.138 m;
-    /// - yaw: the tighter hip-yaw limit, 0.5236 rad (30°).
+    /// - yaw: the tighter hip-yaw limit, 30° (the URDF's 0.523599 rad).
     pub fn hrp2() -> Self {
-        ReachLimits { forward: 0.34, backward: 0.17, lateral_min: 0.138, lateral_max: 0.36, yaw: 0.5236, clearance: 0.01 }
+        ReachLimits { forward: 0.34, backward: 0.17, lateral_min: 0.138, lateral_max: 0.36, yaw: std::f64::consts::FRAC_PI_6, clearance: 0.01 }
     }
 }
 

@@ -14,7 +14,9 @@ pub struct GaitParams {
     pub double_support_ratio: f64,
     /// Swing apex above the ground, m; 0.05–0.07 m on HRP-2.
     pub swing_height: f64,
-    /// Constant CoM height of the LIPM, m. 0 means "take it from the model's half-sitting".
+    /// Constant CoM height of the LIPM, m. Left out (0 here), the model's
+    /// half-sitting height.
+    #[serde(deserialize_with = "written_height")]
     pub com_height: f64,
     /// Standing before the first ZMP shift; longer than HRP-2's 1.6 s preview horizon: shorter, and the planned ZMP jumped about 5 cm at t = 0 in our first trials.
     pub standing_start: f64,
@@ -43,6 +45,15 @@ impl Default for GaitParams {
             zmp_offset: [0.0, 0.0],
         }
     }
+}
+
+/// A written `com_height = 0` would silently mean the half-sitting height.
+fn written_height<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    let v = f64::deserialize(d)?;
+    if v == 0.0 {
+        return Err(serde::de::Error::custom("gait.com_height = 0 must be a positive finite number; leave it out for the model's half-sitting height"));
+    }
+    Ok(v)
 }
 
 /// HRP-2's control period (models/hrp2/README.md).

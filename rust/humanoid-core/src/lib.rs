@@ -12,6 +12,7 @@ pub mod estimator;
 pub mod footstep;
 pub mod gait;
 pub mod ik;
+pub mod keyword;
 pub mod kinematics;
 pub mod lipm;
 pub mod model;

@@ -117,8 +117,7 @@ impl LipmSegment {
 
 /// How a correction reshapes the CoM over [t1, t2] (`[controller.correction]
 /// com_blend`; see [`ComTrajectory`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ComBlend {
     /// The previous CoM blended into the LIPM of the corrected footsteps.
     Lipm,
@@ -127,14 +126,7 @@ pub enum ComBlend {
     Paper,
 }
 
-impl ComBlend {
-    pub fn name(self) -> &'static str {
-        match self {
-            ComBlend::Lipm => "lipm",
-            ComBlend::Paper => "paper",
-        }
-    }
-}
+crate::keyword::keyword!(ComBlend { Lipm => "lipm", Paper => "paper" });
 
 /// A correction's CoM transition: from the trajectory in force before it to
 /// the LIPM of the corrected footsteps, over [t1, t2].

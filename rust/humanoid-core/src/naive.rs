@@ -15,21 +15,13 @@ use crate::plan::WalkingPlan;
 use crate::se2::{wrap_angle, Se2};
 use serde::Deserialize;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum NaiveLaw {
     Velocity,
     Position,
 }
 
-impl NaiveLaw {
-    pub fn name(self) -> &'static str {
-        match self {
-            NaiveLaw::Velocity => "velocity",
-            NaiveLaw::Position => "position",
-        }
-    }
-}
+crate::keyword::keyword!(NaiveLaw { Velocity => "velocity", Position => "position" });
 
 /// `[controller.naive]` of a scenario.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]

@@ -151,6 +151,17 @@ impl Scenario {
             toml::from_str(&again).map_err(|e| bad(format!("{} (after the overrides)", describe(&again, &e))))?
         };
         file.controller.validate().map_err(bad)?;
+        // In single support the polygon is one sole: no ZMP keeps more than
+        // half its narrower side, and the full validator would refuse every
+        // correction.
+        let sole = &stance.sole;
+        let deepest = (sole.front + sole.rear).min(sole.inner + sole.outer) / 2.0;
+        let zmp_margin = file.controller.correction.zmp_margin;
+        if zmp_margin >= deepest {
+            return Err(bad(format!(
+                "controller.correction.zmp_margin = {zmp_margin} m must be less than {deepest:.3} m, half the sole's narrower side: in single support no ZMP is further inside, so every correction would be refused"
+            )));
+        }
         let mut gait = file.gait;
         if gait.com_height == 0.0 {
             gait.com_height = stance.com_height;
@@ -439,7 +450,23 @@ mod tests {
         let e = parse("name='s'\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=inf\n").unwrap_err().to_string();
         assert!(e.contains("step_length"), "{e}");
         let e = parse("name='s'\n[[steps]]\nside='up'\npose=[0,0,0]\n").unwrap_err().to_string();
-        assert!(e.contains("unknown variant `up`"), "{e}");
+        assert!(e.contains("string \"up\", expected one of `right` or `left` (line 3"), "{e}");
+        let e = parse("name='s'\n[[steps]]\nside=1\npose=[0,0,0]\n").unwrap_err().to_string();
+        assert!(e.contains("integer `1`, expected one of `right` or `left`"), "{e}");
+        let e = parse("name='s'\n[gait]\ncom_height=0\n[[steps]]\nside='right'\npose=[0.1,-0.095,0]\n").unwrap_err().to_string();
+        assert!(e.contains("com_height = 0 must be a positive") && e.contains("line 3"), "{e}");
+        let sc = parse("name='s'\n[gait]\ncom_height=0.7\n[[steps]]\nside='right'\npose=[0.1,-0.095,0]\n").unwrap();
+        assert_eq!(sc.gait.com_height, 0.7);
+    }
+
+    #[test]
+    fn a_zmp_margin_no_single_support_can_keep_is_refused() {
+        let st = crate::posture::test_stance();
+        let deepest = (st.sole.front + st.sole.rear).min(st.sole.inner + st.sole.outer) / 2.0;
+        let with = |m: f64| parse(&format!("name='s'\n[controller.correction]\nzmp_margin={m}\n[[steps]]\nside='right'\npose=[0.1,-0.095,0]\n"));
+        assert!(with(deepest - 1e-3).is_ok());
+        let e = with(deepest).unwrap_err().to_string();
+        assert!(e.contains(&format!("zmp_margin = {deepest} m must be less than {deepest:.3} m")), "{e}");
     }
 
     fn plan_err(text: &str) -> String {

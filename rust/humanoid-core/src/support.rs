@@ -40,7 +40,8 @@ pub fn contact_zmp(points: &[Vector3<f64>], forces: &[Vector3<f64>], ground: &Gr
         m += (p - ground.point).cross(fi);
     }
     let fn_ = n.dot(&f);
-    if !(fn_ > min_force) {
+    // A NaN force is no support either.
+    if fn_.is_nan() || fn_ <= min_force {
         return None;
     }
     let p = ground.point + n.cross(&m) / fn_;

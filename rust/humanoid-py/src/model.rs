@@ -7,6 +7,11 @@ use numpy::{PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
 use std::sync::Arc;
 
+/// (link, 4x4 pose in the link frame, size).
+type VisualBox<'py> = (String, Bound<'py, PyArray2<f64>>, (f64, f64, f64));
+/// (centre in the link frame, radius).
+type Sphere = ((f64, f64, f64), f64);
+
 #[pyclass(name = "Model", module = "harness._core", frozen)]
 pub struct PyModel {
     pub inner: Arc<RobotModel>,
@@ -120,7 +125,7 @@ impl PyModel {
     }
 
     /// Every box visual of the URDF: (link, 4x4 pose in the link frame, size (3,)).
-    fn visual_boxes<'py>(&self, py: Python<'py>) -> Vec<(String, Bound<'py, PyArray2<f64>>, (f64, f64, f64))> {
+    fn visual_boxes<'py>(&self, py: Python<'py>) -> Vec<VisualBox<'py>> {
         let mut out = Vec::new();
         for b in &self.inner.bodies {
             for v in &b.boxes {
@@ -131,7 +136,7 @@ impl PyModel {
     }
 
     /// The collision spheres of a link: [(centre (3,) in the link frame, radius)].
-    fn contact_spheres(&self, link: &str) -> PyResult<Vec<((f64, f64, f64), f64)>> {
+    fn contact_spheres(&self, link: &str) -> PyResult<Vec<Sphere>> {
         let b = self.inner.body(link).map_err(model_err)?;
         Ok(self.inner.bodies[b].spheres.iter().map(|s| {
             let p = s.origin.translation;

@@ -163,6 +163,10 @@ impl PyPlan {
         self.inner.gait.dt
     }
     #[getter]
+    fn step_duration(&self) -> f64 {
+        self.inner.gait.step_duration
+    }
+    #[getter]
     fn n_ticks(&self) -> usize {
         self.inner.n_ticks()
     }

@@ -17,28 +17,19 @@
 //!   the window.
 
 use crate::se2::Se2;
-use serde::Deserialize;
 use std::collections::VecDeque;
 
 /// How long the controller's own waist history reaches back, s: longer
 /// than any motion-capture latency.
 const OWN_HISTORY_S: f64 = 5.0;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FilterKind {
     Paper,
     Median,
 }
 
-impl FilterKind {
-    pub fn name(self) -> &'static str {
-        match self {
-            FilterKind::Paper => "paper",
-            FilterKind::Median => "median",
-        }
-    }
-}
+crate::keyword::keyword!(FilterKind { Paper => "paper", Median => "median" });
 
 /// What the filter is told each tick.
 #[derive(Clone, Copy, Debug)]

@@ -511,7 +511,7 @@ pub(crate) mod tests {
         let mut applied = None;
         while k as f64 * dt <= t1 {
             let t = k as f64 * dt;
-            let d = if k % 10 == 0 { Se2::new(0.5, 0.5, 0.3) } else { drift };
+            let d = if k.is_multiple_of(10) { Se2::new(0.5, 0.5, 0.3) } else { drift };
             let (np, dec) = lp.tick(t, &p, Some((t - dt, d.compose(&p.waist_pose(t - dt)))));
             if np.is_some() {
                 applied = dec;

@@ -9,10 +9,8 @@ use crate::plan::{PhaseKind, PlanError, WalkingPlan};
 use crate::se2::Se2;
 use crate::support::{convex_hull, signed_distance};
 use nalgebra::Vector2;
-use serde::Deserialize;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Validator {
     /// The paper's heuristic: a corrected foot may only move outward.
     Paper,
@@ -20,6 +18,8 @@ pub enum Validator {
     /// correction induces kept inside the support polygon with a margin.
     Full,
 }
+
+crate::keyword::keyword!(Validator { Paper => "paper", Full => "full" });
 
 impl Validator {
     /// The fractions of the bounded error tried in turn at one decision. An
@@ -31,13 +31,6 @@ impl Validator {
         match self {
             Validator::Paper => &[1.0],
             Validator::Full => &[1.0, 0.5, 0.25],
-        }
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Validator::Paper => "paper",
-            Validator::Full => "full",
         }
     }
 }
