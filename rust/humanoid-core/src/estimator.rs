@@ -161,7 +161,15 @@ impl StateEstimator {
             // Until now the raw gyro was integrated; the filter has turned
             // its bias b into a tilt error b·τ·(1 − e^(−t/τ)): take it out.
             let tau = self.settings.tilt_time_constant;
+            let before = att;
             att *= UnitQuaternion::from_scaled_axis(-self.gyro_bias * tau * (1.0 - (-r.t / tau).exp()));
+            // The CoM's lever arms turn with the estimate; turned alone, the
+            // next difference would read that as a CoM velocity. A 1 mrad
+            // correction came out of the 20 Hz velocity filter as a 1.6 cm
+            // step of the DCM, and a 5 mm step of the feet's force
+            // difference that lifted a foot off the ground for 10 ms.
+            let turn = att * before.inverse();
+            self.last_relative = self.last_relative.map(|last| last.map(|v| turn * v));
             self.walking = true;
         }
         let bias = if self.walking { self.gyro_bias } else { Vector3::zeros() };
@@ -246,5 +254,46 @@ mod tests {
         assert!(e.com_velocity.norm() < 1e-3 && e.weights == [1.0, 0.0]);
         // Upright, the same joints put the CoM 0.8·0.03 m elsewhere: the lean is seen.
         assert!((k.com(&model) - com_true).norm() > 0.02);
+    }
+
+    /// A still, upright robot whose gyro reads a residual bias: the bias
+    /// averaged while standing comes out of the attitude at the first ZMP
+    /// shift, and the DCM estimate moves by that correction, not by a
+    /// velocity spike from it.
+    #[test]
+    fn the_bias_taken_out_at_the_first_shift_is_no_dcm_step() {
+        let model = crate::model::tests::hrp2();
+        let stance = crate::posture::test_stance();
+        let posture = crate::posture::load_posture(&model, concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/hrp2/half_sitting.toml")).unwrap();
+        let f = |side, x: f64, y: f64| Footstep { side, pose: Se2::new(x, y, 0.0), swing_height: None };
+        let h = stance.half_spacing;
+        let steps = vec![f(Side::Right, 0.0, -h), f(Side::Left, 0.0, h), f(Side::Right, 0.2, -h), f(Side::Left, 0.2, h)];
+        let plan = WalkingPlan::new(steps, GaitParams { com_height: stance.com_height, ..GaitParams::default() }, stance.com_in_stance, stance.com_height, Vector2::zeros(), crate::footstep::test_sole()).unwrap();
+        let own = stance.place(&posture, &plan.start_stance());
+        let k = Kinematics::compute(&model, &own).unwrap();
+        let imu_rot = k.pose(model.body(IMU_FRAME).unwrap()).rotation;
+        let reading = ImuReading { gyro: Vector3::new(5e-4, 5e-4, 0.0), accel: imu_rot.inverse() * Vector3::new(0.0, 0.0, GRAVITY) };
+        let mut est = StateEstimator::new(&model, EstimatorSettings::default()).unwrap();
+        let start = plan.gait.standing_start;
+        let (mut last, mut worst, mut before) = (None::<Vector2<f64>>, 0.0_f64, Vector2::zeros());
+        for i in 0..((start + 0.2) / 0.005) as usize {
+            let mut r = plan.sample(i as f64 * 0.005);
+            r.com_acceleration = Vector3::zeros();
+            let e = est.update(&model, &r, &own, &reading, &own[7..], Some([280.0, 280.0]), plan.gait.omega(), 0.005);
+            if let Some(l) = last {
+                if (r.t - start).abs() < 0.05 {
+                    worst = worst.max((e.dcm - l).norm());
+                }
+            }
+            if r.t < start - 0.0025 {
+                before = e.dcm;
+            }
+            last = Some(e.dcm);
+        }
+        let com_true = k.com(&model).xy();
+        // The correction is made: the estimate moves to the true CoM ...
+        assert!((before - com_true).norm() > 5e-4 && (last.unwrap() - com_true).norm() < 2e-4, "{before} → {} vs {com_true}", last.unwrap());
+        // ... by about its own size in one tick (the velocity spike was 1.6 cm).
+        assert!(worst < 1.5e-3, "DCM step {worst}");
     }
 }
