@@ -100,7 +100,7 @@ def _cases(tmp: Path) -> list:
                "[plant.joint_offsets]\nNOPE = 0.01", "[plant.joint_offsets]\nRLEG_JOINT0 = 1.0", "[plant.joint_scale_errors]\nRLEG_JOINT0 = 0.9",
                "[plant.mass_errors.NOWHERE]\nscale = 1.1", "[plant.mass_errors.WAIST]\nscale = 0", "[plant.mass_errors.WAIST]\ncom_shift = [1.0, 0.0, 0.0]",
                "[[plant.pushes]]\ntime = 1.0\nforce = [0, 1, 0]", "[[plant.pushes]]\ntime = 1.0\nduration = 0.003\nforce = [0, 1, 0]",
-               "[[plant.pushes]]\ntime = 100.0\nduration = 0.1\nforce = [0, 1, 0]", "[[plant.pushes]]\ntime = 1.0\nduration = 0.1\nforce = [0, 1, 0]\nlink = 'TAIL'",
+               "[[plant.pushes]]\ntime = 100.0\nduration = 0.1\nforce = [0, 1, 0]", "[[plant.pushes]]\ntime = 1.0\nduration = 1e-12\nforce = [0, 1, 0]", "[[plant.pushes]]\ntime = 1.0\nduration = 0.1\nforce = [0, 1, 0]\nlink = 'TAIL'",
                "[[plant.pushes]]\ntime = 1.0\nduration = 0.1\nforce = [1e6, 0, 0]", "[plant]\nfriction = true",
                "[[plant.pushes]]\ntime = 1.0\nduration = 0.1\nforce = [0, 0, 0]\ntorque = [0, 0, 1e4]", "[[plant.pushes]]\ntime = 1.0\nduration = 0.1\nforce = [0, 0, 0]\ntorque = [0, 0]",
                "[plant]\nrigid_ankles = 'yes'", "[plant]\nrigid_ankles = true\n[plant.ankle_compliance]\nstiffness_z = 1e5",
@@ -120,7 +120,9 @@ def _cases(tmp: Path) -> list:
                "[controller.stabilizer.foot_force]\nlimit = 1.0", "[controller.stabilizer.com]\nadmittance = [0.1]", "[controller.stabilizer]\nzmp_margin = 0.5",
                "[controller.stabilizer.dcm]\nenabled = 'yes'", "[controller.stabilizer]\nankle = 1", "[controller.estimator]\ntilt_time_constant = 0",
                "[controller.estimator]\nvelocity_cutoff = 1e9", "[controller.correction]\nmax_age = 0.01", "[controller.correction]\nwindow_steps = 0.01",
-               "[controller.correction]\nzmp_margin = 0.08", "[controller.correction]\nvalidator = 1", "[controller.naive]\nlaw = {}"]:
+               "[controller.correction]\nzmp_margin = 0.08", "[controller.correction]\nvalidator = 1", "[controller.naive]\nlaw = {}",
+               "[controller.stabilizer.dcm]\nintegral_time = 0.001", "[controller.stabilizer.foot_force]\ntime_constant = 0.002",
+               "[controller.stabilizer.cop]\nswing_leak_time = 0.001", "[controller.estimator]\ntilt_time_constant = 0.001"]:
         cases.append((f"controller {ct.splitlines()[-1]}", ["run", "--scenario", sc(BASE + ct + "\n"), "--mode", "corrected", *O], "refuse"))
     bad("malformed TOML", "name = 'x'\n[gait\n")
     bad("no name", "[path]\nwaypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 0.2\n")
@@ -165,9 +167,11 @@ def test_every_bad_input_is_a_clear_error(cases, capsys):
         # serde's "wanted string or table" named no word.
         ("[controller.correction]\nvalidator = 1", ["integer `1`, expected one of `paper` or `full`", "[controller.correction]"]),
         ("[controller.correction]\nfilter = {}", ["expected one of `paper` or `median`"]),
+        # Accepted once: the DCM integral, stepped at 5 ms with a 1 ms leak, grew 4x a tick into NaN targets.
+        ("[controller.stabilizer.dcm]\nintegral_time = 0.001", ["controller.stabilizer.dcm.integral_time = 0.001 s must be in [0.005, 1000]"]),
     ],
 )
-def test_settings_that_could_never_act_name_the_key_and_the_limit(tmp_path, setting, named):
+def test_settings_that_could_never_work_name_the_key_and_the_limit(tmp_path, setting, named):
     from harness.sim import cosim
 
     f = tmp_path / "s.toml"
@@ -176,7 +180,7 @@ def test_settings_that_could_never_act_name_the_key_and_the_limit(tmp_path, sett
         cosim.prepare(str(f), "corrected", check_reach=False)
     assert all(n in str(e.value) for n in named), str(e.value)
     # The limit is where it says: just inside it, the same walk is accepted.
-    inside = {"max_age = 0.015": "max_age = 0.025", "window_steps = 0.1": "window_steps = 0.12", "zmp_margin = 0.08": "zmp_margin = 0.05"}
+    inside = {"max_age = 0.015": "max_age = 0.025", "window_steps = 0.1": "window_steps = 0.12", "zmp_margin = 0.08": "zmp_margin = 0.05", "integral_time = 0.001": "integral_time = 0.005"}
     for was, now in inside.items():
         if was in setting:
             f.write_text(f.read_text().replace(was, now))

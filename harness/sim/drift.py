@@ -185,6 +185,8 @@ def check_pushes(pushes, plant_dt: float, walk_end: float) -> None:
             k = v / plant_dt
             if abs(k - round(k)) > 1e-6:
                 raise ScenarioConfigError(f"{w}.{key} = {v} s is not a whole number of plant steps of {plant_dt} s")
+        if round(p.duration / plant_dt) < 1:
+            raise ScenarioConfigError(f"{w}.duration = {p.duration} s must last at least one plant step of {plant_dt} s: a shorter push is none")
         if p.time >= walk_end:
             raise ScenarioConfigError(f"{w}.time = {p.time} s is after the walk's end at {walk_end:.3f} s")
 

@@ -50,3 +50,15 @@ pub(crate) fn check_positive(table: &str, key: &str, v: f64, hi: f64) -> Result<
         Err(format!("{table}.{key} = {v} must be in (0, {hi}]"))
     }
 }
+
+/// A filter's time constant, s, in [dt, hi] for the 5 ms control period dt:
+/// each filter takes one explicit step per period, which overshoots below
+/// one period and diverges below half of one.
+pub(crate) fn check_time_constant(table: &str, key: &str, v: f64, hi: f64) -> Result<(), String> {
+    let dt = crate::gait::CONTROL_PERIOD;
+    if v.is_finite() && (dt..=hi).contains(&v) {
+        Ok(())
+    } else {
+        Err(format!("{table}.{key} = {v} s must be in [{dt}, {hi}]: a filter stepped once per {dt} s control period overshoots below one period"))
+    }
+}

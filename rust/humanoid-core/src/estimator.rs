@@ -83,7 +83,7 @@ impl Default for EstimatorSettings {
 impl EstimatorSettings {
     pub fn validate(&self) -> Result<(), String> {
         let pos = |k: &str, v: f64, hi: f64| crate::error::check_positive("controller.estimator", k, v, hi);
-        pos("tilt_time_constant", self.tilt_time_constant, 100.0)?;
+        crate::error::check_time_constant("controller.estimator", "tilt_time_constant", self.tilt_time_constant, 100.0)?;
         pos("velocity_cutoff", self.velocity_cutoff, 100.0)?;
         pos("min_contact_force", self.min_contact_force, 1000.0)?;
         pos("accel_gate", self.accel_gate, 100.0)

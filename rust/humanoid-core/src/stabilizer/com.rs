@@ -36,7 +36,7 @@ impl ComSettings {
         let w = "controller.stabilizer.com";
         crate::error::check(w, "admittance[0]", self.admittance[0], 0.0, 20.0)?;
         crate::error::check(w, "admittance[1]", self.admittance[1], 0.0, 20.0)?;
-        crate::error::check_positive(w, "leak_time", self.leak_time, 1000.0)?;
+        crate::error::check_time_constant(w, "leak_time", self.leak_time, 1000.0)?;
         crate::error::check(w, "limit", self.limit, 0.0, 0.1)
     }
 }

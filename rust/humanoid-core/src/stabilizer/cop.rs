@@ -51,8 +51,8 @@ impl CopSettings {
     pub fn validate(&self) -> Result<(), String> {
         let w = "controller.stabilizer.cop";
         crate::error::check(w, "admittance", self.admittance, 0.0, 1.0)?;
-        crate::error::check_positive(w, "leak_time", self.leak_time, 1000.0)?;
-        crate::error::check_positive(w, "swing_leak_time", self.swing_leak_time, 1000.0)?;
+        crate::error::check_time_constant(w, "leak_time", self.leak_time, 1000.0)?;
+        crate::error::check_time_constant(w, "swing_leak_time", self.swing_leak_time, 1000.0)?;
         crate::error::check_positive(w, "max_rate", self.max_rate, 10.0)?;
         crate::error::check_positive(w, "max_angle", self.max_angle, 0.5)?;
         crate::error::check(w, "min_force", self.min_force, 0.0, 1000.0)

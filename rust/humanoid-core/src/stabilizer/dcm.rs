@@ -44,7 +44,7 @@ impl DcmSettings {
         let w = "controller.stabilizer.dcm";
         crate::error::check(w, "gain_p", self.gain_p, 0.0, 50.0)?;
         crate::error::check(w, "gain_i", self.gain_i, 0.0, 50.0)?;
-        crate::error::check_positive(w, "integral_time", self.integral_time, 1000.0)?;
+        crate::error::check_time_constant(w, "integral_time", self.integral_time, 1000.0)?;
         crate::error::check_positive(w, "max_offset", self.max_offset, 0.5)
     }
 }

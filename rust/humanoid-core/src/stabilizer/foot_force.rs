@@ -52,7 +52,7 @@ impl FootForceSettings {
     pub fn validate(&self) -> Result<(), String> {
         let w = "controller.stabilizer.foot_force";
         crate::error::check(w, "gain", self.gain, 0.0, 1e-2)?;
-        crate::error::check_positive(w, "time_constant", self.time_constant, 100.0)?;
+        crate::error::check_time_constant(w, "time_constant", self.time_constant, 100.0)?;
         crate::error::check(w, "limit", self.limit, 0.0, 0.05)?;
         crate::error::check(w, "min_force", self.min_force, 0.0, 1000.0)
     }
