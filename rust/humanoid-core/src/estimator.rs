@@ -215,11 +215,9 @@ mod tests {
     use crate::se2::Se2;
     use crate::se3::Se3;
 
-    /// The robot leans on its right foot's bush by 0.03 rad of roll and
-    /// 0.02 of pitch about that sole, joints as commanded: the estimate
-    /// must find the lean from the IMU alone and put the CoM where it is.
-    #[test]
-    fn finds_the_lean_the_joints_do_not_see() {
+    /// HRP-2 in half-sitting at the start of a two-step walk: the model, the
+    /// plan and the controller's own configuration.
+    fn standing() -> (RobotModel, WalkingPlan, Vec<f64>) {
         let model = crate::model::tests::hrp2();
         let stance = crate::posture::test_stance();
         let posture = crate::posture::load_posture(&model, concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/hrp2/half_sitting.toml")).unwrap();
@@ -227,9 +225,18 @@ mod tests {
         let h = stance.half_spacing;
         let steps = vec![f(Side::Right, 0.0, -h), f(Side::Left, 0.0, h), f(Side::Right, 0.2, -h), f(Side::Left, 0.2, h)];
         let plan = WalkingPlan::new(steps, GaitParams { com_height: stance.com_height, ..GaitParams::default() }, stance.com_in_stance, stance.com_height, Vector2::zeros(), crate::footstep::test_sole()).unwrap();
+        let own = stance.place(&posture, &plan.start_stance());
+        (model, plan, own)
+    }
+
+    /// The robot leans on its right foot's bush by 0.03 rad of roll and
+    /// 0.02 of pitch about that sole, joints as commanded: the estimate
+    /// must find the lean from the IMU alone and put the CoM where it is.
+    #[test]
+    fn finds_the_lean_the_joints_do_not_see() {
+        let (model, plan, own) = standing();
         let mut r = plan.sample(0.0);
         r.com_acceleration = Vector3::zeros();
-        let own = stance.place(&posture, &plan.start_stance());
         // The true robot: `own` rotated about the right sole's origin.
         let k = Kinematics::compute(&model, &own).unwrap();
         let sole = k.pose(model.body("RLEG_SOLE").unwrap()).translation;
@@ -262,14 +269,7 @@ mod tests {
     /// velocity spike from it.
     #[test]
     fn the_bias_taken_out_at_the_first_shift_is_no_dcm_step() {
-        let model = crate::model::tests::hrp2();
-        let stance = crate::posture::test_stance();
-        let posture = crate::posture::load_posture(&model, concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/hrp2/half_sitting.toml")).unwrap();
-        let f = |side, x: f64, y: f64| Footstep { side, pose: Se2::new(x, y, 0.0), swing_height: None };
-        let h = stance.half_spacing;
-        let steps = vec![f(Side::Right, 0.0, -h), f(Side::Left, 0.0, h), f(Side::Right, 0.2, -h), f(Side::Left, 0.2, h)];
-        let plan = WalkingPlan::new(steps, GaitParams { com_height: stance.com_height, ..GaitParams::default() }, stance.com_in_stance, stance.com_height, Vector2::zeros(), crate::footstep::test_sole()).unwrap();
-        let own = stance.place(&posture, &plan.start_stance());
+        let (model, plan, own) = standing();
         let k = Kinematics::compute(&model, &own).unwrap();
         let imu_rot = k.pose(model.body(IMU_FRAME).unwrap()).rotation;
         let reading = ImuReading { gyro: Vector3::new(5e-4, 5e-4, 0.0), accel: imu_rot.inverse() * Vector3::new(0.0, 0.0, GRAVITY) };
