@@ -14,7 +14,7 @@ import numpy.typing as npt
 
 __all__ = [
     "CONTROL_PERIOD", "GRAVITY", "MODES", "Controller", "Decision", "InverseGeometry", "Model", "Plan", "Scenario", "TaskErrors", "Tick",
-    "ground_contacts", "polygon_margin",
+    "ground_contacts", "polygon_margin", "support_hull",
 ]
 
 _ArrayLike = npt.ArrayLike
@@ -301,3 +301,6 @@ def ground_contacts(
 
 def polygon_margin(point: _ArrayLike, hull: _ArrayLike) -> float:
     """Signed distance from a point (2,) to a convex polygon (m, 2) of either orientation, positive inside."""
+
+def support_hull(points: _ArrayLike) -> _F64:
+    """The convex hull (m, 2), counter-clockwise, of points (n, 2)."""

@@ -106,6 +106,8 @@ def open_loop_row(m: dict) -> dict:
         "dcm_error_true_max_m": s["dcm_error_true_max_m"],
         "dcm_error_estimated_rms_m": s["dcm_error_estimated_rms_m"],
         "bush_max_tilt_rad": s["bush_max_tilt_rad"],
+        "bush_max_shear_m": s["bush_max_shear_m"],
+        "bush_max_torsion_rad": s["bush_max_torsion_rad"],
     }
 
 
@@ -125,14 +127,18 @@ def open_loop_markdown(rows: list[dict]) -> str:
 def stabilizer_markdown(rows: list[dict]) -> str:
     """The stabilizer's figures of the open-loop runs."""
     lines = [
-        "| scenario | plant | plant step | ZMP tracking RMS (cm) | DCM error true RMS / max (cm) | DCM error estimated RMS (cm) | bush tilt max (rad) |",
-        "|---|---|---|---|---|---|---|",
+        "| scenario | plant | plant step | ZMP tracking RMS (cm) | DCM error true RMS / max (cm) | DCM error estimated RMS (cm) | bush tilt / torsion max (mrad) | bush shear max (mm) |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
-        tilt = "n/a" if r["bush_max_tilt_rad"] is None else f"{r['bush_max_tilt_rad']:.3f}"
+        if r["bush_max_tilt_rad"] is None:
+            angles = shear = "n/a"
+        else:
+            angles = f"{r['bush_max_tilt_rad'] * 1000:.1f} / {r['bush_max_torsion_rad'] * 1000:.1f}"
+            shear = f"{r['bush_max_shear_m'] * 1000:.2f}"
         lines.append(
             f"| {r['scenario']} | {r['plant']} | {r['plant_dt_s'] * 1000:g} ms | {_cm(r['zmp_tracking_rms_m'])} | "
-            f"{_cm(r['dcm_error_true_rms_m'])} / {_cm(r['dcm_error_true_max_m'])} | {_cm(r['dcm_error_estimated_rms_m'])} | {tilt} |"
+            f"{_cm(r['dcm_error_true_rms_m'])} / {_cm(r['dcm_error_true_max_m'])} | {_cm(r['dcm_error_estimated_rms_m'])} | {angles} | {shear} |"
         )
     return "\n".join(lines) + "\n"
 

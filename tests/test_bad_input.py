@@ -83,6 +83,22 @@ def test_polygon_margin_is_signed_the_same_for_either_orientation():
         assert polygon_margin([1.5, 0.5], hull) == pytest.approx(-0.5)
 
 
+def test_support_hull_is_the_counter_clockwise_hull_and_refuses_bad_points():
+    from harness._core import polygon_margin, support_hull
+
+    # Two soles' corners and a point between them: the hull is the four outer corners.
+    pts = np.array([[0.1, -0.2], [-0.1, -0.1], [0.1, 0.2], [-0.1, 0.1], [0.0, 0.0], [0.1, -0.1], [-0.1, -0.2], [0.1, 0.1], [-0.1, 0.2]])
+    hull = support_hull(pts)
+    assert sorted(map(tuple, hull)) == [(-0.1, -0.2), (-0.1, 0.2), (0.1, -0.2), (0.1, 0.2)]
+    area2 = sum(hull[i, 0] * hull[(i + 1) % 4, 1] - hull[(i + 1) % 4, 0] * hull[i, 1] for i in range(4))
+    assert area2 == pytest.approx(2 * 0.2 * 0.4), "counter-clockwise"
+    assert polygon_margin([0.0, 0.0], hull) == pytest.approx(0.1)
+    with pytest.raises(ValueError, match=r"must be \(n, 2\)"):
+        support_hull(np.zeros((4, 3)))
+    with pytest.raises(ValueError, match="not finite"):
+        support_hull([[0.0, 0.0], [np.nan, 1.0], [1.0, 0.0]])
+
+
 def test_scenario_overrides_are_checked(model):
     from harness import HRP2_HALF_SITTING, scenarios
     from harness._core import Scenario

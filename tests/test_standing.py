@@ -4,8 +4,8 @@ rigid ankles and on HRP-2's bush."""
 import numpy as np
 import pytest
 
-from harness.sim.drift import AnkleCompliance, PlantDrift
-from harness.sim.plant import build_robot_plant, set_configuration
+from harness.sim.drift import AnkleCompliance, PlantDrift, Push
+from harness.sim.plant import BUSH_AXES, build_robot_plant, set_configuration
 
 
 @pytest.mark.parametrize("drift", [PlantDrift(ankle_compliance=None), PlantDrift()], ids=["rigid", "bush"])
@@ -36,3 +36,35 @@ def test_stands_five_seconds(model, half_sitting, drift):
         # millimetre).
         sink = model.total_mass * 9.81 / (2 * AnkleCompliance().stiffness_z)
         assert drop == pytest.approx(sink, abs=1e-3)
+
+
+def test_a_yaw_twist_turns_the_robot_on_its_bushes_as_their_springs_predict(model, half_sitting):
+    """A steady 6 N·m twist about the vertical on the standing robot: the
+    ground holds it (no slip at μ 0.9), so the robot turns by what its two
+    bushes give, each a torsion spring plus a shear spring at its sole's
+    lever arm from the midpoint between the feet; the stiff leg servos add
+    a little. The sole pads stay put and the bushes twist the same way."""
+    torque = 6.0
+    drift = PlantDrift(pushes=(Push(time=0.5, duration=2.0, force=(0.0, 0.0, 0.0), torque=(0.0, 0.0, torque)),))
+    rp = build_robot_plant(model, drift=drift)
+    plant, ctx = rp.plant, rp.plant_context
+    set_configuration(plant, ctx, half_sitting, model.joint_names)
+    order = [model.joint_index(n) for n in rp.actuated_joints]
+    rp.command(half_sitting[7:][order], np.zeros(len(order)))
+    rp.simulator.AdvanceTo(0.5)
+    q0 = plant.GetPositions(ctx).copy()
+    rp.simulator.AdvanceTo(2.0)  # 1.5 s into the twist: the bushes have settled
+    q = plant.GetPositions(ctx)
+    yaw = rp.bush_q_index[:, BUSH_AXES.index("YAW")]
+    shear = rp.bush_q_index[:, [BUSH_AXES.index("X"), BUSH_AXES.index("Y")]]
+    twist = q[yaw] - q0[yaw]
+    bush = AnkleCompliance()
+    half_width = abs(float(model.frame_pose(half_sitting, "LLEG_SOLE")[1, 3] - model.frame_pose(half_sitting, "RLEG_SOLE")[1, 3])) / 2
+    springs = 2 * (bush.stiffness_torsion + bush.stiffness_shear * half_width**2)
+    print(f"bush twist {twist} rad, predicted {-torque / springs:.5f}; shear {q[shear] - q0[shear]} m")
+    # The pads hold the ground, so the bush turns the ankle against them:
+    # each bush twists opposite to the applied torque's sense (pad in ankle).
+    assert twist == pytest.approx([-torque / springs] * 2, rel=0.25)
+    # ... and the feet shear apart along x, the right foot one way, the left the other.
+    dx = (q[shear] - q0[shear])[:, 0]
+    assert dx[0] * dx[1] < 0 and abs(dx).min() > 0.5 * half_width * torque / springs

@@ -99,8 +99,8 @@ def compute(record: RunRecord) -> dict:
             "median_margin_m": _f(np.median(scored)) if len(scored) else None,
             "frac_ticks_outside": outside / n_scored if n_scored else None,
             "filter": f"moving average of the raw centre of pressure over {ZMP_FILTER_TICKS} control ticks "
-            f"({ZMP_FILTER_TICKS * s.control_dt * 1000:g} ms); margin to the current tick's support polygon "
-            f"(the hull of the loaded sole contact points, on the sole's corners); ticks before {STARTUP_S} s are not scored",
+            f"({ZMP_FILTER_TICKS * s.control_dt * 1000:g} ms); margin to the support polygon of those same ticks "
+            f"(the hull of every sole contact point loaded in them, on the soles' corners); ticks before {STARTUP_S} s are not scored",
         },
         "obstacle_contacts": len(record.obstacle_contacts),
         "obstacle_contact_events": [{"t_s": t, "obstacle": name} for t, name in record.obstacle_contacts],
@@ -146,9 +146,17 @@ def stabilizer(record: RunRecord) -> dict:
         "dcm_error_estimated_max_m": _max(est),
         "dcm_error_true_rms_m": _rms(true),
         "dcm_error_true_max_m": _max(true),
-        "bush_max_tilt_rad": _f(np.nanmax(np.abs(bush[:, :, 1:]))) if bush is not None and len(bush) else None,
-        "bush_max_z_m": _f(np.nanmax(np.abs(bush[:, :, 0]))) if bush is not None and len(bush) else None,
+        **_bush_extremes(bush),
     }
+
+
+def _bush_extremes(bush) -> dict:
+    """The bush's largest deflection on each kind of axis, both feet (the
+    columns are `plant.BUSH_AXES`: x, y, z, yaw, roll, pitch)."""
+    cols = {"bush_max_shear_m": [0, 1], "bush_max_z_m": [2], "bush_max_torsion_rad": [3], "bush_max_tilt_rad": [4, 5]}
+    if bush is None or not len(bush):
+        return dict.fromkeys(cols)
+    return {key: _f(np.nanmax(np.abs(bush[:, :, c]))) for key, c in cols.items()}
 
 
 def corrections(log: list) -> dict:

@@ -24,11 +24,11 @@ from pathlib import Path
 import numpy as np
 
 from harness import HRP2_HALF_SITTING, HRP2_URDF, scenarios
-from harness._core import CONTROL_PERIOD, MODES, Controller, Model, Scenario, polygon_margin
+from harness._core import CONTROL_PERIOD, MODES, Controller, Model, Scenario, polygon_margin, support_hull
 from harness.config import PLANT_LABELS, RIGID_STABILIZER, VALIDATORS, ScenarioConfigError
 from harness.sim.drift import PlantDrift, check_pushes, parse_plant
 from harness.sim.mocap import MocapConfig, MotionCapture, check_supply, parse_mocap
-from harness.sim.plant import PlantOptions, build_robot_plant, set_configuration
+from harness.sim.plant import BUSH_AXES, PlantOptions, build_robot_plant, set_configuration
 from harness.sim.sensors import Encoders, ForceTorqueSensors, Imu
 from harness.sim.truth import Probe, Sample, fallen
 
@@ -93,8 +93,8 @@ class RunRecord:
     ref_zmp: np.ndarray  # (n, 2)
     ref_com: np.ndarray  # (n, 3)
     cop: np.ndarray  # (n, 2) filtered, NaN when airborne
-    margin: np.ndarray  # (n,) filtered CoP to current hull, NaN when airborne
-    hulls: list  # per tick (m, 2) or None
+    margin: np.ndarray  # (n,) filtered CoP to the hull it is scored against, NaN when airborne
+    hulls: list  # per tick (m, 2) or None: the hull of the contacts loaded over the CoP filter's ticks
     support: np.ndarray  # (n,) −1 double, 0 right, 1 left
     ik_status: list
     ik_active_limits: np.ndarray
@@ -105,7 +105,7 @@ class RunRecord:
     dcm_est: np.ndarray  # (n, 2) the estimator's, NaN without IMU and encoders
     dcm_true: np.ndarray  # (n, 2) the plant's, anchored at the planned soles as the estimate is
     zmp_anchored: np.ndarray  # (n, 2) the plant's filtered CoP, anchored the same way; NaN in the air
-    bush: np.ndarray | None  # (n, 2, 3) bush deflection per foot (z, roll, pitch); None when rigid
+    bush: np.ndarray | None  # (n, 2, 6) bush deflection per foot (plant.BUSH_AXES: x, y, z m; yaw, roll, pitch rad); None when rigid
     landings: list  # (step index, side, planned (x,y,yaw), actual (x,y,yaw)), from touchdowns in the plant
     relandings: int  # touchdowns of a foot on the footstep it had already landed on
     swings_completed: int  # swing phases the controller finished
@@ -218,19 +218,25 @@ def prepare(scenario: str, mode: str = "open-loop", plant_label: str = "scenario
 
 
 class CopFilter:
-    """Moving average of the raw centre of pressure over the last ticks;
-    cleared when the robot leaves the ground."""
+    """Moving average of the raw centre of pressure over the last ticks,
+    with the support it is scored against: the hull of every contact point
+    loaded over those same ticks. Each tick's CoP lies in its own hull, so
+    their mean lies in the hull of them all; against the current tick's
+    alone, the mean of a CoP that has just left a foot reads as outside
+    (about 5 mm at each lift-off on the bush). Cleared when the robot
+    leaves the ground."""
 
     def __init__(self, ticks: int = ZMP_FILTER_TICKS):
         self._recent: deque = deque(maxlen=ticks)
 
-    def update(self, cop) -> tuple[float, float] | None:
+    def update(self, cop, hull) -> tuple[tuple[float, float], np.ndarray] | None:
         if cop is None:
             self._recent.clear()
             return None
-        self._recent.append(cop)
+        self._recent.append((cop, hull))
         n = len(self._recent)
-        return (sum(c[0] for c in self._recent) / n, sum(c[1] for c in self._recent) / n)
+        mean = (sum(c[0] for c, _ in self._recent) / n, sum(c[1] for c, _ in self._recent) / n)
+        return mean, (hull if n == 1 else support_hull(np.vstack([h for _, h in self._recent])))
 
 
 def _in_world(steps: np.ndarray, waist: np.ndarray, q_own: np.ndarray) -> np.ndarray:
@@ -325,7 +331,7 @@ class Recorder:
         self.dcm_est = np.full((n, 2), np.nan)
         self.dcm_true = np.full((n, 2), np.nan)
         self.zmp_anchored = np.full((n, 2), np.nan)
-        self.bush = np.full((n, 2, 3), np.nan)
+        self.bush = np.full((n, 2, len(BUSH_AXES)), np.nan)
         self.naive = np.zeros((n, 3))
         self.part_us = {p: np.empty(n) for p in LOOP_PARTS}
         self.commands = np.zeros((n, 2, n_joints)) if keep_commands else None
@@ -334,7 +340,8 @@ class Recorder:
         self.swings = 0
         self._prev = (0, 0)
 
-    def record(self, k: int, t: float, out, s: Sample, cop, soles: np.ndarray, omega: float) -> None:
+    def record(self, k: int, t: float, out, s: Sample, zmp, soles: np.ndarray, omega: float) -> None:
+        cop, hull = zmp if zmp is not None else (None, None)
         self.waist[k] = s.waist
         self.zmp_desired[k] = out.zmp_desired
         self.dcm_ref[k] = out.dcm_ref
@@ -359,8 +366,8 @@ class Recorder:
             self.commands[k] = out.targets, out.velocities
         if cop is not None:
             self.cop[k] = cop
-            self.hulls[k] = s.hull
-            self.margin[k] = polygon_margin(cop, s.hull)
+            self.hulls[k] = hull
+            self.margin[k] = polygon_margin(cop, hull)
         for name in s.obstacle_contacts - self._touching:
             self.contacts.append((t, name))
         self._touching = s.obstacle_contacts
@@ -455,7 +462,7 @@ def simulate(world: World, options: SimOptions = SimOptions()) -> RunRecord:
         if substeps > 1:
             truth.wrenches = (wrench_sum + truth.wrenches) / substeps
         c5 = clock()
-        rec.record(k, t, out, truth, cops.update(truth.cop), probe.soles(), omega)
+        rec.record(k, t, out, truth, cops.update(truth.cop, truth.hull), probe.soles(), omega)
         landings.update(k, out.phase, out.step, truth.foot_forces, probe)
         if options.record_bodies and k % RECORD_EVERY == 0:
             body_poses.append(((k + 1) * dt, np.array([rp.plant.EvalBodyPoseInWorld(rp.plant_context, b).GetAsMatrix4() for b in bodies])))

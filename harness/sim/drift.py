@@ -27,6 +27,10 @@ very error the full run had.
     damping_z = 600.0               # N·s/m, idem
     stiffness_tilt = 600.0          # N·m/rad, roll and pitch, idem
     damping_tilt = 30.0             # N·m·s/rad, within its 10–60
+    stiffness_shear = 4.0e4         # N/m, x and y: its linear stiffness is the same on all three axes
+    damping_shear = 600.0           # N·s/m, idem
+    stiffness_torsion = 600.0       # N·m/rad, yaw: its angular stiffness is the same about all three
+    damping_torsion = 30.0          # N·m·s/rad, as the tilt's
     [plant.joint_offsets]           # encoder zero errors, rad: the joint sits at target + offset
     RLEG_JOINT0 = 0.005
     [plant.joint_scale_errors]      # transmission/encoder gain errors: the joint sits at (1 + e)·target
@@ -65,6 +69,10 @@ class AnkleCompliance:
     damping_z: float = 600.0
     stiffness_tilt: float = 600.0
     damping_tilt: float = 30.0
+    stiffness_shear: float = 4.0e4
+    damping_shear: float = 600.0
+    stiffness_torsion: float = 600.0
+    damping_torsion: float = 30.0
 
 
 @dataclass(frozen=True)
@@ -160,7 +168,10 @@ class PlantDrift:
         a = self.ankle_compliance
         if a is None:
             return "rigid"
-        return f"bush kz {a.stiffness_z:g} N/m, k_tilt {a.stiffness_tilt:g} N·m/rad, damping {a.damping_z:g} N·s/m, {a.damping_tilt:g} N·m·s/rad"
+        return (
+            f"bush kz {a.stiffness_z:g}, k_shear {a.stiffness_shear:g} N/m, k_tilt {a.stiffness_tilt:g}, k_torsion {a.stiffness_torsion:g} N·m/rad, "
+            f"damping {a.damping_z:g}, {a.damping_shear:g} N·s/m, {a.damping_tilt:g}, {a.damping_torsion:g} N·m·s/rad"
+        )
 
     def values(self) -> dict:
         """The drift sources as numbers (`metrics.json`'s `drift_sources`),

@@ -7,7 +7,7 @@ actuators: this set-up walked 45 steps in our first trials (models/hrp2/README.m
 The plant loads the same URDF as the Rust controller, and takes what else it
 needs of the model (the visual boxes, the sole's contact spheres) from the
 Rust model. Drift sources (`drift`) change the plant only: the ankle bush
-splits each foot into the ankle link and a sole pad joined by three spring
+splits each foot into the ankle link and a sole pad joined by six spring
 joints, the friction and slope change the ground, joint offsets shift the
 servo's zero, mass errors change link inertias, pushes apply external forces.
 """
@@ -95,7 +95,7 @@ class RobotPlant:
     imu_frame: object = None
     #: Index in the plant's q of each actuated joint, in actuator order.
     joint_q_index: np.ndarray | None = None
-    #: Index in q of each foot's bush joints (z, roll, pitch), (2, 3); None when rigid.
+    #: Index in q of each foot's bush joints (BUSH_AXES), (2, 6); None when rigid.
     bush_q_index: np.ndarray | None = None
 
     def __post_init__(self):
@@ -156,7 +156,7 @@ def _combined_mu_partner(mu_target: float, mu_sole: float) -> float:
 
 SOLE_MU = 0.9  # the URDF's sole spheres
 PAD_MASS = 0.3  # kg moved from each ankle link to its sole pad
-BUSH_LINK_MASS = 0.05  # kg, each of the two links between the bush joints
+BUSH_LINK_MASS = 0.05  # kg, each of the links between the bush joints
 
 
 def _contact_props(mu: float) -> ProximityProperties:
@@ -176,26 +176,39 @@ class _NoDeformableHalfSpaceWarning(logging.Filter):
 logging.getLogger("drake").addFilter(_NoDeformableHalfSpaceWarning())
 
 
+#: The bush's joints, mount to pad, each a spring held at zero: shear,
+#: compression, then torsion and tilt. The pad's pose in the mount is
+#: (x, y, z) then yaw·roll·pitch, so each angle reads as its own axis.
+BUSH_AXES = ("X", "Y", "Z", "YAW", "ROLL", "PITCH")
+
+
 def _add_bush(plant, robot, side: str, spheres, bush, sole_in_ankle: RigidTransform) -> object:
-    """Sole pad under `side`'s ankle link on three spring joints (z, roll,
-    pitch) at the sole frame, as OpenHRP's *_BUSH_* joints. Returns the pad."""
+    """Sole pad under `side`'s ankle link on six spring joints at the sole
+    frame (`BUSH_AXES`): the LAAS flexibility model's six-axis spring per
+    contact; OpenHRP's *_BUSH_* joints are its z, roll and pitch. Returns
+    the pad."""
     ankle = plant.GetBodyByName(f"{side}_LINK5")
-    mount = plant.AddFrame(FixedOffsetFrame(f"{side}_BUSH_MOUNT", ankle.body_frame(), sole_in_ankle))
+    parent = plant.AddFrame(FixedOffsetFrame(f"{side}_BUSH_MOUNT", ankle.body_frame(), sole_in_ankle))
     small = SpatialInertia.SolidBoxWithMass(BUSH_LINK_MASS, 0.03, 0.03, 0.01)
-    z_link = plant.AddRigidBody(f"{side}_BUSH_Z_LINK", robot, small)
-    roll_link = plant.AddRigidBody(f"{side}_BUSH_ROLL_LINK", robot, small)
     pad = plant.AddRigidBody(f"{side}_SOLE_PAD", robot, SpatialInertia.SolidBoxWithMass(PAD_MASS, 0.24, 0.138, 0.02))
-    joints = [
-        plant.AddJoint(PrismaticJoint(f"{side}_BUSH_Z", mount, z_link.body_frame(), [0.0, 0.0, 1.0])),
-        plant.AddJoint(RevoluteJoint(f"{side}_BUSH_ROLL", z_link.body_frame(), roll_link.body_frame(), [1.0, 0.0, 0.0])),
-        plant.AddJoint(RevoluteJoint(f"{side}_BUSH_PITCH", roll_link.body_frame(), pad.body_frame(), [0.0, 1.0, 0.0])),
-    ]
-    # Springs as PD actuators held at zero: SAP treats PD implicitly, so the
-    # stiff, light pad stays stable at 5 ms where an explicit spring would not.
-    gains = [(bush.stiffness_z, bush.damping_z), (bush.stiffness_tilt, bush.damping_tilt), (bush.stiffness_tilt, bush.damping_tilt)]
-    for joint, (k, d) in zip(joints, gains):
-        act = plant.AddJointActuator(f"{joint.name()}_spring", joint)
-        act.set_controller_gains(PdControllerGains(p=k, d=d))
+    gains = {
+        "X": (bush.stiffness_shear, bush.damping_shear),
+        "Y": (bush.stiffness_shear, bush.damping_shear),
+        "Z": (bush.stiffness_z, bush.damping_z),
+        "YAW": (bush.stiffness_torsion, bush.damping_torsion),
+        "ROLL": (bush.stiffness_tilt, bush.damping_tilt),
+        "PITCH": (bush.stiffness_tilt, bush.damping_tilt),
+    }
+    unit = {"X": [1.0, 0.0, 0.0], "Y": [0.0, 1.0, 0.0], "Z": [0.0, 0.0, 1.0], "YAW": [0.0, 0.0, 1.0], "ROLL": [1.0, 0.0, 0.0], "PITCH": [0.0, 1.0, 0.0]}
+    for i, axis in enumerate(BUSH_AXES):
+        child = pad if i == len(BUSH_AXES) - 1 else plant.AddRigidBody(f"{side}_BUSH_{axis}_LINK", robot, small)
+        kind = PrismaticJoint if axis in ("X", "Y", "Z") else RevoluteJoint
+        joint = plant.AddJoint(kind(f"{side}_BUSH_{axis}", parent, child.body_frame(), unit[axis]))
+        # Springs as PD actuators held at zero: SAP treats PD implicitly, so the
+        # stiff, light links stay stable at 5 ms where an explicit spring would not.
+        k, d = gains[axis]
+        plant.AddJointActuator(f"{joint.name()}_spring", joint).set_controller_gains(PdControllerGains(p=k, d=d))
+        parent = child.body_frame()
     props = _contact_props(SOLE_MU)
     for i, (xyz, r) in enumerate(spheres):
         plant.RegisterCollisionGeometry(pad, RigidTransform(np.asarray(xyz) - sole_in_ankle.translation()), Sphere(r), f"{side}_pad_contact_{i}", props)
@@ -305,7 +318,7 @@ def build_robot_plant(model: Model, urdf=HRP2_URDF, options: PlantOptions | None
     contact_bodies = tuple(pads[s] if s in pads else plant.GetBodyByName(f"{s}_LINK5", robot) for s in ("RLEG", "LLEG"))
     bush_q = None
     if pads:
-        bush_q = np.array([[plant.GetJointByName(f"{s}_BUSH_{a}", robot).position_start() for a in ("Z", "ROLL", "PITCH")] for s in ("RLEG", "LLEG")])
+        bush_q = np.array([[plant.GetJointByName(f"{s}_BUSH_{a}", robot).position_start() for a in BUSH_AXES] for s in ("RLEG", "LLEG")])
     rp = RobotPlant(
         diagram, plant, robot, simulator, options, drift, actuated, len(actuated) + n_bush, ground_ids, obstacle_ids, obstacle_body, soles, contact_bodies, offsets, gains,
         ground_normal=ground_pose.rotation().matrix()[:, 2].copy(),
@@ -316,9 +329,9 @@ def build_robot_plant(model: Model, urdf=HRP2_URDF, options: PlantOptions | None
     )
     ctx = rp.plant_context
     for side in pads:
-        # The pad and the two bush links take their mass from the ankle link.
+        # The pad and the bush's links take their mass from the ankle link.
         ankle = plant.GetBodyByName(f"{side}_LINK5", robot)
-        ankle.SetMass(ctx, ankle.default_mass() - PAD_MASS - 2 * BUSH_LINK_MASS)
+        ankle.SetMass(ctx, ankle.default_mass() - PAD_MASS - (len(BUSH_AXES) - 1) * BUSH_LINK_MASS)
     for link, err in drift.mass_errors.items():
         body = plant.GetBodyByName(link, robot)
         body.SetMass(ctx, body.get_mass(ctx) * err.scale)

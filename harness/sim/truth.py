@@ -42,7 +42,7 @@ class Sample:
     joints: np.ndarray  # true angles of the actuated joints, actuator order
     com: np.ndarray  # (3,) whole-robot CoM, world
     com_velocity: np.ndarray  # (3,)
-    bush: np.ndarray | None  # (2, 3) bush deflection (z m, roll, pitch rad) per foot; None when rigid
+    bush: np.ndarray | None  # (2, 6) bush deflection per foot (plant.BUSH_AXES: x, y, z m; yaw, roll, pitch rad); None when rigid
 
 
 class Probe:

@@ -26,5 +26,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controller::PyDecision>()?;
     m.add_function(wrap_pyfunction!(support::ground_contacts, m)?)?;
     m.add_function(wrap_pyfunction!(support::polygon_margin, m)?)?;
+    m.add_function(wrap_pyfunction!(support::support_hull, m)?)?;
     Ok(())
 }

@@ -1,7 +1,7 @@
 //! The plant's contacts summed and the support-polygon geometry of the
 //! measured ZMP, vectorised in Rust so the per-tick Python stays small.
 
-use humanoid_core::support::{contact_zmp as core_contact_zmp, foot_loads, signed_distance, GroundPlane};
+use humanoid_core::support::{contact_zmp as core_contact_zmp, convex_hull, foot_loads, signed_distance, GroundPlane};
 use nalgebra::{Vector2, Vector3};
 use numpy::ndarray::Array2;
 use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLike1, PyArrayLike2};
@@ -75,4 +75,20 @@ pub fn polygon_margin(point: PyArrayLike1<'_, f64, AllowTypeChange>, hull: PyArr
     }
     let hull: Vec<Vector2<f64>> = h.rows().into_iter().map(|r| Vector2::new(r[0], r[1])).collect();
     Ok(signed_distance(&Vector2::new(p[0], p[1]), &hull))
+}
+
+/// The convex hull (m, 2), counter-clockwise, of `points` (n, 2): the
+/// support polygon of every contact point loaded over a window of ticks.
+#[pyfunction]
+pub fn support_hull<'py>(py: Python<'py>, points: PyArrayLike2<'py, f64, AllowTypeChange>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let p = points.as_array();
+    if p.ncols() != 2 {
+        return Err(PyValueError::new_err(format!("points {:?} must be (n, 2)", p.shape())));
+    }
+    if p.iter().any(|x| !x.is_finite()) {
+        return Err(PyValueError::new_err("points are not finite"));
+    }
+    let xy: Vec<Vector2<f64>> = p.rows().into_iter().map(|r| Vector2::new(r[0], r[1])).collect();
+    let hull = convex_hull(&xy);
+    Ok(PyArray2::from_owned_array(py, Array2::from_shape_fn((hull.len(), 2), |(i, j)| hull[i][j])))
 }
