@@ -12,6 +12,7 @@ import numpy as np
 
 from harness import REPO_ROOT
 from harness.sim.cosim import ZMP_FILTER_TICKS, RunRecord
+from harness.sim.plant import BUSH_AXES
 
 
 def _shown(path: Path) -> str:
@@ -150,13 +151,15 @@ def stabilizer(record: RunRecord) -> dict:
     }
 
 
+_BUSH_KINDS = {"bush_max_shear_m": ("X", "Y"), "bush_max_z_m": ("Z",), "bush_max_torsion_rad": ("YAW",), "bush_max_tilt_rad": ("ROLL", "PITCH")}
+
+
 def _bush_extremes(bush) -> dict:
-    """The bush's largest deflection on each kind of axis, both feet (the
-    columns are `plant.BUSH_AXES`: x, y, z, yaw, roll, pitch)."""
-    cols = {"bush_max_shear_m": [0, 1], "bush_max_z_m": [2], "bush_max_torsion_rad": [3], "bush_max_tilt_rad": [4, 5]}
+    """The bush's largest deflection on each kind of axis, both feet (its
+    columns are `plant.BUSH_AXES`)."""
     if bush is None or not len(bush):
-        return dict.fromkeys(cols)
-    return {key: _f(np.nanmax(np.abs(bush[:, :, c]))) for key, c in cols.items()}
+        return dict.fromkeys(_BUSH_KINDS)
+    return {key: _f(np.nanmax(np.abs(bush[:, :, [BUSH_AXES.index(a) for a in axes]]))) for key, axes in _BUSH_KINDS.items()}
 
 
 def corrections(log: list) -> dict:

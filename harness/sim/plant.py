@@ -177,9 +177,18 @@ logging.getLogger("drake").addFilter(_NoDeformableHalfSpaceWarning())
 
 
 #: The bush's joints, mount to pad, each a spring held at zero: shear,
-#: compression, then torsion and tilt. The pad's pose in the mount is
+#: compression, then torsion and tilt, with the AnkleCompliance figures
+#: (stiffness_*, damping_*) each one takes. The pad's pose in the mount is
 #: (x, y, z) then yaw·roll·pitch, so each angle reads as its own axis.
-BUSH_AXES = ("X", "Y", "Z", "YAW", "ROLL", "PITCH")
+_BUSH_JOINTS = (
+    ("X", PrismaticJoint, [1.0, 0.0, 0.0], "shear"),
+    ("Y", PrismaticJoint, [0.0, 1.0, 0.0], "shear"),
+    ("Z", PrismaticJoint, [0.0, 0.0, 1.0], "z"),
+    ("YAW", RevoluteJoint, [0.0, 0.0, 1.0], "torsion"),
+    ("ROLL", RevoluteJoint, [1.0, 0.0, 0.0], "tilt"),
+    ("PITCH", RevoluteJoint, [0.0, 1.0, 0.0], "tilt"),
+)
+BUSH_AXES = tuple(axis for axis, *_ in _BUSH_JOINTS)
 
 
 def _add_bush(plant, robot, side: str, spheres, bush, sole_in_ankle: RigidTransform) -> object:
@@ -191,23 +200,13 @@ def _add_bush(plant, robot, side: str, spheres, bush, sole_in_ankle: RigidTransf
     parent = plant.AddFrame(FixedOffsetFrame(f"{side}_BUSH_MOUNT", ankle.body_frame(), sole_in_ankle))
     small = SpatialInertia.SolidBoxWithMass(BUSH_LINK_MASS, 0.03, 0.03, 0.01)
     pad = plant.AddRigidBody(f"{side}_SOLE_PAD", robot, SpatialInertia.SolidBoxWithMass(PAD_MASS, 0.24, 0.138, 0.02))
-    gains = {
-        "X": (bush.stiffness_shear, bush.damping_shear),
-        "Y": (bush.stiffness_shear, bush.damping_shear),
-        "Z": (bush.stiffness_z, bush.damping_z),
-        "YAW": (bush.stiffness_torsion, bush.damping_torsion),
-        "ROLL": (bush.stiffness_tilt, bush.damping_tilt),
-        "PITCH": (bush.stiffness_tilt, bush.damping_tilt),
-    }
-    unit = {"X": [1.0, 0.0, 0.0], "Y": [0.0, 1.0, 0.0], "Z": [0.0, 0.0, 1.0], "YAW": [0.0, 0.0, 1.0], "ROLL": [1.0, 0.0, 0.0], "PITCH": [0.0, 1.0, 0.0]}
-    for i, axis in enumerate(BUSH_AXES):
-        child = pad if i == len(BUSH_AXES) - 1 else plant.AddRigidBody(f"{side}_BUSH_{axis}_LINK", robot, small)
-        kind = PrismaticJoint if axis in ("X", "Y", "Z") else RevoluteJoint
-        joint = plant.AddJoint(kind(f"{side}_BUSH_{axis}", parent, child.body_frame(), unit[axis]))
+    for i, (axis, kind, unit, figure) in enumerate(_BUSH_JOINTS):
+        child = pad if i == len(_BUSH_JOINTS) - 1 else plant.AddRigidBody(f"{side}_BUSH_{axis}_LINK", robot, small)
+        joint = plant.AddJoint(kind(f"{side}_BUSH_{axis}", parent, child.body_frame(), unit))
         # Springs as PD actuators held at zero: SAP treats PD implicitly, so the
         # stiff, light links stay stable at 5 ms where an explicit spring would not.
-        k, d = gains[axis]
-        plant.AddJointActuator(f"{joint.name()}_spring", joint).set_controller_gains(PdControllerGains(p=k, d=d))
+        gains = PdControllerGains(p=getattr(bush, f"stiffness_{figure}"), d=getattr(bush, f"damping_{figure}"))
+        plant.AddJointActuator(f"{joint.name()}_spring", joint).set_controller_gains(gains)
         parent = child.body_frame()
     props = _contact_props(SOLE_MU)
     for i, (xyz, r) in enumerate(spheres):

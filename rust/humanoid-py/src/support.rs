@@ -3,7 +3,7 @@
 
 use humanoid_core::support::{contact_zmp as core_contact_zmp, convex_hull, foot_loads, signed_distance, GroundPlane};
 use nalgebra::{Vector2, Vector3};
-use numpy::ndarray::Array2;
+use numpy::ndarray::{Array2, ArrayView2};
 use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLike1, PyArrayLike2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -55,10 +55,7 @@ pub fn ground_contacts<'py>(
     let origin = |i: usize| Vector3::new(o[[i, 0]], o[[i, 1]], o[[i, 2]]);
     let loads = foot_loads(&pts, &fs, &foot, &[origin(0), origin(1)]);
     let rows = |v: &[Vector3<f64>; 2]| PyArray2::from_owned_array(py, Array2::from_shape_fn((2, 3), |(i, j)| v[i][j]));
-    let zmp = core_contact_zmp(&pts, &fs, &ground, min_force).map(|z| {
-        let hull = Array2::from_shape_fn((z.hull.len(), 2), |(i, j)| z.hull[i][j]);
-        (PyArray1::from_slice(py, z.cop.as_slice()), z.margin, PyArray2::from_owned_array(py, hull))
-    });
+    let zmp = core_contact_zmp(&pts, &fs, &ground, min_force).map(|z| (PyArray1::from_slice(py, z.cop.as_slice()), z.margin, polygon_array(py, &z.hull)));
     Ok((rows(&loads.force), rows(&loads.moment), (loads.contacts[0], loads.contacts[1]), zmp))
 }
 
@@ -73,8 +70,7 @@ pub fn polygon_margin(point: PyArrayLike1<'_, f64, AllowTypeChange>, hull: PyArr
     if p.iter().chain(h.iter()).any(|x| !x.is_finite()) {
         return Err(PyValueError::new_err("point or hull is not finite"));
     }
-    let hull: Vec<Vector2<f64>> = h.rows().into_iter().map(|r| Vector2::new(r[0], r[1])).collect();
-    Ok(signed_distance(&Vector2::new(p[0], p[1]), &hull))
+    Ok(signed_distance(&Vector2::new(p[0], p[1]), &xy_rows(&h)))
 }
 
 /// The convex hull (m, 2), counter-clockwise, of `points` (n, 2): the
@@ -88,7 +84,15 @@ pub fn support_hull<'py>(py: Python<'py>, points: PyArrayLike2<'py, f64, AllowTy
     if p.iter().any(|x| !x.is_finite()) {
         return Err(PyValueError::new_err("points are not finite"));
     }
-    let xy: Vec<Vector2<f64>> = p.rows().into_iter().map(|r| Vector2::new(r[0], r[1])).collect();
-    let hull = convex_hull(&xy);
-    Ok(PyArray2::from_owned_array(py, Array2::from_shape_fn((hull.len(), 2), |(i, j)| hull[i][j])))
+    Ok(polygon_array(py, &convex_hull(&xy_rows(&p))))
+}
+
+/// The rows of an (n, 2) array as points.
+fn xy_rows(a: &ArrayView2<'_, f64>) -> Vec<Vector2<f64>> {
+    a.rows().into_iter().map(|r| Vector2::new(r[0], r[1])).collect()
+}
+
+/// A polygon's vertices as an (m, 2) array.
+fn polygon_array<'py>(py: Python<'py>, poly: &[Vector2<f64>]) -> Bound<'py, PyArray2<f64>> {
+    PyArray2::from_owned_array(py, Array2::from_shape_fn((poly.len(), 2), |(i, j)| poly[i][j]))
 }
