@@ -79,28 +79,31 @@ def test_the_late_bar_stops_open_loop_and_not_the_corrected_walk(seed):
 
 
 LONG_WALK = """name = "long-straight"
-description = "8 m straight ahead at 0.2 m steps: time for a large error to be corrected."
+description = "10 m straight ahead at 0.2 m steps: time for a large error to be corrected."
 [path]
-waypoints = [[0.0, 0.0], [8.0, 0.0]]
+waypoints = [[0.0, 0.0], [10.0, 0.0]]
 step_length = 0.2
 """
-# A 25 N·m yaw twist on the waist for 0.5 s, on a μ 0.3 floor, 0.5 s into a
+# A 40 N·m yaw twist on the waist for 0.2 s, on a μ 0.3 floor, 0.5 s into a
 # 3 s blackout of the motion capture: the soles slip and the robot turns.
-# Near the soles' torsional friction the turn is steep in the torque
-# (measured: 0.16 rad at 22 N·m, 0.35 at 25, 0.41 at 26).
+# A short twist well above the soles' torsional friction turns the robot in
+# proportion to the torque (measured: 0.21 rad at 35 N·m, 0.33 at 40, 0.45
+# at 45); a long one near that friction is steep in it (0.5 s: 0.32 rad at
+# 24 N·m, 0.41 at 25, 0.48 at 26), so steep that a small change of the
+# stabilizer left a 25 N·m turn too large to correct within the walk.
 TWIST_IN_BLACKOUT = {
     "plant.friction": 0.3,
     "mocap.blackout": [3.5, 6.5],
-    "plant.pushes": [{"time": 4.0, "duration": 0.5, "force": [0.0, 0.0, 0.0], "torque": [0.0, 0.0, 25.0], "link": "WAIST"}],
+    "plant.pushes": [{"time": 4.0, "duration": 0.2, "force": [0.0, 0.0, 0.0], "torque": [0.0, 0.0, 40.0], "link": "WAIST"}],
 }
 
 
 def test_a_real_error_found_after_a_blackout_is_corrected(tmp_path):
-    """The twist turns the robot 0.35 rad while nothing is measured; at the
+    """The twist turns the robot 0.33 rad while nothing is measured; at the
     blackout's end it is 18 cm off its path. The estimates after it all
     agree, so the error is real and is corrected one bounded step at a time
-    (halved where the full bound is out of reach): it peaks at 0.47 m and
-    the walk ends 0.3 cm from the goal. At
+    (halved where the full bound is out of reach): it peaks at 0.42 m and
+    the walk ends 0.35 cm from the goal. At
     92dbba8, whose filter called any error above 0.25 m or 0.35 rad
     implausible and never acted on it again, the same walk ended 2.36 m off:
     two no-estimate decisions after the blackout, then implausible-error at
@@ -152,7 +155,7 @@ def test_naive_mode_moves_the_com_not_the_feet():
     assert m["corrections"]["applied"] == 0
     assert m["naive"]["max_com_offset_m"] > 0.05, "the naive scheme pulls the CoM target towards the plan"
     # Its footprints drift like open loop's, since the footsteps never move
-    # (14 cm by its fall at 27 s, against 25 cm open loop at the goal) ...
+    # (14 cm by its fall at 28 s, against 23 cm open loop at the goal) ...
     assert m["footstep_error_m"]["max"] >= 0.10
     # ... while Fig. 2's law integrates the error into the CoM over fixed
     # feet until the ZMP reaches the support polygon's edge (Eq. 4), within

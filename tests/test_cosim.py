@@ -58,17 +58,17 @@ def test_nominal_open_loop_walks_every_scenario(nominal_runs, name):
     assert m["zmp"]["frac_ticks_outside"] <= 0.002, m["zmp"]
     # No drift source, but the bush shears and twists under the walk's
     # forces and the controller models only its compression and tilt: the
-    # walk drifts by centimetres (measured 1.2 to 3.3 cm at the goal, the
-    # most on `turn`), against 22 cm with the `paper` drift set.
+    # walk drifts by centimetres (measured 1.1 to 2.6 cm at the goal, the
+    # most on `turn`), against 23 cm with the `paper` drift set.
     assert m["final_error"]["xy_m"] <= 0.04, m["final_error"]
     assert m["footstep_error_m"]["max"] <= 0.04, m["footstep_error_m"]
     assert m["obstacle_contacts"] == 0
-    # At a few switches from double to single support the force split's
-    # step moves the feet's height difference by 5 mm in one tick, past the
-    # joints' velocity bound: measured 2 such ticks on `straight`, at most
-    # 0.06 mm of CoM miss, caught up on the next tick.
+    # Every tick's targets within the joints' limits and velocity bounds.
+    # (While the force split stepped at each lift-off, the feet's height
+    # difference moved 5 mm in one tick, past a velocity bound, on 2 ticks
+    # of `straight` and 2 of `turn`.)
     ig = m["inverse_geometry"]
-    assert ig["unreachable"] <= 0.001 * ig["ticks"] and ig["solver_failed"] == 0, ig
+    assert ig["unreachable"] == 0 and ig["solver_failed"] == 0, ig
 
 
 def test_a_walk_cut_short_lands_fewer_steps_than_planned():

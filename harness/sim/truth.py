@@ -65,6 +65,8 @@ class Probe:
         self._ground = (tuple(rp.ground_normal), (0.0, 0.0, 0.0))
         self._robot = [rp.robot]
         self._none = np.zeros((0, 3))
+        self._sensor_frames = rp.force_sensor_frames
+        self._sensors = np.empty((2, 4, 4))
 
     def soles(self) -> np.ndarray:
         """(2, 3): right and left sole frames' (x, y, yaw)."""
@@ -73,10 +75,10 @@ class Probe:
 
     def _contacts(self):
         """The ground's point contacts on the robot, summed per foot in Rust
-        (`ground_contacts`): each foot's force and moment at its ankle
-        sensor (world), how many contacts it has, the centre of pressure and
-        support hull, and the obstacles touched. Python only collects the
-        contacts: Drake hands them out one pair at a time."""
+        (`ground_contacts`): each foot's force (world) and its wrench at its
+        ankle sensor (sensor frame), how many contacts it has, the centre of
+        pressure and support hull, and the obstacles touched. Python only
+        collects the contacts: Drake hands them out one pair at a time."""
         contacts = self._port.Eval(self._ctx)
         pts, forces, feet, touched = [], [], [], set()
         world, obstacles, foot_of = self._world, self._obstacles, self._foot_of
@@ -97,35 +99,24 @@ class Probe:
             feet.append(foot_of.get(b, -1))
             pts.append(info.contact_point())
             forces.append(f)
-        sensors = [frame.CalcPoseInWorld(self._ctx) for frame in self.rp.force_sensor_frames]
-        origins = [x.translation() for x in sensors]
+        ctx = self._ctx
+        self._sensors[0] = self._sensor_frames[0].CalcPoseInWorld(ctx).GetAsMatrix4()
+        self._sensors[1] = self._sensor_frames[1].CalcPoseInWorld(ctx).GetAsMatrix4()
         if not pts:
             pts = forces = self._none
-        force, moment, counts, zmp = ground_contacts(pts, forces, feet, origins, *self._ground)
-        return sensors, force, moment, counts, zmp, touched
-
-    @staticmethod
-    def _wrenches(sensors, force, moment, counts) -> np.ndarray:
-        """(2, 6): each foot's contact wrench at its ankle sensor, sensor frame."""
-        wrenches = np.zeros((2, 6))
-        for side in (0, 1):
-            if counts[side]:
-                rot = sensors[side].rotation().matrix()
-                wrenches[side, :3] = rot.T @ force[side]
-                wrenches[side, 3:] = rot.T @ moment[side]
-        return wrenches
+        force, wrenches, _, zmp = ground_contacts(pts, forces, feet, self._sensors, *self._ground)
+        return force, wrenches, zmp, touched
 
     def foot_wrenches(self) -> np.ndarray:
         """The feet's wrenches alone, for the sensors between control ticks."""
-        sensors, force, moment, counts, _, _ = self._contacts()
-        return self._wrenches(sensors, force, moment, counts)
+        return self._contacts()[1]
 
     def read(self) -> Sample:
         ctx = self._ctx
         x_w = self.plant.EvalBodyPoseInWorld(ctx, self.waist)
         r = x_w.rotation().matrix()
         p = x_w.translation()
-        sensors, force, moment, counts, zmp, touched = self._contacts()
+        force, wrenches, zmp, touched = self._contacts()
         plant = self.plant
         x_imu = self.rp.imu_frame.CalcPoseInWorld(ctx)
         v_imu = self.rp.imu_frame.CalcSpatialVelocityInWorld(ctx)
@@ -144,7 +135,7 @@ class Probe:
             hull=hull,
             obstacle_contacts=frozenset(touched),
             foot_forces=force,
-            wrenches=self._wrenches(sensors, force, moment, counts),
+            wrenches=wrenches,
             imu=(x_imu.rotation().matrix(), v_imu.rotational(), v_imu.translational()),
             joints=q[self.rp.joint_q_index],
             com=plant.CalcCenterOfMassPositionInWorld(ctx, self._robot),

@@ -72,6 +72,19 @@ pub struct TickReference {
     /// By [`Side::index`]: right, left.
     pub feet: [FootState; 2],
     pub waist_yaw: f64,
+    /// In double support: how far through it the walk is, and the support
+    /// foot of the single support before and after it (none next to
+    /// standing). None in the other phases.
+    pub transfer: Option<Transfer>,
+}
+
+/// A double support between two phases, as the force split needs it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Transfer {
+    /// From 0 at its start to 1 at its end.
+    pub progress: f64,
+    pub from: Option<Side>,
+    pub to: Option<Side>,
 }
 
 #[derive(Clone, Debug)]
@@ -197,7 +210,14 @@ impl WalkingPlan {
     }
 
     pub fn sample(&self, t: f64) -> TickReference {
-        let phase = *self.phase_at(t);
+        let i = self.phase_index(t);
+        let phase = self.phases[i];
+        let support_of = |j: Option<usize>| j.and_then(|j| self.phases.get(j)).and_then(|p| p.support(&self.footsteps));
+        let transfer = (phase.kind == PhaseKind::DoubleSupport).then(|| Transfer {
+            progress: if phase.t1 > phase.t0 { ((t - phase.t0) / (phase.t1 - phase.t0)).clamp(0.0, 1.0) } else { 1.0 },
+            from: support_of(i.checked_sub(1)),
+            to: support_of(Some(i + 1)),
+        });
         let (c, cd, cdd) = self.com.eval(t);
         let (z, zd, zdd) = self.com.height_at(t);
         let feet = [self.foot_state(Side::Right, t), self.foot_state(Side::Left, t)];
@@ -212,6 +232,7 @@ impl WalkingPlan {
             com_acceleration: Vector3::new(cdd.x, cdd.y, zdd),
             feet,
             waist_yaw: mean_yaw(&feet),
+            transfer,
         }
     }
 

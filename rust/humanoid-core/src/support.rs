@@ -1,7 +1,7 @@
 //! Support polygons: the convex hull of contact points and the signed
 //! distance of a ZMP to its edge (positive inside).
 
-use nalgebra::{Vector2, Vector3};
+use nalgebra::{Matrix3, Vector2, Vector3};
 
 /// The measured ZMP of one instant: centre of pressure on the ground plane,
 /// support polygon and margin, in world x, y.
@@ -77,6 +77,18 @@ pub fn foot_loads(points: &[Vector3<f64>], forces: &[Vector3<f64>], foot: &[Opti
         }
     }
     loads
+}
+
+impl FootLoads {
+    /// Each foot's force and moment (about its origin) in a frame of its
+    /// own, given that frame's rotation in the world: what an ankle
+    /// force/torque sensor at that origin reads, [fx, fy, fz, mx, my, mz].
+    pub fn in_frames(&self, rotations: &[Matrix3<f64>; 2]) -> [[f64; 6]; 2] {
+        [0, 1].map(|s| {
+            let (f, m) = (rotations[s].transpose() * self.force[s], rotations[s].transpose() * self.moment[s]);
+            [f.x, f.y, f.z, m.x, m.y, m.z]
+        })
+    }
 }
 
 /// Convex hull, counter-clockwise, without collinear points (monotone chain).
@@ -176,6 +188,12 @@ mod tests {
         assert_eq!(l.force[1], Vector3::new(10.0, 0.0, 100.0));
         // the pair's moments about x cancel; 10 N along x, 0.1 m below: −1 N·m about y; 0.05 m to the side: −0.5 N·m about z
         assert!((l.moment[1] - Vector3::new(0.0, -1.0, -0.5)).norm() < 1e-12, "{:?}", l.moment[1]);
+        // A sensor turned a quarter turn about z reads the world's x along its −y.
+        let quarter = Matrix3::new(0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0);
+        let w = l.in_frames(&[Matrix3::identity(), quarter]);
+        assert_eq!(w[0], [0.0, 0.0, 100.0, l.moment[0].x, l.moment[0].y, l.moment[0].z]);
+        let expect = [0.0, -10.0, 100.0, -1.0, 0.0, -0.5];
+        assert!(w[1].iter().zip(expect).all(|(a, b)| (a - b).abs() < 1e-12), "{:?}", w[1]);
     }
 
     #[test]

@@ -2,43 +2,44 @@
 //! measured ZMP, vectorised in Rust so the per-tick Python stays small.
 
 use humanoid_core::support::{contact_zmp as core_contact_zmp, convex_hull, foot_loads, signed_distance, GroundPlane};
-use nalgebra::{Vector2, Vector3};
+use nalgebra::{Matrix3, Vector2, Vector3};
 use numpy::ndarray::{Array2, ArrayView2};
-use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLike1, PyArrayLike2};
+use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLike1, PyArrayLike2, PyArrayLike3};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 /// What the plant's point contacts on the ground add up to, in one call per
-/// tick: each foot's total force and its moment about that foot's sensor
-/// origin (world frame, summed in contact order), how many contacts each
-/// foot carries, and the centre of pressure on the ground plane through
-/// `ground_point` with normal `ground_normal`, the convex hull of the loaded
-/// points and the CoP's signed margin to it (positive inside, world x, y;
-/// None below `min_force` N normal to the ground). `points`, `forces`:
-/// (n, 3) in world, the force on the robot; `feet`: (n,) 0 right, 1 left,
-/// −1 neither; `origins`: (2, 3).
+/// tick: each foot's total force (world) and its wrench at its ankle
+/// sensor, in the sensor's frame (force, then moment about the sensor's
+/// origin; summed in contact order), how many contacts each foot carries,
+/// and the centre of pressure on the ground plane through `ground_point`
+/// with normal `ground_normal`, the convex hull of the loaded points and
+/// the CoP's signed margin to it (positive inside, world x, y; None below
+/// `min_force` N normal to the ground). `points`, `forces`: (n, 3) in
+/// world, the force on the robot; `feet`: (n,) 0 right, 1 left, −1
+/// neither; `sensors`: (2, 4, 4), each sensor's pose in the world.
 #[pyfunction]
-#[pyo3(signature = (points, forces, feet, origins, ground_normal = (0.0, 0.0, 1.0), ground_point = (0.0, 0.0, 0.0), min_force = 1.0))]
+#[pyo3(signature = (points, forces, feet, sensors, ground_normal = (0.0, 0.0, 1.0), ground_point = (0.0, 0.0, 0.0), min_force = 1.0))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 pub fn ground_contacts<'py>(
     py: Python<'py>,
     points: PyArrayLike2<'py, f64, AllowTypeChange>,
     forces: PyArrayLike2<'py, f64, AllowTypeChange>,
     feet: PyArrayLike1<'py, i64, AllowTypeChange>,
-    origins: PyArrayLike2<'py, f64, AllowTypeChange>,
+    sensors: PyArrayLike3<'py, f64, AllowTypeChange>,
     ground_normal: (f64, f64, f64),
     ground_point: (f64, f64, f64),
     min_force: f64,
 ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, (usize, usize), Option<(Bound<'py, PyArray1<f64>>, f64, Bound<'py, PyArray2<f64>>)>)> {
-    let (p, f, side, o) = (points.as_array(), forces.as_array(), feet.as_array(), origins.as_array());
+    let (p, f, side, o) = (points.as_array(), forces.as_array(), feet.as_array(), sensors.as_array());
     if p.ncols() != 3 || f.ncols() != 3 || p.nrows() != f.nrows() || side.len() != p.nrows() {
         return Err(PyValueError::new_err(format!("points {:?} and forces {:?} must both be (n, 3), feet {:?} (n,)", p.shape(), f.shape(), side.shape())));
     }
-    if o.shape() != [2, 3] {
-        return Err(PyValueError::new_err(format!("origins {:?} must be (2, 3)", o.shape())));
+    if o.shape() != [2, 4, 4] {
+        return Err(PyValueError::new_err(format!("sensors {:?} must be (2, 4, 4), each sensor's pose", o.shape())));
     }
     if p.iter().chain(f.iter()).chain(o.iter()).any(|x| !x.is_finite()) {
-        return Err(PyValueError::new_err("contact points, forces or sensor origins are not finite"));
+        return Err(PyValueError::new_err("contact points, forces or sensor poses are not finite"));
     }
     if let Some(bad) = side.iter().find(|s| !(-1..=1).contains(*s)) {
         return Err(PyValueError::new_err(format!("feet holds {bad}: each contact's foot must be 0 (right), 1 (left) or -1 (neither)")));
@@ -52,11 +53,14 @@ pub fn ground_contacts<'py>(
     let pts: Vec<Vector3<f64>> = p.rows().into_iter().map(|r| Vector3::new(r[0], r[1], r[2])).collect();
     let fs: Vec<Vector3<f64>> = f.rows().into_iter().map(|r| Vector3::new(r[0], r[1], r[2])).collect();
     let foot: Vec<Option<usize>> = side.iter().map(|s| usize::try_from(*s).ok()).collect();
-    let origin = |i: usize| Vector3::new(o[[i, 0]], o[[i, 1]], o[[i, 2]]);
+    let origin = |i: usize| Vector3::new(o[[i, 0, 3]], o[[i, 1, 3]], o[[i, 2, 3]]);
+    let rotation = |i: usize| Matrix3::from_fn(|r, c| o[[i, r, c]]);
     let loads = foot_loads(&pts, &fs, &foot, &[origin(0), origin(1)]);
-    let rows = |v: &[Vector3<f64>; 2]| PyArray2::from_owned_array(py, Array2::from_shape_fn((2, 3), |(i, j)| v[i][j]));
+    let force = PyArray2::from_owned_array(py, Array2::from_shape_fn((2, 3), |(i, j)| loads.force[i][j]));
+    let w = loads.in_frames(&[rotation(0), rotation(1)]);
+    let wrenches = PyArray2::from_owned_array(py, Array2::from_shape_fn((2, 6), |(i, j)| w[i][j]));
     let zmp = core_contact_zmp(&pts, &fs, &ground, min_force).map(|z| (PyArray1::from_slice(py, z.cop.as_slice()), z.margin, polygon_array(py, &z.hull)));
-    Ok((rows(&loads.force), rows(&loads.moment), (loads.contacts[0], loads.contacts[1]), zmp))
+    Ok((force, wrenches, (loads.contacts[0], loads.contacts[1]), zmp))
 }
 
 /// Signed distance from `point` (2) to the convex polygon `hull` (m, 2),

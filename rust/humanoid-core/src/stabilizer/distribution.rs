@@ -3,17 +3,33 @@
 //!
 //! The desired ZMP is first brought inside the support polygon of the feet
 //! the plan has on the ground (shrunk by a margin): a ZMP outside it cannot
-//! be produced. In double support it is then split: its projection on the
+//! be produced. With both feet down it is then split: its projection on the
 //! segment between the two sole frames gives each foot's share of the
-//! normal force (what the foot force difference control tracks), and the
-//! rest, perpendicular to that segment, is carried by both ankles as a
-//! centre-of-pressure offset. In single support the support foot carries
-//! everything. Kajita's paper and lipm_walking_controller's QP both reach
-//! the same split when the friction cones do not bind, which they do not
-//! on flat ground at walking speeds.
+//! normal force (what the foot force difference control tracks), and what
+//! the shares leave of it is carried by both ankles as the same
+//! centre-of-pressure offset from their sole frames, so the CoPs weigh back
+//! to the ZMP. In single support the support foot carries everything.
+//! Kajita's paper and lipm_walking_controller's QP both reach the
+//! projection's split when the friction cones do not bind, which they do
+//! not on flat ground at walking speeds.
+//!
+//! A double support next to a single support blends that split, over its
+//! own time, into the single support's: the share at each end is the
+//! neighbouring phase's (all on its support foot), and in the middle it is
+//! the projection's, with weights |2τ − 1| and 1 − |2τ − 1| at progress τ.
+//! The projection alone reaches all or nothing only when the desired ZMP is
+//! on a sole frame, which the DCM feedback's ZMP is not: at each lift-off
+//! the forces asked for stepped by 10–20 % of the weight, and the bush
+//! feedforward turned that into a 5 mm step of the feet's heights in one
+//! tick. The blend is continuous and never raises the split's gain on the
+//! ZMP above the projection's. A split by the ZMP's distance to each sole
+//! (Kajita's ratio) is continuous too, but across the gap between the soles
+//! it has almost twice the projection's gain, and the feedforward then
+//! rocked the standing robot: the naive baseline fell at 5 s instead of
+//! 27 s.
 
 use crate::footstep::{Side, SoleShape};
-use crate::plan::{PhaseKind, TickReference};
+use crate::plan::{PhaseKind, TickReference, Transfer};
 use crate::se2::Se2;
 use crate::support::{closest_point, convex_hull, signed_distance};
 use nalgebra::Vector2;
@@ -42,6 +58,18 @@ fn shrunk(sole: &SoleShape, margin: f64) -> SoleShape {
     SoleShape { front: m(sole.front), rear: m(sole.rear), inner: m(sole.inner), outer: m(sole.outer), radius: 0.0 }
 }
 
+/// The right foot's share `projected` blended into the neighbouring single
+/// support's (1 on the right foot, 0 on the left) with weight |2τ − 1|,
+/// towards the one before in the first half of the double support and the
+/// one after in the second; left alone next to standing.
+fn blended(projected: f64, tr: &Transfer) -> f64 {
+    let w = (2.0 * tr.progress - 1.0).abs();
+    match if tr.progress < 0.5 { tr.from } else { tr.to } {
+        Some(side) => (1.0 - w) * projected + w * if side == Side::Right { 1.0 } else { 0.0 },
+        None => projected,
+    }
+}
+
 pub fn distribute(desired: Vector2<f64>, r: &TickReference, sole: &SoleShape, margin: f64) -> Distribution {
     let sole = shrunk(sole, margin);
     let pose = |s: Side| Se2::from_se3(&r.feet[s.index()].pose);
@@ -60,10 +88,11 @@ pub fn distribute(desired: Vector2<f64>, r: &TickReference, sole: &SoleShape, ma
             let (pr, pl) = (r.feet[0].pose.translation.xy(), r.feet[1].pose.translation.xy());
             let seg = pl - pr;
             let l2 = seg.norm_squared();
-            let t = if l2 < 1e-12 { 0.5 } else { ((zmp - pr).dot(&seg) / l2).clamp(0.0, 1.0) };
-            let rest = zmp - (pr + seg * t);
+            let projected = if l2 < 1e-12 { 0.5 } else { 1.0 - ((zmp - pr).dot(&seg) / l2).clamp(0.0, 1.0) };
+            let share = r.transfer.map_or(projected, |tr| blended(projected, &tr));
+            let rest = zmp - (pr * share + pl * (1.0 - share));
             let cop = |s: Side, o: Vector2<f64>| Some(clamp_into(o + rest, &rect(s)));
-            Distribution { zmp, right_share: 1.0 - t, cops: [cop(Side::Right, pr), cop(Side::Left, pl)] }
+            Distribution { zmp, right_share: share, cops: [cop(Side::Right, pr), cop(Side::Left, pl)] }
         }
     }
 }
@@ -92,6 +121,60 @@ mod tests {
         for c in d.cops {
             assert!((c.unwrap().x - 0.02).abs() < 1e-9);
         }
+    }
+
+    #[test]
+    fn a_double_support_blends_from_one_single_support_into_the_next() {
+        let p = plan();
+        let i = (1..p.phases.len() - 1).find(|&i| p.phases[i].kind == PhaseKind::DoubleSupport && p.phases[i - 1].kind == PhaseKind::SingleSupport && p.phases[i + 1].kind == PhaseKind::SingleSupport).expect("a double support between two steps");
+        let (ds, before, after) = (p.phases[i], p.phases[i - 1].support(&p.footsteps).unwrap(), p.phases[i + 1].support(&p.footsteps).unwrap());
+        assert_ne!(before, after);
+        let share_of = |s: Side| if s == Side::Right { 1.0 } else { 0.0 };
+        let at = |tau: f64| p.sample(ds.t0 + tau * (ds.t1 - ds.t0));
+        // Midway between the sole frames and 2 mm off the segment between them: a projection of 0.5 whatever τ.
+        let zmp = |r: &TickReference| {
+            let (pr, pl) = (r.feet[0].pose.translation.xy(), r.feet[1].pose.translation.xy());
+            let across = pl - pr;
+            (pr + pl) / 2.0 + Vector2::new(across.y, -across.x).normalize() * 0.002
+        };
+        for (tau, want) in [(0.0, share_of(before)), (0.25, 0.5 * 0.5 + 0.5 * share_of(before)), (0.5, 0.5), (0.75, 0.5 * 0.5 + 0.5 * share_of(after)), (1.0 - 1e-9, share_of(after))] {
+            let r = at(tau);
+            let d = distribute(zmp(&r), &r, &test_sole(), 0.0);
+            assert!((d.right_share - want).abs() < 1e-6, "at τ = {tau}: {} instead of {want}", d.right_share);
+            // What the share leaves is the CoPs' common offset, weighed back
+            // to the ZMP while it fits in the soles (at the ends, a ZMP
+            // between the feet does not: the CoP stops at the sole's edge).
+            let (cr, cl) = (d.cops[0].unwrap(), d.cops[1].unwrap());
+            if tau > 0.0 && tau < 0.9 {
+                assert!((cr * d.right_share + cl * (1.0 - d.right_share) - zmp(&r)).norm() < 1e-9, "at τ = {tau}: {cr} {cl}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_share_does_not_step_when_single_support_begins_or_ends() {
+        // A desired ZMP 2 cm ahead of and 1 cm beside the reference, as the
+        // DCM feedback makes it: the share asked for must not step where
+        // single support begins or ends (within a phase it moves with the
+        // ZMP). By the projection alone, it stepped there by up to 10 % of
+        // the weight.
+        let p = plan();
+        let sole = test_sole();
+        let shares: Vec<(PhaseKind, f64)> = (0..p.n_ticks())
+            .map(|k| {
+                let r = p.sample(k as f64 * crate::gait::CONTROL_PERIOD);
+                (r.phase, distribute(r.zmp + Vector2::new(0.02, 0.01), &r, &sole, 0.01).right_share)
+            })
+            .collect();
+        let mut switches = 0;
+        for w in shares.windows(2) {
+            if w[0].0 != w[1].0 && (w[0].0 == PhaseKind::SingleSupport || w[1].0 == PhaseKind::SingleSupport) {
+                switches += 1;
+                // One tick of the blend's own motion: at most 2 / 20 ticks of double support.
+                assert!((w[0].1 - w[1].1).abs() < 0.02, "the share steps at a change of phase: {:?} -> {:?}", w[0], w[1]);
+            }
+        }
+        assert!(switches >= 4, "{switches}");
     }
 
     #[test]
