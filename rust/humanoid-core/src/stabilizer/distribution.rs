@@ -26,7 +26,7 @@
 //! (Kajita's ratio) is continuous too, but across the gap between the soles
 //! it has almost twice the projection's gain, and the feedforward then
 //! rocked the standing robot: the naive baseline fell at 5 s instead of
-//! 27 s.
+//! 28 s.
 
 use crate::footstep::{Side, SoleShape};
 use crate::plan::{PhaseKind, TickReference, Transfer};
