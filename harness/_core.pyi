@@ -289,14 +289,13 @@ def ground_contacts(
     ground_normal: tuple[float, float, float] = ...,
     ground_point: tuple[float, float, float] = ...,
     min_force: float = 1.0,
-) -> tuple[_F64, _F64, tuple[int, int], tuple[_F64, float, _F64] | None]:
+) -> tuple[_F64, _F64, tuple[_F64, float, _F64] | None]:
     """Point contacts (n, 3) with forces on the robot (n, 3), world frame,
     each on foot 0 (right), 1 (left) or -1 (neither): each foot's total
     force (2, 3), world, and its wrench (2, 6) at its ankle sensor, whose
     poses in the world are sensors (2, 4, 4): force then moment about the
-    sensor's origin, in the sensor's frame, summed in contact order; how
-    many contacts each foot carries; and the centre of pressure on the
-    ground plane, its signed margin to the hull of the loaded points and
+    sensor's origin, in the sensor's frame, summed in contact order; and
+    the centre of pressure on the ground plane, its signed margin to the hull of the loaded points and
     that hull (m, 2), None below min_force normal to the ground. The ground
     defaults to z = 0: normal (0, 0, 1) through the origin."""
 

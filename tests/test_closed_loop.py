@@ -105,7 +105,8 @@ def test_a_real_error_found_after_a_blackout_is_corrected(tmp_path):
     (halved where the full bound is out of reach): it peaks at 0.42 m and
     the walk ends 0.35 cm from the goal. At
     92dbba8, whose filter called any error above 0.25 m or 0.35 rad
-    implausible and never acted on it again, the same walk ended 2.36 m off:
+    implausible and never acted on it again, the 8 m walk with a 26 N·m
+    twist for 0.5 s (0.30 rad, then a 0.39 m peak corrected) ended 2.36 m off:
     two no-estimate decisions after the blackout, then implausible-error at
     every double support to the end."""
     path = tmp_path / "long.toml"

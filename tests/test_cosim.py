@@ -53,8 +53,9 @@ def test_nominal_open_loop_walks_every_scenario(nominal_runs, name):
     # Touchdowns counted in the plant from the feet's forces, not the controller's phases.
     assert m["landings_measured"] == m["steps_planned"], m
     assert m["zmp"]["p01_margin_m"] >= 0.01, m["zmp"]
-    # On the bush a foot's impact throws the measured CoP out for a tick or
-    # two (measured: 0 to 0.08 % of the ticks, the worst 2.1 cm out).
+    # A foot's impact may throw the measured CoP out for a tick or two
+    # (0 to 0.08 % of the ticks when it was scored against the current
+    # tick's hull; none at this commit, the least margin 4.2 cm).
     assert m["zmp"]["frac_ticks_outside"] <= 0.002, m["zmp"]
     # No drift source, but the bush shears and twists under the walk's
     # forces and the controller models only its compression and tilt: the
@@ -131,7 +132,7 @@ def test_paper_drift_set_drifts_without_falling():
 def test_paper_nominal_holds_at_one_millisecond():
     _, m = run("paper", dt=0.001)
     assert not m["fell"]
-    # Measured: 2.3 cm (2.8 cm at the 5 ms step), the bush's shear and torsion.
+    # Measured: 2.2 cm (2.4 cm at the 5 ms step), the bush's shear and torsion.
     assert m["final_error"]["xy_m"] <= 0.04, m["final_error"]
     assert m["zmp"]["p01_margin_m"] >= 0.01, m["zmp"]
     assert m["plant_dt_s"] == 0.001 and m["control_dt_s"] == 0.005

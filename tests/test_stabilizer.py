@@ -30,14 +30,14 @@ def test_every_shipped_scenario_walks_on_the_hrp2_bush(scenario):
     rec, m = run(scenario)
     assert not m["fell"], m["fall_time_s"]
     assert m["landings_measured"] == m["steps_planned"]
-    # Measured at this commit: p01 4.6–5.4 cm; footstep error max up to
-    # 3.5 cm (`turn`), the bush's shear and torsion the controller does not model.
+    # Measured at this commit: p01 4.4–5.2 cm; footstep error max up to
+    # 2.7 cm (`turn`), the bush's shear and torsion the controller does not model.
     assert m["zmp"]["p01_margin_m"] >= 0.01, m["zmp"]
     assert m["footstep_error_m"]["max"] <= 0.045, m["footstep_error_m"]
     assert m["obstacle_contacts"] == 0, m["obstacle_contact_events"]
     s = m["stabilizer"]
-    # Measured: ZMP tracking RMS 0.95–1.7 cm, true DCM error RMS 0.6–1.1 cm;
-    # on `paper`, the goals' walk, 1.16 and 0.75 cm against 1.5 and 1.0.
+    # Measured: ZMP tracking RMS 1.06–1.64 cm, true DCM error RMS 0.75–1.22 cm;
+    # on `paper`, the goals' walk, 1.25 and 0.89 cm against 1.5 and 1.0.
     assert s["zmp_tracking_rms_m"] <= 0.03, s
     assert s["dcm_error_true_rms_m"] <= 0.03, s
     if scenario == "paper":
@@ -55,7 +55,7 @@ def test_a_1_ms_plant_step_walks_as_the_5_ms_one():
     _, coarse = run("paper")
     assert not fine["fell"] and fine["zmp"]["p01_margin_m"] >= 0.01 and fine["footstep_error_m"]["max"] <= 0.045
     assert fine["obstacle_contacts"] == 0
-    # Where the two walks end: 0.49 cm apart at this commit.
+    # Where the two walks end: 0.85 cm apart at this commit.
     a, b = fine["final_error"], coarse["final_error"]
     assert np.hypot(a["x_m"] - b["x_m"], a["y_m"] - b["y_m"]) <= 0.01, (a, b)
 
@@ -69,9 +69,10 @@ def test_without_the_stabilizer_the_robot_falls_on_its_bush():
     "force",
     [
         # 0.1 s pushes on the waist at t = 2 s. Measured at this commit, the
-        # largest survived: sagittal 25 N·s with the stabilizer (26 fails),
-        # 20 without (21 fails); lateral 42 with it (45 fails), 35 without
-        # (40 fails, its CoP 1.7 mm past the sole's edge).
+        # largest that keeps the CoP inside the sole: sagittal 25 N·s with
+        # the stabilizer (2.3 mm inside; 26 reaches the edge), 20 without
+        # (21 reaches it); lateral 40 with it (17.6 mm inside; 42 reaches
+        # the edge, 45 falls), under 35 without (35 reaches it, 42 falls).
         pytest.param((250.0, 0.0, 0.0), id="sagittal-25Ns"),
         pytest.param((0.0, 400.0, 0.0), id="lateral-40Ns"),
     ],

@@ -76,8 +76,8 @@ class Probe:
     def _contacts(self):
         """The ground's point contacts on the robot, summed per foot in Rust
         (`ground_contacts`): each foot's force (world) and its wrench at its
-        ankle sensor (sensor frame), how many contacts it has, the centre of
-        pressure and support hull, and the obstacles touched. Python only
+        ankle sensor (sensor frame), the centre of pressure and support
+        hull, and the obstacles touched. Python only
         collects the contacts: Drake hands them out one pair at a time."""
         contacts = self._port.Eval(self._ctx)
         pts, forces, feet, touched = [], [], [], set()
@@ -104,7 +104,7 @@ class Probe:
         self._sensors[1] = self._sensor_frames[1].CalcPoseInWorld(ctx).GetAsMatrix4()
         if not pts:
             pts = forces = self._none
-        force, wrenches, _, zmp = ground_contacts(pts, forces, feet, self._sensors, *self._ground)
+        force, wrenches, zmp = ground_contacts(pts, forces, feet, self._sensors, *self._ground)
         return force, wrenches, zmp, touched
 
     def foot_wrenches(self) -> np.ndarray:

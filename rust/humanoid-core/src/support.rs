@@ -60,20 +60,17 @@ pub fn contact_zmp(points: &[Vector3<f64>], forces: &[Vector3<f64>], ground: &Gr
 pub struct FootLoads {
     pub force: [Vector3<f64>; 2],
     pub moment: [Vector3<f64>; 2],
-    /// How many of the contacts each foot carries.
-    pub contacts: [usize; 2],
 }
 
 /// Sums `forces` at `points` (world) onto the feet: `foot[i]` is 0 (right),
 /// 1 (left) or None (a contact on neither, which counts towards neither).
 /// The sums run in contact order, so the same contacts give the same bits.
 pub fn foot_loads(points: &[Vector3<f64>], forces: &[Vector3<f64>], foot: &[Option<usize>], origins: &[Vector3<f64>; 2]) -> FootLoads {
-    let mut loads = FootLoads { force: [Vector3::zeros(); 2], moment: [Vector3::zeros(); 2], contacts: [0; 2] };
+    let mut loads = FootLoads { force: [Vector3::zeros(); 2], moment: [Vector3::zeros(); 2] };
     for ((p, f), side) in points.iter().zip(forces).zip(foot) {
         if let Some(s) = side.filter(|s| *s < 2) {
             loads.force[s] += f;
             loads.moment[s] += (p - origins[s]).cross(f);
-            loads.contacts[s] += 1;
         }
     }
     loads
@@ -182,7 +179,6 @@ mod tests {
         let forces = [Vector3::new(0.0, 0.0, 100.0), Vector3::new(0.0, 0.0, 50.0), Vector3::new(10.0, 0.0, 50.0), Vector3::new(0.0, 0.0, 1e3)];
         let origins = [Vector3::new(0.0, -0.1, 0.1), Vector3::new(0.0, 0.1, 0.1)];
         let l = foot_loads(&points, &forces, &[Some(0), Some(1), Some(1), None], &origins);
-        assert_eq!(l.contacts, [1, 2]);
         assert_eq!(l.force[0], Vector3::new(0.0, 0.0, 100.0));
         assert!((l.moment[0] - Vector3::new(0.0, -10.0, 0.0)).norm() < 1e-12);
         assert_eq!(l.force[1], Vector3::new(10.0, 0.0, 100.0));

@@ -11,8 +11,7 @@ use pyo3::prelude::*;
 /// What the plant's point contacts on the ground add up to, in one call per
 /// tick: each foot's total force (world) and its wrench at its ankle
 /// sensor, in the sensor's frame (force, then moment about the sensor's
-/// origin; summed in contact order), how many contacts each foot carries,
-/// and the centre of pressure on the ground plane through `ground_point`
+/// origin; summed in contact order), and the centre of pressure on the ground plane through `ground_point`
 /// with normal `ground_normal`, the convex hull of the loaded points and
 /// the CoP's signed margin to it (positive inside, world x, y; None below
 /// `min_force` N normal to the ground). `points`, `forces`: (n, 3) in
@@ -30,7 +29,7 @@ pub fn ground_contacts<'py>(
     ground_normal: (f64, f64, f64),
     ground_point: (f64, f64, f64),
     min_force: f64,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, (usize, usize), Option<(Bound<'py, PyArray1<f64>>, f64, Bound<'py, PyArray2<f64>>)>)> {
+) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Option<(Bound<'py, PyArray1<f64>>, f64, Bound<'py, PyArray2<f64>>)>)> {
     let (p, f, side, o) = (points.as_array(), forces.as_array(), feet.as_array(), sensors.as_array());
     if p.ncols() != 3 || f.ncols() != 3 || p.nrows() != f.nrows() || side.len() != p.nrows() {
         return Err(PyValueError::new_err(format!("points {:?} and forces {:?} must both be (n, 3), feet {:?} (n,)", p.shape(), f.shape(), side.shape())));
@@ -60,7 +59,7 @@ pub fn ground_contacts<'py>(
     let w = loads.in_frames(&[rotation(0), rotation(1)]);
     let wrenches = PyArray2::from_owned_array(py, Array2::from_shape_fn((2, 6), |(i, j)| w[i][j]));
     let zmp = core_contact_zmp(&pts, &fs, &ground, min_force).map(|z| (PyArray1::from_slice(py, z.cop.as_slice()), z.margin, polygon_array(py, &z.hull)));
-    Ok((force, wrenches, (loads.contacts[0], loads.contacts[1]), zmp))
+    Ok((force, wrenches, zmp))
 }
 
 /// Signed distance from `point` (2) to the convex polygon `hull` (m, 2),
