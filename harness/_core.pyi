@@ -13,8 +13,8 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
-    "CONTROL_PERIOD", "GRAVITY", "MODES", "Controller", "Decision", "InverseGeometry", "Model", "Plan", "Scenario", "TaskErrors", "Tick",
-    "ground_contacts", "polygon_margin", "support_hull",
+    "CONTROL_PERIOD", "GRAVITY", "MODES", "Controller", "Decision", "FootContacts", "InverseGeometry", "Model", "Plan", "Scenario", "TaskErrors", "Tick",
+    "polygon_margin", "support_hull",
 ]
 
 _ArrayLike = npt.ArrayLike
@@ -281,23 +281,69 @@ class Controller:
         m/s², IMU frame. encoders: joint angles in actuator order. Each None
         for a robot without it. waist_estimate: motion capture (t measured, x, y, yaw)."""
 
-def ground_contacts(
-    points: _ArrayLike,
-    forces: _ArrayLike,
-    feet: _ArrayLike,
-    sensors: _ArrayLike,
-    ground_normal: tuple[float, float, float] = ...,
-    ground_point: tuple[float, float, float] = ...,
-    min_force: float = 1.0,
-) -> tuple[_F64, _F64, tuple[_F64, float, _F64] | None]:
-    """Point contacts (n, 3) with forces on the robot (n, 3), world frame,
-    each on foot 0 (right), 1 (left) or -1 (neither): each foot's total
-    force (2, 3), world, and its wrench (2, 6) at its ankle sensor, whose
-    poses in the world are sensors (2, 4, 4): force then moment about the
-    sensor's origin, in the sensor's frame, summed in contact order; and
-    the centre of pressure on the ground plane, its signed margin to the hull of the loaded points and
-    that hull (m, 2), None below min_force normal to the ground. The ground
-    defaults to z = 0: normal (0, 0, 1) through the origin."""
+@final
+class FootContacts:
+    """Each foot's contact wrench from the plant's generalized contact
+    forces on the six joints above it (the bush's, or the leg's on rigid
+    ankles), at the configuration the step started from (the previous
+    update's): the sum of the step's contact forces on the foot, to
+    rounding, without a call per contact. Call update after every plant
+    step."""
+
+    @staticmethod
+    def on_bushes(
+        model: Model,
+        q_map: _ArrayLike,
+        ankles: list[str],
+        sensors: _ArrayLike,
+        mounts: _ArrayLike,
+        q_index: _ArrayLike,
+        tau_index: _ArrayLike,
+        spheres: list[_ArrayLike],
+        soles: _ArrayLike,
+        ground_normal: tuple[float, float, float] = ...,
+        ground_point: tuple[float, float, float] = ...,
+        min_force: float = 1.0,
+        rise: float = 1e-4,
+    ) -> FootContacts:
+        """Feet on bushes under the ankle links `ankles` of `model`: q_map
+        (nq,) each model position's index in the plant's positions; sensors
+        (2, 4, 4) each ankle sensor's frame and mounts each bush's mount, in
+        the ankle link; q_index, tau_index (2, 6): the bush joints (x, y, z,
+        yaw, roll, pitch) in the plant's positions and velocities; spheres:
+        each pad's (n, 4) contact spheres (centre, radius) and soles (2, 4,
+        4) its sole frame, in the pad's frame."""
+
+    @staticmethod
+    def on_legs(
+        model: Model,
+        q_map: _ArrayLike,
+        ankles: list[str],
+        sensors: _ArrayLike,
+        joints: list[list[str]],
+        tau_index: _ArrayLike,
+        spheres: list[_ArrayLike],
+        soles: _ArrayLike,
+        ground_normal: tuple[float, float, float] = ...,
+        ground_point: tuple[float, float, float] = ...,
+        min_force: float = 1.0,
+        rise: float = 1e-4,
+    ) -> FootContacts:
+        """Feet that are the ankle links of model's legs: joints each leg's
+        six hinges hip to ankle, tau_index (2, 6) their indices in the
+        plant's velocities; the rest as on_bushes, spheres and soles in the
+        ankle links' frames."""
+
+    def update(self, tau: _ArrayLike, q: _ArrayLike) -> tuple[_F64, _F64, tuple[_F64, float, _F64] | None, _F64, int, bool]:
+        """tau: the plant's generalized contact forces; q: its positions.
+        Returns each foot's force (2, 3), world; its wrench (2, 6) in its
+        sensor's frame, force then moment about the sensor's origin; the
+        centre of pressure on the ground plane, its margin to the hull of
+        the sole points in the ground at both ends of the step, and that
+        hull (None below min_force normal to the ground); the soles' (x, y,
+        yaw) (2, 3); how many sole points were in the ground when the step
+        began; and whether one entered or left the ground, or rose by rise m
+        or more, during the step (the hull is then uncertain)."""
 
 def polygon_margin(point: _ArrayLike, hull: _ArrayLike) -> float:
     """Signed distance from a point (2,) to a convex polygon (m, 2) of either orientation, positive inside."""

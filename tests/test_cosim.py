@@ -7,6 +7,7 @@ Every run here is a real Drake plant driven by the Rust controller through
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import logging
 import time
@@ -15,7 +16,7 @@ import numpy as np
 import pytest
 
 from harness import scenarios
-from harness._core import polygon_margin
+from harness._core import CONTROL_PERIOD, polygon_margin, support_hull
 from harness.cli import main as cli_main
 from harness.report import metrics
 from harness.sim import cosim
@@ -234,6 +235,72 @@ def test_measured_zmp_of_a_standing_robot_is_its_com_projection(model, half_sitt
         total_f += f
         total_m += m + np.cross(o, f)
     np.testing.assert_allclose([-total_m[1] / total_f[2], total_m[0] / total_f[2]], s.cop, atol=1e-9)
+
+
+def _contact_by_contact(rp):
+    """What Drake's point contacts add up to, one pair at a time: each
+    foot's wrench in its sensor's frame, the centre of pressure on the
+    ground plane and the hull of the points that pushed."""
+    plant, ctx = rp.plant, rp.plant_context
+    world = int(plant.world_body().index())
+    foot_of = {int(b.index()): s for s, b in enumerate(rp.contact_bodies)}
+    sensors = [f.CalcPoseInWorld(ctx) for f in rp.force_sensor_frames]
+    n = rp.ground_normal
+    force, moment, pts, loaded = np.zeros((2, 3)), np.zeros((2, 3)), [], []
+    results = plant.get_contact_results_output_port().Eval(ctx)
+    for i in range(results.num_point_pair_contacts()):
+        info = results.point_pair_contact_info(i)
+        a, b = int(info.bodyA_index()), int(info.bodyB_index())
+        if world not in (a, b):
+            continue
+        f, body = (-info.contact_force(), a) if b == world else (info.contact_force(), b)
+        p, s = info.contact_point(), foot_of[body]
+        force[s] += f
+        moment[s] += np.cross(p - sensors[s].translation(), f)
+        pts.append((p, f))
+        if n @ f > 0.0:
+            loaded.append(p[:2])
+    wrenches = np.array([np.r_[x.rotation().matrix().T @ force[s], x.rotation().matrix().T @ moment[s]] for s, x in enumerate(sensors)])
+    if not pts:
+        return wrenches, None, None
+    f_all = sum(f for _, f in pts)
+    m_all = sum(np.cross(p, f) for p, f in pts)
+    cop = np.cross(n, m_all)[:2] / (n @ f_all)
+    return wrenches, cop, support_hull(np.array(loaded))
+
+
+@pytest.mark.parametrize("plant_label", ["scenario", "rigid"])
+def test_the_probe_reads_the_feet_as_drakes_contacts_add_up(plant_label):
+    """The probe takes each foot's wrench from the plant's generalized
+    contact forces on the six joints above it, not from the contacts one by
+    one: on a walk with lift-offs and touchdowns (the bush, and the rigid
+    ankles on a sloped floor), every step's wrenches, centre of pressure and
+    support hull must be what the contacts add up to."""
+    from harness import HRP2_URDF
+    from harness.sim.plant import PlantOptions, build_robot_plant, set_configuration
+    from harness.sim.truth import Probe
+
+    world = cosim.prepare("paper", "open-loop", plant_label)
+    drift = world.setup.drift if plant_label == "scenario" else dataclasses.replace(world.setup.drift, slope_deg=(1.0, -0.5))
+    walk = cosim.simulate(cosim.World(world.model, world.scenario, dataclasses.replace(world.setup, drift=drift)), cosim.SimOptions(record_bodies=False, keep_commands=True, until_s=4.5))
+    rp = build_robot_plant(world.model, HRP2_URDF, PlantOptions(), drift, world.scenario.obstacles)
+    set_configuration(rp.plant, rp.plant_context, walk.initial_q, world.model.joint_names)
+    probe = Probe(rp)
+    lifts = compared = 0
+    for k, (targets, velocities) in enumerate(walk.commands):
+        rp.command(targets, velocities)
+        rp.simulator.AdvanceTo((k + 1) * CONTROL_PERIOD)
+        s = probe.read()
+        wrenches, cop, hull = _contact_by_contact(rp)
+        np.testing.assert_allclose(s.wrenches, wrenches, atol=1e-8, err_msg=f"tick {k}")
+        if cop is None:
+            assert s.cop is None, f"tick {k}"
+            continue
+        np.testing.assert_allclose(s.cop, cop, atol=1e-12, err_msg=f"tick {k}")
+        assert s.hull.shape == hull.shape and np.allclose(s.hull, hull, atol=1e-12), f"tick {k}: {s.hull} against {hull}"
+        compared += 1
+        lifts += min(s.foot_forces[:, 2]) < 1.0
+    assert compared > 850 and lifts > 50, (compared, lifts)
 
 
 def test_the_probe_takes_the_centre_of_pressure_on_the_sloped_ground(model):

@@ -97,6 +97,10 @@ class RobotPlant:
     joint_q_index: np.ndarray | None = None
     #: Index in q of each foot's bush joints (BUSH_AXES), (2, 6); None when rigid.
     bush_q_index: np.ndarray | None = None
+    #: The Rust model the plant was built from, and the scene graph's
+    #: inspector (the geometries' shapes and poses on their bodies).
+    model: Model | None = None
+    inspector: object = None
 
     def __post_init__(self):
         # Called every tick: look the port and context up once.
@@ -155,13 +159,16 @@ def _combined_mu_partner(mu_target: float, mu_sole: float) -> float:
 
 
 SOLE_MU = 0.9  # the URDF's sole spheres
+#: s/m: the contacts' Hunt–Crossley dissipation (their force vanishes at a
+#: separation speed of 1/d).
+HUNT_CROSSLEY_DISSIPATION = 20.0
 PAD_MASS = 0.3  # kg moved from each ankle link to its sole pad
 BUSH_LINK_MASS = 0.05  # kg, each of the links between the bush joints
 
 
 def _contact_props(mu: float) -> ProximityProperties:
     props = ProximityProperties()
-    AddContactMaterial(dissipation=20.0, point_stiffness=1e6, friction=CoulombFriction(mu, mu), properties=props)
+    AddContactMaterial(dissipation=HUNT_CROSSLEY_DISSIPATION, point_stiffness=1e6, friction=CoulombFriction(mu, mu), properties=props)
     return props
 
 
@@ -325,6 +332,8 @@ def build_robot_plant(model: Model, urdf=HRP2_URDF, options: PlantOptions | None
         imu_frame=plant.GetFrameByName("CHEST_IMU", robot),
         joint_q_index=np.array([plant.GetJointByName(n, robot).position_start() for n in actuated]),
         bush_q_index=bush_q,
+        model=model,
+        inspector=scene_graph.model_inspector(),
     )
     ctx = rp.plant_context
     for side in pads:

@@ -13,7 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from harness._core import ground_contacts
+from harness._core import FootContacts, support_hull
+from harness.sim.plant import HUNT_CROSSLEY_DISSIPATION
 
 #: A fall: the waist origin below this height (m; 0.61 m when walking) ...
 FALL_WAIST_HEIGHT = 0.40
@@ -48,79 +49,91 @@ class Sample:
 class Probe:
     """Reads one Sample from a RobotPlant's current state.
 
-    Called every tick, so it touches as few Drake objects as it can: the
-    plant's sampled contact results (no extra contact solve) and the cached
-    waist pose; sole poses only when asked.
+    Called after every plant step (the loop reads the feet between control
+    ticks too), so it touches as few Drake objects as it can: the feet come
+    from the plant's generalized contact forces in one array (`FootContacts`
+    recovers each foot's wrench from the six joints above it, at the
+    configuration the step started from), the poses from cached kinematics;
+    the contacts one by one only when more of them than the soles' points in
+    the ground say an obstacle is touched.
     """
 
     def __init__(self, rp):
         self.rp = rp
-        self.plant = rp.plant
-        self.waist = rp.plant.GetBodyByName("WAIST", rp.robot)
-        self._world = int(rp.plant.world_body().index())
+        plant = self.plant = rp.plant
+        ctx = self._ctx = rp.plant_context
+        self.waist = plant.GetBodyByName("WAIST", rp.robot)
+        self._world = int(plant.world_body().index())
         self._obstacles = int(rp.obstacle_body.index()) if rp.obstacle_body is not None else -1
-        self._foot_of = {int(b.index()): side for side, b in enumerate(rp.contact_bodies)}
-        self._port = rp.plant.get_contact_results_output_port()
-        self._ctx = rp.plant_context
-        self._ground = (tuple(rp.ground_normal), (0.0, 0.0, 0.0))
+        self._port = plant.get_contact_results_output_port()
+        self._tau = plant.get_generalized_contact_forces_output_port(rp.robot)
         self._robot = [rp.robot]
-        self._none = np.zeros((0, 3))
-        self._sensor_frames = rp.force_sensor_frames
-        self._sensors = np.empty((2, 4, 4))
+        self._soles = np.empty((2, 3))
+        self._feet = _foot_contacts(rp)
+        # The first read's wrenches: the state as the plant starts it.
+        self._contacts(plant.GetPositions(ctx))
 
     def soles(self) -> np.ndarray:
-        """(2, 3): right and left sole frames' (x, y, yaw)."""
-        ctx = self.rp.plant_context
-        return np.array([se2_of(f.CalcPoseInWorld(ctx)) for f in self.rp.sole_frames])
+        """(2, 3): right and left sole frames' (x, y, yaw) at the last read."""
+        return self._soles
 
-    def _contacts(self):
-        """The ground's point contacts on the robot, summed per foot in Rust
-        (`ground_contacts`): each foot's force (world) and its wrench at its
-        ankle sensor (sensor frame), the centre of pressure and support
-        hull, and the obstacles touched. Python only
-        collects the contacts: Drake hands them out one pair at a time."""
-        contacts = self._port.Eval(self._ctx)
-        pts, forces, feet, touched = [], [], [], set()
-        world, obstacles, foot_of = self._world, self._obstacles, self._foot_of
-        info_of = contacts.point_pair_contact_info
-        for i in range(contacts.num_point_pair_contacts()):
-            info = info_of(i)
-            a, b = int(info.bodyA_index()), int(info.bodyB_index())
-            if obstacles == a or obstacles == b:
-                pair = info.point_pair()
-                touched.add(self.rp.obstacle_ids.get(pair.id_A) or self.rp.obstacle_ids.get(pair.id_B))
-                continue
-            if a != world and b != world:
-                continue
-            # contact_force() acts on body B; flip it when B is the ground.
-            f = info.contact_force()
-            if b == world:
-                f, b = -f, a
-            feet.append(foot_of.get(b, -1))
-            pts.append(info.contact_point())
-            forces.append(f)
+    def _contacts(self, q: np.ndarray):
+        """Each foot's force (world) and its wrench at its ankle sensor
+        (sensor frame), the centre of pressure and support hull, and the
+        obstacles touched."""
         ctx = self._ctx
-        self._sensors[0] = self._sensor_frames[0].CalcPoseInWorld(ctx).GetAsMatrix4()
-        self._sensors[1] = self._sensor_frames[1].CalcPoseInWorld(ctx).GetAsMatrix4()
-        if not pts:
-            pts = forces = self._none
-        force, wrenches, zmp = ground_contacts(pts, forces, feet, self._sensors, *self._ground)
+        force, wrenches, zmp, self._soles, in_ground, uncertain = self._feet.update(self._tau.Eval(ctx), q)
+        contacts = None
+        if uncertain and zmp is not None:
+            # A sole point entered or left the ground during the step, or
+            # rose fast in it: only the plant's contact forces tell whether
+            # it carried load.
+            contacts = self._port.Eval(ctx)
+            zmp = (zmp[0], None, self._loaded_hull(contacts))
+        touched = frozenset()
+        if self._obstacles >= 0:
+            contacts = contacts or self._port.Eval(ctx)
+            if contacts.num_point_pair_contacts() != in_ground:
+                touched = self._touched(contacts)
         return force, wrenches, zmp, touched
+
+    def _loaded_hull(self, contacts) -> np.ndarray:
+        """The hull of the ground contacts that pushed on the robot."""
+        world, n, pts = self._world, self.rp.ground_normal, []
+        for i in range(contacts.num_point_pair_contacts()):
+            info = contacts.point_pair_contact_info(i)
+            a, b = int(info.bodyA_index()), int(info.bodyB_index())
+            if world not in (a, b):
+                continue
+            # contact_force() acts on body B: the robot's is its opposite when B is the ground.
+            push = n @ info.contact_force()
+            if (-push if b == world else push) > 0.0:
+                pts.append(info.contact_point()[:2])
+        return support_hull(np.array(pts).reshape(-1, 2))
+
+    def _touched(self, contacts) -> frozenset:
+        names, obstacles, ids = set(), self._obstacles, self.rp.obstacle_ids
+        for i in range(contacts.num_point_pair_contacts()):
+            info = contacts.point_pair_contact_info(i)
+            if obstacles in (int(info.bodyA_index()), int(info.bodyB_index())):
+                pair = info.point_pair()
+                names.add(ids.get(pair.id_A) or ids.get(pair.id_B))
+        return frozenset(names)
 
     def foot_wrenches(self) -> np.ndarray:
         """The feet's wrenches alone, for the sensors between control ticks."""
-        return self._contacts()[1]
+        return self._contacts(self.plant.GetPositions(self._ctx))[1]
 
     def read(self) -> Sample:
         ctx = self._ctx
         x_w = self.plant.EvalBodyPoseInWorld(ctx, self.waist)
         r = x_w.rotation().matrix()
         p = x_w.translation()
-        force, wrenches, zmp, touched = self._contacts()
         plant = self.plant
+        q = plant.GetPositions(ctx)
+        force, wrenches, zmp, touched = self._contacts(q)
         x_imu = self.rp.imu_frame.CalcPoseInWorld(ctx)
         v_imu = self.rp.imu_frame.CalcSpatialVelocityInWorld(ctx)
-        q = plant.GetPositions(ctx)
         bush = None
         if self.rp.bush_q_index is not None:
             bush = q[self.rp.bush_q_index]
@@ -133,7 +146,7 @@ class Probe:
             tilt=float(math.acos(max(-1.0, min(1.0, r[2, 2])))),
             cop=cop,
             hull=hull,
-            obstacle_contacts=frozenset(touched),
+            obstacle_contacts=touched,
             foot_forces=force,
             wrenches=wrenches,
             imu=(x_imu.rotation().matrix(), v_imu.rotational(), v_imu.translational()),
@@ -146,3 +159,38 @@ class Probe:
 
 def fallen(s: Sample) -> bool:
     return s.waist_height < FALL_WAIST_HEIGHT or s.tilt > FALL_TILT
+
+
+def _foot_contacts(rp) -> FootContacts:
+    """The feet as `FootContacts` sees them, read from the built plant: the
+    six joints above each foot's body, its contact spheres and its sole
+    frame, its ankle link and the sensor (and the bush's mount) on it."""
+    from pydrake.geometry import Sphere
+
+    plant, ctx, model = rp.plant, rp.plant_context, rp.model
+    inboard = {int(plant.get_joint(j).child_body().index()): plant.get_joint(j) for j in plant.GetJointIndices(rp.robot)}
+    chains, spheres, soles = [], [], np.empty((2, 4, 4))
+    for s, body in enumerate(rp.contact_bodies):
+        chain, b = [], body
+        for _ in range(6):
+            joint = inboard[int(b.index())]
+            chain.insert(0, joint)
+            b = joint.parent_body()
+        chains.append(chain)
+        shapes = [(g, rp.inspector.GetShape(g)) for g in plant.GetCollisionGeometriesForBody(body)]
+        spheres.append(np.array([[*rp.inspector.GetPoseInFrame(g).translation(), shape.radius()] for g, shape in shapes if isinstance(shape, Sphere)]))
+        soles[s] = rp.sole_frames[s].CalcPose(ctx, body.body_frame()).GetAsMatrix4()
+    ankles = [plant.GetBodyByName(f"{side}_LINK5", rp.robot) for side in ("RLEG", "LLEG")]
+    sensors = np.array([f.CalcPose(ctx, a.body_frame()).GetAsMatrix4() for f, a in zip(rp.force_sensor_frames, ankles)])
+    base = plant.GetBodyByName(model.body_names[0], rp.robot).floating_positions_start()
+    # The model's q is (xyz, quaternion wxyz, joints); Drake's floating base is (wxyz, xyz).
+    q_map = np.array([base + 4, base + 5, base + 6, base, base + 1, base + 2, base + 3] + [plant.GetJointByName(n, rp.robot).position_start() for n in model.joint_names])
+    tau = np.array([[j.velocity_start() for j in chain] for chain in chains])
+    # Hunt–Crossley's force vanishes once a point separates at 1/d: a sphere
+    # rising at half that is counted as uncertain.
+    rest = (tuple(rp.ground_normal), (0.0, 0.0, 0.0), 1.0, rp.options.time_step / (2.0 * HUNT_CROSSLEY_DISSIPATION))
+    names = [a.name() for a in ankles]
+    if rp.bush_q_index is not None:
+        mounts = np.array([chain[0].frame_on_parent().CalcPose(ctx, a.body_frame()).GetAsMatrix4() for chain, a in zip(chains, ankles)])
+        return FootContacts.on_bushes(model, q_map, names, sensors, mounts, rp.bush_q_index, tau, spheres, soles, *rest)
+    return FootContacts.on_legs(model, q_map, names, sensors, [[j.name() for j in chain] for chain in chains], tau, spheres, soles, *rest)

@@ -9,6 +9,7 @@ pub mod correction;
 pub mod cubic;
 pub mod error;
 pub mod estimator;
+pub mod foot_contact;
 pub mod footstep;
 pub mod gait;
 pub mod ik;

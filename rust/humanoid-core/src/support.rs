@@ -1,7 +1,7 @@
 //! Support polygons: the convex hull of contact points and the signed
 //! distance of a ZMP to its edge (positive inside).
 
-use nalgebra::{Matrix3, Vector2, Vector3};
+use nalgebra::{Vector2, Vector3};
 
 /// The measured ZMP of one instant: centre of pressure on the ground plane,
 /// support polygon and margin, in world x, y.
@@ -32,60 +32,31 @@ impl GroundPlane {
 /// p_x = −M_y / f_z, p_y = M_x / f_z. `None` when the force normal to the
 /// plane is below `min_force` (airborne, or nearly).
 pub fn contact_zmp(points: &[Vector3<f64>], forces: &[Vector3<f64>], ground: &GroundPlane, min_force: f64) -> Option<ContactZmp> {
-    let n = ground.normal.normalize();
     let mut f = Vector3::zeros();
     let mut m = Vector3::zeros();
     for (p, fi) in points.iter().zip(forces) {
         f += fi;
         m += (p - ground.point).cross(fi);
     }
-    let fn_ = n.dot(&f);
+    let n = ground.normal.normalize();
+    let loaded: Vec<Vector2<f64>> = points.iter().zip(forces).filter(|(_, fi)| n.dot(fi) > 0.0).map(|(p, _)| p.xy()).collect();
+    centre_of_pressure(&f, &m, &loaded, ground, min_force)
+}
+
+/// The centre of pressure of a total force `f` and moment `m` about the
+/// ground's point (world), as `contact_zmp` defines it, with the hull of
+/// the `support` points and the margin to it.
+pub fn centre_of_pressure(f: &Vector3<f64>, m: &Vector3<f64>, support: &[Vector2<f64>], ground: &GroundPlane, min_force: f64) -> Option<ContactZmp> {
+    let n = ground.normal.normalize();
+    let fn_ = n.dot(f);
     // A NaN force is no support either.
     if fn_.is_nan() || fn_ <= min_force {
         return None;
     }
-    let p = ground.point + n.cross(&m) / fn_;
-    let cop = p.xy();
-    let xy: Vec<Vector2<f64>> = points.iter().zip(forces).filter(|(_, fi)| n.dot(fi) > 0.0).map(|(p, _)| p.xy()).collect();
-    let hull = convex_hull(&xy);
+    let cop = (ground.point + n.cross(m) / fn_).xy();
+    let hull = convex_hull(support);
     let margin = signed_distance(&cop, &hull);
     Some(ContactZmp { cop, normal_force: fn_, hull, margin })
-}
-
-/// The ground's point contacts on the two feet, summed per foot: each
-/// foot's total force and its moment about that foot's origin (its ankle
-/// sensor), world frame. What an ankle force/torque sensor reads, but for
-/// the weight of what hangs below it.
-#[derive(Clone, Debug, PartialEq)]
-pub struct FootLoads {
-    pub force: [Vector3<f64>; 2],
-    pub moment: [Vector3<f64>; 2],
-}
-
-/// Sums `forces` at `points` (world) onto the feet: `foot[i]` is 0 (right),
-/// 1 (left) or None (a contact on neither, which counts towards neither).
-/// The sums run in contact order, so the same contacts give the same bits.
-pub fn foot_loads(points: &[Vector3<f64>], forces: &[Vector3<f64>], foot: &[Option<usize>], origins: &[Vector3<f64>; 2]) -> FootLoads {
-    let mut loads = FootLoads { force: [Vector3::zeros(); 2], moment: [Vector3::zeros(); 2] };
-    for ((p, f), side) in points.iter().zip(forces).zip(foot) {
-        if let Some(s) = side.filter(|s| *s < 2) {
-            loads.force[s] += f;
-            loads.moment[s] += (p - origins[s]).cross(f);
-        }
-    }
-    loads
-}
-
-impl FootLoads {
-    /// Each foot's force and moment (about its origin) in a frame of its
-    /// own, given that frame's rotation in the world: what an ankle
-    /// force/torque sensor at that origin reads, [fx, fy, fz, mx, my, mz].
-    pub fn in_frames(&self, rotations: &[Matrix3<f64>; 2]) -> [[f64; 6]; 2] {
-        [0, 1].map(|s| {
-            let (f, m) = (rotations[s].transpose() * self.force[s], rotations[s].transpose() * self.moment[s]);
-            [f.x, f.y, f.z, m.x, m.y, m.z]
-        })
-    }
 }
 
 /// Convex hull, counter-clockwise, without collinear points (monotone chain).
@@ -167,30 +138,6 @@ pub fn closest_point(p: &Vector2<f64>, poly: &[Vector2<f64>]) -> Vector2<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn foot_loads_sum_each_foot_about_its_own_sensor() {
-        // Right foot: 100 N straight up under its toe, 0.1 m ahead of and
-        // 0.1 m below its sensor: the sensor feels the sole pitch it nose-up
-        // (−10 N·m about y). Left foot: a pair on either side of its sensor,
-        // whose moments cancel but for the one its forward push makes. A
-        // contact on neither foot is left out.
-        let points = [Vector3::new(0.1, -0.1, 0.0), Vector3::new(0.0, 0.05, 0.0), Vector3::new(0.0, 0.15, 0.0), Vector3::new(5.0, 5.0, 0.0)];
-        let forces = [Vector3::new(0.0, 0.0, 100.0), Vector3::new(0.0, 0.0, 50.0), Vector3::new(10.0, 0.0, 50.0), Vector3::new(0.0, 0.0, 1e3)];
-        let origins = [Vector3::new(0.0, -0.1, 0.1), Vector3::new(0.0, 0.1, 0.1)];
-        let l = foot_loads(&points, &forces, &[Some(0), Some(1), Some(1), None], &origins);
-        assert_eq!(l.force[0], Vector3::new(0.0, 0.0, 100.0));
-        assert!((l.moment[0] - Vector3::new(0.0, -10.0, 0.0)).norm() < 1e-12);
-        assert_eq!(l.force[1], Vector3::new(10.0, 0.0, 100.0));
-        // the pair's moments about x cancel; 10 N along x, 0.1 m below: −1 N·m about y; 0.05 m to the side: −0.5 N·m about z
-        assert!((l.moment[1] - Vector3::new(0.0, -1.0, -0.5)).norm() < 1e-12, "{:?}", l.moment[1]);
-        // A sensor turned a quarter turn about z reads the world's x along its −y.
-        let quarter = Matrix3::new(0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0);
-        let w = l.in_frames(&[Matrix3::identity(), quarter]);
-        assert_eq!(w[0], [0.0, 0.0, 100.0, l.moment[0].x, l.moment[0].y, l.moment[0].z]);
-        let expect = [0.0, -10.0, 100.0, -1.0, 0.0, -0.5];
-        assert!(w[1].iter().zip(expect).all(|(a, b)| (a - b).abs() < 1e-12), "{:?}", w[1]);
-    }
 
     #[test]
     fn closest_point_on_a_square() {

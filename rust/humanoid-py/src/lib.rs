@@ -4,6 +4,7 @@
 
 mod controller;
 mod convert;
+mod foot_contact;
 mod ik;
 mod model;
 mod plan;
@@ -24,7 +25,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controller::PyTick>()?;
     m.add_class::<controller::PyTaskErrors>()?;
     m.add_class::<controller::PyDecision>()?;
-    m.add_function(wrap_pyfunction!(support::ground_contacts, m)?)?;
+    m.add_class::<foot_contact::PyFootContacts>()?;
     m.add_function(wrap_pyfunction!(support::polygon_margin, m)?)?;
     m.add_function(wrap_pyfunction!(support::support_hull, m)?)?;
     Ok(())

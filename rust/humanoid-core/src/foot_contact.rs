@@ -1,0 +1,406 @@
+//! What the ground does to each foot, from the plant's generalized contact
+//! forces rather than from its contacts one by one.
+//!
+//! A foot is the far end of a chain of six one-degree-of-freedom joints:
+//! the bush's three slides and three hinges above a sole pad, or, on rigid
+//! ankles, the leg's six hinges. Whatever touches the foot acts on those
+//! joints only through its total wrench W = [m_o; f] about a point o:
+//! τ_j = s_jᵀ W, where s_j = [ω_j; v_j(o)] is joint j's unit twist. Six
+//! independent twists make that a 6 × 6 system, so the plant's joint-space
+//! contact forces on the chain give W back exactly, in one array read
+//! instead of a binding call per contact. The poses come from the model's
+//! own kinematics at the plant's positions (the plant loads the same URDF),
+//! the bush's from its six joint positions.
+//!
+//! A discrete plant's contact forces are those of the step just taken,
+//! found at the configuration the step started from: the twists, the
+//! contact points and the count of ground contacts are taken at that
+//! configuration (the previous read), so W is the sum of the step's
+//! contact forces, to rounding.
+
+use std::sync::Arc;
+
+use nalgebra::{Matrix6, Rotation3, Vector2, Vector3, Vector6};
+
+use crate::kinematics::Kinematics;
+use crate::model::{RobotModel, BASE_NV};
+use crate::se3::Se3;
+use crate::support::{centre_of_pressure, ContactZmp, GroundPlane};
+
+/// The chain between a foot and its ankle link.
+#[derive(Clone, Debug)]
+pub enum Chain {
+    /// The bush: slides along the mount's x, y, z, then hinges about yaw
+    /// (z), roll (x) and pitch (y), all through the slid point, as the
+    /// plant builds it. `mount` is the mount frame in the ankle link's
+    /// frame; `q` the joints' indices in the plant's positions. The foot is
+    /// the pad at the chain's end.
+    Bush { mount: Se3, q: [usize; 6] },
+    /// The leg's six hinges of the model, hip to ankle: the foot is the
+    /// ankle link itself.
+    Leg { joints: [usize; 6] },
+}
+
+#[derive(Clone, Debug)]
+pub struct Foot {
+    /// The ankle link (a body of the model) and its force sensor's frame in it.
+    pub ankle: usize,
+    pub sensor: Se3,
+    pub chain: Chain,
+    /// Indices of the chain's six joints in the plant's velocities (and so
+    /// in its generalized forces), in the order of the twists.
+    pub tau: [usize; 6],
+    /// The foot's contact spheres (centre, radius) in its body's frame.
+    pub spheres: Vec<(Vector3<f64>, f64)>,
+    /// The sole frame (the footprint) in the body's frame.
+    pub sole: Se3,
+}
+
+/// One configuration's geometry: per foot the joints' twists about the
+/// foot body's origin and that origin (world); every sole sphere's contact
+/// point (midway between its deepest point and the plane) and its signed
+/// depth below the plane (negative in the ground), both feet in order.
+#[derive(Clone, Debug)]
+struct Geometry {
+    twists: [Matrix6<f64>; 2],
+    origins: [Vector3<f64>; 2],
+    spheres: Vec<(Vector3<f64>, f64)>,
+}
+
+impl Geometry {
+    fn in_ground(&self) -> usize {
+        self.spheres.iter().filter(|(_, d)| *d < 0.0).count()
+    }
+}
+
+/// A read of both feet.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FootReading {
+    /// Each foot's total contact force, world.
+    pub force: [Vector3<f64>; 2],
+    /// Each foot's wrench in its ankle sensor's frame, [fx, fy, fz, mx,
+    /// my, mz], the moment about the sensor's origin.
+    pub wrench: [[f64; 6]; 2],
+    /// The centre of pressure of both feet on the ground plane, the hull of
+    /// the sole points in the ground and the margin; None below the
+    /// minimum normal force.
+    pub zmp: Option<ContactZmp>,
+    /// Each sole frame's (x, y, yaw) on the ground now.
+    pub soles: [[f64; 3]; 2],
+    /// How many sole spheres were in the ground when the step began: the
+    /// plant's ground contacts of that step.
+    pub ground_contacts: usize,
+    /// Whether a sole sphere entered or left the ground during the step,
+    /// or rose fast in it: then the support polygon is uncertain.
+    pub uncertain: bool,
+}
+
+#[derive(Clone, Debug)]
+pub struct FootContacts {
+    feet: [Foot; 2],
+    model: Arc<RobotModel>,
+    /// Per entry of the model's q, its index in the plant's q.
+    q_map: Vec<usize>,
+    ground: GroundPlane,
+    min_force: f64,
+    /// How far a sphere in the ground may rise in one step and still be
+    /// sure to carry load.
+    rise: f64,
+    previous: Option<Geometry>,
+}
+
+impl FootContacts {
+    /// `rise`: see `FootReading::uncertain`.
+    pub fn new(feet: [Foot; 2], model: Arc<RobotModel>, q_map: Vec<usize>, ground: GroundPlane, min_force: f64, rise: f64) -> Self {
+        FootContacts { feet, model, q_map, ground: GroundPlane { point: ground.point, normal: ground.normal.normalize() }, min_force, rise, previous: None }
+    }
+
+    /// The least lengths of the `tau` and `q` that `update` indexes.
+    pub fn needs(&self) -> (usize, usize) {
+        let tau = self.feet.iter().flat_map(|f| f.tau).max().map_or(0, |m| m + 1);
+        let bush = self.feet.iter().filter_map(|f| match &f.chain {
+            Chain::Bush { q, .. } => q.iter().max().copied(),
+            Chain::Leg { .. } => None,
+        });
+        (tau, bush.chain(self.q_map.iter().copied()).max().map_or(0, |m| m + 1))
+    }
+
+    /// Reads both feet after a plant step from the plant's generalized
+    /// contact forces `tau` and its positions `q`. The first read, before
+    /// any step, takes the present configuration as the step's start.
+    pub fn update(&mut self, tau: &[f64], q: &[f64]) -> FootReading {
+        let q_model: Vec<f64> = self.q_map.iter().map(|&i| q[i]).collect();
+        let kin = Kinematics::compute_unchecked(&self.model, &q_model);
+        let ankles = [0, 1].map(|s| *kin.pose(self.feet[s].ankle));
+        let sensors = [0, 1].map(|s| ankles[s].compose(&self.feet[s].sensor));
+        let bodies = [0, 1].map(|s| match &self.feet[s].chain {
+            Chain::Bush { mount, q: index } => pad_pose(&ankles[s].compose(mount), &index.map(|i| q[i])),
+            Chain::Leg { .. } => ankles[s],
+        });
+        let now = self.geometry(&kin, q, &ankles, &bodies);
+        let start = self.previous.replace(now.clone()).unwrap_or_else(|| now.clone());
+        let mut force = [Vector3::zeros(); 2];
+        let mut moment = [Vector3::zeros(); 2];
+        let mut wrench = [[0.0; 6]; 2];
+        for s in 0..2 {
+            let t = Vector6::from_fn(|i, _| tau[self.feet[s].tau[i]]);
+            let w = solve_wrench(&start.twists[s], &t);
+            let (m_o, f) = (w.fixed_rows::<3>(0).into_owned(), w.fixed_rows::<3>(3).into_owned());
+            force[s] = f;
+            moment[s] = m_o;
+            let r = sensors[s].rotation.inverse();
+            let (fs, ms) = (r * f, r * (m_o + (start.origins[s] - sensors[s].translation).cross(&f)));
+            wrench[s] = [fs.x, fs.y, fs.z, ms.x, ms.y, ms.z];
+        }
+        // The support: the spheres in the ground at both ends of the step. A
+        // sphere that stays in and does not rise fast carries load; one that
+        // entered or left the ground during the step, or rose by `rise` or
+        // more in it, may or may not have (the plant's contact force depends
+        // on its velocity), which `uncertain` flags.
+        let pairs = || start.spheres.iter().zip(&now.spheres).map(|((p, d0), (_, d1))| (p, *d0, *d1));
+        let support: Vec<Vector2<f64>> = pairs().filter(|(_, d0, d1)| *d0 < 0.0 && *d1 < 0.0).map(|(p, _, _)| p.xy()).collect();
+        let uncertain = pairs().any(|(_, d0, d1)| (d0 < 0.0) != (d1 < 0.0) || (d0 < 0.0 && d1 - d0 >= self.rise));
+        let zmp = self.centre_of_pressure(&force, &moment, &start, &support);
+        let soles = [0, 1].map(|s| {
+            let sole = bodies[s].compose(&self.feet[s].sole);
+            let r = sole.rotation.matrix();
+            [sole.translation.x, sole.translation.y, r[(1, 0)].atan2(r[(0, 0)])]
+        });
+        FootReading { force, wrench, zmp, soles, ground_contacts: start.in_ground(), uncertain }
+    }
+
+    fn geometry(&self, kin: &Kinematics, q: &[f64], ankles: &[Se3; 2], bodies: &[Se3; 2]) -> Geometry {
+        let mut twists = [Matrix6::zeros(); 2];
+        let mut origins = [Vector3::zeros(); 2];
+        let mut spheres = Vec::new();
+        for s in 0..2 {
+            let foot = &self.feet[s];
+            origins[s] = bodies[s].translation;
+            twists[s] = match &foot.chain {
+                Chain::Bush { mount, q: index } => bush_twists(&ankles[s].compose(mount), &index.map(|i| q[i]), &origins[s]),
+                Chain::Leg { joints } => {
+                    let jac = kin.frame_jacobian(&self.model, foot.ankle, &Vector3::zeros());
+                    Matrix6::from_fn(|r, c| jac[(r, BASE_NV + joints[c])])
+                }
+            };
+            for (c, r) in &foot.spheres {
+                let centre = bodies[s].transform_point(c);
+                let depth = self.ground.normal.dot(&(centre - self.ground.point)) - r;
+                spheres.push((centre - self.ground.normal * (r + depth / 2.0), depth));
+            }
+        }
+        Geometry { twists, origins, spheres }
+    }
+
+    fn centre_of_pressure(&self, force: &[Vector3<f64>; 2], moment: &[Vector3<f64>; 2], start: &Geometry, support: &[Vector2<f64>]) -> Option<ContactZmp> {
+        let g = self.ground.point;
+        let f = force[0] + force[1];
+        let m = (0..2).fold(Vector3::zeros(), |acc, s| acc + moment[s] + (start.origins[s] - g).cross(&force[s]));
+        centre_of_pressure(&f, &m, support, &self.ground, self.min_force)
+    }
+}
+
+/// The pad's pose at the end of the bush mounted at `mount` (world), its
+/// joints at `q` (x, y, z, yaw, roll, pitch): slid, then yawed, rolled and
+/// pitched.
+pub fn pad_pose(mount: &Se3, q: &[f64; 6]) -> Se3 {
+    let slide = Se3::from_translation(Vector3::new(q[0], q[1], q[2]));
+    let hinge = |axis: &nalgebra::Unit<Vector3<f64>>, a: f64| Se3::new(Rotation3::from_axis_angle(axis, a), Vector3::zeros());
+    mount.compose(&slide).compose(&hinge(&Vector3::z_axis(), q[3])).compose(&hinge(&Vector3::x_axis(), q[4])).compose(&hinge(&Vector3::y_axis(), q[5]))
+}
+
+/// The bush joints' unit twists about `origin` (world), the mount at
+/// `mount` and the joints at `q` (x, y, z, yaw, roll, pitch).
+pub fn bush_twists(mount: &Se3, q: &[f64; 6], origin: &Vector3<f64>) -> Matrix6<f64> {
+    let r = mount.rotation;
+    let hinge = mount.transform_point(&Vector3::new(q[0], q[1], q[2]));
+    let yawed = r * Rotation3::from_axis_angle(&Vector3::z_axis(), q[3]);
+    let rolled = yawed * Rotation3::from_axis_angle(&Vector3::x_axis(), q[4]);
+    let axes = [r * Vector3::x(), r * Vector3::y(), r * Vector3::z(), r * Vector3::z(), yawed * Vector3::x(), rolled * Vector3::y()];
+    let mut twists = Matrix6::zeros();
+    for (j, a) in axes.iter().enumerate() {
+        let (w, v) = if j < 3 { (Vector3::zeros(), *a) } else { (*a, a.cross(&(origin - hinge))) };
+        twists.fixed_view_mut::<3, 1>(0, j).copy_from(&w);
+        twists.fixed_view_mut::<3, 1>(3, j).copy_from(&v);
+    }
+    twists
+}
+
+/// W with twistsᵀ W = tau; least squares if the chain is singular.
+fn solve_wrench(twists: &Matrix6<f64>, tau: &Vector6<f64>) -> Vector6<f64> {
+    let a = twists.transpose();
+    a.lu().solve(tau).unwrap_or_else(|| a.svd(true, true).solve(tau, 1e-12).unwrap_or_else(|_| Vector6::repeat(f64::NAN)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::tests::hrp2;
+    use crate::support::contact_zmp;
+
+    fn mount() -> Se3 {
+        Se3::new(Rotation3::from_euler_angles(0.1, -0.2, 0.7), Vector3::new(0.3, -0.1, 0.05))
+    }
+
+    #[test]
+    fn the_bush_twists_are_the_pads_motion_per_joint() {
+        // Each twist must be the pad's velocity (about the pad's origin) when
+        // its joint alone moves at unit rate, by finite differences of the pose.
+        let q = [0.002, -0.001, 0.003, 0.05, -0.03, 0.04];
+        let m = mount();
+        let origin = pad_pose(&m, &q).translation;
+        let twists = bush_twists(&m, &q, &origin);
+        let h = 1e-6;
+        for j in 0..6 {
+            let (mut lo, mut hi) = (q, q);
+            lo[j] -= h;
+            hi[j] += h;
+            let (a, b) = (pad_pose(&m, &lo), pad_pose(&m, &hi));
+            let v = (b.translation - a.translation) / (2.0 * h);
+            let w = crate::se3::log_so3(&(b.rotation * a.rotation.inverse())) / (2.0 * h);
+            let col = twists.column(j);
+            assert!((col.fixed_rows::<3>(0) - w).norm() < 1e-8, "joint {j}: ω {w:?} against {:?}", col.fixed_rows::<3>(0));
+            assert!((col.fixed_rows::<3>(3) - v).norm() < 1e-8, "joint {j}: v {v:?} against {:?}", col.fixed_rows::<3>(3));
+        }
+    }
+
+    /// The "plant" of these tests: the model's q, then six bush positions per foot.
+    struct Rig {
+        model: Arc<RobotModel>,
+        q: Vec<f64>,
+        ankles: [usize; 2],
+        sensor: Se3,
+    }
+
+    fn rig(bush: [[f64; 6]; 2]) -> Rig {
+        let model = Arc::new(hrp2());
+        let mut q = vec![0.0; model.nq()];
+        q[2] = 0.65;
+        q[3] = 1.0;
+        for (name, a) in [("RLEG_JOINT2", -0.4), ("RLEG_JOINT3", 0.8), ("RLEG_JOINT4", -0.4), ("LLEG_JOINT2", -0.3), ("LLEG_JOINT3", 0.7), ("LLEG_JOINT4", -0.35), ("RLEG_JOINT1", 0.05)] {
+            q[7 + model.joint(name).unwrap()] = a;
+        }
+        q.extend(bush.iter().flatten());
+        let ankles = [model.body("RLEG_LINK5").unwrap(), model.body("LLEG_LINK5").unwrap()];
+        Rig { model, q, ankles, sensor: Se3::from_translation(Vector3::new(0.0, 0.0, -0.02)) }
+    }
+
+    impl Rig {
+        fn contacts(&self, chains: [Chain; 2], tau: [[usize; 6]; 2]) -> FootContacts {
+            let [c0, c1] = chains;
+            let foot = |s: usize, chain| Foot { ankle: self.ankles[s], sensor: self.sensor, chain, tau: tau[s], spheres: vec![], sole: Se3::identity() };
+            let map = (0..self.model.nq()).collect();
+            FootContacts::new([foot(0, c0), foot(1, c1)], self.model.clone(), map, GroundPlane::FLAT, 1.0, 1e-4)
+        }
+
+        fn kin(&self) -> Kinematics {
+            Kinematics::compute_unchecked(&self.model, &self.q[..self.model.nq()])
+        }
+    }
+
+    /// What `read` must give for point forces `fs` at `pts` on each foot:
+    /// each foot's wrench at its sensor, in the sensor's frame, and the CoP.
+    fn check_sums(read: &FootReading, sensors: &[Se3; 2], pts: &[[Vector3<f64>; 2]; 2], fs: &[[Vector3<f64>; 2]; 2]) {
+        for s in 0..2 {
+            let f: Vector3<f64> = fs[s].iter().sum();
+            let m: Vector3<f64> = pts[s].iter().zip(&fs[s]).map(|(p, fi)| (p - sensors[s].translation).cross(fi)).sum();
+            let r = sensors[s].rotation.inverse();
+            let (fe, me) = (r * f, r * m);
+            let want = [fe.x, fe.y, fe.z, me.x, me.y, me.z];
+            for (i, (got, want)) in read.wrench[s].iter().zip(want).enumerate() {
+                assert!((got - want).abs() < 1e-8, "foot {s} axis {i}: {got} against {want}");
+            }
+            assert!((read.force[s] - f).norm() < 1e-9);
+        }
+        let all_p: Vec<Vector3<f64>> = pts.iter().flatten().copied().collect();
+        let all_f: Vec<Vector3<f64>> = fs.iter().flatten().copied().collect();
+        let direct = contact_zmp(&all_p, &all_f, &GroundPlane::FLAT, 1.0).unwrap();
+        let cop = read.zmp.as_ref().expect("loaded").cop;
+        assert!((cop - direct.cop).norm() < 1e-9, "{cop:?} against {:?}", direct.cop);
+    }
+
+    fn forces() -> [[Vector3<f64>; 2]; 2] {
+        [[Vector3::new(3.0, -1.0, 120.0), Vector3::new(-2.0, 4.0, 80.0)], [Vector3::new(1.0, 1.0, 200.0), Vector3::new(0.5, -3.0, 50.0)]]
+    }
+
+    /// Points a few centimetres around a foot body's origin, below it.
+    fn points_under(body: &Se3) -> [Vector3<f64>; 2] {
+        [body.transform_point(&Vector3::new(0.08, -0.03, -0.1)), body.transform_point(&Vector3::new(-0.05, 0.04, -0.1))]
+    }
+
+    #[test]
+    fn on_bushes_the_wrenches_and_the_cop_are_the_point_forces_sums() {
+        // Point forces on both pads, their joint-space forces through the
+        // points' velocities per bush joint rate (τ_j = Σ v_p,j · f), and what
+        // `FootContacts` makes of them against the direct sums.
+        let bush = [[0.001, 0.002, -0.003, 0.02, 0.01, -0.02], [-0.002, 0.0, 0.001, -0.01, 0.03, 0.02]];
+        let r = rig(bush);
+        let nq = r.model.nq();
+        let index = |s: usize| [0, 1, 2, 3, 4, 5].map(|i| nq + 6 * s + i);
+        let mounts = [mount(), Se3::new(Rotation3::from_euler_angles(-0.05, 0.02, 0.3), Vector3::new(0.01, 0.0, -0.1))];
+        let mut contacts = r.contacts([Chain::Bush { mount: mounts[0], q: index(0) }, Chain::Bush { mount: mounts[1], q: index(1) }], [index(0), index(1)].map(|i| i.map(|j| j - nq)));
+        let kin = r.kin();
+        let (pts, fs) = ([0, 1].map(|s| points_under(&pad_pose(&kin.pose(r.ankles[s]).compose(&mounts[s]), &bush[s]))), forces());
+        let mut tau = vec![0.0; 12];
+        for s in 0..2 {
+            let m = kin.pose(r.ankles[s]).compose(&mounts[s]);
+            let origin = pad_pose(&m, &bush[s]).translation;
+            let twists = bush_twists(&m, &bush[s], &origin);
+            for (p, f) in pts[s].iter().zip(&fs[s]) {
+                for j in 0..6 {
+                    let w = twists.fixed_view::<3, 1>(0, j).into_owned();
+                    let v = twists.fixed_view::<3, 1>(3, j) + w.cross(&(p - origin));
+                    tau[6 * s + j] += v.dot(f);
+                }
+            }
+        }
+        let read = contacts.update(&tau, &r.q);
+        let sensors = [0, 1].map(|s| kin.pose(r.ankles[s]).compose(&r.sensor));
+        check_sums(&read, &sensors, &pts, &fs);
+    }
+
+    #[test]
+    fn on_legs_the_wrenches_and_the_cop_are_the_point_forces_sums() {
+        // Rigid ankles: point forces on the ankle links, their joint forces
+        // through the model's point Jacobians (τ = J_pᵀ f).
+        let r = rig([[0.0; 6]; 2]);
+        let legs = ["RLEG", "LLEG"].map(|side| [0, 1, 2, 3, 4, 5].map(|i| r.model.joint(&format!("{side}_JOINT{i}")).unwrap()));
+        let mut contacts = r.contacts([Chain::Leg { joints: legs[0] }, Chain::Leg { joints: legs[1] }], legs.map(|j| j.map(|i| BASE_NV + i)));
+        let kin = r.kin();
+        let (pts, fs) = ([0, 1].map(|s| points_under(kin.pose(r.ankles[s]))), forces());
+        let mut tau = vec![0.0; r.model.nv()];
+        for s in 0..2 {
+            for (p, f) in pts[s].iter().zip(&fs[s]) {
+                let local = kin.pose(r.ankles[s]).inverse().transform_point(p);
+                let jac = kin.frame_jacobian(&r.model, r.ankles[s], &local);
+                for (c, t) in tau.iter_mut().enumerate() {
+                    *t += jac.fixed_view::<3, 1>(3, c).dot(f);
+                }
+            }
+        }
+        let read = contacts.update(&tau, &r.q);
+        let sensors = [0, 1].map(|s| kin.pose(r.ankles[s]).compose(&r.sensor));
+        check_sums(&read, &sensors, &pts, &fs);
+    }
+
+    #[test]
+    fn the_geometry_is_the_one_the_step_started_from() {
+        // The same joint forces read at a moved configuration still give the
+        // wrench of the first one: the twists of the previous read apply.
+        let r = rig([[0.0; 6]; 2]);
+        let nq = r.model.nq();
+        let index = |s: usize| [0, 1, 2, 3, 4, 5].map(|i| nq + 6 * s + i);
+        let mut contacts = r.contacts([Chain::Bush { mount: mount(), q: index(0) }, Chain::Bush { mount: mount(), q: index(1) }], [[0, 1, 2, 3, 4, 5], [6, 7, 8, 9, 10, 11]]);
+        let mut moved = r.q.clone();
+        moved[nq + 3] = 0.3; // the right pad yawed 0.3 rad
+        let tau = [1.0, 2.0, 3.0, 0.4, 0.5, 0.6, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let first = contacts.update(&tau, &r.q);
+        let second = contacts.update(&tau, &moved);
+        for (a, b) in first.wrench[0].iter().zip(second.wrench[0]) {
+            // Only the sensor frame is the same: the wrench about it is.
+            assert!((a - b).abs() < 1e-12, "{:?} against {:?}", first.wrench[0], second.wrench[0]);
+        }
+        let third = contacts.update(&tau, &moved);
+        assert!((0..6).any(|i| (third.wrench[0][i] - first.wrench[0][i]).abs() > 1e-3), "the yawed twists give another wrench");
+    }
+}
