@@ -13,7 +13,7 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
-    "CONTROL_PERIOD", "GRAVITY", "MODES", "Controller", "Decision", "FootContacts", "InverseGeometry", "Model", "Plan", "Scenario", "TaskErrors", "Tick",
+    "CONTROL_PERIOD", "GRAVITY", "MODES", "Controller", "CopWindow", "Decision", "FootContacts", "InverseGeometry", "Model", "Plan", "Scenario", "SensorModels", "TaskErrors", "Tick",
     "polygon_margin", "support_hull",
 ]
 
@@ -282,6 +282,19 @@ class Controller:
         for a robot without it. waist_estimate: motion capture (t measured, x, y, yaw)."""
 
 @final
+class CopWindow:
+    """The measured centre of pressure averaged over the last ticks, scored
+    against the hull of every contact point those same ticks loaded: each
+    tick's CoP lies in its own hull, so their mean lies in the hull of them
+    all. Cleared when the robot leaves the ground."""
+
+    def __new__(cls, ticks: int) -> CopWindow: ...
+    def update(self, cop: _ArrayLike | None, hull: _ArrayLike | None) -> tuple[tuple[float, float], _F64, float] | None:
+        """This tick's CoP (2) and hull (m, 2), both None in the air: the
+        mean CoP, the window's hull and the mean's signed margin to it
+        (positive inside); None in the air, which clears the window."""
+
+@final
 class FootContacts:
     """Each foot's contact wrench from the plant's generalized contact
     forces on the six joints above it (the bush's, or the leg's on rigid
@@ -344,6 +357,44 @@ class FootContacts:
         yaw) (2, 3); how many sole points were in the ground when the step
         began; and whether one entered or left the ground, or rose by rise m
         or more, during the step (the hull is then uncertain)."""
+
+@final
+class SensorModels:
+    """The robot's sensors from the plant's truth (harness/sim/sensors.py
+    holds the figures and draws the noise)."""
+
+    def __new__(
+        cls,
+        period: float,
+        ft_bias: _ArrayLike,
+        ft_white: _ArrayLike,
+        imu_bias: _ArrayLike,
+        imu_white: _ArrayLike,
+        offsets: _ArrayLike | None = None,
+        gains: _ArrayLike | None = None,
+        encoder_step: float = 1e-5,
+    ) -> SensorModels:
+        """period s; the force/torque sensors' bias and white noise (12:
+        right force, moment, left force, moment), the IMU's (6: gyro, then
+        accelerometer); the joints' calibration offsets and gains (actuator
+        order); the encoders' resolution, rad."""
+
+    def read(
+        self,
+        wrenches: _ArrayLike,
+        rotation: _ArrayLike,
+        omega: _ArrayLike,
+        velocity: _ArrayLike,
+        joints: _ArrayLike,
+        n_ft: _ArrayLike,
+        n_imu: _ArrayLike,
+    ) -> tuple[_F64, _F64, _F64]:
+        """From the true ankle wrenches ((2, 6), sensor frames), the IMU
+        frame's rotation (3, 3), angular and linear velocity (world), the
+        joints' true angles and standard normal samples n_ft (12) and n_imu
+        (6): the force/torque readings (12), the IMU's (6: the period's mean
+        gyro rate and specific force, IMU frame) and the encoders'. Once per
+        control period."""
 
 def polygon_margin(point: _ArrayLike, hull: _ArrayLike) -> float:
     """Signed distance from a point (2,) to a convex polygon (m, 2) of either orientation, positive inside."""

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from harness import scenarios
-from harness._core import CONTROL_PERIOD, polygon_margin, support_hull
+from harness._core import CONTROL_PERIOD, CopWindow, polygon_margin, support_hull
 from harness.cli import main as cli_main
 from harness.report import metrics
 from harness.sim import cosim
@@ -190,16 +190,18 @@ def test_the_averaged_cop_is_scored_against_the_support_of_its_own_ticks():
     right = np.array([[0.1, -0.2], [0.1, -0.1], [-0.1, -0.1], [-0.1, -0.2]])
     left = right + [0.0, 0.3]
     both = np.vstack([right, left])
-    filt = cosim.CopFilter(ticks=5)
+    filt = CopWindow(5)
     for cop, hull in [((0.0, 0.0), both)] * 3 + [((0.0, 0.15), left)] * 2:
-        mean, window = filt.update(cop, hull)
+        mean, window, margin = filt.update(cop, hull)
     assert mean == pytest.approx((0.0, 0.06))
     assert polygon_margin(mean, left) < 0.0, "outside the current sole: the lag of the average"
-    assert polygon_margin(mean, window) == pytest.approx(0.1), "inside the soles its ticks stood on, 10 cm from their sides"
+    assert margin == pytest.approx(0.1) == polygon_margin(mean, window), "inside the soles its ticks stood on, 10 cm from their sides"
     for _ in range(5):
-        mean, window = filt.update((0.0, 0.15), left)
-    assert polygon_margin(mean, window) == pytest.approx(0.05), "once the window is all single support, the left sole alone"
+        mean, window, margin = filt.update((0.0, 0.15), left)
+    assert margin == pytest.approx(0.05), "once the window is all single support, the left sole alone"
     assert filt.update(None, None) is None and filt.update((0.0, 0.15), left)[0] == (0.0, 0.15), "the air clears the window"
+    with pytest.raises(ValueError, match="both"):
+        filt.update((0.0, 0.0), None)
 
 
 def test_measured_zmp_of_a_standing_robot_is_its_com_projection(model, half_sitting):

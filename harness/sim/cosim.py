@@ -24,15 +24,15 @@ from pathlib import Path
 import numpy as np
 
 from harness import HRP2_HALF_SITTING, HRP2_URDF, scenarios
-from harness._core import CONTROL_PERIOD, MODES, Controller, Model, Scenario, polygon_margin, support_hull
+from harness._core import CONTROL_PERIOD, MODES, Controller, CopWindow, Model, Scenario
 from harness.config import PLANT_LABELS, RIGID_STABILIZER, VALIDATORS, ScenarioConfigError
 from harness.sim.drift import PlantDrift, check_pushes, parse_plant
 from harness.sim.mocap import MocapConfig, MotionCapture, check_supply, parse_mocap
 from harness.sim.plant import BUSH_AXES, PlantOptions, build_robot_plant, set_configuration
-from harness.sim.sensors import Encoders, ForceTorqueSensors, Imu
+from harness.sim.sensors import RobotSensors
 from harness.sim.truth import Probe, Sample, fallen
 
-#: The measured CoP is a moving average over this many ticks: impacts make it jumpy.
+#: The measured CoP is a moving average over this many ticks (`CopWindow`): impacts make it jumpy.
 ZMP_FILTER_TICKS = 5
 #: Ticks after a touchdown at which a footprint is read (mid double support).
 LANDING_SETTLE_TICKS = 10
@@ -217,28 +217,6 @@ def prepare(scenario: str, mode: str = "open-loop", plant_label: str = "scenario
     return World(model, sc, setup)
 
 
-class CopFilter:
-    """Moving average of the raw centre of pressure over the last ticks,
-    with the support it is scored against: the hull of every contact point
-    loaded over those same ticks. Each tick's CoP lies in its own hull, so
-    their mean lies in the hull of them all; against the current tick's
-    alone, the mean of a CoP that has just left a foot reads as outside
-    (up to 5 mm at each lift-off on `lateral`, on the bush, at 923fea8). Cleared when the robot
-    leaves the ground."""
-
-    def __init__(self, ticks: int = ZMP_FILTER_TICKS):
-        self._recent: deque = deque(maxlen=ticks)
-
-    def update(self, cop, hull) -> tuple[tuple[float, float], np.ndarray] | None:
-        if cop is None:
-            self._recent.clear()
-            return None
-        self._recent.append((cop, hull))
-        n = len(self._recent)
-        mean = (sum(c[0] for c, _ in self._recent) / n, sum(c[1] for c, _ in self._recent) / n)
-        return mean, (hull if n == 1 else support_hull(np.vstack([h for _, h in self._recent])))
-
-
 def _in_world(steps: np.ndarray, waist: np.ndarray, q_own: np.ndarray) -> np.ndarray:
     """The controller's footsteps (its own frame) where they fall in the
     world: moved by the drift, the true waist composed with the inverse of
@@ -341,7 +319,8 @@ class Recorder:
         self._prev = (0, 0)
 
     def record(self, k: int, t: float, out, s: Sample, zmp, soles: np.ndarray, omega: float) -> None:
-        cop, hull = zmp if zmp is not None else (None, None)
+        """`zmp`: the CoP window's mean, hull and margin, None in the air."""
+        cop, hull, margin = zmp if zmp is not None else (None, None, None)
         self.waist[k] = s.waist
         self.zmp_desired[k] = out.zmp_desired
         self.dcm_ref[k] = out.dcm_ref
@@ -349,7 +328,7 @@ class Recorder:
             self.dcm_est[k] = out.dcm_est
         if out.zmp_measured is not None:
             self.zmp_measured[k] = out.zmp_measured
-        shift = anchoring(s, soles, np.asarray(out.feet_xy).reshape(2, 2))
+        shift = anchoring(s, soles, out.feet_xy)
         self.dcm_true[k] = s.com[:2] + s.com_velocity[:2] / omega + shift
         if cop is not None:
             self.zmp_anchored[k] = np.asarray(cop) + shift
@@ -367,7 +346,7 @@ class Recorder:
         if cop is not None:
             self.cop[k] = cop
             self.hulls[k] = hull
-            self.margin[k] = polygon_margin(cop, hull)
+            self.margin[k] = margin
         for name in s.obstacle_contacts - self._touching:
             self.contacts.append((t, name))
         self._touching = s.obstacle_contacts
@@ -377,18 +356,17 @@ class Recorder:
         self._prev = (out.phase, out.step)
 
 
-def anchoring(s: Sample, soles: np.ndarray, planned: np.ndarray) -> np.ndarray:
+def anchoring(s: Sample, soles: np.ndarray, planned) -> np.ndarray:
     """What moves a point of the plant into the plan's frame as the
     estimator anchors its own: each foot's error from its planned place,
     weighted by the load it carries. The plant's DCM and ZMP plus this are
-    comparable with the stabilizer's references whatever the drift."""
+    comparable with the stabilizer's references whatever the drift.
+    `planned`: the planned soles' (x, y), right then left, flat."""
     right, left = max(float(s.foot_forces[0, 2]), 0.0), max(float(s.foot_forces[1, 2]), 0.0)
     total = right + left
-    w = np.array([right / total, left / total]) if total > 1.0 else _HALVES
-    return w @ (planned - soles[:, :2])
-
-
-_HALVES = np.full(2, 0.5)
+    wr, wl = (right / total, left / total) if total > 1.0 else (0.5, 0.5)
+    (rx, ry, _), (lx, ly, _) = soles.tolist()
+    return np.array([wr * (planned[0] - rx) + wl * (planned[2] - lx), wr * (planned[1] - ry) + wl * (planned[3] - ly)])
 
 
 def simulate(world: World, options: SimOptions = SimOptions()) -> RunRecord:
@@ -410,15 +388,13 @@ def simulate(world: World, options: SimOptions = SimOptions()) -> RunRecord:
     set_configuration(rp.plant, rp.plant_context, q0, model.joint_names)
     rp.command(ctrl.joint_targets(), np.zeros(len(rp.actuated_joints)))
     probe = Probe(rp)
-    ft = ForceTorqueSensors(setup.seed)
-    imu = Imu(setup.seed, dt)
-    encoders = Encoders(rp.offsets, rp.gains)
+    sensors = RobotSensors(setup.seed, dt, rp.offsets, rp.gains)
     omega = ctrl.omega
     substeps = int(round(dt / setup.plant_dt))
     bodies = [rp.plant.get_body(i) for i in rp.plant.GetBodyIndices(rp.robot)]
     names = [b.name() for b in bodies]
     rec = Recorder(n, len(rp.actuated_joints), options.keep_commands)
-    cops = CopFilter()
+    cops = CopWindow(ZMP_FILTER_TICKS)
     landings = LandingDetector(footsteps)
     body_poses, plan_footsteps = [], []
     fell, fall_time, last = False, None, n
@@ -433,7 +409,7 @@ def simulate(world: World, options: SimOptions = SimOptions()) -> RunRecord:
         c0 = clock()
         # sense: the sensor models are the controller's only view of the plant
         if options.sensing:
-            wrenches, gyro_acc, angles = ft.read(truth.wrenches), imu.read(*truth.imu), encoders.read(truth.joints)
+            wrenches, gyro_acc, angles = sensors.read(truth.wrenches, truth.imu, truth.joints)
         else:
             wrenches = gyro_acc = angles = None
         estimate = mocap.observe(t, truth.waist) if uses_mocap else None

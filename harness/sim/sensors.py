@@ -22,12 +22,11 @@ Every model draws its noise and its per-run bias from its own seeded stream.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from harness._core import GRAVITY
+from harness._core import SensorModels
 
 
 @dataclass(frozen=True)
@@ -68,71 +67,41 @@ class ImuNoise:
 ENCODER_STEP = 1e-5
 
 
-class ForceTorqueSensors:
-    """Both ankles' sensors: a (12,) reading, right force, right moment,
-    left force, left moment, each in its sensor frame."""
+#: Noise samples drawn at a time from each stream: the same values, in the
+#: same order, as one draw per reading.
+NOISE_BATCH = 256
 
-    def __init__(self, seed: int, noise: ForceTorqueNoise = ForceTorqueNoise()):
-        self.rng = np.random.default_rng([seed, 1])
+
+class RobotSensors:
+    """The ankle sensors, the IMU and the encoders, read once per control
+    period in one Rust call (`SensorModels`): force/torque (12: right force,
+    moment, left force, moment, each in its sensor frame), IMU (6: ω then
+    specific force, in the IMU frame) and the encoders (actuator order).
+    The force/torque sensors and the IMU each draw their per-run bias and
+    their noise from their own seeded stream; `offsets` and `gains` are the
+    plant's calibration errors, which the encoders do not know."""
+
+    def __init__(self, seed: int, period: float, offsets: np.ndarray | None = None, gains: np.ndarray | None = None, ft: ForceTorqueNoise = ForceTorqueNoise(), imu: ImuNoise = ImuNoise(), encoder_step: float = ENCODER_STEP):
+        self._ft_rng = np.random.default_rng([seed, 1])
+        self._imu_rng = np.random.default_rng([seed, 2])
         per_axis = lambda f, m: np.tile(np.r_[np.full(3, f), np.full(3, m)], 2)  # noqa: E731
-        self.white = per_axis(noise.force, noise.moment)
-        self.bias = self.rng.standard_normal(12) * per_axis(noise.force_bias, noise.moment_bias)
+        self.ft_bias = self._ft_rng.standard_normal(12) * per_axis(ft.force_bias, ft.moment_bias)
+        b = self._imu_rng.standard_normal(6)
+        self.imu_bias = np.r_[b[:3] * imu.gyro_bias, b[3:] * imu.accel_bias]
+        imu_white = np.r_[np.full(3, imu.gyro), np.full(3, imu.accel)]
+        self._models = SensorModels(period, self.ft_bias, per_axis(ft.force, ft.moment), self.imu_bias, imu_white, offsets, gains, encoder_step)
+        self._next = NOISE_BATCH
 
-    def read(self, wrenches: np.ndarray) -> np.ndarray:
-        """From the true (2, 6) wrenches (force, moment) in the sensor frames."""
-        return wrenches.reshape(12) + self.bias + self.white * self.rng.standard_normal(12)
-
-
-class Imu:
-    """Gyro and accelerometer, (6,): ω then specific force, in the IMU frame."""
-
-    def __init__(self, seed: int, period: float, noise: ImuNoise = ImuNoise()):
-        self.rng = np.random.default_rng([seed, 2])
-        self.period = period
-        b = self.rng.standard_normal(6)
-        self.bias = np.r_[b[:3] * noise.gyro_bias, b[3:] * noise.accel_bias]
-        self.white = np.r_[np.full(3, noise.gyro), np.full(3, noise.accel)]
-        self._last_v: np.ndarray | None = None
-        self._last_r = np.eye(3)
-
-    def read(self, rotation: np.ndarray, omega_world: np.ndarray, v_world: np.ndarray) -> np.ndarray:
-        """From the frame's true orientation (3, 3), angular and linear
-        velocity (world); called once per control period. Both readings are
-        the means over the period (a delta-angle and delta-velocity IMU):
-        an instantaneous sample would alias the chest's vibration on a fine
-        plant step into the attitude."""
-        if self._last_v is None:
-            a, gyro = np.zeros(3), rotation.T @ omega_world
-        else:
-            a = (v_world - self._last_v) / self.period
-            gyro = _rotation_vector(self._last_r.T @ rotation) / self.period
-        self._last_v, self._last_r = v_world.copy(), rotation.copy()
-        specific = a + _UP_G
-        true = np.concatenate((gyro, rotation.T @ specific))
-        return true + self.bias + self.white * self.rng.standard_normal(6)
-
-
-_UP_G = np.array([0.0, 0.0, GRAVITY])
-
-
-def _rotation_vector(r: np.ndarray) -> np.ndarray:
-    """The axis-angle vector of a rotation matrix (angles well below π)."""
-    w = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]]) / 2.0
-    s = math.sqrt(w.dot(w))  # np.linalg.norm's own sum, without its wrapper's cost
-    angle = math.atan2(s, (r[0, 0] + r[1, 1] + r[2, 2] - 1.0) / 2.0)
-    return w * (angle / s) if s > 1e-12 else w
-
-
-class Encoders:
-    """Joint angles as the servos' encoders read them, in actuator order."""
-
-    def __init__(self, offsets: np.ndarray | None, gains: np.ndarray | None, step: float = ENCODER_STEP):
-        self.offsets = offsets
-        self.gains = gains
-        self.step = step
-
-    def read(self, angles: np.ndarray) -> np.ndarray:
-        q = angles - self.offsets if self.offsets is not None else angles.copy()
-        if self.gains is not None:
-            q /= self.gains
-        return np.round(q / self.step) * self.step
+    def read(self, wrenches: np.ndarray, imu: tuple, joints: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """From the true (2, 6) ankle wrenches, the IMU frame's rotation
+        (3, 3), angular and linear velocity (world), and the joints' true
+        angles. The IMU's readings are the means over the period (a
+        delta-angle and delta-velocity IMU): an instantaneous sample would
+        alias the chest's vibration on a fine plant step into the attitude."""
+        if self._next == NOISE_BATCH:
+            self._ft_noise = self._ft_rng.standard_normal((NOISE_BATCH, 12))
+            self._imu_noise = self._imu_rng.standard_normal((NOISE_BATCH, 6))
+            self._next = 0
+        k = self._next
+        self._next += 1
+        return self._models.read(wrenches, *imu, joints, self._ft_noise[k], self._imu_noise[k])

@@ -121,8 +121,10 @@ class Probe:
         return frozenset(names)
 
     def foot_wrenches(self) -> np.ndarray:
-        """The feet's wrenches alone, for the sensors between control ticks."""
-        return self._contacts(self.plant.GetPositions(self._ctx))[1]
+        """The feet's wrenches alone, for the sensors between control ticks
+        (every step must be read: the next one's wrenches are found at the
+        configuration this one ends in)."""
+        return self._feet.update(self._tau.Eval(self._ctx), self.plant.GetPositions(self._ctx))[1]
 
     def read(self) -> Sample:
         ctx = self._ctx

@@ -2,14 +2,14 @@
 //!
 //! Data flows one way: a footstep plan becomes a reference trajectory, the
 //! correction reshapes it from motion-capture estimates, and inverse geometry
-//! turns each tick's targets into joint targets.
+//! turns each tick's targets into joint targets. `sim` holds the harness's
+//! measurements of the simulated robot, which the controller never uses.
 
 pub mod controller;
 pub mod correction;
 pub mod cubic;
 pub mod error;
 pub mod estimator;
-pub mod foot_contact;
 pub mod footstep;
 pub mod gait;
 pub mod ik;
@@ -24,6 +24,7 @@ pub mod posture;
 pub mod scenario;
 pub mod se2;
 pub mod sensors;
+pub mod sim;
 pub mod stabilizer;
 pub mod support;
 pub mod se3;

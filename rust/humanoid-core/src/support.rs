@@ -1,6 +1,8 @@
 //! Support polygons: the convex hull of contact points and the signed
 //! distance of a ZMP to its edge (positive inside).
 
+use std::collections::VecDeque;
+
 use nalgebra::{Vector2, Vector3};
 
 /// The measured ZMP of one instant: centre of pressure on the ground plane,
@@ -57,6 +59,44 @@ pub fn centre_of_pressure(f: &Vector3<f64>, m: &Vector3<f64>, support: &[Vector2
     let hull = convex_hull(support);
     let margin = signed_distance(&cop, &hull);
     Some(ContactZmp { cop, normal_force: fn_, hull, margin })
+}
+
+/// The centre of pressure averaged over the last ticks, with the support
+/// it is scored against: the hull of every contact point loaded over those
+/// same ticks. Each tick's CoP lies in its own hull, so their mean lies in
+/// the hull of them all; against the current tick's alone, the mean of a
+/// CoP that has just left a foot reads as outside (up to 5 mm at each
+/// lift-off on `lateral`, on the bush, at 923fea8). Cleared when the robot
+/// leaves the ground.
+#[derive(Clone, Debug)]
+pub struct CopWindow {
+    ticks: usize,
+    recent: VecDeque<(Vector2<f64>, Vec<Vector2<f64>>)>,
+}
+
+impl CopWindow {
+    pub fn new(ticks: usize) -> Self {
+        CopWindow { ticks: ticks.max(1), recent: VecDeque::new() }
+    }
+
+    /// This tick's CoP and hull (None in the air): the mean CoP, the hull of
+    /// the window and the mean's signed margin to it.
+    pub fn update(&mut self, sample: Option<(Vector2<f64>, Vec<Vector2<f64>>)>) -> Option<(Vector2<f64>, Vec<Vector2<f64>>, f64)> {
+        let Some(sample) = sample else {
+            self.recent.clear();
+            return None;
+        };
+        if self.recent.len() == self.ticks {
+            self.recent.pop_front();
+        }
+        self.recent.push_back(sample);
+        let n = self.recent.len() as f64;
+        let sum = self.recent.iter().fold(Vector2::zeros(), |acc, (c, _)| acc + c);
+        let mean = sum / n;
+        let hull = if self.recent.len() == 1 { self.recent[0].1.clone() } else { convex_hull(&self.recent.iter().flat_map(|(_, h)| h.iter().copied()).collect::<Vec<_>>()) };
+        let margin = signed_distance(&mean, &hull);
+        Some((mean, hull, margin))
+    }
 }
 
 /// Convex hull, counter-clockwise, without collinear points (monotone chain).

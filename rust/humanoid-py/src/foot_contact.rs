@@ -3,7 +3,7 @@
 //! forces, one call per plant step.
 
 use crate::model::PyModel;
-use humanoid_core::foot_contact::{Chain, Foot, FootContacts};
+use humanoid_core::sim::foot_contact::{Chain, Foot, FootContacts};
 use humanoid_core::support::GroundPlane;
 use humanoid_core::Se3;
 use nalgebra::{Matrix3, Rotation3, Vector3};

@@ -8,6 +8,7 @@ mod foot_contact;
 mod ik;
 mod model;
 mod plan;
+mod sensor_models;
 mod support;
 
 use pyo3::prelude::*;
@@ -26,6 +27,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controller::PyTaskErrors>()?;
     m.add_class::<controller::PyDecision>()?;
     m.add_class::<foot_contact::PyFootContacts>()?;
+    m.add_class::<sensor_models::PySensorModels>()?;
+    m.add_class::<support::PyCopWindow>()?;
     m.add_function(wrap_pyfunction!(support::polygon_margin, m)?)?;
     m.add_function(wrap_pyfunction!(support::support_hull, m)?)?;
     Ok(())

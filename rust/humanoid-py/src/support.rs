@@ -1,10 +1,12 @@
 //! The support-polygon geometry of the measured ZMP, vectorised in Rust so
 //! the per-tick Python stays small.
 
-use humanoid_core::support::{convex_hull, signed_distance};
+use humanoid_core::support::{convex_hull, signed_distance, CopWindow};
 use nalgebra::Vector2;
 use numpy::ndarray::{Array2, ArrayView2};
 use numpy::{AllowTypeChange, PyArray2, PyArrayLike1, PyArrayLike2};
+
+type Averaged<'py> = ((f64, f64), Bound<'py, PyArray2<f64>>, f64);
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -44,4 +46,42 @@ fn xy_rows(a: &ArrayView2<'_, f64>) -> Vec<Vector2<f64>> {
 /// A polygon's vertices as an (m, 2) array.
 pub(crate) fn polygon_array<'py>(py: Python<'py>, poly: &[Vector2<f64>]) -> Bound<'py, PyArray2<f64>> {
     PyArray2::from_owned_array(py, Array2::from_shape_fn((poly.len(), 2), |(i, j)| poly[i][j]))
+}
+
+/// `harness._core.CopWindow`: the measured CoP averaged over the last
+/// `ticks` ticks and scored against the hull of the contacts those ticks
+/// loaded (`humanoid_core::support::CopWindow`).
+#[pyclass(name = "CopWindow", module = "harness._core")]
+pub struct PyCopWindow {
+    inner: CopWindow,
+}
+
+#[pymethods]
+impl PyCopWindow {
+    #[new]
+    fn new(ticks: usize) -> PyResult<Self> {
+        if ticks == 0 {
+            return Err(PyValueError::new_err("ticks must be at least 1"));
+        }
+        Ok(PyCopWindow { inner: CopWindow::new(ticks) })
+    }
+
+    /// This tick's CoP (2) and hull (m, 2), both None in the air: the mean
+    /// CoP (x, y), the window's hull and the mean's signed margin to it;
+    /// None in the air, which clears the window.
+    #[pyo3(signature = (cop, hull))]
+    fn update<'py>(&mut self, py: Python<'py>, cop: Option<PyArrayLike1<'py, f64, AllowTypeChange>>, hull: Option<PyArrayLike2<'py, f64, AllowTypeChange>>) -> PyResult<Option<Averaged<'py>>> {
+        let sample = match (cop, hull) {
+            (Some(c), Some(h)) => {
+                let (c, h) = (c.as_array(), h.as_array());
+                if c.len() != 2 || h.ncols() != 2 || c.iter().chain(h.iter()).any(|x| !x.is_finite()) {
+                    return Err(PyValueError::new_err(format!("cop {:?} must be (2,) and hull {:?} (m, 2), finite", c.shape(), h.shape())));
+                }
+                Some((Vector2::new(c[0], c[1]), xy_rows(&h)))
+            }
+            (None, None) => None,
+            _ => return Err(PyValueError::new_err("cop and hull must both be given, or both None (in the air)")),
+        };
+        Ok(self.inner.update(sample).map(|(m, h, margin)| ((m.x, m.y), polygon_array(py, &h), margin)))
+    }
 }

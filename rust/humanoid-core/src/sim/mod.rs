@@ -1,0 +1,8 @@
+//! The harness's measurements of the simulated robot, in Rust because they
+//! run after every plant step: what the ground does to the feet
+//! (`foot_contact`) and what the robot's sensors make of the truth
+//! (`sensor_models`). The controller never uses them; it sees their
+//! outputs only.
+
+pub mod foot_contact;
+pub mod sensor_models;
