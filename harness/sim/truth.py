@@ -22,13 +22,6 @@ FALL_WAIST_HEIGHT = 0.40
 FALL_TILT = 0.5
 
 
-def se2_of(pose) -> np.ndarray:
-    """(x, y, yaw) of a Drake RigidTransform: the yaw of its x axis on the ground."""
-    r = pose.rotation().matrix()
-    p = pose.translation()
-    return np.array([p[0], p[1], math.atan2(r[1, 0], r[0, 0])])
-
-
 @dataclass
 class Sample:
     waist: np.ndarray  # (x, y, yaw)
@@ -53,9 +46,11 @@ class Probe:
     ticks too), so it touches as few Drake objects as it can: the feet come
     from the plant's generalized contact forces in one array (`FootContacts`
     recovers each foot's wrench from the six joints above it, at the
-    configuration the step started from), the poses from cached kinematics;
-    the contacts one by one only when more of them than the soles' points in
-    the ground say an obstacle is touched.
+    configuration the step started from), the other poses from Drake's
+    cached kinematics. The contacts are read one by one only when a sole
+    point entered or left the ground in the step (which of them carried
+    load), or when Drake has more of them than the soles' points in the
+    ground (which obstacle is touched).
     """
 
     def __init__(self, rp):
@@ -95,14 +90,24 @@ class Probe:
             contacts = contacts or self._port.Eval(ctx)
             if contacts.num_point_pair_contacts() != in_ground:
                 touched = self._touched(contacts)
+                if touched and zmp is not None:
+                    # The feet's wrenches hold what an obstacle pushes on them
+                    # (an ankle sensor reads it too), so the support holds
+                    # those contacts as well.
+                    zmp = (zmp[0], None, self._loaded_hull(contacts, obstacles=True))
         return force, wrenches, zmp, touched
 
-    def _loaded_hull(self, contacts) -> np.ndarray:
-        """The hull of the ground contacts that pushed on the robot."""
-        world, n, pts = self._world, self.rp.ground_normal, []
+    def _loaded_hull(self, contacts, obstacles: bool = False) -> np.ndarray:
+        """The hull of the ground contacts that pushed on the robot, and of
+        the obstacles' that pushed at all if asked."""
+        world, bar, n, pts = self._world, self._obstacles if obstacles else -2, self.rp.ground_normal, []
         for i in range(contacts.num_point_pair_contacts()):
             info = contacts.point_pair_contact_info(i)
             a, b = int(info.bodyA_index()), int(info.bodyB_index())
+            if bar in (a, b):
+                if np.any(info.contact_force() != 0.0):
+                    pts.append(info.contact_point()[:2])
+                continue
             if world not in (a, b):
                 continue
             # contact_force() acts on body B: the robot's is its opposite when B is the ground.

@@ -37,7 +37,9 @@ pub enum Chain {
     /// the pad at the chain's end.
     Bush { mount: Se3, q: [usize; 6] },
     /// The leg's six hinges of the model, hip to ankle: the foot is the
-    /// ankle link itself.
+    /// ankle link itself. A contact on another link of the leg (a shin on
+    /// an obstacle) acts on those hinges too, and is then read as the
+    /// foot's; the bush's pad is alone at the end of its chain.
     Leg { joints: [usize; 6] },
 }
 
