@@ -42,7 +42,13 @@ def test_the_noise_and_bias_are_seeded_and_sized():
     np.testing.assert_array_equal(a.imu_bias, b.imu_bias)
     np.testing.assert_array_equal(a.ft_bias, b.ft_bias)
     readings = [a.read(_NO_LOAD, _STILL, np.zeros(0)) for _ in range(4000)]
-    assert 4000 > 10 * NOISE_BATCH
+    # Across the batches, the force/torque readings are the stream drawn one
+    # reading at a time: the bias first, then 12 samples per reading.
+    stream = np.random.default_rng([3, 1])
+    stream.standard_normal(12)
+    white = np.tile(np.r_[np.full(3, ForceTorqueNoise().force), np.full(3, ForceTorqueNoise().moment)], 2)
+    one_at_a_time = [a.ft_bias + white * stream.standard_normal(12) for _ in range(3 * NOISE_BATCH + 2)]
+    np.testing.assert_array_equal(np.array([r[0] for r in readings[: len(one_at_a_time)]]), np.array(one_at_a_time))
     imu = np.array([r[1] for r in readings]) - a.imu_bias
     imu[:, 5] -= GRAVITY
     ft = np.array([r[0] for r in readings]) - a.ft_bias

@@ -302,7 +302,9 @@ mod tests {
 
     /// What `read` must give for point forces `fs` at `pts` on each foot:
     /// each foot's wrench at its sensor, in the sensor's frame, and the CoP.
-    fn check_sums(read: &FootReading, sensors: &[Se3; 2], pts: &[[Vector3<f64>; 2]; 2], fs: &[[Vector3<f64>; 2]; 2]) {
+    fn check_sums(r: &Rig, read: &FootReading, pts: &[[Vector3<f64>; 2]; 2], fs: &[[Vector3<f64>; 2]; 2]) {
+        let kin = r.kin();
+        let sensors = [0, 1].map(|s| kin.pose(r.ankles[s]).compose(&r.sensor));
         for s in 0..2 {
             let f: Vector3<f64> = fs[s].iter().sum();
             let m: Vector3<f64> = pts[s].iter().zip(&fs[s]).map(|(p, fi)| (p - sensors[s].translation).cross(fi)).sum();
@@ -356,9 +358,7 @@ mod tests {
                 }
             }
         }
-        let read = contacts.update(&tau, &r.q);
-        let sensors = [0, 1].map(|s| kin.pose(r.ankles[s]).compose(&r.sensor));
-        check_sums(&read, &sensors, &pts, &fs);
+        check_sums(&r, &contacts.update(&tau, &r.q), &pts, &fs);
     }
 
     #[test]
@@ -380,9 +380,7 @@ mod tests {
                 }
             }
         }
-        let read = contacts.update(&tau, &r.q);
-        let sensors = [0, 1].map(|s| kin.pose(r.ankles[s]).compose(&r.sensor));
-        check_sums(&read, &sensors, &pts, &fs);
+        check_sums(&r, &contacts.update(&tau, &r.q), &pts, &fs);
     }
 
     #[test]
