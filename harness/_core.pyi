@@ -13,7 +13,7 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
-    "CONTROL_PERIOD", "GRAVITY", "MODES", "Controller", "CopWindow", "Decision", "FootContacts", "InverseGeometry", "Model", "Plan", "Scenario", "SensorModels", "TaskErrors", "Tick",
+    "CONTROL_PERIOD", "GRAVITY", "MODES", "BodyState", "Controller", "CopWindow", "Decision", "FootContacts", "InverseGeometry", "Model", "Plan", "Scenario", "SensorModels", "TaskErrors", "Tick",
     "polygon_margin", "support_hull",
 ]
 
@@ -293,6 +293,52 @@ class CopWindow:
         """This tick's CoP (2) and hull (m, 2), both None in the air: the
         mean CoP, the window's hull and the mean's signed margin to it
         (positive inside); None in the air, which clears the window."""
+
+@final
+class BodyState:
+    """The robot's true waist, IMU frame and centre of mass from the
+    plant's positions and velocities, with the plant's masses (the bush's
+    links included): the model's kinematics, one call per read."""
+
+    @staticmethod
+    def rigid(model: Model, q_map: _ArrayLike, v_map: _ArrayLike, masses: _ArrayLike, coms: _ArrayLike, imu: str) -> BodyState:
+        """q_map (nq,), v_map (nv,): each model position's and velocity's
+        index in the plant's; masses (bodies,) and coms (bodies, 3): the
+        plant's mass and centre of mass (body frame) of each model body, in
+        body_names order; imu: the model body that is the IMU's frame."""
+
+    @staticmethod
+    def on_bushes(
+        model: Model,
+        q_map: _ArrayLike,
+        v_map: _ArrayLike,
+        masses: _ArrayLike,
+        coms: _ArrayLike,
+        imu: str,
+        ankles: list[str],
+        mounts: _ArrayLike,
+        q_index: _ArrayLike,
+        v_index: _ArrayLike,
+        link_masses: _ArrayLike,
+        link_coms: _ArrayLike,
+    ) -> BodyState:
+        """On bushes below the ankle links `ankles`, the rest as rigid:
+        mounts (2, 4, 4) each bush's mount in its ankle link; q_index,
+        v_index (2, 6) the bush joints (x, y, z, yaw, roll, pitch) in the
+        plant's positions and velocities; link_masses (2, 6) and link_coms
+        (2, 6, 3) each joint's child link's mass and centre of mass in its
+        frame, mount to pad."""
+
+    @property
+    def total_mass(self) -> float:
+        """The plant's total mass, bush links included."""
+
+    def read(self, q: _ArrayLike, v: _ArrayLike, feet: FootContacts | None = None) -> tuple[_F64, _F64, _F64, _F64, _F64, _F64]:
+        """At the plant's positions q and velocities v: the waist's pose (4,
+        4), the IMU frame's pose (4, 4), its angular velocity and its
+        origin's linear velocity (3,), the centre of mass (3,) and its
+        velocity (3,), all in world. feet: a FootContacts of the same model,
+        whose kinematics are reused if its last update was at this q."""
 
 @final
 class FootContacts:

@@ -20,7 +20,7 @@ from harness._core import CONTROL_PERIOD, CopWindow, polygon_margin, support_hul
 from harness.cli import main as cli_main
 from harness.report import metrics
 from harness.sim import cosim
-from harness.sim.drift import PlantDrift, Push
+from harness.sim.drift import MassError, PlantDrift, Push
 
 REQUIRED_KEYS = [
     "scenario", "mode", "seed", "sim_time_s", "wall_time_s", "real_time_factor", "fell", "steps_planned",
@@ -271,19 +271,44 @@ def _contact_by_contact(rp):
     return wrenches, cop, support_hull(np.array(loaded))
 
 
+def _drakes_body(rp):
+    """The waist, IMU and centre of mass as Drake computes them."""
+    plant, ctx = rp.plant, rp.plant_context
+    waist = plant.EvalBodyPoseInWorld(ctx, plant.GetBodyByName("WAIST", rp.robot))
+    imu, twist = rp.imu_frame.CalcPoseInWorld(ctx), rp.imu_frame.CalcSpatialVelocityInWorld(ctx)
+    r = waist.rotation().matrix()
+    return {
+        "waist": np.r_[waist.translation()[:2], np.arctan2(r[1, 0], r[0, 0])],
+        "waist_height": waist.translation()[2],
+        "tilt": np.arccos(np.clip(r[2, 2], -1.0, 1.0)),
+        "imu": np.c_[imu.rotation().matrix(), twist.rotational(), twist.translational()],
+        "com": plant.CalcCenterOfMassPositionInWorld(ctx, [rp.robot]),
+        "com_velocity": plant.CalcCenterOfMassTranslationalVelocityInWorld(ctx, [rp.robot]),
+    }
+
+
+#: Mass errors for the body check: the plant's masses, not the URDF's.
+_MASS_ERRORS = {"WAIST": MassError(1.08, (0.01, -0.005, 0.0)), "CHEST_LINK1": MassError(0.9, (0.0, 0.01, 0.02)), "RLEG_LINK2": MassError(1.1, (0.0, 0.0, -0.01))}
+
+
 @pytest.mark.parametrize("plant_label", ["scenario", "rigid"])
-def test_the_probe_reads_the_feet_as_drakes_contacts_add_up(plant_label):
+def test_the_probe_reads_the_plant_as_drakes_contacts_and_kinematics_have_it(plant_label):
     """The probe takes each foot's wrench from the plant's generalized
     contact forces on the six joints above it, not from the contacts one by
-    one: on a walk with lift-offs and touchdowns (the bush, and the rigid
-    ankles on a sloped floor), every step's wrenches, centre of pressure and
-    support hull must be what the contacts add up to."""
+    one, and the waist, IMU and centre of mass from the plant's positions
+    and velocities in Rust: on a walk with lift-offs and touchdowns (the
+    bush, and the rigid ankles on a sloped floor), with link masses off the
+    URDF's, every step's wrenches, centre of pressure and support hull must
+    be what the contacts add up to, and the body's state what Drake's
+    kinematics give."""
     from harness import HRP2_URDF
     from harness.sim.plant import PlantOptions, build_robot_plant, set_configuration
     from harness.sim.truth import Probe
 
     world = cosim.prepare("paper", "open-loop", plant_label)
-    drift = world.setup.drift if plant_label == "scenario" else dataclasses.replace(world.setup.drift, slope_deg=(1.0, -0.5))
+    drift = dataclasses.replace(world.setup.drift, mass_errors=_MASS_ERRORS)
+    if plant_label == "rigid":
+        drift = dataclasses.replace(drift, slope_deg=(1.0, -0.5))
     walk = cosim.simulate(cosim.World(world.model, world.scenario, dataclasses.replace(world.setup, drift=drift)), cosim.SimOptions(record_bodies=False, keep_commands=True, until_s=4.5))
     rp = build_robot_plant(world.model, HRP2_URDF, PlantOptions(), drift, world.scenario.obstacles)
     set_configuration(rp.plant, rp.plant_context, walk.initial_q, world.model.joint_names)
@@ -293,6 +318,10 @@ def test_the_probe_reads_the_feet_as_drakes_contacts_add_up(plant_label):
         rp.command(targets, velocities)
         rp.simulator.AdvanceTo((k + 1) * CONTROL_PERIOD)
         s = probe.read()
+        for key, value in _drakes_body(rp).items():
+            mine = np.c_[s.imu[0], s.imu[1], s.imu[2]] if key == "imu" else getattr(s, key)
+            # acos near 1 turns the rotation's rounding into 1e-10 rad of tilt.
+            np.testing.assert_allclose(mine, value, rtol=0, atol=1e-9 if key == "tilt" else 1e-12, err_msg=f"tick {k}: {key}")
         wrenches, cop, hull = _contact_by_contact(rp)
         np.testing.assert_allclose(s.wrenches, wrenches, atol=1e-8, err_msg=f"tick {k}")
         if cop is None:
@@ -303,6 +332,36 @@ def test_the_probe_reads_the_feet_as_drakes_contacts_add_up(plant_label):
         compared += 1
         lifts += min(s.foot_forces[:, 2]) < 1.0
     assert compared > 850 and lifts > 50, (compared, lifts)
+    assert abs(s.com_velocity[0]) > 0.05, "the robot walks: the velocities are not all zero"
+
+
+def test_bad_body_state_input_is_an_error_naming_it(model):
+    """The binding refuses what would index out of the plant's state or
+    make the centre of mass meaningless, naming the argument."""
+    from harness._core import BodyState
+
+    n = len(model.body_names)
+    q_map, v_map, masses, coms = np.arange(model.nq), np.arange(model.nv), np.ones(n), np.zeros((n, 3))
+    body = BodyState.rigid(model, q_map, v_map, masses, coms, "CHEST_IMU")
+    assert body.total_mass == n
+    with pytest.raises(ValueError, match="q_map and v_map have"):
+        BodyState.rigid(model, q_map[:-1], v_map, masses, coms, "CHEST_IMU")
+    with pytest.raises(ValueError, match="v_map holds -1"):
+        BodyState.rigid(model, q_map, np.r_[v_map[:-1], -1], masses, coms, "CHEST_IMU")
+    with pytest.raises(ValueError, match="masses must be finite and non-negative"):
+        BodyState.rigid(model, q_map, v_map, np.r_[masses[:-1], -1.0], coms, "CHEST_IMU")
+    with pytest.raises(ValueError, match="sum to zero"):
+        BodyState.rigid(model, q_map, v_map, np.zeros(n), coms, "CHEST_IMU")
+    with pytest.raises(ValueError, match="imu: .*NO_SUCH_LINK"):
+        BodyState.rigid(model, q_map, v_map, masses, coms, "NO_SUCH_LINK")
+    with pytest.raises(ValueError, match=f"at least {model.nq} and {model.nv}"):
+        body.read(np.zeros(3), np.zeros(model.nv))
+    with pytest.raises(ValueError, match="base quaternion is zero"):
+        body.read(np.zeros(model.nq), np.zeros(model.nv))
+    q = np.zeros(model.nq)
+    q[3] = 1.0
+    with pytest.raises(ValueError, match="not finite"):
+        body.read(q, np.full(model.nv, np.nan))
 
 
 def test_the_probe_takes_the_centre_of_pressure_on_the_sloped_ground(model):

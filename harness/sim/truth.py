@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from harness._core import FootContacts, support_hull
+from harness._core import BodyState, FootContacts, support_hull
 from harness.sim.plant import HUNT_CROSSLEY_DISSIPATION
 
 #: A fall: the waist origin below this height (m; 0.61 m when walking) ...
@@ -46,8 +46,9 @@ class Probe:
     ticks too), so it touches as few Drake objects as it can: the feet come
     from the plant's generalized contact forces in one array (`FootContacts`
     recovers each foot's wrench from the six joints above it, at the
-    configuration the step started from), the other poses from Drake's
-    cached kinematics. The contacts are read one by one only when a sole
+    configuration the step started from), the waist, the IMU and the centre
+    of mass from the plant's positions and velocities (`BodyState`, with
+    the plant's masses). The contacts are read one by one only when a sole
     point entered or left the ground in the step (which of them carried
     load), or when Drake has more of them than the soles' points in the
     ground (which obstacle is touched).
@@ -57,14 +58,14 @@ class Probe:
         self.rp = rp
         plant = self.plant = rp.plant
         ctx = self._ctx = rp.plant_context
-        self.waist = plant.GetBodyByName("WAIST", rp.robot)
         self._world = int(plant.world_body().index())
         self._obstacles = int(rp.obstacle_body.index()) if rp.obstacle_body is not None else -1
         self._port = plant.get_contact_results_output_port()
         self._tau = plant.get_generalized_contact_forces_output_port(rp.robot)
-        self._robot = [rp.robot]
         self._soles = np.empty((2, 3))
+        self._nq = plant.num_positions()
         self._feet = _foot_contacts(rp)
+        self._body = _body_state(rp)
         # The first read's wrenches: the state as the plant starts it.
         self._contacts(plant.GetPositions(ctx))
 
@@ -132,15 +133,10 @@ class Probe:
         return self._feet.update(self._tau.Eval(self._ctx), self.plant.GetPositions(self._ctx))[1]
 
     def read(self) -> Sample:
-        ctx = self._ctx
-        x_w = self.plant.EvalBodyPoseInWorld(ctx, self.waist)
-        r = x_w.rotation().matrix()
-        p = x_w.translation()
-        plant = self.plant
-        q = plant.GetPositions(ctx)
+        x = self.plant.GetPositionsAndVelocities(self._ctx)
+        q, v = x[: self._nq], x[self._nq :]
         force, wrenches, zmp, touched = self._contacts(q)
-        x_imu = self.rp.imu_frame.CalcPoseInWorld(ctx)
-        v_imu = self.rp.imu_frame.CalcSpatialVelocityInWorld(ctx)
+        waist, imu, imu_w, imu_v, com, com_v = self._body.read(q, v, self._feet)
         bush = None
         if self.rp.bush_q_index is not None:
             bush = q[self.rp.bush_q_index]
@@ -148,24 +144,56 @@ class Probe:
         if zmp is not None:
             cop, _, hull = zmp
         return Sample(
-            waist=np.array([p[0], p[1], math.atan2(r[1, 0], r[0, 0])]),
-            waist_height=float(p[2]),
-            tilt=float(math.acos(max(-1.0, min(1.0, r[2, 2])))),
+            waist=np.array([waist[0, 3], waist[1, 3], math.atan2(waist[1, 0], waist[0, 0])]),
+            waist_height=float(waist[2, 3]),
+            tilt=float(math.acos(max(-1.0, min(1.0, waist[2, 2])))),
             cop=cop,
             hull=hull,
             obstacle_contacts=touched,
             foot_forces=force,
             wrenches=wrenches,
-            imu=(x_imu.rotation().matrix(), v_imu.rotational(), v_imu.translational()),
+            imu=(imu[:3, :3], imu_w, imu_v),
             joints=q[self.rp.joint_q_index],
-            com=plant.CalcCenterOfMassPositionInWorld(ctx, self._robot),
-            com_velocity=plant.CalcCenterOfMassTranslationalVelocityInWorld(ctx, self._robot),
+            com=com,
+            com_velocity=com_v,
             bush=bush,
         )
 
 
 def fallen(s: Sample) -> bool:
     return s.waist_height < FALL_WAIST_HEIGHT or s.tilt > FALL_TILT
+
+
+def _chains(rp) -> list:
+    """Each foot's six joints above its contact body, outermost first."""
+    plant = rp.plant
+    inboard = {int(plant.get_joint(j).child_body().index()): plant.get_joint(j) for j in plant.GetJointIndices(rp.robot)}
+    chains = []
+    for body in rp.contact_bodies:
+        chain, b = [], body
+        for _ in range(6):
+            joint = inboard[int(b.index())]
+            chain.insert(0, joint)
+            b = joint.parent_body()
+        chains.append(chain)
+    return chains
+
+
+def _ankles(rp) -> list:
+    return [rp.plant.GetBodyByName(f"{side}_LINK5", rp.robot) for side in ("RLEG", "LLEG")]
+
+
+def _model_maps(rp) -> tuple[np.ndarray, np.ndarray]:
+    """Each model position's and velocity's index in the plant's: the
+    model's base is (xyz, quaternion wxyz) and (ω, v), Drake's (wxyz, xyz)
+    and (ω, v)."""
+    plant, model = rp.plant, rp.model
+    base = plant.GetBodyByName(model.body_names[0], rp.robot)
+    q0, v0 = base.floating_positions_start(), base.floating_velocities_start_in_v()
+    joints = [plant.GetJointByName(n, rp.robot) for n in model.joint_names]
+    q_map = np.array([q0 + 4, q0 + 5, q0 + 6, q0, q0 + 1, q0 + 2, q0 + 3] + [j.position_start() for j in joints])
+    v_map = np.array([v0 + i for i in range(6)] + [j.velocity_start() for j in joints])
+    return q_map, v_map
 
 
 def _foot_contacts(rp) -> FootContacts:
@@ -175,23 +203,14 @@ def _foot_contacts(rp) -> FootContacts:
     from pydrake.geometry import Sphere
 
     plant, ctx, model = rp.plant, rp.plant_context, rp.model
-    inboard = {int(plant.get_joint(j).child_body().index()): plant.get_joint(j) for j in plant.GetJointIndices(rp.robot)}
-    chains, spheres, soles = [], [], np.empty((2, 4, 4))
+    chains, spheres, soles = _chains(rp), [], np.empty((2, 4, 4))
     for s, body in enumerate(rp.contact_bodies):
-        chain, b = [], body
-        for _ in range(6):
-            joint = inboard[int(b.index())]
-            chain.insert(0, joint)
-            b = joint.parent_body()
-        chains.append(chain)
         shapes = [(g, rp.inspector.GetShape(g)) for g in plant.GetCollisionGeometriesForBody(body)]
         spheres.append(np.array([[*rp.inspector.GetPoseInFrame(g).translation(), shape.radius()] for g, shape in shapes if isinstance(shape, Sphere)]))
         soles[s] = rp.sole_frames[s].CalcPose(ctx, body.body_frame()).GetAsMatrix4()
-    ankles = [plant.GetBodyByName(f"{side}_LINK5", rp.robot) for side in ("RLEG", "LLEG")]
+    ankles = _ankles(rp)
     sensors = np.array([f.CalcPose(ctx, a.body_frame()).GetAsMatrix4() for f, a in zip(rp.force_sensor_frames, ankles)])
-    base = plant.GetBodyByName(model.body_names[0], rp.robot).floating_positions_start()
-    # The model's q is (xyz, quaternion wxyz, joints); Drake's floating base is (wxyz, xyz).
-    q_map = np.array([base + 4, base + 5, base + 6, base, base + 1, base + 2, base + 3] + [plant.GetJointByName(n, rp.robot).position_start() for n in model.joint_names])
+    q_map, _ = _model_maps(rp)
     tau = np.array([[j.velocity_start() for j in chain] for chain in chains])
     # Hunt–Crossley's force vanishes once a point separates at 1/d: a sphere
     # rising at half that is counted as uncertain.
@@ -201,3 +220,27 @@ def _foot_contacts(rp) -> FootContacts:
         mounts = np.array([chain[0].frame_on_parent().CalcPose(ctx, a.body_frame()).GetAsMatrix4() for chain, a in zip(chains, ankles)])
         return FootContacts.on_bushes(model, q_map, names, sensors, mounts, rp.bush_q_index, tau, spheres, soles, *rest)
     return FootContacts.on_legs(model, q_map, names, sensors, [[j.name() for j in chain] for chain in chains], tau, spheres, soles, *rest)
+
+
+def _body_state(rp) -> BodyState:
+    """The waist, IMU and centre of mass as `BodyState` computes them: the
+    plant's masses and centres of mass (the drift set's, the bush's links),
+    the IMU's frame, and on the bush its joints and links."""
+    plant, ctx, model = rp.plant, rp.plant_context, rp.model
+    bodies = [plant.GetBodyByName(n, rp.robot) for n in model.body_names]
+    masses = np.array([b.get_mass(ctx) for b in bodies])
+    coms = np.array([b.CalcCenterOfMassInBodyFrame(ctx) for b in bodies])
+    q_map, v_map = _model_maps(rp)
+    if not np.array_equal(rp.imu_frame.GetFixedPoseInBodyFrame().GetAsMatrix4(), np.eye(4)):
+        raise RuntimeError(f"the IMU frame {rp.imu_frame.name()} must be its link's own frame")
+    imu = rp.imu_frame.body().name()
+    if rp.bush_q_index is None:
+        return BodyState.rigid(model, q_map, v_map, masses, coms, imu)
+    chains, ankles = _chains(rp), _ankles(rp)
+    mounts = np.array([chain[0].frame_on_parent().CalcPose(ctx, a.body_frame()).GetAsMatrix4() for chain, a in zip(chains, ankles)])
+    links = [[j.child_body() for j in chain] for chain in chains]
+    return BodyState.on_bushes(
+        model, q_map, v_map, masses, coms, imu, [a.name() for a in ankles], mounts,
+        [[j.position_start() for j in chain] for chain in chains], [[j.velocity_start() for j in chain] for chain in chains],
+        [[b.get_mass(ctx) for b in ls] for ls in links], [[b.CalcCenterOfMassInBodyFrame(ctx) for b in ls] for ls in links],
+    )

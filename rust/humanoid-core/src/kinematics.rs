@@ -92,6 +92,29 @@ impl Kinematics {
         }
     }
 
+    /// Every body's angular velocity and its origin's linear velocity,
+    /// both in world, for the velocity `v` (layout as in [`crate::model`]):
+    /// one pass from the base, where a Jacobian per body would be one each.
+    pub fn velocities(&self, model: &RobotModel, v: &[f64]) -> Vec<(Vector3<f64>, Vector3<f64>)> {
+        let mut out: Vec<(Vector3<f64>, Vector3<f64>)> = Vec::with_capacity(model.bodies.len());
+        for (i, b) in model.bodies.iter().enumerate() {
+            let twist = match b.parent {
+                None => (Vector3::new(v[0], v[1], v[2]), Vector3::new(v[3], v[4], v[5])),
+                Some(p) => {
+                    let (w, vp) = out[p];
+                    // A hinge at the body's own origin moves that origin not at all.
+                    let lin = vp + w.cross(&(self.poses[i].translation - self.poses[p].translation));
+                    match b.joint {
+                        Some(j) => (w + self.poses[i].rotation * b.axis * v[BASE_NV + j], lin),
+                        None => (w, lin),
+                    }
+                }
+            };
+            out.push(twist);
+        }
+        out
+    }
+
     /// Whole-body centre of mass in world.
     pub fn com(&self, model: &RobotModel) -> Vector3<f64> {
         let mut s = Vector3::zeros();
@@ -170,6 +193,24 @@ mod tests {
         let base = Se3::new(rot, Vector3::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0), rng.gen_range(0.3..1.0)));
         let joints: Vec<f64> = model.joints.iter().map(|j| rng.gen_range(j.lower..j.upper)).collect();
         model.make_q(&base, &joints).unwrap()
+    }
+
+    #[test]
+    fn the_body_velocities_are_the_jacobians_times_v() {
+        let m = hrp2();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        for _ in 0..10 {
+            let q = random_q(&m, &mut rng);
+            let v: Vec<f64> = (0..m.nv()).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            let k = Kinematics::compute(&m, &q).unwrap();
+            let vel = k.velocities(&m, &v);
+            let v = nalgebra::DVector::from_vec(v);
+            for (b, (w, lin)) in vel.iter().enumerate() {
+                let t = k.frame_jacobian(&m, b, &Vector3::zeros()) * &v;
+                assert!((t.fixed_rows::<3>(0) - w).norm() < 1e-12, "{}: ω {w} against {}", m.bodies[b].name, t.fixed_rows::<3>(0));
+                assert!((t.fixed_rows::<3>(3) - lin).norm() < 1e-12, "{}: v {lin} against {}", m.bodies[b].name, t.fixed_rows::<3>(3));
+            }
+        }
     }
 
     #[test]

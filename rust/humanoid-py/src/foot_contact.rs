@@ -12,9 +12,9 @@ use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLike1, PyArrayLike2, PyA
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-type Poses<'py> = PyArrayLike3<'py, f64, AllowTypeChange>;
+pub(crate) type Poses<'py> = PyArrayLike3<'py, f64, AllowTypeChange>;
 type Array1<'py> = PyArrayLike1<'py, f64, AllowTypeChange>;
-type Indices<'py> = PyArrayLike2<'py, i64, AllowTypeChange>;
+pub(crate) type Indices<'py> = PyArrayLike2<'py, i64, AllowTypeChange>;
 /// A foot's contact spheres: centre (body frame) and radius.
 type Spheres = Vec<(Vector3<f64>, f64)>;
 type Zmp<'py> = (Bound<'py, PyArray1<f64>>, f64, Bound<'py, PyArray2<f64>>);
@@ -25,7 +25,7 @@ pub struct PyFootContacts {
     needs: (usize, usize),
 }
 
-fn poses(what: &str, a: &Poses<'_>) -> PyResult<[Se3; 2]> {
+pub(crate) fn poses(what: &str, a: &Poses<'_>) -> PyResult<[Se3; 2]> {
     let a = a.as_array();
     if a.shape() != [2, 4, 4] {
         return Err(PyValueError::new_err(format!("{what} {:?} must be (2, 4, 4), a pose per foot", a.shape())));
@@ -36,7 +36,7 @@ fn poses(what: &str, a: &Poses<'_>) -> PyResult<[Se3; 2]> {
     Ok([0, 1].map(|s| Se3::new(Rotation3::from_matrix_unchecked(Matrix3::from_fn(|i, j| a[[s, i, j]])), Vector3::new(a[[s, 0, 3]], a[[s, 1, 3]], a[[s, 2, 3]]))))
 }
 
-fn indices(what: &str, a: &Indices<'_>) -> PyResult<[[usize; 6]; 2]> {
+pub(crate) fn indices(what: &str, a: &Indices<'_>) -> PyResult<[[usize; 6]; 2]> {
     let a = a.as_array();
     if a.shape() != [2, 6] {
         return Err(PyValueError::new_err(format!("{what} {:?} must be (2, 6), six joints per foot", a.shape())));
@@ -46,6 +46,10 @@ fn indices(what: &str, a: &Indices<'_>) -> PyResult<[[usize; 6]; 2]> {
         out[s][j] = usize::try_from(*v).map_err(|_| PyValueError::new_err(format!("{what}[{s}, {j}] = {v} is not an index")))?;
     }
     Ok(out)
+}
+
+pub(crate) fn index_list(what: &str, a: &PyArrayLike1<'_, i64, AllowTypeChange>) -> PyResult<Vec<usize>> {
+    a.as_array().iter().map(|&i| usize::try_from(i).map_err(|_| PyValueError::new_err(format!("{what} holds {i}, not an index")))).collect()
 }
 
 /// Each foot's spheres, an (n, 4) array of centre (body frame) and radius.
@@ -72,6 +76,10 @@ fn ground(normal: (f64, f64, f64), point: (f64, f64, f64)) -> PyResult<GroundPla
 }
 
 impl PyFootContacts {
+    pub(crate) fn inner(&self) -> &FootContacts {
+        &self.inner
+    }
+
     /// The parts both kinds of feet share, checked.
     #[allow(clippy::too_many_arguments)]
     fn build(model: &PyModel, q_map: PyArrayLike1<'_, i64, AllowTypeChange>, ankles: [String; 2], sensors: Poses<'_>, chains: [Chain; 2], tau_index: Indices<'_>, spheres: Vec<PyArrayLike2<'_, f64, AllowTypeChange>>, soles: Poses<'_>, plane: GroundPlane, min_force: f64, rise: f64) -> PyResult<Self> {
@@ -79,7 +87,7 @@ impl PyFootContacts {
             return Err(PyValueError::new_err(format!("min_force {min_force} must be finite and rise {rise} positive")));
         }
         let rm = model.inner.clone();
-        let map: Vec<usize> = q_map.as_array().iter().map(|&i| usize::try_from(i).map_err(|_| PyValueError::new_err(format!("q_map holds {i}, not an index")))).collect::<PyResult<_>>()?;
+        let map = index_list("q_map", &q_map)?;
         if map.len() != rm.nq() {
             return Err(PyValueError::new_err(format!("q_map has {} entries: the model has {} positions", map.len(), rm.nq())));
         }

@@ -2,6 +2,7 @@
 //! Every entry point validates its input and returns a Python exception
 //! naming the problem; nothing here panics.
 
+mod body_state;
 mod controller;
 mod convert;
 mod foot_contact;
@@ -26,6 +27,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controller::PyTick>()?;
     m.add_class::<controller::PyTaskErrors>()?;
     m.add_class::<controller::PyDecision>()?;
+    m.add_class::<body_state::PyBodyState>()?;
     m.add_class::<foot_contact::PyFootContacts>()?;
     m.add_class::<sensor_models::PySensorModels>()?;
     m.add_class::<support::PyCopWindow>()?;

@@ -109,12 +109,18 @@ pub struct FootContacts {
     /// sure to carry load.
     rise: f64,
     previous: Option<Geometry>,
+    /// The last update's model positions and kinematics, kept for
+    /// `BodyState` to reuse at the same configuration.
+    q_model: Vec<f64>,
+    kin: Kinematics,
 }
 
 impl FootContacts {
     /// `rise`: see `FootReading::uncertain`.
     pub fn new(feet: [Foot; 2], model: Arc<RobotModel>, q_map: Vec<usize>, ground: GroundPlane, min_force: f64, rise: f64) -> Self {
-        FootContacts { feet, model, q_map, ground: GroundPlane { point: ground.point, normal: ground.normal.normalize() }, min_force, rise, previous: None }
+        let kin = Kinematics { poses: Vec::with_capacity(model.bodies.len()) };
+        let ground = GroundPlane { point: ground.point, normal: ground.normal.normalize() };
+        FootContacts { feet, model, q_map, ground, min_force, rise, previous: None, q_model: Vec::new(), kin }
     }
 
     /// The least lengths of the `tau` and `q` that `update` indexes.
@@ -131,15 +137,17 @@ impl FootContacts {
     /// contact forces `tau` and its positions `q`. The first read, before
     /// any step, takes the present configuration as the step's start.
     pub fn update(&mut self, tau: &[f64], q: &[f64]) -> FootReading {
-        let q_model: Vec<f64> = self.q_map.iter().map(|&i| q[i]).collect();
-        let kin = Kinematics::compute_unchecked(&self.model, &q_model);
+        self.q_model.clear();
+        self.q_model.extend(self.q_map.iter().map(|&i| q[i]));
+        self.kin.update_unchecked(&self.model, &self.q_model);
+        let kin = &self.kin;
         let ankles = [0, 1].map(|s| *kin.pose(self.feet[s].ankle));
         let sensors = [0, 1].map(|s| ankles[s].compose(&self.feet[s].sensor));
         let bodies = [0, 1].map(|s| match &self.feet[s].chain {
             Chain::Bush { mount, q: index } => pad_pose(&ankles[s].compose(mount), &index.map(|i| q[i])),
             Chain::Leg { .. } => ankles[s],
         });
-        let now = self.geometry(&kin, q, &ankles, &bodies);
+        let now = self.geometry(kin, q, &ankles, &bodies);
         let start = self.previous.replace(now.clone()).unwrap_or_else(|| now.clone());
         let mut force = [Vector3::zeros(); 2];
         let mut moment = [Vector3::zeros(); 2];
@@ -169,6 +177,11 @@ impl FootContacts {
             [sole.translation.x, sole.translation.y, r[(1, 0)].atan2(r[(0, 0)])]
         });
         FootReading { force, wrench, zmp, soles, ground_contacts: start.in_ground(), uncertain }
+    }
+
+    /// The model, its positions at the last update and their kinematics.
+    pub fn kinematics(&self) -> (&Arc<RobotModel>, &[f64], &Kinematics) {
+        (&self.model, &self.q_model, &self.kin)
     }
 
     fn geometry(&self, kin: &Kinematics, q: &[f64], ankles: &[Se3; 2], bodies: &[Se3; 2]) -> Geometry {
@@ -206,9 +219,20 @@ impl FootContacts {
 /// joints at `q` (x, y, z, yaw, roll, pitch): slid, then yawed, rolled and
 /// pitched.
 pub fn pad_pose(mount: &Se3, q: &[f64; 6]) -> Se3 {
-    let slide = Se3::from_translation(Vector3::new(q[0], q[1], q[2]));
+    bush_link_poses(mount, q)[5]
+}
+
+/// The pose of each bush joint's child link, mount to pad (the last is the
+/// pad), the joints at `q`.
+pub fn bush_link_poses(mount: &Se3, q: &[f64; 6]) -> [Se3; 6] {
     let hinge = |axis: &nalgebra::Unit<Vector3<f64>>, a: f64| Se3::new(Rotation3::from_axis_angle(axis, a), Vector3::zeros());
-    mount.compose(&slide).compose(&hinge(&Vector3::z_axis(), q[3])).compose(&hinge(&Vector3::x_axis(), q[4])).compose(&hinge(&Vector3::y_axis(), q[5]))
+    let x = mount.compose(&Se3::from_translation(Vector3::new(q[0], 0.0, 0.0)));
+    let y = mount.compose(&Se3::from_translation(Vector3::new(q[0], q[1], 0.0)));
+    let z = mount.compose(&Se3::from_translation(Vector3::new(q[0], q[1], q[2])));
+    let yaw = z.compose(&hinge(&Vector3::z_axis(), q[3]));
+    let roll = yaw.compose(&hinge(&Vector3::x_axis(), q[4]));
+    let pitch = roll.compose(&hinge(&Vector3::y_axis(), q[5]));
+    [x, y, z, yaw, roll, pitch]
 }
 
 /// The bush joints' unit twists about `origin` (world), the mount at
