@@ -52,7 +52,7 @@ test-stub: setup
 	$(PY) -m mypy.stubtest harness._core
 
 # Every README figure and the committed study, regenerated from this tree
-# (about 35 minutes on 2 cores; not part of the tests, which pin its headline rows).
+# (about 30 minutes on 2 cores; not part of the tests, which pin its headline rows).
 report: setup
 	$(UV) sync --quiet --inexact --group bench
 	$(PY) -m harness report

@@ -18,7 +18,8 @@ between their markers (`<!-- report:NAME -->` … `<!-- /report:NAME -->`).
 - `ankle-sweep`: the bush's tilt stiffness study (reports/paper-ankle-sweep/,
   reports/paper-rigid-sweep/);
 - `reports/paper-replay.png`: the corrected `paper` walk in its run.html;
-- `bench-ik`, `bench-sim`, `bench-sweep`: the benchmarks' printed tables.
+- `bench-ik`, `bench-sim`, `bench-sweep`, `bench-compare`: the benchmarks'
+  printed tables.
 
 `tests/test_report.py` reruns the headline runs (seed 0) and checks them
 against the committed JSON, and the README against both.
@@ -305,6 +306,7 @@ def _captured(fn) -> str:
 
 
 def main() -> int:
+    from harness.bench import compare as bench_compare
     from harness.bench import ik as bench_ik
     from harness.bench import sim as bench_sim
     from harness.bench import sweep as bench_sweep
@@ -352,6 +354,7 @@ def main() -> int:
     text = replace_block(text, "bench-ik", _captured(bench_ik.main))
     text = replace_block(text, "bench-sim", _captured(bench_sim.main))
     text = replace_block(text, "bench-sweep", _captured(bench_sweep.main))
+    text = replace_block(text, "bench-compare", _captured(bench_compare.main))
     README.write_text(text)
     print(f"wrote {REPORTS}/ and the README's generated tables")
     return 0

@@ -41,7 +41,7 @@ def test_readme_tables_are_the_committed_reports():
     assert regenerate.block(text, "naive-sweep") == (regenerate.REPORTS / "paper-naive-sweep" / "summary.md").read_text()
     # The benchmarks' timings cannot be pinned; their blocks must be the
     # benches' own output, each with its table header.
-    for name, header in (("bench-ik", "per-tick cost from Python"), ("bench-sim", "loop/bare"), ("bench-sweep", "runs/min")):
+    for name, header in (("bench-ik", "per-tick cost from Python"), ("bench-sim", "loop/bare"), ("bench-sweep", "runs/min"), ("bench-compare", "of the 1-worker time")):
         assert header in regenerate.block(text, name), name
 
 

@@ -1,8 +1,7 @@
 """`harness bench compare`: `make run`'s comparison (`paper`, seeds 0-4,
 every mode, recordings and replays on) with 1 worker and with the machine's
 cores, repetitions alternated (this machine's speed drifts). Prints each
-run's elapsed time and the median ratio. About 12 minutes on 2 cores; not
-part of `make report`."""
+run's elapsed time and the median ratio. About 7 minutes on 2 cores."""
 
 from __future__ import annotations
 

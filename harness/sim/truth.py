@@ -165,7 +165,8 @@ def fallen(s: Sample) -> bool:
 
 
 def _chains(rp) -> list:
-    """Each foot's six joints above its contact body, outermost first."""
+    """Each foot's six joints above its contact body, from the top of the
+    chain down to the foot."""
     plant = rp.plant
     inboard = {int(plant.get_joint(j).child_body().index()): plant.get_joint(j) for j in plant.GetJointIndices(rp.robot)}
     chains = []
