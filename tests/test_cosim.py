@@ -364,6 +364,22 @@ def test_bad_body_state_input_is_an_error_naming_it(model):
         body.read(q, np.full(model.nv, np.nan))
 
 
+def test_bad_foot_contacts_input_is_an_error_naming_it(model):
+    from harness.sim.plant import build_robot_plant
+    from harness.sim.truth import _foot_contacts
+
+    rp = build_robot_plant(model)
+    feet = _foot_contacts(rp)
+    q, tau = rp.plant.GetPositions(rp.plant_context), np.zeros(rp.plant.num_velocities())
+    assert np.isfinite(feet.update(tau, q)[1]).all()
+    with pytest.raises(ValueError, match="base quaternion is zero"):
+        feet.update(tau, np.zeros_like(q))
+    with pytest.raises(ValueError, match="at least"):
+        feet.update(tau[:3], q)
+    with pytest.raises(ValueError, match="not finite"):
+        feet.update(np.full_like(tau, np.inf), q)
+
+
 def test_the_probe_takes_the_centre_of_pressure_on_the_sloped_ground(model):
     """The CoP is taken on the ground plane (the Rust unit test checks the
     formula): the plant hands the probe its ground's normal, rising along +x

@@ -165,6 +165,9 @@ impl PyFootContacts {
             return Err(PyValueError::new_err("tau or q is not finite"));
         }
         let (ts, qs) = (t.to_vec(), qa.to_vec());
+        if !self.inner.is_configuration(&qs) {
+            return Err(PyValueError::new_err("q is not a configuration: its base quaternion is zero"));
+        }
         let r = self.inner.update(&ts, &qs);
         let force = PyArray2::from_owned_array(py, Array2::from_shape_fn((2, 3), |(i, j)| r.force[i][j]));
         let wrench = PyArray2::from_owned_array(py, Array2::from_shape_fn((2, 6), |(i, j)| r.wrench[i][j]));

@@ -133,6 +133,12 @@ impl FootContacts {
         (tau, bush.chain(self.q_map.iter().copied()).max().map_or(0, |m| m + 1))
     }
 
+    /// Whether the plant's positions `q` hold a base quaternion that is not
+    /// zero: the kinematics of any other are not a pose.
+    pub fn is_configuration(&self, q: &[f64]) -> bool {
+        self.q_map[3..7].iter().map(|&i| q[i] * q[i]).sum::<f64>() > 1e-18
+    }
+
     /// Reads both feet after a plant step from the plant's generalized
     /// contact forces `tau` and its positions `q`. The first read, before
     /// any step, takes the present configuration as the step's start.
