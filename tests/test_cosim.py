@@ -365,6 +365,8 @@ def test_bad_body_state_input_is_an_error_naming_it(model):
 
 
 def test_bad_foot_contacts_input_is_an_error_naming_it(model):
+    """A zero base quaternion is no configuration: the feet's poses would be
+    NaN, and the next step's geometry with them."""
     from harness.sim.plant import build_robot_plant
     from harness.sim.truth import _foot_contacts
 
