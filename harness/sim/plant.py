@@ -143,6 +143,15 @@ def set_configuration(plant, context, q, joint_names, base_body="WAIST"):
         plant.GetJointByName(name).set_angle(context, q[7 + i])
 
 
+def position_permutation(plant, joint_names, base_body="WAIST"):
+    """Index array p with drake_q[p[k]] = rust_q[k]: the Rust base is (xyz,
+    quaternion wxyz), Drake's (wxyz, xyz)."""
+    start = plant.GetBodyByName(base_body).floating_positions_start()
+    perm = [start + 4, start + 5, start + 6, start, start + 1, start + 2, start + 3]
+    perm += [plant.GetJointByName(n).position_start() for n in joint_names]
+    return np.array(perm)
+
+
 def velocity_permutation(plant, joint_names, base_body="WAIST"):
     """Index array p with drake_v[p[k]] = rust_v[k]; both bases are [ω, v]."""
     base = plant.GetBodyByName(base_body)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from harness._core import BodyState, FootContacts, support_hull
-from harness.sim.plant import HUNT_CROSSLEY_DISSIPATION
+from harness.sim.plant import HUNT_CROSSLEY_DISSIPATION, position_permutation, velocity_permutation
 
 #: A fall: the waist origin below this height (m; 0.61 m when walking) ...
 FALL_WAIST_HEIGHT = 0.40
@@ -185,16 +185,9 @@ def _ankles(rp) -> list:
 
 
 def _model_maps(rp) -> tuple[np.ndarray, np.ndarray]:
-    """Each model position's and velocity's index in the plant's: the
-    model's base is (xyz, quaternion wxyz) and (ω, v), Drake's (wxyz, xyz)
-    and (ω, v)."""
-    plant, model = rp.plant, rp.model
-    base = plant.GetBodyByName(model.body_names[0], rp.robot)
-    q0, v0 = base.floating_positions_start(), base.floating_velocities_start_in_v()
-    joints = [plant.GetJointByName(n, rp.robot) for n in model.joint_names]
-    q_map = np.array([q0 + 4, q0 + 5, q0 + 6, q0, q0 + 1, q0 + 2, q0 + 3] + [j.position_start() for j in joints])
-    v_map = np.array([v0 + i for i in range(6)] + [j.velocity_start() for j in joints])
-    return q_map, v_map
+    """Each model position's and velocity's index in the plant's."""
+    model = rp.model
+    return position_permutation(rp.plant, model.joint_names, model.body_names[0]), velocity_permutation(rp.plant, model.joint_names, model.body_names[0])
 
 
 def _foot_contacts(rp) -> FootContacts:
