@@ -124,6 +124,13 @@ def _cases(tmp: Path) -> list:
                "[controller.stabilizer.dcm]\nintegral_time = 0.001", "[controller.stabilizer.foot_force]\ntime_constant = 0.002",
                "[controller.stabilizer.cop]\nswing_leak_time = 0.001", "[controller.estimator]\ntilt_time_constant = 0.001"]:
         cases.append((f"controller {ct.splitlines()[-1]}", ["run", "--scenario", sc(BASE + ct + "\n"), "--mode", "corrected", *O], "refuse"))
+    # A longer array than a field's fixed length once read its first values and dropped the rest.
+    bad("waypoint with a yaw", "name = 't'\n[path]\nwaypoints = [[0.0, 0.0, 0.5], [1.0, 0.0, 0.5]]\nstep_length = 0.2\n")
+    steps("step pose of four", ("right", 0.1, -0.095, "0.0, 7.0", ""))
+    obst("obstacle size of four", ("b", 3, 3, 0.1, 0.1, "0.1, 0.2", ""))
+    bad("start stance of four", BASE + "[start]\nstance = [0.0, 0.0, 0.0, 1.0]\n")
+    bad("gait zmp_offset of three", BASE + "[gait]\nzmp_offset = [0.0, 0.0, 0.01]\n")
+    cases.append(("controller com admittance of three", ["run", "--scenario", sc(BASE + "[controller.stabilizer.com]\nadmittance = [0.1, 0.1, 0.1]\n"), *O], "refuse"))
     bad("malformed TOML", "name = 'x'\n[gait\n")
     bad("no name", "[path]\nwaypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 0.2\n")
     bad("unknown top-level key", BASE + "speed = 3\n")
@@ -169,6 +176,8 @@ def test_every_bad_input_is_a_clear_error(cases, capsys):
         ("[controller.correction]\nfilter = {}", ["expected one of `paper` or `median`"]),
         # Accepted once: the DCM integral, stepped at 5 ms with a 1 ms leak, grew 4x a tick into NaN targets.
         ("[controller.stabilizer.dcm]\nintegral_time = 0.001", ["controller.stabilizer.dcm.integral_time = 0.001 s must be in [0.005, 1000]"]),
+        # Accepted once: the offset jumped by 1e7 times the error each frame, the inverse geometry missed every tick and the robot stood still.
+        ("[controller.naive]\nrate_gain = 1e9", ["controller.naive.rate_gain = 1e+09 1/s must be below mocap.rate = 100 Hz"]),
     ],
 )
 def test_settings_that_could_never_work_name_the_key_and_the_limit(tmp_path, setting, named):
@@ -176,12 +185,13 @@ def test_settings_that_could_never_work_name_the_key_and_the_limit(tmp_path, set
 
     f = tmp_path / "s.toml"
     f.write_text("name = 't'\n[path]\nwaypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 0.2\n" + setting + "\n")
+    mode = "naive" if "controller.naive" in setting else "corrected"
     with pytest.raises(ValueError) as e:
-        cosim.prepare(str(f), "corrected", check_reach=False)
+        cosim.prepare(str(f), mode, check_reach=False)
     assert all(n in str(e.value) for n in named), str(e.value)
     # The limit is where it says: just inside it, the same walk is accepted.
-    inside = {"max_age = 0.015": "max_age = 0.025", "window_steps = 0.1": "window_steps = 0.12", "zmp_margin = 0.08": "zmp_margin = 0.05", "integral_time = 0.001": "integral_time = 0.005"}
+    inside = {"rate_gain = 1e9": "rate_gain = 99", "max_age = 0.015": "max_age = 0.025", "window_steps = 0.1": "window_steps = 0.12", "zmp_margin = 0.08": "zmp_margin = 0.05", "integral_time = 0.001": "integral_time = 0.005"}
     for was, now in inside.items():
         if was in setting:
             f.write_text(f.read_text().replace(was, now))
-            cosim.prepare(str(f), "corrected", check_reach=False)
+            cosim.prepare(str(f), mode, check_reach=False)

@@ -26,7 +26,7 @@ from harness import HRP2_HALF_SITTING, HRP2_URDF, scenarios
 from harness._core import CONTROL_PERIOD, MODES, Controller, CopWindow, Model, Scenario
 from harness.config import PLANT_LABELS, RIGID_STABILIZER, VALIDATORS, ScenarioConfigError
 from harness.sim.drift import PlantDrift, check_pushes, parse_plant
-from harness.sim.mocap import MocapConfig, MotionCapture, check_supply, parse_mocap
+from harness.sim.mocap import MocapConfig, MotionCapture, check_naive, check_supply, parse_mocap
 from harness.sim.plant import BUSH_AXES, PlantOptions, build_robot_plant, set_configuration
 from harness.sim.sensors import RobotSensors
 from harness.sim.truth import Probe, Sample, fallen
@@ -206,6 +206,11 @@ def prepare(scenario: str, mode: str = "open-loop", plant_label: str = "scenario
     if mode == "corrected":
         try:
             check_supply(mocap, sc.controller["correction"], plan.step_duration)
+        except ScenarioConfigError as e:
+            raise ScenarioConfigError(f"scenario {path}: {e}") from None
+    elif mode == "naive":
+        try:
+            check_naive(mocap, sc.controller["naive"])
         except ScenarioConfigError as e:
             raise ScenarioConfigError(f"scenario {path}: {e}") from None
     check_pushes(drift.pushes, plant_dt, plan.duration)

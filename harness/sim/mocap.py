@@ -148,6 +148,20 @@ def check_supply(c: MocapConfig, correction: dict, step_duration: float) -> None
             )
 
 
+def check_naive(c: MocapConfig, naive: dict) -> None:
+    """Refuse a velocity-law gain that is not that law at this frame rate:
+    the offset moves by K·δx·T on each frame (T = 1/rate), so at K·T ≥ 1
+    one frame moves it by more than the error it measured, and it
+    oscillates instead of integrating ẋ = ẋ_ref + K·δx."""
+    if not c.enabled or naive["law"] != "velocity":
+        return
+    period = 1.0 / c.rate
+    if naive["rate_gain"] * period >= 1.0:
+        raise ScenarioConfigError(
+            f"controller.naive.rate_gain = {naive['rate_gain']:g} 1/s must be below mocap.rate = {c.rate:g} Hz: the offset moves by rate_gain × error × {period:g} s on each frame, by more than the error itself once that factor reaches 1"
+        )
+
+
 class MotionCapture:
     """Frames on the cameras' clock, delivered to the controller's ticks.
 

@@ -28,6 +28,7 @@ pub struct GaitParams {
     /// for it.
     pub dt: f64,
     /// ZMP position in the support sole frame: x forward, y toward the other foot.
+    #[serde(deserialize_with = "crate::exact_arrays::array")]
     pub zmp_offset: [f64; 2],
 }
 

@@ -10,6 +10,7 @@ pub mod correction;
 pub mod cubic;
 pub mod error;
 pub mod estimator;
+pub mod exact_arrays;
 pub mod footstep;
 pub mod gait;
 pub mod ik;

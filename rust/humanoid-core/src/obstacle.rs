@@ -13,7 +13,9 @@ use thiserror::Error;
 #[serde(deny_unknown_fields)]
 pub struct Obstacle {
     pub name: String,
+    #[serde(deserialize_with = "crate::exact_arrays::array")]
     pub center: [f64; 2],
+    #[serde(deserialize_with = "crate::exact_arrays::array")]
     pub size: [f64; 3],
     #[serde(default)]
     pub yaw: f64,

@@ -17,7 +17,9 @@ struct PostureFile {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct WaistPose {
+    #[serde(deserialize_with = "crate::exact_arrays::array")]
     xyz: [f64; 3],
+    #[serde(deserialize_with = "crate::exact_arrays::array")]
     rpy: [f64; 3],
 }
 

@@ -55,6 +55,7 @@ struct ScenarioFile {
 #[serde(deny_unknown_fields, default)]
 struct StartSpec {
     /// Stance frame (midway between the soles): x, y, yaw in rad.
+    #[serde(deserialize_with = "crate::exact_arrays::array")]
     stance: [f64; 3],
     first_side: Side,
 }
@@ -69,6 +70,7 @@ impl Default for StartSpec {
 #[serde(deny_unknown_fields)]
 struct PathSpec {
     /// Points the stance frame walks through, facing along each segment.
+    #[serde(deserialize_with = "crate::exact_arrays::arrays")]
     waypoints: Vec<[f64; 2]>,
     /// Longest forward distance between consecutive footsteps, m.
     step_length: f64,
@@ -98,6 +100,7 @@ fn default_step_over_clearance() -> f64 {
 struct StepSpec {
     side: Side,
     /// Sole frame on the ground: x, y, yaw in rad.
+    #[serde(deserialize_with = "crate::exact_arrays::array")]
     pose: [f64; 3],
     swing_height: Option<f64>,
 }

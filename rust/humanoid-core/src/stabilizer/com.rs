@@ -18,6 +18,7 @@ use serde::Deserialize;
 pub struct ComSettings {
     pub enabled: bool,
     /// A, 1/s, along (x, y) of the world.
+    #[serde(deserialize_with = "crate::exact_arrays::array")]
     pub admittance: [f64; 2],
     /// T, s.
     pub leak_time: f64,
