@@ -170,3 +170,100 @@ impl DriftFilter {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params(window: f64) -> FilterParams {
+        FilterParams { kind: FilterKind::Median, window, gate_distance: 0.1, gate_yaw: 0.1, min_samples: 10 }
+    }
+
+    /// The controller's own waist at the origin from t = 0: an estimate
+    /// x̂ = M⁻¹ then gives the sample M.
+    fn still() -> DriftFilter {
+        let mut f = DriftFilter::default();
+        f.record_own_waist(0.0, Se2::new(0.0, 0.0, 0.0));
+        f
+    }
+
+    fn take(f: &mut DriftFilter, t: f64, p: &FilterParams, m: Se2) {
+        f.observe(t, p, Some((t, m.inverse())));
+    }
+
+    #[test]
+    fn the_own_waist_is_the_last_at_or_before_the_stamp_and_reaches_back_five_seconds() {
+        let mut f = DriftFilter::default();
+        for k in 0..=2000 {
+            let t = k as f64 * 0.005;
+            f.record_own_waist(t, Se2::new(t, 0.0, 0.0));
+        }
+        assert_eq!(f.own_at(7.3021).unwrap().x, 7.3);
+        assert_eq!(f.own_at(20.0).unwrap().x, 10.0);
+        // An estimate stamped before the history answers with its oldest
+        // waist, 5 s before the newest: older ones were let go.
+        assert_eq!(f.own_at(4.0).unwrap().x, 5.0);
+        assert_eq!(DriftFilter::default().own_at(1.0), None);
+    }
+
+    #[test]
+    fn the_median_is_taken_per_component_over_odd_and_even_counts() {
+        let mut f = still();
+        let p = params(10.0);
+        assert!(f.is_empty() && f.median().is_none());
+        for (i, (x, y, th)) in [(0.03, -0.01, 0.02), (0.01, 0.02, -0.01), (0.02, 0.00, 0.00)].into_iter().enumerate() {
+            take(&mut f, 0.1 * i as f64, &p, Se2::new(x, y, th));
+        }
+        let m = f.median().unwrap();
+        assert_eq!((f.len(), m.x, m.y, m.theta), (3, 0.02, 0.0, 0.0));
+        take(&mut f, 0.3, &p, Se2::new(0.05, 0.01, 0.01));
+        let m = f.median().unwrap();
+        assert!(!f.is_empty());
+        assert!((m.x - 0.025).abs() < 1e-15 && (m.y - 0.005).abs() < 1e-15 && (m.theta - 0.005).abs() < 1e-15, "{m:?}");
+        // The paper filter acts on the newest sample, not the median.
+        assert_eq!(f.estimate(FilterKind::Paper).unwrap().x, 0.05);
+    }
+
+    #[test]
+    fn the_window_keeps_a_sample_exactly_its_length_old_and_drops_older_ones() {
+        for window in [0.4, 2.0] {
+            let p = params(window);
+            let mut f = still();
+            take(&mut f, 1.0, &p, Se2::new(0.01, 0.0, 0.0));
+            f.observe(1.0 + window, &p, None);
+            assert_eq!(f.len(), 1, "window {window}");
+            f.observe(1.0 + window + 1e-6, &p, None);
+            assert_eq!(f.len(), 0, "window {window}");
+        }
+    }
+
+    #[test]
+    fn estimates_with_a_non_finite_or_future_stamp_or_pose_are_ignored() {
+        let p = params(10.0);
+        let mut f = still();
+        let good = Se2::new(0.01, 0.0, 0.0);
+        f.observe(1.0, &p, Some((f64::NAN, good)));
+        f.observe(1.0, &p, Some((0.9, Se2::new(f64::NAN, 0.0, 0.0))));
+        f.observe(1.0, &p, Some((1.1, good)));
+        assert!(f.is_empty());
+        f.observe(1.0, &p, Some((1.0, good)));
+        assert_eq!(f.len(), 1);
+        assert!(f.has_sample_since(1.0) && !f.has_sample_since(1.01));
+    }
+
+    /// The drift grows as the robot walks: 2 mm per 100 Hz sample is 0.2 m/s,
+    /// faster than any drift the robot has. The gate's centre must follow
+    /// it, or after 0.1 m every new sample would be held aside as an outlier.
+    #[test]
+    fn a_drift_that_grows_steadily_stays_inside_the_gate() {
+        let p = params(0.5);
+        let mut f = still();
+        for k in 0..200 {
+            take(&mut f, 0.01 * k as f64, &p, Se2::new(0.002 * k as f64, 0.0, 0.0));
+        }
+        assert_eq!((f.discarded_outliers, f.jumps), (0, 0));
+        // The median lags the newest sample (0.398 m) by half the window.
+        let m = f.median().unwrap();
+        assert!((m.x - 0.348).abs() < 1e-9, "{m:?}");
+    }
+}

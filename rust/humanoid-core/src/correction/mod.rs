@@ -745,4 +745,95 @@ pub(crate) mod tests {
         let r = p.with_footsteps_from(4, &poses, t1, t2, ComBlend::Lipm).unwrap();
         assert!((r.com.eval(t1 + 0.8).0 - q.com.eval(t1 + 0.8).0).norm() > 1e-3);
     }
+
+    fn reasons(log: &[Decision]) -> Vec<&'static str> {
+        log.iter().map(|d| d.verdict.reason()).collect()
+    }
+
+    #[test]
+    fn the_papers_inward_rule_holds_for_the_right_foot_too() {
+        // Step 5 is a right step. The robot 2 cm right of the plan moves the
+        // right foot 2 cm left, inward: refused. 2 cm left moves it outward.
+        let p = plan();
+        assert_eq!(p.footsteps[5].side, Side::Right);
+        let s = CorrectionSettings { validator: Validator::Paper, ..Default::default() };
+        let (t0, t1) = first_ds(&p, 5);
+        for (dy, verdict) in [(-0.02, "rejected-by-validator"), (0.02, "applied")] {
+            let mut lp = CorrectionLoop::new(&p, Vec::new(), s);
+            let (_, log) = run(&mut lp, p.clone(), t0 - 0.6, t1, Some(Se2::new(0.0, dy, 0.0)));
+            assert_eq!(reasons(&log), ["not-double-support", verdict], "{log:?}");
+            if let Verdict::Rejected { check, .. } = &log[1].verdict {
+                assert_eq!(*check, "paper-inward");
+            }
+        }
+    }
+
+    #[test]
+    fn an_estimate_that_comes_late_in_the_double_support_is_still_acted_on() {
+        // No estimate for the first 20 ms of the double support, then one
+        // every tick: the gate stays open to its last tick, and the tenth
+        // sample decides.
+        let p = plan();
+        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default());
+        let (t0, t1) = first_ds(&p, 4);
+        let (p1, mut log) = run(&mut lp, p.clone(), t0 - 0.6, t0 + 0.02, None);
+        let (_, later) = run(&mut lp, p1, t0 + 0.025, t1, Some(Se2::new(0.01, 0.0, 0.0)));
+        log.extend(later);
+        assert_eq!(reasons(&log), ["not-double-support", "applied"], "{log:?}");
+        assert!((log[1].t - (t0 + 0.025 + 9.0 * p.gait.dt)).abs() < 1e-9, "{log:?}");
+    }
+
+    #[test]
+    fn corrections_come_every_second_double_support_while_the_error_lasts() {
+        // 0.12 m behind takes three bounded corrections of up to 0.05 m, at
+        // the double supports before steps 2, 4 and 6: the period is two
+        // steps from each applied one, not from the walk's start.
+        let p = plan();
+        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default());
+        let (t0, _) = first_ds(&p, 2);
+        let (_, t1) = first_ds(&p, 7);
+        let (_, log) = run(&mut lp, p.clone(), t0, t1, Some(Se2::new(-0.12, 0.0, 0.0)));
+        let ds: Vec<_> = log.iter().filter(|d| d.verdict != Verdict::NotDoubleSupport).map(|d| (d.step, d.verdict.reason())).collect();
+        assert_eq!(ds, [(2, "applied"), (3, "in-progress"), (4, "applied"), (5, "in-progress"), (6, "applied"), (7, "in-progress")], "{log:?}");
+    }
+
+    #[test]
+    fn the_double_support_after_the_last_step_decides_nothing() {
+        // The shift to both feet once the last step has landed: no footstep is left to move.
+        let p = plan();
+        let (t0, t1) = first_ds(&p, p.footsteps.len());
+        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default());
+        let (_, log) = run(&mut lp, p.clone(), t0 - 0.3, t1 + 0.3, Some(Se2::new(0.01, 0.0, 0.0)));
+        assert_eq!(reasons(&log), ["not-double-support"; 3], "{log:?}");
+    }
+
+    #[test]
+    fn the_com_transition_spans_the_next_two_steps() {
+        let p = plan();
+        let ss_end = |s: usize| p.phases.iter().find(|ph| ph.kind == PhaseKind::SingleSupport && ph.step == s).unwrap().t1;
+        let same = |(a0, a1): (f64, f64), (b0, b1): (f64, f64)| (a0 - b0).abs() < 1e-12 && (a1 - b1).abs() < 1e-12;
+        let (t, _) = first_ds(&p, 4);
+        assert!(same(validation::transition_window(&p, t, 4), (t, ss_end(5))));
+        // Before the last step, only it is left; the window is never
+        // shorter than a step.
+        let n = p.footsteps.len();
+        let (t, _) = first_ds(&p, n - 1);
+        assert!(same(validation::transition_window(&p, t, n - 1), (t, ss_end(n - 1))));
+        let late = ss_end(n - 1);
+        assert!(same(validation::transition_window(&p, late, n - 1), (late, late + p.gait.step_duration)));
+    }
+
+    #[test]
+    fn a_fraction_of_the_bounded_error_is_taken_on_every_axis() {
+        let s = CorrectionSettings::default();
+        let x = Se2::new(1.0, 2.0, 0.3);
+        // The plan 0.2 m ahead, 0.1 m left and 0.3 rad to the left of the
+        // estimate, in the estimate's frame: e = (0.2, 0.1, 0.3), beyond
+        // every bound.
+        let x_hat = x.compose(&Se2::new(0.2, 0.1, 0.3).inverse());
+        let p = proposal::propose(&s, &x_hat, &x, &Se2::IDENTITY, &[], 0.5);
+        let e = p.raw;
+        assert!((e.x - 0.2).abs() < 1e-12 && (e.y - 0.1).abs() < 1e-12 && (e.theta - 0.3).abs() < 1e-12, "{e:?}");
+        assert_eq!((p.bounded.x, p.bounded.y, p.bounded.theta), (0.025, 0.02, 0.05));
+    }
 }
