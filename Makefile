@@ -32,8 +32,8 @@ run: setup
 test: setup .venv/.synced-ray test-rust test-stub test-python
 
 # Printed figures, never asserted. The IK peers (Pink, daqp) are a bench-only group.
-bench: setup
-	$(UV) sync --quiet --inexact --group bench
+bench: setup .venv/.synced-ray
+	$(UV) sync --quiet --inexact --extra ray --group bench
 	cargo bench -p humanoid-core
 	$(PY) -m harness bench ik
 	$(PY) -m harness bench sim
@@ -53,8 +53,9 @@ test-stub: setup
 
 # Every README figure and the committed study, regenerated from this tree
 # (about 30 minutes on 2 cores; not part of the tests, which pin its headline rows).
-report: setup
-	$(UV) sync --quiet --inexact --group bench
+# The sweep bench times the Ray engine too, so bench and report need the extra.
+report: setup .venv/.synced-ray
+	$(UV) sync --quiet --inexact --extra ray --group bench
 	$(PY) -m harness report
 
 test-python: setup

@@ -123,4 +123,24 @@ mod tests {
             assert!((r - d * 2.0 / 3.0).abs() < 1e-6, "{p:?}");
         }
     }
+
+    #[test]
+    fn the_velocity_law_integrates_over_the_time_between_estimates_and_not_across_a_gap() {
+        let plan = crate::correction::tests::plan();
+        let s = NaiveSettings { rate_gain: 2.0, ..NaiveSettings::default() };
+        // The robot 0.05 m behind its plan, estimated at t = 1.0, 1.02, then after a 3 s blackout.
+        let behind = |t: f64| {
+            let x = plan.waist_pose(t);
+            Some((t, Se2::new(x.x - 0.05, x.y, x.theta)))
+        };
+        let mut n = NaiveOffset::default();
+        n.update(&s, &plan, behind(1.0));
+        assert_eq!(n.offset, [0.0; 3], "the first estimate has no interval to integrate over");
+        n.update(&s, &plan, None);
+        n.update(&s, &plan, behind(1.02));
+        assert!((n.offset[0] - 2.0 * 0.05 * 0.02).abs() < 1e-12, "{:?}", n.offset);
+        n.update(&s, &plan, behind(4.02));
+        assert!((n.offset[0] - 2.0 * 0.05 * (0.02 + MAX_GAP)).abs() < 1e-12, "{:?}", n.offset);
+        assert_eq!((n.offset[1], n.offset[2]), (0.0, 0.0));
+    }
 }

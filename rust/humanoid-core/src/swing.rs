@@ -77,4 +77,49 @@ mod tests {
         let start = sw.eval(1.0);
         assert!(start.linear_velocity.norm() < 1e-12);
     }
+
+    fn swing() -> SwingTrajectory {
+        SwingTrajectory { t0: 1.0, t1: 1.8, from: Se2::new(0.0, -0.095, 0.1), to: Se2::new(0.25, -0.12, -0.2), height: 0.12, lift_fraction: 0.15 }
+    }
+
+    #[test]
+    fn the_velocities_are_the_poses_rates() {
+        // The inverse geometry feeds them forward: a wrong rate is a lag.
+        let sw = swing();
+        let h = 1e-6;
+        for k in 1..80 {
+            let t = 1.0 + 0.01 * k as f64;
+            let (a, b, now) = (sw.eval(t - h), sw.eval(t + h), sw.eval(t));
+            let v = (b.pose.translation - a.pose.translation) / (2.0 * h);
+            let yaw = |f: &FootState| f.pose.rotation.euler_angles().2;
+            let w = (yaw(&b) - yaw(&a)) / (2.0 * h);
+            assert!((v - now.linear_velocity).norm() < 1e-6, "t = {t}: {v:?} against {:?}", now.linear_velocity);
+            assert!((w - now.angular_velocity.z).abs() < 1e-6 && now.angular_velocity.xy().norm() == 0.0, "t = {t}");
+        }
+    }
+
+    #[test]
+    fn the_sole_rises_and_lowers_in_place_over_the_lift_fraction() {
+        // What lets a step over an obstacle clear its edges: no horizontal
+        // motion until the sole is up, none once it comes down.
+        let sw = swing();
+        for k in 0..=15 {
+            let (up, down) = (sw.eval(1.0 + 0.008 * k as f64), sw.eval(1.8 - 0.008 * k as f64));
+            assert!((up.pose.translation.xy() - Vector3::new(0.0, -0.095, 0.0).xy()).norm() < 1e-15, "k = {k}");
+            assert!((down.pose.translation.xy() - Vector3::new(0.25, -0.12, 0.0).xy()).norm() < 1e-15, "k = {k}");
+            assert!(up.linear_velocity.xy().norm() < 1e-12 && down.linear_velocity.xy().norm() < 1e-12);
+        }
+        assert!(sw.eval(1.0 + 0.008 * 15.0).pose.translation.z > 0.05 * sw.height);
+        assert!(sw.eval(1.2).pose.translation.x > 0.0);
+    }
+
+    #[test]
+    fn a_turn_across_pi_takes_the_short_way() {
+        let sw = SwingTrajectory { from: Se2::new(0.0, 0.0, 3.0), to: Se2::new(0.0, 0.0, -3.0), ..swing() };
+        let yaw = |t: f64| wrap_angle(sw.eval(t).pose.rotation.euler_angles().2 - 3.0);
+        let turned: Vec<f64> = (0..=80).map(|k| yaw(1.0 + 0.01 * k as f64)).collect();
+        // 2π − 6 ≈ 0.283 rad through π, never the 6 rad the other way.
+        assert!(turned.iter().all(|d| (-1e-12..=0.2832).contains(d)), "{turned:?}");
+        assert!((turned[80] - (2.0 * std::f64::consts::PI - 6.0)).abs() < 1e-9);
+    }
 }
