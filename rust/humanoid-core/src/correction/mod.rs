@@ -323,6 +323,10 @@ pub(crate) mod tests {
         (ph.t0, ph.t1)
     }
 
+    fn reasons(log: &[Decision]) -> Vec<&'static str> {
+        log.iter().map(|d| d.verdict.reason()).collect()
+    }
+
     #[test]
     fn frames_a_known_drift_is_undone_exactly() {
         let p = plan();
@@ -363,7 +367,7 @@ pub(crate) mod tests {
         let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default());
         let ss = p.phases.iter().find(|ph| ph.kind == PhaseKind::SingleSupport).unwrap();
         let (_, log) = run(&mut lp, p.clone(), ss.t0, ss.t0 + 0.1, Some(Se2::IDENTITY));
-        assert_eq!(log.iter().map(|d| d.verdict.reason()).collect::<Vec<_>>(), ["not-double-support"]);
+        assert_eq!(reasons(&log), ["not-double-support"]);
     }
 
     #[test]
@@ -373,8 +377,7 @@ pub(crate) mod tests {
         let (t0, _) = first_ds(&p, 4);
         let (_, t1) = first_ds(&p, 5);
         let (_, log) = run(&mut lp, p.clone(), t0 - 0.6, t1, Some(Se2::new(0.01, 0.0, 0.0)));
-        let reasons: Vec<_> = log.iter().map(|d| d.verdict.reason()).collect();
-        assert_eq!(reasons, ["not-double-support", "applied", "in-progress"], "{log:?}");
+        assert_eq!(reasons(&log), ["not-double-support", "applied", "in-progress"], "{log:?}");
     }
 
     #[test]
@@ -407,7 +410,7 @@ pub(crate) mod tests {
         let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default());
         let (t0, t1) = first_ds(&p, 4);
         let (_, log) = run(&mut lp, p.clone(), t0, t1, None);
-        assert_eq!(log.iter().map(|d| d.verdict.reason()).collect::<Vec<_>>(), ["no-estimate"]);
+        assert_eq!(reasons(&log), ["no-estimate"]);
     }
 
     #[test]
@@ -419,8 +422,7 @@ pub(crate) mod tests {
         let (t0, t1) = first_ds(&p, 4);
         let (p, _) = run(&mut lp, p, t0 - 0.65, t0 - 0.3, Some(Se2::new(0.01, 0.0, 0.0)));
         let (_, log) = run(&mut lp, p, t0 - 0.3 + 0.005, t1, None);
-        let reasons: Vec<_> = log.iter().map(|d| d.verdict.reason()).collect();
-        assert_eq!(reasons.last(), Some(&"no-estimate"), "{reasons:?}");
+        assert_eq!(reasons(&log).last(), Some(&"no-estimate"), "{log:?}");
         assert!(lp.filter.len() >= 10, "the window still holds old samples");
     }
 
@@ -744,10 +746,6 @@ pub(crate) mod tests {
         // The blend's shape is the cubic's, not the LIPM re-solve's.
         let r = p.with_footsteps_from(4, &poses, t1, t2, ComBlend::Lipm).unwrap();
         assert!((r.com.eval(t1 + 0.8).0 - q.com.eval(t1 + 0.8).0).norm() > 1e-3);
-    }
-
-    fn reasons(log: &[Decision]) -> Vec<&'static str> {
-        log.iter().map(|d| d.verdict.reason()).collect()
     }
 
     #[test]
