@@ -834,4 +834,43 @@ pub(crate) mod tests {
         assert!((e.x - 0.2).abs() < 1e-12 && (e.y - 0.1).abs() < 1e-12 && (e.theta - 0.3).abs() < 1e-12, "{e:?}");
         assert_eq!((p.bounded.x, p.bounded.y, p.bounded.theta), (0.025, 0.02, 0.05));
     }
+
+    #[test]
+    fn the_median_window_is_window_steps_step_durations_long() {
+        // Two steps of 0.8 s: an estimate every 5 ms tick leaves 320 in the window.
+        let p = plan();
+        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default());
+        run(&mut lp, p.clone(), 1.0, 4.0, Some(Se2::new(0.01, 0.0, 0.0)));
+        let want = (CorrectionSettings::default().window_steps * p.gait.step_duration / p.gait.dt).round() as usize;
+        assert_eq!(want, 320);
+        assert!(lp.filter.len().abs_diff(want) <= 1, "{} samples", lp.filter.len());
+    }
+
+    #[test]
+    fn settings_out_of_range_name_their_key() {
+        let ok = CorrectionSettings::default();
+        assert_eq!(ok.validate(), Ok(()));
+        assert_eq!(CorrectionSettings { zmp_margin: 0.0, obstacle_margin: 0.0, ..ok }.validate(), Ok(()));
+        for v in [0.0, -0.01, f64::NAN, f64::INFINITY] {
+            for (key, bad) in [
+                ("max_forward", CorrectionSettings { max_forward: v, ..ok }),
+                ("max_lateral", CorrectionSettings { max_lateral: v, ..ok }),
+                ("max_yaw", CorrectionSettings { max_yaw: v, ..ok }),
+                ("period_steps", CorrectionSettings { period_steps: v, ..ok }),
+                ("window_steps", CorrectionSettings { window_steps: v, ..ok }),
+                ("max_age", CorrectionSettings { max_age: v, ..ok }),
+                ("outlier_gate_distance", CorrectionSettings { outlier_gate_distance: v, ..ok }),
+                ("outlier_gate_yaw", CorrectionSettings { outlier_gate_yaw: v, ..ok }),
+            ] {
+                let e = bad.validate().unwrap_err();
+                assert!(e.starts_with(&format!("controller.correction.{key} = ")) && e.ends_with("must be a positive finite number"), "{e}");
+            }
+        }
+        for v in [-0.01, f64::NAN, f64::INFINITY] {
+            for (key, bad) in [("zmp_margin", CorrectionSettings { zmp_margin: v, ..ok }), ("obstacle_margin", CorrectionSettings { obstacle_margin: v, ..ok })] {
+                let e = bad.validate().unwrap_err();
+                assert!(e.starts_with(&format!("controller.correction.{key} = ")), "{e}");
+            }
+        }
+    }
 }
