@@ -125,7 +125,7 @@ mod tests {
     }
 
     #[test]
-    fn the_velocity_law_integrates_over_the_time_between_estimates_and_not_across_a_gap() {
+    fn the_offset_moves_with_the_time_between_estimates_and_not_across_a_gap() {
         let plan = crate::correction::tests::plan();
         let s = NaiveSettings { rate_gain: 2.0, ..NaiveSettings::default() };
         // The robot 0.05 m behind its plan, estimated at t = 1.0, 1.02, then after a 3 s blackout.
@@ -142,5 +142,11 @@ mod tests {
         n.update(&s, &plan, behind(4.02));
         assert!((n.offset[0] - 2.0 * 0.05 * (0.02 + MAX_GAP)).abs() < 1e-12, "{:?}", n.offset);
         assert_eq!((n.offset[1], n.offset[2]), (0.0, 0.0));
+        // The position law moves dt / time_constant of the way to gain × error.
+        let s = NaiveSettings { law: NaiveLaw::Position, gain: 0.5, time_constant: 0.5, ..NaiveSettings::default() };
+        let mut n = NaiveOffset::default();
+        n.update(&s, &plan, behind(1.0));
+        n.update(&s, &plan, behind(1.01));
+        assert!((n.offset[0] - 0.01 / 0.5 * 0.5 * 0.05).abs() < 1e-12, "{:?}", n.offset);
     }
 }
