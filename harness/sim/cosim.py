@@ -203,16 +203,13 @@ def prepare(scenario: str, mode: str = "open-loop", plant_label: str = "scenario
         overrides = RIGID_STABILIZER | overrides
         sc = scenarios.load(path, model, overrides)
     plan = sc.plan()  # an unplannable walk fails here, with the planner's reason
-    if mode == "corrected":
-        try:
+    try:
+        if mode == "corrected":
             check_supply(mocap, sc.controller["correction"], plan.step_duration)
-        except ScenarioConfigError as e:
-            raise ScenarioConfigError(f"scenario {path}: {e}") from None
-    elif mode == "naive":
-        try:
+        elif mode == "naive":
             check_naive(mocap, sc.controller["naive"])
-        except ScenarioConfigError as e:
-            raise ScenarioConfigError(f"scenario {path}: {e}") from None
+    except ScenarioConfigError as e:
+        raise ScenarioConfigError(f"scenario {path}: {e}") from None
     check_pushes(drift.pushes, plant_dt, plan.duration)
     ctrl = Controller(model, sc, model.load_posture(str(HRP2_HALF_SITTING)), list(model.joint_names), mode)
     if check_reach:
