@@ -1,7 +1,8 @@
 """`harness bench compare`: `make run`'s comparison (`paper`, seeds 0-4,
 every mode, recordings and replays on) with 1 worker and with the machine's
-cores, repetitions alternated (this machine's speed drifts). Prints each
-run's elapsed time and the median ratio. About 7 minutes on 2 cores."""
+cores, repetitions alternated (this machine's speed drifts): three of each,
+so one slow phase of the machine cannot set a median. Prints each run's
+elapsed time and the median ratio. About 10 minutes on 2 cores."""
 
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ from pathlib import Path
 
 from harness import compare
 
-REPETITIONS = 2
+REPETITIONS = 3
 
 
 def main() -> int:

@@ -81,4 +81,24 @@ mod tests {
         let mut off = ComAdmittance::new(ComSettings::default());
         assert_eq!(off.update(Vector2::new(0.02, 0.0), Some(Vector2::zeros()), 0.005), Vector2::zeros());
     }
+
+    /// A steady ZMP error e settles Δc where the admittance and the leak
+    /// balance, A·T·e, and with the robot in the air Δc leaks back as
+    /// e^(−t/T).
+    #[test]
+    fn a_steady_error_settles_at_admittance_times_leak_time_and_leaks_back() {
+        let s = ComSettings { enabled: true, admittance: [0.5, 0.25], leak_time: 2.0, limit: 0.03 };
+        let mut c = ComAdmittance::new(s);
+        let (desired, measured) = (Vector2::new(0.01, -0.02), Vector2::zeros());
+        let mut d = Vector2::zeros();
+        for _ in 0..6000 {
+            d = c.update(desired, Some(measured), 0.005);
+        }
+        let settled = Vector2::new(0.5 * 2.0 * -0.01, 0.25 * 2.0 * 0.02);
+        assert!((d - settled).norm() < 1e-5, "{d} vs {settled}");
+        for _ in 0..400 {
+            d = c.update(desired, None, 0.005);
+        }
+        assert!((d - settled * (-1.0f64).exp()).norm() < 2e-5, "{d} vs {}", settled * (-1.0f64).exp());
+    }
 }

@@ -139,4 +139,46 @@ mod tests {
         }
         assert!(c.tilts()[0].norm() < loaded * 1e-3);
     }
+
+    /// The error is turned into the sole's frame: on a foot yawed by π/2,
+    /// a CoP short of its target along world x is short along the sole's
+    /// −y, which a roll corrects (roll + moves the CoP to −y), not a pitch.
+    #[test]
+    fn the_error_is_taken_in_the_soles_frame() {
+        let s = CopSettings { enabled: true, ..CopSettings::default() };
+        let feet = [Se2::new(0.0, 0.0, std::f64::consts::FRAC_PI_2), Se2::new(0.0, 0.2, 0.0)];
+        let th = CopControl::new(s).update(feet, [Some(Vector2::new(0.001, 0.0)), None], [Some((Vector2::zeros(), 500.0)), None], 0.005)[0];
+        let roll = s.admittance * 500.0 * 0.001 * 0.005;
+        assert!((th - Vector2::new(roll, 0.0)).norm() < 1e-12, "{th} vs ({roll}, 0)");
+    }
+
+    /// A loaded foot whose CoP is on target leaks its tilt back over
+    /// `leak_time`; one carrying less than `min_force` is not controlled,
+    /// whatever its error, and leaks back over `swing_leak_time`.
+    #[test]
+    fn tilts_leak_back_on_target_and_below_the_force_threshold() {
+        let s = CopSettings { enabled: true, leak_time: 1.0, ..CopSettings::default() };
+        let feet = [Se2::new(0.0, 0.0, 0.0); 2];
+        let tilted = |c: &mut CopControl| {
+            for _ in 0..20 {
+                c.update(feet, [Some(Vector2::new(0.05, 0.0)); 2], [Some((Vector2::zeros(), 500.0)); 2], 0.005);
+            }
+            c.tilts()[0].y
+        };
+        let mut c = CopControl::new(s);
+        let start = tilted(&mut c);
+        assert!(start > 0.01);
+        for _ in 0..200 {
+            c.update(feet, [Some(Vector2::zeros()); 2], [Some((Vector2::zeros(), 500.0)); 2], 0.005);
+        }
+        assert!((c.tilts()[0].y - start * (-1.0f64).exp()).abs() < 2e-3 * start, "{} vs {}", c.tilts()[0].y, start * (-1.0f64).exp());
+        let mut c = CopControl::new(s);
+        let start = tilted(&mut c);
+        let light = s.min_force - 1.0;
+        for _ in 0..20 {
+            c.update(feet, [Some(Vector2::new(0.05, 0.0)); 2], [Some((Vector2::zeros(), light)); 2], 0.005);
+        }
+        let expected = start * (1.0 - 0.005 / s.swing_leak_time).powi(20);
+        assert!((c.tilts()[0].y - expected).abs() < 1e-12, "{} vs {expected}", c.tilts()[0].y);
+    }
 }

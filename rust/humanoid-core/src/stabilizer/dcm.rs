@@ -130,4 +130,42 @@ mod tests {
         let far = c.update(p, Vector2::zeros(), Some(Vector2::new(1.0, 0.0)), 3.5, 0.005);
         assert!(((far - p).norm() - 0.1).abs() < 1e-12, "clamped to max_offset");
     }
+
+    /// The error is the estimate's from the reference DCM, wherever that
+    /// is: on it, the reference ZMP; 1 cm ahead of it, p_d moves ahead by
+    /// (1 + k_p/ω) cm and the integral's first step.
+    #[test]
+    fn the_error_is_measured_from_the_reference_dcm() {
+        let (omega, dt) = (3.5, 0.005);
+        let s = DcmSettings { enabled: true, ..DcmSettings::default() };
+        let (p_ref, xi_ref) = (Vector2::new(0.3, -0.1), Vector2::new(0.35, -0.08));
+        assert_eq!(DcmTracking::new(s).update(p_ref, xi_ref, Some(xi_ref), omega, dt), p_ref);
+        let ahead = DcmTracking::new(s).update(p_ref, xi_ref, Some(xi_ref + Vector2::new(0.01, 0.0)), omega, dt);
+        let expected = 0.01 * (1.0 + s.gain_p / omega) + s.gain_i * 0.01 * dt;
+        assert!((ahead - p_ref - Vector2::new(expected, 0.0)).norm() < 1e-12, "{ahead}");
+    }
+
+    /// The integral is leaky: under a steady error e it settles at e·T_i
+    /// (so p_d at (1 + k_p/ω)·e + k_i·T_i·e), and once the estimate is
+    /// lost it leaks away as e^(−t/T_i).
+    #[test]
+    fn the_integral_settles_at_error_times_its_time_and_leaks_without_an_estimate() {
+        let (omega, dt, e) = (3.5, 0.005, 0.004);
+        let s = DcmSettings { enabled: true, gain_i: 1.0, integral_time: 2.0, ..DcmSettings::default() };
+        let mut c = DcmTracking::new(s);
+        let xi = Vector2::new(e, 0.0);
+        let mut p = Vector2::zeros();
+        for _ in 0..8000 {
+            p = c.update(Vector2::zeros(), Vector2::zeros(), Some(xi), omega, dt);
+        }
+        let settled = e * (1.0 + s.gain_p / omega) + s.gain_i * e * s.integral_time;
+        assert!((p.x - settled).abs() < 1e-6, "{} vs {settled}", p.x);
+        for _ in 0..200 {
+            assert_eq!(c.update(Vector2::zeros(), Vector2::zeros(), None, omega, dt), Vector2::zeros(), "blind: the reference");
+        }
+        // Back on the reference DCM, what is left of the integral shows.
+        let left = c.update(Vector2::zeros(), Vector2::zeros(), Some(Vector2::zeros()), omega, dt).x / s.gain_i;
+        let expected = e * s.integral_time * (-1.0f64 / s.integral_time).exp();
+        assert!((left - expected).abs() < 2e-5, "{left} vs {expected}");
+    }
 }

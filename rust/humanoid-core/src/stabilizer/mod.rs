@@ -112,3 +112,80 @@ impl Stabilizer {
         StabilizerOutput { dcm_reference, zmp_desired: split.zmp, foot_dz: foot_dz + dz_ff, foot_tilts, com_offset }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::footstep::Side;
+    use crate::plan::{PhaseKind, WalkingPlan};
+
+    /// HRP-2's mass in the model, kg.
+    const MASS: f64 = 56.868;
+
+    /// The first tick of the plan's walk (past its start) that `pick` takes.
+    fn first(plan: &WalkingPlan, pick: impl Fn(&TickReference) -> bool) -> TickReference {
+        (1..).map(|k| plan.sample(k as f64 * 0.005)).find(|r| r.phase != PhaseKind::Standing && pick(r)).expect("the walk has such a tick")
+    }
+
+    fn estimate_at(dcm: Vector2<f64>, r: &TickReference) -> Estimate {
+        Estimate { com: r.com, com_velocity: r.com_velocity, dcm, base_tilt: Vector2::zeros(), weights: [0.5, 0.5] }
+    }
+
+    /// A robot on its reference DCM ξ = c + ċ/ω gets the reference ZMP
+    /// back, in a single support where the CoM moves fast (so a DCM
+    /// reference without its velocity term, or with it scaled the wrong
+    /// way, would move the ZMP); one 1 cm ahead of it is pushed back by a
+    /// ZMP ahead.
+    #[test]
+    fn the_reference_dcm_leaves_the_reference_zmp() {
+        let plan = crate::correction::tests::plan();
+        let omega = plan.gait.omega();
+        let r = first(&plan, |r| r.phase == PhaseKind::SingleSupport && r.com_velocity.xy().norm() > 0.1);
+        let settings = StabilizerSettings::default();
+        let on_it = r.com.xy() + r.com_velocity.xy() / omega;
+        let reference = distribution::distribute(r.zmp, &r, &plan.sole, settings.zmp_margin).zmp;
+        let out = Stabilizer::new(settings, MASS).update(&r, Some(&estimate_at(on_it, &r)), None, &plan.sole, omega, 0.005);
+        assert!((out.zmp_desired - reference).norm() < 1e-12, "{} vs {}", out.zmp_desired, reference);
+        assert!((out.dcm_reference - on_it).norm() < 1e-12);
+        let ahead = Stabilizer::new(settings, MASS).update(&r, Some(&estimate_at(on_it + Vector2::new(0.01, 0.0), &r)), None, &plan.sole, omega, 0.005);
+        assert!(ahead.zmp_desired.x > reference.x, "{} vs {}", ahead.zmp_desired, reference);
+    }
+
+    /// In single support the stance bush carries the whole weight m·g and
+    /// gives m·g/k_z: the stance foot goes down by that much (z_R − z_L is
+    /// negative on the right foot), with no force measurement to trim it.
+    #[test]
+    fn single_support_lowers_the_stance_foot_by_the_weight_over_its_bush() {
+        let plan = crate::correction::tests::plan();
+        let settings = StabilizerSettings::default();
+        let compression = MASS * crate::gait::GRAVITY / settings.feedforward.stiffness_z;
+        for (support, sign) in [(Side::Right, -1.0), (Side::Left, 1.0)] {
+            let r = first(&plan, |r| r.phase == PhaseKind::SingleSupport && r.support == Some(support));
+            let out = Stabilizer::new(settings, MASS).update(&r, None, None, &plan.sole, plan.gait.omega(), 0.005);
+            assert!((out.foot_dz - sign * compression).abs() < 1e-12, "{support:?}: {} vs {}", out.foot_dz, sign * compression);
+        }
+        let mut rigid = settings;
+        rigid.feedforward.enabled = false;
+        let r = first(&plan, |r| r.phase == PhaseKind::SingleSupport);
+        assert_eq!(Stabilizer::new(rigid, MASS).update(&r, None, None, &plan.sole, plan.gait.omega(), 0.005).foot_dz, 0.0);
+    }
+
+    /// Each part's settings are checked through the whole table's, with
+    /// the part's name in the message.
+    #[test]
+    fn every_part_is_validated() {
+        let ok = StabilizerSettings::default();
+        assert_eq!(ok.validate(), Ok(()));
+        let mut bad = [ok; 6];
+        bad[0].dcm.gain_p = -1.0;
+        bad[1].cop.admittance = f64::NAN;
+        bad[2].foot_force.limit = 1.0;
+        bad[3].com.leak_time = 0.0;
+        bad[4].feedforward.stiffness_z = 0.0;
+        bad[5].zmp_margin = 0.2;
+        for (s, part) in bad.iter().zip(["dcm", "cop", "foot_force", "com", "feedforward", "zmp_margin"]) {
+            let e = s.validate().expect_err(part);
+            assert!(e.contains(part), "{part}: {e}");
+        }
+    }
+}
