@@ -57,13 +57,14 @@ def test_the_old_white_noise_model_is_reachable_with_exact_stamps():
 
 
 def test_the_correlated_error_has_its_sigma_and_correlation_time():
-    c = replace(QUIET, synchronized=True, latency_jitter=0.0, correlated_sigma_xy=0.002, correlation_time=1.0)
+    # Not 1 s, so a correlation time multiplied instead of divided shows.
+    c = replace(QUIET, synchronized=True, latency_jitter=0.0, correlated_sigma_xy=0.002, correlation_time=0.5)
     f = frames(c, 600.0)
     e = f[:, 2] - SPEED * f[:, 1]
     assert abs(e.std() - 0.002) < 0.0003, e.std()
-    lag = 100  # frames: 1 s
-    r = np.corrcoef(e[:-lag], e[lag:])[0, 1]
-    assert abs(r - math.exp(-1.0)) < 0.12, r
+    for lag, expected in ((50, math.exp(-1.0)), (100, math.exp(-2.0))):  # frames: 0.5 and 1 s
+        r = np.corrcoef(e[:-lag], e[lag:])[0, 1]
+        assert abs(r - expected) < 0.1, (lag, r)
     # White noise alone decorrelates from one frame to the next.
     w = frames(replace(QUIET, synchronized=True, latency_jitter=0.0, sigma_xy=0.002), 60.0)
     ew = w[:, 2] - SPEED * w[:, 1]
@@ -110,9 +111,16 @@ def test_dropouts_and_outliers_come_at_their_rates(seed):
     c = replace(QUIET, dropout=0.1, outlier_rate=0.02, outlier_magnitude=0.3, synchronized=True, latency_jitter=0.0)
     f = frames(c, 200.0, seed)
     assert abs(len(f) / (100 * (200.0 - 0.02)) - 0.9) < 0.01
-    off = np.hypot(f[:, 2] - SPEED * f[:, 1], f[:, 3])
-    assert abs((off > 0.2).mean() - 0.02) < 0.005
-    assert np.allclose(off[off > 0.2], 0.3, atol=1e-9)
+    dx, dy = f[:, 2] - SPEED * f[:, 1], f[:, 3]
+    off = np.hypot(dx, dy)
+    out = off > 0.2
+    assert abs(out.mean() - 0.02) < 0.005
+    assert np.allclose(off[out], 0.3, atol=1e-9)
+    # In a random direction and a random yaw sign: about 350 outliers, whose
+    # unit vectors average to about 1/sqrt(350) = 0.05 when uniform.
+    assert np.hypot(dx[out].mean(), dy[out].mean()) / 0.3 < 0.15
+    dyaw = np.angle(np.exp(1j * (f[:, 4] - YAW_RATE * f[:, 1])))
+    assert np.allclose(np.abs(dyaw[out]), 0.3, atol=1e-9) and abs((dyaw[out] > 0.0).mean() - 0.5) < 0.1
 
 
 def test_a_blackout_delivers_nothing_taken_inside_it():
