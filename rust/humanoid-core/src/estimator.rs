@@ -296,4 +296,103 @@ mod tests {
         // ... by about its own size in one tick (the velocity spike was 1.6 cm).
         assert!(worst < 1.5e-3, "DCM step {worst}");
     }
+
+    /// The measured forces decide the feet's weights, a negative one
+    /// counting as none; below `min_contact_force` in all, the plan's
+    /// support does.
+    #[test]
+    fn the_feet_weigh_by_their_measured_forces_and_by_the_plan_in_the_air() {
+        let (model, plan, _) = standing();
+        let est = StateEstimator::new(&model, EstimatorSettings::default()).unwrap();
+        let standing = plan.sample(0.0);
+        assert_eq!(est.weights(&standing, Some([100.0, 300.0])), [0.25, 0.75]);
+        assert_eq!(est.weights(&standing, Some([300.0, -20.0])), [1.0, 0.0]);
+        assert_eq!(est.weights(&standing, Some([10.0, 15.0])), [0.5, 0.5]);
+        assert_eq!(est.weights(&standing, None), [0.5, 0.5]);
+        let on_left = (0..).map(|k| plan.sample(k as f64 * 0.005)).find(|r| r.support == Some(Side::Left)).unwrap();
+        assert_eq!(est.weights(&on_left, Some([10.0, 15.0])), [0.0, 1.0]);
+    }
+
+    /// The IMU sits on the chest: a chest pitched on its joint over an
+    /// upright waist is no lean. From the first tick the waist is upright
+    /// and the CoM where the joints put it.
+    #[test]
+    fn a_pitched_chest_is_not_a_leaning_waist() {
+        let (model, plan, mut own) = standing();
+        own[7 + model.joint("CHEST_JOINT1").unwrap()] = 0.3;
+        let k = Kinematics::compute(&model, &own).unwrap();
+        let imu_rot = k.pose(model.body(IMU_FRAME).unwrap()).rotation;
+        let reading = ImuReading { gyro: Vector3::zeros(), accel: imu_rot.inverse() * Vector3::new(0.0, 0.0, GRAVITY) };
+        let mut r = plan.sample(0.0);
+        r.com_acceleration = Vector3::zeros();
+        let e = StateEstimator::new(&model, EstimatorSettings::default()).unwrap().update(&model, &r, &own, &reading, &own[7..], Some([280.0, 280.0]), plan.gait.omega(), 0.005);
+        assert!(e.base_tilt.norm() < 1e-9, "{}", e.base_tilt);
+        assert!((e.com - k.com(&model)).norm() < 1e-6, "{} vs {}", e.com, k.com(&model));
+    }
+
+    /// The body pivoting forward on its soles at 0.02 rad/s of pitch from
+    /// standing still, the gyro reading it and the accelerometer gated out
+    /// (it reads nothing): the CoM velocity rises as a first-order
+    /// low-pass of the cut-off's time constant (at 2 Hz, 80 ms: 63 % of the
+    /// way after 16 ticks, 62 % in 5 ms steps), settles on the rate of the
+    /// CoM estimate itself, about 0.02 rad/s × 0.8 m forward, and the DCM
+    /// leads the CoM by it over ω.
+    #[test]
+    fn the_com_velocity_is_the_low_passed_rate_of_the_com_estimate() {
+        let (model, plan, own) = standing();
+        let omega = plan.gait.omega();
+        let mut est = StateEstimator::new(&model, EstimatorSettings { velocity_cutoff: 2.0, ..EstimatorSettings::default() }).unwrap();
+        let reading = ImuReading { gyro: Vector3::new(0.0, 0.02, 0.0), accel: Vector3::zeros() };
+        let mut r = plan.sample(0.0);
+        r.com_acceleration = Vector3::zeros();
+        let run: Vec<Estimate> = (0..300).map(|_| est.update(&model, &r, &own, &reading, &own[7..], Some([280.0, 280.0]), omega, 0.005)).collect();
+        let rate = (run[299].com - run[298].com) / 0.005;
+        assert!(rate.x > 0.012 && rate.x < 0.02, "{rate}");
+        // Horizontally, what the DCM takes; the vertical rate grows with the
+        // pivot's angle, and a low-pass lags a ramp by its time constant.
+        assert!((run[299].com_velocity.xy() - rate.xy()).norm() < 1e-3 * rate.norm(), "{} vs {rate}", run[299].com_velocity);
+        let risen = run[16].com_velocity.x / rate.x;
+        assert!((risen - (1.0 - (-1.0f64).exp())).abs() < 0.03, "{risen}");
+        let lead = run[299].dcm - run[299].com.xy();
+        assert!((lead - run[299].com_velocity.xy() / omega).norm() < 1e-12 && lead.x > 0.0, "{lead}");
+    }
+
+    #[test]
+    fn every_setting_is_checked_by_name() {
+        assert_eq!(EstimatorSettings::default().validate(), Ok(()));
+        let d = EstimatorSettings::default();
+        let bad = [
+            ("tilt_time_constant", EstimatorSettings { tilt_time_constant: 0.0, ..d }),
+            ("velocity_cutoff", EstimatorSettings { velocity_cutoff: -1.0, ..d }),
+            ("min_contact_force", EstimatorSettings { min_contact_force: f64::NAN, ..d }),
+            ("accel_gate", EstimatorSettings { accel_gate: f64::INFINITY, ..d }),
+        ];
+        for (key, s) in bad {
+            let e = s.validate().expect_err(key);
+            assert!(e.contains(key), "{key}: {e}");
+        }
+    }
+
+    /// The gyro's bias is averaged from BIAS_SETTLE_TIME on, not over the
+    /// settling before it: a gyro reading 0.01 rad/s of pitch for the first
+    /// second and 5e-4 after leaves, once the walk has started, an attitude
+    /// that holds still (the accelerometer, reading nothing, gated out).
+    #[test]
+    fn the_bias_is_averaged_after_the_settling_and_only_while_standing() {
+        let (model, plan, own) = standing();
+        let mut est = StateEstimator::new(&model, EstimatorSettings::default()).unwrap();
+        let start = plan.gait.standing_start;
+        let mut tilts = vec![];
+        for i in 0..((start + 1.0) / 0.005) as usize {
+            let mut r = plan.sample(i as f64 * 0.005);
+            r.com_acceleration = Vector3::zeros();
+            let gyro = Vector3::new(0.0, if r.t < BIAS_SETTLE_TIME { 0.01 } else { 5e-4 }, 0.0);
+            let e = est.update(&model, &r, &own, &ImuReading { gyro, accel: Vector3::zeros() }, &own[7..], Some([280.0, 280.0]), plan.gait.omega(), 0.005);
+            if r.t >= start + 0.1 {
+                tilts.push(e.base_tilt.y);
+            }
+        }
+        let turned = tilts[tilts.len() - 1] - tilts[0];
+        assert!(turned.abs() < 1e-9, "{turned} rad over {} s of walking", tilts.len() as f64 * 0.005);
+    }
 }
