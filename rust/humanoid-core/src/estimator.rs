@@ -309,7 +309,7 @@ mod tests {
         assert_eq!(est.weights(&standing, Some([300.0, -20.0])), [1.0, 0.0]);
         assert_eq!(est.weights(&standing, Some([10.0, 15.0])), [0.5, 0.5]);
         assert_eq!(est.weights(&standing, None), [0.5, 0.5]);
-        let on_left = (0..).map(|k| plan.sample(k as f64 * 0.005)).find(|r| r.support == Some(Side::Left)).unwrap();
+        let on_left = (0..plan.n_ticks()).map(|k| plan.sample(k as f64 * 0.005)).find(|r| r.support == Some(Side::Left)).unwrap();
         assert_eq!(est.weights(&on_left, Some([10.0, 15.0])), [0.0, 1.0]);
     }
 

@@ -124,7 +124,7 @@ mod tests {
 
     /// The first tick of the plan's walk (past its start) that `pick` takes.
     fn first(plan: &WalkingPlan, pick: impl Fn(&TickReference) -> bool) -> TickReference {
-        (1..).map(|k| plan.sample(k as f64 * 0.005)).find(|r| r.phase != PhaseKind::Standing && pick(r)).expect("the walk has such a tick")
+        (1..plan.n_ticks()).map(|k| plan.sample(k as f64 * 0.005)).find(|r| r.phase != PhaseKind::Standing && pick(r)).expect("the walk has such a tick")
     }
 
     fn estimate_at(dcm: Vector2<f64>, r: &TickReference) -> Estimate {
