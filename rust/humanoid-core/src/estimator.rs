@@ -375,8 +375,10 @@ mod tests {
 
     /// The gyro's bias is averaged from BIAS_SETTLE_TIME on, not over the
     /// settling before it: a gyro reading 0.01 rad/s of pitch for the first
-    /// second and 5e-4 after leaves, once the walk has started, an attitude
-    /// that holds still (the accelerometer, reading nothing, gated out).
+    /// second and 5e-4 ± 1e-4 after (alternating, so the average must be
+    /// one) leaves, once the walk has started, an attitude that holds still
+    /// to its noise's ±5e-7 rad a tick (the accelerometer, reading
+    /// nothing, gated out).
     #[test]
     fn the_bias_is_averaged_after_the_settling_and_only_while_standing() {
         let (model, plan, own) = standing();
@@ -386,13 +388,17 @@ mod tests {
         for i in 0..((start + 1.0) / 0.005) as usize {
             let mut r = plan.sample(i as f64 * 0.005);
             r.com_acceleration = Vector3::zeros();
-            let gyro = Vector3::new(0.0, if r.t < BIAS_SETTLE_TIME { 0.01 } else { 5e-4 }, 0.0);
+            let noise = if i % 2 == 0 { 1e-4 } else { -1e-4 };
+            let gyro = Vector3::new(0.0, if r.t < BIAS_SETTLE_TIME { 0.01 } else { 5e-4 + noise }, 0.0);
             let e = est.update(&model, &r, &own, &ImuReading { gyro, accel: Vector3::zeros() }, &own[7..], Some([280.0, 280.0]), plan.gait.omega(), 0.005);
             if r.t >= start + 0.1 {
                 tilts.push(e.base_tilt.y);
             }
         }
+        // The first second's 0.01 rad/s turned it about 0.01 rad, which the
+        // accelerometer, gated out, cannot take back.
+        assert!((tilts[0] - 0.0095).abs() < 1e-3, "{}", tilts[0]);
         let turned = tilts[tilts.len() - 1] - tilts[0];
-        assert!(turned.abs() < 1e-9, "{turned} rad over {} s of walking", tilts.len() as f64 * 0.005);
+        assert!(turned.abs() < 2e-6, "{turned} rad over {} s of walking", tilts.len() as f64 * 0.005);
     }
 }
