@@ -157,7 +157,8 @@ mod tests {
     /// whatever its error, and leaks back over `swing_leak_time`.
     #[test]
     fn tilts_leak_back_on_target_and_below_the_force_threshold() {
-        let s = CopSettings { enabled: true, leak_time: 1.0, ..CopSettings::default() };
+        // Not 1 s, so a leak time multiplied instead of divided shows.
+        let s = CopSettings { enabled: true, leak_time: 2.0, ..CopSettings::default() };
         let feet = [Se2::new(0.0, 0.0, 0.0); 2];
         let tilted = |c: &mut CopControl| {
             for _ in 0..20 {
@@ -168,7 +169,7 @@ mod tests {
         let mut c = CopControl::new(s);
         let start = tilted(&mut c);
         assert!(start > 0.01);
-        for _ in 0..200 {
+        for _ in 0..400 {
             c.update(feet, [Some(Vector2::zeros()); 2], [Some((Vector2::zeros(), 500.0)); 2], 0.005);
         }
         assert!((c.tilts()[0].y - start * (-1.0f64).exp()).abs() < 2e-3 * start, "{} vs {}", c.tilts()[0].y, start * (-1.0f64).exp());
