@@ -2,7 +2,8 @@
 every mode, recordings and replays on) with 1 worker and with the machine's
 cores, repetitions alternated (this machine's speed drifts): three of each,
 so one slow phase of the machine cannot set a median. Prints each run's
-elapsed time and the median ratio. About 10 minutes on 2 cores."""
+elapsed time and the median ratio. 10 to 20 minutes on 2 cores, as the
+machine's speed drifts."""
 
 from __future__ import annotations
 
