@@ -109,7 +109,8 @@ def _cases(tmp: Path) -> list:
                "[plant.random]\nfriction = [0.0, 0.5]", "[plant.random]\nfriction = 0.7", "[plant]\nfriction = 0.7\n[plant.random]\nfriction = [0.5, 0.9]",
                "[plant.random]\nslope_sigma_deg = 10.0", "[plant.random]\nsigma = 0.01"]:
         bad(f"plant {pl.splitlines()[-1]}", BASE + pl + "\n")
-    for mc in ["frobnicate = 1", "sigma_xy = -0.01", "dropout = 1.5", "latency_jitter = 0.05", "latency = 2.0", "rate = 0", "correlation_time = 0", "synchronized = 1", "bias_xy = -0.001", "blackout = [5.0, 4.0]", "enabled = 'yes'", "sigma_xy = true"]:
+    for mc in ["frobnicate = 1", "sigma_xy = -0.01", "dropout = 1.5", "latency_jitter = 0.05", "latency = 2.0", "rate = 0", "correlation_time = 0", "synchronized = 1", "bias_xy = -0.001", "blackout = [5.0, 4.0]", "enabled = 'yes'", "sigma_xy = true",
+               "dropout = 1.0", "sigma_yaw = 0.6", "bias_yaw = 0.6", "correlated_sigma_xy = 1.5", "outlier_magnitude = 4.0"]:
         cases.append((f"mocap {mc}", ["run", "--scenario", sc(BASE + "[mocap]\n" + mc + "\n"), "--mode", "corrected", *O], "refuse"))
     for ct in ["[controller]\nmax_yaw = 0.1", "[controller.correction]\nmax_forward = true", "[controller.correction]\nmax_yaw = -0.1",
                "[controller.correction]\nvalidator = 'strict'", "[controller.correction]\nmin_samples = 0", "[controller.naive]\ngain = 'big'",
@@ -178,6 +179,8 @@ def test_every_bad_input_is_a_clear_error(cases, capsys):
         ("[controller.stabilizer.dcm]\nintegral_time = 0.001", ["controller.stabilizer.dcm.integral_time = 0.001 s must be in [0.005, 1000]"]),
         # Accepted once: the offset jumped by 1e7 times the error each frame, the inverse geometry missed every tick and the robot stood still.
         ("[controller.naive]\nrate_gain = 1e9", ["controller.naive.rate_gain = 1e+09 1/s must be below mocap.rate = 100 Hz"]),
+        # Accepted once: no frame ever arrived, and the corrected walk was open loop in all but name.
+        ("[mocap]\ndropout = 1.0", ["mocap.dropout = 1 drops every frame", "mocap.enabled = false"]),
     ],
 )
 def test_settings_that_could_never_work_name_the_key_and_the_limit(tmp_path, setting, named):
@@ -190,7 +193,7 @@ def test_settings_that_could_never_work_name_the_key_and_the_limit(tmp_path, set
         cosim.prepare(str(f), mode, check_reach=False)
     assert all(n in str(e.value) for n in named), str(e.value)
     # The limit is where it says: just inside it, the same walk is accepted.
-    inside = {"rate_gain = 1e9": "rate_gain = 99", "max_age = 0.015": "max_age = 0.025", "window_steps = 0.1": "window_steps = 0.12", "zmp_margin = 0.08": "zmp_margin = 0.05", "integral_time = 0.001": "integral_time = 0.005"}
+    inside = {"rate_gain = 1e9": "rate_gain = 99", "max_age = 0.015": "max_age = 0.025", "window_steps = 0.1": "window_steps = 0.12", "zmp_margin = 0.08": "zmp_margin = 0.05", "integral_time = 0.001": "integral_time = 0.005", "dropout = 1.0": "dropout = 0.99"}
     for was, now in inside.items():
         if was in setting:
             f.write_text(f.read_text().replace(was, now))

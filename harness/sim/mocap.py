@@ -95,12 +95,26 @@ def parse_mocap(raw: dict) -> MocapConfig:
     t = table("mocap", raw)
     only("mocap", t, list(MocapConfig.__dataclass_fields__))
     kw: dict = {}
-    for k in ("sigma_xy", "sigma_yaw", "outlier_magnitude", "correlated_sigma_xy", "correlated_sigma_yaw", "bias_xy", "bias_yaw"):
-        if k in t:
-            kw[k] = number(f"mocap.{k}", t[k], 0.0, 5.0)
-    for k in ("dropout", "outlier_rate"):
+    # A metre of error is no motion capture; a yaw error's 1σ stays below
+    # 0.5 rad so that a draw past ±π (6σ) never folds the normal law over the
+    # circle. An outlier's magnitude is both metres and radians: past π its
+    # yaw folds back to a smaller error.
+    for k in ("sigma_xy", "correlated_sigma_xy", "bias_xy"):
         if k in t:
             kw[k] = number(f"mocap.{k}", t[k], 0.0, 1.0)
+    for k in ("sigma_yaw", "correlated_sigma_yaw", "bias_yaw"):
+        if k in t:
+            kw[k] = number(f"mocap.{k}", t[k], 0.0, 0.5)
+    if "outlier_magnitude" in t:
+        kw["outlier_magnitude"] = number("mocap.outlier_magnitude", t["outlier_magnitude"], 0.0, math.pi)
+    if "outlier_rate" in t:
+        kw["outlier_rate"] = number("mocap.outlier_rate", t["outlier_rate"], 0.0, 1.0)
+    if "dropout" in t:
+        kw["dropout"] = number("mocap.dropout", t["dropout"], 0.0, 1.0)
+        if kw["dropout"] == 1.0:
+            raise ScenarioConfigError(
+                "mocap.dropout = 1 drops every frame, so a corrected walk would quietly walk open loop; it must be below 1 (for no estimates at all, say mocap.enabled = false)"
+            )
     if "rate" in t:
         kw["rate"] = number("mocap.rate", t["rate"], 1.0, 10000.0)
     if "latency" in t:

@@ -16,7 +16,8 @@
 //!   another, the robot really has moved (a push, a slip) and they replace
 //!   the window.
 
-use crate::se2::Se2;
+use crate::se2::{wrap_angle, Se2};
+use std::f64::consts::PI;
 use std::collections::VecDeque;
 
 /// How long the controller's own waist history reaches back, s: longer
@@ -143,22 +144,30 @@ impl DriftFilter {
         self.jumps += 1;
     }
 
-    /// The component-wise median of the window's inverse-drift samples.
+    /// The component-wise median of the window's inverse-drift samples, the
+    /// yaw's taken on the circle.
     pub fn median(&self) -> Option<Se2> {
         if self.samples.is_empty() {
             return None;
         }
-        let med = |f: fn(&Se2) -> f64| {
+        let middle = |key: &dyn Fn(f64) -> f64, f: fn(&Se2) -> f64| {
             let mut v: Vec<f64> = self.samples.iter().map(|(_, m)| f(m)).collect();
-            v.sort_by(f64::total_cmp);
+            v.sort_by(|a, b| key(*a).total_cmp(&key(*b)));
             let n = v.len();
             if n % 2 == 1 {
-                v[n / 2]
+                (v[n / 2], v[n / 2])
             } else {
-                (v[n / 2 - 1] + v[n / 2]) / 2.0
+                (v[n / 2 - 1], v[n / 2])
             }
         };
-        Some(Se2::new(med(|m| m.x), med(|m| m.y), med(|m| m.theta)))
+        let mean = |(a, b): (f64, f64)| (a + b) / 2.0;
+        // Yaws are on a circle: samples either side of ±π are neighbours,
+        // so they are ordered by their offset from the first one, and two
+        // middle ones either side of ±π meet there.
+        let yaw0 = self.samples[0].1.theta;
+        let (a, b) = middle(&|th| wrap_angle(th - yaw0), |m| m.theta);
+        let yaw = if (b - a).abs() <= PI { mean((a, b)) } else { mean((a, b)) + PI };
+        Some(Se2::new(mean(middle(&|v| v, |m| m.x)), mean(middle(&|v| v, |m| m.y)), yaw))
     }
 
     /// The estimate a decision acts on: the newest sample (`paper`) or the
@@ -222,6 +231,24 @@ mod tests {
         assert!((m.x - 0.025).abs() < 1e-15 && (m.y - 0.005).abs() < 1e-15 && (m.theta - 0.005).abs() < 1e-15, "{m:?}");
         // The paper filter acts on the newest sample, not the median.
         assert_eq!(f.estimate(FilterKind::Paper).unwrap().x, 0.05);
+    }
+
+    /// A drift of about π in yaw: the samples straddle ±π, and their median
+    /// is near ±π, not the mean of the two halves near 0.
+    #[test]
+    fn the_yaw_median_is_taken_on_the_circle() {
+        let p = FilterParams { gate_yaw: 0.5, ..params(10.0) };
+        let mut f = still();
+        for (i, th) in [PI - 0.02, -PI + 0.01, PI - 0.01, -PI + 0.03].into_iter().enumerate() {
+            take(&mut f, 0.1 * i as f64, &p, Se2::new(0.0, 0.0, th));
+        }
+        let m = f.median().unwrap();
+        assert!(wrap_angle(m.theta - PI).abs() < 1e-12, "{m:?}");
+        take(&mut f, 0.4, &p, Se2::new(0.0, 0.0, -PI + 0.02));
+        let m = f.median().unwrap();
+        assert!((m.theta - (-PI + 0.01)).abs() < 1e-12, "{m:?}");
+        // None was taken for an outlier on the way.
+        assert_eq!((f.len(), f.discarded_outliers), (5, 0));
     }
 
     #[test]
