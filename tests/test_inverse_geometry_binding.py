@@ -51,3 +51,22 @@ def test_bad_input_raises_named_errors(model, half_sitting, ik):
         ik.solve(half_sitting, com, rs, ls, 0.0, "both")
     with pytest.raises(ValueError, match="dt = 0"):
         InverseGeometry(model, half_sitting, 0.0)
+
+
+def test_the_binding_names_the_joint_and_the_limit_that_binds(model, half_sitting, ik):
+    """A CoM 10 cm lower in one tick needs the knees to bend faster than
+    their velocity limit; the right sole yawed 1.4 rad outward turns the
+    right hip yaw to its lower position limit (-0.785 rad)."""
+    com, rs, ls = standing(model, half_sitting)
+    r = ik.solve(half_sitting, com + np.array([0.0, 0.0, -0.1]), rs, ls, 0.0)
+    assert set(r["active_limits"]) == {("RLEG_JOINT3", "velocity-upper"), ("LLEG_JOINT3", "velocity-upper")}
+    c, s = np.cos(-1.4), np.sin(-1.4)
+    yawed = rs.copy()
+    yawed[:3, :3] = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ rs[:3, :3]
+    q = half_sitting
+    for _ in range(400):
+        r = ik.solve(q, com, yawed, ls, 0.0)
+        q = r["q"]
+    assert r["status"] == "unreachable" and r["active_limits"] == [("RLEG_JOINT0", "position-lower")]
+    j = model.joint_names.index("RLEG_JOINT0")
+    assert abs(r["joint_targets"][j] - (model.lower_limits[j] + 0.01)) < 1e-6  # the 0.01 rad margin

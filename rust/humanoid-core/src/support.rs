@@ -243,4 +243,89 @@ mod tests {
         assert!((signed_distance(&Vector2::new(2.0, 2.0), &h) + 2f64.sqrt()).abs() < 1e-12);
         assert!((signed_distance(&Vector2::new(0.0, 2.0), &h[..2]) + 2.0).abs() < 1e-12);
     }
+
+    fn square(x0: f64, y0: f64, side: f64) -> Vec<Vector2<f64>> {
+        [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)].iter().map(|&(x, y)| Vector2::new(x0 + side * x, y0 + side * y)).collect()
+    }
+
+    #[test]
+    fn the_cop_window_averages_its_last_ticks_and_forgets_them_in_the_air() {
+        let foot = square(0.0, 0.0, 1.0);
+        let mut w = CopWindow::new(3);
+        let at = |x: f64| Some((Vector2::new(x, 0.5), foot.clone()));
+        for (x, mean) in [(0.1, 0.1), (0.4, 0.25), (0.7, 0.4), (0.9, 2.0 / 3.0)] {
+            let (m, hull, margin) = w.update(at(x)).unwrap();
+            assert!((m - Vector2::new(mean, 0.5)).norm() < 1e-12, "after {x}: {m:?}");
+            assert_eq!(hull.len(), 4);
+            // The margin is the mean's, not the newest CoP's.
+            assert!((margin - (1.0 - mean).min(mean).min(0.5)).abs() < 1e-12, "after {x}: {margin}");
+        }
+        // Airborne: nothing to score, and the next landing starts afresh.
+        assert!(w.update(None).is_none());
+        let (m, _, _) = w.update(at(0.2)).unwrap();
+        assert!((m.x - 0.2).abs() < 1e-12);
+        // A window of none is a window of one.
+        let mut one = CopWindow::new(0);
+        one.update(at(0.1));
+        assert!((one.update(at(0.3)).unwrap().0.x - 0.3).abs() < 1e-12);
+    }
+
+    /// A CoP moving from one foot to the other: the mean of the window lies
+    /// between the feet, outside the newest foot's own hull, but inside the
+    /// hull of every point the window's ticks loaded.
+    #[test]
+    fn the_cop_window_scores_its_mean_against_the_hull_of_all_its_ticks() {
+        let (right, left) = (square(0.0, -0.2, 0.1), square(0.0, 0.1, 0.1));
+        let mut w = CopWindow::new(2);
+        w.update(Some((Vector2::new(0.05, -0.11), right)));
+        let (m, hull, margin) = w.update(Some((Vector2::new(0.05, 0.11), left.clone()))).unwrap();
+        assert!((m - Vector2::new(0.05, 0.0)).norm() < 1e-12);
+        assert_eq!(hull.len(), 4, "{hull:?}");
+        assert!(hull.iter().any(|p| (p - Vector2::new(0.0, -0.2)).norm() < 1e-12) && hull.iter().any(|p| (p - Vector2::new(0.1, 0.2)).norm() < 1e-12));
+        // Inside the union: 0.05 from its front and back edges.
+        assert!((margin - 0.05).abs() < 1e-12, "{margin}");
+        assert!(signed_distance(&m, &left) < 0.0);
+    }
+
+    #[test]
+    fn the_hull_drops_duplicates_and_collinear_points_and_keeps_a_segment() {
+        let pts = [Vector2::new(0.0, 0.0), Vector2::new(0.5, 0.0), Vector2::new(1.0, 0.0), Vector2::new(0.0, 0.0)];
+        assert_eq!(convex_hull(&pts), vec![Vector2::new(0.0, 0.0), Vector2::new(1.0, 0.0)]);
+        let tri = [Vector2::new(1.0, 0.0), Vector2::new(0.0, 1.0), Vector2::new(0.0, 0.0), Vector2::new(1.0, 0.0)];
+        let h = convex_hull(&tri);
+        assert_eq!(h.len(), 3);
+        assert!(signed_area2(&h) > 0.0, "counter-clockwise: {h:?}");
+        // A point, and nothing.
+        assert_eq!(convex_hull(&[Vector2::new(0.3, 0.2)]).len(), 1);
+        assert!((signed_distance(&Vector2::new(0.3, 0.6), &[Vector2::new(0.3, 0.2)]) + 0.4).abs() < 1e-12);
+        assert_eq!(signed_distance(&Vector2::zeros(), &[]), f64::NEG_INFINITY);
+    }
+
+    /// Inside a long thin rectangle the margin is the distance to the
+    /// nearest edge, whichever it is; outside beside an edge, minus the
+    /// distance to that edge, not to a corner.
+    #[test]
+    fn the_margin_is_the_nearest_edge() {
+        let r = [Vector2::new(0.0, 0.0), Vector2::new(0.24, 0.0), Vector2::new(0.24, 0.14), Vector2::new(0.0, 0.14)];
+        for (p, want) in [((0.12, 0.03), 0.03), ((0.12, 0.12), 0.02), ((0.01, 0.07), 0.01), ((0.22, 0.07), 0.02), ((0.12, -0.01), -0.01), ((0.26, 0.07), -0.02), ((0.27, 0.18), -0.05)] {
+            let d = signed_distance(&Vector2::new(p.0, p.1), &r);
+            assert!((d - want).abs() < 1e-12, "{p:?}: {d}, want {want}");
+        }
+    }
+
+    #[test]
+    fn a_cop_needs_more_than_the_minimum_force_and_a_number() {
+        let (f, m) = (Vector3::new(0.0, 0.0, 10.0), Vector3::new(0.5, -1.0, 0.0));
+        let sq = square(-0.5, -0.5, 1.0);
+        let z = centre_of_pressure(&f, &m, &sq, &GroundPlane::FLAT, 9.0).unwrap();
+        // p_x = −M_y / f_z, p_y = M_x / f_z.
+        assert!((z.cop - Vector2::new(0.1, 0.05)).norm() < 1e-12 && z.normal_force == 10.0);
+        assert!((z.margin - 0.4).abs() < 1e-12);
+        assert!(centre_of_pressure(&f, &m, &sq, &GroundPlane::FLAT, 10.0).is_none());
+        assert!(centre_of_pressure(&Vector3::new(0.0, 0.0, f64::NAN), &m, &sq, &GroundPlane::FLAT, 1.0).is_none());
+        // Forces pulling away from the ground are no support points.
+        let pts = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.1, 0.0, 0.0), Vector3::new(0.0, 0.1, 0.0)];
+        let z = contact_zmp(&pts, &[Vector3::new(0.0, 0.0, 50.0), Vector3::new(0.0, 0.0, -1.0), Vector3::new(0.0, 0.0, 50.0)], &GroundPlane::FLAT, 1.0).unwrap();
+        assert_eq!(z.hull.len(), 2);
+    }
 }

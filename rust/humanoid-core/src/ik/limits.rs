@@ -61,3 +61,43 @@ impl TickBounds {
         x.clamp(self.lower[i], self.upper[i])
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::tests::hrp2;
+
+    /// Each joint's range this tick is its position range, less the margin,
+    /// cut to one tick of travel at its velocity limit, and each end says
+    /// which limit set it.
+    #[test]
+    fn a_tick_bounds_each_joint_by_whichever_limit_is_nearer() {
+        let model = hrp2();
+        let (dt, margin) = (0.005, 0.01);
+        let j = &model.joints[0];
+        let step = j.velocity_limit * dt;
+        let mid = (j.lower + j.upper) / 2.0;
+        let mut q: Vec<f64> = model.joints.iter().map(|j| (j.lower + j.upper) / 2.0).collect();
+        for (x, lo, lo_kind, hi, hi_kind) in [
+            (mid, mid - step, LimitKind::VelocityLower, mid + step, LimitKind::VelocityUpper),
+            (j.upper - margin - step / 2.0, j.upper - margin - 1.5 * step, LimitKind::VelocityLower, j.upper - margin, LimitKind::PositionUpper),
+            (j.lower + margin + step / 4.0, j.lower + margin, LimitKind::PositionLower, j.lower + margin + 1.25 * step, LimitKind::VelocityUpper),
+        ] {
+            q[0] = x;
+            let b = TickBounds::new(&model, &q, dt, margin);
+            assert!((b.lower[0] - lo).abs() < 1e-12 && (b.upper[0] - hi).abs() < 1e-12, "at {x}: [{}, {}], want [{lo}, {hi}]", b.lower[0], b.upper[0]);
+            assert_eq!((b.lower_kind[0], b.upper_kind[0]), (lo_kind, hi_kind), "at {x}");
+            assert_eq!(b.clamp(0, x + 1.0), b.upper[0]);
+            assert_eq!(b.clamp(0, x - 1.0), b.lower[0]);
+            assert_eq!(b.clamp(0, (lo + hi) / 2.0), (lo + hi) / 2.0);
+        }
+        // Started beyond its upper limit by more than a tick's travel: this
+        // tick takes it one tick's travel back, and no further.
+        q[0] = j.upper + 10.0 * step;
+        let b = TickBounds::new(&model, &q, dt, margin);
+        assert!((b.lower[0] - (q[0] - step)).abs() < 1e-12 && b.lower[0] == b.upper[0], "[{}, {}]", b.lower[0], b.upper[0]);
+        q[0] = j.lower - 10.0 * step;
+        let b = TickBounds::new(&model, &q, dt, margin);
+        assert!((b.upper[0] - (q[0] + step)).abs() < 1e-12 && b.lower[0] == b.upper[0]);
+    }
+}

@@ -108,3 +108,71 @@ impl BoxQp {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The optimality conditions of a box-constrained convex QP, which
+    /// single out its minimiser: feasible, the gradient Hx + g zero on every
+    /// free coordinate, and on a coordinate at a bound pointing out of the box.
+    fn assert_kkt(h: &DMatrix<f64>, g: &DVector<f64>, bounded: &[usize], lo: &[f64], hi: &[f64], x: &DVector<f64>) -> Vec<&'static str> {
+        let grad = h * x + g;
+        let tol = 1e-6;
+        let mut at = vec!["free"; x.len()];
+        for (k, &i) in bounded.iter().enumerate() {
+            assert!(x[i] >= lo[k] - tol && x[i] <= hi[k] + tol, "x[{i}] = {} outside [{}, {}]", x[i], lo[k], hi[k]);
+            if (x[i] - hi[k]).abs() < tol {
+                at[i] = "upper";
+            } else if (x[i] - lo[k]).abs() < tol {
+                at[i] = "lower";
+            }
+        }
+        for i in 0..x.len() {
+            match at[i] {
+                "upper" => assert!(grad[i] <= tol, "x[{i}] at its upper bound with gradient {}", grad[i]),
+                "lower" => assert!(grad[i] >= -tol, "x[{i}] at its lower bound with gradient {}", grad[i]),
+                _ => assert!(grad[i].abs() < tol, "x[{i}] free with gradient {}", grad[i]),
+            }
+        }
+        at
+    }
+
+    #[test]
+    fn the_box_qp_meets_the_optimality_conditions_and_is_updated_in_place() {
+        let bounded = vec![1, 2];
+        let mut qp = BoxQp::new(3, bounded.clone());
+        let h = DMatrix::from_row_slice(3, 3, &[2.0, 0.5, 0.0, 0.5, 1.0, 0.2, 0.0, 0.2, 1.0]);
+        let g = DVector::from_column_slice(&[-1.0, -3.0, 2.0]);
+        // Unconstrained: x = −H⁻¹g, about (−0.27, 3.36, −2.67).
+        let free = h.clone().cholesky().unwrap().solve(&(-&g));
+        let x = qp.solve(&h, &g, &[-10.0, -10.0], &[10.0, 10.0]).unwrap();
+        assert!((&x - &free).norm() < 1e-6, "{x} vs {free}");
+        assert_eq!(assert_kkt(&h, &g, &bounded, &[-10.0, -10.0], &[10.0, 10.0], &x), ["free"; 3]);
+        // Both bounds bind, one from above and one from below, on the solver
+        // built above: only its values change.
+        let (lo, hi) = ([-1.0, -1.0], [1.0, 1.0]);
+        let x = qp.solve(&h, &g, &lo, &hi).unwrap();
+        assert_eq!(assert_kkt(&h, &g, &bounded, &lo, &hi, &x), ["free", "upper", "lower"]);
+        // Another cost: its own minimiser, not the first one's.
+        let h2 = DMatrix::from_row_slice(3, 3, &[1.0, -0.3, 0.1, -0.3, 3.0, 0.4, 0.1, 0.4, 2.0]);
+        let g2 = DVector::from_column_slice(&[0.5, 4.0, -0.5]);
+        let (lo2, hi2) = ([-0.5, 0.0], [0.5, 1.0]);
+        let x = qp.solve(&h2, &g2, &lo2, &hi2).unwrap();
+        assert_eq!(assert_kkt(&h2, &g2, &bounded, &lo2, &hi2, &x), ["free", "lower", "free"]);
+        // The cost is rescaled inside: weights of 1e4 change nothing.
+        let y = qp.solve(&(&h2 * 1e4), &(&g2 * 1e4), &lo2, &hi2).unwrap();
+        assert!((&x - &y).norm() < 1e-7, "{x} vs {y}");
+    }
+
+    #[test]
+    fn an_empty_box_is_a_solver_failure_not_a_panic() {
+        let mut qp = BoxQp::new(2, vec![0]);
+        let h = DMatrix::identity(2, 2);
+        let g = DVector::from_column_slice(&[1.0, 1.0]);
+        assert!(matches!(qp.solve(&h, &g, &[1.0], &[-1.0]), Err(QpFailure::Status(_))));
+        // The same solver solves a feasible box afterwards.
+        let x = qp.solve(&h, &g, &[-0.5], &[0.5]).unwrap();
+        assert!((x[0] + 0.5).abs() < 1e-6 && (x[1] + 1.0).abs() < 1e-6, "{x}");
+    }
+}
