@@ -156,3 +156,44 @@ proptest! {
         }
     }
 }
+
+/// The right sole asked 0.6 m forward, beyond reach: the foot that carries
+/// the robot is held (weight 1e4) and the swing foot gives way (1e2); in
+/// double support both hold. Errors after 2 s of ticks.
+#[test]
+fn the_support_foot_is_held_and_the_swing_foot_gives_way() {
+    use humanoid_core::footstep::Side;
+    let (model, q0, _) = setup();
+    let base = standing_targets(&model, &q0);
+    let far = Se3::new(base.feet[0].rotation, base.feet[0].translation + Vector3::new(0.6, 0.0, 0.0));
+    let errors = |support| {
+        let mut ik = InverseGeometry::new(model.clone(), &q0, IkSettings::default()).unwrap();
+        let t = IkTargets { feet: [far, base.feet[1]], support, ..base };
+        let mut q = q0.clone();
+        let mut e = TaskErrors::default();
+        for _ in 0..400 {
+            let r = ik.solve(&q, &t).unwrap();
+            q = r.q;
+            e = r.errors;
+        }
+        e
+    };
+    let (right, left, both) = (errors(Some(Side::Right)), errors(Some(Side::Left)), errors(None));
+    assert!(right.left_position > 5.0 * right.right_position, "right support: {right:?}");
+    assert!(left.right_position > 100.0 * left.left_position, "left support: {left:?}");
+    assert!(both.left_position < right.left_position / 10.0 && both.right_position < left.right_position / 10.0, "double support: {both:?}");
+}
+
+#[test]
+fn a_tick_stops_iterating_once_the_tasks_are_met() {
+    let (model, q0, _) = setup();
+    let mut ik = InverseGeometry::new(model.clone(), &q0, IkSettings::default()).unwrap();
+    let base = standing_targets(&model, &q0);
+    let r = ik.solve(&q0, &base).unwrap();
+    assert_eq!((r.status, r.iterations, r.qp_solves), (IkStatus::Solved, 0, 0));
+    assert!(r.joint_velocities.iter().all(|v| *v == 0.0));
+    // 5 mm of CoM: met well before the cap of 6 iterations.
+    let r = ik.solve(&q0, &IkTargets { com: base.com + Vector3::new(0.005, 0.0, 0.0), ..base }).unwrap();
+    assert!(r.status == IkStatus::Solved && r.iterations <= 3, "{:?} after {}", r.status, r.iterations);
+    assert!(r.errors.within(1e-6, 1e-5), "{:?}", r.errors);
+}
