@@ -117,6 +117,14 @@ fn bad_input_is_an_error_not_a_panic() {
     let base = standing_targets(&model, &q0);
     let e = ik.solve(&q0, &IkTargets { com: Vector3::new(f64::NAN, 0.0, 0.8), ..base }).unwrap_err().to_string();
     assert!(e.contains("CoM"), "{e}");
+    let mut nan_sole = base.feet[0];
+    nan_sole.translation.x = f64::NAN;
+    for (feet, what) in [([nan_sole, base.feet[1]], "right sole pose"), ([base.feet[1], nan_sole], "left sole pose")] {
+        let e = ik.solve(&q0, &IkTargets { feet, ..base }).unwrap_err().to_string();
+        assert!(e.contains(what), "{e}");
+    }
+    let e = ik.solve(&q0, &IkTargets { waist_yaw: f64::INFINITY, ..base }).unwrap_err().to_string();
+    assert!(e.contains("waist yaw"), "{e}");
     let e = ik.solve(&q0[..30], &base).unwrap_err().to_string();
     assert!(e.contains("length 30, expected 37"), "{e}");
     let mut bad = q0.clone();
