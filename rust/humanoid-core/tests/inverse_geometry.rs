@@ -93,6 +93,7 @@ fn targets_beyond_reach_are_reported_unreachable() {
         }
         let r = last.unwrap();
         assert_eq!(r.status, IkStatus::Unreachable, "{what}: {:?}", r.errors);
+        assert_eq!(r.iterations, IkSettings::default().max_iterations, "{what}: an unmet tick takes every iteration it is allowed, and no more");
         assert!(finite(&r.errors), "{what}");
         if needs_limit {
             assert!(!r.active_limits.is_empty(), "{what}: a limit should bind");
@@ -204,4 +205,67 @@ fn a_tick_stops_iterating_once_the_tasks_are_met() {
     let r = ik.solve(&q0, &IkTargets { com: base.com + Vector3::new(0.005, 0.0, 0.0), ..base }).unwrap();
     assert!(r.status == IkStatus::Solved && r.iterations <= 3, "{:?} after {}", r.status, r.iterations);
     assert!(r.errors.within(1e-6, 1e-5), "{:?}", r.errors);
+}
+
+
+/// One iteration from half-sitting towards targets 2 mm off: short of the
+/// 1e-6 m convergence tolerance, but within the tracking tolerance, so
+/// still solved, not unreachable.
+#[test]
+fn a_tick_stopped_at_its_cap_just_short_of_convergence_still_tracks() {
+    let (model, q0, _) = setup();
+    let base = standing_targets(&model, &q0);
+    let mut ik = InverseGeometry::new(model.clone(), &q0, IkSettings { max_iterations: 1, ..IkSettings::default() }).unwrap();
+    let r = ik.solve(&q0, &IkTargets { com: base.com + Vector3::new(0.002, 0.0, 0.0), ..base }).unwrap();
+    assert!(!r.errors.within(1e-6, 1e-5) && r.errors.within(1e-5, 1e-4), "{:?}", r.errors);
+    assert_eq!((r.status, r.iterations), (IkStatus::Solved, 1));
+    // The velocities sent with the targets are the targets' change over the tick.
+    for j in 0..model.njoints() {
+        assert!((r.joint_velocities[j] * 0.005 - (r.joint_targets[j] - q0[7 + j])).abs() < 1e-12, "joint {j}");
+    }
+    assert!(r.joint_velocities.iter().any(|v| v.abs() > 1e-3));
+}
+
+/// The Levenberg-Marquardt damping λ = damping + damping_error·Σ w‖e‖²
+/// shortens a Gauss-Newton step far from the solution, and, being
+/// proportional to the weighted error, leaves the step unchanged when every
+/// task weight is scaled alike.
+#[test]
+fn the_damping_shortens_the_step_in_proportion_to_the_weighted_error() {
+    let (model, q0, _) = setup();
+    let base = standing_targets(&model, &q0);
+    let t = IkTargets { feet: [base.feet[0], Se3::new(base.feet[1].rotation, base.feet[1].translation + Vector3::new(0.15, 0.05, 0.05))], support: Some(humanoid_core::footstep::Side::Right), ..base };
+    let one = IkSettings { max_iterations: 1, dt: 10.0, ..IkSettings::default() };
+    let step = |s: IkSettings| {
+        let mut ik = InverseGeometry::new(model.clone(), &q0, s).unwrap();
+        let r = ik.solve(&q0, &t).unwrap();
+        assert_eq!((r.iterations, r.qp_solves), (1, 0), "no bound may bind here");
+        r.q.iter().zip(&q0).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt()
+    };
+    let (damped, undamped) = (step(one), step(IkSettings { damping_error: 0.0, ..one }));
+    assert!(damped < undamped * (1.0 - 1e-4), "damped {damped}, undamped {undamped}");
+    let scaled = IkSettings { weight_support_foot: 10.0 * one.weight_support_foot, weight_swing_foot: 10.0 * one.weight_swing_foot, weight_com: 10.0 * one.weight_com, weight_waist: 10.0 * one.weight_waist, ..one };
+    let s = step(scaled);
+    assert!((s - damped).abs() < 1e-9 * damped, "scaled weights {s}, default {damped}");
+}
+
+/// A CoM 10 cm lower within one tick needs the knees to bend faster than
+/// their velocity limit: Clarabel solves that iteration, and both knees end
+/// the tick on their velocity bound, reported as such.
+#[test]
+fn a_step_past_the_velocity_limits_is_solved_on_them() {
+    use humanoid_core::ik::limits::LimitKind;
+    let (model, q0, _) = setup();
+    let base = standing_targets(&model, &q0);
+    let mut ik = InverseGeometry::new(model.clone(), &q0, IkSettings::default()).unwrap();
+    let r = ik.solve(&q0, &IkTargets { com: base.com - Vector3::new(0.0, 0.0, 0.1), ..base }).unwrap();
+    assert!(r.qp_solves >= 1, "{r:?}");
+    let knees: Vec<usize> = ["RLEG_JOINT3", "LLEG_JOINT3"].iter().map(|n| model.joints.iter().position(|j| j.name == *n).unwrap()).collect();
+    let mut active = r.active_limits.clone();
+    active.sort_by_key(|(j, _)| *j);
+    assert_eq!(active, knees.iter().map(|&j| (j, LimitKind::VelocityUpper)).collect::<Vec<_>>());
+    for &j in &knees {
+        let reach = q0[7 + j] + model.joints[j].velocity_limit * 0.005;
+        assert!((r.joint_targets[j] - reach).abs() < 1e-6, "{}: {} against {reach}", model.joints[j].name, r.joint_targets[j]);
+    }
 }
