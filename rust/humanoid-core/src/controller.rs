@@ -354,3 +354,40 @@ impl Controller {
         Ok(TickOutput { planned_waist: self.plan.waist_of(&reference), reference, ik, targets, velocities, foot_height_offset: dz, stabilizer: stab, estimate, measured_zmp: contacts.and_then(|c| c.zmp), decision, naive_offset: self.naive.offset })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::tests::hrp2;
+    use crate::posture::load_posture;
+    use crate::scenario::Scenario;
+
+    fn controller(gait: &str) -> Controller {
+        let model = hrp2();
+        let posture = load_posture(&model, concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/hrp2/half_sitting.toml")).unwrap();
+        let stance = StanceGeometry::from_posture(&model, &posture, "RLEG_SOLE", "LLEG_SOLE").unwrap();
+        let text = format!("name = 't'\n[gait]\n{gait}\n[path]\nwaypoints = [[0.0, 0.0], [0.4, 0.0]]\nstep_length = 0.2\n");
+        let sc = Scenario::from_str(&text, "t.toml", &stance).unwrap();
+        let plan = sc.plan(&stance).unwrap();
+        let actuated: Vec<String> = model.joints.iter().map(|j| j.name.clone()).collect();
+        let ik = IkSettings { dt: plan.gait.dt, ..IkSettings::default() };
+        Controller::new(model, plan, &sc.obstacles, &posture, &stance, &actuated, ik, &sc.controller, Mode::OpenLoop).unwrap()
+    }
+
+    /// A walk the legs cannot follow is refused before it is simulated, with
+    /// where it first fails and by how much; a walk they can is not.
+    #[test]
+    fn the_whole_plan_is_checked_for_reach_before_a_run() {
+        controller("").check_reachable().unwrap();
+        match controller("swing_height = 0.5").check_reachable() {
+            Err(ControllerError::Unreachable { unreachable, ticks, first_t, step, foot_error, .. }) => {
+                assert!(unreachable > 0 && unreachable < ticks, "{unreachable} of {ticks}");
+                assert!(step >= 1 && first_t > 0.0, "footstep {step} at {first_t} s");
+                // The error of the first missed tick, as the swing starts to
+                // rise out of reach: past the tracking tolerance of 1e-5 m.
+                assert!(foot_error > 1e-5 && foot_error < 0.5, "{foot_error}");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+}
