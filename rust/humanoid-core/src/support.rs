@@ -143,8 +143,8 @@ pub fn signed_distance(p: &Vector2<f64>, hull: &[Vector2<f64>]) -> f64 {
             for i in 0..n {
                 let (a, b) = (hull[i], hull[(i + 1) % n]);
                 let e = b - a;
-                let side = orientation * e.perp(&(p - a)) / e.norm();
-                if side < 0.0 {
+                // Only the side's sign counts; the distance is the segment's.
+                if orientation * e.perp(&(p - a)) < 0.0 {
                     inside = false;
                 }
                 edge_min = edge_min.min(segment_distance(p, &a, &b));
@@ -295,10 +295,15 @@ mod tests {
         let h = convex_hull(&tri);
         assert_eq!(h.len(), 3);
         assert!(signed_area2(&h) > 0.0, "counter-clockwise: {h:?}");
-        // A point, and nothing.
+        // A point (the same contact twice, or within 1e-12 m), and nothing.
         assert_eq!(convex_hull(&[Vector2::new(0.3, 0.2)]).len(), 1);
+        assert_eq!(convex_hull(&[Vector2::new(0.3, 0.2), Vector2::new(0.3, 0.2 + 1e-13), Vector2::new(0.3, 0.2)]).len(), 1);
         assert!((signed_distance(&Vector2::new(0.3, 0.6), &[Vector2::new(0.3, 0.2)]) + 0.4).abs() < 1e-12);
         assert_eq!(signed_distance(&Vector2::zeros(), &[]), f64::NEG_INFINITY);
+        // A segment of no length is its point, not a NaN.
+        let a = Vector2::new(0.3, 0.2);
+        assert!((signed_distance(&Vector2::new(0.3, 0.6), &[a, a]) + 0.4).abs() < 1e-12);
+        assert!((closest_point(&Vector2::new(0.3, 0.6), &[a, a, Vector2::new(1.3, 0.2)]) - a).norm() < 1e-12);
     }
 
     /// Inside a long thin rectangle the margin is the distance to the
