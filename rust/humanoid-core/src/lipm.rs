@@ -244,4 +244,89 @@ mod tests {
         let (c_end, cd_end, _) = sol.eval(7.1);
         assert!((c_end - Vector2::new(0.2, 0.0)).norm() < 1e-3 && cd_end.norm() < 1e-2);
     }
+
+    fn step_zmp(shift: Vector2<f64>) -> ZmpPolyline {
+        let p = |x: f64, y: f64| Vector2::new(x, y) + shift;
+        ZmpPolyline { times: vec![0.0, 1.0, 1.7, 1.8, 2.5, 4.5], points: vec![p(0.0, 0.0), p(0.0, -0.095), p(0.0, -0.095), p(0.2, 0.095), p(0.2, 0.095), p(0.2, 0.0)] }
+    }
+
+    fn trajectory(zmp: ZmpPolyline, omega: f64) -> ComTrajectory {
+        ComTrajectory { lipm: LipmSolution::solve(zmp, omega, Vector2::zeros()), transition: None, height: 0.76, start_height: 0.814, settle_time: 0.0 }
+    }
+
+    /// Central differences of (value, rate) against the stated rate and
+    /// acceleration, away from the instants where the acceleration jumps.
+    fn assert_derivatives(f: &dyn Fn(f64) -> (Vector2<f64>, Vector2<f64>, Vector2<f64>), t: f64, what: &str) {
+        let h = 1e-5;
+        let ((a, da, _), (_, d, dd), (b, db, _)) = (f(t - h), f(t), f(t + h));
+        assert!(((b - a) / (2.0 * h) - d).norm() < 1e-6, "{what} at {t}: rate {d:?} against {:?}", (b - a) / (2.0 * h));
+        assert!(((db - da) / (2.0 * h) - dd).norm() < 1e-4, "{what} at {t}: acceleration {dd:?} against {:?}", (db - da) / (2.0 * h));
+    }
+
+    /// The CoM lowers from the posture's height to the LIPM's while the robot
+    /// stands: a quintic, at rest at both ends, held after.
+    #[test]
+    fn the_com_height_settles_by_a_quintic_at_rest_at_both_ends() {
+        let mut c = trajectory(step_zmp(Vector2::zeros()), 3.6);
+        assert_eq!(c.height_at(0.3), (0.76, 0.0, 0.0), "no settle time: the LIPM's height from the start");
+        c.settle_time = 2.0;
+        assert_eq!(c.height_at(0.0), (0.814, 0.0, 0.0));
+        let (z, dz, _) = c.height_at(1.0);
+        assert!((z - (0.814 + 0.76) / 2.0).abs() < 1e-12 && dz < 0.0, "half way: {z}, {dz}");
+        // At s = 1/2 the quintic's rate is 15/8 of the mean.
+        assert!((dz - 1.875 * (0.76 - 0.814) / 2.0).abs() < 1e-12, "{dz}");
+        let (z, dz, ddz) = c.height_at(2.0 - 1e-9);
+        assert!((z - 0.76).abs() < 1e-9 && dz.abs() < 1e-8 && ddz.abs() < 1e-6);
+        assert_eq!(c.height_at(3.0), (0.76, 0.0, 0.0));
+        for t in [0.3, 0.9, 1.4, 1.9] {
+            let h = 1e-5;
+            let ((a, da, _), (_, d, dd), (b, db, _)) = (c.height_at(t - h), c.height_at(t), c.height_at(t + h));
+            assert!(((b - a) / (2.0 * h) - d).abs() < 1e-8 && ((db - da) / (2.0 * h) - dd).abs() < 1e-6, "at {t}");
+        }
+    }
+
+    /// A correction at t1 = 1.75 s moves the future ZMP (by δ, the last point
+    /// by 3δ). Both blends leave the previous CoM at t1 with its value and
+    /// rate, join the corrected LIPM at t2 = 2.55 s, and are twice
+    /// differentiable in between; the `paper` blend is the previous CoM plus
+    /// b(s)·δ, δ = c_LIPM(t2) − c_prev(t2).
+    #[test]
+    fn a_transition_leaves_the_previous_com_and_joins_the_corrected_one() {
+        let omega = 3.6;
+        let delta = Vector2::new(0.03, -0.02);
+        let previous = trajectory(step_zmp(Vector2::zeros()), omega);
+        // Not a pure translation (the last ZMP moves three times as far, as
+        // a yaw correction moves far footsteps more than near ones), so the
+        // two blends differ.
+        let mut corrected = step_zmp(delta);
+        *corrected.points.last_mut().unwrap() += 2.0 * delta;
+        let lipm_new = LipmSolution::solve(corrected, omega, Vector2::zeros());
+        let (t1, t2) = (1.75, 2.55);
+        for blend in [ComBlend::Lipm, ComBlend::Paper] {
+            let offset = lipm_new.eval(t2).0 - previous.eval(t2).0;
+            let c = ComTrajectory { lipm: lipm_new.clone(), transition: Some(Box::new(ComTransition { t1, t2, previous: previous.clone(), blend, offset })), ..previous.clone() };
+            for t in [0.5, t1] {
+                let (a, b) = (c.eval(t), previous.eval(t));
+                assert!((a.0 - b.0).norm() < 1e-12 && (a.1 - b.1).norm() < 1e-12 && (a.2 - b.2).norm() < 1e-12, "{blend:?} at {t}: {a:?} against the previous {b:?}");
+            }
+            let (a, b) = (c.eval(t2 - 1e-9), lipm_new.eval(t2));
+            assert!((a.0 - b.0).norm() < 1e-9, "{blend:?}: {a:?} against the corrected LIPM {b:?} at t2");
+            for t in [2.8, 3.5] {
+                assert_eq!(c.eval(t), lipm_new.eval(t), "{blend:?} at {t}: the corrected LIPM alone");
+                assert_eq!(c.delta(t), (Vector2::zeros(), Vector2::zeros(), Vector2::zeros()));
+            }
+            let f = |t: f64| c.eval(t);
+            for t in [1.9, 2.1, 2.3, 2.5] {
+                assert_derivatives(&f, t, &format!("{blend:?}"));
+            }
+            // Half way through, the two blends differ by what the corrected
+            // LIPM does that a constant shift of the previous CoM does not.
+            let mid = c.eval(2.15).0;
+            let paper_mid = previous.eval(2.15).0 + offset * 0.5;
+            match blend {
+                ComBlend::Paper => assert!((mid - paper_mid).norm() < 1e-12, "{mid:?} against {paper_mid:?}"),
+                ComBlend::Lipm => assert!((mid - paper_mid).norm() > 1e-5, "the lipm blend is not the paper's"),
+            }
+        }
+    }
 }
