@@ -110,4 +110,42 @@ mod tests {
         assert_relative_eq!(wrap_angle(3.0 * PI), PI, epsilon = 1e-12);
         assert_relative_eq!(wrap_angle(-PI / 2.0 - 2.0 * PI), -PI / 2.0, epsilon = 1e-12);
     }
+
+    /// A quarter turn to the left takes x to y and y to −x; a pose moves a
+    /// point by its rotation then its translation, a vector by its rotation
+    /// alone; `relative` sees one pose from another.
+    #[test]
+    fn points_vectors_and_relative_poses() {
+        let a = Se2::new(1.0, 2.0, PI / 2.0);
+        let (p, v) = (Vector2::new(0.3, -0.1), Vector2::new(1.0, 0.0));
+        assert!((a.rotate(v) - Vector2::new(0.0, 1.0)).norm() < 1e-12);
+        assert!((a.rotate(Vector2::new(0.0, 1.0)) - Vector2::new(-1.0, 0.0)).norm() < 1e-12);
+        assert!((a.transform_point(p) - Vector2::new(1.1, 2.3)).norm() < 1e-12);
+        let b = Se2::new(-0.4, 0.7, -0.3);
+        for w in [p, v, Vector2::new(-2.0, 5.0)] {
+            assert!((b.transform_point(w) - b.translation() - b.rotate(w)).norm() < 1e-12);
+        }
+        // b seen from a, then placed back by a, is b.
+        close(&a.compose(&a.relative(&b)), &b);
+        close(&a.relative(&a), &Se2::IDENTITY);
+        // The walk's turn: 1 m ahead of a robot facing +y is 1 m further along y.
+        close(&a.compose(&Se2::new(1.0, 0.0, 0.0)), &Se2::new(1.0, 3.0, PI / 2.0));
+    }
+
+    /// The ground projection keeps the yaw of the x axis however the pose
+    /// is pitched or rolled; a lift onto the ground keeps the height given.
+    #[test]
+    fn the_ground_projection_keeps_the_yaw_of_a_tilted_pose() {
+        let tilted = Se3::new(crate::se3::rotation_from_rpy(0.2, -0.3, 0.7), Vector3::new(0.5, -0.2, 0.9));
+        close(&Se2::from_se3(&tilted), &Se2::new(0.5, -0.2, 0.7));
+        let lifted = Se2::new(0.1, 0.2, -2.5).to_se3(0.3);
+        assert_eq!(lifted.translation, Vector3::new(0.1, 0.2, 0.3));
+        close(&Se2::from_se3(&lifted), &Se2::new(0.1, 0.2, -2.5));
+        assert!(Se2::new(0.0, 0.0, 0.0).is_finite() && !Se2 { x: 0.0, y: f64::NAN, theta: 0.0 }.is_finite() && !Se2 { x: 0.0, y: 0.0, theta: f64::INFINITY }.is_finite());
+        assert!(!Se2 { x: f64::NEG_INFINITY, y: 0.0, theta: 0.0 }.is_finite());
+        // −π and π are one heading; (−π, π] keeps π.
+        assert_eq!(wrap_angle(-PI), PI);
+        assert_eq!(wrap_angle(PI), PI);
+        assert_relative_eq!(wrap_angle(-PI + 1e-3), -PI + 1e-3, epsilon = 1e-12);
+    }
 }
