@@ -269,16 +269,17 @@ mod tests {
     fn the_com_height_settles_by_a_quintic_at_rest_at_both_ends() {
         let mut c = trajectory(step_zmp(Vector2::zeros()), 3.6);
         assert_eq!(c.height_at(0.3), (0.76, 0.0, 0.0), "no settle time: the LIPM's height from the start");
-        c.settle_time = 2.0;
+        // 1.5 s, not 2 s: at 2, T·T and T + T are the same.
+        c.settle_time = 1.5;
         assert_eq!(c.height_at(0.0), (0.814, 0.0, 0.0));
-        let (z, dz, _) = c.height_at(1.0);
+        let (z, dz, _) = c.height_at(0.75);
         assert!((z - (0.814 + 0.76) / 2.0).abs() < 1e-12 && dz < 0.0, "half way: {z}, {dz}");
         // At s = 1/2 the quintic's rate is 15/8 of the mean.
-        assert!((dz - 1.875 * (0.76 - 0.814) / 2.0).abs() < 1e-12, "{dz}");
-        let (z, dz, ddz) = c.height_at(2.0 - 1e-9);
+        assert!((dz - 1.875 * (0.76 - 0.814) / 1.5).abs() < 1e-12, "{dz}");
+        let (z, dz, ddz) = c.height_at(1.5 - 1e-9);
         assert!((z - 0.76).abs() < 1e-9 && dz.abs() < 1e-8 && ddz.abs() < 1e-6);
         assert_eq!(c.height_at(3.0), (0.76, 0.0, 0.0));
-        for t in [0.3, 0.9, 1.4, 1.9] {
+        for t in [0.2, 0.6, 1.1, 1.4] {
             let h = 1e-5;
             let ((a, da, _), (_, d, dd), (b, db, _)) = (c.height_at(t - h), c.height_at(t), c.height_at(t + h));
             assert!(((b - a) / (2.0 * h) - d).abs() < 1e-8 && ((db - da) / (2.0 * h) - dd).abs() < 1e-6, "at {t}");
