@@ -161,12 +161,14 @@ impl DriftFilter {
             }
         };
         let mean = |(a, b): (f64, f64)| (a + b) / 2.0;
-        // Yaws are on a circle: samples either side of ±π are neighbours,
-        // so they are ordered by their offset from the first one, and two
-        // middle ones either side of ±π meet there.
+        // Yaws are on a circle: samples either side of ±π are neighbours.
+        // The yaw is the median of the offsets from the first sample, taken
+        // on the raw angles when the two middle ones are not across ±π (the
+        // same arithmetic as a plain median, bit for bit).
         let yaw0 = self.samples[0].1.theta;
-        let (a, b) = middle(&|th| wrap_angle(th - yaw0), |m| m.theta);
-        let yaw = if (b - a).abs() <= PI { mean((a, b)) } else { mean((a, b)) + PI };
+        let offset = |th: f64| wrap_angle(th - yaw0);
+        let (a, b) = middle(&offset, |m| m.theta);
+        let yaw = if (b - a).abs() <= PI { mean((a, b)) } else { yaw0 + mean((offset(a), offset(b))) };
         Some(Se2::new(mean(middle(&|v| v, |m| m.x)), mean(middle(&|v| v, |m| m.y)), yaw))
     }
 
