@@ -47,6 +47,14 @@ def test_each_source_draws_the_same_value_whatever_the_others_spreads(names):
     masses = plant(names, {"mass_scale_sigma": 0.05, "com_shift_sigma": 0.01}).drawn(7)
     assert masses.mass_errors == full.mass_errors
     assert masses.joint_offsets == {} and masses.friction == PlantDrift.friction and masses.slope_deg == (0.0, 0.0)
+    # A link's mass and its CoM are drawn apart: either spread alone draws
+    # its own half of the full run's error, and leaves the other at zero.
+    scale_only = plant(names, {"mass_scale_sigma": 0.05}).drawn(7).mass_errors
+    shift_only = plant(names, {"com_shift_sigma": 0.01}).drawn(7).mass_errors
+    assert set(scale_only) == set(shift_only) == set(MASS_LINKS)
+    for b in MASS_LINKS:
+        assert scale_only[b] == MassError(full.mass_errors[b].scale, (0.0, 0.0, 0.0)), b
+        assert shift_only[b] == MassError(1.0, full.mass_errors[b].com_shift), b
 
 
 def test_the_draws_have_the_stated_spreads(names):
