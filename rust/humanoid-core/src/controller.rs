@@ -359,13 +359,13 @@ impl Controller {
 mod tests {
     use super::*;
     use crate::model::tests::hrp2;
-    use crate::posture::load_posture;
+    use crate::posture::{test_half_sitting, test_stance};
     use crate::scenario::Scenario;
 
     fn controller(gait: &str) -> Controller {
         let model = hrp2();
-        let posture = load_posture(&model, concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/hrp2/half_sitting.toml")).unwrap();
-        let stance = StanceGeometry::from_posture(&model, &posture, "RLEG_SOLE", "LLEG_SOLE").unwrap();
+        let posture = test_half_sitting(&model);
+        let stance = test_stance();
         let text = format!("name = 't'\n[gait]\n{gait}\n[path]\nwaypoints = [[0.0, 0.0], [0.4, 0.0]]\nstep_length = 0.2\n");
         let sc = Scenario::from_str(&text, "t.toml", &stance).unwrap();
         let plan = sc.plan(&stance).unwrap();

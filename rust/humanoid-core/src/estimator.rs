@@ -220,7 +220,7 @@ mod tests {
     fn standing() -> (RobotModel, WalkingPlan, Vec<f64>) {
         let model = crate::model::tests::hrp2();
         let stance = crate::posture::test_stance();
-        let posture = crate::posture::load_posture(&model, concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/hrp2/half_sitting.toml")).unwrap();
+        let posture = crate::posture::test_half_sitting(&model);
         let f = |side, x: f64, y: f64| Footstep { side, pose: Se2::new(x, y, 0.0), swing_height: None };
         let h = stance.half_spacing;
         let steps = vec![f(Side::Right, 0.0, -h), f(Side::Left, 0.0, h), f(Side::Right, 0.2, -h), f(Side::Left, 0.2, h)];

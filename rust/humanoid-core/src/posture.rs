@@ -100,9 +100,14 @@ impl StanceGeometry {
     }
 }
 
+/// HRP-2's half-sitting, the posture every run starts from.
+#[cfg(test)]
+pub(crate) fn test_half_sitting(model: &RobotModel) -> Vec<f64> {
+    load_posture(model, concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/hrp2/half_sitting.toml")).expect("half-sitting")
+}
+
 #[cfg(test)]
 pub(crate) fn test_stance() -> StanceGeometry {
     let model = crate::model::tests::hrp2();
-    let q = load_posture(&model, concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/hrp2/half_sitting.toml")).expect("half-sitting");
-    StanceGeometry::from_posture(&model, &q, "RLEG_SOLE", "LLEG_SOLE").expect("stance")
+    StanceGeometry::from_posture(&model, &test_half_sitting(&model), "RLEG_SOLE", "LLEG_SOLE").expect("stance")
 }
