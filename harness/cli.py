@@ -164,8 +164,6 @@ def _sweep(args) -> int:
     from harness.seeds import parse_seeds
 
     try:
-        if args.workers is not None and args.workers < 1:
-            raise ValueError(f"--workers {args.workers} must be at least 1")
         if args.resume and args.force:
             raise ValueError("--resume and --force say opposite things: give one")
         tasks = sweep.make_tasks(args.scenario, [m.strip() for m in args.modes.split(",")], parse_seeds(args.seeds), sweep.parse_vary(args.vary), args.plant, args.dt)

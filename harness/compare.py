@@ -10,6 +10,7 @@ from pathlib import Path
 
 from harness._core import CONTROL_PERIOD, MODES
 from harness.outputs import prepare_out
+from harness.pool import check_workers
 from harness.report import comparison, metrics
 from harness.run import run_to_dir
 from harness.sim import cosim
@@ -54,11 +55,10 @@ def main(
     ablation: bool = False,
 ) -> dict:
     """`workers` > 1 runs the co-simulations on a local process pool."""
-    if workers < 1:
-        raise ValueError(f"--workers {workers} must be at least 1")
     if ablation and validator is not None:
         raise ValueError(f"--validator {validator} and --ablation cannot be combined: the ablation's rows set the validator themselves")
     rows = ABLATION if ablation else [(mode, mode, {}) for mode in MODES]
+    check_workers(workers, len(rows) * len(seeds))
     # Every input is checked before the first run. The validator is the
     # corrected mode's only.
     jobs = {}
@@ -89,7 +89,7 @@ def main(
         # The longest runs first, so that the last one does not run alone:
         # the naive mode usually falls early, the others walk to the end.
         order = sorted(jobs, key=lambda key: jobs[key][1] == "naive")
-        with process_pool(workers) as pool:
+        with process_pool(workers, len(jobs)) as pool:
             futures = {pool.submit(_run, jobs[key]): key for key in order}
             for f in as_completed(futures):
                 done[futures[f]] = f.result()

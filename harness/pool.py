@@ -4,6 +4,40 @@ from __future__ import annotations
 
 import os
 
+#: Memory one co-simulation process may take, bytes. Measured peaks (max
+#: RSS, `paper`): 230 MB for a run without recordings (a sweep's), 350 MB
+#: for a corrected run writing its recording and its browser replay (a
+#: comparison's).
+RUN_MEMORY = 400 * 2**20
+
+
+def available_memory() -> int | None:
+    """The memory the kernel says new processes can have (Linux's
+    MemAvailable), bytes; None where it does not say."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return None
+
+
+def check_workers(workers: int, runs: int) -> None:
+    """Refuse a worker count that cannot run: below one, or more processes
+    at once than the memory holds (a pool only starts as many as there are
+    runs), which would end in the kernel killing them mid-sweep."""
+    if workers < 1:
+        raise ValueError(f"--workers {workers} must be at least 1")
+    at_once, free = min(workers, runs), available_memory()
+    if free is not None and at_once * RUN_MEMORY > free:
+        fit = max(1, free // RUN_MEMORY)
+        raise ValueError(
+            f"--workers {workers}: {at_once} runs at once need about {at_once * RUN_MEMORY / 2**30:.1f} GB "
+            f"({RUN_MEMORY // 2**20} MB each), and this machine has {free / 2**30:.1f} GB available: at most {fit}"
+        )
+
 
 def _worker_init(parent: int) -> None:
     """Workers die with their parent: a killed sweep leaves no orphans
@@ -20,9 +54,11 @@ def _worker_init(parent: int) -> None:
         os._exit(1)
 
 
-def process_pool(workers: int):
-    """A pool of spawned workers: Drake and the Rust extension are not fork-safe."""
+def process_pool(workers: int, runs: int):
+    """A pool of spawned workers for `runs` runs: Drake and the Rust
+    extension are not fork-safe. It is sized to the runs it has: its call
+    queue holds one slot per worker."""
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor
 
-    return ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"), initializer=_worker_init, initargs=(os.getpid(),))
+    return ProcessPoolExecutor(max_workers=max(1, min(workers, runs)), mp_context=mp.get_context("spawn"), initializer=_worker_init, initargs=(os.getpid(),))

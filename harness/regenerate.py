@@ -155,7 +155,7 @@ def drift_source_rows(workers: int) -> list[dict]:
         for seed in DRIFT_SOURCE_SEEDS:
             tasks.append(sweep.Task(str(path), mode, seed, tuple(overrides.items()), plant))
             labels.append(label)
-    with process_pool(workers) as pool:
+    with process_pool(workers, len(tasks)) as pool:
         rows = list(pool.map(sweep.run_task, tasks))
     keep = ("mode", "seed", "status", "fell", "final_xy_m", "final_yaw_rad", "footstep_error_max_m", "zmp_p01_margin_m", "obstacle_contacts")
     return [{"source": label, **{k: r.get(k) for k in keep}} for label, r in zip(labels, rows)]

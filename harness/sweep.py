@@ -39,6 +39,7 @@ import harness
 from harness import MODELS_DIR
 from harness._core import CONTROL_PERIOD, MODES
 from harness.outputs import prepare_out
+from harness.pool import check_workers
 from harness.report import metrics
 from harness.sim import cosim
 
@@ -241,7 +242,7 @@ def _local(tasks, workers, on_row):
 
     from harness.pool import process_pool
 
-    with process_pool(workers) as pool:
+    with process_pool(workers, len(tasks)) as pool:
         futures = [pool.submit(run_task, t) for t in tasks]
         for f in as_completed(futures):
             on_row(f.result())
@@ -300,7 +301,7 @@ def _ray(tasks, workers, address, on_row):
             tasks = ship(tasks, Path(stage))
             ray.init(address=address, runtime_env={"working_dir": stage}, ignore_reinit_error=True, log_to_driver=False)
         else:
-            ray.init(num_cpus=workers, include_dashboard=False, ignore_reinit_error=True, log_to_driver=False)
+            ray.init(num_cpus=min(workers, len(tasks)), include_dashboard=False, ignore_reinit_error=True, log_to_driver=False)
         last_ray_init_s = time.perf_counter() - t0
         try:
             remote = ray.remote(num_cpus=1)(run_task)
@@ -318,13 +319,16 @@ def run_sweep(tasks: list[Task], out: Path, engine: str = "local", workers: int 
         raise ValueError(f"--engine {engine!r} must be local or ray")
     if address and engine != "ray":
         raise ValueError("--address needs --engine ray")
+    workers = workers if workers is not None else (os.cpu_count() or 1)
+    if engine == "local" or not address:
+        # A local Ray instance starts as many worker processes.
+        check_workers(workers, len(tasks))
     claim_out(out, tasks, resume, force)
     log = out / "runs.jsonl"
     if repair_log(log):
         print(f"note: dropped the cut last line of {log} (an interrupted write); that run is done again")
     done = done_keys(log)
     todo = [t for t in tasks if t.key not in done]
-    workers = workers or os.cpu_count() or 1
     bar = None
     if progress:
         from tqdm import tqdm
