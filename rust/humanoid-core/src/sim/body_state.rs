@@ -198,6 +198,59 @@ mod tests {
     }
 
     #[test]
+    fn the_mass_and_the_com_are_the_models_own_with_its_own_inertia() {
+        // With the model's masses and no bush, the plant's robot is the
+        // model: its mass (56.868 kg, the URDF's) and its kinematic CoM.
+        let model = Arc::new(hrp2());
+        let (q, v) = state(&model);
+        let (nq, nv) = (model.nq(), model.nv());
+        let own: Vec<_> = model.bodies.iter().map(|b| (b.mass, b.com)).collect();
+        let bare = BodyState::new(model.clone(), own, (0..nq).collect(), (0..nv).collect(), model.body("CHEST_LINK1").unwrap(), vec![]);
+        assert!((bare.total_mass() - 56.868).abs() < 1e-3, "{}", bare.total_mass());
+        let com = Kinematics::compute_unchecked(&model, &q[..nq]).com(&model);
+        assert!((bare.read(&q, &v, None).com - com).norm() < 1e-12);
+        // The fixture's bush links weigh 0.05 + 0.15 + ... + 0.55 = 1.8 kg a foot.
+        let fixture: f64 = model.bodies.iter().enumerate().map(|(i, b)| b.mass * (1.0 + 0.01 * i as f64)).sum();
+        assert!((body_state(&model).total_mass() - (fixture + 3.6)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_read_needs_the_bushes_joints_after_the_models() {
+        let model = Arc::new(hrp2());
+        let (nq, nv) = (model.nq(), model.nv());
+        assert_eq!(body_state(&model).needs(), (nq + 12, nv + 12));
+        let own: Vec<_> = model.bodies.iter().map(|b| (b.mass, b.com)).collect();
+        // A plant whose model joints sit after three others of its own.
+        let shifted = BodyState::new(model.clone(), own, (3..nq + 3).collect(), (0..nv).collect(), 0, vec![]);
+        assert_eq!(shifted.needs(), (nq + 3, nv));
+    }
+
+    #[test]
+    fn a_state_with_any_nan_is_not_finite() {
+        let model = Arc::new(hrp2());
+        let (q, v) = state(&model);
+        let good = body_state(&model).read(&q, &v, None);
+        assert!(good.is_finite());
+        let spoilt: [fn(&mut TrueState); 6] = [
+            |s| s.waist.translation.x = f64::NAN,
+            |s| s.imu.translation.z = f64::NAN,
+            |s| s.imu_velocity.0.y = f64::NAN,
+            |s| s.imu_velocity.1.x = f64::NAN,
+            |s| s.com.z = f64::NAN,
+            |s| s.com_velocity.y = f64::NAN,
+        ];
+        for (i, spoil) in spoilt.iter().enumerate() {
+            let mut s = good.clone();
+            spoil(&mut s);
+            assert!(!s.is_finite(), "field {i} NaN");
+        }
+        // A joint angle of NaN, as a plant that blew up gives.
+        let mut q_nan = q.clone();
+        q_nan[8] = f64::NAN;
+        assert!(!body_state(&model).read(&q_nan, &v, None).is_finite());
+    }
+
+    #[test]
     fn known_kinematics_are_used_only_at_the_same_model_and_q() {
         let model = Arc::new(hrp2());
         let bs = body_state(&model);

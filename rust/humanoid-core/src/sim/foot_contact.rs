@@ -296,6 +296,9 @@ mod tests {
         }
     }
 
+    /// `FootContacts::rise` in these tests, m.
+    const RISE: f64 = 1e-4;
+
     /// The "plant" of these tests: the model's q, then six bush positions per foot.
     struct Rig {
         model: Arc<RobotModel>,
@@ -319,10 +322,15 @@ mod tests {
 
     impl Rig {
         fn contacts(&self, chains: [Chain; 2], tau: [[usize; 6]; 2]) -> FootContacts {
+            self.contacts_on(chains, tau, vec![], GroundPlane::FLAT)
+        }
+
+        /// With `spheres` under the right foot (none under the left) and the ground at `ground`.
+        fn contacts_on(&self, chains: [Chain; 2], tau: [[usize; 6]; 2], spheres: Vec<(Vector3<f64>, f64)>, ground: GroundPlane) -> FootContacts {
             let [c0, c1] = chains;
-            let foot = |s: usize, chain| Foot { ankle: self.ankles[s], sensor: self.sensor, chain, tau: tau[s], spheres: vec![], sole: Se3::identity() };
+            let foot = |s: usize, chain, spheres| Foot { ankle: self.ankles[s], sensor: self.sensor, chain, tau: tau[s], spheres, sole: Se3::identity() };
             let map = (0..self.model.nq()).collect();
-            FootContacts::new([foot(0, c0), foot(1, c1)], self.model.clone(), map, GroundPlane::FLAT, 1.0, 1e-4)
+            FootContacts::new([foot(0, c0, spheres), foot(1, c1, vec![])], self.model.clone(), map, ground, 1.0, RISE)
         }
 
         fn kin(&self) -> Kinematics {
@@ -432,5 +440,90 @@ mod tests {
         }
         let third = contacts.update(&tau, &moved);
         assert!((0..6).any(|i| (third.wrench[0][i] - first.wrench[0][i]).abs() > 1e-3), "the yawed twists give another wrench");
+    }
+
+    fn bushes(nq: usize, mounts: [Se3; 2]) -> [Chain; 2] {
+        [0, 1].map(|s| Chain::Bush { mount: mounts[s], q: [0, 1, 2, 3, 4, 5].map(|i| nq + 6 * s + i) })
+    }
+
+    const BUSH_TAU: [[usize; 6]; 2] = [[0, 1, 2, 3, 4, 5], [6, 7, 8, 9, 10, 11]];
+
+    #[test]
+    fn the_support_is_the_spheres_in_the_ground_at_both_ends_of_the_step() {
+        // Four spheres under the right pad at different heights, the ground
+        // between the second and third lowest, the pad slid down and up
+        // along its bush between reads.
+        let r = rig([[0.0; 6]; 2]);
+        let nq = r.model.nq();
+        let flat = Se3::from_translation(Vector3::new(0.0, 0.0, -0.1));
+        let spheres: Vec<_> = [(0.1, 0.05, 0.0), (-0.1, 0.05, 0.001), (-0.1, -0.05, 0.002), (0.1, -0.05, 0.004)].map(|(x, y, z)| (Vector3::new(x, y, z), 0.01)).to_vec();
+        let mount = r.kin().pose(r.ankles[0]).compose(&flat);
+        let bottom = |i: usize, dz: f64| pad_pose(&mount, &[0.0, 0.0, dz, 0.0, 0.0, 0.0]).transform_point(&spheres[i].0).z - spheres[i].1;
+        let mut order = [0, 1, 2, 3];
+        order.sort_by(|&a, &b| bottom(a, 0.0).total_cmp(&bottom(b, 0.0)));
+        let plane = (bottom(order[1], 0.0) + bottom(order[2], 0.0)) / 2.0;
+        let ground = GroundPlane { point: Vector3::new(0.0, 0.0, plane), normal: Vector3::z() };
+        let mut contacts = r.contacts_on(bushes(nq, [flat, flat]), BUSH_TAU, spheres.clone(), ground);
+        // 500 N up the right bush's slide: a load on the right pad alone.
+        let mut tau = [0.0; 12];
+        tau[2] = 500.0;
+        let mut read = |dz: f64| {
+            let mut q = r.q.clone();
+            q[nq + 2] = dz;
+            contacts.update(&tau, &q)
+        };
+        // Which spheres the support polygon's corners are, by their place
+        // on the ground (0.1 m apart).
+        let places: Vec<Vector2<f64>> = spheres.iter().map(|(c, _)| pad_pose(&mount, &[0.0; 6]).transform_point(c).xy()).collect();
+        let hull = |reading: &FootReading| -> Vec<usize> {
+            let mut at: Vec<usize> = reading.zmp.as_ref().expect("loaded").hull.iter().map(|p| (0..4).min_by(|&a, &b| (places[a] - p).norm().total_cmp(&(places[b] - p).norm())).unwrap()).collect();
+            at.sort();
+            at
+        };
+        let set = |ids: &[usize]| {
+            let mut v = ids.to_vec();
+            v.sort();
+            v
+        };
+        let (two, three) = (set(&order[..2]), set(&order[..3]));
+        let first = read(0.0);
+        assert_eq!((first.ground_contacts, first.uncertain, hull(&first)), (2, false, two.clone()));
+        // Slid down until the third lowest is in the ground, the highest not.
+        let down = plane - bottom(order[2], 0.0) - 2.0 * RISE;
+        assert!(bottom(order[2], down) < plane && bottom(order[3], down) > plane);
+        let entered = read(down);
+        assert_eq!((entered.ground_contacts, entered.uncertain, hull(&entered)), (2, true, two.clone()), "counted from the step's start; a sphere entered");
+        let rest = read(down);
+        assert_eq!((rest.ground_contacts, rest.uncertain, hull(&rest)), (3, false, three.clone()));
+        // Rising by more than `rise`, still in the ground: uncertain; by less: not.
+        let up = down + 1.2 * RISE;
+        assert!(bottom(order[2], up) < plane);
+        let rising = read(up);
+        assert_eq!((rising.ground_contacts, rising.uncertain, hull(&rising)), (3, true, three.clone()));
+        let slow = read(up + 0.4 * RISE);
+        assert_eq!((slow.ground_contacts, slow.uncertain, hull(&slow)), (3, false, three.clone()));
+        let left = read(0.0);
+        assert_eq!((left.ground_contacts, left.uncertain, hull(&left)), (3, true, two), "a sphere left the ground");
+    }
+
+    #[test]
+    fn a_read_needs_the_chains_joints_and_a_base_that_is_a_rotation() {
+        let r = rig([[0.0; 6]; 2]);
+        let (nq, nv) = (r.model.nq(), r.model.nv());
+        let on_bushes = r.contacts(bushes(nq, [mount(), mount()]), BUSH_TAU);
+        assert_eq!(on_bushes.needs(), (12, nq + 12));
+        let legs = ["RLEG", "LLEG"].map(|side| [0, 1, 2, 3, 4, 5].map(|i| r.model.joint(&format!("{side}_JOINT{i}")).unwrap()));
+        let on_legs = r.contacts([Chain::Leg { joints: legs[0] }, Chain::Leg { joints: legs[1] }], legs.map(|j| j.map(|i| BASE_NV + i)));
+        let last_leg_velocity = BASE_NV + legs.iter().flatten().max().unwrap();
+        assert!(last_leg_velocity < nv);
+        assert_eq!(on_legs.needs(), (last_leg_velocity + 1, nq));
+        assert!(on_legs.is_configuration(&r.q));
+        let mut q = r.q.clone();
+        q[3..7].copy_from_slice(&[0.0; 4]);
+        assert!(!on_legs.is_configuration(&q), "a zero quaternion");
+        q[3..7].copy_from_slice(&[1e-10, 0.0, -1e-10, 0.0]);
+        assert!(!on_legs.is_configuration(&q), "a quaternion of 1e-10");
+        q[3..7].copy_from_slice(&[0.0, 0.0, 0.6, 0.8]);
+        assert!(on_legs.is_configuration(&q), "a unit quaternion about z");
     }
 }
