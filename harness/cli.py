@@ -11,6 +11,14 @@ from harness._core import CONTROL_PERIOD, MODES
 from harness.config import PLANT_LABELS, VALIDATORS
 
 
+def _out_dir(text: str) -> Path:
+    """An output directory. An empty one is refused: Path("") is the working
+    directory, where a script's unset variable would quietly write."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError(f"{text!r} names no directory ('.' is this one)")
+    return Path(text)
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="harness",
@@ -37,7 +45,7 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--plant", default="scenario", choices=PLANT_LABELS, help="'scenario': the scenario's [plant] drift sources; 'nominal': none (the ankle bush stays, it is the robot's); 'rigid': the drift sources on rigid ankles, with the stabilizer tuned for them (default: scenario)")
     r.add_argument("--seed", type=int, default=0, help="random seed of the run's noise sources (default: 0)")
     r.add_argument("--dt", type=float, default=CONTROL_PERIOD, help="plant time step in s, from 0.0001 to the 5 ms control period, which it must divide (default: 0.005)")
-    r.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory (created)")
+    r.add_argument("--out", required=True, type=_out_dir, metavar="DIR", help="output directory (created)")
     r.add_argument("--no-recording", action="store_true", help="skip run.rrd")
     r.add_argument("--html", action="store_true", help="also write run.html, a Meshcat replay that opens in a browser offline")
     r.add_argument("--meshcat", action="store_true", help="serve a live Meshcat view of the walk (its URL is printed), then its replay, until Ctrl-C")
@@ -55,7 +63,7 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--plant", default="scenario", choices=PLANT_LABELS, help="drift sources (default: scenario)")
     c.add_argument("--validator", choices=VALIDATORS, default=None, help="corrected mode's step validator")
     c.add_argument("--dt", type=float, default=CONTROL_PERIOD, help="plant time step in s (default: 0.005)")
-    c.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory (created)")
+    c.add_argument("--out", required=True, type=_out_dir, metavar="DIR", help="output directory (created)")
     c.add_argument("--no-recording", action="store_true", help="skip the run.rrd files")
     c.add_argument("--quiet", action="store_true", help="no progress bar and no summary table")
     c.add_argument("--workers", type=int, default=None, help="worker processes (default: the machine's cores)")
@@ -81,7 +89,7 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--engine", default="local", choices=["local", "ray"], help="local: a process pool; ray: Ray tasks (the 'ray' extra) (default: local)")
     w.add_argument("--address", default=None, help="Ray cluster address; the job ships this project to its nodes, which need only Ray and Drake (default: start a local Ray instance)")
     w.add_argument("--workers", type=int, default=None, help="worker processes (default: the machine's cores)")
-    w.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory (created; the same sweep rerun into it resumes)")
+    w.add_argument("--out", required=True, type=_out_dir, metavar="DIR", help="output directory (created; the same sweep rerun into it resumes)")
     w.add_argument("--resume", action="store_true", help="DIR holds a different sweep: add this one's runs to it")
     w.add_argument("--force", action="store_true", help="DIR holds a different sweep: discard its runs")
     w.add_argument("--quiet", action="store_true", help="no progress bar")

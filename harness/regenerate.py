@@ -101,7 +101,6 @@ def open_loop_row(m: dict) -> dict:
         "zmp_p01_margin_m": m["zmp"]["p01_margin_m"],
         "zmp_min_margin_m": m["zmp"]["min_margin_m"],
         "landings": f"{m['landings_measured']}/{m['steps_planned']}",
-        "real_time_factor": m["real_time_factor"],
         "zmp_tracking_rms_m": s["zmp_tracking_rms_m"],
         "dcm_error_true_rms_m": s["dcm_error_true_rms_m"],
         "dcm_error_true_max_m": s["dcm_error_true_max_m"],
@@ -114,13 +113,13 @@ def open_loop_row(m: dict) -> dict:
 
 def open_loop_markdown(rows: list[dict]) -> str:
     lines = [
-        "| scenario | plant | plant step | fell | final error (cm) | footstep error max (cm) | ZMP margin p01 / min (cm) | landings | RTF |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| scenario | plant | plant step | fell | final error (cm) | footstep error max (cm) | ZMP margin p01 / min (cm) | landings |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         lines.append(
             f"| {r['scenario']} | {r['plant']} | {r['plant_dt_s'] * 1000:g} ms | {'yes' if r['fell'] else 'no'} | {_cm(r['final_xy_m'])} | "
-            f"{_cm(r['footstep_error_max_m'])} | {_cm(r['zmp_p01_margin_m'])} / {_cm(r['zmp_min_margin_m'])} | {r['landings']} | {r['real_time_factor']:.1f} |"
+            f"{_cm(r['footstep_error_max_m'])} | {_cm(r['zmp_p01_margin_m'])} / {_cm(r['zmp_min_margin_m'])} | {r['landings']} |"
         )
     return "\n".join(lines) + "\n"
 

@@ -40,6 +40,9 @@ def _cases(tmp: Path) -> list:
     run("--validator with open-loop", "--scenario", "straight", "--validator", "paper", *O)
     run("--out is a file", "--scenario", "straight", "--out", str(afile), "--quiet")
     run("--out under a file", "--scenario", "straight", "--out", str(afile / "x"), "--quiet")
+    # An empty --out is the working directory to pathlib: a script's unset variable.
+    run("--out empty", "--scenario", "straight", "--out", "", "--quiet")
+    cmp("--out empty", "--scenario", "straight", "--out", "", "--quiet")
     run("--plant bogus", "--scenario", "straight", "--plant", "bogus", *O)
     for s in ["", "3-1", "a", "0-10000000000", "1,1", "-1"]:
         cmp(f"--seeds {s!r}", "--scenario", "straight", "--seeds", s, "--out", str(tmp / "c"), "--quiet")
@@ -57,6 +60,7 @@ def _cases(tmp: Path) -> list:
     swp("--address dead", *SW, "--modes", "open-loop", "--engine", "ray", "--address", "127.0.0.1:9")
     swp("--address without ray", *SW, "--address", "127.0.0.1:9")
     swp("--resume and --force", *SW, "--resume", "--force")
+    swp("--out empty", "--scenario", "straight", "--seeds", "0", "--quiet", "--out", "")
 
     def bad(label, text):
         run(label, "--scenario", sc(text), *O)
