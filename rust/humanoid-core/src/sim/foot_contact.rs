@@ -526,4 +526,44 @@ mod tests {
         q[3..7].copy_from_slice(&[0.0, 0.0, 0.6, 0.8]);
         assert!(on_legs.is_configuration(&q), "a unit quaternion about z");
     }
+
+    #[test]
+    fn on_a_slope_the_support_and_the_cop_are_where_the_ground_is() {
+        // The ground tilted 0.2 rad about y through a point 1 m away: each
+        // support corner is midway between its sphere's deepest point and
+        // the plane below it, and the CoP does not depend on which point
+        // of the plane is given.
+        let r = rig([[0.0; 6]; 2]);
+        let nq = r.model.nq();
+        let flat = Se3::from_translation(Vector3::new(0.0, 0.0, -0.1));
+        let spheres: Vec<_> = [(0.1, 0.05, 0.0), (-0.1, 0.05, 0.0), (-0.1, -0.05, 0.0), (0.1, -0.05, 0.0)].map(|(x, y, z)| (Vector3::new(x, y, z), 0.01)).to_vec();
+        let pad = pad_pose(&r.kin().pose(r.ankles[0]).compose(&flat), &[0.0; 6]);
+        let centres: Vec<Vector3<f64>> = spheres.iter().map(|(c, _)| pad.transform_point(c)).collect();
+        let normal = Vector3::new(0.2f64.sin(), 0.0, 0.2f64.cos());
+        // The plane 8 mm above the lowest sphere bottom, along the normal: two spheres in.
+        let lowest = centres.iter().map(|c| normal.dot(c)).fold(f64::INFINITY, f64::min) - 0.01;
+        let on_plane = |along: Vector3<f64>| along - normal * normal.dot(&along) + normal * (lowest + 0.008);
+        let mut tau = [0.0; 12];
+        tau[2] = 500.0;
+        let mut q = r.q.clone();
+        q[nq + 2] = 0.0;
+        let read_from = |point: Vector3<f64>| {
+            let ground = GroundPlane { point, normal };
+            let mut contacts = r.contacts_on(bushes(nq, [flat, flat]), BUSH_TAU, spheres.clone(), ground);
+            contacts.update(&tau, &q)
+        };
+        let (here, there) = (read_from(on_plane(Vector3::zeros())), read_from(on_plane(Vector3::new(1.0, -0.5, 0.3))));
+        let (a, b) = (here.zmp.expect("loaded"), there.zmp.expect("loaded"));
+        assert!((a.cop - b.cop).norm() < 1e-12, "{:?} against {:?}", a.cop, b.cop);
+        assert_eq!(a.hull.len(), 2, "{:?}", a.hull);
+        for corner in &a.hull {
+            let expected = centres.iter().filter_map(|c| {
+                let deepest = c - normal * 0.01;
+                let below = deepest - normal * normal.dot(&(deepest - on_plane(Vector3::zeros())));
+                ((deepest - below).dot(&normal) < 0.0).then(|| ((deepest + below) / 2.0).xy())
+            });
+            let nearest = expected.map(|e| (e - corner).norm()).fold(f64::INFINITY, f64::min);
+            assert!(nearest < 1e-12, "corner {corner:?} is {nearest} m from any sphere's midpoint");
+        }
+    }
 }

@@ -123,10 +123,11 @@ mod tests {
         // acceleration, not the instant's rate passed in.
         let mut s = quiet();
         let tilt = Rotation3::from_axis_angle(&Vector3::x_axis(), 0.1);
-        let zero = Vector3::zeros();
-        s.read(&[0.0; 12], &ImuMotion { rotation: tilt, omega: zero, velocity: zero }, &[], &[0.0; 12], &[0.0; 6]);
+        // Walking at 0.3 m/s along y: the acceleration is a difference of velocities.
+        let walking = Vector3::new(0.0, 0.3, 0.0);
+        s.read(&[0.0; 12], &ImuMotion { rotation: tilt, omega: Vector3::zeros(), velocity: walking }, &[], &[0.0; 12], &[0.0; 6]);
         let after = tilt * Rotation3::from_axis_angle(&Vector3::z_axis(), 2.0 * 0.005);
-        let motion = ImuMotion { rotation: after, omega: after * Vector3::new(0.0, 0.0, 0.6), velocity: Vector3::new(0.005, 0.0, 0.0) };
+        let motion = ImuMotion { rotation: after, omega: after * Vector3::new(0.0, 0.0, 0.6), velocity: walking + Vector3::new(0.005, 0.0, 0.0) };
         let r = s.read(&[0.0; 12], &motion, &[], &[0.0; 12], &[0.0; 6]);
         let want_g = [0.0, 0.0, 2.0];
         let want_a = after.inverse() * Vector3::new(1.0, 0.0, GRAVITY);
@@ -134,6 +135,29 @@ mod tests {
             assert!((r.imu[i] - want_g[i]).abs() < 1e-9, "{:?}", r.imu);
             assert!((r.imu[3 + i] - want_a[i]).abs() < 1e-9, "{:?}", r.imu);
         }
+    }
+
+    #[test]
+    fn a_reading_is_the_truth_plus_its_bias_plus_its_white_noise() {
+        // Standard normal draws scaled by each axis's 1σ, on top of the
+        // run's bias: fz biased by 1 N, 2 N of noise drawn at 1.5σ; the
+        // gyro's x biased by 0.01 rad/s, 0.002 drawn at −2σ.
+        let mut ft = Noise { bias: [0.0; 12], white: [0.0; 12] };
+        (ft.bias[2], ft.white[2]) = (1.0, 2.0);
+        let mut imu = Noise { bias: [0.0; 6], white: [0.0; 6] };
+        (imu.bias[0], imu.white[0]) = (0.01, 0.002);
+        let mut s = SensorModels::new(0.005, ft, imu, Calibration::default(), 1e-5);
+        let mut wrench = [0.0; 12];
+        wrench[2] = 300.0;
+        let (mut n_ft, mut n_imu) = ([0.0; 12], [0.0; 6]);
+        n_ft[2] = 1.5;
+        n_imu[0] = -2.0;
+        let still = ImuMotion { rotation: Rotation3::identity(), omega: Vector3::zeros(), velocity: Vector3::zeros() };
+        let r = s.read(&wrench, &still, &[], &n_ft, &n_imu);
+        assert_eq!(r.force_torque[2], 304.0);
+        assert!(r.force_torque.iter().enumerate().all(|(i, &x)| i == 2 || x == 0.0));
+        assert!((r.imu[0] - 0.006).abs() < 1e-15, "{:?}", r.imu);
+        assert_eq!(r.imu[5], GRAVITY, "at rest the accelerometer reads g up");
     }
 
     #[test]
