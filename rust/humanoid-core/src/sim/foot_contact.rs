@@ -458,7 +458,9 @@ mod tests {
         let flat = Se3::from_translation(Vector3::new(0.0, 0.0, -0.1));
         let spheres: Vec<_> = [(0.1, 0.05, 0.0), (-0.1, 0.05, 0.001), (-0.1, -0.05, 0.002), (0.1, -0.05, 0.004)].map(|(x, y, z)| (Vector3::new(x, y, z), 0.01)).to_vec();
         let mount = r.kin().pose(r.ankles[0]).compose(&flat);
-        let bottom = |i: usize, dz: f64| pad_pose(&mount, &[0.0, 0.0, dz, 0.0, 0.0, 0.0]).transform_point(&spheres[i].0).z - spheres[i].1;
+        // A sphere's bottom with the right bush slid by dz and rolled by `roll`.
+        let bottom_at = |i: usize, dz: f64, roll: f64| pad_pose(&mount, &[0.0, 0.0, dz, 0.0, roll, 0.0]).transform_point(&spheres[i].0).z - spheres[i].1;
+        let bottom = |i: usize, dz: f64| bottom_at(i, dz, 0.0);
         let mut order = [0, 1, 2, 3];
         order.sort_by(|&a, &b| bottom(a, 0.0).total_cmp(&bottom(b, 0.0)));
         let plane = (bottom(order[1], 0.0) + bottom(order[2], 0.0)) / 2.0;
@@ -467,9 +469,10 @@ mod tests {
         // 500 N up the right bush's slide: a load on the right pad alone.
         let mut tau = [0.0; 12];
         tau[2] = 500.0;
-        let mut read = |dz: f64| {
+        let mut read_rolled = |dz: f64, roll: f64| {
             let mut q = r.q.clone();
             q[nq + 2] = dz;
+            q[nq + 4] = roll;
             contacts.update(&tau, &q)
         };
         // Which spheres the support polygon's corners are, by their place
@@ -486,24 +489,31 @@ mod tests {
             v
         };
         let (two, three) = (set(&order[..2]), set(&order[..3]));
-        let first = read(0.0);
+        let first = read_rolled(0.0, 0.0);
         assert_eq!((first.ground_contacts, first.uncertain, hull(&first)), (2, false, two.clone()));
         // Slid down until the third lowest is in the ground, the highest not.
         let down = plane - bottom(order[2], 0.0) - 2.0 * RISE;
         assert!(bottom(order[2], down) < plane && bottom(order[3], down) > plane);
-        let entered = read(down);
+        let entered = read_rolled(down, 0.0);
         assert_eq!((entered.ground_contacts, entered.uncertain, hull(&entered)), (2, true, two.clone()), "counted from the step's start; a sphere entered");
-        let rest = read(down);
+        let rest = read_rolled(down, 0.0);
         assert_eq!((rest.ground_contacts, rest.uncertain, hull(&rest)), (3, false, three.clone()));
         // Rising by more than `rise`, still in the ground: uncertain; by less: not.
         let up = down + 1.2 * RISE;
         assert!(bottom(order[2], up) < plane);
-        let rising = read(up);
+        let rising = read_rolled(up, 0.0);
         assert_eq!((rising.ground_contacts, rising.uncertain, hull(&rising)), (3, true, three.clone()));
-        let slow = read(up + 0.4 * RISE);
+        let slow = read_rolled(up + 0.4 * RISE, 0.0);
         assert_eq!((slow.ground_contacts, slow.uncertain, hull(&slow)), (3, false, three.clone()));
-        let left = read(0.0);
-        assert_eq!((left.ground_contacts, left.uncertain, hull(&left)), (3, true, two), "a sphere left the ground");
+        let left = read_rolled(0.0, 0.0);
+        assert_eq!((left.ground_contacts, left.uncertain, hull(&left)), (3, true, two.clone()), "a sphere left the ground");
+        // Rolled so that the two in the air rise faster than `rise` and the
+        // two in the ground sink: what moves in the air says nothing of the support.
+        let roll = [4e-3, -4e-3].into_iter().find(|&a| order[2..].iter().all(|&i| bottom_at(i, 0.0, a) - bottom(i, 0.0) > RISE)).expect("a roll lifting the two in the air");
+        assert!(order[..2].iter().all(|&i| bottom_at(i, 0.0, roll) < bottom(i, 0.0)));
+        read_rolled(0.0, 0.0);
+        let rolled = read_rolled(0.0, roll);
+        assert_eq!((rolled.ground_contacts, rolled.uncertain, hull(&rolled)), (2, false, two));
     }
 
     #[test]
@@ -521,7 +531,7 @@ mod tests {
         let mut q = r.q.clone();
         q[3..7].copy_from_slice(&[0.0; 4]);
         assert!(!on_legs.is_configuration(&q), "a zero quaternion");
-        q[3..7].copy_from_slice(&[1e-10, 0.0, -1e-10, 0.0]);
+        q[3..7].copy_from_slice(&[1e-10, 0.0, 1e-10, 0.0]);
         assert!(!on_legs.is_configuration(&q), "a quaternion of 1e-10");
         q[3..7].copy_from_slice(&[0.0, 0.0, 0.6, 0.8]);
         assert!(on_legs.is_configuration(&q), "a unit quaternion about z");
