@@ -56,12 +56,34 @@ def test_the_old_white_noise_model_is_reachable_with_exact_stamps():
     np.testing.assert_allclose(f[:, 2] / SPEED, f[:, 1], atol=1e-9)
 
 
+def test_a_frame_taken_between_ticks_reads_the_waist_of_that_instant():
+    # At 150 Hz on the controller's clock, frame k is taken at k/150 s, on
+    # a 5 ms tick only when k is a multiple of 3: each reads the waist where
+    # it was at that instant (the path is linear, so exactly).
+    # The path also moves sideways and turns across ±pi, where the yaw
+    # between two ticks is not the mean of their raw angles.
+    path = lambda t: np.array([SPEED * t, -0.1 * t, math.remainder(math.pi - 0.05 + 0.2 * t, 2 * math.pi)])  # noqa: E731
+    mc = MotionCapture(replace(QUIET, rate=150.0, synchronized=True, latency_jitter=0.0), 0, DT)
+    got = [e for k in range(600) if (e := mc.observe(k * DT, path(k * DT))) is not None]
+    taken = np.array([e[1] for e in got]) / SPEED * 150.0
+    k = np.round(taken)
+    assert (k % 3 != 0).mean() > 0.5, "most frames are taken between ticks"
+    np.testing.assert_allclose(taken, k, atol=1e-9)
+    want = np.array([path(i / 150.0) for i in k])
+    np.testing.assert_allclose([e[2] for e in got], want[:, 1], atol=1e-12)
+    yaw_error = np.array([math.remainder(e[3] - w, 2 * math.pi) for e, w in zip(got, want[:, 2])])
+    assert np.abs(yaw_error).max() < 1e-12, np.abs(yaw_error).max()
+    assert want[:, 2].min() < -3.0 and want[:, 2].max() > 3.0, "the path crosses ±pi"
+
+
 def test_the_correlated_error_has_its_sigma_and_correlation_time():
     # Not 1 s, so a correlation time multiplied instead of divided shows.
     c = replace(QUIET, synchronized=True, latency_jitter=0.0, correlated_sigma_xy=0.002, correlation_time=0.5)
     f = frames(c, 600.0)
     e = f[:, 2] - SPEED * f[:, 1]
     assert abs(e.std() - 0.002) < 0.0003, e.std()
+    # Zero-mean: 600 s over 0.5 s is about 600 independent values, the mean's 1σ about 8e-5 m.
+    assert abs(e.mean()) < 4e-4, e.mean()
     for lag, expected in ((50, math.exp(-1.0)), (100, math.exp(-2.0))):  # frames: 0.5 and 1 s
         r = np.corrcoef(e[:-lag], e[lag:])[0, 1]
         assert abs(r - expected) < 0.1, (lag, r)
@@ -69,6 +91,7 @@ def test_the_correlated_error_has_its_sigma_and_correlation_time():
     w = frames(replace(QUIET, synchronized=True, latency_jitter=0.0, sigma_xy=0.002), 60.0)
     ew = w[:, 2] - SPEED * w[:, 1]
     assert abs(np.corrcoef(ew[:-1], ew[1:])[0, 1]) < 0.05
+    assert abs(ew.mean()) < 1.5e-4, ew.mean()  # 6000 frames: the mean's 1σ is 2.6e-5 m
 
 
 def _waist_frame_error(f: np.ndarray) -> np.ndarray:
@@ -89,6 +112,8 @@ def test_the_bias_is_fixed_per_seed_and_turns_with_the_waist():
         per_seed.append(e[0])
     spread = np.std(per_seed, axis=0)
     np.testing.assert_allclose(spread, [0.003, 0.003, 0.005], rtol=0.2)
+    # Zero-mean over the seeds: the mean's 1σ is 2e-4 m and 3.5e-4 rad.
+    assert np.all(np.abs(np.mean(per_seed, axis=0)) < [1e-3, 1e-3, 1.5e-3]), np.mean(per_seed, axis=0)
 
 
 def test_each_error_source_draws_its_own_numbers():
