@@ -448,6 +448,16 @@ mod tests {
 
     const BUSH_TAU: [[usize; 6]; 2] = [[0, 1, 2, 3, 4, 5], [6, 7, 8, 9, 10, 11]];
 
+    /// A bush mounted 0.1 m below the ankle, square to it.
+    fn flat_mount() -> Se3 {
+        Se3::from_translation(Vector3::new(0.0, 0.0, -0.1))
+    }
+
+    /// Four 1 cm spheres at a sole's corners (0.2 × 0.1 m), at heights `z` in the pad's frame.
+    fn corner_spheres(z: [f64; 4]) -> Vec<(Vector3<f64>, f64)> {
+        [(0.1, 0.05), (-0.1, 0.05), (-0.1, -0.05), (0.1, -0.05)].iter().zip(z).map(|(&(x, y), z)| (Vector3::new(x, y, z), 0.01)).collect()
+    }
+
     #[test]
     fn the_support_is_the_spheres_in_the_ground_at_both_ends_of_the_step() {
         // Four spheres under the right pad at different heights, the ground
@@ -455,8 +465,8 @@ mod tests {
         // along its bush between reads.
         let r = rig([[0.0; 6]; 2]);
         let nq = r.model.nq();
-        let flat = Se3::from_translation(Vector3::new(0.0, 0.0, -0.1));
-        let spheres: Vec<_> = [(0.1, 0.05, 0.0), (-0.1, 0.05, 0.001), (-0.1, -0.05, 0.002), (0.1, -0.05, 0.004)].map(|(x, y, z)| (Vector3::new(x, y, z), 0.01)).to_vec();
+        let flat = flat_mount();
+        let spheres = corner_spheres([0.0, 0.001, 0.002, 0.004]);
         let mount = r.kin().pose(r.ankles[0]).compose(&flat);
         // A sphere's bottom with the right bush slid by dz and rolled by `roll`.
         let bottom_at = |i: usize, dz: f64, roll: f64| pad_pose(&mount, &[0.0, 0.0, dz, 0.0, roll, 0.0]).transform_point(&spheres[i].0).z - spheres[i].1;
@@ -539,14 +549,13 @@ mod tests {
 
     #[test]
     fn on_a_slope_the_support_and_the_cop_are_where_the_ground_is() {
-        // The ground tilted 0.2 rad about y through a point 1 m away: each
-        // support corner is midway between its sphere's deepest point and
-        // the plane below it, and the CoP does not depend on which point
-        // of the plane is given.
+        // The ground tilted 0.2 rad about y: each support corner is midway
+        // between its sphere's deepest point and the plane below it, and the
+        // CoP is the same whichever of two points 1.2 m apart names the plane.
         let r = rig([[0.0; 6]; 2]);
         let nq = r.model.nq();
-        let flat = Se3::from_translation(Vector3::new(0.0, 0.0, -0.1));
-        let spheres: Vec<_> = [(0.1, 0.05, 0.0), (-0.1, 0.05, 0.0), (-0.1, -0.05, 0.0), (0.1, -0.05, 0.0)].map(|(x, y, z)| (Vector3::new(x, y, z), 0.01)).to_vec();
+        let flat = flat_mount();
+        let spheres = corner_spheres([0.0; 4]);
         let pad = pad_pose(&r.kin().pose(r.ankles[0]).compose(&flat), &[0.0; 6]);
         let centres: Vec<Vector3<f64>> = spheres.iter().map(|(c, _)| pad.transform_point(c)).collect();
         let normal = Vector3::new(0.2f64.sin(), 0.0, 0.2f64.cos());
