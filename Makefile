@@ -6,7 +6,7 @@ export UV_PYTHON := 3.12
 UV := .tools/bin/uv
 PY := .venv/bin/python
 
-.PHONY: setup run test test-rust test-stub test-python bench report clean
+.PHONY: setup run test lint format test-rust test-stub test-python bench report clean
 
 $(UV):
 	python3.12 -m venv .tools
@@ -29,7 +29,18 @@ run: setup
 	$(PY) -m harness model-check
 	$(PY) -m harness compare --scenario paper --seeds 0-4 --out out/paper
 
-test: setup .venv/.synced-ray test-rust test-stub test-python
+test: setup .venv/.synced-ray lint test-rust test-stub test-python
+
+# Formatting and lint, checked; `make format` rewrites.
+lint: setup
+	cargo fmt --all --check
+	$(PY) -m ruff format --check --quiet .
+	$(PY) -m ruff check --quiet .
+
+format: setup
+	cargo fmt --all
+	$(PY) -m ruff format --quiet .
+	$(PY) -m ruff check --quiet --fix .
 
 # Printed figures, never asserted. The IK peers (Pink, daqp) are a bench-only group.
 bench: setup .venv/.synced-ray

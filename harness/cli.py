@@ -33,29 +33,60 @@ def _parser() -> argparse.ArgumentParser:
         "Writes DIR/metrics.json, DIR/run.rrd (view with `rerun DIR/run.rrd`), DIR/drift.png and DIR/path.png. "
         "Exit code 0 on a completed run (a fall is a result, reported in metrics.json), 2 on bad input.",
     )
-    r.add_argument("--scenario", required=True, metavar="NAME|FILE", help="a shipped scenario name (models/scenarios) or a TOML file")
+    r.add_argument(
+        "--scenario",
+        required=True,
+        metavar="NAME|FILE",
+        help="a shipped scenario name (models/scenarios) or a TOML file",
+    )
     r.add_argument(
         "--mode",
         default="open-loop",
         choices=MODES,
-        help="open-loop: the plan as planned; naive: proportional CoM/waist correction from motion capture (paper Fig. 2); "
+        help="open-loop: the plan as planned; naive: proportional CoM/waist correction from motion "
+        "capture (paper Fig. 2); "
         "corrected: the paper's footstep correction (default: open-loop)",
     )
-    r.add_argument("--validator", choices=VALIDATORS, default=None, help="corrected mode's step validator (default: the scenario's, else full); corrected mode only")
-    r.add_argument("--plant", default="scenario", choices=PLANT_LABELS, help="'scenario': the scenario's [plant] drift sources; 'nominal': none (the ankle bush stays, it is the robot's); 'rigid': the drift sources on rigid ankles, with the stabilizer tuned for them (default: scenario)")
+    r.add_argument(
+        "--validator",
+        choices=VALIDATORS,
+        default=None,
+        help="corrected mode's step validator (default: the scenario's, else full); corrected mode only",
+    )
+    r.add_argument(
+        "--plant",
+        default="scenario",
+        choices=PLANT_LABELS,
+        help="'scenario': the scenario's [plant] drift sources; 'nominal': none (the ankle bush "
+        "stays, it is the robot's); 'rigid': the drift sources on rigid ankles, with the "
+        "stabilizer tuned for them (default: scenario)",
+    )
     r.add_argument("--seed", type=int, default=0, help="random seed of the run's noise sources (default: 0)")
-    r.add_argument("--dt", type=float, default=CONTROL_PERIOD, help="plant time step in s, from 0.0001 to the 5 ms control period, which it must divide (default: 0.005)")
+    r.add_argument(
+        "--dt",
+        type=float,
+        default=CONTROL_PERIOD,
+        help="plant time step in s, from 0.0001 to the 5 ms control period, which it must divide (default: 0.005)",
+    )
     r.add_argument("--out", required=True, type=_out_dir, metavar="DIR", help="output directory (created)")
     r.add_argument("--no-recording", action="store_true", help="skip run.rrd")
-    r.add_argument("--html", action="store_true", help="also write run.html, a Meshcat replay that opens in a browser offline")
-    r.add_argument("--meshcat", action="store_true", help="serve a live Meshcat view of the walk (its URL is printed), then its replay, until Ctrl-C")
+    r.add_argument(
+        "--html", action="store_true", help="also write run.html, a Meshcat replay that opens in a browser offline"
+    )
+    r.add_argument(
+        "--meshcat",
+        action="store_true",
+        help="serve a live Meshcat view of the walk (its URL is printed), then its replay, until Ctrl-C",
+    )
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     c = sub.add_parser(
         "compare",
-        help="run open-loop, naive and corrected on the same plant, disturbances and seeds; write comparison.json/.md and plots",
+        help="run open-loop, naive and corrected on the same plant, disturbances and seeds; write "
+        "comparison.json/.md and plots",
         description="Runs the three modes on identical plant, disturbances, motion-capture noise and seeds. "
         "Writes DIR/comparison.json, DIR/comparison.md, DIR/drift_compare.png, DIR/path_compare.png and "
-        "DIR/ROW/seed_N/ (everything `harness run` writes, with run.rrd, and run.html for the first seed), a row being a mode or, with --ablation, a variant of the correction. "
+        "DIR/ROW/seed_N/ (everything `harness run` writes, with run.rrd, and run.html for "
+        "the first seed), a row being a mode or, with --ablation, a variant of the correction. "
         "Exit code 2 on bad input.",
     )
     c.add_argument("--scenario", required=True, metavar="NAME|FILE", help="a shipped scenario name or a TOML file")
@@ -70,7 +101,8 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument(
         "--ablation",
         action="store_true",
-        help="instead of the three modes: the paper's scheme as written (paper filter, validator and CoM blend), each addition of this project in turn, open loop and naive",
+        help="instead of the three modes: the paper's scheme as written (paper filter, validator "
+        "and CoM blend), each addition of this project in turn, open loop and naive",
     )
     w = sub.add_parser(
         "sweep",
@@ -83,13 +115,36 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--scenario", required=True, metavar="NAME|FILE", help="a shipped scenario name or a TOML file")
     w.add_argument("--modes", default=",".join(MODES), help="comma-separated modes (default: all three)")
     w.add_argument("--seeds", default="0-49", help="seeds as A-B or A,B,C (default: 0-49)")
-    w.add_argument("--vary", action="append", default=[], metavar="KEY=V1,V2,...", help="a scenario parameter by dotted key, e.g. mocap.sigma_xy=0.005,0.01,0.02 or plant.friction=0.4,0.9 (repeatable)")
+    w.add_argument(
+        "--vary",
+        action="append",
+        default=[],
+        metavar="KEY=V1,V2,...",
+        help="a scenario parameter by dotted key, e.g. mocap.sigma_xy=0.005,0.01,0.02 or plant.friction=0.4,0.9 "
+        "(repeatable)",
+    )
     w.add_argument("--plant", default="scenario", choices=PLANT_LABELS, help="drift sources (default: scenario)")
     w.add_argument("--dt", type=float, default=CONTROL_PERIOD, help="plant time step in s (default: 0.005)")
-    w.add_argument("--engine", default="local", choices=["local", "ray"], help="local: a process pool; ray: Ray tasks (the 'ray' extra) (default: local)")
-    w.add_argument("--address", default=None, help="Ray cluster address; the job ships this project to its nodes, which need only Ray and Drake (default: start a local Ray instance)")
+    w.add_argument(
+        "--engine",
+        default="local",
+        choices=["local", "ray"],
+        help="local: a process pool; ray: Ray tasks (the 'ray' extra) (default: local)",
+    )
+    w.add_argument(
+        "--address",
+        default=None,
+        help="Ray cluster address; the job ships this project to its nodes, which need only Ray "
+        "and Drake (default: start a local Ray instance)",
+    )
     w.add_argument("--workers", type=int, default=None, help="worker processes (default: the machine's cores)")
-    w.add_argument("--out", required=True, type=_out_dir, metavar="DIR", help="output directory (created; the same sweep rerun into it resumes)")
+    w.add_argument(
+        "--out",
+        required=True,
+        type=_out_dir,
+        metavar="DIR",
+        help="output directory (created; the same sweep rerun into it resumes)",
+    )
     w.add_argument("--resume", action="store_true", help="DIR holds a different sweep: add this one's runs to it")
     w.add_argument("--force", action="store_true", help="DIR holds a different sweep: discard its runs")
     w.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -157,13 +212,27 @@ def _compare(args) -> int:
 
     try:
         workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
-        compare.main(args.scenario, parse_seeds(args.seeds), args.plant, args.validator, args.dt, args.out, record=not args.no_recording, progress=not args.quiet, workers=workers, ablation=args.ablation)
+        compare.main(
+            args.scenario,
+            parse_seeds(args.seeds),
+            args.plant,
+            args.validator,
+            args.dt,
+            args.out,
+            record=not args.no_recording,
+            progress=not args.quiet,
+            workers=workers,
+            ablation=args.ablation,
+        )
     except (ValueError, FileNotFoundError) as e:
         return _error("compare", e)
     if not args.quiet:
         table = (args.out / "comparison.md").read_text()
         print(table[table.index("Summary per mode") :], end="")
-        print(f"wrote {args.out}/comparison.json, comparison.md, drift_compare.png, path_compare.png and one directory per run")
+        print(
+            f"wrote {args.out}/comparison.json, comparison.md, drift_compare.png, path_compare.png "
+            "and one directory per run"
+        )
     return 0
 
 
@@ -174,8 +243,24 @@ def _sweep(args) -> int:
     try:
         if args.resume and args.force:
             raise ValueError("--resume and --force say opposite things: give one")
-        tasks = sweep.make_tasks(args.scenario, [m.strip() for m in args.modes.split(",")], parse_seeds(args.seeds), sweep.parse_vary(args.vary), args.plant, args.dt)
-        rows = sweep.run_sweep(tasks, args.out, args.engine, args.workers, args.address, progress=not args.quiet, resume=args.resume, force=args.force)
+        tasks = sweep.make_tasks(
+            args.scenario,
+            [m.strip() for m in args.modes.split(",")],
+            parse_seeds(args.seeds),
+            sweep.parse_vary(args.vary),
+            args.plant,
+            args.dt,
+        )
+        rows = sweep.run_sweep(
+            tasks,
+            args.out,
+            args.engine,
+            args.workers,
+            args.address,
+            progress=not args.quiet,
+            resume=args.resume,
+            force=args.force,
+        )
     except (ValueError, FileNotFoundError) as e:
         return _error("sweep", e)
     bad = sum(r["status"] != "ok" for r in rows)
@@ -199,9 +284,21 @@ def _run(args) -> int:
 
         live = replay.LiveView(world.scenario.obstacles)
         print(f"Meshcat live view: {live.url}", flush=True)
-    m, rec = run_to_dir(world, args.out, progress=not args.quiet, record=not args.no_recording, html=args.html, on_bodies=live.bodies if live else None)
+    m, rec = run_to_dir(
+        world,
+        args.out,
+        progress=not args.quiet,
+        record=not args.no_recording,
+        html=args.html,
+        on_bodies=live.bodies if live else None,
+    )
     print(summary_line(m))
-    print(f"wrote {args.out}/metrics.json, corrections.jsonl, drift.png, path.png" + ("" if args.no_recording else ", run.rrd") + (", run.html" if args.html else ""), flush=True)
+    print(
+        f"wrote {args.out}/metrics.json, corrections.jsonl, drift.png, path.png"
+        + ("" if args.no_recording else ", run.rrd")
+        + (", run.html" if args.html else ""),
+        flush=True,
+    )
     if live is not None:
         import signal
         import threading

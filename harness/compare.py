@@ -32,7 +32,11 @@ _PAPER = "controller.correction."
 #: cubic on the old CoM), then this project's additions one at a time, the
 #: last row being the defaults.
 ABLATION = [
-    ("paper-exact", "corrected", {_PAPER + "filter": "paper", _PAPER + "validator": "paper", _PAPER + "com_blend": "paper"}),
+    (
+        "paper-exact",
+        "corrected",
+        {_PAPER + "filter": "paper", _PAPER + "validator": "paper", _PAPER + "com_blend": "paper"},
+    ),
     ("+ median filter", "corrected", {_PAPER + "validator": "paper", _PAPER + "com_blend": "paper"}),
     ("+ full validator", "corrected", {_PAPER + "com_blend": "paper"}),
     ("+ LIPM blend", "corrected", {}),
@@ -56,7 +60,10 @@ def main(
 ) -> dict:
     """`workers` > 1 runs the co-simulations on a local process pool."""
     if ablation and validator is not None:
-        raise ValueError(f"--validator {validator} and --ablation cannot be combined: the ablation's rows set the validator themselves")
+        raise ValueError(
+            f"--validator {validator} and --ablation cannot be combined: the ablation's rows set "
+            "the validator themselves"
+        )
     rows = ABLATION if ablation else [(mode, mode, {}) for mode in MODES]
     check_workers(workers, len(rows) * len(seeds))
     # Every input is checked before the first run. The validator is the
@@ -68,7 +75,18 @@ def main(
         for seed in seeds:
             cosim.prepare(scenario, mode, plant, seed, dt, v, merged, check_reach=(seed == seeds[0]))
             # One browser replay per row, of the first seed, with the recordings.
-            jobs[(label, seed)] = (scenario, mode, plant, seed, dt, v, merged, out / _dirname(label) / f"seed_{seed}", record, record and seed == seeds[0])
+            jobs[(label, seed)] = (
+                scenario,
+                mode,
+                plant,
+                seed,
+                dt,
+                v,
+                merged,
+                out / _dirname(label) / f"seed_{seed}",
+                record,
+                record and seed == seeds[0],
+            )
     prepare_out(out)
     bar = None
     if progress:
@@ -98,10 +116,20 @@ def main(
     if bar is not None:
         bar.close()
     mode_of = {label: mode for label, mode, _ in rows}
-    runs = [{"row": label, "mode": mode_of[label], "seed": seed, "metrics": done[(label, seed)][0]} for label, seed in jobs]
+    runs = [
+        {"row": label, "mode": mode_of[label], "seed": seed, "metrics": done[(label, seed)][0]} for label, seed in jobs
+    ]
     records = {key: done[key][1] for key in jobs}
     summary = {label: comparison.summarize([r["metrics"] for r in runs if r["row"] == label]) for label, _, _ in rows}
-    result = {"scenario": scenario, "seeds": seeds, "plant": plant, "validator": validator or "scenario default", "ablation": ablation, "runs": runs, "summary": summary}
+    result = {
+        "scenario": scenario,
+        "seeds": seeds,
+        "plant": plant,
+        "validator": validator or "scenario default",
+        "ablation": ablation,
+        "runs": runs,
+        "summary": summary,
+    }
     metrics.write_json(out / "comparison.json", result)
     (out / "comparison.md").write_text(comparison.markdown(scenario, seeds, runs, summary))
     comparison.plots(records, {label: mode for label, mode, _ in rows}, out)

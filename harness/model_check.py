@@ -64,7 +64,10 @@ def main(urdf=HRP2_URDF, posture=HRP2_HALF_SITTING) -> int:
     print(f"mass       {s['mass_kg']:.4f} kg (Drake: {s['drake_mass_kg']:.4f} kg)")
     print(f"half-sit   waist {s['waist_height_m']:.4f} m, CoM {s['com_height_m']:.4f} m above the soles")
     print(f"CoM        {np.round(s['com_m'], 4).tolist()} m")
-    print(f"soles      y = {s['sole_y_m'][0]:+.3f} / {s['sole_y_m'][1]:+.3f} m; front/rear/inner/outer {s['sole_shape_m']} m")
+    print(
+        f"soles      y = {s['sole_y_m'][0]:+.3f} / {s['sole_y_m'][1]:+.3f} m; front/rear/inner/outer "
+        f"{s['sole_shape_m']} m"
+    )
     print(f"Rust-Drake max |diff| at half-sitting: {s['max_rust_drake_diff']:.2e}")
     bad = mismatches(s)
     for b in bad:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 
 #: Memory one co-simulation process may take, bytes. Measured peaks (max
@@ -46,10 +47,8 @@ def _worker_init(parent: int) -> None:
     import ctypes
     import signal
 
-    try:
+    with contextlib.suppress(OSError):
         ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-    except OSError:
-        pass
     if os.getppid() != parent:
         os._exit(1)
 
@@ -61,4 +60,9 @@ def process_pool(workers: int, runs: int):
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor
 
-    return ProcessPoolExecutor(max_workers=max(1, min(workers, runs)), mp_context=mp.get_context("spawn"), initializer=_worker_init, initargs=(os.getpid(),))
+    return ProcessPoolExecutor(
+        max_workers=max(1, min(workers, runs)),
+        mp_context=mp.get_context("spawn"),
+        initializer=_worker_init,
+        initargs=(os.getpid(),),
+    )

@@ -44,15 +44,45 @@ from harness.report.comparison import COLUMNS, cell
 REPORTS = REPO_ROOT / "reports"
 README = REPO_ROOT / "README.md"
 #: The open-loop table's runs: (scenario, plant, plant time step).
-OPEN_LOOP_RUNS = [(name, "nominal", CONTROL_PERIOD) for name in scenarios.shipped_names()] + [("paper", "nominal", 0.001), ("paper", "scenario", CONTROL_PERIOD)]
+OPEN_LOOP_RUNS = [(name, "nominal", CONTROL_PERIOD) for name in scenarios.shipped_names()] + [
+    ("paper", "nominal", 0.001),
+    ("paper", "scenario", CONTROL_PERIOD),
+]
 COMPARE_SEEDS = [0, 1, 2, 3, 4]
 ABLATION_SEEDS = list(range(10))
-NAIVE_SWEEP_ARGS = ["--scenario", "paper", "--modes", "naive", "--seeds", "0-4", "--vary", "controller.naive.rate_gain=0.25,0.5,1.0"]
-SWEEP_ARGS = ["--scenario", "paper", "--modes", "open-loop,corrected", "--seeds", "0-19", "--vary", "mocap.sigma_xy=0.005,0.01,0.02"]
+NAIVE_SWEEP_ARGS = [
+    "--scenario",
+    "paper",
+    "--modes",
+    "naive",
+    "--seeds",
+    "0-4",
+    "--vary",
+    "controller.naive.rate_gain=0.25,0.5,1.0",
+]
+SWEEP_ARGS = [
+    "--scenario",
+    "paper",
+    "--modes",
+    "open-loop,corrected",
+    "--seeds",
+    "0-19",
+    "--vary",
+    "mocap.sigma_xy=0.005,0.01,0.02",
+]
 #: How soft an ankle the stabilizer walks on: `paper` open loop with its
 #: drift set, seeds 0-4, on bushes of five tilt stiffnesses, and on rigid
 #: ankles (with the rigid ankles' settings).
-ANKLE_SWEEP_ARGS = ["--scenario", "paper", "--modes", "open-loop", "--seeds", "0-4", "--vary", "plant.ankle_compliance.stiffness_tilt=300,450,600,1000,3000"]
+ANKLE_SWEEP_ARGS = [
+    "--scenario",
+    "paper",
+    "--modes",
+    "open-loop",
+    "--seeds",
+    "0-4",
+    "--vary",
+    "plant.ankle_compliance.stiffness_tilt=300,450,600,1000,3000",
+]
 RIGID_SWEEP_ARGS = ["--scenario", "paper", "--modes", "open-loop", "--seeds", "0-4", "--plant", "rigid"]
 #: `paper-random`'s [plant.random] sources one at a time: the others'
 #: spreads set to zero (each seed draws the same value of a source whatever
@@ -113,13 +143,16 @@ def open_loop_row(m: dict) -> dict:
 
 def open_loop_markdown(rows: list[dict]) -> str:
     lines = [
-        "| scenario | plant | plant step | fell | final error (cm) | footstep error max (cm) | ZMP margin p01 / min (cm) | landings |",
+        "| scenario | plant | plant step | fell | final error (cm) | footstep error max (cm) "
+        "| ZMP margin p01 / min (cm) | landings |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         lines.append(
-            f"| {r['scenario']} | {r['plant']} | {r['plant_dt_s'] * 1000:g} ms | {'yes' if r['fell'] else 'no'} | {_cm(r['final_xy_m'])} | "
-            f"{_cm(r['footstep_error_max_m'])} | {_cm(r['zmp_p01_margin_m'])} / {_cm(r['zmp_min_margin_m'])} | {r['landings']} |"
+            f"| {r['scenario']} | {r['plant']} | {r['plant_dt_s'] * 1000:g} ms | {'yes' if r['fell'] else 'no'} "
+            f"| {_cm(r['final_xy_m'])} | "
+            f"{_cm(r['footstep_error_max_m'])} | {_cm(r['zmp_p01_margin_m'])} / {_cm(r['zmp_min_margin_m'])} "
+            f"| {r['landings']} |"
         )
     return "\n".join(lines) + "\n"
 
@@ -127,7 +160,9 @@ def open_loop_markdown(rows: list[dict]) -> str:
 def stabilizer_markdown(rows: list[dict]) -> str:
     """The stabilizer's figures of the open-loop runs."""
     lines = [
-        "| scenario | plant | plant step | ZMP tracking RMS (cm) | DCM error true RMS / max (cm) | DCM error estimated RMS (cm) | bush tilt / torsion max (mrad) | bush shear max (mm) |",
+        "| scenario | plant | plant step | ZMP tracking RMS (cm) | DCM error true RMS / max "
+        "(cm) | DCM error estimated RMS (cm) | bush tilt / torsion max (mrad) | bush shear "
+        "max (mm) |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
@@ -138,7 +173,9 @@ def stabilizer_markdown(rows: list[dict]) -> str:
             shear = f"{r['bush_max_shear_m'] * 1000:.2f}"
         lines.append(
             f"| {r['scenario']} | {r['plant']} | {r['plant_dt_s'] * 1000:g} ms | {_cm(r['zmp_tracking_rms_m'])} | "
-            f"{_cm(r['dcm_error_true_rms_m'])} / {_cm(r['dcm_error_true_max_m'])} | {_cm(r['dcm_error_estimated_rms_m'])} | {angles} | {shear} |"
+            f"{_cm(r['dcm_error_true_rms_m'])} / {_cm(r['dcm_error_true_max_m'])} | "
+            f"{_cm(r['dcm_error_estimated_rms_m'])} "
+            f"| {angles} | {shear} |"
         )
     return "\n".join(lines) + "\n"
 
@@ -156,7 +193,17 @@ def drift_source_rows(workers: int) -> list[dict]:
             labels.append(label)
     with process_pool(workers, len(tasks)) as pool:
         rows = list(pool.map(sweep.run_task, tasks))
-    keep = ("mode", "seed", "status", "fell", "final_xy_m", "final_yaw_rad", "footstep_error_max_m", "zmp_p01_margin_m", "obstacle_contacts")
+    keep = (
+        "mode",
+        "seed",
+        "status",
+        "fell",
+        "final_xy_m",
+        "final_yaw_rad",
+        "footstep_error_max_m",
+        "zmp_p01_margin_m",
+        "obstacle_contacts",
+    )
     return [{"source": label, **{k: r.get(k) for k in keep}} for label, r in zip(labels, rows)]
 
 
@@ -164,7 +211,9 @@ def drift_sources_markdown(rows: list[dict]) -> str:
     import numpy as np
 
     lines = [
-        "| drift source | mode | runs | final error median / max (cm) | final yaw median abs (deg) | footstep error max, median (cm) | falls | obstacle contacts | failed |",
+        "| drift source | mode | runs | final error median / max (cm) | final yaw median "
+        "abs (deg) | footstep error max, median (cm) | falls | obstacle contacts | failed "
+        "|",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     groups: dict = {}
@@ -175,8 +224,11 @@ def drift_sources_markdown(rows: list[dict]) -> str:
         col = lambda key: np.array([r[key] for r in ok] or [np.nan], dtype=float)  # noqa: E731, B023
         xy, yaw, foot = col("final_xy_m"), np.degrees(np.abs(col("final_yaw_rad"))), col("footstep_error_max_m")
         lines.append(
-            f"| {source} | {mode} | {len(rs)} | {_cm(float(np.median(xy)))} / {_cm(float(xy.max()))} | {float(np.median(yaw)):.2f} | "
-            f"{_cm(float(np.median(foot)))} | {sum(bool(r['fell']) for r in ok)} | {sum(r['obstacle_contacts'] for r in ok)} | {len(rs) - len(ok)} |"
+            f"| {source} | {mode} | {len(rs)} | {_cm(float(np.median(xy)))} / {_cm(float(xy.max()))} "
+            f"| {float(np.median(yaw)):.2f} | "
+            f"{_cm(float(np.median(foot)))} | {sum(bool(r['fell']) for r in ok)} | "
+            f"{sum(r['obstacle_contacts'] for r in ok)} "
+            f"| {len(rs) - len(ok)} |"
         )
     return "\n".join(lines) + "\n"
 
@@ -228,13 +280,18 @@ def ablation_markdown(rows: list[dict]) -> str:
     import math
 
     lines = [
-        "| row | runs | final error median / p95 / max (cm) | final yaw max abs (deg) | max error along the way (cm) | ZMP margin p01 / min, worst (cm) | corrections applied / rejected | falls | obstacle contacts |",
+        "| row | runs | final error median / p95 / max (cm) | final yaw max abs (deg) | max "
+        "error along the way (cm) | ZMP margin p01 / min, worst (cm) | corrections applied "
+        "/ rejected | falls | obstacle contacts |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         lines.append(
-            f"| {r['row']} | {r['runs']} | {_cm(r['final_xy_median_m'])} / {_cm(r['final_xy_p95_m'])} / {_cm(r['final_xy_max_m'])} | "
-            f"{math.degrees(r['final_yaw_max_abs_rad']):.2f} | {_cm(r['max_error_xy_m'])} | {_cm(r['zmp_p01_worst_m'])} / {_cm(r['zmp_min_worst_m'])} | "
+            f"| {r['row']} | {r['runs']} | {_cm(r['final_xy_median_m'])} / {_cm(r['final_xy_p95_m'])} "
+            f"/ {_cm(r['final_xy_max_m'])} | "
+            f"{math.degrees(r['final_yaw_max_abs_rad']):.2f} | {_cm(r['max_error_xy_m'])} | "
+            f"{_cm(r['zmp_p01_worst_m'])} "
+            f"/ {_cm(r['zmp_min_worst_m'])} | "
             f"{r['applied']} / {r['rejected']} | {r['falls']} | {r['contacts']} |"
         )
     return "\n".join(lines) + "\n"
@@ -343,7 +400,10 @@ def main() -> int:
     text = replace_block(text, "sweep", _sweep_into("paper-sweep", SWEEP_ARGS))
 
     print("ankle sweep ...", flush=True)
-    parts = [_sweep_into(name, args) for name, args in (("paper-ankle-sweep", ANKLE_SWEEP_ARGS), ("paper-rigid-sweep", RIGID_SWEEP_ARGS))]
+    parts = [
+        _sweep_into(name, args)
+        for name, args in (("paper-ankle-sweep", ANKLE_SWEEP_ARGS), ("paper-rigid-sweep", RIGID_SWEEP_ARGS))
+    ]
     text = replace_block(text, "ankle-sweep", ankle_sweep_markdown(*parts))
 
     print("replay screenshot ...", flush=True)
@@ -361,4 +421,6 @@ def main() -> int:
 
 def load_committed(scenario: str = "paper") -> tuple[list[dict], dict]:
     """The committed open-loop rows and a scenario's comparison.json, for the tests."""
-    return json.loads((REPORTS / "open-loop.json").read_text()), json.loads((REPORTS / f"{scenario}-compare" / "comparison.json").read_text())
+    return json.loads((REPORTS / "open-loop.json").read_text()), json.loads(
+        (REPORTS / f"{scenario}-compare" / "comparison.json").read_text()
+    )

@@ -10,7 +10,9 @@ from harness.report import metrics
 from harness.sim import cosim
 
 
-def run_to_dir(world: cosim.World, out: Path, progress: bool = True, record: bool = True, html: bool = False, on_bodies=None):
+def run_to_dir(
+    world: cosim.World, out: Path, progress: bool = True, record: bool = True, html: bool = False, on_bodies=None
+):
     """One prepared run: writes metrics.json, corrections.jsonl, drift.png,
     path.png, run.rrd (`record`) and run.html (`html`) into `out`; returns
     (metrics, record). `on_bodies` sees the body poses as they are taken."""
@@ -19,7 +21,10 @@ def run_to_dir(world: cosim.World, out: Path, progress: bool = True, record: boo
     from harness.report import plots, recording
 
     prepare_out(out)
-    rec = cosim.simulate(world, cosim.SimOptions(progress=progress, record_bodies=record or html or on_bodies is not None, on_bodies=on_bodies))
+    rec = cosim.simulate(
+        world,
+        cosim.SimOptions(progress=progress, record_bodies=record or html or on_bodies is not None, on_bodies=on_bodies),
+    )
     m = metrics.compute(rec)
     metrics.write_json(out / "metrics.json", m)
     with open(out / "corrections.jsonl", "w") as f:
@@ -47,9 +52,13 @@ def summary_line(m: dict) -> str:
         f"{fe['yaw_rad']:+.4f} rad, footstep max {_cm(m['footstep_error_m']['max'])}, "
         f"ZMP margin p01 {_cm(m['zmp']['p01_margin_m'])} min {_cm(m['zmp']['min_margin_m'])}, "
         f"corrections {m['corrections']['applied']} applied / {m['corrections']['rejected']} rejected, "
-        f"contacts {m['obstacle_contacts']}, RTF {m['real_time_factor']:.1f}, tick {m['tick_us']['median']:.0f}/{m['tick_us']['p99']:.0f} µs"
+        f"contacts {m['obstacle_contacts']}, RTF {m['real_time_factor']:.1f}, "
+        f"tick {m['tick_us']['median']:.0f}/{m['tick_us']['p99']:.0f} µs"
     )
     ig = m["inverse_geometry"]
     if ig["unreachable"]:
-        line += f"\nWARNING: the inverse geometry missed {ig['unreachable']} of {ig['ticks']} ticks: the targets were not met there"
+        line += (
+            f"\nWARNING: the inverse geometry missed {ig['unreachable']} of {ig['ticks']} ticks: "
+            "the targets were not met there"
+        )
     return line

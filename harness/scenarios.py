@@ -21,11 +21,16 @@ def resolve(name_or_path: str | Path) -> Path:
     if "/" in text or text.endswith(".toml"):
         p = Path(text)
         if not p.is_file():
-            raise FileNotFoundError(f"scenario file {p} does not exist" if not p.exists() else f"scenario {p} is not a file")
+            raise FileNotFoundError(
+                f"scenario file {p} does not exist" if not p.exists() else f"scenario {p} is not a file"
+            )
         return p.resolve()
     candidate = SCENARIOS_DIR / f"{text}.toml"
     if not candidate.is_file():
-        raise ValueError(f"unknown scenario '{text}' (shipped: {', '.join(shipped_names())}; a file needs a path such as ./{text}.toml)")
+        raise ValueError(
+            f"unknown scenario '{text}' (shipped: {', '.join(shipped_names())}; a file needs a "
+            f"path such as ./{text}.toml)"
+        )
     return candidate
 
 

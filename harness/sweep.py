@@ -81,7 +81,9 @@ class Task:
 
     @property
     def key(self) -> str:
-        return json.dumps([self.scenario_hash, self.plant, self.plant_dt, self.mode, self.seed, [list(p) for p in self.params]])
+        return json.dumps(
+            [self.scenario_hash, self.plant, self.plant_dt, self.mode, self.seed, [list(p) for p in self.params]]
+        )
 
 
 def parse_vary(items: list[str]) -> list[tuple[str, list]]:
@@ -109,7 +111,14 @@ def parse_vary(items: list[str]) -> list[tuple[str, list]]:
     return out
 
 
-def make_tasks(scenario: str, modes: list[str], seeds: list[int], vary: list[tuple[str, list]], plant: str = "scenario", plant_dt: float = CONTROL_PERIOD) -> list[Task]:
+def make_tasks(
+    scenario: str,
+    modes: list[str],
+    seeds: list[int],
+    vary: list[tuple[str, list]],
+    plant: str = "scenario",
+    plant_dt: float = CONTROL_PERIOD,
+) -> list[Task]:
     """The cross product, each mode over the keys it reads only, every
     combination checked before any run starts."""
     for m in modes:
@@ -139,10 +148,18 @@ def make_tasks(scenario: str, modes: list[str], seeds: list[int], vary: list[tup
 
 def run_task(task: Task) -> dict:
     """One co-simulation → one row. Never raises: a crash is a row too."""
-    row = {"key": task.key, "scenario": Path(task.scenario).stem, "mode": task.mode, "seed": task.seed, **{f"param:{k}": v for k, v in task.params}}
+    row = {
+        "key": task.key,
+        "scenario": Path(task.scenario).stem,
+        "mode": task.mode,
+        "seed": task.seed,
+        **{f"param:{k}": v for k, v in task.params},
+    }
     t0 = time.perf_counter()
     try:
-        world = cosim.prepare(task.scenario, task.mode, task.plant, task.seed, task.plant_dt, None, task.overrides, check_reach=False)
+        world = cosim.prepare(
+            task.scenario, task.mode, task.plant, task.seed, task.plant_dt, None, task.overrides, check_reach=False
+        )
         rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False))
         m = metrics.compute(rec)
         row.update(
@@ -163,7 +180,9 @@ def run_task(task: Task) -> dict:
         )
         row["success"] = (not m["fell"]) and m["obstacle_contacts"] == 0 and m["final_error"]["xy_m"] <= SUCCESS_XY_M
     except Exception as e:  # noqa: BLE001 - a crashed run is recorded, the sweep goes on
-        row.update(status="error", error=f"{type(e).__name__}: {e}", traceback=traceback.format_exc(limit=3), success=False)
+        row.update(
+            status="error", error=f"{type(e).__name__}: {e}", traceback=traceback.format_exc(limit=3), success=False
+        )
     row["wall_s"] = time.perf_counter() - t0
     row["pid"] = os.getpid()
     row["env"] = Path(sys.prefix).name  # the Python environment that ran it, by name
@@ -232,8 +251,15 @@ def claim_out(out: Path, tasks: list[Task], resume: bool = False, force: bool = 
             if force:
                 log.unlink()
             elif not resume:
-                was = f"scenario {old['scenario']} ({old['scenario_hash']}), plant {old['plant']}, modes {','.join(old['modes'])}" if old else "an unnamed sweep"
-                raise ValueError(f"--out {out} holds a different sweep ({was}): give --force to replace it or --resume to add to it")
+                was = (
+                    f"scenario {old['scenario']} ({old['scenario_hash']}), plant {old['plant']}, modes "
+                    f"{','.join(old['modes'])}"
+                    if old
+                    else "an unnamed sweep"
+                )
+                raise ValueError(
+                    f"--out {out} holds a different sweep ({was}): give --force to replace it or --resume to add to it"
+                )
     manifest.write_text(json.dumps(ident, indent=2) + "\n")
 
 
@@ -263,7 +289,9 @@ def _check_reachable(address: str) -> None:
     try:
         socket.create_connection((host, int(port)), timeout=RAY_CONNECT_TIMEOUT_S).close()
     except OSError as e:
-        raise ValueError(f"--address {address}: no Ray cluster answers there within {RAY_CONNECT_TIMEOUT_S:g} s ({e})") from None
+        raise ValueError(
+            f"--address {address}: no Ray cluster answers there within {RAY_CONNECT_TIMEOUT_S:g} s ({e})"
+        ) from None
 
 
 #: The scenario files' folder in the shipped working directory.
@@ -301,7 +329,12 @@ def _ray(tasks, workers, address, on_row):
             tasks = ship(tasks, Path(stage))
             ray.init(address=address, runtime_env={"working_dir": stage}, ignore_reinit_error=True, log_to_driver=False)
         else:
-            ray.init(num_cpus=min(workers, len(tasks)), include_dashboard=False, ignore_reinit_error=True, log_to_driver=False)
+            ray.init(
+                num_cpus=min(workers, len(tasks)),
+                include_dashboard=False,
+                ignore_reinit_error=True,
+                log_to_driver=False,
+            )
         last_ray_init_s = time.perf_counter() - t0
         try:
             remote = ray.remote(num_cpus=1)(run_task)
@@ -314,7 +347,16 @@ def _ray(tasks, workers, address, on_row):
             ray.shutdown()
 
 
-def run_sweep(tasks: list[Task], out: Path, engine: str = "local", workers: int | None = None, address: str | None = None, progress: bool = True, resume: bool = False, force: bool = False) -> list[dict]:
+def run_sweep(
+    tasks: list[Task],
+    out: Path,
+    engine: str = "local",
+    workers: int | None = None,
+    address: str | None = None,
+    progress: bool = True,
+    resume: bool = False,
+    force: bool = False,
+) -> list[dict]:
     if engine not in ("local", "ray"):
         raise ValueError(f"--engine {engine!r} must be local or ray")
     if address and engine != "ray":
@@ -361,9 +403,26 @@ def run_sweep(tasks: list[Task], out: Path, engine: str = "local", workers: int 
 
 
 CSV_FIELDS = [
-    "scenario", "mode", "seed", "status", "success", "fell", "final_xy_m", "final_x_m", "final_y_m", "final_yaw_rad", "max_error_xy_m",
-    "footstep_error_max_m", "zmp_p01_margin_m", "zmp_min_margin_m", "obstacle_contacts", "corrections_applied",
-    "corrections_rejected", "sim_time_s", "wall_s", "error",
+    "scenario",
+    "mode",
+    "seed",
+    "status",
+    "success",
+    "fell",
+    "final_xy_m",
+    "final_x_m",
+    "final_y_m",
+    "final_yaw_rad",
+    "max_error_xy_m",
+    "footstep_error_max_m",
+    "zmp_p01_margin_m",
+    "zmp_min_margin_m",
+    "obstacle_contacts",
+    "corrections_applied",
+    "corrections_rejected",
+    "sim_time_s",
+    "wall_s",
+    "error",
 ]
 
 
@@ -410,17 +469,36 @@ def summarize(rows: list[dict], params: list[str]) -> list[dict]:
 
 
 def summary_markdown(groups: list[dict], params: list[str]) -> str:
-    head = ["mode", *params, "runs", "final error median (cm)", "p95 (cm)", "max (cm)", "fall rate", "success rate", "ZMP margin p01, median (cm)"]
+    head = [
+        "mode",
+        *params,
+        "runs",
+        "final error median (cm)",
+        "p95 (cm)",
+        "max (cm)",
+        "fall rate",
+        "success rate",
+        "ZMP margin p01, median (cm)",
+    ]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     cm = lambda x: "n/a" if x is None else f"{x * 100:.2f}"  # noqa: E731
     for g in groups:
         cells = [
-            g["mode"], *[str(g[p]) for p in params], str(g["runs"]),
-            cm(g["final_xy_median_m"]), cm(g["final_xy_p95_m"]), cm(g["final_xy_max_m"]),
-            f"{g['fall_rate']:.2f}", f"{g['success_rate']:.2f}", cm(g["zmp_p01_margin_median_m"]),
+            g["mode"],
+            *[str(g[p]) for p in params],
+            str(g["runs"]),
+            cm(g["final_xy_median_m"]),
+            cm(g["final_xy_p95_m"]),
+            cm(g["final_xy_max_m"]),
+            f"{g['fall_rate']:.2f}",
+            f"{g['success_rate']:.2f}",
+            cm(g["zmp_p01_margin_median_m"]),
         ]
         lines.append("| " + " | ".join(cells) + " |")
-    note = f"Success: final waist error ≤ {SUCCESS_XY_M * 100:.0f} cm, no fall, no obstacle contact. Crashed runs count as failures."
+    note = (
+        f"Success: final waist error ≤ {SUCCESS_XY_M * 100:.0f} cm, no fall, no obstacle contact. "
+        "Crashed runs count as failures."
+    )
     if any(g.get(p) == NOT_READ for g in groups for p in params):
         note += f" {NOT_READ}: the mode does not read that key, so it ran once, not once per value."
     return "\n".join(lines) + "\n\n" + note + "\n"

@@ -23,27 +23,30 @@ def _cases(tmp: Path) -> list:
         return str(p)
 
     cases = []
+
     def run(label, *args, expect="refuse"):
         cases.append((label, ["run", *args], expect))
+
     def cmp(label, *args):
         cases.append((label, ["compare", *args], "refuse"))
+
     def swp(label, *args):
         cases.append((label, ["sweep", *args], "refuse"))
 
-    O = ["--out", str(tmp / "o"), "--quiet", "--no-recording"]
-    run("unknown scenario", "--scenario", "nosuch", *O)
-    run("missing file", "--scenario", "./nosuch.toml", *O)
+    OUT = ["--out", str(tmp / "o"), "--quiet", "--no-recording"]
+    run("unknown scenario", "--scenario", "nosuch", *OUT)
+    run("missing file", "--scenario", "./nosuch.toml", *OUT)
     for dt in ["0", "-1", "1e-9", "0.003", "nan", "inf", "0.01"]:
-        run(f"--dt {dt}", "--scenario", "straight", "--dt", dt, *O)
-    run("--seed -1", "--scenario", "straight", "--seed", "-1", *O)
-    run("--mode bogus", "--scenario", "straight", "--mode", "bogus", *O)
-    run("--validator with open-loop", "--scenario", "straight", "--validator", "paper", *O)
+        run(f"--dt {dt}", "--scenario", "straight", "--dt", dt, *OUT)
+    run("--seed -1", "--scenario", "straight", "--seed", "-1", *OUT)
+    run("--mode bogus", "--scenario", "straight", "--mode", "bogus", *OUT)
+    run("--validator with open-loop", "--scenario", "straight", "--validator", "paper", *OUT)
     run("--out is a file", "--scenario", "straight", "--out", str(afile), "--quiet")
     run("--out under a file", "--scenario", "straight", "--out", str(afile / "x"), "--quiet")
     # An empty --out is the working directory to pathlib: a script's unset variable.
     run("--out empty", "--scenario", "straight", "--out", "", "--quiet")
     cmp("--out empty", "--scenario", "straight", "--out", "", "--quiet")
-    run("--plant bogus", "--scenario", "straight", "--plant", "bogus", *O)
+    run("--plant bogus", "--scenario", "straight", "--plant", "bogus", *OUT)
     for s in ["", "3-1", "a", "0-10000000000", "1,1", "-1"]:
         cmp(f"--seeds {s!r}", "--scenario", "straight", "--seeds", s, "--out", str(tmp / "c"), "--quiet")
     SW = ["--scenario", "straight", "--seeds", "0", "--quiet", "--out", str(tmp / "w")]
@@ -63,23 +66,53 @@ def _cases(tmp: Path) -> list:
     swp("--out empty", "--scenario", "straight", "--seeds", "0", "--quiet", "--out", "")
 
     def bad(label, text):
-        run(label, "--scenario", sc(text), *O)
+        run(label, "--scenario", sc(text), *OUT)
 
-    for g in ["step_duration = 0", "step_duration = -1", "step_duration = 0.01", "step_duration = nan", "step_duration = 1e9",
-              "dt = 0.001", "swing_height = 2.0", "swing_height = -0.1", "com_height = 0.95", "double_support_ratio = 0",
-              "double_support_ratio = 1", "double_support_ratio = 1.5", "standing_start = -1", "standing_end = 1e7",
-              "zmp_offset = [1.0, 0.0]", "zmp_offset = [0.0]", "speed = 3", "com_height = true", "com_height = 0"]:
+    for g in [
+        "step_duration = 0",
+        "step_duration = -1",
+        "step_duration = 0.01",
+        "step_duration = nan",
+        "step_duration = 1e9",
+        "dt = 0.001",
+        "swing_height = 2.0",
+        "swing_height = -0.1",
+        "com_height = 0.95",
+        "double_support_ratio = 0",
+        "double_support_ratio = 1",
+        "double_support_ratio = 1.5",
+        "standing_start = -1",
+        "standing_end = 1e7",
+        "zmp_offset = [1.0, 0.0]",
+        "zmp_offset = [0.0]",
+        "speed = 3",
+        "com_height = true",
+        "com_height = 0",
+    ]:
         bad(f"gait {g}", f"name = 't'\n[gait]\n{g}\n[path]\nwaypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 0.2\n")
-    for p in ["waypoints = [[0.0, 0.0]]\nstep_length = 0.2", "waypoints = [[0.0, 0.0], [0.0, 0.0]]\nstep_length = 0.2",
-              "waypoints = [[0.0, 0.0], [nan, 0.0]]\nstep_length = 0.2", "waypoints = [[0.5, 0.0], [1.0, 0.0]]\nstep_length = 0.2",
-              "waypoints = [[0.0, 0.0], [1e9, 0.0]]\nstep_length = 0.2", "waypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 1e-6",
-              "waypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 0", "waypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 0.5",
-              "waypoints = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]\nstep_length = 0.2\nturn_step = 3", "waypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 0.2\nturn_step = 0",
-              "waypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 0.2\nstep_over_height = 0", "waypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 0.2\nstep_over_clearance = -1"]:
-        bad(f"path {p.splitlines()[-1] if 'step_length = 0.2' not in p.splitlines()[-1] else p.splitlines()[0]}", f"name = 't'\n[path]\n{p}\n")
+    for p in [
+        "waypoints = [[0.0, 0.0]]\nstep_length = 0.2",
+        "waypoints = [[0.0, 0.0], [0.0, 0.0]]\nstep_length = 0.2",
+        "waypoints = [[0.0, 0.0], [nan, 0.0]]\nstep_length = 0.2",
+        "waypoints = [[0.5, 0.0], [1.0, 0.0]]\nstep_length = 0.2",
+        "waypoints = [[0.0, 0.0], [1e9, 0.0]]\nstep_length = 0.2",
+        "waypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 1e-6",
+        "waypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 0",
+        "waypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 0.5",
+        "waypoints = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]\nstep_length = 0.2\nturn_step = 3",
+        "waypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 0.2\nturn_step = 0",
+        "waypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 0.2\nstep_over_height = 0",
+        "waypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 0.2\nstep_over_clearance = -1",
+    ]:
+        bad(
+            f"path {p.splitlines()[-1] if 'step_length = 0.2' not in p.splitlines()[-1] else p.splitlines()[0]}",
+            f"name = 't'\n[path]\n{p}\n",
+        )
     STEP = "[[steps]]\nside = '{s}'\npose = [{x}, {y}, {th}]\n{extra}"
+
     def steps(label, *st):
         bad(label, "name = 't'\n" + "".join(STEP.format(s=s, x=x, y=y, th=th, extra=e) for s, x, y, th, e in st))
+
     bad("steps empty", "name = 't'\nsteps = []\n")
     steps("steps not alternating", ("right", 0.1, -0.095, 0, ""), ("right", 0.2, -0.095, 0, ""))
     steps("steps too far", ("right", 0.9, -0.095, 0, ""))
@@ -88,10 +121,29 @@ def _cases(tmp: Path) -> list:
     steps("steps nan", ("right", "nan", -0.095, 0, ""))
     steps("steps swing 0", ("right", 0.1, -0.095, 0, "swing_height = 0\n"))
     steps("steps side up", ("up", 0.1, -0.095, 0, ""))
-    bad("3000 steps", "name = 't'\n" + "".join(STEP.format(s="right" if i % 2 == 0 else "left", x=0.1 * (i // 2 + 1), y=-0.095 if i % 2 == 0 else 0.095, th=0, extra="") for i in range(3000)))
+    bad(
+        "3000 steps",
+        "name = 't'\n"
+        + "".join(
+            STEP.format(
+                s="right" if i % 2 == 0 else "left",
+                x=0.1 * (i // 2 + 1),
+                y=-0.095 if i % 2 == 0 else 0.095,
+                th=0,
+                extra="",
+            )
+            for i in range(3000)
+        ),
+    )
     OB = "[[obstacles]]\nname = '{n}'\ncenter = [{cx}, {cy}]\nsize = [{sx}, {sy}, {sz}]\n{extra}"
+
     def obst(label, *obs):
-        bad(label, BASE + "".join(OB.format(n=n, cx=cx, cy=cy, sx=sx, sy=sy, sz=sz, extra=e) for n, cx, cy, sx, sy, sz, e in obs))
+        bad(
+            label,
+            BASE
+            + "".join(OB.format(n=n, cx=cx, cy=cy, sx=sx, sy=sy, sz=sz, extra=e) for n, cx, cy, sx, sy, sz, e in obs),
+        )
+
     obst("obstacles duplicate names", ("b", 3, 3, 0.1, 0.1, 0.1, ""), ("b", 4, 3, 0.1, 0.1, 0.1, ""))
     obst("obstacle negative size", ("b", 3, 3, -0.1, 0.1, 0.1, ""))
     obst("wall across the path", ("w", 0.5, 0, 0.05, 1.0, 0.5, ""))
@@ -99,43 +151,127 @@ def _cases(tmp: Path) -> list:
     obst("obstacle empty name", ("", 3, 3, 0.1, 0.1, 0.1, ""))
     obst("foot on obstacle", ("m", 0.0, 0.095, 0.1, 0.1, 0.01, ""))
     obst("step_over bar below apex but above the sole's path", ("b", 0.5, 0, 0.02, 1.0, 0.11, "step_over = true\n"))
-    for pl in ["[plant]\nfrobnicate = 1", "[plant]\nfriction = -0.3", "[plant]\nfriction = 0", "[plant]\nfriction = 2",
-               "[plant]\nslope_deg = [1.0]", "[plant]\nslope_deg = [20.0, 0.0]", "[plant.ankle_compliance]\nstiffness_z = 0",
-               "[plant.joint_offsets]\nNOPE = 0.01", "[plant.joint_offsets]\nRLEG_JOINT0 = 1.0", "[plant.joint_scale_errors]\nRLEG_JOINT0 = 0.9",
-               "[plant.mass_errors.NOWHERE]\nscale = 1.1", "[plant.mass_errors.WAIST]\nscale = 0", "[plant.mass_errors.WAIST]\ncom_shift = [1.0, 0.0, 0.0]",
-               "[[plant.pushes]]\ntime = 1.0\nforce = [0, 1, 0]", "[[plant.pushes]]\ntime = 1.0\nduration = 0.003\nforce = [0, 1, 0]",
-               "[[plant.pushes]]\ntime = 100.0\nduration = 0.1\nforce = [0, 1, 0]", "[[plant.pushes]]\ntime = 1.0\nduration = 1e-12\nforce = [0, 1, 0]", "[[plant.pushes]]\ntime = 1.0\nduration = 0.1\nforce = [0, 1, 0]\nlink = 'TAIL'",
-               "[[plant.pushes]]\ntime = 1.0\nduration = 0.1\nforce = [1e6, 0, 0]", "[plant]\nfriction = true",
-               "[[plant.pushes]]\ntime = 1.0\nduration = 0.1\nforce = [0, 0, 0]\ntorque = [0, 0, 1e4]", "[[plant.pushes]]\ntime = 1.0\nduration = 0.1\nforce = [0, 0, 0]\ntorque = [0, 0]",
-               "[plant]\nrigid_ankles = 'yes'", "[plant]\nrigid_ankles = true\n[plant.ankle_compliance]\nstiffness_z = 1e5",
-               "[plant.random]\njoint_offset_sigma = -0.001", "[plant.random]\njoint_offset_sigma = 0.5", "[plant.random]\nmass_links = ['TAIL']",
-               "[plant.random]\nmass_links = ['WAIST', 'WAIST']", "[plant.random]\nmass_links = 'WAIST'", "[plant.random]\nfriction = [0.9, 0.5]",
-               "[plant.random]\nfriction = [0.0, 0.5]", "[plant.random]\nfriction = 0.7", "[plant]\nfriction = 0.7\n[plant.random]\nfriction = [0.5, 0.9]",
-               "[plant.random]\nslope_sigma_deg = 10.0", "[plant.random]\nsigma = 0.01"]:
+    for pl in [
+        "[plant]\nfrobnicate = 1",
+        "[plant]\nfriction = -0.3",
+        "[plant]\nfriction = 0",
+        "[plant]\nfriction = 2",
+        "[plant]\nslope_deg = [1.0]",
+        "[plant]\nslope_deg = [20.0, 0.0]",
+        "[plant.ankle_compliance]\nstiffness_z = 0",
+        "[plant.joint_offsets]\nNOPE = 0.01",
+        "[plant.joint_offsets]\nRLEG_JOINT0 = 1.0",
+        "[plant.joint_scale_errors]\nRLEG_JOINT0 = 0.9",
+        "[plant.mass_errors.NOWHERE]\nscale = 1.1",
+        "[plant.mass_errors.WAIST]\nscale = 0",
+        "[plant.mass_errors.WAIST]\ncom_shift = [1.0, 0.0, 0.0]",
+        "[[plant.pushes]]\ntime = 1.0\nforce = [0, 1, 0]",
+        "[[plant.pushes]]\ntime = 1.0\nduration = 0.003\nforce = [0, 1, 0]",
+        "[[plant.pushes]]\ntime = 100.0\nduration = 0.1\nforce = [0, 1, 0]",
+        "[[plant.pushes]]\ntime = 1.0\nduration = 1e-12\nforce = [0, 1, 0]",
+        "[[plant.pushes]]\ntime = 1.0\nduration = 0.1\nforce = [0, 1, 0]\nlink = 'TAIL'",
+        "[[plant.pushes]]\ntime = 1.0\nduration = 0.1\nforce = [1e6, 0, 0]",
+        "[plant]\nfriction = true",
+        "[[plant.pushes]]\ntime = 1.0\nduration = 0.1\nforce = [0, 0, 0]\ntorque = [0, 0, 1e4]",
+        "[[plant.pushes]]\ntime = 1.0\nduration = 0.1\nforce = [0, 0, 0]\ntorque = [0, 0]",
+        "[plant]\nrigid_ankles = 'yes'",
+        "[plant]\nrigid_ankles = true\n[plant.ankle_compliance]\nstiffness_z = 1e5",
+        "[plant.random]\njoint_offset_sigma = -0.001",
+        "[plant.random]\njoint_offset_sigma = 0.5",
+        "[plant.random]\nmass_links = ['TAIL']",
+        "[plant.random]\nmass_links = ['WAIST', 'WAIST']",
+        "[plant.random]\nmass_links = 'WAIST'",
+        "[plant.random]\nfriction = [0.9, 0.5]",
+        "[plant.random]\nfriction = [0.0, 0.5]",
+        "[plant.random]\nfriction = 0.7",
+        "[plant]\nfriction = 0.7\n[plant.random]\nfriction = [0.5, 0.9]",
+        "[plant.random]\nslope_sigma_deg = 10.0",
+        "[plant.random]\nsigma = 0.01",
+    ]:
         bad(f"plant {pl.splitlines()[-1]}", BASE + pl + "\n")
-    for mc in ["frobnicate = 1", "sigma_xy = -0.01", "dropout = 1.5", "latency_jitter = 0.05", "latency = 2.0", "rate = 0", "correlation_time = 0", "synchronized = 1", "bias_xy = -0.001", "blackout = [5.0, 4.0]", "enabled = 'yes'", "sigma_xy = true",
-               "dropout = 1.0", "sigma_yaw = 0.6", "bias_yaw = 0.6", "correlated_sigma_xy = 1.5", "outlier_magnitude = 4.0"]:
-        cases.append((f"mocap {mc}", ["run", "--scenario", sc(BASE + "[mocap]\n" + mc + "\n"), "--mode", "corrected", *O], "refuse"))
-    for ct in ["[controller]\nmax_yaw = 0.1", "[controller.correction]\nmax_forward = true", "[controller.correction]\nmax_yaw = -0.1",
-               "[controller.correction]\nvalidator = 'strict'", "[controller.correction]\nmin_samples = 0", "[controller.naive]\ngain = 'big'",
-               "[controller.correction]\nmin_samples = 2.5", "[controller.naive]\ntime_constant = 0",
-               "[controller.correction]\nfilter = 'mean'", "[controller.correction]\ncom_blend = 'spline'", "[controller.correction]\nwindow_steps = 0",
-               "[controller.correction]\nobstacle_margin = -0.01", "[controller.naive]\nlaw = 'integral'", "[controller.naive]\nrate_gain = -1",
-               "[controller.stabilizer.dcm]\ngain_p = -1.0", "[controller.stabilizer.cop]\nadmittance = 'soft'", "[controller.stabilizer.cop]\nleak_time = 0",
-               "[controller.stabilizer.foot_force]\nlimit = 1.0", "[controller.stabilizer.com]\nadmittance = [0.1]", "[controller.stabilizer]\nzmp_margin = 0.5",
-               "[controller.stabilizer.dcm]\nenabled = 'yes'", "[controller.stabilizer]\nankle = 1", "[controller.estimator]\ntilt_time_constant = 0",
-               "[controller.estimator]\nvelocity_cutoff = 1e9", "[controller.correction]\nmax_age = 0.01", "[controller.correction]\nwindow_steps = 0.01",
-               "[controller.correction]\nzmp_margin = 0.08", "[controller.correction]\nvalidator = 1", "[controller.naive]\nlaw = {}",
-               "[controller.stabilizer.dcm]\nintegral_time = 0.001", "[controller.stabilizer.foot_force]\ntime_constant = 0.002",
-               "[controller.stabilizer.cop]\nswing_leak_time = 0.001", "[controller.estimator]\ntilt_time_constant = 0.001"]:
-        cases.append((f"controller {ct.splitlines()[-1]}", ["run", "--scenario", sc(BASE + ct + "\n"), "--mode", "corrected", *O], "refuse"))
+    for mc in [
+        "frobnicate = 1",
+        "sigma_xy = -0.01",
+        "dropout = 1.5",
+        "latency_jitter = 0.05",
+        "latency = 2.0",
+        "rate = 0",
+        "correlation_time = 0",
+        "synchronized = 1",
+        "bias_xy = -0.001",
+        "blackout = [5.0, 4.0]",
+        "enabled = 'yes'",
+        "sigma_xy = true",
+        "dropout = 1.0",
+        "sigma_yaw = 0.6",
+        "bias_yaw = 0.6",
+        "correlated_sigma_xy = 1.5",
+        "outlier_magnitude = 4.0",
+    ]:
+        cases.append(
+            (
+                f"mocap {mc}",
+                ["run", "--scenario", sc(BASE + "[mocap]\n" + mc + "\n"), "--mode", "corrected", *OUT],
+                "refuse",
+            )
+        )
+    for ct in [
+        "[controller]\nmax_yaw = 0.1",
+        "[controller.correction]\nmax_forward = true",
+        "[controller.correction]\nmax_yaw = -0.1",
+        "[controller.correction]\nvalidator = 'strict'",
+        "[controller.correction]\nmin_samples = 0",
+        "[controller.naive]\ngain = 'big'",
+        "[controller.correction]\nmin_samples = 2.5",
+        "[controller.naive]\ntime_constant = 0",
+        "[controller.correction]\nfilter = 'mean'",
+        "[controller.correction]\ncom_blend = 'spline'",
+        "[controller.correction]\nwindow_steps = 0",
+        "[controller.correction]\nobstacle_margin = -0.01",
+        "[controller.naive]\nlaw = 'integral'",
+        "[controller.naive]\nrate_gain = -1",
+        "[controller.stabilizer.dcm]\ngain_p = -1.0",
+        "[controller.stabilizer.cop]\nadmittance = 'soft'",
+        "[controller.stabilizer.cop]\nleak_time = 0",
+        "[controller.stabilizer.foot_force]\nlimit = 1.0",
+        "[controller.stabilizer.com]\nadmittance = [0.1]",
+        "[controller.stabilizer]\nzmp_margin = 0.5",
+        "[controller.stabilizer.dcm]\nenabled = 'yes'",
+        "[controller.stabilizer]\nankle = 1",
+        "[controller.estimator]\ntilt_time_constant = 0",
+        "[controller.estimator]\nvelocity_cutoff = 1e9",
+        "[controller.correction]\nmax_age = 0.01",
+        "[controller.correction]\nwindow_steps = 0.01",
+        "[controller.correction]\nzmp_margin = 0.08",
+        "[controller.correction]\nvalidator = 1",
+        "[controller.naive]\nlaw = {}",
+        "[controller.stabilizer.dcm]\nintegral_time = 0.001",
+        "[controller.stabilizer.foot_force]\ntime_constant = 0.002",
+        "[controller.stabilizer.cop]\nswing_leak_time = 0.001",
+        "[controller.estimator]\ntilt_time_constant = 0.001",
+    ]:
+        cases.append(
+            (
+                f"controller {ct.splitlines()[-1]}",
+                ["run", "--scenario", sc(BASE + ct + "\n"), "--mode", "corrected", *OUT],
+                "refuse",
+            )
+        )
     # A longer array than a field's fixed length once read its first values and dropped the rest.
-    bad("waypoint with a yaw", "name = 't'\n[path]\nwaypoints = [[0.0, 0.0, 0.5], [1.0, 0.0, 0.5]]\nstep_length = 0.2\n")
+    bad(
+        "waypoint with a yaw", "name = 't'\n[path]\nwaypoints = [[0.0, 0.0, 0.5], [1.0, 0.0, 0.5]]\nstep_length = 0.2\n"
+    )
     steps("step pose of four", ("right", 0.1, -0.095, "0.0, 7.0", ""))
     obst("obstacle size of four", ("b", 3, 3, 0.1, 0.1, "0.1, 0.2", ""))
     bad("start stance of four", BASE + "[start]\nstance = [0.0, 0.0, 0.0, 1.0]\n")
     bad("gait zmp_offset of three", BASE + "[gait]\nzmp_offset = [0.0, 0.0, 0.01]\n")
-    cases.append(("controller com admittance of three", ["run", "--scenario", sc(BASE + "[controller.stabilizer.com]\nadmittance = [0.1, 0.1, 0.1]\n"), *O], "refuse"))
+    cases.append(
+        (
+            "controller com admittance of three",
+            ["run", "--scenario", sc(BASE + "[controller.stabilizer.com]\nadmittance = [0.1, 0.1, 0.1]\n"), *OUT],
+            "refuse",
+        )
+    )
     bad("malformed TOML", "name = 'x'\n[gait\n")
     bad("no name", "[path]\nwaypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 0.2\n")
     bad("unknown top-level key", BASE + "speed = 3\n")
@@ -173,16 +309,35 @@ def test_every_bad_input_is_a_clear_error(cases, capsys):
     "setting, named",
     [
         # Accepted once: each left the corrected walk waiting for ever, open loop in all but name.
-        ("[controller.correction]\nmax_age = 0.015", ["controller.correction.max_age = 0.015 s", "mocap.latency = 0.02 s"]),
-        ("[controller.correction]\nwindow_steps = 0.1", ["window_steps = 0.1 (0.08 s", "at most 9 frames at mocap.rate = 100 Hz", "min_samples = 10"]),
-        ("[controller.correction]\nzmp_margin = 0.08", ["controller.correction.zmp_margin = 0.08 m must be less than 0.06"]),
+        (
+            "[controller.correction]\nmax_age = 0.015",
+            ["controller.correction.max_age = 0.015 s", "mocap.latency = 0.02 s"],
+        ),
+        (
+            "[controller.correction]\nwindow_steps = 0.1",
+            ["window_steps = 0.1 (0.08 s", "at most 9 frames at mocap.rate = 100 Hz", "min_samples = 10"],
+        ),
+        (
+            "[controller.correction]\nzmp_margin = 0.08",
+            ["controller.correction.zmp_margin = 0.08 m must be less than 0.06"],
+        ),
         # serde's "wanted string or table" named no word.
-        ("[controller.correction]\nvalidator = 1", ["integer `1`, expected one of `paper` or `full`", "[controller.correction]"]),
+        (
+            "[controller.correction]\nvalidator = 1",
+            ["integer `1`, expected one of `paper` or `full`", "[controller.correction]"],
+        ),
         ("[controller.correction]\nfilter = {}", ["expected one of `paper` or `median`"]),
         # Accepted once: the DCM integral, stepped at 5 ms with a 1 ms leak, grew 4x a tick into NaN targets.
-        ("[controller.stabilizer.dcm]\nintegral_time = 0.001", ["controller.stabilizer.dcm.integral_time = 0.001 s must be in [0.005, 1000]"]),
-        # Accepted once: the offset jumped by 1e7 times the error each frame, the inverse geometry missed every tick and the robot stood still.
-        ("[controller.naive]\nrate_gain = 1e9", ["controller.naive.rate_gain = 1e+09 1/s must be below mocap.rate = 100 Hz"]),
+        (
+            "[controller.stabilizer.dcm]\nintegral_time = 0.001",
+            ["controller.stabilizer.dcm.integral_time = 0.001 s must be in [0.005, 1000]"],
+        ),
+        # Accepted once: the offset jumped by 1e7 times the error each frame,
+        # the inverse geometry missed every tick and the robot stood still.
+        (
+            "[controller.naive]\nrate_gain = 1e9",
+            ["controller.naive.rate_gain = 1e+09 1/s must be below mocap.rate = 100 Hz"],
+        ),
         # Accepted once: no frame ever arrived, and the corrected walk was open loop in all but name.
         ("[mocap]\ndropout = 1.0", ["mocap.dropout = 1 drops every frame", "mocap.enabled = false"]),
     ],
@@ -197,7 +352,14 @@ def test_settings_that_could_never_work_name_the_key_and_the_limit(tmp_path, set
         cosim.prepare(str(f), mode, check_reach=False)
     assert all(n in str(e.value) for n in named), str(e.value)
     # The limit is where it says: just inside it, the same walk is accepted.
-    inside = {"rate_gain = 1e9": "rate_gain = 99", "max_age = 0.015": "max_age = 0.025", "window_steps = 0.1": "window_steps = 0.12", "zmp_margin = 0.08": "zmp_margin = 0.05", "integral_time = 0.001": "integral_time = 0.005", "dropout = 1.0": "dropout = 0.99"}
+    inside = {
+        "rate_gain = 1e9": "rate_gain = 99",
+        "max_age = 0.015": "max_age = 0.025",
+        "window_steps = 0.1": "window_steps = 0.12",
+        "zmp_margin = 0.08": "zmp_margin = 0.05",
+        "integral_time = 0.001": "integral_time = 0.005",
+        "dropout = 1.0": "dropout = 0.99",
+    }
     for was, now in inside.items():
         if was in setting:
             f.write_text(f.read_text().replace(was, now))

@@ -16,8 +16,10 @@ def test_missing_file():
     [
         ("<robot", "XML error"),
         ("<robot name='r'><link name='a'><inertial><mass value='x'/></inertial></link></robot>", "link 'a' mass"),
-        ("<robot><link name='a'/><joint name='j' type='fixed'><parent link='a'/><child link='b'/></joint></robot>",
-         "child link 'b' is not defined"),
+        (
+            "<robot><link name='a'/><joint name='j' type='fixed'><parent link='a'/><child link='b'/></joint></robot>",
+            "child link 'b' is not defined",
+        ),
         ("<robot><link name='a'/><link name='b'/></robot>", "exactly one root"),
     ],
 )
@@ -87,7 +89,19 @@ def test_support_hull_is_the_counter_clockwise_hull_and_refuses_bad_points():
     from harness._core import polygon_margin, support_hull
 
     # Two soles' corners and a point between them: the hull is the four outer corners.
-    pts = np.array([[0.1, -0.2], [-0.1, -0.1], [0.1, 0.2], [-0.1, 0.1], [0.0, 0.0], [0.1, -0.1], [-0.1, -0.2], [0.1, 0.1], [-0.1, 0.2]])
+    pts = np.array(
+        [
+            [0.1, -0.2],
+            [-0.1, -0.1],
+            [0.1, 0.2],
+            [-0.1, 0.1],
+            [0.0, 0.0],
+            [0.1, -0.1],
+            [-0.1, -0.2],
+            [0.1, 0.1],
+            [-0.1, 0.2],
+        ]
+    )
     hull = support_hull(pts)
     assert sorted(map(tuple, hull)) == [(-0.1, -0.2), (-0.1, 0.2), (0.1, -0.2), (0.1, 0.2)]
     area2 = sum(hull[i, 0] * hull[(i + 1) % 4, 1] - hull[(i + 1) % 4, 0] * hull[i, 1] for i in range(4))
@@ -104,9 +118,11 @@ def test_scenario_overrides_are_checked(model):
     from harness._core import Scenario
 
     path = str(scenarios.resolve("straight"))
-    sc = Scenario(path, model, str(HRP2_HALF_SITTING), {"controller.correction.max_yaw": 0.05, "mocap.blackout": [1.0, 2.0]})
+    sc = Scenario(
+        path, model, str(HRP2_HALF_SITTING), {"controller.correction.max_yaw": 0.05, "mocap.blackout": [1.0, 2.0]}
+    )
     assert sc.controller["correction"]["max_yaw"] == 0.05 and sc.mocap["blackout"] == [1.0, 2.0]
-    with pytest.raises(ValueError, match="max_yaw = \"fast\""):
+    with pytest.raises(ValueError, match='max_yaw = "fast"'):
         Scenario(path, model, str(HRP2_HALF_SITTING), {"controller.correction.max_yaw": "fast"})
     with pytest.raises(ValueError, match="must be a dotted key under plant., mocap., controller."):
         Scenario(path, model, str(HRP2_HALF_SITTING), {"gait.dt": 0.01})

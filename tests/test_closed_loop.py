@@ -16,11 +16,30 @@ from harness.sim import cosim
 
 # One exact frame per tick (the motion capture synchronised with the controller).
 PERFECT_MOCAP = {
-    **{f"mocap.{k}": 0.0 for k in ("sigma_xy", "sigma_yaw", "correlated_sigma_xy", "correlated_sigma_yaw", "bias_xy", "bias_yaw", "dropout", "outlier_rate", "latency", "latency_jitter")},
+    **{
+        f"mocap.{k}": 0.0
+        for k in (
+            "sigma_xy",
+            "sigma_yaw",
+            "correlated_sigma_xy",
+            "correlated_sigma_yaw",
+            "bias_xy",
+            "bias_yaw",
+            "dropout",
+            "outlier_rate",
+            "latency",
+            "latency_jitter",
+        )
+    },
     "mocap.rate": 200.0,
     "mocap.synchronized": True,
 }
-FAULTS = {"mocap.dropout": 0.3, "mocap.outlier_rate": 0.05, "mocap.outlier_magnitude": 0.5, "mocap.blackout": [17.0, 19.0]}
+FAULTS = {
+    "mocap.dropout": 0.3,
+    "mocap.outlier_rate": 0.05,
+    "mocap.outlier_magnitude": 0.5,
+    "mocap.blackout": [17.0, 19.0],
+}
 
 
 def run(scenario, mode, seed=0, plant="scenario", overrides=None, **kw):
@@ -94,7 +113,9 @@ step_length = 0.2
 TWIST_IN_BLACKOUT = {
     "plant.friction": 0.3,
     "mocap.blackout": [3.5, 6.5],
-    "plant.pushes": [{"time": 4.0, "duration": 0.2, "force": [0.0, 0.0, 0.0], "torque": [0.0, 0.0, 40.0], "link": "WAIST"}],
+    "plant.pushes": [
+        {"time": 4.0, "duration": 0.2, "force": [0.0, 0.0, 0.0], "torque": [0.0, 0.0, 40.0], "link": "WAIST"}
+    ],
 }
 
 
@@ -188,7 +209,9 @@ def test_compare_writes_every_file_and_the_table_matches(tmp_path):
         cells = [c.strip() for c in row.strip("|").split("|")][2:]
         for (name, _, fmt), cell_ in zip(COLUMNS, cells):
             assert cell_ == cell(fmt, figs[name]), (mode, name)
-    applied = [json.loads(line) for line in (out / "corrected" / "seed_0" / "corrections.jsonl").read_text().splitlines()]
+    applied = [
+        json.loads(line) for line in (out / "corrected" / "seed_0" / "corrections.jsonl").read_text().splitlines()
+    ]
     assert sum(d["verdict"] == "applied" for d in applied) == result["runs"][2]["metrics"]["corrections"]["applied"]
     assert re.search(r"\| \*\*corrected\*\* \| all \|", table)
 
@@ -198,10 +221,14 @@ def test_compare_on_one_worker_gives_the_same_runs(tmp_path):
     from harness import compare
 
     timing = {"wall_time_s", "real_time_factor", "tick_us"}
-    results = [compare.main("lateral", [0], out=tmp_path / f"w{w}", record=False, progress=False, workers=w) for w in (1, 2)]
+    results = [
+        compare.main("lateral", [0], out=tmp_path / f"w{w}", record=False, progress=False, workers=w) for w in (1, 2)
+    ]
     for a, b in zip(*(r["runs"] for r in results)):
         assert (a["mode"], a["seed"]) == (b["mode"], b["seed"])
-        assert {k: v for k, v in a["metrics"].items() if k not in timing} == {k: v for k, v in b["metrics"].items() if k not in timing}
+        assert {k: v for k, v in a["metrics"].items() if k not in timing} == {
+            k: v for k, v in b["metrics"].items() if k not in timing
+        }
 
 
 def test_unknown_mode_is_an_argument_error(tmp_path, capsys):
@@ -220,9 +247,9 @@ def test_bad_seeds_exit_2(tmp_path, capsys):
     "extra, expected",
     [
         ("[controller.correction]\nmax_forwrd = 0.05\n", "unknown field `max_forwrd`"),
-        ("[controller.correction]\nvalidator = \"strict\"\n", "validator = \"strict\""),
+        ('[controller.correction]\nvalidator = "strict"\n', 'validator = "strict"'),
         ("[controller.correction]\nmax_yaw = -0.1\n", "controller.correction.max_yaw"),
-        ("[controller.naive]\ngain = \"big\"\n", "gain = \"big\""),
+        ('[controller.naive]\ngain = "big"\n', 'gain = "big"'),
         ("[controller]\nmax_yaw = 0.1\n", "unknown field `max_yaw`"),
         ("[mocap]\nsigma = 0.01\n", "mocap.sigma"),
         ("[mocap]\ndropout = 1.5\n", "mocap.dropout"),
@@ -236,4 +263,3 @@ def test_bad_controller_and_mocap_tables_exit_2(tmp_path, capsys, extra, expecte
     p.write_text(scenarios.resolve("lateral").read_text() + "\n" + extra)
     assert cli_main(["run", "--scenario", str(p), "--mode", "corrected", "--out", str(tmp_path / "o"), "--quiet"]) == 2
     assert expected in capsys.readouterr().err
-

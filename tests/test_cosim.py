@@ -23,9 +23,25 @@ from harness.sim import cosim
 from harness.sim.drift import MassError, PlantDrift, Push
 
 REQUIRED_KEYS = [
-    "scenario", "mode", "seed", "sim_time_s", "wall_time_s", "real_time_factor", "fell", "steps_planned",
-    "landings_measured", "swings_completed", "final_error", "max_error_xy_m", "footstep_error_m", "zmp",
-    "obstacle_contacts", "tick_us", "corrections", "control_dt_s", "scenario_hash",
+    "scenario",
+    "mode",
+    "seed",
+    "sim_time_s",
+    "wall_time_s",
+    "real_time_factor",
+    "fell",
+    "steps_planned",
+    "landings_measured",
+    "swings_completed",
+    "final_error",
+    "max_error_xy_m",
+    "footstep_error_m",
+    "zmp",
+    "obstacle_contacts",
+    "tick_us",
+    "corrections",
+    "control_dt_s",
+    "scenario_hash",
 ]
 
 
@@ -175,9 +191,18 @@ def _check_recording(path):
     assert exe, "the rerun CLI ships with rerun-sdk"
     assert subprocess.run([exe, "rrd", "verify", str(path)], capture_output=True, timeout=120).returncode == 0
     dump = subprocess.run([exe, "rrd", "print", str(path)], capture_output=True, text=True, timeout=120).stdout
-    for entity in ["/robot/WAIST", "/robot/LLEG_LINK5", "/plan/footsteps", "/actual/footprints", "/reference/com",
-                   "/reference/zmp", "/measured/zmp", "/measured/support_polygon", "/series/drift_xy_m",
-                   "/series/zmp_margin_m"]:
+    for entity in [
+        "/robot/WAIST",
+        "/robot/LLEG_LINK5",
+        "/plan/footsteps",
+        "/actual/footprints",
+        "/reference/com",
+        "/reference/zmp",
+        "/measured/zmp",
+        "/measured/support_polygon",
+        "/series/drift_xy_m",
+        "/series/zmp_margin_m",
+    ]:
         assert entity in dump, entity
 
 
@@ -195,11 +220,15 @@ def test_the_averaged_cop_is_scored_against_the_support_of_its_own_ticks():
         mean, window, margin = filt.update(cop, hull)
     assert mean == pytest.approx((0.0, 0.06))
     assert polygon_margin(mean, left) < 0.0, "outside the current sole: the lag of the average"
-    assert margin == pytest.approx(0.1) == polygon_margin(mean, window), "inside the soles its ticks stood on, 10 cm from their sides"
+    assert margin == pytest.approx(0.1) == polygon_margin(mean, window), (
+        "inside the soles its ticks stood on, 10 cm from their sides"
+    )
     for _ in range(5):
         mean, window, margin = filt.update((0.0, 0.15), left)
     assert margin == pytest.approx(0.05), "once the window is all single support, the left sole alone"
-    assert filt.update(None, None) is None and filt.update((0.0, 0.15), left)[0] == (0.0, 0.15), "the air clears the window"
+    assert filt.update(None, None) is None and filt.update((0.0, 0.15), left)[0] == (0.0, 0.15), (
+        "the air clears the window"
+    )
     with pytest.raises(ValueError, match="both"):
         filt.update((0.0, 0.0), None)
 
@@ -262,7 +291,9 @@ def _contact_by_contact(rp):
         pts.append((p, f))
         if n @ f > 0.0:
             loaded.append(p[:2])
-    wrenches = np.array([np.r_[x.rotation().matrix().T @ force[s], x.rotation().matrix().T @ moment[s]] for s, x in enumerate(sensors)])
+    wrenches = np.array(
+        [np.r_[x.rotation().matrix().T @ force[s], x.rotation().matrix().T @ moment[s]] for s, x in enumerate(sensors)]
+    )
     if not pts:
         return wrenches, None, None
     f_all = sum(f for _, f in pts)
@@ -288,7 +319,11 @@ def _drakes_body(rp):
 
 
 #: Mass errors for the body check: the plant's masses, not the URDF's.
-_MASS_ERRORS = {"WAIST": MassError(1.08, (0.01, -0.005, 0.0)), "CHEST_LINK1": MassError(0.9, (0.0, 0.01, 0.02)), "RLEG_LINK2": MassError(1.1, (0.0, 0.0, -0.01))}
+_MASS_ERRORS = {
+    "WAIST": MassError(1.08, (0.01, -0.005, 0.0)),
+    "CHEST_LINK1": MassError(0.9, (0.0, 0.01, 0.02)),
+    "RLEG_LINK2": MassError(1.1, (0.0, 0.0, -0.01)),
+}
 
 
 @pytest.mark.parametrize("plant_label", ["scenario", "rigid"])
@@ -309,7 +344,10 @@ def test_the_probe_reads_the_plant_as_drakes_contacts_and_kinematics_have_it(pla
     drift = dataclasses.replace(world.setup.drift, mass_errors=_MASS_ERRORS)
     if plant_label == "rigid":
         drift = dataclasses.replace(drift, slope_deg=(1.0, -0.5))
-    walk = cosim.simulate(cosim.World(world.model, world.scenario, dataclasses.replace(world.setup, drift=drift)), cosim.SimOptions(record_bodies=False, keep_commands=True, until_s=4.5))
+    walk = cosim.simulate(
+        cosim.World(world.model, world.scenario, dataclasses.replace(world.setup, drift=drift)),
+        cosim.SimOptions(record_bodies=False, keep_commands=True, until_s=4.5),
+    )
     rp = build_robot_plant(world.model, HRP2_URDF, PlantOptions(), drift, world.scenario.obstacles)
     set_configuration(rp.plant, rp.plant_context, walk.initial_q, world.model.joint_names)
     probe = Probe(rp)
@@ -321,14 +359,18 @@ def test_the_probe_reads_the_plant_as_drakes_contacts_and_kinematics_have_it(pla
         for key, value in _drakes_body(rp).items():
             mine = np.c_[s.imu[0], s.imu[1], s.imu[2]] if key == "imu" else getattr(s, key)
             # acos near 1 turns the rotation's rounding into 1e-10 rad of tilt.
-            np.testing.assert_allclose(mine, value, rtol=0, atol=1e-9 if key == "tilt" else 1e-12, err_msg=f"tick {k}: {key}")
+            np.testing.assert_allclose(
+                mine, value, rtol=0, atol=1e-9 if key == "tilt" else 1e-12, err_msg=f"tick {k}: {key}"
+            )
         wrenches, cop, hull = _contact_by_contact(rp)
         np.testing.assert_allclose(s.wrenches, wrenches, atol=1e-8, err_msg=f"tick {k}")
         if cop is None:
             assert s.cop is None, f"tick {k}"
             continue
         np.testing.assert_allclose(s.cop, cop, atol=1e-12, err_msg=f"tick {k}")
-        assert s.hull.shape == hull.shape and np.allclose(s.hull, hull, atol=1e-12), f"tick {k}: {s.hull} against {hull}"
+        assert s.hull.shape == hull.shape and np.allclose(s.hull, hull, atol=1e-12), (
+            f"tick {k}: {s.hull} against {hull}"
+        )
         compared += 1
         lifts += min(s.foot_forces[:, 2]) < 1.0
     assert compared > 850 and lifts > 50, (compared, lifts)
@@ -403,16 +445,22 @@ def test_controller_gets_no_true_state():
     push = (Push(time=3.5, duration=0.2, force=(0.0, 60.0, 0.0)),)
     for mode, overrides in [("open-loop", None), ("corrected", {"mocap.enabled": False})]:
         world = cosim.prepare("straight", mode, "nominal", 0, 0.005, None, overrides)
-        pushed = cosim.World(world.model, world.scenario, cosim.RunSetup(**{**world.setup.__dict__, "drift": PlantDrift(pushes=push)}))
+        pushed = cosim.World(
+            world.model, world.scenario, cosim.RunSetup(**{**world.setup.__dict__, "drift": PlantDrift(pushes=push)})
+        )
         base = cosim.simulate(world, cosim.SimOptions(sensing=False, **kw))
         hit = cosim.simulate(pushed, cosim.SimOptions(sensing=False, **kw))
         assert np.max(np.abs(hit.waist[:, 1] - base.waist[:, 1])) > 2e-3, "the push must move the plant"
         np.testing.assert_array_equal(hit.commands, base.commands)
         if mode == "corrected":
-            assert {d["verdict"] for d in hit.corrections} <= {"not-double-support", "no-estimate"}, "no estimate, no correction"
+            assert {d["verdict"] for d in hit.corrections} <= {"not-double-support", "no-estimate"}, (
+                "no estimate, no correction"
+            )
 
     world = cosim.prepare("straight", "open-loop", "nominal", 0, 0.005)
-    pushed = cosim.World(world.model, world.scenario, cosim.RunSetup(**{**world.setup.__dict__, "drift": PlantDrift(pushes=push)}))
+    pushed = cosim.World(
+        world.model, world.scenario, cosim.RunSetup(**{**world.setup.__dict__, "drift": PlantDrift(pushes=push)})
+    )
     base_f = cosim.simulate(world, cosim.SimOptions(**kw))
     hit_f = cosim.simulate(pushed, cosim.SimOptions(**kw))
     legs = np.array(["LEG" in n for n in base_f.actuated_joints])
@@ -453,11 +501,18 @@ def _scenario_with(tmp_path, extra: str, base: str = "lateral"):
         ("[plant]\nslope_deg = [1.0]\n", "plant.slope_deg"),
         ("[[plant.pushes]]\ntime = 1.0\nforce = [0, 1, 0]\n", "plant.pushes[0].duration"),
         ("[plant.mass_errors.NOWHERE]\nscale = 1.1\n", "NOWHERE"),
-        ("[[plant.pushes]]\ntime = 1.0\nduration = 0.003\nforce = [0, 1, 0]\n", "not a whole number of plant steps of 0.005 s"),
+        (
+            "[[plant.pushes]]\ntime = 1.0\nduration = 0.003\nforce = [0, 1, 0]\n",
+            "not a whole number of plant steps of 0.005 s",
+        ),
         ("[[plant.pushes]]\ntime = 100.0\nduration = 0.1\nforce = [0, 1, 0]\n", "after the walk's end"),
         ("[mocap]\nlatency_jitter = 0.03\n", "mocap.latency_jitter = 0.03 s exceeds mocap.latency = 0.02 s"),
         ("[controller.correction]\nmax_forward = true\n", "max_forward = true"),
-        ("[[obstacles]]\nname = 'box'\ncenter = [3, 3]\nsize = [0.1, 0.1, 0.1]\n[[obstacles]]\nname = 'box'\ncenter = [4, 3]\nsize = [0.1, 0.1, 0.1]\n", "two obstacles are named 'box'"),
+        (
+            "[[obstacles]]\nname = 'box'\ncenter = [3, 3]\nsize = [0.1, 0.1, 0.1]\n[[obstacles]]\nname "
+            "= 'box'\ncenter = [4, 3]\nsize = [0.1, 0.1, 0.1]\n",
+            "two obstacles are named 'box'",
+        ),
     ],
 )
 def test_bad_scenario_tables_exit_2_naming_the_key(tmp_path, capsys, extra, expected):
@@ -469,7 +524,9 @@ def test_bad_scenario_tables_exit_2_naming_the_key(tmp_path, capsys, extra, expe
 
 
 def test_a_wall_across_the_path_is_refused_at_planning(tmp_path, capsys):
-    p = _scenario_with(tmp_path, "[[obstacles]]\nname = 'wall'\ncenter = [0.5, 0.0]\nsize = [0.05, 1.0, 0.5]\n", base="straight")
+    p = _scenario_with(
+        tmp_path, "[[obstacles]]\nname = 'wall'\ncenter = [0.5, 0.0]\nsize = [0.05, 1.0, 0.5]\n", base="straight"
+    )
     assert cli_main(["run", "--scenario", str(p), "--out", str(tmp_path / "o"), "--quiet"]) == 2
     err = capsys.readouterr().err
     assert "obstacle 'wall'" in err and ("lands on" in err or "passes through" in err), err
@@ -551,13 +608,16 @@ def test_every_drift_source_builds_and_stands(tmp_path):
         "[plant.mass_errors.CHEST_LINK1]\nscale = 1.1\ncom_shift = [0.01, 0.0, 0.0]\n",
         "[[plant.pushes]]\ntime = 1.0\nduration = 0.1\nforce = [20.0, 0.0, 0.0]\n",
         "[plant]\nrigid_ankles = true\n",
-        "[plant.random]\njoint_offset_sigma = 0.002\nmass_scale_sigma = 0.05\ncom_shift_sigma = 0.01\nfriction = [0.5, 0.9]\nslope_sigma_deg = 0.1\n",
+        "[plant.random]\njoint_offset_sigma = 0.002\nmass_scale_sigma = 0.05\ncom_shift_sigma "
+        "= 0.01\nfriction = [0.5, 0.9]\nslope_sigma_deg = 0.1\n",
     ]
     for extra in extras:
         p = _scenario_with(tmp_path, extra)
         world = cosim.prepare(str(p), "open-loop", "scenario", 0, 0.005)
         assert world.setup.drift != PlantDrift()
-        assert world.setup.drift.is_nominal == ("ankle_compliance" in extra or "rigid_ankles" in extra), "the bush is the robot's, not a drift source"
+        assert world.setup.drift.is_nominal == ("ankle_compliance" in extra or "rigid_ankles" in extra), (
+            "the bush is the robot's, not a drift source"
+        )
         rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False, until_s=2.0))
         assert not rec.fell, extra
 

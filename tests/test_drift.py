@@ -7,12 +7,18 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from harness._core import Model
 from harness import HRP2_URDF, scenarios
+from harness._core import Model
 from harness.sim import cosim
 from harness.sim.drift import LEG_JOINTS, MASS_LINKS, MassError, PlantDrift, parse_plant
 
-FULL = {"joint_offset_sigma": 0.002, "mass_scale_sigma": 0.05, "com_shift_sigma": 0.01, "friction": [0.5, 0.9], "slope_sigma_deg": 0.1}
+FULL = {
+    "joint_offset_sigma": 0.002,
+    "mass_scale_sigma": 0.05,
+    "com_shift_sigma": 0.01,
+    "friction": [0.5, 0.9],
+    "slope_sigma_deg": 0.1,
+}
 
 
 @pytest.fixture(scope="module")
@@ -71,7 +77,9 @@ def test_the_draws_have_the_stated_spreads(names):
     assert scales.std() == pytest.approx(0.05, rel=0.05) and scales.mean() == pytest.approx(1.0, abs=5e-3)
     assert shifts.std() == pytest.approx(0.01, rel=0.05)
     assert slope.std() == pytest.approx(0.1, rel=0.1)
-    assert friction.min() >= 0.5 and friction.max() <= 0.9 and friction.std() == pytest.approx(0.4 / np.sqrt(12), rel=0.1)
+    assert (
+        friction.min() >= 0.5 and friction.max() <= 0.9 and friction.std() == pytest.approx(0.4 / np.sqrt(12), rel=0.1)
+    )
     # Different joints and links draw independently.
     assert abs(np.corrcoef(offsets[:, 0], offsets[:, 6])[0, 1]) < 0.15
 
@@ -88,7 +96,10 @@ def test_draws_add_to_the_fixed_sources(names):
 
 
 def test_the_run_carries_its_draws_and_nominal_drops_them(tmp_path):
-    text = scenarios.resolve("straight").read_text() + "\n[plant.random]\njoint_offset_sigma = 0.002\nfriction = [0.5, 0.9]\n"
+    text = (
+        scenarios.resolve("straight").read_text()
+        + "\n[plant.random]\njoint_offset_sigma = 0.002\nfriction = [0.5, 0.9]\n"
+    )
     path = tmp_path / "random.toml"
     path.write_text(text)
     a = cosim.prepare(str(path), "open-loop", "scenario", 5, check_reach=False).setup.drift
@@ -102,7 +113,6 @@ def test_the_run_carries_its_draws_and_nominal_drops_them(tmp_path):
     assert rigid.ankle_compliance is None and rigid.joint_offsets == a.joint_offsets
 
 
-
 @pytest.mark.parametrize("mu, slips", [(0.9, False), (0.2, True)])
 def test_a_twist_turns_the_soles_only_past_their_torsional_friction(stand_scenario, mu, slips):
     """Slip is the plant's own: a 25 N·m yaw twist on the waist for 0.5 s,
@@ -110,7 +120,12 @@ def test_a_twist_turns_the_soles_only_past_their_torsional_friction(stand_scenar
     (0.163 m is the soles' corners' mean distance from their centre in
     half-sitting): 82 N·m at μ = 0.9, 18 N·m at 0.2. Measured: 2 mrad left
     after the twist at 0.9 (creep), 0.88 rad at 0.2."""
-    twist = {"plant.friction": mu, "plant.pushes": [{"time": 2.0, "duration": 0.5, "force": [0.0, 0.0, 0.0], "torque": [0.0, 0.0, 25.0], "link": "WAIST"}]}
+    twist = {
+        "plant.friction": mu,
+        "plant.pushes": [
+            {"time": 2.0, "duration": 0.5, "force": [0.0, 0.0, 0.0], "torque": [0.0, 0.0, 25.0], "link": "WAIST"}
+        ],
+    }
     world = cosim.prepare(str(stand_scenario), "open-loop", "scenario", 0, overrides=twist)
     rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False, until_s=4.0))
     assert not rec.fell

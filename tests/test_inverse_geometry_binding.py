@@ -19,7 +19,10 @@ def test_standing_targets_solve_and_move_the_com(model, half_sitting, ik):
     com, rs, ls = standing(model, half_sitting)
     r = ik.solve(half_sitting, com, rs, ls, 0.0)
     e = r["errors"]
-    assert r["status"] == "solved" and max(e.com, e.right_position, e.left_position, e.right_rotation, e.left_rotation, e.waist_rotation) < 1e-5
+    assert (
+        r["status"] == "solved"
+        and max(e.com, e.right_position, e.left_position, e.right_rotation, e.left_rotation, e.waist_rotation) < 1e-5
+    )
     target = com + np.array([0.01, 0.0, -0.02])
     q = half_sitting
     for _ in range(50):

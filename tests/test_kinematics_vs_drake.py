@@ -31,9 +31,7 @@ def test_rust_matches_drake_on_random_configurations(model, drake):
             frame = plant.GetBodyByName(name).body_frame()
             x = frame.CalcPose(ctx, world).GetAsMatrix4()
             worst["fk"] = max(worst["fk"], np.abs(x - poses[k]).max())
-            j_drake = plant.CalcJacobianSpatialVelocity(
-                ctx, JacobianWrtVariable.kV, frame, np.zeros(3), world, world
-            )
+            j_drake = plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV, frame, np.zeros(3), world, world)
             j_rust = model.frame_jacobian(q, name)
             worst["jac"] = max(worst["jac"], np.abs(j_drake[:, perm] - j_rust).max())
         worst["com"] = max(worst["com"], np.abs(plant.CalcCenterOfMassPositionInWorld(ctx) - model.com(q)).max())

@@ -11,7 +11,19 @@ import urllib.request
 
 
 def test_the_live_view_serves_the_walk_until_interrupted(tmp_path):
-    cmd = [sys.executable, "-m", "harness", "run", "--scenario", "lateral", "--meshcat", "--no-recording", "--quiet", "--out", str(tmp_path / "out")]
+    cmd = [
+        sys.executable,
+        "-m",
+        "harness",
+        "run",
+        "--scenario",
+        "lateral",
+        "--meshcat",
+        "--no-recording",
+        "--quiet",
+        "--out",
+        str(tmp_path / "out"),
+    ]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
         lines = []

@@ -13,7 +13,16 @@ from harness.sim.mocap import MocapConfig, MotionCapture
 
 DT = 0.005
 SPEED, YAW_RATE = 0.25, 0.1
-QUIET = MocapConfig(sigma_xy=0.0, sigma_yaw=0.0, correlated_sigma_xy=0.0, correlated_sigma_yaw=0.0, bias_xy=0.0, bias_yaw=0.0, dropout=0.0, outlier_rate=0.0)
+QUIET = MocapConfig(
+    sigma_xy=0.0,
+    sigma_yaw=0.0,
+    correlated_sigma_xy=0.0,
+    correlated_sigma_yaw=0.0,
+    bias_xy=0.0,
+    bias_yaw=0.0,
+    dropout=0.0,
+    outlier_rate=0.0,
+)
 
 
 def truth(t: float) -> np.ndarray:

@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 
-from harness import HRP2_URDF
 from harness.sim.plant import kinematic_plant
 
 HRP2_ORDER = (
@@ -83,6 +82,8 @@ def test_soles_do_not_overlap(model, half_sitting):
     corners = sole_corners_in_world(build_robot_plant(model), half_sitting, model.joint_names)
     (right, r), (left, _) = corners["R"], corners["L"]
     assert len(right) == 4 and len(left) == 4, "each sole carries four contact spheres"
-    assert np.allclose(right[:, 2], r, atol=1e-6) and np.allclose(left[:, 2], r, atol=1e-6), "spheres rest on the ground"
+    assert np.allclose(right[:, 2], r, atol=1e-6) and np.allclose(left[:, 2], r, atol=1e-6), (
+        "spheres rest on the ground"
+    )
     gap = (left[:, 1].min() - r) - (right[:, 1].max() + r)
     assert gap > 0.03, f"inner sole edges only {gap:.3f} m apart"

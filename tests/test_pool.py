@@ -20,7 +20,9 @@ def two_gib(monkeypatch):
 
 def test_workers_are_bounded_by_the_runs_at_once_the_memory_holds(two_gib):
     pool.check_workers(5, 100)
-    with pytest.raises(ValueError, match=r"--workers 6: 6 runs at once need about 2\.3 GB .* 2\.0 GB available: at most 5"):
+    with pytest.raises(
+        ValueError, match=r"--workers 6: 6 runs at once need about 2\.3 GB .* 2\.0 GB available: at most 5"
+    ):
         pool.check_workers(6, 100)
     # Only as many processes start as there are runs.
     pool.check_workers(10**14, 5)
@@ -49,7 +51,18 @@ def test_a_huge_worker_count_for_a_few_runs_starts_a_pool_of_that_many():
 def test_too_many_workers_fail_before_any_run_and_write_nothing(tmp_path, capsys, two_gib, command):
     out = tmp_path / "out"
     seeds = "0-1" if command == "compare" else "0-5"  # 6 runs either way
-    args = [command, "--scenario", "straight", "--seeds", seeds, "--workers", "99999999999999", "--quiet", "--out", str(out)]
+    args = [
+        command,
+        "--scenario",
+        "straight",
+        "--seeds",
+        seeds,
+        "--workers",
+        "99999999999999",
+        "--quiet",
+        "--out",
+        str(out),
+    ]
     if command == "sweep":
         args[1:1] = ["--modes", "open-loop"]
     assert cli_main(args) == 2

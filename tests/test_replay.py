@@ -13,7 +13,10 @@ from harness.report import replay
 from harness.sim import cosim
 
 pytest.importorskip("playwright.sync_api", reason="Playwright is not installed (the dev group has it: uv sync)")
-pytestmark = pytest.mark.skipif(replay.chromium() is None, reason="no chromium on PATH (Debian: apt-get install chromium; .ci/run installs it when it runs as root)")
+pytestmark = pytest.mark.skipif(
+    replay.chromium() is None,
+    reason="no chromium on PATH (Debian: apt-get install chromium; .ci/run installs it when it runs as root)",
+)
 
 
 def _rgb(png: bytes) -> np.ndarray:

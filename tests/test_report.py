@@ -38,10 +38,17 @@ def test_readme_tables_are_the_committed_reports():
     ablation = _ablation()
     assert ablation["seeds"] == regenerate.ABLATION_SEEDS and ablation["ablation"]
     assert regenerate.block(text, "ablation") == regenerate.ablation_markdown(regenerate.ablation_rows(ablation))
-    assert regenerate.block(text, "naive-sweep") == (regenerate.REPORTS / "paper-naive-sweep" / "summary.md").read_text()
+    assert (
+        regenerate.block(text, "naive-sweep") == (regenerate.REPORTS / "paper-naive-sweep" / "summary.md").read_text()
+    )
     # The benchmarks' timings cannot be pinned; their blocks must be the
     # benches' own output, each with its table header.
-    for name, header in (("bench-ik", "per-tick cost from Python"), ("bench-sim", "loop/bare"), ("bench-sweep", "runs/min"), ("bench-compare", "of the 1-worker time")):
+    for name, header in (
+        ("bench-ik", "per-tick cost from Python"),
+        ("bench-sim", "loop/bare"),
+        ("bench-sweep", "runs/min"),
+        ("bench-compare", "of the 1-worker time"),
+    ):
         assert header in regenerate.block(text, name), name
 
 
@@ -60,7 +67,9 @@ def _close(got, want, what):
 def test_the_compare_headline_runs_are_reproduced(mode):
     _, comp = regenerate.load_committed()
     want = next(r["metrics"] for r in comp["runs"] if r["mode"] == mode and r["seed"] == 0)
-    got = metrics.compute(cosim.simulate(cosim.prepare("paper", mode, "scenario", 0), cosim.SimOptions(record_bodies=False)))
+    got = metrics.compute(
+        cosim.simulate(cosim.prepare("paper", mode, "scenario", 0), cosim.SimOptions(record_bodies=False))
+    )
     assert got["fell"] == want["fell"]
     _close(got["final_error"]["xy_m"], want["final_error"]["xy_m"], "final error")
     _close(got["max_error_xy_m"], want["max_error_xy_m"], "max error")
@@ -72,7 +81,11 @@ def test_the_compare_headline_runs_are_reproduced(mode):
 def test_the_open_loop_drift_row_is_reproduced():
     rows, _ = regenerate.load_committed()
     want = next(r for r in rows if r["scenario"] == "paper" and r["plant"] == "scenario")
-    got = regenerate.open_loop_row(metrics.compute(cosim.simulate(cosim.prepare("paper", "open-loop", "scenario", 0), cosim.SimOptions(record_bodies=False))))
+    got = regenerate.open_loop_row(
+        metrics.compute(
+            cosim.simulate(cosim.prepare("paper", "open-loop", "scenario", 0), cosim.SimOptions(record_bodies=False))
+        )
+    )
     assert got["fell"] == want["fell"] and got["landings"] == want["landings"]
     for k in ("final_xy_m", "footstep_error_max_m", "zmp_p01_margin_m", "zmp_min_margin_m"):
         _close(got[k], want[k], k)
@@ -84,8 +97,15 @@ def test_the_paper_exact_ablation_row_is_reproduced():
 
     label, mode, overrides = ABLATION[0]
     want = next(r["metrics"] for r in _ablation()["runs"] if r["row"] == label and r["seed"] == 0)
-    got = metrics.compute(cosim.simulate(cosim.prepare("paper", mode, "scenario", 0, overrides=overrides), cosim.SimOptions(record_bodies=False)))
+    got = metrics.compute(
+        cosim.simulate(
+            cosim.prepare("paper", mode, "scenario", 0, overrides=overrides), cosim.SimOptions(record_bodies=False)
+        )
+    )
     assert got["fell"] == want["fell"]
     _close(got["final_error"]["xy_m"], want["final_error"]["xy_m"], "final error")
     _close(got["zmp"]["p01_margin_m"], want["zmp"]["p01_margin_m"], "ZMP p01")
-    assert (got["corrections"]["applied"], got["corrections"]["rejected"]) == (want["corrections"]["applied"], want["corrections"]["rejected"])
+    assert (got["corrections"]["applied"], got["corrections"]["rejected"]) == (
+        want["corrections"]["applied"],
+        want["corrections"]["rejected"],
+    )

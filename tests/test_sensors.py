@@ -52,8 +52,12 @@ def test_the_noise_and_bias_are_seeded_and_sized():
     imu = np.array([r[1] for r in readings]) - a.imu_bias
     imu[:, 5] -= GRAVITY
     ft = np.array([r[0] for r in readings]) - a.ft_bias
-    assert np.allclose(imu.std(axis=0)[:3], ImuNoise().gyro, rtol=0.1) and np.allclose(imu.std(axis=0)[3:], ImuNoise().accel, rtol=0.1)
-    assert np.allclose(ft.std(axis=0)[:3], ForceTorqueNoise().force, rtol=0.1) and np.allclose(ft.std(axis=0)[3:6], ForceTorqueNoise().moment, rtol=0.1)
+    assert np.allclose(imu.std(axis=0)[:3], ImuNoise().gyro, rtol=0.1) and np.allclose(
+        imu.std(axis=0)[3:], ImuNoise().accel, rtol=0.1
+    )
+    assert np.allclose(ft.std(axis=0)[:3], ForceTorqueNoise().force, rtol=0.1) and np.allclose(
+        ft.std(axis=0)[3:6], ForceTorqueNoise().moment, rtol=0.1
+    )
     assert abs(np.corrcoef(ft[:-1, 0], ft[1:, 0])[0, 1]) < 0.05, "white: no reading repeats the one before"
     other = RobotSensors(4, 0.005)
     assert not np.array_equal(other.imu_bias, a.imu_bias) and not np.array_equal(other.ft_bias, a.ft_bias)
@@ -63,7 +67,9 @@ def test_encoders_read_what_the_servo_believes_not_the_joint():
     offsets, gains = np.array([0.01, -0.02]), np.array([0.9, 1.0])
     target = np.array([0.3, -0.4])
     true = target * gains + offsets  # where the plant's calibration errors put the joint
-    np.testing.assert_allclose(RobotSensors(0, 0.005, offsets, gains, **_QUIET).read(_NO_LOAD, _STILL, true)[2], target, atol=1e-5)
+    np.testing.assert_allclose(
+        RobotSensors(0, 0.005, offsets, gains, **_QUIET).read(_NO_LOAD, _STILL, true)[2], target, atol=1e-5
+    )
     assert abs(RobotSensors(0, 0.005, **_QUIET).read(_NO_LOAD, _STILL, np.array([0.123456789]))[2][0] - 0.12346) < 1e-12
 
 

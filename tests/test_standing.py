@@ -59,7 +59,12 @@ def test_a_yaw_twist_turns_the_robot_on_its_bushes_as_their_springs_predict(mode
     shear = rp.bush_q_index[:, [BUSH_AXES.index("X"), BUSH_AXES.index("Y")]]
     twist = q[yaw] - q0[yaw]
     bush = AnkleCompliance()
-    half_width = abs(float(model.frame_pose(half_sitting, "LLEG_SOLE")[1, 3] - model.frame_pose(half_sitting, "RLEG_SOLE")[1, 3])) / 2
+    half_width = (
+        abs(
+            float(model.frame_pose(half_sitting, "LLEG_SOLE")[1, 3] - model.frame_pose(half_sitting, "RLEG_SOLE")[1, 3])
+        )
+        / 2
+    )
     springs = 2 * (bush.stiffness_torsion + bush.stiffness_shear * half_width**2)
     print(f"bush twist {twist} rad, predicted {-torque / springs:.5f}; shear {q[shear] - q0[shear]} m")
     # The pads hold the ground, so the bush turns the ankle against them:

@@ -9,8 +9,8 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
-import numpy as np
 import pytest
 
 from harness import sweep
@@ -72,24 +72,59 @@ def bare_ray_cluster(tmp_path):
     env_dir, home = tmp_path / "node-env", tmp_path / "home"
     home.mkdir()
     # The install sees this machine's registry settings; the node itself runs in a clean environment.
-    installing = {k: v for k, v in os.environ.items() if k not in ("VIRTUAL_ENV", "PYTHONPATH")} | {"UV_PYTHON_DOWNLOADS": "never"}
-    subprocess.run([str(uv), "venv", "-q", "--python", sys.executable, str(env_dir)], check=True, env=installing, cwd=tmp_path)
+    installing = {k: v for k, v in os.environ.items() if k not in ("VIRTUAL_ENV", "PYTHONPATH")} | {
+        "UV_PYTHON_DOWNLOADS": "never"
+    }
+    subprocess.run(
+        [str(uv), "venv", "-q", "--python", sys.executable, str(env_dir)], check=True, env=installing, cwd=tmp_path
+    )
     node_python = env_dir / "bin" / "python"
-    subprocess.run([str(uv), "pip", "install", "-q", "--python", str(node_python), f"ray=={ray.__version__}", f"drake=={version('drake')}"], check=True, env=installing, cwd=tmp_path)
+    subprocess.run(
+        [
+            str(uv),
+            "pip",
+            "install",
+            "-q",
+            "--python",
+            str(node_python),
+            f"ray=={ray.__version__}",
+            f"drake=={version('drake')}",
+        ],
+        check=True,
+        env=installing,
+        cwd=tmp_path,
+    )
     # Ray's token authentication: a token of the test's own, for the head and this driver.
     import secrets
 
     token = secrets.token_hex(32)
     clean = {"PATH": "/usr/bin:/bin", "HOME": str(home), "RAY_AUTH_TOKEN": token}
-    probe = subprocess.run([str(node_python), "-c", "import harness"], env=clean, cwd=tmp_path, capture_output=True, text=True)
-    assert probe.returncode != 0 and "No module named 'harness'" in probe.stderr, "the node environment must not have the project"
+    probe = subprocess.run(
+        [str(node_python), "-c", "import harness"], env=clean, cwd=tmp_path, capture_output=True, text=True
+    )
+    assert probe.returncode != 0 and "No module named 'harness'" in probe.stderr, (
+        "the node environment must not have the project"
+    )
     port = _free_port()
     # A short temp dir of its own: Ray's socket paths are length-limited,
     # and a test's local Ray instance may be running beside it.
     temp = Path(f"/tmp/ray-node-{os.getpid()}")
     head = subprocess.Popen(
-        [str(env_dir / "bin" / "ray"), "start", "--head", "--block", f"--port={port}", "--num-cpus=2", "--include-dashboard=false", "--disable-usage-stats", f"--temp-dir={temp}"],
-        env=clean, cwd=tmp_path, stdout=open(tmp_path / "head.log", "w"), stderr=subprocess.STDOUT,
+        [
+            str(env_dir / "bin" / "ray"),
+            "start",
+            "--head",
+            "--block",
+            f"--port={port}",
+            "--num-cpus=2",
+            "--include-dashboard=false",
+            "--disable-usage-stats",
+            f"--temp-dir={temp}",
+        ],
+        env=clean,
+        cwd=tmp_path,
+        stdout=open(tmp_path / "head.log", "w"),  # noqa: SIM115 - the head node outlives this block
+        stderr=subprocess.STDOUT,
     )
     try:
         deadline = time.monotonic() + 60
@@ -98,7 +133,9 @@ def bare_ray_cluster(tmp_path):
                 sweep._check_reachable(f"127.0.0.1:{port}")
                 break
             except ValueError:
-                assert head.poll() is None and time.monotonic() < deadline, "the Ray head did not start: " + (tmp_path / "head.log").read_text()[-2000:]
+                assert head.poll() is None and time.monotonic() < deadline, (
+                    "the Ray head did not start: " + (tmp_path / "head.log").read_text()[-2000:]
+                )
                 time.sleep(0.5)
         time.sleep(2)  # the GCS answers before the raylet has registered
         yield f"127.0.0.1:{port}", token
@@ -116,7 +153,14 @@ def test_a_ray_cluster_without_the_project_runs_the_shipped_code(local_sweep, ba
     # The driver in a process of its own, as a user runs it: Ray reads its
     # token once per process, and this one may have met another cluster.
     env = {k: v for k, v in os.environ.items() if k != "RAY_AUTH_TOKEN_PATH"} | {"RAY_AUTH_TOKEN": token}
-    driver = subprocess.run([sys.executable, "-m", "harness", "sweep", *SMALL, "--engine", "ray", "--address", address, "--out", str(out)], env=env, cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    driver = subprocess.run(
+        [sys.executable, "-m", "harness", "sweep", *SMALL, "--engine", "ray", "--address", address, "--out", str(out)],
+        env=env,
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert driver.returncode == 0, driver.stderr[-3000:]
     local, cluster = _rows(local_sweep), _rows(out)
     assert set(local) == set(cluster) and len(local) == 4
@@ -134,7 +178,24 @@ def test_sweep_rows_are_the_runs_harness_run_makes(local_sweep, tmp_path):
     import statistics
 
     out = tmp_path / "one"
-    assert cli_main(["run", "--scenario", "lateral", "--mode", "corrected", "--seed", "1", "--no-recording", "--quiet", "--out", str(out)]) == 0
+    assert (
+        cli_main(
+            [
+                "run",
+                "--scenario",
+                "lateral",
+                "--mode",
+                "corrected",
+                "--seed",
+                "1",
+                "--no-recording",
+                "--quiet",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     m = json.loads((out / "metrics.json").read_text())
     row = _rows(local_sweep)[("corrected", "1")]
     assert float(row["final_xy_m"]) == pytest.approx(m["final_error"]["xy_m"], abs=1e-12)
@@ -149,7 +210,12 @@ def test_sweep_rows_are_the_runs_harness_run_makes(local_sweep, tmp_path):
 
 
 def test_modes_do_not_multiply_over_keys_they_do_not_read():
-    tasks = sweep.make_tasks("lateral", ["open-loop", "naive", "corrected"], [0, 1], sweep.parse_vary(["mocap.sigma_xy=0.005,0.02", "controller.correction.max_yaw=0.05,0.1,0.2"]))
+    tasks = sweep.make_tasks(
+        "lateral",
+        ["open-loop", "naive", "corrected"],
+        [0, 1],
+        sweep.parse_vary(["mocap.sigma_xy=0.005,0.02", "controller.correction.max_yaw=0.05,0.1,0.2"]),
+    )
     count = {m: sum(t.mode == m for t in tasks) for m in ("open-loop", "naive", "corrected")}
     assert count == {"open-loop": 2, "naive": 4, "corrected": 12}, count
     assert len({t.key for t in tasks}) == len(tasks)
@@ -169,7 +235,22 @@ def test_seed_ranges_are_bounded_before_building_them():
 def test_a_dead_ray_address_fails_fast(tmp_path, capsys):
     pytest.importorskip("ray", reason="the ray extra is part of `make test`'s set-up")
     t0 = time.perf_counter()
-    args = ["sweep", "--scenario", "lateral", "--modes", "open-loop", "--seeds", "0", "--engine", "ray", "--address", "127.0.0.1:9", "--quiet", "--out", str(tmp_path / "r")]
+    args = [
+        "sweep",
+        "--scenario",
+        "lateral",
+        "--modes",
+        "open-loop",
+        "--seeds",
+        "0",
+        "--engine",
+        "ray",
+        "--address",
+        "127.0.0.1:9",
+        "--quiet",
+        "--out",
+        str(tmp_path / "r"),
+    ]
     assert cli_main(args) == 2
     assert "no Ray cluster answers" in capsys.readouterr().err
     assert time.perf_counter() - t0 < 30
@@ -220,14 +301,42 @@ def test_error_rows_are_run_again_on_resume(tmp_path):
     out = tmp_path / "retry"
     tasks = sweep.make_tasks("lateral", ["open-loop"], [0], [])
     sweep.claim_out(out, tasks)
-    (out / "runs.jsonl").write_text(json.dumps({"key": tasks[0].key, "scenario": "lateral", "mode": "open-loop", "seed": 0, "status": "error", "error": "RuntimeError: boom"}) + "\n")
+    (out / "runs.jsonl").write_text(
+        json.dumps(
+            {
+                "key": tasks[0].key,
+                "scenario": "lateral",
+                "mode": "open-loop",
+                "seed": 0,
+                "status": "error",
+                "error": "RuntimeError: boom",
+            }
+        )
+        + "\n"
+    )
     rows = sweep.run_sweep(tasks, out, workers=1, progress=False)
     assert [r["status"] for r in rows] == ["ok"]
 
 
 def test_a_killed_sweep_leaves_no_workers(tmp_path):
     out = tmp_path / "orphans"
-    cmd = [sys.executable, "-m", "harness", "sweep", "--scenario", "paper", "--modes", "open-loop", "--seeds", "0-3", "--workers", "2", "--quiet", "--out", str(out)]
+    cmd = [
+        sys.executable,
+        "-m",
+        "harness",
+        "sweep",
+        "--scenario",
+        "paper",
+        "--modes",
+        "open-loop",
+        "--seeds",
+        "0-3",
+        "--workers",
+        "2",
+        "--quiet",
+        "--out",
+        str(out),
+    ]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     children: set[int] = set()
     deadline = time.time() + 120
@@ -249,7 +358,7 @@ def _descendants(pid: int) -> set[int]:
     while todo:
         p = todo.pop()
         try:
-            kids = [int(x) for x in open(f"/proc/{p}/task/{p}/children").read().split()]
+            kids = [int(x) for x in Path(f"/proc/{p}/task/{p}/children").read_text().split()]
         except OSError:
             continue
         out.update(kids)
@@ -267,7 +376,22 @@ def _alive(pid: int) -> bool:
 
 def test_vary_crosses_parameters_and_plots_success(tmp_path):
     out = tmp_path / "vary"
-    args = ["sweep", "--scenario", "lateral", "--modes", "corrected", "--seeds", "0", "--vary", "mocap.sigma_xy=0.005,0.02", "--quiet", "--workers", "2", "--out", str(out)]
+    args = [
+        "sweep",
+        "--scenario",
+        "lateral",
+        "--modes",
+        "corrected",
+        "--seeds",
+        "0",
+        "--vary",
+        "mocap.sigma_xy=0.005,0.02",
+        "--quiet",
+        "--workers",
+        "2",
+        "--out",
+        str(out),
+    ]
     assert cli_main(args) == 0
     with open(out / "runs.csv") as f:
         rows = list(csv.DictReader(f))
@@ -277,7 +401,23 @@ def test_vary_crosses_parameters_and_plots_success(tmp_path):
 
 def test_resume_after_a_kill_gives_every_row_once(tmp_path):
     out = tmp_path / "resume"
-    cmd = [sys.executable, "-m", "harness", "sweep", "--scenario", "lateral", "--modes", "open-loop", "--seeds", "0-3", "--workers", "1", "--quiet", "--out", str(out)]
+    cmd = [
+        sys.executable,
+        "-m",
+        "harness",
+        "sweep",
+        "--scenario",
+        "lateral",
+        "--modes",
+        "open-loop",
+        "--seeds",
+        "0-3",
+        "--workers",
+        "1",
+        "--quiet",
+        "--out",
+        str(out),
+    ]
     proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     log = out / "runs.jsonl"
     deadline = time.time() + 300
@@ -287,7 +427,25 @@ def test_resume_after_a_kill_gives_every_row_once(tmp_path):
     proc.wait()
     first = len(log.read_text().splitlines())
     assert 1 <= first < 4, "killed part-way"
-    assert cli_main(["sweep", "--scenario", "lateral", "--modes", "open-loop", "--seeds", "0-3", "--workers", "2", "--quiet", "--out", str(out)]) == 0
+    assert (
+        cli_main(
+            [
+                "sweep",
+                "--scenario",
+                "lateral",
+                "--modes",
+                "open-loop",
+                "--seeds",
+                "0-3",
+                "--workers",
+                "2",
+                "--quiet",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     keys = [json.loads(line)["key"] for line in log.read_text().splitlines()]
     assert len(keys) == len(set(keys)) == 4, "no run done twice"
     assert sorted(r["seed"] for r in _rows(out).values()) == ["0", "1", "2", "3"]
@@ -299,7 +457,7 @@ def test_resume_after_a_kill_gives_every_row_once(tmp_path):
         (["--vary", "mocap.sigma=0.01"], "mocap.sigma"),
         (["--modes", "open-loop", "--vary", "mocap.sigmaa=0.01"], "mocap.sigmaa"),
         (["--vary", "plant.friction=0.5,-1"], "plant.friction"),
-        (["--vary", "controller.correction.max_yaw=fast"], "max_yaw = \"fast\""),
+        (["--vary", "controller.correction.max_yaw=fast"], 'max_yaw = "fast"'),
         (["--vary", "controller.max_yaw=0.1"], "unknown field `max_yaw`"),
         (["--vary", "nowhere.x=1"], "nowhere.x"),
         (["--vary", "mocap.sigma_xy"], "KEY=V1,V2"),

@@ -14,9 +14,8 @@ import time
 
 import numpy as np
 
-from harness import HRP2_HALF_SITTING, HRP2_URDF
+from harness import HRP2_HALF_SITTING, HRP2_URDF, scenarios
 from harness._core import Controller, InverseGeometry, Model
-from harness import scenarios
 
 
 def _targets(plan):
@@ -88,25 +87,37 @@ def bench_drake(model, plan, targets, q0):
     waist = plant.GetBodyByName("WAIST").body_frame()
     times, worst = [], 0.0
     q_rust = np.empty(model.nq)
-    for com, rs, ls, yaw, sup in targets:
+    for com, rs, ls, yaw, _sup in targets:
         t0 = time.perf_counter()
         rows_v, rows_j = [], []
         for frame, target in zip(soles, (rs, ls)):
             x = frame.CalcPose(ctx, world)
             xd = RigidTransform(RotationMatrix(target[:3, :3]), target[:3, 3])
             err_rot = (xd.rotation() @ x.rotation().inverse()).ToAngleAxis()
-            rows_v.append(np.concatenate([err_rot.axis() * err_rot.angle(), xd.translation() - x.translation()]) / plan.dt)
-            rows_j.append(plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV, frame, np.zeros(3), world, world))
+            rows_v.append(
+                np.concatenate([err_rot.axis() * err_rot.angle(), xd.translation() - x.translation()]) / plan.dt
+            )
+            rows_j.append(
+                plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV, frame, np.zeros(3), world, world)
+            )
         rows_v.append((com - plant.CalcCenterOfMassPositionInWorld(ctx)) / plan.dt)
         rows_j.append(plant.CalcJacobianCenterOfMassTranslationalVelocity(ctx, JacobianWrtVariable.kV, world, world))
         rw = waist.CalcPose(ctx, world).rotation()
         e = (RotationMatrix.MakeZRotation(yaw) @ rw.inverse()).ToAngleAxis()
         rows_v.append(e.axis() * e.angle() / plan.dt)
-        rows_j.append(plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV, waist, np.zeros(3), world, world)[:3])
+        rows_j.append(
+            plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV, waist, np.zeros(3), world, world)[:3]
+        )
         n_map = _dense(plant.MakeVelocityToQDotMap(ctx))
         nplus = _dense(plant.MakeQDotToVelocityMap(ctx))
         res = DoDifferentialInverseKinematics(
-            plant.GetPositions(ctx), plant.GetVelocities(ctx), np.concatenate(rows_v), np.vstack(rows_j), params, n_map, nplus
+            plant.GetPositions(ctx),
+            plant.GetVelocities(ctx),
+            np.concatenate(rows_v),
+            np.vstack(rows_j),
+            params,
+            n_map,
+            nplus,
         )
         v = res.joint_velocities if res.joint_velocities is not None else np.zeros(plant.num_velocities())
         qd = plant.MapVelocityToQDot(ctx, v)
@@ -133,8 +144,8 @@ def _drake_to_rust(plant, ctx, model, out):
 
 
 def bench_pink(model, plan, targets, q0):
-    import pinocchio as pin
     import pink
+    import pinocchio as pin
     from pink.tasks import ComTask, FrameTask, PostureTask
 
     pmodel = pin.buildModelFromUrdf(str(HRP2_URDF), pin.JointModelFreeFlyer())
@@ -146,7 +157,10 @@ def bench_pink(model, plan, targets, q0):
     for i, n in enumerate(model.joint_names):
         q[pmodel.joints[pmodel.getJointId(n)].idx_q] = q_r[7 + i]
     config = pink.Configuration(pmodel, data, q)
-    feet = [FrameTask("RLEG_SOLE", position_cost=100.0, orientation_cost=100.0), FrameTask("LLEG_SOLE", position_cost=100.0, orientation_cost=100.0)]
+    feet = [
+        FrameTask("RLEG_SOLE", position_cost=100.0, orientation_cost=100.0),
+        FrameTask("LLEG_SOLE", position_cost=100.0, orientation_cost=100.0),
+    ]
     com_task = ComTask(cost=10.0)
     waist = FrameTask("WAIST", position_cost=0.0, orientation_cost=1.0)
     posture = PostureTask(cost=1e-3)
@@ -155,7 +169,7 @@ def bench_pink(model, plan, targets, q0):
     times, worst = [], 0.0
     q_rust = np.empty(model.nq)
     joint_q = [pmodel.joints[pmodel.getJointId(n)].idx_q for n in model.joint_names]
-    for com, rs, ls, yaw, sup in targets:
+    for com, rs, ls, yaw, _sup in targets:
         t0 = time.perf_counter()
         feet[0].set_target(pin.SE3(rs[:3, :3], rs[:3, 3]))
         feet[1].set_target(pin.SE3(ls[:3, :3], ls[:3, 3]))
@@ -177,7 +191,14 @@ def bench_dls_floor(model, plan, targets, q0):
     """One unconstrained damped-least-squares step of the same 18-variable
     problem, in numpy on precomputed Jacobians: the floor any IK pays."""
     q = q0.copy()
-    jac = np.vstack([model.frame_jacobian(q, "RLEG_SOLE"), model.frame_jacobian(q, "LLEG_SOLE"), model.com_jacobian(q), model.frame_jacobian(q, "WAIST")[:3]])
+    jac = np.vstack(
+        [
+            model.frame_jacobian(q, "RLEG_SOLE"),
+            model.frame_jacobian(q, "LLEG_SOLE"),
+            model.com_jacobian(q),
+            model.frame_jacobian(q, "WAIST")[:3],
+        ]
+    )
     cols = list(range(6)) + [6 + i for i, n in enumerate(model.joint_names) if "LEG" in n]
     j = jac[:, cols]
     e = np.ones(j.shape[0]) * 1e-3

@@ -33,7 +33,11 @@ from harness.sim.plant import PlantOptions, build_robot_plant, set_configuration
 #: Ticks of the walk between the loop and its replay taking turns.
 CHUNK = 200
 
-ROWS = (("open loop, bush", "open-loop", "scenario"), ("corrected, bush", "corrected", "scenario"), ("open loop, rigid", "open-loop", "rigid"))
+ROWS = (
+    ("open loop, bush", "open-loop", "scenario"),
+    ("corrected, bush", "corrected", "scenario"),
+    ("open loop, rigid", "open-loop", "rigid"),
+)
 
 
 class Replay:
@@ -42,7 +46,9 @@ class Replay:
 
     def __init__(self, world: cosim.World, record: cosim.RunRecord):
         setup = world.setup
-        self.rp = build_robot_plant(world.model, HRP2_URDF, PlantOptions(time_step=setup.plant_dt), setup.drift, world.scenario.obstacles)
+        self.rp = build_robot_plant(
+            world.model, HRP2_URDF, PlantOptions(time_step=setup.plant_dt), setup.drift, world.scenario.obstacles
+        )
         set_configuration(self.rp.plant, self.rp.plant_context, record.initial_q, world.model.joint_names)
         self.commands, self.dt = record.commands, setup.control_dt
         self.k, self.wall = 0, 0.0
@@ -70,7 +76,10 @@ def paired(world: cosim.World, record: cosim.RunRecord) -> tuple[cosim.RunRecord
     rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False, until_s=float(record.t[-1]), between_ticks=turn))
     bare.advance(len(record.commands))
     if not np.array_equal(rec.waist, record.waist):
-        raise RuntimeError(f"{world.setup.mode} on {world.setup.plant_label}: the walk changed between two runs; the replay would be another walk")
+        raise RuntimeError(
+            f"{world.setup.mode} on {world.setup.plant_label}: the walk changed between two runs; "
+            "the replay would be another walk"
+        )
     return rec, bare
 
 
@@ -83,8 +92,14 @@ def main(scenario: str = "paper", repeats: int = 3) -> int:
         results[name] = [paired(world, record) for _ in range(repeats)]
     rec = results[ROWS[0][0]][0][0]
     n, dt = len(rec.t), rec.setup.control_dt
-    print(f"{scenario} walk, {n} ticks of {dt * 1e3:g} ms ({float(rec.t[-1]):.1f} s simulated), plant time step {rec.setup.plant_dt * 1e3:g} ms")
-    print(f"each row: the loop and bare Drake replaying its targets, in lockstep by {CHUNK} ticks; median of {repeats} runs")
+    print(
+        f"{scenario} walk, {n} ticks of {dt * 1e3:g} ms ({float(rec.t[-1]):.1f} s simulated), "
+        f"plant time step {rec.setup.plant_dt * 1e3:g} ms"
+    )
+    print(
+        f"each row: the loop and bare Drake replaying its targets, in lockstep by {CHUNK} "
+        f"ticks; median of {repeats} runs"
+    )
     print(f"{'row':<20} {'loop s':>8} {'RTF':>6} {'bare s':>8} {'RTF':>6} {'loop/bare':>10}")
     for name, runs in results.items():
         sim_t = float(runs[0][0].t[-1])
@@ -93,7 +108,10 @@ def main(scenario: str = "paper", repeats: int = 3) -> int:
         print(f"{name:<20} {loop:>8.2f} {sim_t / loop:>6.1f} {bare:>8.2f} {sim_t / bare:>6.1f} {ratio:>10.2f}")
     print(f"{'per-tick cost':<34} {'median µs':>10} {'p99 µs':>10}")
     for name, runs in results.items():
-        for what, xs in ((f"Rust tick, {name}", [r.tick_us for r, _ in runs]), (f"bare physics step, {name}", [b.step_us for _, b in runs])):
+        for what, xs in (
+            (f"Rust tick, {name}", [r.tick_us for r, _ in runs]),
+            (f"bare physics step, {name}", [b.step_us for _, b in runs]),
+        ):
             allx = np.concatenate(xs)
             print(f"{what:<34} {np.median(allx):>10.1f} {np.percentile(allx, 99):>10.1f}")
     print("where a loop tick goes, µs: median / p99 / mean per tick")
@@ -105,7 +123,11 @@ def main(scenario: str = "paper", repeats: int = 3) -> int:
             ticks_all = sum(len(r.t) for r in recs)
             if part in ("other", "total"):
                 total = sum(r.wall_time_s for r in recs) * 1e6 / ticks_all
-                mean = total - sum(np.concatenate([r.part_us[p] for r in recs]).mean() for p in cosim.LOOP_PARTS) if part == "other" else total
+                mean = (
+                    total - sum(np.concatenate([r.part_us[p] for r in recs]).mean() for p in cosim.LOOP_PARTS)
+                    if part == "other"
+                    else total
+                )
                 cells.append(f"{'':>15}{mean:>9.1f}")
             else:
                 x = np.concatenate([r.part_us[part] for r in recs])

@@ -42,14 +42,20 @@ def main() -> int:
     except ImportError:
         print("ray not installed (uv sync --extra ray): skipping the Ray engine")
     print(f"{len(tasks)} tasks: paper, open-loop and corrected, seeds 0-1; local runs alternated, {REPETITIONS} each")
-    print(f"{'engine':<8} {'workers':>7} {'elapsed s':>10} {'runs/min':>9} {'task s (mean)':>14} {'overhead/task s':>16} {'engine start s':>15}")
+    print(
+        f"{'engine':<8} {'workers':>7} {'elapsed s':>10} {'runs/min':>9} {'task s (mean)':>14} "
+        f"{'overhead/task s':>16} {'engine start s':>15}"
+    )
     elapsed_of: dict[int, list[float]] = {1: [], 2: []}
     for engine, workers in runs:
         elapsed, busy, start = _once(tasks, engine, workers)
         if engine == "local":
             elapsed_of[workers].append(elapsed)
         over = (elapsed - start) * workers / len(tasks) - busy
-        print(f"{engine:<8} {workers:>7} {elapsed:>10.1f} {len(tasks) / elapsed * 60:>9.1f} {busy:>14.2f} {over:>16.2f} {start:>15.1f}")
+        print(
+            f"{engine:<8} {workers:>7} {elapsed:>10.1f} {len(tasks) / elapsed * 60:>9.1f} {busy:>14.2f} "
+            f"{over:>16.2f} {start:>15.1f}"
+        )
     one, two = statistics.median(elapsed_of[1]), statistics.median(elapsed_of[2])
     print(f"local speed-up, 1 → 2 workers (median elapsed): {one / two:.2f}x")
     return 0

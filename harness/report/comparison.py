@@ -10,7 +10,6 @@ import numpy as np
 
 from harness.report.metrics import drift
 
-
 #: Columns of comparison.md: header, how to get the figure from metrics,
 #: format; a figure that does not exist shows as n/a.
 COLUMNS = [
@@ -54,11 +53,22 @@ def summarize(rows: list[dict]) -> dict:
 
 def markdown(scenario: str, seeds: list[int], runs: list[dict], summary: dict) -> str:
     head = "| mode | seed | " + " | ".join(c[0] for c in COLUMNS) + " |"
-    lines = [f"# {scenario}: {' vs '.join(summary)}, seeds {', '.join(map(str, seeds))}", "", head, "|" + "---|" * (len(COLUMNS) + 2)]
+    lines = [
+        f"# {scenario}: {' vs '.join(summary)}, seeds {', '.join(map(str, seeds))}",
+        "",
+        head,
+        "|" + "---|" * (len(COLUMNS) + 2),
+    ]
     for r in runs:
         cells = [cell(fmt, get(r["metrics"])) for _, get, fmt in COLUMNS]
         lines.append(f"| {r['row']} | {r['seed']} | " + " | ".join(cells) + " |")
-    lines += ["", "Summary per mode (mean of the final errors, worst of the max errors and margins, totals of the counts):", "", head, "|" + "---|" * (len(COLUMNS) + 2)]
+    lines += [
+        "",
+        "Summary per mode (mean of the final errors, worst of the max errors and margins, totals of the counts):",
+        "",
+        head,
+        "|" + "---|" * (len(COLUMNS) + 2),
+    ]
     for mode, figs in summary.items():
         cells = [cell(fmt, figs[name]) for name, _, fmt in COLUMNS]
         lines.append(f"| **{mode}** | all | " + " | ".join(cells) + " |")
@@ -102,13 +112,21 @@ def plots(records: dict, modes: dict, out: Path) -> None:
     for ob in any_rec.obstacles:
         ax.add_patch(Polygon(obstacle_outline(ob), closed=True, color="tab:brown", alpha=0.5))
     for side, x, y, yaw in any_rec.footsteps:
-        ax.add_patch(Polygon(sole_outline(any_rec.sole_outline, int(side), x, y, yaw), closed=True, fill=False, ec="tab:blue", lw=1.2))
+        ax.add_patch(
+            Polygon(
+                sole_outline(any_rec.sole_outline, int(side), x, y, yaw), closed=True, fill=False, ec="tab:blue", lw=1.2
+            )
+        )
     ax.plot([], [], color="tab:blue", label="planned footsteps")
     for (row, seed), rec in records.items():
         if seed != first:
             continue
         for _, side, _, (x, y, yaw) in rec.landings:
-            ax.add_patch(Polygon(sole_outline(rec.sole_outline, side, x, y, yaw), closed=True, fill=False, ec=colors[row], lw=0.7))
+            ax.add_patch(
+                Polygon(
+                    sole_outline(rec.sole_outline, side, x, y, yaw), closed=True, fill=False, ec=colors[row], lw=0.7
+                )
+            )
         ax.plot(rec.waist[:, 0], rec.waist[:, 1], color=colors[row], lw=0.8, label=f"{row} (seed {seed})")
     ax.set_aspect("equal")
     ax.autoscale_view()
@@ -119,5 +137,3 @@ def plots(records: dict, modes: dict, out: Path) -> None:
     fig.tight_layout()
     fig.savefig(out / "path_compare.png", dpi=110)
     plt.close(fig)
-
-

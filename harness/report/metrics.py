@@ -23,6 +23,7 @@ def _shown(path: Path) -> str:
     except ValueError:
         return str(path)
 
+
 #: Margins are scored after the robot has settled on its soles.
 STARTUP_S = 0.5
 
@@ -56,7 +57,7 @@ def compute(record: RunRecord) -> dict:
     final = d[-1]
     foot_err = [math.hypot(*(actual[:2] - planned[:2])) for _, _, planned, actual in record.landings]
     scored = record.margin[(record.t >= STARTUP_S) & np.isfinite(record.margin)]
-    n_scored = int(((record.t >= STARTUP_S)).sum())
+    n_scored = int((record.t >= STARTUP_S).sum())
     outside = int((scored < 0).sum()) + (n_scored - len(scored))  # airborne ticks count as outside
     steps_planned = int(len(record.footsteps) - 2)
     statuses = record.ik_status
@@ -101,11 +102,14 @@ def compute(record: RunRecord) -> dict:
             "frac_ticks_outside": outside / n_scored if n_scored else None,
             "filter": f"moving average of the raw centre of pressure over {ZMP_FILTER_TICKS} control ticks "
             f"({ZMP_FILTER_TICKS * s.control_dt * 1000:g} ms); margin to the support polygon of those same ticks "
-            f"(the hull of every sole contact point loaded in them, on the soles' corners); ticks before {STARTUP_S} s are not scored",
+            "(the hull of every sole contact point loaded in them, on the soles' corners); ticks "
+            f"before {STARTUP_S} s are not scored",
         },
         "obstacle_contacts": len(record.obstacle_contacts),
         "obstacle_contact_events": [{"t_s": t, "obstacle": name} for t, name in record.obstacle_contacts],
-        "tick_us": {"median": _f(np.median(record.tick_us)), "p99": _f(np.percentile(record.tick_us, 99))} if len(record.tick_us) else {"median": None, "p99": None},
+        "tick_us": {"median": _f(np.median(record.tick_us)), "p99": _f(np.percentile(record.tick_us, 99))}
+        if len(record.tick_us)
+        else {"median": None, "p99": None},
         "inverse_geometry": {
             "ticks": len(statuses),
             "unreachable": statuses.count("unreachable"),
@@ -115,8 +119,12 @@ def compute(record: RunRecord) -> dict:
         "corrections": corrections(record.corrections),
         "stabilizer": stabilizer(record),
         "naive": {
-            "max_com_offset_m": float(np.max(np.hypot(record.naive_offset[:, 0], record.naive_offset[:, 1]))) if record.naive_offset is not None and len(record.naive_offset) else 0.0,
-            "max_yaw_offset_rad": float(np.max(np.abs(record.naive_offset[:, 2]))) if record.naive_offset is not None and len(record.naive_offset) else 0.0,
+            "max_com_offset_m": float(np.max(np.hypot(record.naive_offset[:, 0], record.naive_offset[:, 1])))
+            if record.naive_offset is not None and len(record.naive_offset)
+            else 0.0,
+            "max_yaw_offset_rad": float(np.max(np.abs(record.naive_offset[:, 2])))
+            if record.naive_offset is not None and len(record.naive_offset)
+            else 0.0,
         },
     }
 
@@ -151,7 +159,12 @@ def stabilizer(record: RunRecord) -> dict:
     }
 
 
-_BUSH_KINDS = {"bush_max_shear_m": ("X", "Y"), "bush_max_z_m": ("Z",), "bush_max_torsion_rad": ("YAW",), "bush_max_tilt_rad": ("ROLL", "PITCH")}
+_BUSH_KINDS = {
+    "bush_max_shear_m": ("X", "Y"),
+    "bush_max_z_m": ("Z",),
+    "bush_max_torsion_rad": ("YAW",),
+    "bush_max_tilt_rad": ("ROLL", "PITCH"),
+}
 
 
 def _bush_extremes(bush) -> dict:
@@ -159,7 +172,9 @@ def _bush_extremes(bush) -> dict:
     columns are `plant.BUSH_AXES`)."""
     if bush is None or not len(bush):
         return dict.fromkeys(_BUSH_KINDS)
-    return {key: _f(np.nanmax(np.abs(bush[:, :, [BUSH_AXES.index(a) for a in axes]]))) for key, axes in _BUSH_KINDS.items()}
+    return {
+        key: _f(np.nanmax(np.abs(bush[:, :, [BUSH_AXES.index(a) for a in axes]]))) for key, axes in _BUSH_KINDS.items()
+    }
 
 
 def corrections(log: list) -> dict:

@@ -47,7 +47,9 @@ def drift_plot(record: RunRecord, path) -> None:
     ax[2].set_ylabel("ZMP margin (cm)")
     ax[2].set_xlabel("time (s)")
     s = record.setup
-    fig.suptitle(f"{s.scenario_name}, {s.mode}, plant {s.plant_label}, seed {s.seed}" + (" (fell)" if record.fell else ""))
+    fig.suptitle(
+        f"{s.scenario_name}, {s.mode}, plant {s.plant_label}, seed {s.seed}" + (" (fell)" if record.fell else "")
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -58,9 +60,15 @@ def path_plot(record: RunRecord, path) -> None:
     for ob in record.obstacles:
         ax.add_patch(Polygon(obstacle_outline(ob), closed=True, color="tab:brown", alpha=0.5))
     for side, x, y, yaw in record.footsteps:
-        ax.add_patch(Polygon(sole_outline(record.sole_outline, int(side), x, y, yaw), closed=True, fill=False, ec="tab:blue", lw=0.8))
+        ax.add_patch(
+            Polygon(
+                sole_outline(record.sole_outline, int(side), x, y, yaw), closed=True, fill=False, ec="tab:blue", lw=0.8
+            )
+        )
     for _, side, _, (x, y, yaw) in record.landings:
-        ax.add_patch(Polygon(sole_outline(record.sole_outline, side, x, y, yaw), closed=True, fill=False, ec="tab:red", lw=0.8))
+        ax.add_patch(
+            Polygon(sole_outline(record.sole_outline, side, x, y, yaw), closed=True, fill=False, ec="tab:red", lw=0.8)
+        )
     ax.plot(record.planned_waist[:, 0], record.planned_waist[:, 1], "b--", lw=1, label="planned waist")
     ax.plot(record.waist[:, 0], record.waist[:, 1], "r", lw=1, label="actual waist")
     ax.plot([], [], color="tab:blue", label="planned footsteps")

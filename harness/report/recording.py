@@ -27,13 +27,26 @@ def write(record: RunRecord, path) -> None:
     rec = rr.RecordingStream(application_id="humanoid_walk", recording_id=f"{s.scenario_name}-{s.mode}-{s.seed}")
     rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
     for name, pose, size in Model(str(HRP2_URDF)).visual_boxes():
-        rec.log(f"robot/{name}/box", rr.Boxes3D(centers=[pose[:3, 3]], half_sizes=[np.asarray(size) / 2], colors=[(180, 180, 200)]), static=True)
+        rec.log(
+            f"robot/{name}/box",
+            rr.Boxes3D(centers=[pose[:3, 3]], half_sizes=[np.asarray(size) / 2], colors=[(180, 180, 200)]),
+            static=True,
+        )
     rec.log(
         "plan/footsteps",
-        rr.LineStrips3D([_outline3(sole_outline(record.sole_outline, int(sd), x, y, yaw)) for sd, x, y, yaw in record.footsteps], colors=[(40, 90, 220)]),
+        rr.LineStrips3D(
+            [_outline3(sole_outline(record.sole_outline, int(sd), x, y, yaw)) for sd, x, y, yaw in record.footsteps],
+            colors=[(40, 90, 220)],
+        ),
         static=True,
     )
-    rec.log("plan/waist_path", rr.LineStrips3D([np.column_stack([record.planned_waist[:, :2], np.zeros(len(record.t))])], colors=[(40, 90, 220)]), static=True)
+    rec.log(
+        "plan/waist_path",
+        rr.LineStrips3D(
+            [np.column_stack([record.planned_waist[:, :2], np.zeros(len(record.t))])], colors=[(40, 90, 220)]
+        ),
+        static=True,
+    )
     for ob in record.obstacles:
         sx, sy, sz = ob["size"]
         rec.log(
@@ -58,14 +71,22 @@ def write(record: RunRecord, path) -> None:
         if np.all(np.isfinite(record.cop[k])):
             rec.log("measured/zmp", rr.Points3D([[*record.cop[k], 0.002]], radii=0.01, colors=[(220, 30, 30)]))
         if record.hulls[k] is not None and len(record.hulls[k]) >= 2:
-            rec.log("measured/support_polygon", rr.LineStrips3D([_outline3(record.hulls[k], 0.002)], colors=[(220, 120, 0)]))
+            rec.log(
+                "measured/support_polygon", rr.LineStrips3D([_outline3(record.hulls[k], 0.002)], colors=[(220, 120, 0)])
+            )
         rec.log("series/drift_xy_m", rr.Scalars(float(np.hypot(d[k, 0], d[k, 1]))))
         rec.log("series/drift_yaw_rad", rr.Scalars(float(d[k, 2])))
         if np.isfinite(record.margin[k]):
             rec.log("series/zmp_margin_m", rr.Scalars(float(record.margin[k])))
     rec.log(
         "actual/footprints",
-        rr.LineStrips3D([_outline3(sole_outline(record.sole_outline, sd, x, y, yaw), 0.002) for _, sd, _, (x, y, yaw) in record.landings], colors=[(220, 30, 30)]),
+        rr.LineStrips3D(
+            [
+                _outline3(sole_outline(record.sole_outline, sd, x, y, yaw), 0.002)
+                for _, sd, _, (x, y, yaw) in record.landings
+            ],
+            colors=[(220, 30, 30)],
+        ),
         static=True,
     )
     rec.save(str(path))

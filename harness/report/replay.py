@@ -24,7 +24,12 @@ from harness.sim.cosim import RunRecord
 
 #: Replay frames per second of simulated time.
 FPS = 25
-BLUE, GREEN, RED, ORANGE = Rgba(0.15, 0.35, 0.85, 1), Rgba(0.1, 0.6, 0.2, 1), Rgba(0.85, 0.1, 0.1, 1), Rgba(0.95, 0.5, 0.0, 1)
+BLUE, GREEN, RED, ORANGE = (
+    Rgba(0.15, 0.35, 0.85, 1),
+    Rgba(0.1, 0.6, 0.2, 1),
+    Rgba(0.85, 0.1, 0.1, 1),
+    Rgba(0.95, 0.5, 0.0, 1),
+)
 
 
 def _loop(pts2: np.ndarray, z: float) -> np.ndarray:
@@ -61,7 +66,10 @@ def _draw_obstacles(mc: Meshcat, obstacles: list) -> None:
     for ob in obstacles:
         sx, sy, sz = ob["size"]
         mc.SetObject(f"/world/obstacles/{ob['name']}", Box(sx, sy, sz), Rgba(0.55, 0.38, 0.2, 1))
-        mc.SetTransform(f"/world/obstacles/{ob['name']}", RigidTransform(RotationMatrix.MakeZRotation(ob.get("yaw", 0.0)), [*ob["center"], sz / 2]))
+        mc.SetTransform(
+            f"/world/obstacles/{ob['name']}",
+            RigidTransform(RotationMatrix.MakeZRotation(ob.get("yaw", 0.0)), [*ob["center"], sz / 2]),
+        )
 
 
 class LiveView:
@@ -104,7 +112,7 @@ def publish(record: RunRecord, mc: Meshcat) -> None:
         path = f"/plan/in_force/{k}"
         mc.SetLineSegments(path, *_pairs(_soles(record, steps, 0.004)), 2.0, GREEN)
         _visible(mc, path, t0, sets[k + 1][0] if k + 1 < len(sets) else None, end)
-    for k, (step, side, _, (x, y, yaw)) in enumerate(record.landings):
+    for k, (_step, side, _, (x, y, yaw)) in enumerate(record.landings):
         path = f"/actual/footprints/{k}"
         mc.SetLine(path, _loop(sole_outline(record.sole_outline, side, x, y, yaw), 0.006), 2.0, RED)
         _visible(mc, path, record.landing_times[k], None, end)
@@ -164,7 +172,9 @@ def chromium() -> str | None:
     return shutil.which("chromium") or shutil.which("chromium-browser")
 
 
-def screenshots(html: Path, moments: list[tuple[float, bool]], size: tuple[int, int] = (800, 600)) -> tuple[list[bytes], list[str]]:
+def screenshots(
+    html: Path, moments: list[tuple[float, bool]], size: tuple[int, int] = (800, 600)
+) -> tuple[list[bytes], list[str]]:
     """PNG screenshots of `html` in headless Chromium at each (replay time,
     robot shown), and the page's script errors."""
     from playwright.sync_api import sync_playwright
@@ -176,7 +186,9 @@ def screenshots(html: Path, moments: list[tuple[float, bool]], size: tuple[int, 
     shots = []
     with sync_playwright() as p:
         # Software WebGL: no GPU in a headless machine.
-        browser = p.chromium.launch(executable_path=exe, args=["--no-sandbox", "--use-gl=swiftshader", "--enable-unsafe-swiftshader"])
+        browser = p.chromium.launch(
+            executable_path=exe, args=["--no-sandbox", "--use-gl=swiftshader", "--enable-unsafe-swiftshader"]
+        )
         page = browser.new_page(viewport={"width": size[0], "height": size[1]})
         page.on("pageerror", lambda e: errors.append(str(e)))
         page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)

@@ -104,7 +104,9 @@ class RunRecord:
     dcm_est: np.ndarray  # (n, 2) the estimator's, NaN without IMU and encoders
     dcm_true: np.ndarray  # (n, 2) the plant's, anchored at the planned soles as the estimate is
     zmp_anchored: np.ndarray  # (n, 2) the plant's filtered CoP, anchored the same way; NaN in the air
-    bush: np.ndarray | None  # (n, 2, 6) bush deflection per foot (plant.BUSH_AXES: x, y, z m; yaw, roll, pitch rad); None when rigid
+    bush: (
+        np.ndarray | None
+    )  # (n, 2, 6) bush deflection per foot (plant.BUSH_AXES: x, y, z m; yaw, roll, pitch rad); None when rigid
     landings: list  # (step index, side, planned (x,y,yaw), actual (x,y,yaw)), from touchdowns in the plant
     relandings: int  # touchdowns of a foot on the footstep it had already landed on
     swings_completed: int  # swing phases the controller finished
@@ -169,7 +171,16 @@ class World:
     setup: RunSetup
 
 
-def prepare(scenario: str, mode: str = "open-loop", plant_label: str = "scenario", seed: int = 0, plant_dt: float = CONTROL_PERIOD, validator: str | None = None, overrides: dict | None = None, check_reach: bool = True) -> World:
+def prepare(
+    scenario: str,
+    mode: str = "open-loop",
+    plant_label: str = "scenario",
+    seed: int = 0,
+    plant_dt: float = CONTROL_PERIOD,
+    validator: str | None = None,
+    overrides: dict | None = None,
+    check_reach: bool = True,
+) -> World:
     """Validates everything before any simulation; raises ValueError subclasses naming the problem.
 
     `overrides` replaces keys of the scenario by dotted key (e.g.
@@ -214,7 +225,19 @@ def prepare(scenario: str, mode: str = "open-loop", plant_label: str = "scenario
     ctrl = Controller(model, sc, model.load_posture(str(HRP2_HALF_SITTING)), list(model.joint_names), mode)
     if check_reach:
         ctrl.check_reachable()
-    setup = RunSetup(path, sc.name, scenario_hash(path, overrides), mode, seed, plant_dt, ctrl.dt, drift, plant_label, mocap, tuple(sorted(overrides.items())))
+    setup = RunSetup(
+        path,
+        sc.name,
+        scenario_hash(path, overrides),
+        mode,
+        seed,
+        plant_dt,
+        ctrl.dt,
+        drift,
+        plant_label,
+        mocap,
+        tuple(sorted(overrides.items())),
+    )
     return World(model, sc, setup)
 
 
@@ -243,7 +266,14 @@ class LandingDetector:
     its footprint read `settle` ticks later; a foot that lifts and lands
     again on the same footstep is counted apart, as a re-landing."""
 
-    def __init__(self, footsteps: np.ndarray, on: float = 100.0, off: float = 20.0, air: int = 20, settle: int = LANDING_SETTLE_TICKS):
+    def __init__(
+        self,
+        footsteps: np.ndarray,
+        on: float = 100.0,
+        off: float = 20.0,
+        air: int = 20,
+        settle: int = LANDING_SETTLE_TICKS,
+    ):
         self.footsteps = footsteps
         self.on, self.off, self.air, self.settle = on, off, air, settle
         self.airborne = [False, False]
@@ -442,7 +472,12 @@ def simulate(world: World, options: SimOptions = SimOptions()) -> RunRecord:
         rec.record(k, t, out, truth, cops.update(truth.cop, truth.hull), probe.soles(), omega)
         landings.update(k, out.phase, out.step, truth.foot_forces, probe)
         if options.record_bodies and k % RECORD_EVERY == 0:
-            body_poses.append(((k + 1) * dt, np.array([rp.plant.EvalBodyPoseInWorld(rp.plant_context, b).GetAsMatrix4() for b in bodies])))
+            body_poses.append(
+                (
+                    (k + 1) * dt,
+                    np.array([rp.plant.EvalBodyPoseInWorld(rp.plant_context, b).GetAsMatrix4() for b in bodies]),
+                )
+            )
             if options.on_bodies is not None:
                 options.on_bodies(body_poses[-1][0], names, body_poses[-1][1])
         if bar is not None:

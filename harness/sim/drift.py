@@ -136,7 +136,9 @@ class RandomDrift:
         slope = fixed.slope_deg
         if self.slope_sigma_deg > 0:
             slope = tuple(float(a + self.slope_sigma_deg * u) for a, u in zip(fixed.slope_deg, unit_slope))
-        return dataclasses.replace(fixed, joint_offsets=offsets, mass_errors=masses, friction=friction, slope_deg=slope, random=None)
+        return dataclasses.replace(
+            fixed, joint_offsets=offsets, mass_errors=masses, friction=friction, slope_deg=slope, random=None
+        )
 
 
 @dataclass(frozen=True)
@@ -169,7 +171,8 @@ class PlantDrift:
         if a is None:
             return "rigid"
         return (
-            f"bush kz {a.stiffness_z:g}, k_shear {a.stiffness_shear:g} N/m, k_tilt {a.stiffness_tilt:g}, k_torsion {a.stiffness_torsion:g} N·m/rad, "
+            f"bush kz {a.stiffness_z:g}, k_shear {a.stiffness_shear:g} N/m, k_tilt {a.stiffness_tilt:g}, "
+            f"k_torsion {a.stiffness_torsion:g} N·m/rad, "
             f"damping {a.damping_z:g}, {a.damping_shear:g} N·s/m, {a.damping_tilt:g}, {a.damping_torsion:g} N·m·s/rad"
         )
 
@@ -197,7 +200,10 @@ def check_pushes(pushes, plant_dt: float, walk_end: float) -> None:
             if abs(k - round(k)) > 1e-6:
                 raise ScenarioConfigError(f"{w}.{key} = {v} s is not a whole number of plant steps of {plant_dt} s")
         if round(p.duration / plant_dt) < 1:
-            raise ScenarioConfigError(f"{w}.duration = {p.duration} s must last at least one plant step of {plant_dt} s: a shorter push is none")
+            raise ScenarioConfigError(
+                f"{w}.duration = {p.duration} s must last at least one plant step of {plant_dt} s: "
+                "a shorter push is none"
+            )
         if p.time >= walk_end:
             raise ScenarioConfigError(f"{w}.time = {p.time} s is after the walk's end at {walk_end:.3f} s")
 
@@ -216,7 +222,12 @@ def _parse_random(raw, link_names: list[str]) -> RandomDrift:
     r = table(where, raw)
     only(where, r, list(RandomDrift.__dataclass_fields__))
     kw = {}
-    for key, hi in (("joint_offset_sigma", 0.05), ("mass_scale_sigma", 0.3), ("com_shift_sigma", 0.05), ("slope_sigma_deg", 3.0)):
+    for key, hi in (
+        ("joint_offset_sigma", 0.05),
+        ("mass_scale_sigma", 0.3),
+        ("com_shift_sigma", 0.05),
+        ("slope_sigma_deg", 3.0),
+    ):
         if key in r:
             kw[key] = number(f"{where}.{key}", r[key], 0.0, hi)
     if "mass_links" in r:
@@ -232,7 +243,9 @@ def _parse_random(raw, link_names: list[str]) -> RandomDrift:
     if "friction" in r:
         lo, hi = vector(f"{where}.friction", r["friction"], 2, lo=0.0, hi=1.5)
         if not 0.0 < lo <= hi:
-            raise ScenarioConfigError(f"{where}.friction = {r['friction']!r} must be a range [low, high] with 0 < low <= high")
+            raise ScenarioConfigError(
+                f"{where}.friction = {r['friction']!r} must be a range [low, high] with 0 < low <= high"
+            )
         kw["friction"] = (lo, hi)
     return RandomDrift(**kw)
 
@@ -240,19 +253,38 @@ def _parse_random(raw, link_names: list[str]) -> RandomDrift:
 def parse_plant(raw: dict, joint_names: list[str], link_names: list[str]) -> PlantDrift:
     """A scenario's `[plant]` table as a PlantDrift; raises ScenarioConfigError."""
     t = table("plant", raw)
-    only("plant", t, ["friction", "slope_deg", "rigid_ankles", "ankle_compliance", "joint_offsets", "joint_scale_errors", "mass_errors", "random", "pushes"])
+    only(
+        "plant",
+        t,
+        [
+            "friction",
+            "slope_deg",
+            "rigid_ankles",
+            "ankle_compliance",
+            "joint_offsets",
+            "joint_scale_errors",
+            "mass_errors",
+            "random",
+            "pushes",
+        ],
+    )
     kw = {}
     if "rigid_ankles" in t:
         if not isinstance(t["rigid_ankles"], bool):
             raise ScenarioConfigError(f"plant.rigid_ankles = {t['rigid_ankles']!r} must be true or false")
         if t["rigid_ankles"] and "ankle_compliance" in t:
-            raise ScenarioConfigError("plant.rigid_ankles = true and [plant.ankle_compliance] contradict each other: a rigid ankle has no bush")
+            raise ScenarioConfigError(
+                "plant.rigid_ankles = true and [plant.ankle_compliance] contradict each other: a "
+                "rigid ankle has no bush"
+            )
         if t["rigid_ankles"]:
             kw["ankle_compliance"] = None
     if "random" in t:
         kw["random"] = _parse_random(t["random"], link_names)
         if kw["random"].friction is not None and "friction" in t:
-            raise ScenarioConfigError("plant.friction and plant.random.friction are both set: the drawn friction would replace the fixed one")
+            raise ScenarioConfigError(
+                "plant.friction and plant.random.friction are both set: the drawn friction would replace the fixed one"
+            )
     if "friction" in t:
         kw["friction"] = number("plant.friction", t["friction"], 0.0, 1.5, lo_open=True)
     if "slope_deg" in t:
@@ -262,7 +294,10 @@ def parse_plant(raw: dict, joint_names: list[str], link_names: list[str]) -> Pla
         fields = list(AnkleCompliance.__dataclass_fields__)
         only("plant.ankle_compliance", a, fields)
         kw["ankle_compliance"] = AnkleCompliance(
-            **{k: number(f"plant.ankle_compliance.{k}", v, 0.0, 1e9, lo_open=k.startswith("stiffness")) for k, v in a.items()}
+            **{
+                k: number(f"plant.ankle_compliance.{k}", v, 0.0, 1e9, lo_open=k.startswith("stiffness"))
+                for k, v in a.items()
+            }
         )
     for key, bound in (("joint_offsets", 0.2), ("joint_scale_errors", 0.5)):
         if key in t:
@@ -276,7 +311,9 @@ def parse_plant(raw: dict, joint_names: list[str], link_names: list[str]) -> Pla
             only(f"plant.mass_errors.{b}", v, ["scale", "com_shift"])
             errors[b] = MassError(
                 scale=number(f"plant.mass_errors.{b}.scale", v.get("scale", 1.0), 0.0, 3.0, lo_open=True),
-                com_shift=vector(f"plant.mass_errors.{b}.com_shift", v.get("com_shift", [0.0, 0.0, 0.0]), 3, lo=-0.1, hi=0.1),
+                com_shift=vector(
+                    f"plant.mass_errors.{b}.com_shift", v.get("com_shift", [0.0, 0.0, 0.0]), 3, lo=-0.1, hi=0.1
+                ),
             )
         kw["mass_errors"] = errors
     if "pushes" in t:

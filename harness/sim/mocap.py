@@ -113,7 +113,8 @@ def parse_mocap(raw: dict) -> MocapConfig:
         kw["dropout"] = number("mocap.dropout", t["dropout"], 0.0, 1.0)
         if kw["dropout"] == 1.0:
             raise ScenarioConfigError(
-                "mocap.dropout = 1 drops every frame, so a corrected walk would quietly walk open loop; it must be below 1 (for no estimates at all, say mocap.enabled = false)"
+                "mocap.dropout = 1 drops every frame, so a corrected walk would quietly walk open "
+                "loop; it must be below 1 (for no estimates at all, say mocap.enabled = false)"
             )
     if "rate" in t:
         kw["rate"] = number("mocap.rate", t["rate"], 1.0, 10000.0)
@@ -125,7 +126,8 @@ def parse_mocap(raw: dict) -> MocapConfig:
         kw["correlation_time"] = number("mocap.correlation_time", t["correlation_time"], 1e-3, 1e4)
     if kw.get("latency_jitter", 0.0) > kw.get("latency", MocapConfig.latency):
         raise ScenarioConfigError(
-            f"mocap.latency_jitter = {kw['latency_jitter']} s exceeds mocap.latency = {kw.get('latency', MocapConfig.latency)} s: a frame cannot arrive before it is taken"
+            f"mocap.latency_jitter = {kw['latency_jitter']} s exceeds "
+            f"mocap.latency = {kw.get('latency', MocapConfig.latency)} s: a frame cannot arrive before it is taken"
         )
     if "blackout" in t:
         b = t["blackout"]
@@ -150,15 +152,19 @@ def check_supply(c: MocapConfig, correction: dict, step_duration: float) -> None
     max_age = correction["max_age"]
     if max_age <= c.latency:
         raise ScenarioConfigError(
-            f"controller.correction.max_age = {max_age:g} s must exceed mocap.latency = {c.latency:g} s: a frame is stamped that old when it arrives, so no estimate would be fresh enough to correct on"
+            f"controller.correction.max_age = {max_age:g} s must exceed mocap.latency = {c.latency:g} "
+            "s: a frame is stamped that old when it arrives, so no estimate would be fresh enough "
+            "to correct on"
         )
     if correction["filter"] == "median":
         window = correction["window_steps"] * step_duration
         most = math.floor(window * c.rate) + 1
         if most < correction["min_samples"]:
             raise ScenarioConfigError(
-                f"controller.correction.window_steps = {correction['window_steps']:g} ({window:.3g} s of {step_duration:g} s steps) holds at most "
-                f"{most} frame{'' if most == 1 else 's'} at mocap.rate = {c.rate:g} Hz, fewer than min_samples = {correction['min_samples']}: no correction could be decided"
+                f"controller.correction.window_steps = {correction['window_steps']:g} ({window:.3g} "
+                f"s of {step_duration:g} s steps) holds at most "
+                f"{most} frame{'' if most == 1 else 's'} at mocap.rate = {c.rate:g} Hz, fewer than "
+                f"min_samples = {correction['min_samples']}: no correction could be decided"
             )
 
 
@@ -172,7 +178,9 @@ def check_naive(c: MocapConfig, naive: dict) -> None:
     period = 1.0 / c.rate
     if naive["rate_gain"] * period >= 1.0:
         raise ScenarioConfigError(
-            f"controller.naive.rate_gain = {naive['rate_gain']:g} 1/s must be below mocap.rate = {c.rate:g} Hz: the offset moves by rate_gain × error × {period:g} s on each frame, by more than the error itself once that factor reaches 1"
+            f"controller.naive.rate_gain = {naive['rate_gain']:g} 1/s must be below mocap.rate "
+            f"= {c.rate:g} Hz: the offset moves by rate_gain × error × {period:g} s on each frame, "
+            "by more than the error itself once that factor reaches 1"
         )
 
 
@@ -193,15 +201,24 @@ class MotionCapture:
         self.faults = random.Random(f"mocap-faults-{seed}")
         self.clock = random.Random(f"mocap-clock-{seed}")
         fixed = random.Random(f"mocap-bias-{seed}")
-        self.bias = (fixed.gauss(0.0, 1.0) * config.bias_xy, fixed.gauss(0.0, 1.0) * config.bias_xy, fixed.gauss(0.0, 1.0) * config.bias_yaw)
+        self.bias = (
+            fixed.gauss(0.0, 1.0) * config.bias_xy,
+            fixed.gauss(0.0, 1.0) * config.bias_xy,
+            fixed.gauss(0.0, 1.0) * config.bias_yaw,
+        )
         self.period = 1.0 / config.rate
         phase = 0.0 if config.synchronized else self.clock.random() * self.period
         self.frame = 0
         self.t_first = phase
         # The Gauss-Markov state starts from its stationary distribution.
-        self.drift = [self.noise.gauss(0.0, 1.0) * s for s in (config.correlated_sigma_xy, config.correlated_sigma_xy, config.correlated_sigma_yaw)]
+        self.drift = [
+            self.noise.gauss(0.0, 1.0) * s
+            for s in (config.correlated_sigma_xy, config.correlated_sigma_xy, config.correlated_sigma_yaw)
+        ]
         self.decay = math.exp(-self.period / config.correlation_time)
-        self.history: deque[tuple[float, float, float, float]] = deque(maxlen=int(math.ceil((2 * config.latency + 2 * self.period) / dt)) + 4)
+        self.history: deque[tuple[float, float, float, float]] = deque(
+            maxlen=int(math.ceil((2 * config.latency + 2 * self.period) / dt)) + 4
+        )
         self.in_flight: list[tuple[float, float, tuple[float, float, float]]] = []
         # Frames carry their sequence number: one overtaken in transit by a
         # newer one is stale when it lands and is dropped.

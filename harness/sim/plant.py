@@ -19,6 +19,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+
 # The submodules, not pydrake.all: that one also imports matplotlib and
 # the visualizers, about a second of every worker's start.
 from pydrake.common.eigen_geometry import Quaternion
@@ -177,7 +178,9 @@ BUSH_LINK_MASS = 0.05  # kg, each of the links between the bush joints
 
 def _contact_props(mu: float) -> ProximityProperties:
     props = ProximityProperties()
-    AddContactMaterial(dissipation=HUNT_CROSSLEY_DISSIPATION, point_stiffness=1e6, friction=CoulombFriction(mu, mu), properties=props)
+    AddContactMaterial(
+        dissipation=HUNT_CROSSLEY_DISSIPATION, point_stiffness=1e6, friction=CoulombFriction(mu, mu), properties=props
+    )
     return props
 
 
@@ -226,7 +229,13 @@ def _add_bush(plant, robot, side: str, spheres, bush, sole_in_ankle: RigidTransf
         parent = child.body_frame()
     props = _contact_props(SOLE_MU)
     for i, (xyz, r) in enumerate(spheres):
-        plant.RegisterCollisionGeometry(pad, RigidTransform(np.asarray(xyz) - sole_in_ankle.translation()), Sphere(r), f"{side}_pad_contact_{i}", props)
+        plant.RegisterCollisionGeometry(
+            pad,
+            RigidTransform(np.asarray(xyz) - sole_in_ankle.translation()),
+            Sphere(r),
+            f"{side}_pad_contact_{i}",
+            props,
+        )
     return pad
 
 
@@ -236,7 +245,9 @@ def _ground_pose(slope_deg) -> RigidTransform:
     return RigidTransform(RollPitchYaw(roll, -pitch, 0.0), np.zeros(3))
 
 
-def build_robot_plant(model: Model, urdf=HRP2_URDF, options: PlantOptions | None = None, drift: PlantDrift | None = None, obstacles=()) -> RobotPlant:
+def build_robot_plant(
+    model: Model, urdf=HRP2_URDF, options: PlantOptions | None = None, drift: PlantDrift | None = None, obstacles=()
+) -> RobotPlant:
     """The robot of `urdf` (loaded by `model` in Rust) on the ground among
     `obstacles` (dicts: name, center, size, yaw), with `drift` applied to the
     plant only."""
@@ -254,7 +265,9 @@ def build_robot_plant(model: Model, urdf=HRP2_URDF, options: PlantOptions | None
     # Drake combines the two surfaces' μ: pick the ground's so the pair's is the drift set's friction.
     ground_mu = _combined_mu_partner(drift.friction, SOLE_MU)
     ground_pose = _ground_pose(drift.slope_deg)
-    gid = plant.RegisterCollisionGeometry(plant.world_body(), ground_pose, HalfSpace(), "ground", _contact_props(ground_mu))
+    gid = plant.RegisterCollisionGeometry(
+        plant.world_body(), ground_pose, HalfSpace(), "ground", _contact_props(ground_mu)
+    )
     ground_ids.add(gid)
     obstacle_body = None
     if obstacles:
@@ -265,8 +278,12 @@ def build_robot_plant(model: Model, urdf=HRP2_URDF, options: PlantOptions | None
         cx, cy = ob["center"]
         sx, sy, sz = ob["size"]
         pose = RigidTransform(RollPitchYaw(0.0, 0.0, ob.get("yaw", 0.0)), [cx, cy, sz / 2])
-        gid = plant.RegisterCollisionGeometry(obstacle_body, pose, Box(sx, sy, sz), f"obstacle_{ob['name']}", _contact_props(SOLE_MU))
-        plant.RegisterVisualGeometry(obstacle_body, pose, Box(sx, sy, sz), f"obstacle_{ob['name']}_visual", np.array([0.6, 0.4, 0.2, 1.0]))
+        gid = plant.RegisterCollisionGeometry(
+            obstacle_body, pose, Box(sx, sy, sz), f"obstacle_{ob['name']}", _contact_props(SOLE_MU)
+        )
+        plant.RegisterVisualGeometry(
+            obstacle_body, pose, Box(sx, sy, sz), f"obstacle_{ob['name']}_visual", np.array([0.6, 0.4, 0.2, 1.0])
+        )
         obstacle_ids[gid] = ob["name"]
 
     pads = {}
@@ -275,7 +292,9 @@ def build_robot_plant(model: Model, urdf=HRP2_URDF, options: PlantOptions | None
             # The sole's contact spheres move from the ankle link to the pad
             # under the bush; the ankle's own stay registered but never touch.
             sole_in_ankle = _relative_pose(model, f"{side}_LINK5", f"{side}_SOLE")
-            pads[side] = _add_bush(plant, robot, side, model.contact_spheres(f"{side}_LINK5"), drift.ankle_compliance, sole_in_ankle)
+            pads[side] = _add_bush(
+                plant, robot, side, model.contact_spheres(f"{side}_LINK5"), drift.ankle_compliance, sole_in_ankle
+            )
 
     # Link hulls detect obstacle contacts; they never touch the ground (the
     # sole spheres carry the robot) nor each other.
@@ -283,11 +302,18 @@ def build_robot_plant(model: Model, urdf=HRP2_URDF, options: PlantOptions | None
     if obstacles:
         props = _contact_props(SOLE_MU)
         for link, pose, size in model.visual_boxes():
-            gid = plant.RegisterCollisionGeometry(plant.GetBodyByName(link, robot), RigidTransform(pose), Box(*size), f"{link}_hull", props)
+            gid = plant.RegisterCollisionGeometry(
+                plant.GetBodyByName(link, robot), RigidTransform(pose), Box(*size), f"{link}_hull", props
+            )
             hulls.append(gid)
     # Read after every registration: the plant hands out a reference to its
     # own list, which later registrations reallocate. The ankle's hull stays.
-    unused_soles = [g for side in pads for g in plant.GetCollisionGeometriesForBody(plant.GetBodyByName(f"{side}_LINK5", robot)) if g not in hulls]
+    unused_soles = [
+        g
+        for side in pads
+        for g in plant.GetCollisionGeometriesForBody(plant.GetBodyByName(f"{side}_LINK5", robot))
+        if g not in hulls
+    ]
     robot_geoms = plant.CollectRegisteredGeometries(_robot_bodies(plant, robot))
     filters = scene_graph.collision_filter_manager()
     filters.Apply(CollisionFilterDeclaration().ExcludeWithin(robot_geoms))
@@ -313,7 +339,10 @@ def build_robot_plant(model: Model, urdf=HRP2_URDF, options: PlantOptions | None
         if not act.has_controller():
             raise RuntimeError(f"actuator {act.name()} has no PD gains")
     n_bush = plant.num_actuators() - len(actuated)
-    if any(plant.get_joint_actuator(JointActuatorIndex(i)).joint().name() in actuated for i in range(len(actuated), plant.num_actuators())):
+    if any(
+        plant.get_joint_actuator(JointActuatorIndex(i)).joint().name() in actuated
+        for i in range(len(actuated), plant.num_actuators())
+    ):
         raise RuntimeError("the bush springs must come after the servoed joints in actuator order")
     if drift.pushes:
         schedule = builder.AddSystem(PushSchedule(plant, drift.pushes, options.time_step))
@@ -333,9 +362,28 @@ def build_robot_plant(model: Model, urdf=HRP2_URDF, options: PlantOptions | None
     contact_bodies = tuple(pads[s] if s in pads else plant.GetBodyByName(f"{s}_LINK5", robot) for s in ("RLEG", "LLEG"))
     bush_q = None
     if pads:
-        bush_q = np.array([[plant.GetJointByName(f"{s}_BUSH_{a}", robot).position_start() for a in BUSH_AXES] for s in ("RLEG", "LLEG")])
+        bush_q = np.array(
+            [
+                [plant.GetJointByName(f"{s}_BUSH_{a}", robot).position_start() for a in BUSH_AXES]
+                for s in ("RLEG", "LLEG")
+            ]
+        )
     rp = RobotPlant(
-        diagram, plant, robot, simulator, options, drift, actuated, len(actuated) + n_bush, ground_ids, obstacle_ids, obstacle_body, soles, contact_bodies, offsets, gains,
+        diagram,
+        plant,
+        robot,
+        simulator,
+        options,
+        drift,
+        actuated,
+        len(actuated) + n_bush,
+        ground_ids,
+        obstacle_ids,
+        obstacle_body,
+        soles,
+        contact_bodies,
+        offsets,
+        gains,
         ground_normal=ground_pose.rotation().matrix()[:, 2].copy(),
         force_sensor_frames=tuple(plant.GetFrameByName(f"{s}_FORCE_SENSOR", robot) for s in ("RLEG", "LLEG")),
         imu_frame=plant.GetFrameByName("CHEST_IMU", robot),

@@ -28,7 +28,9 @@ class PushSchedule(LeafSystem):
             first = round(p.time / time_step)
             self._forces.append((first, first + round(p.duration / time_step), f))
         self._dt = time_step
-        self.DeclareAbstractOutputPort("forces", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]), self._output)
+        self.DeclareAbstractOutputPort(
+            "forces", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]), self._output
+        )
 
     def _output(self, context, out) -> None:
         # The plant samples at step starts t = k·dt: index by the step.

@@ -81,7 +81,16 @@ class RobotSensors:
     their noise from their own seeded stream; `offsets` and `gains` are the
     plant's calibration errors, which the encoders do not know."""
 
-    def __init__(self, seed: int, period: float, offsets: np.ndarray | None = None, gains: np.ndarray | None = None, ft: ForceTorqueNoise = ForceTorqueNoise(), imu: ImuNoise = ImuNoise(), encoder_step: float = ENCODER_STEP):
+    def __init__(
+        self,
+        seed: int,
+        period: float,
+        offsets: np.ndarray | None = None,
+        gains: np.ndarray | None = None,
+        ft: ForceTorqueNoise = ForceTorqueNoise(),
+        imu: ImuNoise = ImuNoise(),
+        encoder_step: float = ENCODER_STEP,
+    ):
         self._ft_rng = np.random.default_rng([seed, 1])
         self._imu_rng = np.random.default_rng([seed, 2])
         per_axis = lambda f, m: np.tile(np.r_[np.full(3, f), np.full(3, m)], 2)  # noqa: E731
@@ -89,7 +98,9 @@ class RobotSensors:
         b = self._imu_rng.standard_normal(6)
         self.imu_bias = np.r_[b[:3] * imu.gyro_bias, b[3:] * imu.accel_bias]
         imu_white = np.r_[np.full(3, imu.gyro), np.full(3, imu.accel)]
-        self._models = SensorModels(period, self.ft_bias, per_axis(ft.force, ft.moment), self.imu_bias, imu_white, offsets, gains, encoder_step)
+        self._models = SensorModels(
+            period, self.ft_bias, per_axis(ft.force, ft.moment), self.imu_bias, imu_white, offsets, gains, encoder_step
+        )
         self._next = NOISE_BATCH
 
     def read(self, wrenches: np.ndarray, imu: tuple, joints: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

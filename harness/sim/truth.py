@@ -31,12 +31,16 @@ class Sample:
     hull: np.ndarray | None  # (m, 2) support polygon, counter-clockwise
     obstacle_contacts: frozenset  # names of obstacles touched now
     foot_forces: np.ndarray  # (2, 3) total ground force on each foot (right, left), world frame
-    wrenches: np.ndarray  # (2, 6) force, moment of the ground on each foot at its ankle sensor, sensor frame (the loop averages it over the control period)
+    #: (2, 6) force, moment of the ground on each foot at its ankle sensor,
+    #: sensor frame (the loop averages it over the control period)
+    wrenches: np.ndarray
     imu: tuple  # the IMU frame's rotation (3, 3), angular and linear velocity (world)
     joints: np.ndarray  # true angles of the actuated joints, actuator order
     com: np.ndarray  # (3,) whole-robot CoM, world
     com_velocity: np.ndarray  # (3,)
-    bush: np.ndarray | None  # (2, 6) bush deflection per foot (plant.BUSH_AXES: x, y, z m; yaw, roll, pitch rad); None when rigid
+    bush: (
+        np.ndarray | None
+    )  # (2, 6) bush deflection per foot (plant.BUSH_AXES: x, y, z m; yaw, roll, pitch rad); None when rigid
 
 
 class Probe:
@@ -168,7 +172,9 @@ def _chains(rp) -> list:
     """Each foot's six joints above its contact body, from the top of the
     chain down to the foot."""
     plant = rp.plant
-    inboard = {int(plant.get_joint(j).child_body().index()): plant.get_joint(j) for j in plant.GetJointIndices(rp.robot)}
+    inboard = {
+        int(plant.get_joint(j).child_body().index()): plant.get_joint(j) for j in plant.GetJointIndices(rp.robot)
+    }
     chains = []
     for body in rp.contact_bodies:
         chain, b = [], body
@@ -187,7 +193,9 @@ def _ankles(rp) -> list:
 def _model_maps(rp) -> tuple[np.ndarray, np.ndarray]:
     """Each model position's and velocity's index in the plant's."""
     model = rp.model
-    return position_permutation(rp.plant, model.joint_names, model.body_names[0]), velocity_permutation(rp.plant, model.joint_names, model.body_names[0])
+    return position_permutation(rp.plant, model.joint_names, model.body_names[0]), velocity_permutation(
+        rp.plant, model.joint_names, model.body_names[0]
+    )
 
 
 def _foot_contacts(rp) -> FootContacts:
@@ -200,7 +208,15 @@ def _foot_contacts(rp) -> FootContacts:
     chains, spheres, soles = _chains(rp), [], np.empty((2, 4, 4))
     for s, body in enumerate(rp.contact_bodies):
         shapes = [(g, rp.inspector.GetShape(g)) for g in plant.GetCollisionGeometriesForBody(body)]
-        spheres.append(np.array([[*rp.inspector.GetPoseInFrame(g).translation(), shape.radius()] for g, shape in shapes if isinstance(shape, Sphere)]))
+        spheres.append(
+            np.array(
+                [
+                    [*rp.inspector.GetPoseInFrame(g).translation(), shape.radius()]
+                    for g, shape in shapes
+                    if isinstance(shape, Sphere)
+                ]
+            )
+        )
         soles[s] = rp.sole_frames[s].CalcPose(ctx, body.body_frame()).GetAsMatrix4()
     ankles = _ankles(rp)
     sensors = np.array([f.CalcPose(ctx, a.body_frame()).GetAsMatrix4() for f, a in zip(rp.force_sensor_frames, ankles)])
@@ -211,9 +227,16 @@ def _foot_contacts(rp) -> FootContacts:
     rest = (tuple(rp.ground_normal), (0.0, 0.0, 0.0), 1.0, rp.options.time_step / (2.0 * HUNT_CROSSLEY_DISSIPATION))
     names = [a.name() for a in ankles]
     if rp.bush_q_index is not None:
-        mounts = np.array([chain[0].frame_on_parent().CalcPose(ctx, a.body_frame()).GetAsMatrix4() for chain, a in zip(chains, ankles)])
+        mounts = np.array(
+            [
+                chain[0].frame_on_parent().CalcPose(ctx, a.body_frame()).GetAsMatrix4()
+                for chain, a in zip(chains, ankles)
+            ]
+        )
         return FootContacts.on_bushes(model, q_map, names, sensors, mounts, rp.bush_q_index, tau, spheres, soles, *rest)
-    return FootContacts.on_legs(model, q_map, names, sensors, [[j.name() for j in chain] for chain in chains], tau, spheres, soles, *rest)
+    return FootContacts.on_legs(
+        model, q_map, names, sensors, [[j.name() for j in chain] for chain in chains], tau, spheres, soles, *rest
+    )
 
 
 def _body_state(rp) -> BodyState:
@@ -231,10 +254,21 @@ def _body_state(rp) -> BodyState:
     if rp.bush_q_index is None:
         return BodyState.rigid(model, q_map, v_map, masses, coms, imu)
     chains, ankles = _chains(rp), _ankles(rp)
-    mounts = np.array([chain[0].frame_on_parent().CalcPose(ctx, a.body_frame()).GetAsMatrix4() for chain, a in zip(chains, ankles)])
+    mounts = np.array(
+        [chain[0].frame_on_parent().CalcPose(ctx, a.body_frame()).GetAsMatrix4() for chain, a in zip(chains, ankles)]
+    )
     links = [[j.child_body() for j in chain] for chain in chains]
     return BodyState.on_bushes(
-        model, q_map, v_map, masses, coms, imu, [a.name() for a in ankles], mounts,
-        [[j.position_start() for j in chain] for chain in chains], [[j.velocity_start() for j in chain] for chain in chains],
-        [[b.get_mass(ctx) for b in ls] for ls in links], [[b.CalcCenterOfMassInBodyFrame(ctx) for b in ls] for ls in links],
+        model,
+        q_map,
+        v_map,
+        masses,
+        coms,
+        imu,
+        [a.name() for a in ankles],
+        mounts,
+        [[j.position_start() for j in chain] for chain in chains],
+        [[j.velocity_start() for j in chain] for chain in chains],
+        [[b.get_mass(ctx) for b in ls] for ls in links],
+        [[b.CalcCenterOfMassInBodyFrame(ctx) for b in ls] for ls in links],
     )

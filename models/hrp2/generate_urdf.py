@@ -8,7 +8,6 @@ for the source of each and which ones are estimates.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -67,7 +66,18 @@ def build():
         ("2", "y", (0.0, -0.035, 0.0), -2.18166, 0.733038, 4.36, 300.0, 2.07632, (0, 0, -0.15), (0.10, 0.10, 0.30)),
         ("3", "y", (0.0, 0.0, -0.300), -0.0349066, 2.61799, 4.01, 300.0, 1.74762, (0, 0, -0.15), (0.09, 0.09, 0.30)),
         ("4", "y", (0.0, 0.0, -0.300), -1.309, 0.733038, 5.06, 250.0, 0.65375, (0, 0, 0), (0.07, 0.07, 0.07)),
-        ("5", "x", (0.0, 0.0, 0.0), -0.349066, 0.610865, 9.08, 150.0, 1.63877, (0.015, -0.01, -0.075), (0.24, 0.138, 0.04)),
+        (
+            "5",
+            "x",
+            (0.0, 0.0, 0.0),
+            -0.349066,
+            0.610865,
+            9.08,
+            150.0,
+            1.63877,
+            (0.015, -0.01, -0.075),
+            (0.24, 0.138, 0.04),
+        ),
     ]
     for side, sy in (("R", 1.0), ("L", -1.0)):
         parent = "WAIST"
@@ -80,7 +90,9 @@ def build():
             if idx == "5":
                 lk.visual = ((SOLE_CX, -sy * SOLE_CY_OUT, -SOLE_DEPTH + 0.01), (SOLE_LEN, SOLE_WID, 0.02))
             links.append(lk)
-            joints.append(Joint(f"{side}LEG_JOINT{idx}", axis, parent, name, (xyz[0], sy * xyz[1], xyz[2]), lo, up, vmax, eff))
+            joints.append(
+                Joint(f"{side}LEG_JOINT{idx}", axis, parent, name, (xyz[0], sy * xyz[1], xyz[2]), lo, up, vmax, eff)
+            )
             parent = name
         sole = f"{side}LEG_SOLE"
         fixed.append((f"{side}LEG_SOLE_JOINT", parent, sole, (0.0, 0.0, -SOLE_DEPTH)))
@@ -97,14 +109,32 @@ def build():
 
     # Chest and head ([S10] figures including published efforts).
     links.append(Link("CHEST_LINK0", 0.786369, (0, 0, 0), (0.1, 0.1, 0.1)))
-    joints.append(Joint("CHEST_JOINT0", "z", "WAIST", "CHEST_LINK0", (0.032, 0.0, 0.3507), -0.785398, 0.785398, 4.402, 151.1))
+    joints.append(
+        Joint("CHEST_JOINT0", "z", "WAIST", "CHEST_LINK0", (0.032, 0.0, 0.3507), -0.785398, 0.785398, 4.402, 151.1)
+    )
     links.append(Link("CHEST_LINK1", 11.5246, (-0.04, 0.0, 0.21), (0.25, 0.32, 0.30)))
     joints.append(Joint("CHEST_JOINT1", "y", "CHEST_LINK0", "CHEST_LINK1", (0, 0, 0), -0.0872665, 1.0472, 2.396, 278.9))
-    links.append(Link("HEAD_LINK0", 0.374766, (-0.00088, 0.00426, -0.00803), (0.05, 0.05, 0.05),
-                      inertia=(3.99e-4, 2.26e-4, 3.62e-4, 0.0)))
-    joints.append(Joint("HEAD_JOINT0", "z", "CHEST_LINK1", "HEAD_LINK0", (-0.007, 0.0, 0.2973), -0.785398, 0.785398, 6.877, 9.6))
-    links.append(Link("HEAD_LINK1", 0.993355, (0.01299, 0.00009, 0.07876), (0.2, 0.16, 0.2),
-                      inertia=(5.40e-3, 4.57e-3, 5.91e-3, 6.9e-4)))
+    links.append(
+        Link(
+            "HEAD_LINK0",
+            0.374766,
+            (-0.00088, 0.00426, -0.00803),
+            (0.05, 0.05, 0.05),
+            inertia=(3.99e-4, 2.26e-4, 3.62e-4, 0.0),
+        )
+    )
+    joints.append(
+        Joint("HEAD_JOINT0", "z", "CHEST_LINK1", "HEAD_LINK0", (-0.007, 0.0, 0.2973), -0.785398, 0.785398, 6.877, 9.6)
+    )
+    links.append(
+        Link(
+            "HEAD_LINK1",
+            0.993355,
+            (0.01299, 0.00009, 0.07876),
+            (0.2, 0.16, 0.2),
+            inertia=(5.40e-3, 4.57e-3, 5.91e-3, 6.9e-4),
+        )
+    )
     joints.append(Joint("HEAD_JOINT1", "y", "HEAD_LINK0", "HEAD_LINK1", (0, 0, 0), -0.523599, 0.785398, 6.877, 9.6))
 
     # Arms ([S1a, S1c]; shoulder origin, wrist split, gripper axis EST).
@@ -125,7 +155,9 @@ def build():
                 lo, up = -up, -lo
             name = f"{side}ARM_LINK{idx}"
             links.append(Link(name, mass, (com[0], sy * com[1], com[2]), box))
-            joints.append(Joint(f"{side}ARM_JOINT{idx}", axis, parent, name, (xyz[0], sy * xyz[1], xyz[2]), lo, up, vmax, eff))
+            joints.append(
+                Joint(f"{side}ARM_JOINT{idx}", axis, parent, name, (xyz[0], sy * xyz[1], xyz[2]), lo, up, vmax, eff)
+            )
             parent = name
     return links, joints, fixed
 
@@ -149,7 +181,9 @@ def render(links, joints, fixed) -> str:
         out.append(f'      <inertia ixx="{ixx:.9g}" ixy="0" ixz="{ixz:.9g}" iyy="{iyy:.9g}" iyz="0" izz="{izz:.9g}"/>')
         out.append("    </inertial>")
         vxyz, vsize = lk.visual or (lk.com, lk.box)
-        out.append(f'    <visual><origin xyz="{f(vxyz)}" rpy="0 0 0"/><geometry><box size="{f(vsize)}"/></geometry></visual>')
+        out.append(
+            f'    <visual><origin xyz="{f(vxyz)}" rpy="0 0 0"/><geometry><box size="{f(vsize)}"/></geometry></visual>'
+        )
         for i, (xyz, r) in enumerate(lk.collisions):
             out.append(f'    <collision name="{lk.name}_sole_contact_{i}">')
             out.append(f'      <origin xyz="{f(xyz)}" rpy="0 0 0"/>')
@@ -168,7 +202,9 @@ def render(links, joints, fixed) -> str:
         out.append(f'    <child link="{j.child}"/>')
         out.append(f'    <origin xyz="{f(j.xyz)}" rpy="0 0 0"/>')
         out.append(f'    <axis xyz="{f(AXES[j.axis])}"/>')
-        out.append(f'    <limit lower="{j.lower:.9g}" upper="{j.upper:.9g}" velocity="{j.vmax:.9g}" effort="{j.effort:.9g}"/>')
+        out.append(
+            f'    <limit lower="{j.lower:.9g}" upper="{j.upper:.9g}" velocity="{j.vmax:.9g}" effort="{j.effort:.9g}"/>'
+        )
         out.append("  </joint>")
         out.append(f'  <transmission name="{j.name}_trans">')
         out.append("    <type>transmission_interface/SimpleTransmission</type>")

@@ -22,7 +22,10 @@ fn replay(always_qp: bool) -> Replay {
     let model = RobotModel::from_urdf_file(&format!("{ROOT}/models/hrp2/hrp2.urdf")).unwrap();
     let q = load_posture(&model, &format!("{ROOT}/models/hrp2/half_sitting.toml")).unwrap();
     let st = StanceGeometry::from_posture(&model, &q, "RLEG_SOLE", "LLEG_SOLE").unwrap();
-    let plan = Scenario::from_file(&format!("{ROOT}/models/scenarios/paper.toml"), &st).unwrap().plan(&st).unwrap();
+    let plan = Scenario::from_file(&format!("{ROOT}/models/scenarios/paper.toml"), &st)
+        .unwrap()
+        .plan(&st)
+        .unwrap();
     let q0 = st.place(&q, &plan.start_stance());
     let targets = (0..plan.n_ticks())
         .map(|k| {
@@ -30,7 +33,15 @@ fn replay(always_qp: bool) -> Replay {
             IkTargets::of(&r)
         })
         .collect();
-    let ik = InverseGeometry::new(model, &q, IkSettings { always_qp, ..IkSettings::default() }).unwrap();
+    let ik = InverseGeometry::new(
+        model,
+        &q,
+        IkSettings {
+            always_qp,
+            ..IkSettings::default()
+        },
+    )
+    .unwrap();
     Replay { ik, q0, targets }
 }
 
@@ -56,8 +67,14 @@ fn percentiles(mut v: Vec<f64>) -> (f64, f64) {
 }
 
 fn bench_ik(c: &mut Criterion) {
-    println!("\n{:<34} {:>10} {:>10} {:>12}", "inverse geometry, paper plan", "median µs", "p99 µs", "worst err m");
-    for (label, always) in [("default (Clarabel when bound binds)", false), ("Clarabel every iteration", true)] {
+    println!(
+        "\n{:<34} {:>10} {:>10} {:>12}",
+        "inverse geometry, paper plan", "median µs", "p99 µs", "worst err m"
+    );
+    for (label, always) in [
+        ("default (Clarabel when bound binds)", false),
+        ("Clarabel every iteration", true),
+    ] {
         let mut r = replay(always);
         let mut times = Vec::new();
         let mut worst = 0.0;

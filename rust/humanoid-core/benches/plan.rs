@@ -3,8 +3,8 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use humanoid_core::posture::{load_posture, StanceGeometry};
-use humanoid_core::RobotModel;
 use humanoid_core::scenario::Scenario;
+use humanoid_core::RobotModel;
 use std::hint::black_box;
 
 const PAPER: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/scenarios/paper.toml");
@@ -16,9 +16,17 @@ fn bench_plan(c: &mut Criterion) {
     let stance = StanceGeometry::from_posture(&model, &q, "RLEG_SOLE", "LLEG_SOLE").unwrap();
     let text = std::fs::read_to_string(PAPER).unwrap();
     c.bench_function("plan paper (parse + plan)", |b| {
-        b.iter(|| Scenario::from_str(black_box(&text), PAPER, &stance).unwrap().plan(&stance).unwrap())
+        b.iter(|| {
+            Scenario::from_str(black_box(&text), PAPER, &stance)
+                .unwrap()
+                .plan(&stance)
+                .unwrap()
+        })
     });
-    let plan = Scenario::from_str(&text, PAPER, &stance).unwrap().plan(&stance).unwrap();
+    let plan = Scenario::from_str(&text, PAPER, &stance)
+        .unwrap()
+        .plan(&stance)
+        .unwrap();
     c.bench_function("plan paper (sample every tick)", |b| {
         b.iter(|| {
             let mut acc = 0.0;

@@ -10,15 +10,15 @@
 //! estimate.
 
 use crate::correction::{CorrectionLoop, CorrectionSettings, Decision};
+use crate::estimator::{Estimate, EstimatorSettings, StateEstimator};
 use crate::ik::{IkError, IkResult, IkSettings, IkStatus, IkTargets, InverseGeometry};
+use crate::kinematics::Kinematics;
 use crate::model::RobotModel;
 use crate::naive::{NaiveOffset, NaiveSettings};
 use crate::obstacle::Obstacle;
 use crate::plan::{TickReference, WalkingPlan};
 use crate::posture::StanceGeometry;
 use crate::se2::Se2;
-use crate::estimator::{Estimate, EstimatorSettings, StateEstimator};
-use crate::kinematics::Kinematics;
 use crate::sensors::{FootContacts, FootWrench, ImuReading, FORCE_SENSOR_FRAMES, SOLE_FRAMES};
 use crate::stabilizer::{Stabilizer, StabilizerOutput, StabilizerSettings};
 use nalgebra::{Rotation3, Vector2};
@@ -104,7 +104,14 @@ pub enum ControllerError {
     #[error("the actuated joints leave out {0:?}: every joint of the model must be driven")]
     MissingJoints(Vec<String>),
     #[error("the plan cannot be tracked: the inverse geometry misses {unreachable} of {ticks} ticks, the first at t = {first_t:.3} s (footstep {step}; CoM error {com_error:.4} m, worst sole error {foot_error:.4} m). Lower gait.com_height, shorten the steps or lower the swing")]
-    Unreachable { unreachable: usize, ticks: usize, first_t: f64, step: usize, com_error: f64, foot_error: f64 },
+    Unreachable {
+        unreachable: usize,
+        ticks: usize,
+        first_t: f64,
+        step: usize,
+        com_error: f64,
+        foot_error: f64,
+    },
     #[error("measured {what} is not finite")]
     NonFiniteMeasurement { what: &'static str },
     #[error("{got} encoder readings for {expected} actuated joints")]
@@ -164,9 +171,22 @@ impl Controller {
     /// `obstacles` are the scenario's, which the correction keeps clear of;
     /// `settings` give the estimator's and the stabilizer's.
     #[allow(clippy::too_many_arguments)]
-    pub fn new(model: RobotModel, plan: WalkingPlan, obstacles: &[Obstacle], posture: &[f64], stance: &StanceGeometry, actuated: &[String], ik: IkSettings, settings: &ControllerSettings, mode: Mode) -> Result<Self, ControllerError> {
+    pub fn new(
+        model: RobotModel,
+        plan: WalkingPlan,
+        obstacles: &[Obstacle],
+        posture: &[f64],
+        stance: &StanceGeometry,
+        actuated: &[String],
+        ik: IkSettings,
+        settings: &ControllerSettings,
+        mode: Mode,
+    ) -> Result<Self, ControllerError> {
         if (plan.gait.dt - ik.dt).abs() > 1e-12 {
-            return Err(ControllerError::PeriodMismatch { plan: plan.gait.dt, ik: ik.dt });
+            return Err(ControllerError::PeriodMismatch {
+                plan: plan.gait.dt,
+                ik: ik.dt,
+            });
         }
         let mut order = Vec::with_capacity(actuated.len());
         for n in actuated {
@@ -176,13 +196,20 @@ impl Controller {
             }
             order.push(j);
         }
-        let missing: Vec<String> = model.joints.iter().enumerate().filter(|(j, _)| !order.contains(j)).map(|(_, jt)| jt.name.clone()).collect();
+        let missing: Vec<String> = model
+            .joints
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| !order.contains(j))
+            .map(|(_, jt)| jt.name.clone())
+            .collect();
         if !missing.is_empty() {
             return Err(ControllerError::MissingJoints(missing));
         }
         let estimator = StateEstimator::new(&model, settings.estimator)?;
         let k = Kinematics::compute(&model, posture)?;
-        let sensor_depth = k.pose(model.body(FORCE_SENSOR_FRAMES[0])?).translation.z - k.pose(model.body(SOLE_FRAMES[0])?).translation.z;
+        let sensor_depth = k.pose(model.body(FORCE_SENSOR_FRAMES[0])?).translation.z
+            - k.pose(model.body(SOLE_FRAMES[0])?).translation.z;
         let joints = vec![0.0; model.njoints()];
         let mass = model.total_mass;
         let ik = InverseGeometry::new(model, posture, ik)?;
@@ -227,7 +254,14 @@ impl Controller {
         }
         match first {
             None => Ok(()),
-            Some((first_t, step, e)) => Err(ControllerError::Unreachable { unreachable, ticks: n, first_t, step, com_error: e.com, foot_error: e.worst_foot_position() }),
+            Some((first_t, step, e)) => Err(ControllerError::Unreachable {
+                unreachable,
+                ticks: n,
+                first_t,
+                step,
+                com_error: e.com,
+                foot_error: e.worst_foot_position(),
+            }),
         }
     }
 
@@ -287,7 +321,10 @@ impl Controller {
         }
         if let Some(e) = measured.encoders {
             if e.len() != self.order.len() {
-                return Err(ControllerError::EncoderCount { got: e.len(), expected: self.order.len() });
+                return Err(ControllerError::EncoderCount {
+                    got: e.len(),
+                    expected: self.order.len(),
+                });
             }
             if !e.iter().all(|x| x.is_finite()) {
                 return Err(ControllerError::NonFiniteMeasurement { what: "encoder angle" });
@@ -322,19 +359,34 @@ impl Controller {
         }
         let mut targets = IkTargets::of(&commanded);
         let (dt, omega) = (self.plan.gait.dt, self.plan.gait.omega());
-        let feet = [Se2::from_se3(&reference.feet[0].pose), Se2::from_se3(&reference.feet[1].pose)];
-        let contacts = measured.foot_wrenches.map(|w| FootContacts::measure(&w, feet, self.sensor_depth, self.min_contact_force / 2.0));
+        let feet = [
+            Se2::from_se3(&reference.feet[0].pose),
+            Se2::from_se3(&reference.feet[1].pose),
+        ];
+        let contacts = measured
+            .foot_wrenches
+            .map(|w| FootContacts::measure(&w, feet, self.sensor_depth, self.min_contact_force / 2.0));
         let estimate = match (measured.imu, measured.encoders) {
             (Some(imu), Some(enc)) => {
                 for (k, &j) in self.order.iter().enumerate() {
                     self.joints[j] = enc[k];
                 }
                 let fz = contacts.map(|c| c.normal_forces);
-                Some(self.estimator.update(self.ik.model(), &commanded, &self.q, &imu, &self.joints, fz, omega, dt))
+                Some(
+                    self.estimator
+                        .update(self.ik.model(), &commanded, &self.q, &imu, &self.joints, fz, omega, dt),
+                )
             }
             _ => None,
         };
-        let stab = self.stabilizer.update(&commanded, estimate.as_ref(), contacts.as_ref(), &self.plan.sole, omega, dt);
+        let stab = self.stabilizer.update(
+            &commanded,
+            estimate.as_ref(),
+            contacts.as_ref(),
+            &self.plan.sole,
+            omega,
+            dt,
+        );
         let dz = stab.foot_dz;
         targets.feet[0].translation.z += dz / 2.0;
         targets.feet[1].translation.z -= dz / 2.0;
@@ -351,7 +403,19 @@ impl Controller {
         self.tick += 1;
         let targets = self.in_actuator_order(&ik.joint_targets);
         let velocities = self.in_actuator_order(&ik.joint_velocities);
-        Ok(TickOutput { planned_waist: self.plan.waist_of(&reference), reference, ik, targets, velocities, foot_height_offset: dz, stabilizer: stab, estimate, measured_zmp: contacts.and_then(|c| c.zmp), decision, naive_offset: self.naive.offset })
+        Ok(TickOutput {
+            planned_waist: self.plan.waist_of(&reference),
+            reference,
+            ik,
+            targets,
+            velocities,
+            foot_height_offset: dz,
+            stabilizer: stab,
+            estimate,
+            measured_zmp: contacts.and_then(|c| c.zmp),
+            decision,
+            naive_offset: self.naive.offset,
+        })
     }
 }
 
@@ -366,12 +430,27 @@ mod tests {
         let model = hrp2();
         let posture = test_half_sitting(&model);
         let stance = test_stance();
-        let text = format!("name = 't'\n[gait]\n{gait}\n[path]\nwaypoints = [[0.0, 0.0], [0.4, 0.0]]\nstep_length = 0.2\n");
+        let text =
+            format!("name = 't'\n[gait]\n{gait}\n[path]\nwaypoints = [[0.0, 0.0], [0.4, 0.0]]\nstep_length = 0.2\n");
         let sc = Scenario::from_str(&text, "t.toml", &stance).unwrap();
         let plan = sc.plan(&stance).unwrap();
         let actuated: Vec<String> = model.joints.iter().map(|j| j.name.clone()).collect();
-        let ik = IkSettings { dt: plan.gait.dt, ..IkSettings::default() };
-        Controller::new(model, plan, &sc.obstacles, &posture, &stance, &actuated, ik, &sc.controller, Mode::OpenLoop).unwrap()
+        let ik = IkSettings {
+            dt: plan.gait.dt,
+            ..IkSettings::default()
+        };
+        Controller::new(
+            model,
+            plan,
+            &sc.obstacles,
+            &posture,
+            &stance,
+            &actuated,
+            ik,
+            &sc.controller,
+            Mode::OpenLoop,
+        )
+        .unwrap()
     }
 
     /// A walk the legs cannot follow is refused before it is simulated, with
@@ -380,7 +459,14 @@ mod tests {
     fn the_whole_plan_is_checked_for_reach_before_a_run() {
         controller("").check_reachable().unwrap();
         match controller("swing_height = 0.5").check_reachable() {
-            Err(ControllerError::Unreachable { unreachable, ticks, first_t, step, foot_error, .. }) => {
+            Err(ControllerError::Unreachable {
+                unreachable,
+                ticks,
+                first_t,
+                step,
+                foot_error,
+                ..
+            }) => {
                 assert!(unreachable > 0 && unreachable < ticks, "{unreachable} of {ticks}");
                 assert!(step >= 1 && first_t > 0.0, "footstep {step} at {first_t} s");
                 // The error of the first missed tick, as the swing starts to

@@ -25,10 +25,18 @@ pub enum ModelError {
 /// Checks that `v` has `expected` entries, all finite.
 pub fn check_vector(what: &str, v: &[f64], expected: usize) -> Result<(), ModelError> {
     if v.len() != expected {
-        return Err(ModelError::WrongLength { what: what.to_string(), got: v.len(), expected });
+        return Err(ModelError::WrongLength {
+            what: what.to_string(),
+            got: v.len(),
+            expected,
+        });
     }
     if let Some((index, &value)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-        return Err(ModelError::NonFinite { what: what.to_string(), index, value });
+        return Err(ModelError::NonFinite {
+            what: what.to_string(),
+            index,
+            value,
+        });
     }
     Ok(())
 }

@@ -76,14 +76,24 @@ pub struct EstimatorSettings {
 
 impl Default for EstimatorSettings {
     fn default() -> Self {
-        EstimatorSettings { tilt_time_constant: 20.0, velocity_cutoff: 20.0, min_contact_force: 30.0, accel_gate: 1.0 }
+        EstimatorSettings {
+            tilt_time_constant: 20.0,
+            velocity_cutoff: 20.0,
+            min_contact_force: 30.0,
+            accel_gate: 1.0,
+        }
     }
 }
 
 impl EstimatorSettings {
     pub fn validate(&self) -> Result<(), String> {
         let pos = |k: &str, v: f64, hi: f64| crate::error::check_positive("controller.estimator", k, v, hi);
-        crate::error::check_time_constant("controller.estimator", "tilt_time_constant", self.tilt_time_constant, 100.0)?;
+        crate::error::check_time_constant(
+            "controller.estimator",
+            "tilt_time_constant",
+            self.tilt_time_constant,
+            100.0,
+        )?;
         pos("velocity_cutoff", self.velocity_cutoff, 100.0)?;
         pos("min_contact_force", self.min_contact_force, 1000.0)?;
         pos("accel_gate", self.accel_gate, 100.0)
@@ -123,7 +133,18 @@ impl StateEstimator {
         let imu = model.body(IMU_FRAME)?;
         let soles = [model.body(SOLE_FRAMES[0])?, model.body(SOLE_FRAMES[1])?];
         let q = model.make_q(&crate::Se3::identity(), &vec![0.0; model.njoints()])?;
-        Ok(StateEstimator { settings, imu, soles, attitude: None, gyro_bias: Vector3::zeros(), bias_samples: 0, walking: false, last_relative: None, velocity: Vector3::zeros(), q })
+        Ok(StateEstimator {
+            settings,
+            imu,
+            soles,
+            attitude: None,
+            gyro_bias: Vector3::zeros(),
+            bias_samples: 0,
+            walking: false,
+            last_relative: None,
+            velocity: Vector3::zeros(),
+            q,
+        })
     }
 
     /// The weight each foot carries, from the measured normal forces, or
@@ -146,12 +167,24 @@ impl StateEstimator {
     /// `own` is the controller's configuration, which gives the heading;
     /// `normal_forces` are the feet's measured ones, if any.
     #[allow(clippy::too_many_arguments)]
-    pub fn update(&mut self, model: &RobotModel, r: &TickReference, own: &[f64], imu: &ImuReading, joints: &[f64], normal_forces: Option<[f64; 2]>, omega: f64, dt: f64) -> Estimate {
+    pub fn update(
+        &mut self,
+        model: &RobotModel,
+        r: &TickReference,
+        own: &[f64],
+        imu: &ImuReading,
+        joints: &[f64],
+        normal_forces: Option<[f64; 2]>,
+        omega: f64,
+        dt: f64,
+    ) -> Estimate {
         self.q[7..].copy_from_slice(joints);
         let k0 = Kinematics::compute_unchecked(model, &self.q);
         let imu_in_base = k0.pose(self.imu).rotation;
         let own_imu = RobotModel::base_pose(own).rotation * imu_in_base;
-        let mut att = self.attitude.unwrap_or_else(|| UnitQuaternion::from_rotation_matrix(&own_imu));
+        let mut att = self
+            .attitude
+            .unwrap_or_else(|| UnitQuaternion::from_rotation_matrix(&own_imu));
         let starts_walking = !self.walking && r.phase != crate::plan::PhaseKind::Standing;
         if !self.walking && r.t >= BIAS_SETTLE_TIME {
             self.bias_samples += 1;
@@ -191,18 +224,28 @@ impl StateEstimator {
         let relative = [0, 1].map(|i| base * (com0 - k0.pose(self.soles[i]).translation));
         let weights = self.weights(r, normal_forces);
         let anchors = [0, 1].map(|i| r.feet[i].pose.translation);
-        let com = (0..2).map(|i| weights[i] * (anchors[i] + relative[i])).sum::<Vector3<f64>>();
+        let com = (0..2)
+            .map(|i| weights[i] * (anchors[i] + relative[i]))
+            .sum::<Vector3<f64>>();
         if let Some(last) = self.last_relative {
             // Each anchor's own rate, blended: moving the weight from one
             // foot to the other is not a CoM velocity.
-            let raw = (0..2).map(|i| weights[i] * (relative[i] - last[i]) / dt).sum::<Vector3<f64>>();
+            let raw = (0..2)
+                .map(|i| weights[i] * (relative[i] - last[i]) / dt)
+                .sum::<Vector3<f64>>();
             let alpha = dt / (dt + 1.0 / (2.0 * std::f64::consts::PI * self.settings.velocity_cutoff));
             self.velocity += (raw - self.velocity) * alpha;
         }
         self.last_relative = Some(relative);
         let dcm = com.xy() + self.velocity.xy() / omega;
         let (b_roll, b_pitch, _) = base.euler_angles();
-        Estimate { com, com_velocity: self.velocity, dcm, base_tilt: Vector2::new(b_roll, b_pitch), weights }
+        Estimate {
+            com,
+            com_velocity: self.velocity,
+            dcm,
+            base_tilt: Vector2::new(b_roll, b_pitch),
+            weights,
+        }
     }
 }
 
@@ -221,10 +264,30 @@ mod tests {
         let model = crate::model::tests::hrp2();
         let stance = crate::posture::test_stance();
         let posture = crate::posture::test_half_sitting(&model);
-        let f = |side, x: f64, y: f64| Footstep { side, pose: Se2::new(x, y, 0.0), swing_height: None };
+        let f = |side, x: f64, y: f64| Footstep {
+            side,
+            pose: Se2::new(x, y, 0.0),
+            swing_height: None,
+        };
         let h = stance.half_spacing;
-        let steps = vec![f(Side::Right, 0.0, -h), f(Side::Left, 0.0, h), f(Side::Right, 0.2, -h), f(Side::Left, 0.2, h)];
-        let plan = WalkingPlan::new(steps, GaitParams { com_height: stance.com_height, ..GaitParams::default() }, stance.com_in_stance, stance.com_height, Vector2::zeros(), crate::footstep::test_sole()).unwrap();
+        let steps = vec![
+            f(Side::Right, 0.0, -h),
+            f(Side::Left, 0.0, h),
+            f(Side::Right, 0.2, -h),
+            f(Side::Left, 0.2, h),
+        ];
+        let plan = WalkingPlan::new(
+            steps,
+            GaitParams {
+                com_height: stance.com_height,
+                ..GaitParams::default()
+            },
+            stance.com_in_stance,
+            stance.com_height,
+            Vector2::zeros(),
+            crate::footstep::test_sole(),
+        )
+        .unwrap();
         let own = stance.place(&posture, &plan.start_stance());
         (model, plan, own)
     }
@@ -247,17 +310,36 @@ mod tests {
         let q_true = model.make_q(&true_base, &own[7..]).unwrap();
         let kt = Kinematics::compute(&model, &q_true).unwrap();
         let imu_rot = kt.pose(model.body(IMU_FRAME).unwrap()).rotation;
-        let reading = ImuReading { gyro: Vector3::zeros(), accel: imu_rot.inverse() * Vector3::new(0.0, 0.0, GRAVITY) };
-        let fast = EstimatorSettings { tilt_time_constant: 0.05, ..EstimatorSettings::default() };
+        let reading = ImuReading {
+            gyro: Vector3::zeros(),
+            accel: imu_rot.inverse() * Vector3::new(0.0, 0.0, GRAVITY),
+        };
+        let fast = EstimatorSettings {
+            tilt_time_constant: 0.05,
+            ..EstimatorSettings::default()
+        };
         let mut est = StateEstimator::new(&model, fast).unwrap();
         let mut e = None;
         for _ in 0..400 {
-            e = Some(est.update(&model, &r, &own, &reading, &own[7..], Some([560.0, 0.0]), plan.gait.omega(), 0.005));
+            e = Some(est.update(
+                &model,
+                &r,
+                &own,
+                &reading,
+                &own[7..],
+                Some([560.0, 0.0]),
+                plan.gait.omega(),
+                0.005,
+            ));
         }
         let e = e.unwrap();
         let com_true = kt.com(&model);
         assert!((e.com - com_true).norm() < 1e-4, "{} vs {}", e.com, com_true);
-        assert!((e.base_tilt - Vector2::new(0.03, 0.02)).norm() < 2e-3, "{}", e.base_tilt);
+        assert!(
+            (e.base_tilt - Vector2::new(0.03, 0.02)).norm() < 2e-3,
+            "{}",
+            e.base_tilt
+        );
         assert!(e.com_velocity.norm() < 1e-3 && e.weights == [1.0, 0.0]);
         // Upright, the same joints put the CoM 0.8·0.03 m elsewhere: the lean is seen.
         assert!((k.com(&model) - com_true).norm() > 0.02);
@@ -272,14 +354,26 @@ mod tests {
         let (model, plan, own) = standing();
         let k = Kinematics::compute(&model, &own).unwrap();
         let imu_rot = k.pose(model.body(IMU_FRAME).unwrap()).rotation;
-        let reading = ImuReading { gyro: Vector3::new(5e-4, 5e-4, 0.0), accel: imu_rot.inverse() * Vector3::new(0.0, 0.0, GRAVITY) };
+        let reading = ImuReading {
+            gyro: Vector3::new(5e-4, 5e-4, 0.0),
+            accel: imu_rot.inverse() * Vector3::new(0.0, 0.0, GRAVITY),
+        };
         let mut est = StateEstimator::new(&model, EstimatorSettings::default()).unwrap();
         let start = plan.gait.standing_start;
         let (mut last, mut worst, mut before) = (None::<Vector2<f64>>, 0.0_f64, Vector2::zeros());
         for i in 0..((start + 0.2) / 0.005) as usize {
             let mut r = plan.sample(i as f64 * 0.005);
             r.com_acceleration = Vector3::zeros();
-            let e = est.update(&model, &r, &own, &reading, &own[7..], Some([280.0, 280.0]), plan.gait.omega(), 0.005);
+            let e = est.update(
+                &model,
+                &r,
+                &own,
+                &reading,
+                &own[7..],
+                Some([280.0, 280.0]),
+                plan.gait.omega(),
+                0.005,
+            );
             if let Some(l) = last {
                 if (r.t - start).abs() < 0.05 {
                     worst = worst.max((e.dcm - l).norm());
@@ -292,7 +386,11 @@ mod tests {
         }
         let com_true = k.com(&model).xy();
         // The correction is made: the estimate moves to the true CoM ...
-        assert!((before - com_true).norm() > 5e-4 && (last.unwrap() - com_true).norm() < 2e-4, "{before} → {} vs {com_true}", last.unwrap());
+        assert!(
+            (before - com_true).norm() > 5e-4 && (last.unwrap() - com_true).norm() < 2e-4,
+            "{before} → {} vs {com_true}",
+            last.unwrap()
+        );
         // ... by about its own size in one tick (the velocity spike was 1.6 cm).
         assert!(worst < 1.5e-3, "DCM step {worst}");
     }
@@ -309,7 +407,10 @@ mod tests {
         assert_eq!(est.weights(&standing, Some([300.0, -20.0])), [1.0, 0.0]);
         assert_eq!(est.weights(&standing, Some([10.0, 15.0])), [0.5, 0.5]);
         assert_eq!(est.weights(&standing, None), [0.5, 0.5]);
-        let on_left = (0..plan.n_ticks()).map(|k| plan.sample(k as f64 * 0.005)).find(|r| r.support == Some(Side::Left)).unwrap();
+        let on_left = (0..plan.n_ticks())
+            .map(|k| plan.sample(k as f64 * 0.005))
+            .find(|r| r.support == Some(Side::Left))
+            .unwrap();
         assert_eq!(est.weights(&on_left, Some([10.0, 15.0])), [0.0, 1.0]);
     }
 
@@ -322,10 +423,24 @@ mod tests {
         own[7 + model.joint("CHEST_JOINT1").unwrap()] = 0.3;
         let k = Kinematics::compute(&model, &own).unwrap();
         let imu_rot = k.pose(model.body(IMU_FRAME).unwrap()).rotation;
-        let reading = ImuReading { gyro: Vector3::zeros(), accel: imu_rot.inverse() * Vector3::new(0.0, 0.0, GRAVITY) };
+        let reading = ImuReading {
+            gyro: Vector3::zeros(),
+            accel: imu_rot.inverse() * Vector3::new(0.0, 0.0, GRAVITY),
+        };
         let mut r = plan.sample(0.0);
         r.com_acceleration = Vector3::zeros();
-        let e = StateEstimator::new(&model, EstimatorSettings::default()).unwrap().update(&model, &r, &own, &reading, &own[7..], Some([280.0, 280.0]), plan.gait.omega(), 0.005);
+        let e = StateEstimator::new(&model, EstimatorSettings::default())
+            .unwrap()
+            .update(
+                &model,
+                &r,
+                &own,
+                &reading,
+                &own[7..],
+                Some([280.0, 280.0]),
+                plan.gait.omega(),
+                0.005,
+            );
         assert!(e.base_tilt.norm() < 1e-9, "{}", e.base_tilt);
         assert!((e.com - k.com(&model)).norm() < 1e-6, "{} vs {}", e.com, k.com(&model));
     }
@@ -341,20 +456,50 @@ mod tests {
     fn the_com_velocity_is_the_low_passed_rate_of_the_com_estimate() {
         let (model, plan, own) = standing();
         let omega = plan.gait.omega();
-        let mut est = StateEstimator::new(&model, EstimatorSettings { velocity_cutoff: 2.0, ..EstimatorSettings::default() }).unwrap();
-        let reading = ImuReading { gyro: Vector3::new(0.0, 0.02, 0.0), accel: Vector3::zeros() };
+        let mut est = StateEstimator::new(
+            &model,
+            EstimatorSettings {
+                velocity_cutoff: 2.0,
+                ..EstimatorSettings::default()
+            },
+        )
+        .unwrap();
+        let reading = ImuReading {
+            gyro: Vector3::new(0.0, 0.02, 0.0),
+            accel: Vector3::zeros(),
+        };
         let mut r = plan.sample(0.0);
         r.com_acceleration = Vector3::zeros();
-        let run: Vec<Estimate> = (0..300).map(|_| est.update(&model, &r, &own, &reading, &own[7..], Some([280.0, 280.0]), omega, 0.005)).collect();
+        let run: Vec<Estimate> = (0..300)
+            .map(|_| {
+                est.update(
+                    &model,
+                    &r,
+                    &own,
+                    &reading,
+                    &own[7..],
+                    Some([280.0, 280.0]),
+                    omega,
+                    0.005,
+                )
+            })
+            .collect();
         let rate = (run[299].com - run[298].com) / 0.005;
         assert!(rate.x > 0.012 && rate.x < 0.02, "{rate}");
         // Horizontally, what the DCM takes; the vertical rate grows with the
         // pivot's angle, and a low-pass lags a ramp by its time constant.
-        assert!((run[299].com_velocity.xy() - rate.xy()).norm() < 1e-3 * rate.norm(), "{} vs {rate}", run[299].com_velocity);
+        assert!(
+            (run[299].com_velocity.xy() - rate.xy()).norm() < 1e-3 * rate.norm(),
+            "{} vs {rate}",
+            run[299].com_velocity
+        );
         let risen = run[16].com_velocity.x / rate.x;
         assert!((risen - (1.0 - (-1.0f64).exp())).abs() < 0.03, "{risen}");
         let lead = run[299].dcm - run[299].com.xy();
-        assert!((lead - run[299].com_velocity.xy() / omega).norm() < 1e-12 && lead.x > 0.0, "{lead}");
+        assert!(
+            (lead - run[299].com_velocity.xy() / omega).norm() < 1e-12 && lead.x > 0.0,
+            "{lead}"
+        );
     }
 
     #[test]
@@ -362,10 +507,34 @@ mod tests {
         assert_eq!(EstimatorSettings::default().validate(), Ok(()));
         let d = EstimatorSettings::default();
         let bad = [
-            ("tilt_time_constant", EstimatorSettings { tilt_time_constant: 0.0, ..d }),
-            ("velocity_cutoff", EstimatorSettings { velocity_cutoff: -1.0, ..d }),
-            ("min_contact_force", EstimatorSettings { min_contact_force: f64::NAN, ..d }),
-            ("accel_gate", EstimatorSettings { accel_gate: f64::INFINITY, ..d }),
+            (
+                "tilt_time_constant",
+                EstimatorSettings {
+                    tilt_time_constant: 0.0,
+                    ..d
+                },
+            ),
+            (
+                "velocity_cutoff",
+                EstimatorSettings {
+                    velocity_cutoff: -1.0,
+                    ..d
+                },
+            ),
+            (
+                "min_contact_force",
+                EstimatorSettings {
+                    min_contact_force: f64::NAN,
+                    ..d
+                },
+            ),
+            (
+                "accel_gate",
+                EstimatorSettings {
+                    accel_gate: f64::INFINITY,
+                    ..d
+                },
+            ),
         ];
         for (key, s) in bad {
             let e = s.validate().expect_err(key);
@@ -390,7 +559,19 @@ mod tests {
             r.com_acceleration = Vector3::zeros();
             let noise = if i % 2 == 0 { 1e-4 } else { -1e-4 };
             let gyro = Vector3::new(0.0, if r.t < BIAS_SETTLE_TIME { 0.01 } else { 5e-4 + noise }, 0.0);
-            let e = est.update(&model, &r, &own, &ImuReading { gyro, accel: Vector3::zeros() }, &own[7..], Some([280.0, 280.0]), plan.gait.omega(), 0.005);
+            let e = est.update(
+                &model,
+                &r,
+                &own,
+                &ImuReading {
+                    gyro,
+                    accel: Vector3::zeros(),
+                },
+                &own[7..],
+                Some([280.0, 280.0]),
+                plan.gait.omega(),
+                0.005,
+            );
             if r.t >= start + 0.1 {
                 tilts.push(e.base_tilt.y);
             }
@@ -399,6 +580,10 @@ mod tests {
         // accelerometer, gated out, cannot take back.
         assert!((tilts[0] - 0.0095).abs() < 1e-3, "{}", tilts[0]);
         let turned = tilts[tilts.len() - 1] - tilts[0];
-        assert!(turned.abs() < 2e-6, "{turned} rad over {} s of walking", tilts.len() as f64 * 0.005);
+        assert!(
+            turned.abs() < 2e-6,
+            "{turned} rad over {} s of walking",
+            tilts.len() as f64 * 0.005
+        );
     }
 }

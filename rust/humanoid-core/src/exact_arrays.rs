@@ -10,7 +10,8 @@ use serde::de::{Deserialize, Deserializer, Error};
 
 fn exact<E: Error, const N: usize>(v: Vec<f64>) -> Result<[f64; N], E> {
     let n = v.len();
-    v.try_into().map_err(|_| E::invalid_length(n, &format!("an array of length {N}").as_str()))
+    v.try_into()
+        .map_err(|_| E::invalid_length(n, &format!("an array of length {N}").as_str()))
 }
 
 /// `#[serde(deserialize_with = "exact_arrays::array")]` on a `[f64; N]`.
@@ -41,10 +42,19 @@ mod tests {
         assert_eq!(ok.pose, [1.0, 2.5, 3.0]);
         assert_eq!(ok.points, vec![[0.0, 0.0], [1.0, 2.0]]);
         for (text, length) in [
-            ("pose = [1.0, 2.0, 3.0, 4.0]", "invalid length 4, expected an array of length 3"),
+            (
+                "pose = [1.0, 2.0, 3.0, 4.0]",
+                "invalid length 4, expected an array of length 3",
+            ),
             ("pose = [1.0, 2.0]", "invalid length 2, expected an array of length 3"),
-            ("pose = [1.0, 2.0, 3.0]\npoints = [[0.0, 0.0, 0.7]]", "invalid length 3, expected an array of length 2"),
-            ("pose = [1.0, 2.0, 3.0]\npoints = [[0.0]]", "invalid length 1, expected an array of length 2"),
+            (
+                "pose = [1.0, 2.0, 3.0]\npoints = [[0.0, 0.0, 0.7]]",
+                "invalid length 3, expected an array of length 2",
+            ),
+            (
+                "pose = [1.0, 2.0, 3.0]\npoints = [[0.0]]",
+                "invalid length 1, expected an array of length 2",
+            ),
         ] {
             let e = toml::from_str::<File>(text).unwrap_err().to_string();
             assert!(e.contains(length), "{text}: {e}");
@@ -54,6 +64,9 @@ mod tests {
         struct Plain {
             pose: [f64; 3],
         }
-        assert_eq!(toml::from_str::<Plain>("pose = [1.0, 2.0, 3.0, 4.0]").unwrap().pose, [1.0, 2.0, 3.0]);
+        assert_eq!(
+            toml::from_str::<Plain>("pose = [1.0, 2.0, 3.0, 4.0]").unwrap().pose,
+            [1.0, 2.0, 3.0]
+        );
     }
 }

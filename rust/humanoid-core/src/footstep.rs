@@ -66,23 +66,51 @@ impl SoleShape {
     /// plant's support polygon.
     pub fn from_model(model: &RobotModel, sole_frame: &str, side: Side) -> Result<SoleShape, ModelError> {
         let sole = model.body(sole_frame)?;
-        let bad = |reason: String| ModelError::MalformedUrdf { path: model.source.clone(), reason };
-        let link = model.bodies[sole].parent.ok_or_else(|| bad(format!("sole frame '{sole_frame}' is the root")))?;
+        let bad = |reason: String| ModelError::MalformedUrdf {
+            path: model.source.clone(),
+            reason,
+        };
+        let link = model.bodies[sole]
+            .parent
+            .ok_or_else(|| bad(format!("sole frame '{sole_frame}' is the root")))?;
         let to_sole = model.bodies[sole].joint_origin.inverse();
-        let pts: Vec<Vector3<f64>> = model.bodies[link].spheres.iter().map(|s| to_sole.transform_point(&s.origin.translation)).collect();
+        let pts: Vec<Vector3<f64>> = model.bodies[link]
+            .spheres
+            .iter()
+            .map(|s| to_sole.transform_point(&s.origin.translation))
+            .collect();
         if pts.len() < 3 {
-            return Err(bad(format!("link '{}' carries {} contact spheres; a sole needs at least 3", model.bodies[link].name, pts.len())));
+            return Err(bad(format!(
+                "link '{}' carries {} contact spheres; a sole needs at least 3",
+                model.bodies[link].name,
+                pts.len()
+            )));
         }
-        let (lo, hi) = pts.iter().fold((Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY)), |(lo, hi), p| (lo.inf(p), hi.sup(p)));
+        let (lo, hi) = pts.iter().fold(
+            (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY)),
+            |(lo, hi), p| (lo.inf(p), hi.sup(p)),
+        );
         let radius = model.bodies[link].spheres.iter().map(|s| s.radius).fold(0.0, f64::max);
         // Lateral extents measured away from the robot's centre line.
         let (inner, outer) = match side {
             Side::Left => (-lo.y, hi.y),
             Side::Right => (hi.y, -lo.y),
         };
-        let shape = SoleShape { front: hi.x, rear: -lo.x, inner, outer, radius };
-        if [shape.front, shape.rear, shape.inner, shape.outer].iter().any(|&x| x <= 0.0) {
-            return Err(bad(format!("the contact spheres of '{}' do not surround the sole frame: {shape:?}", model.bodies[link].name)));
+        let shape = SoleShape {
+            front: hi.x,
+            rear: -lo.x,
+            inner,
+            outer,
+            radius,
+        };
+        if [shape.front, shape.rear, shape.inner, shape.outer]
+            .iter()
+            .any(|&x| x <= 0.0)
+        {
+            return Err(bad(format!(
+                "the contact spheres of '{}' do not surround the sole frame: {shape:?}",
+                model.bodies[link].name
+            )));
         }
         Ok(shape)
     }
@@ -91,9 +119,19 @@ impl SoleShape {
     pub fn of_robot(model: &RobotModel) -> Result<SoleShape, ModelError> {
         let r = SoleShape::from_model(model, "RLEG_SOLE", Side::Right)?;
         let l = SoleShape::from_model(model, "LLEG_SOLE", Side::Left)?;
-        let same = [(r.front, l.front), (r.rear, l.rear), (r.inner, l.inner), (r.outer, l.outer)].iter().all(|(a, b)| (a - b).abs() < 1e-9);
+        let same = [
+            (r.front, l.front),
+            (r.rear, l.rear),
+            (r.inner, l.inner),
+            (r.outer, l.outer),
+        ]
+        .iter()
+        .all(|(a, b)| (a - b).abs() < 1e-9);
         if !same {
-            return Err(ModelError::MalformedUrdf { path: model.source.clone(), reason: format!("the soles do not mirror each other: right {r:?}, left {l:?}") });
+            return Err(ModelError::MalformedUrdf {
+                path: model.source.clone(),
+                reason: format!("the soles do not mirror each other: right {r:?}, left {l:?}"),
+            });
         }
         Ok(r)
     }
@@ -102,7 +140,13 @@ impl SoleShape {
     /// contact radius. Clearances (between the feet, to obstacles) use it.
     pub fn outline(&self) -> SoleShape {
         let r = self.radius;
-        SoleShape { front: self.front + r, rear: self.rear + r, inner: self.inner + r, outer: self.outer + r, radius: 0.0 }
+        SoleShape {
+            front: self.front + r,
+            rear: self.rear + r,
+            inner: self.inner + r,
+            outer: self.outer + r,
+            radius: 0.0,
+        }
     }
 
     /// Corners in the world for a foot of `side` at `pose`, counter-clockwise.
@@ -145,7 +189,14 @@ impl ReachLimits {
     ///   at least the two inner sole half-widths plus clearance, 0.138 m;
     /// - yaw: the tighter hip-yaw limit, 30° (the URDF's 0.523599 rad).
     pub fn hrp2() -> Self {
-        ReachLimits { forward: 0.34, backward: 0.17, lateral_min: 0.138, lateral_max: 0.36, yaw: std::f64::consts::FRAC_PI_6, clearance: 0.01 }
+        ReachLimits {
+            forward: 0.34,
+            backward: 0.17,
+            lateral_min: 0.138,
+            lateral_max: 0.36,
+            yaw: std::f64::consts::FRAC_PI_6,
+            clearance: 0.01,
+        }
     }
 }
 
@@ -154,10 +205,17 @@ pub enum StepError {
     #[error("footstep {step}: sides do not alternate ({side} follows {side})")]
     NotAlternating { step: usize, side: &'static str },
     #[error("footstep {step}: {axis} step of {value:.3} beyond the leg's reach ({limit:.3})")]
-    OutOfReach { step: usize, axis: &'static str, value: f64, limit: f64 },
+    OutOfReach {
+        step: usize,
+        axis: &'static str,
+        value: f64,
+        limit: f64,
+    },
     #[error("footstep {step}: the feet would be {lateral:.3} m apart across the stance, closer than the {min:.3} m the two soles need")]
     TooClose { step: usize, lateral: f64, min: f64 },
-    #[error("footstep {step}: the {side} foot would land {by:.3} m on the wrong side of the other foot (crossed legs)")]
+    #[error(
+        "footstep {step}: the {side} foot would land {by:.3} m on the wrong side of the other foot (crossed legs)"
+    )]
     Crossed { step: usize, side: &'static str, by: f64 },
     #[error("footstep {step}: soles would overlap (gap {gap:.3} m, need {clearance:.3} m)")]
     Overlap { step: usize, gap: f64, clearance: f64 },
@@ -170,10 +228,23 @@ pub enum StepError {
 }
 
 /// Checks one step: `swing` lands while `support` carries the robot.
-pub fn check_step(step: usize, support: &Footstep, swing: &Footstep, limits: &ReachLimits, sole: &SoleShape) -> Result<(), StepError> {
+pub fn check_step(
+    step: usize,
+    support: &Footstep,
+    swing: &Footstep,
+    limits: &ReachLimits,
+    sole: &SoleShape,
+) -> Result<(), StepError> {
     let rel = support.pose.relative(&swing.pose);
     let lateral = rel.y * swing.side.sign();
-    let out = |axis, value, limit| Err(StepError::OutOfReach { step, axis, value, limit });
+    let out = |axis, value, limit| {
+        Err(StepError::OutOfReach {
+            step,
+            axis,
+            value,
+            limit,
+        })
+    };
     if rel.x > limits.forward {
         return out("forward", rel.x, limits.forward);
     }
@@ -187,15 +258,30 @@ pub fn check_step(step: usize, support: &Footstep, swing: &Footstep, limits: &Re
         return out("yaw", wrap_angle(rel.theta).abs(), limits.yaw);
     }
     if lateral < 0.0 {
-        return Err(StepError::Crossed { step, side: swing.side.name(), by: -lateral });
+        return Err(StepError::Crossed {
+            step,
+            side: swing.side.name(),
+            by: -lateral,
+        });
     }
     if lateral < limits.lateral_min {
-        return Err(StepError::TooClose { step, lateral, min: limits.lateral_min });
+        return Err(StepError::TooClose {
+            step,
+            lateral,
+            min: limits.lateral_min,
+        });
     }
     let outline = sole.outline();
-    let gap = polygon_gap(&outline.corners(support.side, &support.pose), &outline.corners(swing.side, &swing.pose));
+    let gap = polygon_gap(
+        &outline.corners(support.side, &support.pose),
+        &outline.corners(swing.side, &swing.pose),
+    );
     if gap < limits.clearance {
-        return Err(StepError::Overlap { step, gap, clearance: limits.clearance });
+        return Err(StepError::Overlap {
+            step,
+            gap,
+            clearance: limits.clearance,
+        });
     }
     Ok(())
 }
@@ -216,7 +302,10 @@ pub fn validate_sequence(steps: &[Footstep], limits: &ReachLimits, sole: &SoleSh
             }
         }
         if i > 0 && steps[i - 1].side == s.side {
-            return Err(StepError::NotAlternating { step: i, side: s.side.name() });
+            return Err(StepError::NotAlternating {
+                step: i,
+                side: s.side.name(),
+            });
         }
     }
     for i in 1..steps.len() {
@@ -242,7 +331,9 @@ pub fn polygon_gap(a: &[Vector2<f64>], b: &[Vector2<f64>]) -> f64 {
 }
 
 fn project(p: &[Vector2<f64>], n: &Vector2<f64>) -> (f64, f64) {
-    p.iter().map(|v| v.dot(n)).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), d| (lo.min(d), hi.max(d)))
+    p.iter()
+        .map(|v| v.dot(n))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), d| (lo.min(d), hi.max(d)))
 }
 
 #[cfg(test)]
@@ -259,7 +350,13 @@ mod tests {
         // generate_urdf.py: a 0.24 x 0.138 m sole, 0.015 m forward and 0.01 m
         // outward of the ankle, with a 5 mm contact sphere in each corner.
         let s = test_sole();
-        for (got, want) in [(s.front, 0.13), (s.rear, 0.1), (s.inner, 0.054), (s.outer, 0.074), (s.radius, 0.005)] {
+        for (got, want) in [
+            (s.front, 0.13),
+            (s.rear, 0.1),
+            (s.inner, 0.054),
+            (s.outer, 0.074),
+            (s.radius, 0.005),
+        ] {
             assert!((got - want).abs() < 1e-9, "{s:?}");
         }
         let o = s.outline();
@@ -269,7 +366,11 @@ mod tests {
     }
 
     fn fs(side: Side, x: f64, y: f64, th: f64) -> Footstep {
-        Footstep { side, pose: Se2::new(x, y, th), swing_height: None }
+        Footstep {
+            side,
+            pose: Se2::new(x, y, th),
+            swing_height: None,
+        }
     }
 
     fn seq_err(steps: &[Footstep]) -> StepError {
@@ -278,7 +379,12 @@ mod tests {
 
     #[test]
     fn a_normal_walk_passes() {
-        let steps = [fs(Side::Right, 0.0, -0.095, 0.0), fs(Side::Left, 0.0, 0.095, 0.0), fs(Side::Right, 0.2, -0.095, 0.0), fs(Side::Left, 0.4, 0.095, 0.1)];
+        let steps = [
+            fs(Side::Right, 0.0, -0.095, 0.0),
+            fs(Side::Left, 0.0, 0.095, 0.0),
+            fs(Side::Right, 0.2, -0.095, 0.0),
+            fs(Side::Left, 0.4, 0.095, 0.1),
+        ];
         validate_sequence(&steps, &ReachLimits::hrp2(), &test_sole()).unwrap();
     }
 
@@ -286,21 +392,78 @@ mod tests {
     fn each_error_names_the_step() {
         let r0 = fs(Side::Right, 0.0, -0.095, 0.0);
         let l0 = fs(Side::Left, 0.0, 0.095, 0.0);
-        assert!(matches!(seq_err(&[r0, l0, fs(Side::Left, 0.1, 0.095, 0.0)]), StepError::NotAlternating { step: 2, .. }));
-        assert!(matches!(seq_err(&[r0, l0, fs(Side::Right, 0.5, -0.095, 0.0)]), StepError::OutOfReach { step: 2, axis: "forward", .. }));
-        assert!(matches!(seq_err(&[r0, l0, fs(Side::Right, -0.3, -0.095, 0.0)]), StepError::OutOfReach { step: 2, axis: "backward", .. }));
-        assert!(matches!(seq_err(&[r0, l0, fs(Side::Right, 0.0, -0.4, 0.0)]), StepError::OutOfReach { step: 2, axis: "lateral", .. }));
-        assert!(matches!(seq_err(&[r0, l0, fs(Side::Right, 0.0, -0.095, 0.8)]), StepError::OutOfReach { step: 2, axis: "yaw", .. }));
-        assert!(matches!(seq_err(&[r0, l0, fs(Side::Right, 0.05, 0.02, 0.0)]), StepError::TooClose { step: 2, .. }));
+        assert!(matches!(
+            seq_err(&[r0, l0, fs(Side::Left, 0.1, 0.095, 0.0)]),
+            StepError::NotAlternating { step: 2, .. }
+        ));
+        assert!(matches!(
+            seq_err(&[r0, l0, fs(Side::Right, 0.5, -0.095, 0.0)]),
+            StepError::OutOfReach {
+                step: 2,
+                axis: "forward",
+                ..
+            }
+        ));
+        assert!(matches!(
+            seq_err(&[r0, l0, fs(Side::Right, -0.3, -0.095, 0.0)]),
+            StepError::OutOfReach {
+                step: 2,
+                axis: "backward",
+                ..
+            }
+        ));
+        assert!(matches!(
+            seq_err(&[r0, l0, fs(Side::Right, 0.0, -0.4, 0.0)]),
+            StepError::OutOfReach {
+                step: 2,
+                axis: "lateral",
+                ..
+            }
+        ));
+        assert!(matches!(
+            seq_err(&[r0, l0, fs(Side::Right, 0.0, -0.095, 0.8)]),
+            StepError::OutOfReach {
+                step: 2,
+                axis: "yaw",
+                ..
+            }
+        ));
+        assert!(matches!(
+            seq_err(&[r0, l0, fs(Side::Right, 0.05, 0.02, 0.0)]),
+            StepError::TooClose { step: 2, .. }
+        ));
         let e = seq_err(&[r0, l0, fs(Side::Right, 0.05, 0.02, 0.0)]).to_string();
         assert!(e.contains("0.075 m apart") && !e.contains("reach"), "{e}");
         let e = seq_err(&[r0, l0, fs(Side::Right, 0.05, 0.15, 0.0)]);
-        assert!(matches!(e, StepError::Crossed { step: 2, side: "right", .. }), "{e}");
+        assert!(
+            matches!(
+                e,
+                StepError::Crossed {
+                    step: 2,
+                    side: "right",
+                    ..
+                }
+            ),
+            "{e}"
+        );
         assert!(e.to_string().contains("0.055 m on the wrong side"), "{e}");
         // Toes-in far enough that the inner corners meet, though the ankles are apart.
-        let e = check_step(2, &l0, &fs(Side::Right, 0.12, -0.05, 0.5), &ReachLimits { lateral_min: 0.0, yaw: 1.0, ..ReachLimits::hrp2() }, &test_sole());
+        let e = check_step(
+            2,
+            &l0,
+            &fs(Side::Right, 0.12, -0.05, 0.5),
+            &ReachLimits {
+                lateral_min: 0.0,
+                yaw: 1.0,
+                ..ReachLimits::hrp2()
+            },
+            &test_sole(),
+        );
         assert!(matches!(e, Err(StepError::Overlap { step: 2, .. })), "{e:?}");
-        assert!(matches!(seq_err(&[r0, l0, fs(Side::Right, f64::NAN, 0.0, 0.0)]), StepError::NonFinite { step: 2 }));
+        assert!(matches!(
+            seq_err(&[r0, l0, fs(Side::Right, f64::NAN, 0.0, 0.0)]),
+            StepError::NonFinite { step: 2 }
+        ));
         assert!(matches!(seq_err(&[r0, l0]), StepError::TooShort(2)));
         let e = seq_err(&[r0, l0, fs(Side::Right, 0.5, -0.095, 0.0)]).to_string();
         assert!(e.contains("footstep 2") && e.contains("forward"), "{e}");
@@ -308,7 +471,14 @@ mod tests {
 
     #[test]
     fn polygon_gap_signs() {
-        let sq = |x: f64| [Vector2::new(x, 0.0), Vector2::new(x + 1.0, 0.0), Vector2::new(x + 1.0, 1.0), Vector2::new(x, 1.0)];
+        let sq = |x: f64| {
+            [
+                Vector2::new(x, 0.0),
+                Vector2::new(x + 1.0, 0.0),
+                Vector2::new(x + 1.0, 1.0),
+                Vector2::new(x, 1.0),
+            ]
+        };
         assert!((polygon_gap(&sq(0.0), &sq(1.5)) - 0.5).abs() < 1e-12);
         assert!(polygon_gap(&sq(0.0), &sq(0.5)) < 0.0);
     }

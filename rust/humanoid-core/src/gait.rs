@@ -52,7 +52,9 @@ impl Default for GaitParams {
 fn written_height<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     let v = f64::deserialize(d)?;
     if v == 0.0 {
-        return Err(serde::de::Error::custom("gait.com_height = 0 must be a positive finite number; leave it out for the model's half-sitting height"));
+        return Err(serde::de::Error::custom(
+            "gait.com_height = 0 must be a positive finite number; leave it out for the model's half-sitting height",
+        ));
     }
     Ok(v)
 }
@@ -63,9 +65,18 @@ pub const CONTROL_PERIOD: f64 = 0.005;
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum GaitError {
     #[error("gait parameter {name} = {value} must be {rule}")]
-    Invalid { name: &'static str, value: f64, rule: &'static str },
+    Invalid {
+        name: &'static str,
+        value: f64,
+        rule: &'static str,
+    },
     #[error("gait.step_duration = {step_duration} s with double_support_ratio = {ratio} gives a {ds:.4} s double support, shorter than one {dt} s control period: lengthen step_duration or raise double_support_ratio")]
-    DoubleSupportTooShort { step_duration: f64, ratio: f64, ds: f64, dt: f64 },
+    DoubleSupportTooShort {
+        step_duration: f64,
+        ratio: f64,
+        ds: f64,
+        dt: f64,
+    },
 }
 
 impl GaitParams {
@@ -93,7 +104,10 @@ impl GaitParams {
                 return bad(name, v, "a positive finite number");
             }
         }
-        for (name, v) in [("standing_start", self.standing_start), ("standing_end", self.standing_end)] {
+        for (name, v) in [
+            ("standing_start", self.standing_start),
+            ("standing_end", self.standing_end),
+        ] {
             if !v.is_finite() || v < 0.0 {
                 return bad(name, v, "a non-negative finite number");
             }
@@ -108,10 +122,19 @@ impl GaitParams {
             }
         }
         if self.dt != CONTROL_PERIOD {
-            return bad("dt", self.dt, "0.005 (HRP-2's 5 ms control period, the only one supported)");
+            return bad(
+                "dt",
+                self.dt,
+                "0.005 (HRP-2's 5 ms control period, the only one supported)",
+            );
         }
         if self.double_support() < self.dt {
-            return Err(GaitError::DoubleSupportTooShort { step_duration: self.step_duration, ratio: r, ds: self.double_support(), dt: self.dt });
+            return Err(GaitError::DoubleSupportTooShort {
+                step_duration: self.step_duration,
+                ratio: r,
+                ds: self.double_support(),
+                dt: self.dt,
+            });
         }
         Ok(())
     }

@@ -29,7 +29,11 @@ impl<T: Keyword> Visitor<'_> for Words<T> {
         write!(f, "one of {}", allowed::<T>())
     }
     fn visit_str<E: de::Error>(self, s: &str) -> Result<T, E> {
-        T::ALL.iter().copied().find(|k| k.word() == s).ok_or_else(|| E::invalid_value(Unexpected::Str(s), &self))
+        T::ALL
+            .iter()
+            .copied()
+            .find(|k| k.word() == s)
+            .ok_or_else(|| E::invalid_value(Unexpected::Str(s), &self))
     }
 }
 
@@ -80,14 +84,22 @@ mod tests {
     }
 
     fn read(v: &str) -> Result<Fruit, String> {
-        toml::from_str::<Basket>(&format!("fruit = {v}")).map(|b| b.fruit).map_err(|e| e.message().to_string())
+        toml::from_str::<Basket>(&format!("fruit = {v}"))
+            .map(|b| b.fruit)
+            .map_err(|e| e.message().to_string())
     }
 
     #[test]
     fn a_word_reads_and_anything_else_names_the_words() {
         assert_eq!(read("\"pear\""), Ok(Fruit::Pear));
         assert_eq!(allowed::<Fruit>(), "`apple`, `pear` or `plum`");
-        for (v, got) in [("\"fig\"", "invalid value: string \"fig\""), ("1", "invalid type: integer `1`"), ("true", "invalid type: boolean `true`"), ("{}", "invalid type: map"), ("[]", "invalid type: sequence")] {
+        for (v, got) in [
+            ("\"fig\"", "invalid value: string \"fig\""),
+            ("1", "invalid type: integer `1`"),
+            ("true", "invalid type: boolean `true`"),
+            ("{}", "invalid type: map"),
+            ("[]", "invalid type: sequence"),
+        ] {
             let e = read(v).unwrap_err();
             assert_eq!(e, format!("{got}, expected one of `apple`, `pear` or `plum`"), "{v}");
         }

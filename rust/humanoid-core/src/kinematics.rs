@@ -24,7 +24,9 @@ impl Kinematics {
 
     /// `q` must have the right length and a unit quaternion.
     pub fn compute_unchecked(model: &RobotModel, q: &[f64]) -> Self {
-        let mut k = Kinematics { poses: Vec::with_capacity(model.bodies.len()) };
+        let mut k = Kinematics {
+            poses: Vec::with_capacity(model.bodies.len()),
+        };
         k.update_unchecked(model, q);
         k
     }
@@ -69,7 +71,13 @@ impl Kinematics {
         jac
     }
 
-    pub fn frame_jacobian_into(&self, model: &RobotModel, body: usize, offset: &Vector3<f64>, jac: &mut Matrix6xX<f64>) {
+    pub fn frame_jacobian_into(
+        &self,
+        model: &RobotModel,
+        body: usize,
+        offset: &Vector3<f64>,
+        jac: &mut Matrix6xX<f64>,
+    ) {
         jac.fill(0.0);
         let point = self.poses[body].transform_point(offset);
         let base = self.poses[0].translation;
@@ -137,7 +145,10 @@ impl Kinematics {
         // Subtree mass and first moment, accumulated leaves-first; the
         // floating base's columns are the whole body's.
         let total = model.total_mass;
-        let (mut mass, mut moment) = (Vec::with_capacity(model.bodies.len()), Vec::with_capacity(model.bodies.len()));
+        let (mut mass, mut moment) = (
+            Vec::with_capacity(model.bodies.len()),
+            Vec::with_capacity(model.bodies.len()),
+        );
         for (b, p) in model.bodies.iter().zip(&self.poses) {
             mass.push(b.mass);
             moment.push(b.mass * p.transform_point(&b.com));
@@ -152,7 +163,8 @@ impl Kinematics {
         let c = moment[0] / total;
         let s = -skew(&(c - self.poses[0].translation));
         jac.fixed_view_mut::<3, 3>(0, 0).copy_from(&s);
-        jac.fixed_view_mut::<3, 3>(0, 3).copy_from(&nalgebra::Matrix3::identity());
+        jac.fixed_view_mut::<3, 3>(0, 3)
+            .copy_from(&nalgebra::Matrix3::identity());
         for (i, b) in model.bodies.iter().enumerate() {
             if let Some(j) = b.joint {
                 let (a, o) = self.joint_axis_origin(model, i);
@@ -189,8 +201,19 @@ mod tests {
     use rand::{Rng, SeedableRng};
 
     fn random_q(model: &RobotModel, rng: &mut impl Rng) -> Vec<f64> {
-        let rot = Rotation3::from_euler_angles(rng.gen_range(-0.5..0.5), rng.gen_range(-0.5..0.5), rng.gen_range(-3.0..3.0));
-        let base = Se3::new(rot, Vector3::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0), rng.gen_range(0.3..1.0)));
+        let rot = Rotation3::from_euler_angles(
+            rng.gen_range(-0.5..0.5),
+            rng.gen_range(-0.5..0.5),
+            rng.gen_range(-3.0..3.0),
+        );
+        let base = Se3::new(
+            rot,
+            Vector3::new(
+                rng.gen_range(-1.0..1.0),
+                rng.gen_range(-1.0..1.0),
+                rng.gen_range(0.3..1.0),
+            ),
+        );
         let joints: Vec<f64> = model.joints.iter().map(|j| rng.gen_range(j.lower..j.upper)).collect();
         model.make_q(&base, &joints).unwrap()
     }
@@ -207,8 +230,18 @@ mod tests {
             let v = nalgebra::DVector::from_vec(v);
             for (b, (w, lin)) in vel.iter().enumerate() {
                 let t = k.frame_jacobian(&m, b, &Vector3::zeros()) * &v;
-                assert!((t.fixed_rows::<3>(0) - w).norm() < 1e-12, "{}: ω {w} against {}", m.bodies[b].name, t.fixed_rows::<3>(0));
-                assert!((t.fixed_rows::<3>(3) - lin).norm() < 1e-12, "{}: v {lin} against {}", m.bodies[b].name, t.fixed_rows::<3>(3));
+                assert!(
+                    (t.fixed_rows::<3>(0) - w).norm() < 1e-12,
+                    "{}: ω {w} against {}",
+                    m.bodies[b].name,
+                    t.fixed_rows::<3>(0)
+                );
+                assert!(
+                    (t.fixed_rows::<3>(3) - lin).norm() < 1e-12,
+                    "{}: v {lin} against {}",
+                    m.bodies[b].name,
+                    t.fixed_rows::<3>(3)
+                );
             }
         }
     }
@@ -224,7 +257,10 @@ mod tests {
             let k0 = Kinematics::compute(&m, &q).unwrap();
             let c0 = k0.com(&m);
             let jc = k0.com_jacobian(&m);
-            let jf: Vec<_> = frames.iter().map(|f| k0.frame_jacobian(&m, m.body(f).unwrap(), &Vector3::zeros())).collect();
+            let jf: Vec<_> = frames
+                .iter()
+                .map(|f| k0.frame_jacobian(&m, m.body(f).unwrap(), &Vector3::zeros()))
+                .collect();
             for col in 0..m.nv() {
                 let mut dv = vec![0.0; m.nv()];
                 dv[col] = 1.0;
@@ -238,7 +274,11 @@ mod tests {
                     let dp = (p1.translation - p0.translation) / h;
                     let dw = log_so3(&(p1.rotation * p0.rotation.inverse())) / h;
                     let j = jf[fi].column(col);
-                    assert!((dw - j.fixed_rows::<3>(0)).norm() < 1e-5, "{f} angular col {col}: {dw} vs {}", j.fixed_rows::<3>(0));
+                    assert!(
+                        (dw - j.fixed_rows::<3>(0)).norm() < 1e-5,
+                        "{f} angular col {col}: {dw} vs {}",
+                        j.fixed_rows::<3>(0)
+                    );
                     assert!((dp - j.fixed_rows::<3>(3)).norm() < 1e-5, "{f} linear col {col}");
                 }
             }

@@ -24,11 +24,11 @@ pub mod plan;
 pub mod posture;
 pub mod scenario;
 pub mod se2;
+pub mod se3;
 pub mod sensors;
 pub mod sim;
 pub mod stabilizer;
 pub mod support;
-pub mod se3;
 pub mod swing;
 pub mod urdf;
 

@@ -85,7 +85,13 @@ impl LipmSolution {
             let vw = xi[k] - zmp.points[k] - s / omega; // V + W
             let w = vw - v;
             let divergent_end = xi[k + 1] - zmp.points[k + 1] - s / omega;
-            let seg = LipmSegment { t0: zmp.times[k], v, w, divergent_end, duration: d };
+            let seg = LipmSegment {
+                t0: zmp.times[k],
+                v,
+                w,
+                divergent_end,
+                duration: d,
+            };
             c = zmp.points[k + 1] + seg.offset(omega, d).0;
             segments.push(seg);
         }
@@ -177,7 +183,11 @@ impl ComTrajectory {
         }
         let (b, db, ddb) = crate::swing::quintic(t / self.settle_time);
         let dz = self.height - self.start_height;
-        (self.start_height + dz * b, dz * db / self.settle_time, dz * ddb / (self.settle_time * self.settle_time))
+        (
+            self.start_height + dz * b,
+            dz * db / self.settle_time,
+            dz * ddb / (self.settle_time * self.settle_time),
+        )
     }
 
     /// (c, ċ, c̈) in the plane.
@@ -204,7 +214,11 @@ impl ComTrajectory {
         let (b, db, ddb) = blend.eval(t);
         let (b, db, ddb) = (b.x, db.x, ddb.x);
         match tr.blend {
-            ComBlend::Lipm => (e * (1.0 - b), ed * (1.0 - b) - e * db, edd * (1.0 - b) - ed * (2.0 * db) - e * ddb),
+            ComBlend::Lipm => (
+                e * (1.0 - b),
+                ed * (1.0 - b) - e * db,
+                edd * (1.0 - b) - ed * (2.0 * db) - e * ddb,
+            ),
             ComBlend::Paper => (e + tr.offset * b, ed + tr.offset * db, edd + tr.offset * ddb),
         }
     }
@@ -247,11 +261,27 @@ mod tests {
 
     fn step_zmp(shift: Vector2<f64>) -> ZmpPolyline {
         let p = |x: f64, y: f64| Vector2::new(x, y) + shift;
-        ZmpPolyline { times: vec![0.0, 1.0, 1.7, 1.8, 2.5, 4.5], points: vec![p(0.0, 0.0), p(0.0, -0.095), p(0.0, -0.095), p(0.2, 0.095), p(0.2, 0.095), p(0.2, 0.0)] }
+        ZmpPolyline {
+            times: vec![0.0, 1.0, 1.7, 1.8, 2.5, 4.5],
+            points: vec![
+                p(0.0, 0.0),
+                p(0.0, -0.095),
+                p(0.0, -0.095),
+                p(0.2, 0.095),
+                p(0.2, 0.095),
+                p(0.2, 0.0),
+            ],
+        }
     }
 
     fn trajectory(zmp: ZmpPolyline, omega: f64) -> ComTrajectory {
-        ComTrajectory { lipm: LipmSolution::solve(zmp, omega, Vector2::zeros()), transition: None, height: 0.76, start_height: 0.814, settle_time: 0.0 }
+        ComTrajectory {
+            lipm: LipmSolution::solve(zmp, omega, Vector2::zeros()),
+            transition: None,
+            height: 0.76,
+            start_height: 0.814,
+            settle_time: 0.0,
+        }
     }
 
     /// Central differences of (value, rate) against the stated rate and
@@ -259,8 +289,16 @@ mod tests {
     fn assert_derivatives(f: &dyn Fn(f64) -> (Vector2<f64>, Vector2<f64>, Vector2<f64>), t: f64, what: &str) {
         let h = 1e-5;
         let ((a, da, _), (_, d, dd), (b, db, _)) = (f(t - h), f(t), f(t + h));
-        assert!(((b - a) / (2.0 * h) - d).norm() < 1e-6, "{what} at {t}: rate {d:?} against {:?}", (b - a) / (2.0 * h));
-        assert!(((db - da) / (2.0 * h) - dd).norm() < 1e-4, "{what} at {t}: acceleration {dd:?} against {:?}", (db - da) / (2.0 * h));
+        assert!(
+            ((b - a) / (2.0 * h) - d).norm() < 1e-6,
+            "{what} at {t}: rate {d:?} against {:?}",
+            (b - a) / (2.0 * h)
+        );
+        assert!(
+            ((db - da) / (2.0 * h) - dd).norm() < 1e-4,
+            "{what} at {t}: acceleration {dd:?} against {:?}",
+            (db - da) / (2.0 * h)
+        );
     }
 
     /// The CoM lowers from the posture's height to the LIPM's while the robot
@@ -268,12 +306,19 @@ mod tests {
     #[test]
     fn the_com_height_settles_by_a_quintic_at_rest_at_both_ends() {
         let mut c = trajectory(step_zmp(Vector2::zeros()), 3.6);
-        assert_eq!(c.height_at(0.3), (0.76, 0.0, 0.0), "no settle time: the LIPM's height from the start");
+        assert_eq!(
+            c.height_at(0.3),
+            (0.76, 0.0, 0.0),
+            "no settle time: the LIPM's height from the start"
+        );
         // 1.5 s, not 2 s: at 2, T·T and T + T are the same.
         c.settle_time = 1.5;
         assert_eq!(c.height_at(0.0), (0.814, 0.0, 0.0));
         let (z, dz, _) = c.height_at(0.75);
-        assert!((z - (0.814 + 0.76) / 2.0).abs() < 1e-12 && dz < 0.0, "half way: {z}, {dz}");
+        assert!(
+            (z - (0.814 + 0.76) / 2.0).abs() < 1e-12 && dz < 0.0,
+            "half way: {z}, {dz}"
+        );
         // At s = 1/2 the quintic's rate is 15/8 of the mean.
         assert!((dz - 1.875 * (0.76 - 0.814) / 1.5).abs() < 1e-12, "{dz}");
         let (z, dz, ddz) = c.height_at(1.5 - 1e-9);
@@ -282,7 +327,10 @@ mod tests {
         for t in [0.2, 0.6, 1.1, 1.4] {
             let h = 1e-5;
             let ((a, da, _), (_, d, dd), (b, db, _)) = (c.height_at(t - h), c.height_at(t), c.height_at(t + h));
-            assert!(((b - a) / (2.0 * h) - d).abs() < 1e-8 && ((db - da) / (2.0 * h) - dd).abs() < 1e-6, "at {t}");
+            assert!(
+                ((b - a) / (2.0 * h) - d).abs() < 1e-8 && ((db - da) / (2.0 * h) - dd).abs() < 1e-6,
+                "at {t}"
+            );
         }
     }
 
@@ -305,15 +353,35 @@ mod tests {
         let (t1, t2) = (1.75, 2.55);
         for blend in [ComBlend::Lipm, ComBlend::Paper] {
             let offset = lipm_new.eval(t2).0 - previous.eval(t2).0;
-            let c = ComTrajectory { lipm: lipm_new.clone(), transition: Some(Box::new(ComTransition { t1, t2, previous: previous.clone(), blend, offset })), ..previous.clone() };
+            let c = ComTrajectory {
+                lipm: lipm_new.clone(),
+                transition: Some(Box::new(ComTransition {
+                    t1,
+                    t2,
+                    previous: previous.clone(),
+                    blend,
+                    offset,
+                })),
+                ..previous.clone()
+            };
             for t in [0.5, t1] {
                 let (a, b) = (c.eval(t), previous.eval(t));
-                assert!((a.0 - b.0).norm() < 1e-12 && (a.1 - b.1).norm() < 1e-12 && (a.2 - b.2).norm() < 1e-12, "{blend:?} at {t}: {a:?} against the previous {b:?}");
+                assert!(
+                    (a.0 - b.0).norm() < 1e-12 && (a.1 - b.1).norm() < 1e-12 && (a.2 - b.2).norm() < 1e-12,
+                    "{blend:?} at {t}: {a:?} against the previous {b:?}"
+                );
             }
             let (a, b) = (c.eval(t2 - 1e-9), lipm_new.eval(t2));
-            assert!((a.0 - b.0).norm() < 1e-9, "{blend:?}: {a:?} against the corrected LIPM {b:?} at t2");
+            assert!(
+                (a.0 - b.0).norm() < 1e-9,
+                "{blend:?}: {a:?} against the corrected LIPM {b:?} at t2"
+            );
             for t in [2.8, 3.5] {
-                assert_eq!(c.eval(t), lipm_new.eval(t), "{blend:?} at {t}: the corrected LIPM alone");
+                assert_eq!(
+                    c.eval(t),
+                    lipm_new.eval(t),
+                    "{blend:?} at {t}: the corrected LIPM alone"
+                );
                 assert_eq!(c.delta(t), (Vector2::zeros(), Vector2::zeros(), Vector2::zeros()));
             }
             let f = |t: f64| c.eval(t);

@@ -65,7 +65,10 @@ pub struct RobotModel {
 
 impl RobotModel {
     pub fn from_urdf_file(path: &str) -> Result<Self, ModelError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io { path: path.to_string(), reason: e.to_string() })?;
+        let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io {
+            path: path.to_string(),
+            reason: e.to_string(),
+        })?;
         Self::from_urdf_str(&text, path)
     }
 
@@ -75,16 +78,28 @@ impl RobotModel {
     }
 
     pub fn from_urdf(urdf: &UrdfRobot, source: &str) -> Result<Self, ModelError> {
-        let bad = |reason: String| ModelError::MalformedUrdf { path: source.to_string(), reason };
+        let bad = |reason: String| ModelError::MalformedUrdf {
+            path: source.to_string(),
+            reason,
+        };
         let mut parent_joint: HashMap<&str, usize> = HashMap::new();
         for (i, j) in urdf.joints.iter().enumerate() {
             if parent_joint.insert(j.child.as_str(), i).is_some() {
                 return Err(bad(format!("link '{}' is the child of more than one joint", j.child)));
             }
         }
-        let roots: Vec<&str> = urdf.links.iter().map(|l| l.name.as_str()).filter(|n| !parent_joint.contains_key(n)).collect();
+        let roots: Vec<&str> = urdf
+            .links
+            .iter()
+            .map(|l| l.name.as_str())
+            .filter(|n| !parent_joint.contains_key(n))
+            .collect();
         if roots.len() != 1 {
-            return Err(bad(format!("expected exactly one root link (the floating base), found {}: {:?}", roots.len(), roots)));
+            return Err(bad(format!(
+                "expected exactly one root link (the floating base), found {}: {:?}",
+                roots.len(),
+                roots
+            )));
         }
 
         // Breadth-first from the root keeps parents before children.
@@ -100,7 +115,9 @@ impl RobotModel {
             k += 1;
         }
         if order.len() != urdf.links.len() {
-            return Err(bad("the joints do not form a tree: some links are unreachable from the root (a cycle?)".into()));
+            return Err(bad(
+                "the joints do not form a tree: some links are unreachable from the root (a cycle?)".into(),
+            ));
         }
 
         let link_of: HashMap<&str, &crate::urdf::UrdfLink> = urdf.links.iter().map(|l| (l.name.as_str(), l)).collect();
@@ -123,7 +140,18 @@ impl RobotModel {
                 }
             };
             body_index.insert(name.to_string(), bodies.len());
-            bodies.push(Body { name: name.to_string(), parent, joint_origin, axis, joint: None, mass, com, inertia, boxes: link.boxes.clone(), spheres: link.spheres.clone() });
+            bodies.push(Body {
+                name: name.to_string(),
+                parent,
+                joint_origin,
+                axis,
+                joint: None,
+                mass,
+                com,
+                inertia,
+                boxes: link.boxes.clone(),
+                spheres: link.spheres.clone(),
+            });
         }
 
         let mut joints = Vec::new();
@@ -132,13 +160,28 @@ impl RobotModel {
             let b = body_index[j.child.as_str()];
             bodies[b].joint = Some(joints.len());
             joint_index.insert(j.name.clone(), joints.len());
-            joints.push(Joint { name: j.name.clone(), body: b, lower: j.lower, upper: j.upper, velocity_limit: j.velocity, effort_limit: j.effort });
+            joints.push(Joint {
+                name: j.name.clone(),
+                body: b,
+                lower: j.lower,
+                upper: j.upper,
+                velocity_limit: j.velocity,
+                effort_limit: j.effort,
+            });
         }
         let total_mass = bodies.iter().map(|b| b.mass).sum();
         if total_mass <= 0.0 {
             return Err(bad("total mass is zero".into()));
         }
-        Ok(RobotModel { name: urdf.name.clone(), source: source.to_string(), bodies, joints, body_index, joint_index, total_mass })
+        Ok(RobotModel {
+            name: urdf.name.clone(),
+            source: source.to_string(),
+            bodies,
+            joints,
+            body_index,
+            joint_index,
+            total_mass,
+        })
     }
 
     pub fn nq(&self) -> usize {
@@ -154,11 +197,17 @@ impl RobotModel {
     }
 
     pub fn body(&self, name: &str) -> Result<usize, ModelError> {
-        self.body_index.get(name).copied().ok_or_else(|| ModelError::UnknownFrame(name.to_string()))
+        self.body_index
+            .get(name)
+            .copied()
+            .ok_or_else(|| ModelError::UnknownFrame(name.to_string()))
     }
 
     pub fn joint(&self, name: &str) -> Result<usize, ModelError> {
-        self.joint_index.get(name).copied().ok_or_else(|| ModelError::UnknownJoint(name.to_string()))
+        self.joint_index
+            .get(name)
+            .copied()
+            .ok_or_else(|| ModelError::UnknownJoint(name.to_string()))
     }
 
     pub fn base_name(&self) -> &str {
@@ -242,19 +291,29 @@ pub(crate) mod tests {
 
     #[test]
     fn bad_files_are_named() {
-        let e = RobotModel::from_urdf_file("/nonexistent/x.urdf").unwrap_err().to_string();
+        let e = RobotModel::from_urdf_file("/nonexistent/x.urdf")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("/nonexistent/x.urdf"), "{e}");
         let two_roots = "<robot><link name='a'/><link name='b'/></robot>";
         let e = RobotModel::from_urdf_str(two_roots, "t").unwrap_err().to_string();
         assert!(e.contains("exactly one root"), "{e}");
         let m = hrp2();
         assert!(m.body("NOPE").unwrap_err().to_string().contains("'NOPE'"));
-        assert!(m.joint("NOPE").unwrap_err().to_string().contains("unknown joint 'NOPE'"));
+        assert!(m
+            .joint("NOPE")
+            .unwrap_err()
+            .to_string()
+            .contains("unknown joint 'NOPE'"));
         let mut q = vec![0.0; 37];
         q[3] = 1.0;
         q[10] = f64::NAN;
         let e = m.checked_q("q", &q).unwrap_err().to_string();
         assert!(e.contains("index 10"), "{e}");
-        assert!(m.checked_q("q", &[0.0; 5]).unwrap_err().to_string().contains("length 5, expected 37"));
+        assert!(m
+            .checked_q("q", &[0.0; 5])
+            .unwrap_err()
+            .to_string()
+            .contains("length 5, expected 37"));
     }
 }

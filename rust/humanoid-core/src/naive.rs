@@ -39,13 +39,22 @@ pub struct NaiveSettings {
 
 impl Default for NaiveSettings {
     fn default() -> Self {
-        NaiveSettings { law: NaiveLaw::Velocity, rate_gain: 0.5, gain: 0.5, time_constant: 0.5 }
+        NaiveSettings {
+            law: NaiveLaw::Velocity,
+            rate_gain: 0.5,
+            gain: 0.5,
+            time_constant: 0.5,
+        }
     }
 }
 
 impl NaiveSettings {
     pub fn validate(&self) -> Result<(), String> {
-        for (k, v) in [("rate_gain", self.rate_gain), ("gain", self.gain), ("time_constant", self.time_constant)] {
+        for (k, v) in [
+            ("rate_gain", self.rate_gain),
+            ("gain", self.gain),
+            ("time_constant", self.time_constant),
+        ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(format!("controller.naive.{k} = {v} must be a positive finite number"));
             }
@@ -118,7 +127,10 @@ mod tests {
         let v = residual(NaiveSettings::default());
         assert!(v.iter().all(|r| r.abs() < 1e-4), "{v:?}");
         // u = g·(d − u) settles at u = d·g/(1 + g): at 0.5, a third of it.
-        let p = residual(NaiveSettings { law: NaiveLaw::Position, ..NaiveSettings::default() });
+        let p = residual(NaiveSettings {
+            law: NaiveLaw::Position,
+            ..NaiveSettings::default()
+        });
         for (r, d) in p.iter().zip([-0.06, 0.03, -0.05]) {
             assert!((r - d * 2.0 / 3.0).abs() < 1e-6, "{p:?}");
         }
@@ -127,7 +139,10 @@ mod tests {
     #[test]
     fn the_offset_moves_with_the_time_between_estimates_and_not_across_a_gap() {
         let plan = crate::correction::tests::plan();
-        let s = NaiveSettings { rate_gain: 2.0, ..NaiveSettings::default() };
+        let s = NaiveSettings {
+            rate_gain: 2.0,
+            ..NaiveSettings::default()
+        };
         // The robot 0.05 m behind its plan, estimated at t = 1.0, 1.02, then after a 3 s blackout.
         let behind = |t: f64| {
             let x = plan.waist_pose(t);
@@ -135,15 +150,27 @@ mod tests {
         };
         let mut n = NaiveOffset::default();
         n.update(&s, &plan, behind(1.0));
-        assert_eq!(n.offset, [0.0; 3], "the first estimate has no interval to integrate over");
+        assert_eq!(
+            n.offset, [0.0; 3],
+            "the first estimate has no interval to integrate over"
+        );
         n.update(&s, &plan, None);
         n.update(&s, &plan, behind(1.02));
         assert!((n.offset[0] - 2.0 * 0.05 * 0.02).abs() < 1e-12, "{:?}", n.offset);
         n.update(&s, &plan, behind(4.02));
-        assert!((n.offset[0] - 2.0 * 0.05 * (0.02 + MAX_GAP)).abs() < 1e-12, "{:?}", n.offset);
+        assert!(
+            (n.offset[0] - 2.0 * 0.05 * (0.02 + MAX_GAP)).abs() < 1e-12,
+            "{:?}",
+            n.offset
+        );
         assert_eq!((n.offset[1], n.offset[2]), (0.0, 0.0));
         // The position law moves dt / time_constant of the way to gain × error.
-        let s = NaiveSettings { law: NaiveLaw::Position, gain: 0.5, time_constant: 0.5, ..NaiveSettings::default() };
+        let s = NaiveSettings {
+            law: NaiveLaw::Position,
+            gain: 0.5,
+            time_constant: 0.5,
+            ..NaiveSettings::default()
+        };
         let mut n = NaiveOffset::default();
         n.update(&s, &plan, behind(1.0));
         n.update(&s, &plan, behind(1.01));

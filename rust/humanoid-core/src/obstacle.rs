@@ -36,7 +36,11 @@ impl Obstacle {
     /// into that one.
     pub fn transformed(&self, to: &Se2) -> Obstacle {
         let pose = to.compose(&Se2::new(self.center[0], self.center[1], self.yaw));
-        Obstacle { center: [pose.x, pose.y], yaw: pose.theta, ..self.clone() }
+        Obstacle {
+            center: [pose.x, pose.y],
+            yaw: pose.theta,
+            ..self.clone()
+        }
     }
 
     pub fn height(&self) -> f64 {
@@ -47,11 +51,31 @@ impl Obstacle {
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum ClearanceError {
     #[error("footstep {step} ({side} foot at x = {x:.3}, y = {y:.3}) lands on obstacle '{obstacle}'")]
-    LandsOn { step: usize, side: &'static str, x: f64, y: f64, obstacle: String },
+    LandsOn {
+        step: usize,
+        side: &'static str,
+        x: f64,
+        y: f64,
+        obstacle: String,
+    },
     #[error("footstep {step} ({side} foot at x = {x:.3}, y = {y:.3}) lands {gap:.3} m from obstacle '{obstacle}', inside the {margin:.3} m the localization's uncertainty needs")]
-    TooNear { step: usize, side: &'static str, x: f64, y: f64, obstacle: String, gap: f64, margin: f64 },
+    TooNear {
+        step: usize,
+        side: &'static str,
+        x: f64,
+        y: f64,
+        obstacle: String,
+        gap: f64,
+        margin: f64,
+    },
     #[error("the swing to footstep {step} passes through obstacle '{obstacle}': the sole is {z:.3} m above the ground over it at t = {t:.2} s, and it is {height:.3} m tall (a step over needs `step_over = true` and a swing higher than the obstacle)")]
-    SwingHits { step: usize, obstacle: String, z: f64, height: f64, t: f64 },
+    SwingHits {
+        step: usize,
+        obstacle: String,
+        z: f64,
+        height: f64,
+        t: f64,
+    },
 }
 
 /// Samples per swing for the clearance check: 2 mm of travel at 0.2 m steps.
@@ -60,7 +84,13 @@ const SWING_SAMPLES: usize = 100;
 /// Checks every footstep from `from` on, and every swing landing there,
 /// against the obstacles; the footsteps in `guarded` (and their swings) keep
 /// `margin` from them.
-pub fn check_clearance(plan: &WalkingPlan, obstacles: &[Obstacle], from: usize, guarded: std::ops::Range<usize>, margin: f64) -> Result<(), ClearanceError> {
+pub fn check_clearance(
+    plan: &WalkingPlan,
+    obstacles: &[Obstacle],
+    from: usize,
+    guarded: std::ops::Range<usize>,
+    margin: f64,
+) -> Result<(), ClearanceError> {
     if obstacles.is_empty() {
         return Ok(());
     }
@@ -72,14 +102,32 @@ pub fn check_clearance(plan: &WalkingPlan, obstacles: &[Obstacle], from: usize, 
         for (o, print) in obstacles.iter().zip(&prints) {
             let gap = polygon_gap(&sole, print);
             if gap < 0.0 {
-                return Err(ClearanceError::LandsOn { step: i, side: f.side.name(), x: f.pose.x, y: f.pose.y, obstacle: o.name.clone() });
+                return Err(ClearanceError::LandsOn {
+                    step: i,
+                    side: f.side.name(),
+                    x: f.pose.x,
+                    y: f.pose.y,
+                    obstacle: o.name.clone(),
+                });
             }
             if gap < need {
-                return Err(ClearanceError::TooNear { step: i, side: f.side.name(), x: f.pose.x, y: f.pose.y, obstacle: o.name.clone(), gap, margin });
+                return Err(ClearanceError::TooNear {
+                    step: i,
+                    side: f.side.name(),
+                    x: f.pose.x,
+                    y: f.pose.y,
+                    obstacle: o.name.clone(),
+                    gap,
+                    margin,
+                });
             }
         }
     }
-    for phase in plan.phases.iter().filter(|p| p.kind == PhaseKind::SingleSupport && p.step >= from) {
+    for phase in plan
+        .phases
+        .iter()
+        .filter(|p| p.kind == PhaseKind::SingleSupport && p.step >= from)
+    {
         let swing = plan.swing_of(phase);
         let side = plan.footsteps[phase.step].side;
         let need = if guarded.contains(&phase.step) { margin } else { 0.0 };
@@ -98,7 +146,13 @@ pub fn check_clearance(plan: &WalkingPlan, obstacles: &[Obstacle], from: usize, 
                 .fold(f64::INFINITY, f64::min);
             for (o, print) in obstacles.iter().zip(&prints) {
                 if z < o.height() && polygon_gap(&corners, print) < need {
-                    return Err(ClearanceError::SwingHits { step: phase.step, obstacle: o.name.clone(), z, height: o.height(), t });
+                    return Err(ClearanceError::SwingHits {
+                        step: phase.step,
+                        obstacle: o.name.clone(),
+                        z,
+                        height: o.height(),
+                        t,
+                    });
                 }
             }
         }

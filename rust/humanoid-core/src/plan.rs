@@ -50,7 +50,14 @@ pub enum PlanError {
     #[error("the CoM height changes from {from:.4} m to {to:.4} m, which needs standing_start > 0")]
     HeightChangeNeedsStanding { from: f64, to: f64 },
     #[error("gait.zmp_offset = [{x}, {y}] puts the planned ZMP off the sole (x from {xmin} to {xmax} m, y toward the other foot from {ymin} to {ymax} m)")]
-    ZmpOffOfSole { x: f64, y: f64, xmin: f64, xmax: f64, ymin: f64, ymax: f64 },
+    ZmpOffOfSole {
+        x: f64,
+        y: f64,
+        xmin: f64,
+        xmax: f64,
+        ymin: f64,
+        ymax: f64,
+    },
     #[error("the walk lasts {duration:.1} s; a plan may last at most {max} s")]
     TooLong { duration: f64, max: f64 },
 }
@@ -105,15 +112,31 @@ impl WalkingPlan {
     /// `footsteps[0]`, `[1]` are where the feet start; `initial_com` is the
     /// CoM's ground projection at t = 0.
     /// `start_height` is the CoM height of the posture at t = 0.
-    pub fn new(footsteps: Vec<Footstep>, gait: GaitParams, initial_com: Vector2<f64>, start_height: f64, waist_to_com: Vector2<f64>, sole: SoleShape) -> Result<Self, PlanError> {
+    pub fn new(
+        footsteps: Vec<Footstep>,
+        gait: GaitParams,
+        initial_com: Vector2<f64>,
+        start_height: f64,
+        waist_to_com: Vector2<f64>,
+        sole: SoleShape,
+    ) -> Result<Self, PlanError> {
         gait.validate()?;
         if !(initial_com.iter().chain(waist_to_com.iter()).all(|x| x.is_finite())) || !start_height.is_finite() {
-            return Err(PlanError::NonFinite { what: "initial CoM or waist-to-CoM offset" });
+            return Err(PlanError::NonFinite {
+                what: "initial CoM or waist-to-CoM offset",
+            });
         }
         validate_sequence(&footsteps, &ReachLimits::hrp2(), &sole)?;
         let [ox, oy] = gait.zmp_offset;
         if !(-sole.rear < ox && ox < sole.front && -sole.outer < oy && oy < sole.inner) {
-            return Err(PlanError::ZmpOffOfSole { x: ox, y: oy, xmin: -sole.rear, xmax: sole.front, ymin: -sole.outer, ymax: sole.inner });
+            return Err(PlanError::ZmpOffOfSole {
+                x: ox,
+                y: oy,
+                xmin: -sole.rear,
+                xmax: sole.front,
+                ymin: -sole.outer,
+                ymax: sole.inner,
+            });
         }
         let n = footsteps.len();
         let zf = |f: &Footstep| {
@@ -128,43 +151,103 @@ impl WalkingPlan {
         feet[footsteps[1].side.index()] = 1;
         let mut t = 0.0;
         let mut push = |kind, dur: f64, step, feet: [usize; 2], zmp_end: Vector2<f64>, t: &mut f64| {
-            phases.push(Phase { kind, t0: *t, t1: *t + dur, step, feet });
+            phases.push(Phase {
+                kind,
+                t0: *t,
+                t1: *t + dur,
+                step,
+                feet,
+            });
             *t += dur;
             times.push(*t);
             points.push(zmp_end);
         };
         push(PhaseKind::Standing, gait.standing_start, 0, feet, initial_com, &mut t);
-        push(PhaseKind::DoubleSupport, gait.shift_duration, 2, feet, zf(&footsteps[1]), &mut t);
+        push(
+            PhaseKind::DoubleSupport,
+            gait.shift_duration,
+            2,
+            feet,
+            zf(&footsteps[1]),
+            &mut t,
+        );
         for i in 2..n {
             if i > 2 {
-                push(PhaseKind::DoubleSupport, gait.double_support(), i, feet, zf(&footsteps[i - 1]), &mut t);
+                push(
+                    PhaseKind::DoubleSupport,
+                    gait.double_support(),
+                    i,
+                    feet,
+                    zf(&footsteps[i - 1]),
+                    &mut t,
+                );
             }
-            push(PhaseKind::SingleSupport, gait.single_support(), i, feet, zf(&footsteps[i - 1]), &mut t);
+            push(
+                PhaseKind::SingleSupport,
+                gait.single_support(),
+                i,
+                feet,
+                zf(&footsteps[i - 1]),
+                &mut t,
+            );
             feet[footsteps[i].side.index()] = i;
         }
         let mid = (zf(&footsteps[n - 1]) + zf(&footsteps[n - 2])) / 2.0;
         push(PhaseKind::DoubleSupport, gait.shift_duration, n, feet, mid, &mut t);
         push(PhaseKind::Standing, gait.standing_end, n, feet, mid, &mut t);
         if t > MAX_DURATION {
-            return Err(PlanError::TooLong { duration: t, max: MAX_DURATION });
+            return Err(PlanError::TooLong {
+                duration: t,
+                max: MAX_DURATION,
+            });
         }
         // Zero-length standing phases would give repeated knots.
-        let keep: Vec<usize> = (0..times.len()).filter(|&k| k == 0 || times[k] > times[k - 1] + 1e-12).collect();
-        let zmp = ZmpPolyline { times: keep.iter().map(|&k| times[k]).collect(), points: keep.iter().map(|&k| points[k]).collect() };
+        let keep: Vec<usize> = (0..times.len())
+            .filter(|&k| k == 0 || times[k] > times[k - 1] + 1e-12)
+            .collect();
+        let zmp = ZmpPolyline {
+            times: keep.iter().map(|&k| times[k]).collect(),
+            points: keep.iter().map(|&k| points[k]).collect(),
+        };
         phases.retain(|p| p.t1 > p.t0 + 1e-12);
         let lipm = LipmSolution::solve(zmp, gait.omega(), initial_com);
-        let settle_time = if (start_height - gait.com_height).abs() > 1e-9 { 0.75 * gait.standing_start } else { 0.0 };
+        let settle_time = if (start_height - gait.com_height).abs() > 1e-9 {
+            0.75 * gait.standing_start
+        } else {
+            0.0
+        };
         if settle_time == 0.0 && (start_height - gait.com_height).abs() > 1e-9 {
-            return Err(PlanError::HeightChangeNeedsStanding { from: start_height, to: gait.com_height });
+            return Err(PlanError::HeightChangeNeedsStanding {
+                from: start_height,
+                to: gait.com_height,
+            });
         }
-        let com = ComTrajectory { lipm, transition: None, height: gait.com_height, start_height, settle_time };
-        Ok(WalkingPlan { gait, footsteps, phases, com, waist_to_com, duration: t, sole })
+        let com = ComTrajectory {
+            lipm,
+            transition: None,
+            height: gait.com_height,
+            start_height,
+            settle_time,
+        };
+        Ok(WalkingPlan {
+            gait,
+            footsteps,
+            phases,
+            com,
+            waist_to_com,
+            duration: t,
+            sole,
+        })
     }
 
     /// The stance frame at t = 0: midway between the two initial feet.
     pub fn start_stance(&self) -> Se2 {
         let (a, b) = (self.footsteps[0].pose, self.footsteps[1].pose);
-        Se2::new((a.x + b.x) / 2.0, (a.y + b.y) / 2.0, a.theta + wrap_angle(b.theta - a.theta) / 2.0)
+        Se2::new(
+            (a.x + b.x) / 2.0,
+            (a.y + b.y) / 2.0,
+            a.theta + wrap_angle(b.theta - a.theta) / 2.0,
+        )
     }
 
     pub fn n_ticks(&self) -> usize {
@@ -186,7 +269,14 @@ impl WalkingPlan {
             Some(h) => (h, self.gait.step_over_lift_fraction()),
             None => (self.gait.swing_height, self.gait.lift_fraction()),
         };
-        SwingTrajectory { t0: phase.t0, t1: phase.t1, from: from.pose, to: target.pose, height, lift_fraction: lift }
+        SwingTrajectory {
+            t0: phase.t0,
+            t1: phase.t1,
+            from: from.pose,
+            to: target.pose,
+            height,
+            lift_fraction: lift,
+        }
     }
 
     pub fn foot_state(&self, side: Side, t: f64) -> FootState {
@@ -212,9 +302,16 @@ impl WalkingPlan {
     pub fn sample(&self, t: f64) -> TickReference {
         let i = self.phase_index(t);
         let phase = self.phases[i];
-        let support_of = |j: Option<usize>| j.and_then(|j| self.phases.get(j)).and_then(|p| p.support(&self.footsteps));
+        let support_of = |j: Option<usize>| {
+            j.and_then(|j| self.phases.get(j))
+                .and_then(|p| p.support(&self.footsteps))
+        };
         let transfer = (phase.kind == PhaseKind::DoubleSupport).then(|| Transfer {
-            progress: if phase.t1 > phase.t0 { ((t - phase.t0) / (phase.t1 - phase.t0)).clamp(0.0, 1.0) } else { 1.0 },
+            progress: if phase.t1 > phase.t0 {
+                ((t - phase.t0) / (phase.t1 - phase.t0)).clamp(0.0, 1.0)
+            } else {
+                1.0
+            },
             from: support_of(i.checked_sub(1)),
             to: support_of(Some(i + 1)),
         });
@@ -241,12 +338,26 @@ impl WalkingPlan {
     /// CoM passes from this plan's trajectory to the new one over [t1, t2]
     /// (see [`ComTrajectory`]). Fails, naming the step, if a new footstep is
     /// out of reach or its sole would overlap the other.
-    pub fn with_footsteps_from(&self, from: usize, poses: &[Se2], t1: f64, t2: f64, blend: ComBlend) -> Result<WalkingPlan, PlanError> {
+    pub fn with_footsteps_from(
+        &self,
+        from: usize,
+        poses: &[Se2],
+        t1: f64,
+        t2: f64,
+        blend: ComBlend,
+    ) -> Result<WalkingPlan, PlanError> {
         let mut steps = self.footsteps.clone();
         for (s, p) in steps[from..].iter_mut().zip(poses) {
             s.pose = *p;
         }
-        let mut plan = WalkingPlan::new(steps, self.gait, self.com.lipm.zmp.points[0], self.com.start_height, self.waist_to_com, self.sole)?;
+        let mut plan = WalkingPlan::new(
+            steps,
+            self.gait,
+            self.com.lipm.zmp.points[0],
+            self.com.start_height,
+            self.waist_to_com,
+            self.sole,
+        )?;
         let mut previous = self.com.clone();
         // A finished transition is never evaluated again: drop it so chains of
         // corrections do not nest.
@@ -254,7 +365,13 @@ impl WalkingPlan {
             previous.transition = None;
         }
         let offset = plan.com.lipm.eval(t2).0 - previous.eval(t2).0;
-        plan.com.transition = Some(Box::new(ComTransition { t1, t2, previous, blend, offset }));
+        plan.com.transition = Some(Box::new(ComTransition {
+            t1,
+            t2,
+            previous,
+            blend,
+            offset,
+        }));
         Ok(plan)
     }
 }

@@ -26,16 +26,24 @@ struct WaistPose {
 /// Reads a posture TOML (`[waist] xyz, rpy` and `[joints] NAME = angle`) into a
 /// full configuration q. Every actuated joint must be listed, and no others.
 pub fn load_posture(model: &RobotModel, path: &str) -> Result<Vec<f64>, ModelError> {
-    let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io { path: path.to_string(), reason: e.to_string() })?;
+    let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io {
+        path: path.to_string(),
+        reason: e.to_string(),
+    })?;
     parse_posture(model, &text, path)
 }
 
 pub fn parse_posture(model: &RobotModel, text: &str, path: &str) -> Result<Vec<f64>, ModelError> {
-    let bad = |reason: String| ModelError::MalformedPosture { path: path.to_string(), reason };
+    let bad = |reason: String| ModelError::MalformedPosture {
+        path: path.to_string(),
+        reason,
+    };
     let file: PostureFile = toml::from_str(text).map_err(|e| bad(e.message().to_string()))?;
     let mut joints = vec![f64::NAN; model.njoints()];
     for (name, value) in &file.joints {
-        let j = model.joint(name).map_err(|_| bad(format!("joint '{name}' is not in the model")))?;
+        let j = model
+            .joint(name)
+            .map_err(|_| bad(format!("joint '{name}' is not in the model")))?;
         joints[j] = *value;
     }
     if let Some(j) = joints.iter().position(|x| x.is_nan()) {
@@ -103,7 +111,11 @@ impl StanceGeometry {
 /// HRP-2's half-sitting, the posture every run starts from.
 #[cfg(test)]
 pub(crate) fn test_half_sitting(model: &RobotModel) -> Vec<f64> {
-    load_posture(model, concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/hrp2/half_sitting.toml")).expect("half-sitting")
+    load_posture(
+        model,
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/hrp2/half_sitting.toml"),
+    )
+    .expect("half-sitting")
 }
 
 #[cfg(test)]

@@ -62,7 +62,10 @@ struct StartSpec {
 
 impl Default for StartSpec {
     fn default() -> Self {
-        StartSpec { stance: [0.0; 3], first_side: Side::Right }
+        StartSpec {
+            stance: [0.0; 3],
+            first_side: Side::Right,
+        }
     }
 }
 
@@ -130,8 +133,15 @@ impl Scenario {
 
     /// Reads the file once, then applies `overrides` (dotted keys under
     /// `plant.`, `mocap.` or `controller.`) before anything is checked.
-    pub fn from_file_with(path: &str, stance: &StanceGeometry, overrides: &[(String, toml::Value)]) -> Result<Self, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io { path: path.to_string(), reason: e.to_string() })?;
+    pub fn from_file_with(
+        path: &str,
+        stance: &StanceGeometry,
+        overrides: &[(String, toml::Value)],
+    ) -> Result<Self, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
+            path: path.to_string(),
+            reason: e.to_string(),
+        })?;
         Self::from_str_with(&text, path, stance, overrides)
     }
 
@@ -139,8 +149,16 @@ impl Scenario {
         Self::from_str_with(text, path, stance, &[])
     }
 
-    pub fn from_str_with(text: &str, path: &str, stance: &StanceGeometry, overrides: &[(String, toml::Value)]) -> Result<Self, ScenarioError> {
-        let bad = |reason: String| ScenarioError::Malformed { path: path.to_string(), reason };
+    pub fn from_str_with(
+        text: &str,
+        path: &str,
+        stance: &StanceGeometry,
+        overrides: &[(String, toml::Value)],
+    ) -> Result<Self, ScenarioError> {
+        let bad = |reason: String| ScenarioError::Malformed {
+            path: path.to_string(),
+            reason,
+        };
         let file: ScenarioFile = if overrides.is_empty() {
             toml::from_str(text).map_err(|e| bad(describe(text, &e)))?
         } else {
@@ -174,31 +192,59 @@ impl Scenario {
         }
         let start = Se2::new(file.start.stance[0], file.start.stance[1], file.start.stance[2]);
         for (i, o) in file.obstacles.iter().enumerate() {
-            if o.center.iter().chain(o.size.iter()).chain([o.yaw].iter()).any(|x| !x.is_finite()) || o.size.iter().any(|&x| x <= 0.0) {
-                return Err(bad(format!("obstacle '{}' needs a finite centre and a positive size", o.name)));
+            if o.center
+                .iter()
+                .chain(o.size.iter())
+                .chain([o.yaw].iter())
+                .any(|x| !x.is_finite())
+                || o.size.iter().any(|&x| x <= 0.0)
+            {
+                return Err(bad(format!(
+                    "obstacle '{}' needs a finite centre and a positive size",
+                    o.name
+                )));
             }
             if o.name.is_empty() {
                 return Err(bad(format!("obstacles[{i}] has an empty name")));
             }
             if file.obstacles[..i].iter().any(|p| p.name == o.name) {
-                return Err(bad(format!("two obstacles are named '{}': names must be unique", o.name)));
+                return Err(bad(format!(
+                    "two obstacles are named '{}': names must be unique",
+                    o.name
+                )));
             }
         }
         let footsteps = match (&file.path, &file.steps) {
             (Some(_), Some(_)) => return Err(bad("give either [path] or [[steps]], not both".into())),
             (None, None) => return Err(bad("no footsteps: give [path] or [[steps]]".into())),
-            (Some(p), None) => generate_from_path(p, &start, file.start.first_side, stance.half_spacing, &stance.sole, &file.obstacles).map_err(bad)?,
+            (Some(p), None) => generate_from_path(
+                p,
+                &start,
+                file.start.first_side,
+                stance.half_spacing,
+                &stance.sole,
+                &file.obstacles,
+            )
+            .map_err(bad)?,
             (None, Some(s)) => {
                 if s.is_empty() {
                     return Err(bad("[[steps]] is empty".into()));
                 }
                 if s.len() + 2 > MAX_FOOTSTEPS {
-                    return Err(bad(format!("{} [[steps]]: at most {} footsteps", s.len(), MAX_FOOTSTEPS - 2)));
+                    return Err(bad(format!(
+                        "{} [[steps]]: at most {} footsteps",
+                        s.len(),
+                        MAX_FOOTSTEPS - 2
+                    )));
                 }
                 let first = s[0].side;
                 let mut all = initial_feet(&start, first, stance.half_spacing).to_vec();
                 for st in s {
-                    all.push(Footstep { side: st.side, pose: Se2::new(st.pose[0], st.pose[1], st.pose[2]), swing_height: st.swing_height });
+                    all.push(Footstep {
+                        side: st.side,
+                        pose: Se2::new(st.pose[0], st.pose[1], st.pose[2]),
+                        swing_height: st.swing_height,
+                    });
                 }
                 all
             }
@@ -221,9 +267,22 @@ impl Scenario {
     /// reach, a sole on an obstacle, a swing through one.
     pub fn plan(&self, stance: &StanceGeometry) -> Result<WalkingPlan, ScenarioError> {
         let c0 = self.start.transform_point(stance.com_in_stance);
-        let plan = WalkingPlan::new(self.footsteps.clone(), self.gait, c0, stance.com_height, stance.waist_to_com, stance.sole)
-            .map_err(|source| ScenarioError::Plan { path: self.source.clone(), source })?;
-        check_clearance(&plan, &self.obstacles, 0, 0..0, 0.0).map_err(|source| ScenarioError::Clearance { path: self.source.clone(), source })?;
+        let plan = WalkingPlan::new(
+            self.footsteps.clone(),
+            self.gait,
+            c0,
+            stance.com_height,
+            stance.waist_to_com,
+            stance.sole,
+        )
+        .map_err(|source| ScenarioError::Plan {
+            path: self.source.clone(),
+            source,
+        })?;
+        check_clearance(&plan, &self.obstacles, 0, 0..0, 0.0).map_err(|source| ScenarioError::Clearance {
+            path: self.source.clone(),
+            source,
+        })?;
         Ok(plan)
     }
 }
@@ -231,12 +290,19 @@ impl Scenario {
 fn set_dotted(doc: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), String> {
     let parts: Vec<&str> = key.split('.').collect();
     if parts.len() < 2 || !OVERRIDABLE.contains(&parts[0]) || parts.iter().any(|p| p.is_empty()) {
-        return Err(format!("override key '{key}' must be a dotted key under {}", OVERRIDABLE.map(|s| format!("{s}.")).join(", ")));
+        return Err(format!(
+            "override key '{key}' must be a dotted key under {}",
+            OVERRIDABLE.map(|s| format!("{s}.")).join(", ")
+        ));
     }
     let mut node = doc;
     for part in &parts[..parts.len() - 1] {
-        let entry = node.entry(part.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
-        node = entry.as_table_mut().ok_or_else(|| format!("override key '{key}': '{part}' is not a table"))?;
+        let entry = node
+            .entry(part.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        node = entry
+            .as_table_mut()
+            .ok_or_else(|| format!("override key '{key}': '{part}' is not a table"))?;
     }
     node.insert(parts[parts.len() - 1].to_string(), value);
     Ok(())
@@ -249,7 +315,12 @@ fn describe(text: &str, e: &toml::de::Error) -> String {
     let Some(span) = e.span() else { return message };
     let line_no = line_of(text, span.start);
     let line = text.lines().nth(line_no - 1).unwrap_or("").trim();
-    let table = text.lines().take(line_no).filter(|l| l.trim_start().starts_with('[')).last().map(|l| format!(" in {}", l.trim()));
+    let table = text
+        .lines()
+        .take(line_no)
+        .filter(|l| l.trim_start().starts_with('['))
+        .last()
+        .map(|l| format!(" in {}", l.trim()));
     format!("{message} (line {line_no}{}: `{line}`)", table.unwrap_or_default())
 }
 
@@ -259,7 +330,11 @@ fn line_of(text: &str, offset: usize) -> usize {
 
 /// The two starting feet; the one that moves first comes first.
 fn initial_feet(stance: &Se2, first: Side, half: f64) -> [Footstep; 2] {
-    let foot = |side: Side| Footstep { side, pose: stance.compose(&Se2::new(0.0, side.sign() * half, 0.0)), swing_height: None };
+    let foot = |side: Side| Footstep {
+        side,
+        pose: stance.compose(&Se2::new(0.0, side.sign() * half, 0.0)),
+        swing_height: None,
+    };
     [foot(first), foot(first.other())]
 }
 
@@ -275,7 +350,11 @@ impl Walker {
     fn emit(&mut self, stance: Se2, height: Option<f64>) {
         let side = self.next;
         let pose = stance.compose(&Se2::new(0.0, side.sign() * self.half, 0.0));
-        self.steps.push(Footstep { side, pose, swing_height: height });
+        self.steps.push(Footstep {
+            side,
+            pose,
+            swing_height: height,
+        });
         self.at[side.index()] = stance;
         self.next = side.other();
     }
@@ -284,7 +363,8 @@ impl Walker {
     fn join(&mut self) {
         let lead = self.at[self.next.other().index()];
         let trail = self.at[self.next.index()];
-        if (lead.translation() - trail.translation()).norm() > 1e-9 || wrap_angle(lead.theta - trail.theta).abs() > 1e-9 {
+        if (lead.translation() - trail.translation()).norm() > 1e-9 || wrap_angle(lead.theta - trail.theta).abs() > 1e-9
+        {
             self.emit(lead, None);
         }
     }
@@ -293,24 +373,44 @@ impl Walker {
 /// Footsteps along a polyline: turn on the spot at each corner, walk each
 /// segment in equal steps no longer than `step_length`, and step over any
 /// `step_over` obstacle the segment crosses, feet together before and after.
-fn generate_from_path(p: &PathSpec, start: &Se2, first: Side, half: f64, sole: &SoleShape, obstacles: &[Obstacle]) -> Result<Vec<Footstep>, String> {
+fn generate_from_path(
+    p: &PathSpec,
+    start: &Se2,
+    first: Side,
+    half: f64,
+    sole: &SoleShape,
+    obstacles: &[Obstacle],
+) -> Result<Vec<Footstep>, String> {
     if p.waypoints.len() < 2 {
         return Err("path.waypoints needs at least two points".into());
     }
-    for (name, v) in [("step_length", p.step_length), ("turn_step", p.turn_step), ("step_over_height", p.step_over_height)] {
+    for (name, v) in [
+        ("step_length", p.step_length),
+        ("turn_step", p.turn_step),
+        ("step_over_height", p.step_over_height),
+    ] {
         if !v.is_finite() || v <= 0.0 {
             return Err(format!("path.{name} = {v} must be a positive finite number"));
         }
     }
     if !p.step_over_clearance.is_finite() || p.step_over_clearance < 0.0 {
-        return Err(format!("path.step_over_clearance = {} must be a non-negative finite number", p.step_over_clearance));
+        return Err(format!(
+            "path.step_over_clearance = {} must be a non-negative finite number",
+            p.step_over_clearance
+        ));
     }
     let reach = ReachLimits::hrp2();
     if p.step_length > reach.forward {
-        return Err(format!("path.step_length = {} m is longer than the leg's forward reach, {} m", p.step_length, reach.forward));
+        return Err(format!(
+            "path.step_length = {} m is longer than the leg's forward reach, {} m",
+            p.step_length, reach.forward
+        ));
     }
     if p.turn_step > reach.yaw {
-        return Err(format!("path.turn_step = {} rad is more than the hip-yaw reach, {} rad per step", p.turn_step, reach.yaw));
+        return Err(format!(
+            "path.turn_step = {} rad is more than the hip-yaw reach, {} rad per step",
+            p.turn_step, reach.yaw
+        ));
     }
     if p.waypoints.iter().flatten().any(|x| !x.is_finite()) {
         return Err("path.waypoints has a non-finite coordinate".into());
@@ -319,7 +419,9 @@ fn generate_from_path(p: &PathSpec, start: &Se2, first: Side, half: f64, sole: &
     // allocate millions of footsteps.
     let mut estimate = 0.0;
     for seg in p.waypoints.windows(2) {
-        estimate += (Vector2::from(seg[1]) - Vector2::from(seg[0])).norm() / p.step_length + std::f64::consts::PI / p.turn_step + 4.0;
+        estimate += (Vector2::from(seg[1]) - Vector2::from(seg[0])).norm() / p.step_length
+            + std::f64::consts::PI / p.turn_step
+            + 4.0;
     }
     if estimate > MAX_FOOTSTEPS as f64 {
         return Err(format!(
@@ -329,16 +431,29 @@ fn generate_from_path(p: &PathSpec, start: &Se2, first: Side, half: f64, sole: &
     }
     for o in obstacles.iter().filter(|o| o.step_over) {
         if o.height() >= p.step_over_height {
-            return Err(format!("obstacle '{}' is {} m tall, not below path.step_over_height = {} m", o.name, o.height(), p.step_over_height));
+            return Err(format!(
+                "obstacle '{}' is {} m tall, not below path.step_over_height = {} m",
+                o.name,
+                o.height(),
+                p.step_over_height
+            ));
         }
     }
-    let mut w = Walker { steps: initial_feet(start, first, half).to_vec(), next: first, half, at: [*start; 2] };
+    let mut w = Walker {
+        steps: initial_feet(start, first, half).to_vec(),
+        next: first,
+        half,
+        at: [*start; 2],
+    };
     let mut cur = *start;
     for (k, seg) in p.waypoints.windows(2).enumerate() {
         let a = Vector2::from(seg[0]);
         let b = Vector2::from(seg[1]);
         if k == 0 && (a - cur.translation()).norm() > 1e-6 {
-            return Err(format!("path.waypoints[0] {:?} is not the start stance position", seg[0]));
+            return Err(format!(
+                "path.waypoints[0] {:?} is not the start stance position",
+                seg[0]
+            ));
         }
         let d = b - a;
         let len = d.norm();
@@ -364,7 +479,10 @@ fn generate_from_path(p: &PathSpec, start: &Se2, first: Side, half: f64, sole: &
                 let c = Vector2::from(o.center) - a;
                 let along = c.dot(&u);
                 let across = (c - u * along).norm();
-                let (ex, ey) = (Vector2::new(o.yaw.cos(), o.yaw.sin()), Vector2::new(-o.yaw.sin(), o.yaw.cos()));
+                let (ex, ey) = (
+                    Vector2::new(o.yaw.cos(), o.yaw.sin()),
+                    Vector2::new(-o.yaw.sin(), o.yaw.cos()),
+                );
                 let half_along = 0.5 * (o.size[0] * u.dot(&ex).abs() + o.size[1] * u.dot(&ey).abs());
                 let half_across = 0.5 * (o.size[0] * u.perp(&ex).abs() + o.size[1] * u.perp(&ey).abs());
                 (along > 0.0 && along < len && across < half_across + half).then_some((along, half_along))
@@ -383,7 +501,9 @@ fn generate_from_path(p: &PathSpec, start: &Se2, first: Side, half: f64, sole: &
             let before = along - half_along - p.step_over_clearance - sole.outline().front;
             let after = along + half_along + p.step_over_clearance + sole.outline().rear;
             if before < s {
-                return Err(format!("obstacle at {along:.2} m along segment {k} is too close to the segment start to step over"));
+                return Err(format!(
+                    "obstacle at {along:.2} m along segment {k} is too close to the segment start to step over"
+                ));
             }
             walk_to(&mut w, &mut s, before);
             w.join();
@@ -432,11 +552,21 @@ mod tests {
 
     #[test]
     fn errors_name_the_problem() {
-        let e = parse("name='s'\nbogus=1\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.2\n").unwrap_err().to_string();
+        let e = parse("name='s'\nbogus=1\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.2\n")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("unknown field `bogus`") && e.contains("line 2"), "{e}");
-        let e = parse("name='s'\n[gait]\nstep_duration=0.0\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.2\n").unwrap().plan(&crate::posture::test_stance()).unwrap_err().to_string();
+        let e = parse("name='s'\n[gait]\nstep_duration=0.0\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.2\n")
+            .unwrap()
+            .plan(&crate::posture::test_stance())
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("step_duration = 0 must be a positive"), "{e}");
-        let e = parse("name='s'\n[gait]\nstep_duration=-1.0\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.2\n").unwrap().plan(&crate::posture::test_stance()).unwrap_err().to_string();
+        let e = parse("name='s'\n[gait]\nstep_duration=-1.0\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.2\n")
+            .unwrap()
+            .plan(&crate::posture::test_stance())
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("step_duration = -1"), "{e}");
         let e = parse("name = 'x'\n[gait\n").unwrap_err().to_string();
         assert!(!e.contains('\n') && e.contains("line 2"), "{e}");
@@ -444,20 +574,47 @@ mod tests {
         assert!(e.contains("empty"), "{e}");
         let e = parse("name='s'\n").unwrap_err().to_string();
         assert!(e.contains("no footsteps"), "{e}");
-        let e = parse("name='s'\n[[steps]]\nside='left'\npose=[0.1,0.095,0]\n[[steps]]\nside='left'\npose=[0.2,0.095,0]\n").unwrap().plan(&crate::posture::test_stance()).unwrap_err().to_string();
+        let e =
+            parse("name='s'\n[[steps]]\nside='left'\npose=[0.1,0.095,0]\n[[steps]]\nside='left'\npose=[0.2,0.095,0]\n")
+                .unwrap()
+                .plan(&crate::posture::test_stance())
+                .unwrap_err()
+                .to_string();
         assert!(e.contains("footstep 3") && e.contains("alternate"), "{e}");
-        let e = parse("name='s'\n[[steps]]\nside='right'\npose=[0.6,-0.095,0]\n").unwrap().plan(&crate::posture::test_stance()).unwrap_err().to_string();
+        let e = parse("name='s'\n[[steps]]\nside='right'\npose=[0.6,-0.095,0]\n")
+            .unwrap()
+            .plan(&crate::posture::test_stance())
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("footstep 2") && e.contains("forward"), "{e}");
-        let e = parse("name='s'\n[[steps]]\nside='right'\npose=[nan,-0.095,0]\n").unwrap().plan(&crate::posture::test_stance()).unwrap_err().to_string();
+        let e = parse("name='s'\n[[steps]]\nside='right'\npose=[nan,-0.095,0]\n")
+            .unwrap()
+            .plan(&crate::posture::test_stance())
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("footstep 2") && e.contains("non-finite"), "{e}");
-        let e = parse("name='s'\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=inf\n").unwrap_err().to_string();
+        let e = parse("name='s'\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=inf\n")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("step_length"), "{e}");
-        let e = parse("name='s'\n[[steps]]\nside='up'\npose=[0,0,0]\n").unwrap_err().to_string();
-        assert!(e.contains("string \"up\", expected one of `right` or `left` (line 3"), "{e}");
-        let e = parse("name='s'\n[[steps]]\nside=1\npose=[0,0,0]\n").unwrap_err().to_string();
+        let e = parse("name='s'\n[[steps]]\nside='up'\npose=[0,0,0]\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("string \"up\", expected one of `right` or `left` (line 3"),
+            "{e}"
+        );
+        let e = parse("name='s'\n[[steps]]\nside=1\npose=[0,0,0]\n")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("integer `1`, expected one of `right` or `left`"), "{e}");
-        let e = parse("name='s'\n[gait]\ncom_height=0\n[[steps]]\nside='right'\npose=[0.1,-0.095,0]\n").unwrap_err().to_string();
-        assert!(e.contains("com_height = 0 must be a positive") && e.contains("line 3"), "{e}");
+        let e = parse("name='s'\n[gait]\ncom_height=0\n[[steps]]\nside='right'\npose=[0.1,-0.095,0]\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("com_height = 0 must be a positive") && e.contains("line 3"),
+            "{e}"
+        );
         let sc = parse("name='s'\n[gait]\ncom_height=0.7\n[[steps]]\nside='right'\npose=[0.1,-0.095,0]\n").unwrap();
         assert_eq!(sc.gait.com_height, 0.7);
     }
@@ -466,10 +623,17 @@ mod tests {
     fn a_zmp_margin_no_single_support_can_keep_is_refused() {
         let st = crate::posture::test_stance();
         let deepest = (st.sole.front + st.sole.rear).min(st.sole.inner + st.sole.outer) / 2.0;
-        let with = |m: f64| parse(&format!("name='s'\n[controller.correction]\nzmp_margin={m}\n[[steps]]\nside='right'\npose=[0.1,-0.095,0]\n"));
+        let with = |m: f64| {
+            parse(&format!(
+                "name='s'\n[controller.correction]\nzmp_margin={m}\n[[steps]]\nside='right'\npose=[0.1,-0.095,0]\n"
+            ))
+        };
         assert!(with(deepest - 1e-3).is_ok());
         let e = with(deepest).unwrap_err().to_string();
-        assert!(e.contains(&format!("zmp_margin = {deepest} m must be less than {deepest:.3} m")), "{e}");
+        assert!(
+            e.contains(&format!("zmp_margin = {deepest} m must be less than {deepest:.3} m")),
+            "{e}"
+        );
     }
 
     fn plan_err(text: &str) -> String {
@@ -484,15 +648,29 @@ mod tests {
 
     #[test]
     fn walks_that_cannot_be_done_are_refused_at_planning() {
-        let bar = |h: f64, over: bool| format!("{WALK}[[obstacles]]\nname='bar'\ncenter=[0.7,0]\nsize=[0.03,0.6,{h}]\nstep_over={over}\n");
-        parse(&bar(0.04, true)).unwrap().plan(&crate::posture::test_stance()).unwrap();
+        let bar = |h: f64, over: bool| {
+            format!("{WALK}[[obstacles]]\nname='bar'\ncenter=[0.7,0]\nsize=[0.03,0.6,{h}]\nstep_over={over}\n")
+        };
+        parse(&bar(0.04, true))
+            .unwrap()
+            .plan(&crate::posture::test_stance())
+            .unwrap();
         let e = plan_err(&bar(0.04, false));
-        assert!(e.contains("obstacle 'bar'") && (e.contains("lands on") || e.contains("passes through")), "{e}");
+        assert!(
+            e.contains("obstacle 'bar'") && (e.contains("lands on") || e.contains("passes through")),
+            "{e}"
+        );
         let e = plan_err(&bar(0.15, true));
-        assert!(e.contains("obstacle 'bar' is 0.15 m tall") && e.contains("step_over_height = 0.12"), "{e}");
+        assert!(
+            e.contains("obstacle 'bar' is 0.15 m tall") && e.contains("step_over_height = 0.12"),
+            "{e}"
+        );
         // A bar lower than the apex but higher than the sole passes over it.
         let e = plan_err(&format!("{}\n", bar(0.11, true)));
-        assert!(e.contains("the swing to footstep") && e.contains("passes through obstacle 'bar'"), "{e}");
+        assert!(
+            e.contains("the swing to footstep") && e.contains("passes through obstacle 'bar'"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -512,15 +690,29 @@ mod tests {
         let e = plan_err("name='s'\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.5\n");
         assert!(e.contains("path.step_length = 0.5"), "{e}");
         let e = plan_err("name='s'\n[gait]\nstep_duration=0.01\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.2\n");
-        assert!(e.contains("gait.step_duration = 0.01") && e.contains("double support"), "{e}");
+        assert!(
+            e.contains("gait.step_duration = 0.01") && e.contains("double support"),
+            "{e}"
+        );
         let e = plan_err("name='s'\n[gait]\nzmp_offset=[1.0,0.0]\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.2\n");
-        assert!(e.contains("gait.zmp_offset = [1, 0] puts the planned ZMP off the sole"), "{e}");
+        assert!(
+            e.contains("gait.zmp_offset = [1, 0] puts the planned ZMP off the sole"),
+            "{e}"
+        );
         let e = plan_err("name='s'\n[gait]\ndt=0.001\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.2\n");
         assert!(e.contains("dt = 0.001") && e.contains("5 ms"), "{e}");
         let e = plan_err(&format!("{WALK}[controller.correction]\nmax_forward = true\n"));
-        assert!(e.contains("invalid type: boolean") && e.contains("max_forward = true") && e.contains("[controller.correction]"), "{e}");
+        assert!(
+            e.contains("invalid type: boolean")
+                && e.contains("max_forward = true")
+                && e.contains("[controller.correction]"),
+            "{e}"
+        );
         let e = plan_err(&format!("{WALK}[controller.correction]\nmax_forwrd = 0.1\n"));
-        assert!(e.contains("unknown field `max_forwrd`") && e.contains("max_lateral"), "{e}");
+        assert!(
+            e.contains("unknown field `max_forwrd`") && e.contains("max_lateral"),
+            "{e}"
+        );
         let e = plan_err(&format!("{WALK}[controller.naive]\ngain = -1.0\n"));
         assert!(e.contains("controller.naive.gain = -1"), "{e}");
         let two = "[[obstacles]]\nname='box'\ncenter=[3,3]\nsize=[0.1,0.1,0.1]\n";
@@ -532,13 +724,34 @@ mod tests {
     fn overrides_apply_before_the_checks() {
         let st = crate::posture::test_stance();
         let ov = |k: &str, v: toml::Value| vec![(k.to_string(), v)];
-        let s = Scenario::from_str_with(WALK, "t.toml", &st, &ov("controller.correction.max_yaw", toml::Value::Float(0.05))).unwrap();
+        let s = Scenario::from_str_with(
+            WALK,
+            "t.toml",
+            &st,
+            &ov("controller.correction.max_yaw", toml::Value::Float(0.05)),
+        )
+        .unwrap();
         assert_eq!(s.controller.correction.max_yaw, 0.05);
         let s = Scenario::from_str_with(WALK, "t.toml", &st, &ov("mocap.dropout", toml::Value::Float(0.3))).unwrap();
         assert_eq!(s.mocap.get("dropout"), Some(&toml::Value::Float(0.3)));
-        let e = Scenario::from_str_with(WALK, "t.toml", &st, &ov("controller.correction.max_yaw", toml::Value::String("fast".into()))).unwrap_err().to_string();
-        assert!(e.contains("max_yaw = \"fast\"") && e.contains("after the overrides"), "{e}");
-        let e = Scenario::from_str_with(WALK, "t.toml", &st, &ov("gait.dt", toml::Value::Float(0.01))).unwrap_err().to_string();
-        assert!(e.contains("must be a dotted key under plant., mocap., controller."), "{e}");
+        let e = Scenario::from_str_with(
+            WALK,
+            "t.toml",
+            &st,
+            &ov("controller.correction.max_yaw", toml::Value::String("fast".into())),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("max_yaw = \"fast\"") && e.contains("after the overrides"),
+            "{e}"
+        );
+        let e = Scenario::from_str_with(WALK, "t.toml", &st, &ov("gait.dt", toml::Value::Float(0.01)))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("must be a dotted key under plant., mocap., controller."),
+            "{e}"
+        );
     }
 }

@@ -22,10 +22,18 @@ pub fn wrap_angle(a: f64) -> f64 {
 }
 
 impl Se2 {
-    pub const IDENTITY: Se2 = Se2 { x: 0.0, y: 0.0, theta: 0.0 };
+    pub const IDENTITY: Se2 = Se2 {
+        x: 0.0,
+        y: 0.0,
+        theta: 0.0,
+    };
 
     pub fn new(x: f64, y: f64, theta: f64) -> Self {
-        Se2 { x, y, theta: wrap_angle(theta) }
+        Se2 {
+            x,
+            y,
+            theta: wrap_angle(theta),
+        }
     }
 
     pub fn translation(&self) -> Vector2<f64> {
@@ -62,7 +70,10 @@ impl Se2 {
 
     /// Lifts onto the ground plane at height `z`.
     pub fn to_se3(&self, z: f64) -> Se3 {
-        Se3::new(Rotation3::from_axis_angle(&Vector3::z_axis(), self.theta), Vector3::new(self.x, self.y, z))
+        Se3::new(
+            Rotation3::from_axis_angle(&Vector3::z_axis(), self.theta),
+            Vector3::new(self.x, self.y, z),
+        )
     }
 
     /// Projects a 3-D pose onto the ground: its (x, y) and the yaw of its x axis.
@@ -136,13 +147,35 @@ mod tests {
     /// is pitched or rolled; a lift onto the ground keeps the height given.
     #[test]
     fn the_ground_projection_keeps_the_yaw_of_a_tilted_pose() {
-        let tilted = Se3::new(crate::se3::rotation_from_rpy(0.2, -0.3, 0.7), Vector3::new(0.5, -0.2, 0.9));
+        let tilted = Se3::new(
+            crate::se3::rotation_from_rpy(0.2, -0.3, 0.7),
+            Vector3::new(0.5, -0.2, 0.9),
+        );
         close(&Se2::from_se3(&tilted), &Se2::new(0.5, -0.2, 0.7));
         let lifted = Se2::new(0.1, 0.2, -2.5).to_se3(0.3);
         assert_eq!(lifted.translation, Vector3::new(0.1, 0.2, 0.3));
         close(&Se2::from_se3(&lifted), &Se2::new(0.1, 0.2, -2.5));
-        assert!(Se2::new(0.0, 0.0, 0.0).is_finite() && !Se2 { x: 0.0, y: f64::NAN, theta: 0.0 }.is_finite() && !Se2 { x: 0.0, y: 0.0, theta: f64::INFINITY }.is_finite());
-        assert!(!Se2 { x: f64::NEG_INFINITY, y: 0.0, theta: 0.0 }.is_finite());
+        assert!(
+            Se2::new(0.0, 0.0, 0.0).is_finite()
+                && !Se2 {
+                    x: 0.0,
+                    y: f64::NAN,
+                    theta: 0.0
+                }
+                .is_finite()
+                && !Se2 {
+                    x: 0.0,
+                    y: 0.0,
+                    theta: f64::INFINITY
+                }
+                .is_finite()
+        );
+        assert!(!Se2 {
+            x: f64::NEG_INFINITY,
+            y: 0.0,
+            theta: 0.0
+        }
+        .is_finite());
         // −π and π are one heading; (−π, π] keeps π.
         assert_eq!(wrap_angle(-PI), PI);
         assert_eq!(wrap_angle(PI), PI);

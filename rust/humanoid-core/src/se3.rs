@@ -33,7 +33,10 @@ pub fn log_so3(r: &Rotation3<f64>) -> Vector3<f64> {
 
 impl Se3 {
     pub fn identity() -> Self {
-        Se3 { rotation: Rotation3::identity(), translation: Vector3::zeros() }
+        Se3 {
+            rotation: Rotation3::identity(),
+            translation: Vector3::zeros(),
+        }
     }
 
     pub fn new(rotation: Rotation3<f64>, translation: Vector3<f64>) -> Self {
@@ -41,7 +44,10 @@ impl Se3 {
     }
 
     pub fn from_translation(t: Vector3<f64>) -> Self {
-        Se3 { rotation: Rotation3::identity(), translation: t }
+        Se3 {
+            rotation: Rotation3::identity(),
+            translation: t,
+        }
     }
 
     pub fn compose(&self, other: &Se3) -> Se3 {
@@ -53,7 +59,10 @@ impl Se3 {
 
     pub fn inverse(&self) -> Se3 {
         let rt = self.rotation.inverse();
-        Se3 { rotation: rt, translation: -(rt * self.translation) }
+        Se3 {
+            rotation: rt,
+            translation: -(rt * self.translation),
+        }
     }
 
     pub fn transform_point(&self, p: &Vector3<f64>) -> Vector3<f64> {

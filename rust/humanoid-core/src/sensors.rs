@@ -63,7 +63,11 @@ impl FootContacts {
                 total += wrenches[i].force.z;
             }
         }
-        FootContacts { normal_forces: [wrenches[0].force.z, wrenches[1].force.z], cops, zmp: (total > 0.0).then(|| sum / total) }
+        FootContacts {
+            normal_forces: [wrenches[0].force.z, wrenches[1].force.z],
+            cops,
+            zmp: (total > 0.0).then(|| sum / total),
+        }
     }
 }
 
@@ -92,22 +96,39 @@ mod tests {
         // r × F with r = (0.03, −0.01, −0.02).
         let r = Vector3::new(0.03, -0.01, -0.02);
         let f = Vector3::new(20.0, 0.0, 500.0);
-        let w = FootWrench { force: f, moment: r.cross(&f) };
+        let w = FootWrench {
+            force: f,
+            moment: r.cross(&f),
+        };
         let p = w.cop(0.02, 10.0).unwrap();
         assert!((p - Vector2::new(0.03, -0.01)).norm() < 1e-12, "{p}");
-        assert!(FootWrench { force: Vector3::new(0.0, 0.0, 5.0), ..w }.cop(0.02, 10.0).is_none());
+        assert!(FootWrench {
+            force: Vector3::new(0.0, 0.0, 5.0),
+            ..w
+        }
+        .cop(0.02, 10.0)
+        .is_none());
     }
 
     #[test]
     fn the_zmp_of_two_feet_weighs_their_cops_by_normal_force() {
         let at = |x: f64, y: f64, fz: f64| {
             let (r, f) = (Vector3::new(x, y, -0.02), Vector3::new(0.0, 0.0, fz));
-            FootWrench { force: f, moment: r.cross(&f) }
+            FootWrench {
+                force: f,
+                moment: r.cross(&f),
+            }
         };
-        let feet = [Se2::new(0.0, -0.1, 0.0), Se2::new(0.0, 0.1, std::f64::consts::FRAC_PI_2)];
+        let feet = [
+            Se2::new(0.0, -0.1, 0.0),
+            Se2::new(0.0, 0.1, std::f64::consts::FRAC_PI_2),
+        ];
         let c = FootContacts::measure(&[at(0.02, 0.0, 300.0), at(0.01, 0.0, 100.0)], feet, 0.02, 10.0);
         let (pr, pl) = (Vector2::new(0.02, -0.1), Vector2::new(0.0, 0.11));
-        assert!((c.cops[0].unwrap() - pr).norm() < 1e-12 && (c.cops[1].unwrap() - pl).norm() < 1e-12, "the left foot's x is the world's y");
+        assert!(
+            (c.cops[0].unwrap() - pr).norm() < 1e-12 && (c.cops[1].unwrap() - pl).norm() < 1e-12,
+            "the left foot's x is the world's y"
+        );
         assert!((c.zmp.unwrap() - (pr * 0.75 + pl * 0.25)).norm() < 1e-12);
         let air = FootContacts::measure(&[at(0.0, 0.0, 1.0), at(0.0, 0.0, 1.0)], feet, 0.02, 10.0);
         assert!(air.zmp.is_none() && air.cops == [None, None]);

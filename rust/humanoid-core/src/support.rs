@@ -24,7 +24,10 @@ pub struct GroundPlane {
 }
 
 impl GroundPlane {
-    pub const FLAT: GroundPlane = GroundPlane { point: Vector3::new(0.0, 0.0, 0.0), normal: Vector3::new(0.0, 0.0, 1.0) };
+    pub const FLAT: GroundPlane = GroundPlane {
+        point: Vector3::new(0.0, 0.0, 0.0),
+        normal: Vector3::new(0.0, 0.0, 1.0),
+    };
 }
 
 /// Centre of pressure of point contact forces (world frame) on `ground`:
@@ -33,7 +36,12 @@ impl GroundPlane {
 /// force f and moment M_o about the plane's point o. On flat ground this is
 /// p_x = −M_y / f_z, p_y = M_x / f_z. `None` when the force normal to the
 /// plane is below `min_force` (airborne, or nearly).
-pub fn contact_zmp(points: &[Vector3<f64>], forces: &[Vector3<f64>], ground: &GroundPlane, min_force: f64) -> Option<ContactZmp> {
+pub fn contact_zmp(
+    points: &[Vector3<f64>],
+    forces: &[Vector3<f64>],
+    ground: &GroundPlane,
+    min_force: f64,
+) -> Option<ContactZmp> {
     let mut f = Vector3::zeros();
     let mut m = Vector3::zeros();
     for (p, fi) in points.iter().zip(forces) {
@@ -41,14 +49,25 @@ pub fn contact_zmp(points: &[Vector3<f64>], forces: &[Vector3<f64>], ground: &Gr
         m += (p - ground.point).cross(fi);
     }
     let n = ground.normal.normalize();
-    let loaded: Vec<Vector2<f64>> = points.iter().zip(forces).filter(|(_, fi)| n.dot(fi) > 0.0).map(|(p, _)| p.xy()).collect();
+    let loaded: Vec<Vector2<f64>> = points
+        .iter()
+        .zip(forces)
+        .filter(|(_, fi)| n.dot(fi) > 0.0)
+        .map(|(p, _)| p.xy())
+        .collect();
     centre_of_pressure(&f, &m, &loaded, ground, min_force)
 }
 
 /// The centre of pressure of a total force `f` and moment `m` about the
 /// ground's point (world), as `contact_zmp` defines it, with the hull of
 /// the `support` points and the margin to it.
-pub fn centre_of_pressure(f: &Vector3<f64>, m: &Vector3<f64>, support: &[Vector2<f64>], ground: &GroundPlane, min_force: f64) -> Option<ContactZmp> {
+pub fn centre_of_pressure(
+    f: &Vector3<f64>,
+    m: &Vector3<f64>,
+    support: &[Vector2<f64>],
+    ground: &GroundPlane,
+    min_force: f64,
+) -> Option<ContactZmp> {
     let n = ground.normal.normalize();
     let fn_ = n.dot(f);
     // A NaN force is no support either.
@@ -58,7 +77,12 @@ pub fn centre_of_pressure(f: &Vector3<f64>, m: &Vector3<f64>, support: &[Vector2
     let cop = (ground.point + n.cross(m) / fn_).xy();
     let hull = convex_hull(support);
     let margin = signed_distance(&cop, &hull);
-    Some(ContactZmp { cop, normal_force: fn_, hull, margin })
+    Some(ContactZmp {
+        cop,
+        normal_force: fn_,
+        hull,
+        margin,
+    })
 }
 
 /// The centre of pressure averaged over the last ticks, with the support
@@ -76,12 +100,18 @@ pub struct CopWindow {
 
 impl CopWindow {
     pub fn new(ticks: usize) -> Self {
-        CopWindow { ticks: ticks.max(1), recent: VecDeque::new() }
+        CopWindow {
+            ticks: ticks.max(1),
+            recent: VecDeque::new(),
+        }
     }
 
     /// This tick's CoP and hull (None in the air): the mean CoP, the hull of
     /// the window and the mean's signed margin to it.
-    pub fn update(&mut self, sample: Option<(Vector2<f64>, Vec<Vector2<f64>>)>) -> Option<(Vector2<f64>, Vec<Vector2<f64>>, f64)> {
+    pub fn update(
+        &mut self,
+        sample: Option<(Vector2<f64>, Vec<Vector2<f64>>)>,
+    ) -> Option<(Vector2<f64>, Vec<Vector2<f64>>, f64)> {
         let Some(sample) = sample else {
             self.recent.clear();
             return None;
@@ -93,7 +123,17 @@ impl CopWindow {
         let n = self.recent.len() as f64;
         let sum = self.recent.iter().fold(Vector2::zeros(), |acc, (c, _)| acc + c);
         let mean = sum / n;
-        let hull = if self.recent.len() == 1 { self.recent[0].1.clone() } else { convex_hull(&self.recent.iter().flat_map(|(_, h)| h.iter().copied()).collect::<Vec<_>>()) };
+        let hull = if self.recent.len() == 1 {
+            self.recent[0].1.clone()
+        } else {
+            convex_hull(
+                &self
+                    .recent
+                    .iter()
+                    .flat_map(|(_, h)| h.iter().copied())
+                    .collect::<Vec<_>>(),
+            )
+        };
         let margin = signed_distance(&mean, &hull);
         Some((mean, hull, margin))
     }
@@ -111,7 +151,11 @@ pub fn convex_hull(points: &[Vector2<f64>]) -> Vec<Vector2<f64>> {
     let mut hull: Vec<Vector2<f64>> = Vec::with_capacity(2 * p.len());
     for pass in 0..2 {
         let start = hull.len();
-        let iter: Box<dyn Iterator<Item = &Vector2<f64>>> = if pass == 0 { Box::new(p.iter()) } else { Box::new(p.iter().rev()) };
+        let iter: Box<dyn Iterator<Item = &Vector2<f64>>> = if pass == 0 {
+            Box::new(p.iter())
+        } else {
+            Box::new(p.iter().rev())
+        };
         for q in iter {
             while hull.len() >= start + 2 && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], q) <= 1e-15 {
                 hull.pop();
@@ -161,7 +205,11 @@ pub fn signed_distance(p: &Vector2<f64>, hull: &[Vector2<f64>]) -> f64 {
 fn segment_closest(p: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> Vector2<f64> {
     let e = b - a;
     let l2 = e.norm_squared();
-    let t = if l2 > 0.0 { ((p - a).dot(&e) / l2).clamp(0.0, 1.0) } else { 0.0 };
+    let t = if l2 > 0.0 {
+        ((p - a).dot(&e) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     a + e * t
 }
 
@@ -172,7 +220,10 @@ fn segment_distance(p: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> f64
 /// The point of a polygon's boundary closest to `p` (`p` itself for an empty polygon).
 pub fn closest_point(p: &Vector2<f64>, poly: &[Vector2<f64>]) -> Vector2<f64> {
     let n = poly.len();
-    (0..n).map(|i| segment_closest(p, &poly[i], &poly[(i + 1) % n])).min_by(|a, b| (a - p).norm_squared().total_cmp(&(b - p).norm_squared())).unwrap_or(*p)
+    (0..n)
+        .map(|i| segment_closest(p, &poly[i], &poly[(i + 1) % n]))
+        .min_by(|a, b| (a - p).norm_squared().total_cmp(&(b - p).norm_squared()))
+        .unwrap_or(*p)
 }
 
 #[cfg(test)]
@@ -181,15 +232,30 @@ mod tests {
 
     #[test]
     fn closest_point_on_a_square() {
-        let sq = [Vector2::new(0.0, 0.0), Vector2::new(1.0, 0.0), Vector2::new(1.0, 1.0), Vector2::new(0.0, 1.0)];
+        let sq = [
+            Vector2::new(0.0, 0.0),
+            Vector2::new(1.0, 0.0),
+            Vector2::new(1.0, 1.0),
+            Vector2::new(0.0, 1.0),
+        ];
         assert!((closest_point(&Vector2::new(2.0, 0.5), &sq) - Vector2::new(1.0, 0.5)).norm() < 1e-12);
         assert!((closest_point(&Vector2::new(-1.0, -2.0), &sq) - Vector2::new(0.0, 0.0)).norm() < 1e-12);
     }
 
     #[test]
     fn centre_of_pressure_of_two_unequal_forces() {
-        let pts = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.2, 0.1, 0.0), Vector3::new(0.2, 0.0, 0.0), Vector3::new(0.0, 0.1, 0.0)];
-        let f = [Vector3::new(1.0, 0.0, 300.0), Vector3::new(0.0, 2.0, 100.0), Vector3::zeros(), Vector3::zeros()];
+        let pts = [
+            Vector3::new(0.0, 0.0, 0.0),
+            Vector3::new(0.2, 0.1, 0.0),
+            Vector3::new(0.2, 0.0, 0.0),
+            Vector3::new(0.0, 0.1, 0.0),
+        ];
+        let f = [
+            Vector3::new(1.0, 0.0, 300.0),
+            Vector3::new(0.0, 2.0, 100.0),
+            Vector3::zeros(),
+            Vector3::zeros(),
+        ];
         let z = contact_zmp(&pts, &f, &GroundPlane::FLAT, 1.0).unwrap();
         // Weighted mean of the points by normal force; tangential forces at z = 0 add no moment.
         assert!((z.cop - Vector2::new(0.05, 0.025)).norm() < 1e-12);
@@ -222,7 +288,12 @@ mod tests {
 
     #[test]
     fn margin_is_the_same_for_either_orientation() {
-        let ccw = [Vector2::new(0.0, 0.0), Vector2::new(1.0, 0.0), Vector2::new(1.0, 1.0), Vector2::new(0.0, 1.0)];
+        let ccw = [
+            Vector2::new(0.0, 0.0),
+            Vector2::new(1.0, 0.0),
+            Vector2::new(1.0, 1.0),
+            Vector2::new(0.0, 1.0),
+        ];
         let cw: Vec<_> = ccw.iter().rev().copied().collect();
         for p in [Vector2::new(0.5, 0.4), Vector2::new(1.5, 0.5)] {
             assert_eq!(signed_distance(&p, &ccw), signed_distance(&p, &cw));
@@ -245,7 +316,10 @@ mod tests {
     }
 
     fn square(x0: f64, y0: f64, side: f64) -> Vec<Vector2<f64>> {
-        [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)].iter().map(|&(x, y)| Vector2::new(x0 + side * x, y0 + side * y)).collect()
+        [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]
+            .iter()
+            .map(|&(x, y)| Vector2::new(x0 + side * x, y0 + side * y))
+            .collect()
     }
 
     #[test]
@@ -258,7 +332,10 @@ mod tests {
             assert!((m - Vector2::new(mean, 0.5)).norm() < 1e-12, "after {x}: {m:?}");
             assert_eq!(hull.len(), 4);
             // The margin is the mean's, not the newest CoP's.
-            assert!((margin - (1.0 - mean).min(mean).min(0.5)).abs() < 1e-12, "after {x}: {margin}");
+            assert!(
+                (margin - (1.0 - mean).min(mean).min(0.5)).abs() < 1e-12,
+                "after {x}: {margin}"
+            );
         }
         // Airborne: nothing to score, and the next landing starts afresh.
         assert!(w.update(None).is_none());
@@ -281,7 +358,10 @@ mod tests {
         let (m, hull, margin) = w.update(Some((Vector2::new(0.05, 0.11), left.clone()))).unwrap();
         assert!((m - Vector2::new(0.05, 0.0)).norm() < 1e-12);
         assert_eq!(hull.len(), 4, "{hull:?}");
-        assert!(hull.iter().any(|p| (p - Vector2::new(0.0, -0.2)).norm() < 1e-12) && hull.iter().any(|p| (p - Vector2::new(0.1, 0.2)).norm() < 1e-12));
+        assert!(
+            hull.iter().any(|p| (p - Vector2::new(0.0, -0.2)).norm() < 1e-12)
+                && hull.iter().any(|p| (p - Vector2::new(0.1, 0.2)).norm() < 1e-12)
+        );
         // Inside the union: 0.05 from its front and back edges.
         assert!((margin - 0.05).abs() < 1e-12, "{margin}");
         assert!(signed_distance(&m, &left) < 0.0);
@@ -289,15 +369,33 @@ mod tests {
 
     #[test]
     fn the_hull_drops_duplicates_and_collinear_points_and_keeps_a_segment() {
-        let pts = [Vector2::new(0.0, 0.0), Vector2::new(0.5, 0.0), Vector2::new(1.0, 0.0), Vector2::new(0.0, 0.0)];
+        let pts = [
+            Vector2::new(0.0, 0.0),
+            Vector2::new(0.5, 0.0),
+            Vector2::new(1.0, 0.0),
+            Vector2::new(0.0, 0.0),
+        ];
         assert_eq!(convex_hull(&pts), vec![Vector2::new(0.0, 0.0), Vector2::new(1.0, 0.0)]);
-        let tri = [Vector2::new(1.0, 0.0), Vector2::new(0.0, 1.0), Vector2::new(0.0, 0.0), Vector2::new(1.0, 0.0)];
+        let tri = [
+            Vector2::new(1.0, 0.0),
+            Vector2::new(0.0, 1.0),
+            Vector2::new(0.0, 0.0),
+            Vector2::new(1.0, 0.0),
+        ];
         let h = convex_hull(&tri);
         assert_eq!(h.len(), 3);
         assert!(signed_area2(&h) > 0.0, "counter-clockwise: {h:?}");
         // A point (the same contact twice, or within 1e-12 m), and nothing.
         assert_eq!(convex_hull(&[Vector2::new(0.3, 0.2)]).len(), 1);
-        assert_eq!(convex_hull(&[Vector2::new(0.3, 0.2), Vector2::new(0.3, 0.2 + 1e-13), Vector2::new(0.3, 0.2)]).len(), 1);
+        assert_eq!(
+            convex_hull(&[
+                Vector2::new(0.3, 0.2),
+                Vector2::new(0.3, 0.2 + 1e-13),
+                Vector2::new(0.3, 0.2)
+            ])
+            .len(),
+            1
+        );
         assert!((signed_distance(&Vector2::new(0.3, 0.6), &[Vector2::new(0.3, 0.2)]) + 0.4).abs() < 1e-12);
         assert_eq!(signed_distance(&Vector2::zeros(), &[]), f64::NEG_INFINITY);
         // A segment of no length is its point, not a NaN.
@@ -311,8 +409,21 @@ mod tests {
     /// distance to that edge, not to a corner.
     #[test]
     fn the_margin_is_the_nearest_edge() {
-        let r = [Vector2::new(0.0, 0.0), Vector2::new(0.24, 0.0), Vector2::new(0.24, 0.14), Vector2::new(0.0, 0.14)];
-        for (p, want) in [((0.12, 0.03), 0.03), ((0.12, 0.12), 0.02), ((0.01, 0.07), 0.01), ((0.22, 0.07), 0.02), ((0.12, -0.01), -0.01), ((0.26, 0.07), -0.02), ((0.27, 0.18), -0.05)] {
+        let r = [
+            Vector2::new(0.0, 0.0),
+            Vector2::new(0.24, 0.0),
+            Vector2::new(0.24, 0.14),
+            Vector2::new(0.0, 0.14),
+        ];
+        for (p, want) in [
+            ((0.12, 0.03), 0.03),
+            ((0.12, 0.12), 0.02),
+            ((0.01, 0.07), 0.01),
+            ((0.22, 0.07), 0.02),
+            ((0.12, -0.01), -0.01),
+            ((0.26, 0.07), -0.02),
+            ((0.27, 0.18), -0.05),
+        ] {
             let d = signed_distance(&Vector2::new(p.0, p.1), &r);
             assert!((d - want).abs() < 1e-12, "{p:?}: {d}, want {want}");
         }
@@ -329,8 +440,22 @@ mod tests {
         assert!(centre_of_pressure(&f, &m, &sq, &GroundPlane::FLAT, 10.0).is_none());
         assert!(centre_of_pressure(&Vector3::new(0.0, 0.0, f64::NAN), &m, &sq, &GroundPlane::FLAT, 1.0).is_none());
         // Forces pulling away from the ground are no support points.
-        let pts = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.1, 0.0, 0.0), Vector3::new(0.0, 0.1, 0.0)];
-        let z = contact_zmp(&pts, &[Vector3::new(0.0, 0.0, 50.0), Vector3::new(0.0, 0.0, -1.0), Vector3::new(0.0, 0.0, 50.0)], &GroundPlane::FLAT, 1.0).unwrap();
+        let pts = [
+            Vector3::new(0.0, 0.0, 0.0),
+            Vector3::new(0.1, 0.0, 0.0),
+            Vector3::new(0.0, 0.1, 0.0),
+        ];
+        let z = contact_zmp(
+            &pts,
+            &[
+                Vector3::new(0.0, 0.0, 50.0),
+                Vector3::new(0.0, 0.0, -1.0),
+                Vector3::new(0.0, 0.0, 50.0),
+            ],
+            &GroundPlane::FLAT,
+            1.0,
+        )
+        .unwrap();
         assert_eq!(z.hull.len(), 2);
     }
 }

@@ -15,7 +15,11 @@ pub struct FootState {
 
 impl FootState {
     pub fn resting(p: &Se2) -> Self {
-        FootState { pose: p.to_se3(0.0), linear_velocity: Vector3::zeros(), angular_velocity: Vector3::zeros() }
+        FootState {
+            pose: p.to_se3(0.0),
+            linear_velocity: Vector3::zeros(),
+            angular_velocity: Vector3::zeros(),
+        }
     }
 }
 
@@ -23,7 +27,11 @@ impl FootState {
 pub fn quintic(s: f64) -> (f64, f64, f64) {
     let s = s.clamp(0.0, 1.0);
     let s2 = s * s;
-    (s2 * s * (10.0 - 15.0 * s + 6.0 * s2), 30.0 * s2 * (1.0 - s) * (1.0 - s), 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s))
+    (
+        s2 * s * (10.0 - 15.0 * s + 6.0 * s2),
+        30.0 * s2 * (1.0 - s) * (1.0 - s),
+        60.0 * s * (1.0 - s) * (1.0 - 2.0 * s),
+    )
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -56,7 +64,10 @@ impl SwingTrajectory {
         let xy = self.from.translation() + dp * b;
         let yaw = self.from.theta + dyaw * b;
         FootState {
-            pose: Se3::new(Rotation3::from_axis_angle(&Vector3::z_axis(), yaw), Vector3::new(xy.x, xy.y, z)),
+            pose: Se3::new(
+                Rotation3::from_axis_angle(&Vector3::z_axis(), yaw),
+                Vector3::new(xy.x, xy.y, z),
+            ),
             linear_velocity: Vector3::new(dp.x * db, dp.y * db, dz),
             angular_velocity: Vector3::new(0.0, 0.0, dyaw * db),
         }
@@ -69,7 +80,14 @@ mod tests {
 
     #[test]
     fn lands_on_target_and_reaches_apex() {
-        let sw = SwingTrajectory { t0: 1.0, t1: 1.7, from: Se2::new(0.0, -0.095, 0.0), to: Se2::new(0.3, -0.1, 0.2), height: 0.07, lift_fraction: 0.1 };
+        let sw = SwingTrajectory {
+            t0: 1.0,
+            t1: 1.7,
+            from: Se2::new(0.0, -0.095, 0.0),
+            to: Se2::new(0.3, -0.1, 0.2),
+            height: 0.07,
+            lift_fraction: 0.1,
+        };
         let end = sw.eval(1.7);
         assert!((end.pose.translation - Vector3::new(0.3, -0.1, 0.0)).norm() < 1e-12);
         assert!(end.linear_velocity.norm() < 1e-12 && end.angular_velocity.norm() < 1e-12);
@@ -79,7 +97,14 @@ mod tests {
     }
 
     fn swing() -> SwingTrajectory {
-        SwingTrajectory { t0: 1.0, t1: 1.8, from: Se2::new(0.0, -0.095, 0.1), to: Se2::new(0.25, -0.12, -0.2), height: 0.12, lift_fraction: 0.15 }
+        SwingTrajectory {
+            t0: 1.0,
+            t1: 1.8,
+            from: Se2::new(0.0, -0.095, 0.1),
+            to: Se2::new(0.25, -0.12, -0.2),
+            height: 0.12,
+            lift_fraction: 0.15,
+        }
     }
 
     #[test]
@@ -93,8 +118,15 @@ mod tests {
             let v = (b.pose.translation - a.pose.translation) / (2.0 * h);
             let yaw = |f: &FootState| f.pose.rotation.euler_angles().2;
             let w = (yaw(&b) - yaw(&a)) / (2.0 * h);
-            assert!((v - now.linear_velocity).norm() < 1e-6, "t = {t}: {v:?} against {:?}", now.linear_velocity);
-            assert!((w - now.angular_velocity.z).abs() < 1e-6 && now.angular_velocity.xy().norm() == 0.0, "t = {t}");
+            assert!(
+                (v - now.linear_velocity).norm() < 1e-6,
+                "t = {t}: {v:?} against {:?}",
+                now.linear_velocity
+            );
+            assert!(
+                (w - now.angular_velocity.z).abs() < 1e-6 && now.angular_velocity.xy().norm() == 0.0,
+                "t = {t}"
+            );
         }
     }
 
@@ -105,8 +137,14 @@ mod tests {
         let sw = swing();
         for k in 0..=15 {
             let (up, down) = (sw.eval(1.0 + 0.008 * k as f64), sw.eval(1.8 - 0.008 * k as f64));
-            assert!((up.pose.translation.xy() - Vector3::new(0.0, -0.095, 0.0).xy()).norm() < 1e-15, "k = {k}");
-            assert!((down.pose.translation.xy() - Vector3::new(0.25, -0.12, 0.0).xy()).norm() < 1e-15, "k = {k}");
+            assert!(
+                (up.pose.translation.xy() - Vector3::new(0.0, -0.095, 0.0).xy()).norm() < 1e-15,
+                "k = {k}"
+            );
+            assert!(
+                (down.pose.translation.xy() - Vector3::new(0.25, -0.12, 0.0).xy()).norm() < 1e-15,
+                "k = {k}"
+            );
             assert!(up.linear_velocity.xy().norm() < 1e-12 && down.linear_velocity.xy().norm() < 1e-12);
         }
         assert!(sw.eval(1.0 + 0.008 * 15.0).pose.translation.z > 0.05 * sw.height);
@@ -115,7 +153,11 @@ mod tests {
 
     #[test]
     fn a_turn_across_pi_takes_the_short_way() {
-        let sw = SwingTrajectory { from: Se2::new(0.0, 0.0, 3.0), to: Se2::new(0.0, 0.0, -3.0), ..swing() };
+        let sw = SwingTrajectory {
+            from: Se2::new(0.0, 0.0, 3.0),
+            to: Se2::new(0.0, 0.0, -3.0),
+            ..swing()
+        };
         let yaw = |t: f64| wrap_angle(sw.eval(t).pose.rotation.euler_angles().2 - 3.0);
         let turned: Vec<f64> = (0..=80).map(|k| yaw(1.0 + 0.01 * k as f64)).collect();
         // 2π − 6 ≈ 0.283 rad through π, never the 6 rad the other way.

@@ -73,7 +73,10 @@ struct Ctx<'a> {
 
 impl Ctx<'_> {
     fn err(&self, reason: impl Into<String>) -> ModelError {
-        ModelError::MalformedUrdf { path: self.path.to_string(), reason: reason.into() }
+        ModelError::MalformedUrdf {
+            path: self.path.to_string(),
+            reason: reason.into(),
+        }
     }
 
     fn floats(&self, s: &str, n: usize, what: &str) -> Result<Vec<f64>, ModelError> {
@@ -89,26 +92,41 @@ impl Ctx<'_> {
     }
 
     fn attr_f64(&self, node: roxmltree::Node, name: &str, what: &str) -> Result<f64, ModelError> {
-        let s = node.attribute(name).ok_or_else(|| self.err(format!("{what}: missing attribute '{name}'")))?;
+        let s = node
+            .attribute(name)
+            .ok_or_else(|| self.err(format!("{what}: missing attribute '{name}'")))?;
         Ok(self.floats(s, 1, &format!("{what} {name}"))?[0])
     }
 
     fn origin(&self, node: roxmltree::Node, what: &str) -> Result<Se3, ModelError> {
-        let Some(o) = child(node, "origin") else { return Ok(Se3::identity()) };
-        let xyz = o.attribute("xyz").map(|s| self.floats(s, 3, &format!("{what} origin xyz"))).transpose()?;
-        let rpy = o.attribute("rpy").map(|s| self.floats(s, 3, &format!("{what} origin rpy"))).transpose()?;
+        let Some(o) = child(node, "origin") else {
+            return Ok(Se3::identity());
+        };
+        let xyz = o
+            .attribute("xyz")
+            .map(|s| self.floats(s, 3, &format!("{what} origin xyz")))
+            .transpose()?;
+        let rpy = o
+            .attribute("rpy")
+            .map(|s| self.floats(s, 3, &format!("{what} origin rpy")))
+            .transpose()?;
         let xyz = xyz.unwrap_or_else(|| vec![0.0; 3]);
         let rpy = rpy.unwrap_or_else(|| vec![0.0; 3]);
-        Ok(Se3::new(rotation_from_rpy(rpy[0], rpy[1], rpy[2]), Vector3::new(xyz[0], xyz[1], xyz[2])))
+        Ok(Se3::new(
+            rotation_from_rpy(rpy[0], rpy[1], rpy[2]),
+            Vector3::new(xyz[0], xyz[1], xyz[2]),
+        ))
     }
 }
 
 fn child<'a, 'i>(node: roxmltree::Node<'a, 'i>, tag: &str) -> Option<roxmltree::Node<'a, 'i>> {
-    node.children().find(|c| c.is_element() && c.tag_name().name() == tag && c.tag_name().namespace().is_none())
+    node.children()
+        .find(|c| c.is_element() && c.tag_name().name() == tag && c.tag_name().namespace().is_none())
 }
 
 fn elements<'a, 'i>(node: roxmltree::Node<'a, 'i>, tag: &'a str) -> impl Iterator<Item = roxmltree::Node<'a, 'i>> + 'a {
-    node.children().filter(move |c| c.is_element() && c.tag_name().name() == tag && c.tag_name().namespace().is_none())
+    node.children()
+        .filter(move |c| c.is_element() && c.tag_name().name() == tag && c.tag_name().namespace().is_none())
 }
 
 /// Parses URDF text; `path` is only used in error messages.
@@ -117,13 +135,19 @@ pub fn parse_urdf(text: &str, path: &str) -> Result<UrdfRobot, ModelError> {
     let doc = roxmltree::Document::parse(text).map_err(|e| cx.err(format!("XML error: {e}")))?;
     let root = doc.root_element();
     if root.tag_name().name() != "robot" {
-        return Err(cx.err(format!("root element is <{}>, expected <robot>", root.tag_name().name())));
+        return Err(cx.err(format!(
+            "root element is <{}>, expected <robot>",
+            root.tag_name().name()
+        )));
     }
     let name = root.attribute("name").unwrap_or("robot").to_string();
 
     let mut links = Vec::new();
     for l in elements(root, "link") {
-        let lname = l.attribute("name").ok_or_else(|| cx.err("a <link> has no name"))?.to_string();
+        let lname = l
+            .attribute("name")
+            .ok_or_else(|| cx.err("a <link> has no name"))?
+            .to_string();
         let what = format!("link '{lname}'");
         let inertial = match child(l, "inertial") {
             None => None,
@@ -137,7 +161,11 @@ pub fn parse_urdf(text: &str, path: &str) -> Result<UrdfRobot, ModelError> {
                 let g = |k: &str| cx.attr_f64(it, k, &format!("{what} inertia"));
                 let (ixx, ixy, ixz, iyy, iyz, izz) = (g("ixx")?, g("ixy")?, g("ixz")?, g("iyy")?, g("iyz")?, g("izz")?);
                 let inertia = Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz);
-                Some(UrdfInertial { mass, origin: cx.origin(i, &what)?, inertia })
+                Some(UrdfInertial {
+                    mass,
+                    origin: cx.origin(i, &what)?,
+                    inertia,
+                })
             }
         };
         if links.iter().any(|x: &UrdfLink| x.name == lname) {
@@ -146,12 +174,17 @@ pub fn parse_urdf(text: &str, path: &str) -> Result<UrdfRobot, ModelError> {
         let mut boxes = Vec::new();
         for v in elements(l, "visual") {
             if let Some(b) = child(v, "geometry").and_then(|g| child(g, "box")) {
-                let s = b.attribute("size").ok_or_else(|| cx.err(format!("{what}: a visual <box> has no size")))?;
+                let s = b
+                    .attribute("size")
+                    .ok_or_else(|| cx.err(format!("{what}: a visual <box> has no size")))?;
                 let s = cx.floats(s, 3, &format!("{what} visual box size"))?;
                 if s.iter().any(|&x| x <= 0.0) {
                     return Err(cx.err(format!("{what}: visual box size {s:?} must be positive")));
                 }
-                boxes.push(UrdfBox { origin: cx.origin(v, &format!("{what} visual"))?, size: Vector3::new(s[0], s[1], s[2]) });
+                boxes.push(UrdfBox {
+                    origin: cx.origin(v, &format!("{what} visual"))?,
+                    size: Vector3::new(s[0], s[1], s[2]),
+                });
             }
         }
         let mut spheres = Vec::new();
@@ -161,10 +194,18 @@ pub fn parse_urdf(text: &str, path: &str) -> Result<UrdfRobot, ModelError> {
                 if radius <= 0.0 {
                     return Err(cx.err(format!("{what}: collision sphere radius {radius} must be positive")));
                 }
-                spheres.push(UrdfSphere { origin: cx.origin(c, &format!("{what} collision"))?, radius });
+                spheres.push(UrdfSphere {
+                    origin: cx.origin(c, &format!("{what} collision"))?,
+                    radius,
+                });
             }
         }
-        links.push(UrdfLink { name: lname, inertial, boxes, spheres });
+        links.push(UrdfLink {
+            name: lname,
+            inertial,
+            boxes,
+            spheres,
+        });
     }
     if links.is_empty() {
         return Err(cx.err("no <link> elements"));
@@ -172,17 +213,26 @@ pub fn parse_urdf(text: &str, path: &str) -> Result<UrdfRobot, ModelError> {
 
     let mut joints = Vec::new();
     for j in elements(root, "joint") {
-        let jname = j.attribute("name").ok_or_else(|| cx.err("a <joint> has no name"))?.to_string();
+        let jname = j
+            .attribute("name")
+            .ok_or_else(|| cx.err("a <joint> has no name"))?
+            .to_string();
         let what = format!("joint '{jname}'");
         let kind = match j.attribute("type") {
             Some("revolute") | Some("continuous") => UrdfJointKind::Revolute,
             Some("fixed") => UrdfJointKind::Fixed,
-            Some(t) => return Err(cx.err(format!("{what}: joint type '{t}' is not supported (revolute, continuous, fixed)"))),
+            Some(t) => {
+                return Err(cx.err(format!(
+                    "{what}: joint type '{t}' is not supported (revolute, continuous, fixed)"
+                )))
+            }
             None => return Err(cx.err(format!("{what}: missing type"))),
         };
         let link_of = |tag: &str| -> Result<String, ModelError> {
             let n = child(j, tag).ok_or_else(|| cx.err(format!("{what}: missing <{tag}>")))?;
-            let l = n.attribute("link").ok_or_else(|| cx.err(format!("{what}: <{tag}> has no link")))?;
+            let l = n
+                .attribute("link")
+                .ok_or_else(|| cx.err(format!("{what}: <{tag}> has no link")))?;
             if !links.iter().any(|x| x.name == l) {
                 return Err(cx.err(format!("{what}: {tag} link '{l}' is not defined")));
             }
@@ -201,9 +251,14 @@ pub fn parse_urdf(text: &str, path: &str) -> Result<UrdfRobot, ModelError> {
         if n > 0.0 {
             axis /= n;
         }
-        let (mut lower, mut upper, mut velocity, mut effort) = (f64::NEG_INFINITY, f64::INFINITY, f64::INFINITY, f64::INFINITY);
+        let (mut lower, mut upper, mut velocity, mut effort) =
+            (f64::NEG_INFINITY, f64::INFINITY, f64::INFINITY, f64::INFINITY);
         if let Some(l) = child(j, "limit") {
-            let opt = |k: &str| l.attribute(k).map(|_| cx.attr_f64(l, k, &format!("{what} limit"))).transpose();
+            let opt = |k: &str| {
+                l.attribute(k)
+                    .map(|_| cx.attr_f64(l, k, &format!("{what} limit")))
+                    .transpose()
+            };
             lower = opt("lower")?.unwrap_or(lower);
             upper = opt("upper")?.unwrap_or(upper);
             velocity = opt("velocity")?.unwrap_or(velocity);
@@ -215,7 +270,18 @@ pub fn parse_urdf(text: &str, path: &str) -> Result<UrdfRobot, ModelError> {
         if velocity <= 0.0 {
             return Err(cx.err(format!("{what}: velocity limit {velocity} must be positive")));
         }
-        joints.push(UrdfJoint { origin: cx.origin(j, &what)?, name: jname, kind, parent, child: child_name, axis, lower, upper, velocity, effort });
+        joints.push(UrdfJoint {
+            origin: cx.origin(j, &what)?,
+            name: jname,
+            kind,
+            parent,
+            child: child_name,
+            axis,
+            lower,
+            upper,
+            velocity,
+            effort,
+        });
     }
     Ok(UrdfRobot { name, links, joints })
 }
@@ -235,7 +301,8 @@ mod tests {
         assert!(err_of("<robot name='r'/>").contains("no <link>"));
         let bad_axis = "<robot><link name='a'/><link name='b'/><joint name='j' type='revolute'><parent link='a'/><child link='b'/><axis xyz='1 0'/></joint></robot>";
         assert!(err_of(bad_axis).contains("joint 'j' axis: expected 3 numbers"));
-        let missing = "<robot><link name='a'/><joint name='j' type='fixed'><parent link='a'/><child link='zz'/></joint></robot>";
+        let missing =
+            "<robot><link name='a'/><joint name='j' type='fixed'><parent link='a'/><child link='zz'/></joint></robot>";
         assert!(err_of(missing).contains("child link 'zz' is not defined"));
         let mass = "<robot><link name='a'><inertial><mass value='abc'/></inertial></link></robot>";
         assert!(err_of(mass).contains("link 'a' mass"));

@@ -28,16 +28,29 @@ fn check_limits(model: &RobotModel, prev: &[f64], next: &[f64], dt: f64) {
     for (j, joint) in model.joints.iter().enumerate() {
         let x = next[7 + j];
         assert!(x.is_finite(), "{} is NaN", joint.name);
-        assert!(x >= joint.lower && x <= joint.upper, "{} = {x} outside [{}, {}]", joint.name, joint.lower, joint.upper);
+        assert!(
+            x >= joint.lower && x <= joint.upper,
+            "{} = {x} outside [{}, {}]",
+            joint.name,
+            joint.lower,
+            joint.upper
+        );
         let v = (x - prev[7 + j]) / dt;
-        assert!(v.abs() <= joint.velocity_limit * (1.0 + 1e-9), "{} moves at {v} rad/s", joint.name);
+        assert!(
+            v.abs() <= joint.velocity_limit * (1.0 + 1e-9),
+            "{} moves at {v} rad/s",
+            joint.name
+        );
     }
 }
 
 #[test]
 fn tracks_every_tick_of_the_paper_plan() {
     let (model, q0, st) = setup();
-    let plan = Scenario::from_file(&format!("{ROOT}/models/scenarios/paper.toml"), &st).unwrap().plan(&st).unwrap();
+    let plan = Scenario::from_file(&format!("{ROOT}/models/scenarios/paper.toml"), &st)
+        .unwrap()
+        .plan(&st)
+        .unwrap();
     let mut ik = InverseGeometry::new(model.clone(), &q0, IkSettings::default()).unwrap();
     let mut q = st.place(&q0, &plan.start_stance());
     let mut worst = TaskErrors::default();
@@ -45,7 +58,16 @@ fn tracks_every_tick_of_the_paper_plan() {
     for k in 0..plan.n_ticks() {
         let t = k as f64 * plan.gait.dt;
         let res = ik.solve(&q, &targets(&plan, t)).unwrap();
-        assert!(matches!(res.status, IkStatus::Solved | IkStatus::SolvedLimitsActive), "tick {k}: {:?} {:?} {} {:?} it {} qp {}", res.status, res.errors, res.detail, res.active_limits, res.iterations, res.qp_solves);
+        assert!(
+            matches!(res.status, IkStatus::Solved | IkStatus::SolvedLimitsActive),
+            "tick {k}: {:?} {:?} {} {:?} it {} qp {}",
+            res.status,
+            res.errors,
+            res.detail,
+            res.active_limits,
+            res.iterations,
+            res.qp_solves
+        );
         check_limits(&model, &q, &res.q, plan.gait.dt);
         let e = res.errors;
         worst = TaskErrors {
@@ -59,17 +81,37 @@ fn tracks_every_tick_of_the_paper_plan() {
         qp_ticks += (res.qp_solves > 0) as usize;
         q = res.q;
     }
-    println!("paper: worst errors {worst:?}; ticks using Clarabel: {qp_ticks}/{}", plan.n_ticks());
+    println!(
+        "paper: worst errors {worst:?}; ticks using Clarabel: {qp_ticks}/{}",
+        plan.n_ticks()
+    );
     assert!(worst.within(1e-4, 1e-3), "{worst:?}");
 }
 
 fn finite(e: &TaskErrors) -> bool {
-    [e.com, e.right_position, e.left_position, e.right_rotation, e.left_rotation, e.waist_rotation].iter().all(|x| x.is_finite())
+    [
+        e.com,
+        e.right_position,
+        e.left_position,
+        e.right_rotation,
+        e.left_rotation,
+        e.waist_rotation,
+    ]
+    .iter()
+    .all(|x| x.is_finite())
 }
 
 fn standing_targets(model: &RobotModel, q: &[f64]) -> IkTargets {
     let k = Kinematics::compute(model, q).unwrap();
-    IkTargets { com: k.com(model), feet: [*k.pose(model.body("RLEG_SOLE").unwrap()), *k.pose(model.body("LLEG_SOLE").unwrap())], waist_yaw: 0.0, support: None }
+    IkTargets {
+        com: k.com(model),
+        feet: [
+            *k.pose(model.body("RLEG_SOLE").unwrap()),
+            *k.pose(model.body("LLEG_SOLE").unwrap()),
+        ],
+        waist_yaw: 0.0,
+        support: None,
+    }
 }
 
 #[test]
@@ -78,9 +120,40 @@ fn targets_beyond_reach_are_reported_unreachable() {
     let mut ik = InverseGeometry::new(model.clone(), &q0, IkSettings::default()).unwrap();
     let base = standing_targets(&model, &q0);
     let cases = [
-        ("CoM 0.2 m above full leg extension", false, IkTargets { com: base.com + Vector3::new(0.0, 0.0, 0.2), ..base }),
-        ("left sole 0.2 m beyond reach", false, IkTargets { feet: [base.feet[0], Se3::new(base.feet[1].rotation, base.feet[1].translation + Vector3::new(0.55, 0.0, 0.0))], support: Some(humanoid_core::footstep::Side::Right), ..base }),
-        ("right sole yawed past the hip-yaw limit", true, IkTargets { feet: [Se3::new(rotation_from_rpy(0.0, 0.0, -1.4), base.feet[0].translation), base.feet[1]], ..base }),
+        (
+            "CoM 0.2 m above full leg extension",
+            false,
+            IkTargets {
+                com: base.com + Vector3::new(0.0, 0.0, 0.2),
+                ..base
+            },
+        ),
+        (
+            "left sole 0.2 m beyond reach",
+            false,
+            IkTargets {
+                feet: [
+                    base.feet[0],
+                    Se3::new(
+                        base.feet[1].rotation,
+                        base.feet[1].translation + Vector3::new(0.55, 0.0, 0.0),
+                    ),
+                ],
+                support: Some(humanoid_core::footstep::Side::Right),
+                ..base
+            },
+        ),
+        (
+            "right sole yawed past the hip-yaw limit",
+            true,
+            IkTargets {
+                feet: [
+                    Se3::new(rotation_from_rpy(0.0, 0.0, -1.4), base.feet[0].translation),
+                    base.feet[1],
+                ],
+                ..base
+            },
+        ),
     ];
     for (what, needs_limit, t) in cases {
         let mut q = q0.clone();
@@ -93,14 +166,21 @@ fn targets_beyond_reach_are_reported_unreachable() {
         }
         let r = last.unwrap();
         assert_eq!(r.status, IkStatus::Unreachable, "{what}: {:?}", r.errors);
-        assert_eq!(r.iterations, IkSettings::default().max_iterations, "{what}: an unmet tick takes every iteration it is allowed, and no more");
+        assert_eq!(
+            r.iterations,
+            IkSettings::default().max_iterations,
+            "{what}: an unmet tick takes every iteration it is allowed, and no more"
+        );
         assert!(finite(&r.errors), "{what}");
         if needs_limit {
             assert!(!r.active_limits.is_empty(), "{what}: a limit should bind");
         }
     }
     // Control: a reachable displacement converges to Solved within the same time.
-    let t = IkTargets { com: base.com + Vector3::new(0.02, 0.01, -0.03), ..base };
+    let t = IkTargets {
+        com: base.com + Vector3::new(0.02, 0.01, -0.03),
+        ..base
+    };
     let mut q = q0.clone();
     let mut status = IkStatus::Unreachable;
     for _ in 0..100 {
@@ -116,15 +196,36 @@ fn bad_input_is_an_error_not_a_panic() {
     let (model, q0, _) = setup();
     let mut ik = InverseGeometry::new(model.clone(), &q0, IkSettings::default()).unwrap();
     let base = standing_targets(&model, &q0);
-    let e = ik.solve(&q0, &IkTargets { com: Vector3::new(f64::NAN, 0.0, 0.8), ..base }).unwrap_err().to_string();
+    let e = ik
+        .solve(
+            &q0,
+            &IkTargets {
+                com: Vector3::new(f64::NAN, 0.0, 0.8),
+                ..base
+            },
+        )
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("CoM"), "{e}");
     let mut nan_sole = base.feet[0];
     nan_sole.translation.x = f64::NAN;
-    for (feet, what) in [([nan_sole, base.feet[1]], "right sole pose"), ([base.feet[1], nan_sole], "left sole pose")] {
+    for (feet, what) in [
+        ([nan_sole, base.feet[1]], "right sole pose"),
+        ([base.feet[1], nan_sole], "left sole pose"),
+    ] {
         let e = ik.solve(&q0, &IkTargets { feet, ..base }).unwrap_err().to_string();
         assert!(e.contains(what), "{e}");
     }
-    let e = ik.solve(&q0, &IkTargets { waist_yaw: f64::INFINITY, ..base }).unwrap_err().to_string();
+    let e = ik
+        .solve(
+            &q0,
+            &IkTargets {
+                waist_yaw: f64::INFINITY,
+                ..base
+            },
+        )
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("waist yaw"), "{e}");
     let e = ik.solve(&q0[..30], &base).unwrap_err().to_string();
     assert!(e.contains("length 30, expected 37"), "{e}");
@@ -174,10 +275,17 @@ fn the_support_foot_is_held_and_the_swing_foot_gives_way() {
     use humanoid_core::footstep::Side;
     let (model, q0, _) = setup();
     let base = standing_targets(&model, &q0);
-    let far = Se3::new(base.feet[0].rotation, base.feet[0].translation + Vector3::new(0.6, 0.0, 0.0));
+    let far = Se3::new(
+        base.feet[0].rotation,
+        base.feet[0].translation + Vector3::new(0.6, 0.0, 0.0),
+    );
     let errors = |support| {
         let mut ik = InverseGeometry::new(model.clone(), &q0, IkSettings::default()).unwrap();
-        let t = IkTargets { feet: [far, base.feet[1]], support, ..base };
+        let t = IkTargets {
+            feet: [far, base.feet[1]],
+            support,
+            ..base
+        };
         let mut q = q0.clone();
         let mut e = TaskErrors::default();
         for _ in 0..400 {
@@ -188,9 +296,18 @@ fn the_support_foot_is_held_and_the_swing_foot_gives_way() {
         e
     };
     let (right, left, both) = (errors(Some(Side::Right)), errors(Some(Side::Left)), errors(None));
-    assert!(right.left_position > 5.0 * right.right_position, "right support: {right:?}");
-    assert!(left.right_position > 100.0 * left.left_position, "left support: {left:?}");
-    assert!(both.left_position < right.left_position / 10.0 && both.right_position < left.right_position / 10.0, "double support: {both:?}");
+    assert!(
+        right.left_position > 5.0 * right.right_position,
+        "right support: {right:?}"
+    );
+    assert!(
+        left.right_position > 100.0 * left.left_position,
+        "left support: {left:?}"
+    );
+    assert!(
+        both.left_position < right.left_position / 10.0 && both.right_position < left.right_position / 10.0,
+        "double support: {both:?}"
+    );
 }
 
 #[test]
@@ -202,11 +319,23 @@ fn a_tick_stops_iterating_once_the_tasks_are_met() {
     assert_eq!((r.status, r.iterations, r.qp_solves), (IkStatus::Solved, 0, 0));
     assert!(r.joint_velocities.iter().all(|v| *v == 0.0));
     // 5 mm of CoM: met well before the cap of 6 iterations.
-    let r = ik.solve(&q0, &IkTargets { com: base.com + Vector3::new(0.005, 0.0, 0.0), ..base }).unwrap();
-    assert!(r.status == IkStatus::Solved && r.iterations <= 3, "{:?} after {}", r.status, r.iterations);
+    let r = ik
+        .solve(
+            &q0,
+            &IkTargets {
+                com: base.com + Vector3::new(0.005, 0.0, 0.0),
+                ..base
+            },
+        )
+        .unwrap();
+    assert!(
+        r.status == IkStatus::Solved && r.iterations <= 3,
+        "{:?} after {}",
+        r.status,
+        r.iterations
+    );
     assert!(r.errors.within(1e-6, 1e-5), "{:?}", r.errors);
 }
-
 
 /// One iteration from half-sitting towards targets 2 mm off: short of the
 /// 1e-6 m convergence tolerance, but within the tracking tolerance, so
@@ -215,13 +344,36 @@ fn a_tick_stops_iterating_once_the_tasks_are_met() {
 fn a_tick_stopped_at_its_cap_just_short_of_convergence_still_tracks() {
     let (model, q0, _) = setup();
     let base = standing_targets(&model, &q0);
-    let mut ik = InverseGeometry::new(model.clone(), &q0, IkSettings { max_iterations: 1, ..IkSettings::default() }).unwrap();
-    let r = ik.solve(&q0, &IkTargets { com: base.com + Vector3::new(0.002, 0.0, 0.0), ..base }).unwrap();
-    assert!(!r.errors.within(1e-6, 1e-5) && r.errors.within(1e-5, 1e-4), "{:?}", r.errors);
+    let mut ik = InverseGeometry::new(
+        model.clone(),
+        &q0,
+        IkSettings {
+            max_iterations: 1,
+            ..IkSettings::default()
+        },
+    )
+    .unwrap();
+    let r = ik
+        .solve(
+            &q0,
+            &IkTargets {
+                com: base.com + Vector3::new(0.002, 0.0, 0.0),
+                ..base
+            },
+        )
+        .unwrap();
+    assert!(
+        !r.errors.within(1e-6, 1e-5) && r.errors.within(1e-5, 1e-4),
+        "{:?}",
+        r.errors
+    );
     assert_eq!((r.status, r.iterations), (IkStatus::Solved, 1));
     // The velocities sent with the targets are the targets' change over the tick.
     for j in 0..model.njoints() {
-        assert!((r.joint_velocities[j] * 0.005 - (r.joint_targets[j] - q0[7 + j])).abs() < 1e-12, "joint {j}");
+        assert!(
+            (r.joint_velocities[j] * 0.005 - (r.joint_targets[j] - q0[7 + j])).abs() < 1e-12,
+            "joint {j}"
+        );
     }
     assert!(r.joint_velocities.iter().any(|v| v.abs() > 1e-3));
 }
@@ -234,19 +386,48 @@ fn a_tick_stopped_at_its_cap_just_short_of_convergence_still_tracks() {
 fn the_damping_shortens_the_step_in_proportion_to_the_weighted_error() {
     let (model, q0, _) = setup();
     let base = standing_targets(&model, &q0);
-    let t = IkTargets { feet: [base.feet[0], Se3::new(base.feet[1].rotation, base.feet[1].translation + Vector3::new(0.15, 0.05, 0.05))], support: Some(humanoid_core::footstep::Side::Right), ..base };
-    let one = IkSettings { max_iterations: 1, dt: 10.0, ..IkSettings::default() };
+    let t = IkTargets {
+        feet: [
+            base.feet[0],
+            Se3::new(
+                base.feet[1].rotation,
+                base.feet[1].translation + Vector3::new(0.15, 0.05, 0.05),
+            ),
+        ],
+        support: Some(humanoid_core::footstep::Side::Right),
+        ..base
+    };
+    let one = IkSettings {
+        max_iterations: 1,
+        dt: 10.0,
+        ..IkSettings::default()
+    };
     let step = |s: IkSettings| {
         let mut ik = InverseGeometry::new(model.clone(), &q0, s).unwrap();
         let r = ik.solve(&q0, &t).unwrap();
         assert_eq!((r.iterations, r.qp_solves), (1, 0), "no bound may bind here");
         r.q.iter().zip(&q0).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt()
     };
-    let (damped, undamped) = (step(one), step(IkSettings { damping_error: 0.0, ..one }));
+    let (damped, undamped) = (
+        step(one),
+        step(IkSettings {
+            damping_error: 0.0,
+            ..one
+        }),
+    );
     assert!(damped < undamped * (1.0 - 1e-4), "damped {damped}, undamped {undamped}");
-    let scaled = IkSettings { weight_support_foot: 10.0 * one.weight_support_foot, weight_swing_foot: 10.0 * one.weight_swing_foot, weight_com: 10.0 * one.weight_com, weight_waist: 10.0 * one.weight_waist, ..one };
+    let scaled = IkSettings {
+        weight_support_foot: 10.0 * one.weight_support_foot,
+        weight_swing_foot: 10.0 * one.weight_swing_foot,
+        weight_com: 10.0 * one.weight_com,
+        weight_waist: 10.0 * one.weight_waist,
+        ..one
+    };
     let s = step(scaled);
-    assert!((s - damped).abs() < 1e-9 * damped, "scaled weights {s}, default {damped}");
+    assert!(
+        (s - damped).abs() < 1e-9 * damped,
+        "scaled weights {s}, default {damped}"
+    );
 }
 
 /// A CoM 10 cm lower within one tick needs the knees to bend faster than
@@ -258,14 +439,33 @@ fn a_step_past_the_velocity_limits_is_solved_on_them() {
     let (model, q0, _) = setup();
     let base = standing_targets(&model, &q0);
     let mut ik = InverseGeometry::new(model.clone(), &q0, IkSettings::default()).unwrap();
-    let r = ik.solve(&q0, &IkTargets { com: base.com - Vector3::new(0.0, 0.0, 0.1), ..base }).unwrap();
+    let r = ik
+        .solve(
+            &q0,
+            &IkTargets {
+                com: base.com - Vector3::new(0.0, 0.0, 0.1),
+                ..base
+            },
+        )
+        .unwrap();
     assert!(r.qp_solves >= 1, "{r:?}");
-    let knees: Vec<usize> = ["RLEG_JOINT3", "LLEG_JOINT3"].iter().map(|n| model.joints.iter().position(|j| j.name == *n).unwrap()).collect();
+    let knees: Vec<usize> = ["RLEG_JOINT3", "LLEG_JOINT3"]
+        .iter()
+        .map(|n| model.joints.iter().position(|j| j.name == *n).unwrap())
+        .collect();
     let mut active = r.active_limits.clone();
     active.sort_by_key(|(j, _)| *j);
-    assert_eq!(active, knees.iter().map(|&j| (j, LimitKind::VelocityUpper)).collect::<Vec<_>>());
+    assert_eq!(
+        active,
+        knees.iter().map(|&j| (j, LimitKind::VelocityUpper)).collect::<Vec<_>>()
+    );
     for &j in &knees {
         let reach = q0[7 + j] + model.joints[j].velocity_limit * 0.005;
-        assert!((r.joint_targets[j] - reach).abs() < 1e-6, "{}: {} against {reach}", model.joints[j].name, r.joint_targets[j]);
+        assert!(
+            (r.joint_targets[j] - reach).abs() < 1e-6,
+            "{}: {} against {reach}",
+            model.joints[j].name,
+            r.joint_targets[j]
+        );
     }
 }

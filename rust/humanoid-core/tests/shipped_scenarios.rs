@@ -22,7 +22,10 @@ fn stance() -> StanceGeometry {
 
 fn plan(name: &str) -> WalkingPlan {
     let st = stance();
-    Scenario::from_file(&format!("{ROOT}/models/scenarios/{name}.toml"), &st).unwrap().plan(&st).unwrap()
+    Scenario::from_file(&format!("{ROOT}/models/scenarios/{name}.toml"), &st)
+        .unwrap()
+        .plan(&st)
+        .unwrap()
 }
 
 fn sole_corners(side: Side, pose: &Se2) -> Vec<Vector2<f64>> {
@@ -40,13 +43,21 @@ fn zmp_reference_inside_support_polygon_every_tick() {
             for side in [Side::Right, Side::Left] {
                 let f = &r.feet[side.index()];
                 if r.support.is_none() || r.support == Some(side) {
-                    assert!(f.pose.translation.z.abs() < 1e-12, "{name}: support foot off the ground at tick {k}");
+                    assert!(
+                        f.pose.translation.z.abs() < 1e-12,
+                        "{name}: support foot off the ground at tick {k}"
+                    );
                     pts.extend(sole_corners(side, &Se2::from_se3(&f.pose)));
                 }
             }
             let m = signed_distance(&r.zmp, &convex_hull(&pts));
             worst = worst.min(m);
-            assert!(m >= 0.0, "{name}: ZMP outside the support polygon by {:.4} m at t = {:.3}", -m, r.t);
+            assert!(
+                m >= 0.0,
+                "{name}: ZMP outside the support polygon by {:.4} m at t = {:.3}",
+                -m,
+                r.t
+            );
         }
         println!("{name}: smallest ZMP-reference margin {worst:.4} m");
     }
@@ -88,18 +99,38 @@ fn feet_and_com_are_continuous_and_land_exactly() {
             // Trapezoid consistency: a jump in position or velocity breaks it.
             let dc = b.com - a.com - (a.com_velocity + b.com_velocity) * dt / 2.0;
             let dv = b.com_velocity - a.com_velocity - (a.com_acceleration + b.com_acceleration) * dt / 2.0;
-            assert!(dc.norm() < 1e-6 && dv.norm() < 1e-4, "{name}: CoM jump at t = {:.3}: {:.2e} {:.2e}", b.t, dc.norm(), dv.norm());
+            assert!(
+                dc.norm() < 1e-6 && dv.norm() < 1e-4,
+                "{name}: CoM jump at t = {:.3}: {:.2e} {:.2e}",
+                b.t,
+                dc.norm(),
+                dv.norm()
+            );
             for side in 0..2 {
                 let (fa, fb) = (&a.feet[side], &b.feet[side]);
-                let dp = fb.pose.translation - fa.pose.translation - (fa.linear_velocity + fb.linear_velocity) * dt / 2.0;
-                assert!(dp.norm() < 2e-4, "{name}: foot {side} jumps {:.2e} m at t = {:.3}", dp.norm(), b.t);
-                assert!((fb.linear_velocity - fa.linear_velocity).norm() < 0.2, "{name}: foot {side} velocity jump at t = {:.3}", b.t);
+                let dp =
+                    fb.pose.translation - fa.pose.translation - (fa.linear_velocity + fb.linear_velocity) * dt / 2.0;
+                assert!(
+                    dp.norm() < 2e-4,
+                    "{name}: foot {side} jumps {:.2e} m at t = {:.3}",
+                    dp.norm(),
+                    b.t
+                );
+                assert!(
+                    (fb.linear_velocity - fa.linear_velocity).norm() < 0.2,
+                    "{name}: foot {side} velocity jump at t = {:.3}",
+                    b.t
+                );
             }
         }
         for ph in p.phases.iter().filter(|ph| ph.kind == PhaseKind::SingleSupport) {
             let landed = p.swing_of(ph).eval(ph.t1);
             let target = p.footsteps[ph.step].pose.to_se3(0.0);
-            assert!((landed.pose.translation - target.translation).norm() <= 1e-9, "{name}: step {} misses", ph.step);
+            assert!(
+                (landed.pose.translation - target.translation).norm() <= 1e-9,
+                "{name}: step {} misses",
+                ph.step
+            );
             assert!((landed.pose.rotation.matrix() - target.rotation.matrix()).norm() <= 1e-9);
             assert!(landed.linear_velocity.norm() < 1e-12);
         }
@@ -112,7 +143,12 @@ fn paper_scenario_matches_the_paper_experiment() {
     let first = Se2::from_se3(&p.sample(0.0).feet[0].pose);
     let n = p.footsteps.len();
     let end = p.footsteps[n - 1].pose;
-    println!("paper: {} footsteps, {:.1} s, {} step-overs", n, p.duration, p.footsteps.iter().filter(|f| f.swing_height.is_some()).count());
+    println!(
+        "paper: {} footsteps, {:.1} s, {} step-overs",
+        n,
+        p.duration,
+        p.footsteps.iter().filter(|f| f.swing_height.is_some()).count()
+    );
     assert!((35.0..=45.0).contains(&p.duration), "duration {}", p.duration);
     assert!((end.y - first.y).abs() > 1.2 && end.x > 1.0);
     assert_eq!(p.footsteps.iter().filter(|f| f.swing_height.is_some()).count(), 4);

@@ -24,22 +24,49 @@ pub struct PyBodyState {
 /// `n` masses (non-negative) and centres of mass (n, 3), finite.
 fn inertia(what: &str, n: usize, m: ArrayView1<'_, f64>, c: ArrayView2<'_, f64>) -> PyResult<Vec<(f64, Vector3<f64>)>> {
     if m.len() != n || c.shape() != [n, 3] {
-        return Err(PyValueError::new_err(format!("{what}: {} masses and centres of mass {:?}, where ({n},) and ({n}, 3) are due", m.len(), c.shape())));
+        return Err(PyValueError::new_err(format!(
+            "{what}: {} masses and centres of mass {:?}, where ({n},) and ({n}, 3) are due",
+            m.len(),
+            c.shape()
+        )));
     }
     if m.iter().any(|x| !(x.is_finite() && *x >= 0.0)) || c.iter().any(|x| !x.is_finite()) {
-        return Err(PyValueError::new_err(format!("{what}: masses must be finite and non-negative, centres of mass finite")));
+        return Err(PyValueError::new_err(format!(
+            "{what}: masses must be finite and non-negative, centres of mass finite"
+        )));
     }
-    Ok((0..n).map(|i| (m[i], Vector3::new(c[[i, 0]], c[[i, 1]], c[[i, 2]]))).collect())
+    Ok((0..n)
+        .map(|i| (m[i], Vector3::new(c[[i, 0]], c[[i, 1]], c[[i, 2]])))
+        .collect())
 }
 
 impl PyBodyState {
-    fn build(model: &PyModel, q_map: PyArrayLike1<'_, i64, AllowTypeChange>, v_map: PyArrayLike1<'_, i64, AllowTypeChange>, masses: Array1<'_>, coms: PyArrayLike2<'_, f64, AllowTypeChange>, imu: &str, bushes: Vec<BushLinks>) -> PyResult<Self> {
+    fn build(
+        model: &PyModel,
+        q_map: PyArrayLike1<'_, i64, AllowTypeChange>,
+        v_map: PyArrayLike1<'_, i64, AllowTypeChange>,
+        masses: Array1<'_>,
+        coms: PyArrayLike2<'_, f64, AllowTypeChange>,
+        imu: &str,
+        bushes: Vec<BushLinks>,
+    ) -> PyResult<Self> {
         let rm = &model.inner;
         let (qm, vm) = (index_list("q_map", &q_map)?, index_list("v_map", &v_map)?);
         if qm.len() != rm.nq() || vm.len() != rm.nv() {
-            return Err(PyValueError::new_err(format!("q_map and v_map have {} and {} entries: the model has {} positions and {} velocities", qm.len(), vm.len(), rm.nq(), rm.nv())));
+            return Err(PyValueError::new_err(format!(
+                "q_map and v_map have {} and {} entries: the model has {} positions and {} velocities",
+                qm.len(),
+                vm.len(),
+                rm.nq(),
+                rm.nv()
+            )));
         }
-        let inertia = inertia("the model's bodies", rm.bodies.len(), masses.as_array(), coms.as_array())?;
+        let inertia = inertia(
+            "the model's bodies",
+            rm.bodies.len(),
+            masses.as_array(),
+            coms.as_array(),
+        )?;
         let imu = rm.body(imu).map_err(|e| PyValueError::new_err(format!("imu: {e}")))?;
         let inner = BodyState::new(rm.clone(), inertia, qm, vm, imu, bushes);
         if inner.total_mass() <= 0.0 {
@@ -58,7 +85,14 @@ impl PyBodyState {
     /// frame) of each model body, in the model's body order; `imu` the
     /// model body that is the IMU's frame.
     #[staticmethod]
-    fn rigid(model: &PyModel, q_map: PyArrayLike1<'_, i64, AllowTypeChange>, v_map: PyArrayLike1<'_, i64, AllowTypeChange>, masses: Array1<'_>, coms: PyArrayLike2<'_, f64, AllowTypeChange>, imu: &str) -> PyResult<Self> {
+    fn rigid(
+        model: &PyModel,
+        q_map: PyArrayLike1<'_, i64, AllowTypeChange>,
+        v_map: PyArrayLike1<'_, i64, AllowTypeChange>,
+        masses: Array1<'_>,
+        coms: PyArrayLike2<'_, f64, AllowTypeChange>,
+        imu: &str,
+    ) -> PyResult<Self> {
         Self::build(model, q_map, v_map, masses, coms, imu, Vec::new())
     }
 
@@ -70,17 +104,52 @@ impl PyBodyState {
     /// of mass in its frame, mount to pad.
     #[staticmethod]
     #[allow(clippy::too_many_arguments)]
-    fn on_bushes(model: &PyModel, q_map: PyArrayLike1<'_, i64, AllowTypeChange>, v_map: PyArrayLike1<'_, i64, AllowTypeChange>, masses: Array1<'_>, coms: PyArrayLike2<'_, f64, AllowTypeChange>, imu: &str, ankles: [String; 2], mounts: Poses<'_>, q_index: Indices<'_>, v_index: Indices<'_>, link_masses: PyArrayLike2<'_, f64, AllowTypeChange>, link_coms: PyArrayLike3<'_, f64, AllowTypeChange>) -> PyResult<Self> {
-        let (m, qi, vi) = (poses("mounts", &mounts)?, indices("q_index", &q_index)?, indices("v_index", &v_index)?);
+    fn on_bushes(
+        model: &PyModel,
+        q_map: PyArrayLike1<'_, i64, AllowTypeChange>,
+        v_map: PyArrayLike1<'_, i64, AllowTypeChange>,
+        masses: Array1<'_>,
+        coms: PyArrayLike2<'_, f64, AllowTypeChange>,
+        imu: &str,
+        ankles: [String; 2],
+        mounts: Poses<'_>,
+        q_index: Indices<'_>,
+        v_index: Indices<'_>,
+        link_masses: PyArrayLike2<'_, f64, AllowTypeChange>,
+        link_coms: PyArrayLike3<'_, f64, AllowTypeChange>,
+    ) -> PyResult<Self> {
+        let (m, qi, vi) = (
+            poses("mounts", &mounts)?,
+            indices("q_index", &q_index)?,
+            indices("v_index", &v_index)?,
+        );
         let (lm, lc) = (link_masses.as_array(), link_coms.as_array());
         if lm.shape() != [2, 6] || lc.shape() != [2, 6, 3] {
-            return Err(PyValueError::new_err(format!("link_masses {:?} and link_coms {:?} must be (2, 6) and (2, 6, 3): six links per foot", lm.shape(), lc.shape())));
+            return Err(PyValueError::new_err(format!(
+                "link_masses {:?} and link_coms {:?} must be (2, 6) and (2, 6, 3): six links per foot",
+                lm.shape(),
+                lc.shape()
+            )));
         }
         let mut bushes = Vec::new();
         for s in 0..2 {
-            let ankle = model.inner.body(&ankles[s]).map_err(|e| PyValueError::new_err(format!("ankles: {e}")))?;
-            let links = inertia(&format!("the bush links of foot {s}"), 6, lm.row(s), lc.index_axis(Axis(0), s))?;
-            bushes.push(BushLinks { ankle, mount: m[s], q: qi[s], v: vi[s], links: links.try_into().expect("six links") });
+            let ankle = model
+                .inner
+                .body(&ankles[s])
+                .map_err(|e| PyValueError::new_err(format!("ankles: {e}")))?;
+            let links = inertia(
+                &format!("the bush links of foot {s}"),
+                6,
+                lm.row(s),
+                lc.index_axis(Axis(0), s),
+            )?;
+            bushes.push(BushLinks {
+                ankle,
+                mount: m[s],
+                q: qi[s],
+                v: vi[s],
+                links: links.try_into().expect("six links"),
+            });
         }
         Self::build(model, q_map, v_map, masses, coms, imu, bushes)
     }
@@ -98,20 +167,43 @@ impl PyBodyState {
     /// model, whose kinematics are reused if its last update was at this q.
     #[pyo3(signature = (q, v, feet = None))]
     #[allow(clippy::type_complexity)]
-    fn read<'py>(&self, py: Python<'py>, q: Array1<'py>, v: Array1<'py>, feet: Option<PyRef<'py, PyFootContacts>>) -> PyResult<(Mat<'py>, Mat<'py>, Vec3<'py>, Vec3<'py>, Vec3<'py>, Vec3<'py>)> {
+    fn read<'py>(
+        &self,
+        py: Python<'py>,
+        q: Array1<'py>,
+        v: Array1<'py>,
+        feet: Option<PyRef<'py, PyFootContacts>>,
+    ) -> PyResult<(Mat<'py>, Mat<'py>, Vec3<'py>, Vec3<'py>, Vec3<'py>, Vec3<'py>)> {
         let (qa, va) = (q.as_array(), v.as_array());
         let (nq, nv) = self.needs;
         if qa.len() < nq || va.len() < nv {
-            return Err(PyValueError::new_err(format!("q ({}) and v ({}) must have at least {nq} and {nv} entries", qa.len(), va.len())));
+            return Err(PyValueError::new_err(format!(
+                "q ({}) and v ({}) must have at least {nq} and {nv} entries",
+                qa.len(),
+                va.len()
+            )));
         }
         if qa.iter().chain(va.iter()).any(|x| !x.is_finite()) {
             return Err(PyValueError::new_err("q or v is not finite"));
         }
-        let s = self.inner.read(&qa.to_vec(), &va.to_vec(), feet.as_ref().map(|f| f.inner().kinematics()));
+        let s = self.inner.read(
+            &qa.to_vec(),
+            &va.to_vec(),
+            feet.as_ref().map(|f| f.inner().kinematics()),
+        );
         if !s.is_finite() {
-            return Err(PyValueError::new_err("q is not a configuration: its base quaternion is zero"));
+            return Err(PyValueError::new_err(
+                "q is not a configuration: its base quaternion is zero",
+            ));
         }
         let v3 = |x: &Vector3<f64>| PyArray1::from_slice(py, x.as_slice());
-        Ok((matrix_to_py(py, &s.waist.to_homogeneous()), matrix_to_py(py, &s.imu.to_homogeneous()), v3(&s.imu_velocity.0), v3(&s.imu_velocity.1), v3(&s.com), v3(&s.com_velocity)))
+        Ok((
+            matrix_to_py(py, &s.waist.to_homogeneous()),
+            matrix_to_py(py, &s.imu.to_homogeneous()),
+            v3(&s.imu_velocity.0),
+            v3(&s.imu_velocity.1),
+            v3(&s.com),
+            v3(&s.com_velocity),
+        ))
     }
 }

@@ -47,7 +47,14 @@ pub struct PyTaskErrors {
 
 impl From<&TaskErrors> for PyTaskErrors {
     fn from(e: &TaskErrors) -> Self {
-        PyTaskErrors { com: e.com, right_position: e.right_position, left_position: e.left_position, right_rotation: e.right_rotation, left_rotation: e.left_rotation, waist_rotation: e.waist_rotation }
+        PyTaskErrors {
+            com: e.com,
+            right_position: e.right_position,
+            left_position: e.left_position,
+            right_rotation: e.right_rotation,
+            left_rotation: e.left_rotation,
+            waist_rotation: e.waist_rotation,
+        }
     }
 }
 
@@ -92,7 +99,15 @@ impl From<&Decision> for PyDecision {
             Verdict::Rejected { check, detail } => (Some(*check), Some(detail.clone())),
             _ => (None, None),
         };
-        PyDecision { t: d.t, step: d.step, raw: se2_tuple(&d.raw), bounded: se2_tuple(&d.bounded), verdict: d.verdict.reason(), check, detail }
+        PyDecision {
+            t: d.t,
+            step: d.step,
+            raw: se2_tuple(&d.raw),
+            bounded: se2_tuple(&d.bounded),
+            verdict: d.verdict.reason(),
+            check,
+            detail,
+        }
     }
 }
 
@@ -145,7 +160,10 @@ fn sized<'a>(what: &str, a: &'a [f64], n: usize) -> PyResult<&'a [f64]> {
     if a.len() == n {
         Ok(a)
     } else {
-        Err(PyValueError::new_err(format!("{what} must hold {n} numbers, not {}", a.len())))
+        Err(PyValueError::new_err(format!(
+            "{what} must hold {n} numbers, not {}",
+            a.len()
+        )))
     }
 }
 
@@ -162,13 +180,32 @@ impl PyController {
     /// or "corrected", with the scenario's `[controller]` settings.
     #[new]
     #[pyo3(signature = (model, scenario, posture, actuated, mode = "open-loop"))]
-    fn new(model: &PyModel, scenario: &PyScenario, posture: Vec1<'_>, actuated: Vec<String>, mode: &str) -> PyResult<Self> {
+    fn new(
+        model: &PyModel,
+        scenario: &PyScenario,
+        posture: Vec1<'_>,
+        actuated: Vec<String>,
+        mode: &str,
+    ) -> PyResult<Self> {
         let plan = scenario.plan()?.inner.as_ref().clone();
-        let ik = IkSettings { dt: plan.gait.dt, ..IkSettings::default() };
+        let ik = IkSettings {
+            dt: plan.gait.dt,
+            ..IkSettings::default()
+        };
         let mode = scenario.inner.controller.mode(mode).map_err(PyValueError::new_err)?;
         let settings = scenario.inner.controller;
-        let inner = Controller::new((*model.inner).clone(), plan, &scenario.inner.obstacles, &to_vec(&posture), &scenario.stance, &actuated, ik, &settings, mode)
-            .map_err(controller_err)?;
+        let inner = Controller::new(
+            (*model.inner).clone(),
+            plan,
+            &scenario.inner.obstacles,
+            &to_vec(&posture),
+            &scenario.stance,
+            &actuated,
+            ik,
+            &settings,
+            mode,
+        )
+        .map_err(controller_err)?;
         Ok(PyController { inner })
     }
 
@@ -190,7 +227,9 @@ impl PyController {
 
     /// The plan as it stands now (a copy).
     fn plan(&self) -> PyPlan {
-        PyPlan { inner: Arc::new(self.inner.plan().clone()) }
+        PyPlan {
+            inner: Arc::new(self.inner.plan().clone()),
+        }
     }
 
     /// The control period, s.
@@ -236,24 +275,48 @@ impl PyController {
     /// each None for a robot without that sensor. `waist_estimate`: the
     /// latest motion-capture estimate (t measured, x, y, yaw), or None.
     #[pyo3(signature = (foot_wrenches = None, imu = None, encoders = None, waist_estimate = None))]
-    fn tick(&mut self, py: Python<'_>, foot_wrenches: Option<Vec1<'_>>, imu: Option<Vec1<'_>>, encoders: Option<Vec1<'_>>, waist_estimate: Option<(f64, f64, f64, f64)>) -> PyResult<PyTick> {
+    fn tick(
+        &mut self,
+        py: Python<'_>,
+        foot_wrenches: Option<Vec1<'_>>,
+        imu: Option<Vec1<'_>>,
+        encoders: Option<Vec1<'_>>,
+        waist_estimate: Option<(f64, f64, f64, f64)>,
+    ) -> PyResult<PyTick> {
         let w = foot_wrenches.map(|a| to_vec(&a));
         let wrenches = match &w {
             Some(a) => {
                 let a = sized("foot_wrenches", a, 12)?;
-                Some([FootWrench { force: vec3(&a[0..3]), moment: vec3(&a[3..6]) }, FootWrench { force: vec3(&a[6..9]), moment: vec3(&a[9..12]) }])
+                Some([
+                    FootWrench {
+                        force: vec3(&a[0..3]),
+                        moment: vec3(&a[3..6]),
+                    },
+                    FootWrench {
+                        force: vec3(&a[6..9]),
+                        moment: vec3(&a[9..12]),
+                    },
+                ])
             }
             None => None,
         };
         let imu = match imu.map(|a| to_vec(&a)) {
             Some(a) => {
                 let a = sized("imu", &a, 6)?;
-                Some(ImuReading { gyro: vec3(&a[0..3]), accel: vec3(&a[3..6]) })
+                Some(ImuReading {
+                    gyro: vec3(&a[0..3]),
+                    accel: vec3(&a[3..6]),
+                })
             }
             None => None,
         };
         let enc = encoders.map(|a| to_vec(&a));
-        let measured = Measurements { foot_wrenches: wrenches, imu, encoders: enc.as_deref(), waist_estimate: waist_estimate.map(|(t, x, y, yaw)| (t, Se2 { x, y, theta: yaw })) };
+        let measured = Measurements {
+            foot_wrenches: wrenches,
+            imu,
+            encoders: enc.as_deref(),
+            waist_estimate: waist_estimate.map(|(t, x, y, yaw)| (t, Se2 { x, y, theta: yaw })),
+        };
         let out = self.inner.tick(&measured).map_err(controller_err)?;
         let r = &out.reference;
         let w = out.planned_waist;
@@ -281,9 +344,19 @@ impl PyController {
             com_est: out.estimate.map(|e| (e.com.x, e.com.y, e.com.z)),
             tilt_est: out.estimate.map(|e| (e.base_tilt.x, e.base_tilt.y)),
             zmp_measured: out.measured_zmp.map(|z| (z.x, z.y)),
-            foot_tilts: (st.foot_tilts[0].x, st.foot_tilts[0].y, st.foot_tilts[1].x, st.foot_tilts[1].y),
+            foot_tilts: (
+                st.foot_tilts[0].x,
+                st.foot_tilts[0].y,
+                st.foot_tilts[1].x,
+                st.foot_tilts[1].y,
+            ),
             com_offset: (st.com_offset.x, st.com_offset.y),
-            feet_xy: (r.feet[0].pose.translation.x, r.feet[0].pose.translation.y, r.feet[1].pose.translation.x, r.feet[1].pose.translation.y),
+            feet_xy: (
+                r.feet[0].pose.translation.x,
+                r.feet[0].pose.translation.y,
+                r.feet[1].pose.translation.x,
+                r.feet[1].pose.translation.y,
+            ),
         })
     }
 }

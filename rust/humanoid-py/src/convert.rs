@@ -42,7 +42,9 @@ pub fn toml_to_py<'py>(py: Python<'py>, v: &toml::Value) -> PyResult<Bound<'py, 
         toml::Value::Float(f) => PyFloat::new(py, *f).into_any(),
         toml::Value::Boolean(b) => PyBool::new(py, *b).to_owned().into_any(),
         toml::Value::Datetime(d) => PyString::new(py, &d.to_string()).into_any(),
-        toml::Value::Array(a) => PyList::new(py, a.iter().map(|x| toml_to_py(py, x)).collect::<PyResult<Vec<_>>>()?)?.into_any(),
+        toml::Value::Array(a) => {
+            PyList::new(py, a.iter().map(|x| toml_to_py(py, x)).collect::<PyResult<Vec<_>>>()?)?.into_any()
+        }
         toml::Value::Table(t) => table_to_py(py, t)?.into_any(),
     })
 }
@@ -62,7 +64,9 @@ pub fn py_to_toml(key: &str, v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
         return Ok(toml::Value::Boolean(v.extract()?));
     }
     if v.is_instance_of::<PyInt>() {
-        return Ok(toml::Value::Integer(v.extract().map_err(|_| PyValueError::new_err(format!("{key}: integer {v} is out of range")))?));
+        return Ok(toml::Value::Integer(v.extract().map_err(|_| {
+            PyValueError::new_err(format!("{key}: integer {v} is out of range"))
+        })?));
     }
     if v.is_instance_of::<PyFloat>() {
         return Ok(toml::Value::Float(v.extract()?));
@@ -72,7 +76,9 @@ pub fn py_to_toml(key: &str, v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
     }
     if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
         let items: Vec<Bound<'_, PyAny>> = v.try_iter()?.collect::<PyResult<_>>()?;
-        return Ok(toml::Value::Array(items.iter().map(|x| py_to_toml(key, x)).collect::<PyResult<_>>()?));
+        return Ok(toml::Value::Array(
+            items.iter().map(|x| py_to_toml(key, x)).collect::<PyResult<_>>()?,
+        ));
     }
     if let Ok(d) = v.cast::<PyDict>() {
         let mut t = toml::Table::new();
@@ -82,5 +88,7 @@ pub fn py_to_toml(key: &str, v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
         }
         return Ok(toml::Value::Table(t));
     }
-    Err(PyValueError::new_err(format!("{key} = {v}: a scenario value must be a bool, number, string, list or table")))
+    Err(PyValueError::new_err(format!(
+        "{key} = {v}: a scenario value must be a bool, number, string, list or table"
+    )))
 }

@@ -6,7 +6,7 @@ use humanoid_core::footstep::Side;
 use humanoid_core::ik::{IkError, IkSettings, IkTargets, InverseGeometry};
 use humanoid_core::se3::Se3;
 use nalgebra::{Matrix3, Rotation3, Vector3};
-use numpy::{PyArray1, PyArrayLike2, AllowTypeChange};
+use numpy::{AllowTypeChange, PyArray1, PyArrayLike2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -21,16 +21,24 @@ fn ik_err(e: IkError) -> PyErr {
 fn pose_from(name: &str, m: &PyArrayLike2<'_, f64, AllowTypeChange>) -> PyResult<Se3> {
     let a = m.as_array();
     if a.shape() != [4, 4] {
-        return Err(PyValueError::new_err(format!("{name} must be a 4x4 homogeneous matrix, got shape {:?}", a.shape())));
+        return Err(PyValueError::new_err(format!(
+            "{name} must be a 4x4 homogeneous matrix, got shape {:?}",
+            a.shape()
+        )));
     }
     if a.iter().any(|x| !x.is_finite()) {
         return Err(PyValueError::new_err(format!("IK target {name} is not finite")));
     }
     let r = Matrix3::from_fn(|i, j| a[[i, j]]);
     if (r.transpose() * r - Matrix3::identity()).norm() > 1e-6 {
-        return Err(PyValueError::new_err(format!("{name}: the rotation block is not orthonormal")));
+        return Err(PyValueError::new_err(format!(
+            "{name}: the rotation block is not orthonormal"
+        )));
     }
-    Ok(Se3::new(Rotation3::from_matrix_unchecked(r), Vector3::new(a[[0, 3]], a[[1, 3]], a[[2, 3]])))
+    Ok(Se3::new(
+        Rotation3::from_matrix_unchecked(r),
+        Vector3::new(a[[0, 3]], a[[1, 3]], a[[2, 3]]),
+    ))
 }
 
 #[pyclass(name = "InverseGeometry", module = "harness._core", unsendable)]
@@ -47,7 +55,11 @@ impl PyInverseGeometry {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(PyValueError::new_err(format!("dt = {dt} must be positive")));
         }
-        let settings = IkSettings { dt, always_qp, ..IkSettings::default() };
+        let settings = IkSettings {
+            dt,
+            always_qp,
+            ..IkSettings::default()
+        };
         let inner = InverseGeometry::new((*model.inner).clone(), &to_vec(&posture), settings).map_err(ik_err)?;
         Ok(PyInverseGeometry { inner })
     }
@@ -70,17 +82,27 @@ impl PyInverseGeometry {
     ) -> PyResult<Bound<'py, PyDict>> {
         let com = to_vec(&com);
         if com.len() != 3 {
-            return Err(PyValueError::new_err(format!("com has length {}, expected 3", com.len())));
+            return Err(PyValueError::new_err(format!(
+                "com has length {}, expected 3",
+                com.len()
+            )));
         }
         let support = match support {
             None => None,
             Some("right") => Some(Side::Right),
             Some("left") => Some(Side::Left),
-            Some(other) => return Err(PyValueError::new_err(format!("support '{other}' must be None, 'right' or 'left'"))),
+            Some(other) => {
+                return Err(PyValueError::new_err(format!(
+                    "support '{other}' must be None, 'right' or 'left'"
+                )))
+            }
         };
         let targets = IkTargets {
             com: Vector3::new(com[0], com[1], com[2]),
-            feet: [pose_from("right_sole", &right_sole)?, pose_from("left_sole", &left_sole)?],
+            feet: [
+                pose_from("right_sole", &right_sole)?,
+                pose_from("left_sole", &left_sole)?,
+            ],
             waist_yaw,
             support,
         };
@@ -91,7 +113,11 @@ impl PyInverseGeometry {
         d.set_item("joint_targets", PyArray1::from_vec(py, r.joint_targets))?;
         d.set_item("joint_velocities", PyArray1::from_vec(py, r.joint_velocities))?;
         d.set_item("errors", crate::controller::PyTaskErrors::from(&r.errors))?;
-        let names: Vec<(String, &str)> = r.active_limits.iter().map(|(j, k)| (self.inner.model().joints[*j].name.clone(), k.name())).collect();
+        let names: Vec<(String, &str)> = r
+            .active_limits
+            .iter()
+            .map(|(j, k)| (self.inner.model().joints[*j].name.clone(), k.name()))
+            .collect();
         d.set_item("active_limits", names)?;
         d.set_item("iterations", r.iterations)?;
         d.set_item("qp_solves", r.qp_solves)?;

@@ -27,7 +27,9 @@ impl PyModel {
 impl PyModel {
     #[new]
     fn new(urdf_path: &str) -> PyResult<Self> {
-        Ok(PyModel { inner: Arc::new(RobotModel::from_urdf_file(urdf_path).map_err(model_err)?) })
+        Ok(PyModel {
+            inner: Arc::new(RobotModel::from_urdf_file(urdf_path).map_err(model_err)?),
+        })
     }
 
     #[getter]
@@ -78,7 +80,10 @@ impl PyModel {
 
     /// Loads a posture TOML (e.g. half_sitting.toml) into a configuration q.
     fn load_posture<'py>(&self, py: Python<'py>, path: &str) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(PyArray1::from_vec(py, posture::load_posture(&self.inner, path).map_err(model_err)?))
+        Ok(PyArray1::from_vec(
+            py,
+            posture::load_posture(&self.inner, path).map_err(model_err)?,
+        ))
     }
 
     /// 4x4 world pose of a body frame.
@@ -97,7 +102,10 @@ impl PyModel {
     /// 6 x nv Jacobian, rows [ω; v] of the frame origin, in world.
     fn frame_jacobian<'py>(&self, py: Python<'py>, q: Vec1<'py>, frame: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let b = self.inner.body(frame).map_err(model_err)?;
-        Ok(matrix_to_py(py, &self.kin(&q)?.frame_jacobian(&self.inner, b, &Vector3::zeros())))
+        Ok(matrix_to_py(
+            py,
+            &self.kin(&q)?.frame_jacobian(&self.inner, b, &Vector3::zeros()),
+        ))
     }
 
     fn com<'py>(&self, py: Python<'py>, q: Vec1<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
@@ -120,7 +128,9 @@ impl PyModel {
     /// by the contact radius), (front, rear, inner, outer) m.
     #[getter]
     fn sole_outline(&self) -> PyResult<(f64, f64, f64, f64)> {
-        let s = humanoid_core::footstep::SoleShape::of_robot(&self.inner).map_err(model_err)?.outline();
+        let s = humanoid_core::footstep::SoleShape::of_robot(&self.inner)
+            .map_err(model_err)?
+            .outline();
         Ok((s.front, s.rear, s.inner, s.outer))
     }
 
@@ -129,7 +139,11 @@ impl PyModel {
         let mut out = Vec::new();
         for b in &self.inner.bodies {
             for v in &b.boxes {
-                out.push((b.name.clone(), matrix_to_py(py, &v.origin.to_homogeneous()), (v.size.x, v.size.y, v.size.z)));
+                out.push((
+                    b.name.clone(),
+                    matrix_to_py(py, &v.origin.to_homogeneous()),
+                    (v.size.x, v.size.y, v.size.z),
+                ));
             }
         }
         out
@@ -138,13 +152,22 @@ impl PyModel {
     /// The collision spheres of a link: [(centre (3,) in the link frame, radius)].
     fn contact_spheres(&self, link: &str) -> PyResult<Vec<Sphere>> {
         let b = self.inner.body(link).map_err(model_err)?;
-        Ok(self.inner.bodies[b].spheres.iter().map(|s| {
-            let p = s.origin.translation;
-            ((p.x, p.y, p.z), s.radius)
-        }).collect())
+        Ok(self.inner.bodies[b]
+            .spheres
+            .iter()
+            .map(|s| {
+                let p = s.origin.translation;
+                ((p.x, p.y, p.z), s.radius)
+            })
+            .collect())
     }
 
     fn __repr__(&self) -> String {
-        format!("Model('{}', {} joints, {:.3} kg)", self.inner.source, self.inner.njoints(), self.inner.total_mass)
+        format!(
+            "Model('{}', {} joints, {:.3} kg)",
+            self.inner.source,
+            self.inner.njoints(),
+            self.inner.total_mass
+        )
     }
 }

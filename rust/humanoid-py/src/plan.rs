@@ -39,13 +39,18 @@ impl PyScenario {
         let mut ov = Vec::new();
         if let Some(d) = overrides {
             for (k, v) in d.iter() {
-                let k: String = k.extract().map_err(|_| PyValueError::new_err("override keys must be strings"))?;
+                let k: String = k
+                    .extract()
+                    .map_err(|_| PyValueError::new_err("override keys must be strings"))?;
                 let v = py_to_toml(&k, &v)?;
                 ov.push((k, v));
             }
         }
         let inner = Scenario::from_file_with(path, &stance, &ov).map_err(scenario_err)?;
-        Ok(PyScenario { inner: Arc::new(inner), stance })
+        Ok(PyScenario {
+            inner: Arc::new(inner),
+            stance,
+        })
     }
 
     /// The `[plant]` table as written (overrides applied), for the harness to check.
@@ -134,7 +139,9 @@ impl PyScenario {
     }
 
     pub fn plan(&self) -> PyResult<PyPlan> {
-        Ok(PyPlan { inner: Arc::new(self.inner.plan(&self.stance).map_err(scenario_err)?) })
+        Ok(PyPlan {
+            inner: Arc::new(self.inner.plan(&self.stance).map_err(scenario_err)?),
+        })
     }
 }
 
@@ -208,7 +215,11 @@ impl PyPlan {
         let mut feet = Array3::zeros((n, 2, 4));
         let mut feetv = Array3::zeros((n, 2, 6));
         let mut waist = Array2::zeros((n, 3));
-        let (mut phase, mut support, mut step) = (Array1::<i64>::zeros(n), Array1::<i64>::zeros(n), Array1::<i64>::zeros(n));
+        let (mut phase, mut support, mut step) = (
+            Array1::<i64>::zeros(n),
+            Array1::<i64>::zeros(n),
+            Array1::<i64>::zeros(n),
+        );
         for k in 0..n {
             let tk = k as f64 * p.gait.dt;
             let r = p.sample(tk);

@@ -13,7 +13,10 @@ type Array1<'py> = PyArrayLike1<'py, f64, AllowTypeChange>;
 fn fixed<const N: usize>(what: &str, a: &Array1<'_>) -> PyResult<[f64; N]> {
     let v = a.as_array();
     if v.len() != N || v.iter().any(|x| !x.is_finite()) {
-        return Err(PyValueError::new_err(format!("{what} has {} entries: expected {N} finite numbers", v.len())));
+        return Err(PyValueError::new_err(format!(
+            "{what} has {} entries: expected {N} finite numbers",
+            v.len()
+        )));
     }
     Ok(std::array::from_fn(|i| v[i]))
 }
@@ -41,19 +44,43 @@ impl PySensorModels {
     #[new]
     #[pyo3(signature = (period, ft_bias, ft_white, imu_bias, imu_white, offsets = None, gains = None, encoder_step = 1e-5))]
     #[allow(clippy::too_many_arguments)]
-    fn new(period: f64, ft_bias: Array1<'_>, ft_white: Array1<'_>, imu_bias: Array1<'_>, imu_white: Array1<'_>, offsets: Option<Array1<'_>>, gains: Option<Array1<'_>>, encoder_step: f64) -> PyResult<Self> {
+    fn new(
+        period: f64,
+        ft_bias: Array1<'_>,
+        ft_white: Array1<'_>,
+        imu_bias: Array1<'_>,
+        imu_white: Array1<'_>,
+        offsets: Option<Array1<'_>>,
+        gains: Option<Array1<'_>>,
+        encoder_step: f64,
+    ) -> PyResult<Self> {
         if !(period.is_finite() && period > 0.0 && encoder_step.is_finite() && encoder_step > 0.0) {
-            return Err(PyValueError::new_err(format!("period {period} and encoder_step {encoder_step} must be positive")));
+            return Err(PyValueError::new_err(format!(
+                "period {period} and encoder_step {encoder_step} must be positive"
+            )));
         }
-        let ft = Noise { bias: fixed("ft_bias", &ft_bias)?, white: fixed("ft_white", &ft_white)? };
-        let imu = Noise { bias: fixed("imu_bias", &imu_bias)?, white: fixed("imu_white", &imu_white)? };
-        let calibration = Calibration { offsets: finite("offsets", offsets)?, gains: finite("gains", gains)? };
+        let ft = Noise {
+            bias: fixed("ft_bias", &ft_bias)?,
+            white: fixed("ft_white", &ft_white)?,
+        };
+        let imu = Noise {
+            bias: fixed("imu_bias", &imu_bias)?,
+            white: fixed("imu_white", &imu_white)?,
+        };
+        let calibration = Calibration {
+            offsets: finite("offsets", offsets)?,
+            gains: finite("gains", gains)?,
+        };
         if let Some(g) = &calibration.gains {
             if let Some(bad) = g.iter().find(|g| **g == 0.0) {
-                return Err(PyValueError::new_err(format!("gains holds {bad}: a joint's transmission scale cannot be zero")));
+                return Err(PyValueError::new_err(format!(
+                    "gains holds {bad}: a joint's transmission scale cannot be zero"
+                )));
             }
         }
-        Ok(PySensorModels { inner: SensorModels::new(period, ft, imu, calibration, encoder_step) })
+        Ok(PySensorModels {
+            inner: SensorModels::new(period, ft, imu, calibration, encoder_step),
+        })
     }
 
     /// From the true ankle wrenches (12, or (2, 6): force, moment per foot,
@@ -63,25 +90,63 @@ impl PySensorModels {
     /// readings (12), the IMU's (6: gyro rad/s, specific force m/s², IMU
     /// frame) and the encoders'. Called once per control period.
     #[allow(clippy::too_many_arguments, clippy::type_complexity)]
-    fn read<'py>(&mut self, py: Python<'py>, wrenches: PyArrayLike2<'py, f64, AllowTypeChange>, rotation: PyArrayLike2<'py, f64, AllowTypeChange>, omega: Array1<'py>, velocity: Array1<'py>, joints: Array1<'py>, n_ft: Array1<'py>, n_imu: Array1<'py>) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    fn read<'py>(
+        &mut self,
+        py: Python<'py>,
+        wrenches: PyArrayLike2<'py, f64, AllowTypeChange>,
+        rotation: PyArrayLike2<'py, f64, AllowTypeChange>,
+        omega: Array1<'py>,
+        velocity: Array1<'py>,
+        joints: Array1<'py>,
+        n_ft: Array1<'py>,
+        n_imu: Array1<'py>,
+    ) -> PyResult<(
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+    )> {
         let w = wrenches.as_array();
         if w.len() != 12 || w.iter().any(|x| !x.is_finite()) {
-            return Err(PyValueError::new_err(format!("wrenches {:?} must be (2, 6) and finite", w.shape())));
+            return Err(PyValueError::new_err(format!(
+                "wrenches {:?} must be (2, 6) and finite",
+                w.shape()
+            )));
         }
         let r = rotation.as_array();
         if r.shape() != [3, 3] || r.iter().any(|x| !x.is_finite()) {
-            return Err(PyValueError::new_err(format!("rotation {:?} must be (3, 3) and finite", r.shape())));
+            return Err(PyValueError::new_err(format!(
+                "rotation {:?} must be (3, 3) and finite",
+                r.shape()
+            )));
         }
         let j = joints.as_array().to_vec();
         let c = &self.inner.calibration;
-        if c.offsets.as_ref().or(c.gains.as_ref()).is_some_and(|o| o.len() != j.len()) || j.iter().any(|x| !x.is_finite()) {
-            return Err(PyValueError::new_err(format!("joints has {} entries: one finite angle per calibrated joint", j.len())));
+        if c.offsets
+            .as_ref()
+            .or(c.gains.as_ref())
+            .is_some_and(|o| o.len() != j.len())
+            || j.iter().any(|x| !x.is_finite())
+        {
+            return Err(PyValueError::new_err(format!(
+                "joints has {} entries: one finite angle per calibrated joint",
+                j.len()
+            )));
         }
         let flat: Vec<f64> = w.iter().copied().collect();
         let wr: [f64; 12] = flat.try_into().expect("12 entries");
         let rotation = Rotation3::from_matrix_unchecked(Matrix3::from_fn(|a, b| r[[a, b]]));
-        let motion = ImuMotion { rotation, omega: Vector3::from(fixed::<3>("omega", &omega)?), velocity: Vector3::from(fixed::<3>("velocity", &velocity)?) };
-        let out = self.inner.read(&wr, &motion, &j, &fixed("n_ft", &n_ft)?, &fixed("n_imu", &n_imu)?);
-        Ok((PyArray1::from_slice(py, &out.force_torque), PyArray1::from_slice(py, &out.imu), PyArray1::from_vec(py, out.encoders)))
+        let motion = ImuMotion {
+            rotation,
+            omega: Vector3::from(fixed::<3>("omega", &omega)?),
+            velocity: Vector3::from(fixed::<3>("velocity", &velocity)?),
+        };
+        let out = self
+            .inner
+            .read(&wr, &motion, &j, &fixed("n_ft", &n_ft)?, &fixed("n_imu", &n_imu)?);
+        Ok((
+            PyArray1::from_slice(py, &out.force_torque),
+            PyArray1::from_slice(py, &out.imu),
+            PyArray1::from_vec(py, out.encoders),
+        ))
     }
 }

@@ -13,10 +13,17 @@ use pyo3::prelude::*;
 /// Signed distance from `point` (2) to the convex polygon `hull` (m, 2),
 /// either orientation: positive inside.
 #[pyfunction]
-pub fn polygon_margin(point: PyArrayLike1<'_, f64, AllowTypeChange>, hull: PyArrayLike2<'_, f64, AllowTypeChange>) -> PyResult<f64> {
+pub fn polygon_margin(
+    point: PyArrayLike1<'_, f64, AllowTypeChange>,
+    hull: PyArrayLike2<'_, f64, AllowTypeChange>,
+) -> PyResult<f64> {
     let (p, h) = (point.as_array(), hull.as_array());
     if p.len() != 2 || h.ncols() != 2 {
-        return Err(PyValueError::new_err(format!("point {:?} must be (2,) and hull {:?} (m, 2)", p.shape(), h.shape())));
+        return Err(PyValueError::new_err(format!(
+            "point {:?} must be (2,) and hull {:?} (m, 2)",
+            p.shape(),
+            h.shape()
+        )));
     }
     if p.iter().chain(h.iter()).any(|x| !x.is_finite()) {
         return Err(PyValueError::new_err("point or hull is not finite"));
@@ -27,7 +34,10 @@ pub fn polygon_margin(point: PyArrayLike1<'_, f64, AllowTypeChange>, hull: PyArr
 /// The convex hull (m, 2), counter-clockwise, of `points` (n, 2): the
 /// support polygon of every contact point loaded over a window of ticks.
 #[pyfunction]
-pub fn support_hull<'py>(py: Python<'py>, points: PyArrayLike2<'py, f64, AllowTypeChange>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+pub fn support_hull<'py>(
+    py: Python<'py>,
+    points: PyArrayLike2<'py, f64, AllowTypeChange>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let p = points.as_array();
     if p.ncols() != 2 {
         return Err(PyValueError::new_err(format!("points {:?} must be (n, 2)", p.shape())));
@@ -63,25 +73,43 @@ impl PyCopWindow {
         if ticks == 0 {
             return Err(PyValueError::new_err("ticks must be at least 1"));
         }
-        Ok(PyCopWindow { inner: CopWindow::new(ticks) })
+        Ok(PyCopWindow {
+            inner: CopWindow::new(ticks),
+        })
     }
 
     /// This tick's CoP (2) and hull (m, 2), both None in the air: the mean
     /// CoP (x, y), the window's hull and the mean's signed margin to it;
     /// None in the air, which clears the window.
     #[pyo3(signature = (cop, hull))]
-    fn update<'py>(&mut self, py: Python<'py>, cop: Option<PyArrayLike1<'py, f64, AllowTypeChange>>, hull: Option<PyArrayLike2<'py, f64, AllowTypeChange>>) -> PyResult<Option<Averaged<'py>>> {
+    fn update<'py>(
+        &mut self,
+        py: Python<'py>,
+        cop: Option<PyArrayLike1<'py, f64, AllowTypeChange>>,
+        hull: Option<PyArrayLike2<'py, f64, AllowTypeChange>>,
+    ) -> PyResult<Option<Averaged<'py>>> {
         let sample = match (cop, hull) {
             (Some(c), Some(h)) => {
                 let (c, h) = (c.as_array(), h.as_array());
                 if c.len() != 2 || h.ncols() != 2 || c.iter().chain(h.iter()).any(|x| !x.is_finite()) {
-                    return Err(PyValueError::new_err(format!("cop {:?} must be (2,) and hull {:?} (m, 2), finite", c.shape(), h.shape())));
+                    return Err(PyValueError::new_err(format!(
+                        "cop {:?} must be (2,) and hull {:?} (m, 2), finite",
+                        c.shape(),
+                        h.shape()
+                    )));
                 }
                 Some((Vector2::new(c[0], c[1]), xy_rows(&h)))
             }
             (None, None) => None,
-            _ => return Err(PyValueError::new_err("cop and hull must both be given, or both None (in the air)")),
+            _ => {
+                return Err(PyValueError::new_err(
+                    "cop and hull must both be given, or both None (in the air)",
+                ))
+            }
         };
-        Ok(self.inner.update(sample).map(|(m, h, margin)| ((m.x, m.y), polygon_array(py, &h), margin)))
+        Ok(self
+            .inner
+            .update(sample)
+            .map(|(m, h, margin)| ((m.x, m.y), polygon_array(py, &h), margin)))
     }
 }

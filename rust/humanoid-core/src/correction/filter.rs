@@ -17,8 +17,8 @@
 //!   the window.
 
 use crate::se2::{wrap_angle, Se2};
-use std::f64::consts::PI;
 use std::collections::VecDeque;
+use std::f64::consts::PI;
 
 /// How long the controller's own waist history reaches back, s: longer
 /// than any motion-capture latency.
@@ -78,7 +78,12 @@ impl DriftFilter {
 
     /// The own waist at the last tick at or before `t`.
     pub fn own_at(&self, t: f64) -> Option<Se2> {
-        self.own.iter().rev().find(|(ti, _)| *ti <= t + 1e-9).or(self.own.front()).map(|(_, w)| *w)
+        self.own
+            .iter()
+            .rev()
+            .find(|(ti, _)| *ti <= t + 1e-9)
+            .or(self.own.front())
+            .map(|(_, w)| *w)
     }
 
     pub fn len(&self) -> usize {
@@ -104,7 +109,9 @@ impl DriftFilter {
         while old(&self.aside) {
             self.aside.pop_front();
         }
-        let Some((t_meas, x_hat)) = estimate.filter(|(tm, x)| tm.is_finite() && x.is_finite() && *tm <= t) else { return };
+        let Some((t_meas, x_hat)) = estimate.filter(|(tm, x)| tm.is_finite() && x.is_finite() && *tm <= t) else {
+            return;
+        };
         let Some(w) = self.own_at(t_meas) else { return };
         let m = w.compose(&x_hat.inverse());
         if p.kind == FilterKind::Paper {
@@ -168,8 +175,16 @@ impl DriftFilter {
         let yaw0 = self.samples[0].1.theta;
         let offset = |th: f64| wrap_angle(th - yaw0);
         let (a, b) = middle(&offset, |m| m.theta);
-        let yaw = if (b - a).abs() <= PI { mean((a, b)) } else { yaw0 + mean((offset(a), offset(b))) };
-        Some(Se2::new(mean(middle(&|v| v, |m| m.x)), mean(middle(&|v| v, |m| m.y)), yaw))
+        let yaw = if (b - a).abs() <= PI {
+            mean((a, b))
+        } else {
+            yaw0 + mean((offset(a), offset(b)))
+        };
+        Some(Se2::new(
+            mean(middle(&|v| v, |m| m.x)),
+            mean(middle(&|v| v, |m| m.y)),
+            yaw,
+        ))
     }
 
     /// The estimate a decision acts on: the newest sample (`paper`) or the
@@ -187,7 +202,13 @@ mod tests {
     use super::*;
 
     fn params(window: f64) -> FilterParams {
-        FilterParams { kind: FilterKind::Median, window, gate_distance: 0.1, gate_yaw: 0.1, min_samples: 10 }
+        FilterParams {
+            kind: FilterKind::Median,
+            window,
+            gate_distance: 0.1,
+            gate_yaw: 0.1,
+            min_samples: 10,
+        }
     }
 
     /// The controller's own waist at the origin from t = 0: an estimate
@@ -222,7 +243,10 @@ mod tests {
         let mut f = still();
         let p = params(10.0);
         assert!(f.is_empty() && f.median().is_none());
-        for (i, (x, y, th)) in [(0.03, -0.01, 0.02), (0.01, 0.02, -0.01), (0.02, 0.00, 0.00)].into_iter().enumerate() {
+        for (i, (x, y, th)) in [(0.03, -0.01, 0.02), (0.01, 0.02, -0.01), (0.02, 0.00, 0.00)]
+            .into_iter()
+            .enumerate()
+        {
             take(&mut f, 0.1 * i as f64, &p, Se2::new(x, y, th));
         }
         let m = f.median().unwrap();
@@ -230,7 +254,10 @@ mod tests {
         take(&mut f, 0.3, &p, Se2::new(0.05, 0.01, 0.01));
         let m = f.median().unwrap();
         assert!(!f.is_empty());
-        assert!((m.x - 0.025).abs() < 1e-15 && (m.y - 0.005).abs() < 1e-15 && (m.theta - 0.005).abs() < 1e-15, "{m:?}");
+        assert!(
+            (m.x - 0.025).abs() < 1e-15 && (m.y - 0.005).abs() < 1e-15 && (m.theta - 0.005).abs() < 1e-15,
+            "{m:?}"
+        );
         // The paper filter acts on the newest sample, not the median.
         assert_eq!(f.estimate(FilterKind::Paper).unwrap().x, 0.05);
     }
@@ -239,7 +266,10 @@ mod tests {
     /// is near ±π, not the mean of the two halves near 0.
     #[test]
     fn the_yaw_median_is_taken_on_the_circle() {
-        let p = FilterParams { gate_yaw: 0.5, ..params(10.0) };
+        let p = FilterParams {
+            gate_yaw: 0.5,
+            ..params(10.0)
+        };
         let mut f = still();
         for (i, th) in [PI - 0.02, -PI + 0.01, PI - 0.01, -PI + 0.03].into_iter().enumerate() {
             take(&mut f, 0.1 * i as f64, &p, Se2::new(0.0, 0.0, th));

@@ -22,7 +22,11 @@ pub enum Opening {
     InProgress,
     /// A correction may be decided in the double support before `step`;
     /// `last_tick` is whether this is the phase's last control tick.
-    Open { phase: usize, step: usize, last_tick: bool },
+    Open {
+        phase: usize,
+        step: usize,
+        last_tick: bool,
+    },
 }
 
 impl Gate {
@@ -47,7 +51,11 @@ impl Gate {
             self.decided_phase = Some(p);
             return Opening::NotDoubleSupport;
         }
-        Opening::Open { phase: p, step: phase.step, last_tick: t + plan.gait.dt >= phase.t1 }
+        Opening::Open {
+            phase: p,
+            step: phase.step,
+            last_tick: t + plan.gait.dt >= phase.t1,
+        }
     }
 
     /// The phase has been decided (whatever the verdict).

@@ -49,10 +49,10 @@ pub mod proposal;
 pub mod validation;
 
 use crate::footstep::Footstep;
+use crate::lipm::ComBlend;
 use crate::obstacle::Obstacle;
 use crate::plan::WalkingPlan;
 use crate::se2::Se2;
-use crate::lipm::ComBlend;
 use filter::{DriftFilter, FilterKind, FilterParams};
 use gate::{Gate, Opening};
 use serde::Deserialize;
@@ -139,12 +139,19 @@ impl CorrectionSettings {
         ];
         for (k, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("controller.correction.{k} = {v} must be a positive finite number"));
+                return Err(format!(
+                    "controller.correction.{k} = {v} must be a positive finite number"
+                ));
             }
         }
-        for (k, v) in [("zmp_margin", self.zmp_margin), ("obstacle_margin", self.obstacle_margin)] {
+        for (k, v) in [
+            ("zmp_margin", self.zmp_margin),
+            ("obstacle_margin", self.obstacle_margin),
+        ] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("controller.correction.{k} = {v} must be a non-negative finite number (m)"));
+                return Err(format!(
+                    "controller.correction.{k} = {v} must be a non-negative finite number (m)"
+                ));
             }
         }
         if self.min_samples == 0 {
@@ -161,7 +168,10 @@ pub enum Verdict {
     InProgress,
     NoEstimate,
     /// Which check refused it, and why.
-    Rejected { check: &'static str, detail: String },
+    Rejected {
+        check: &'static str,
+        detail: String,
+    },
 }
 
 impl Verdict {
@@ -204,7 +214,15 @@ pub struct CorrectionLoop {
 
 impl CorrectionLoop {
     pub fn new(original: &WalkingPlan, obstacles: Vec<Obstacle>, settings: CorrectionSettings) -> Self {
-        CorrectionLoop { settings, original: original.footsteps.clone(), obstacles, gate: Gate::default(), filter: DriftFilter::default(), map: Se2::IDENTITY, log: Vec::new() }
+        CorrectionLoop {
+            settings,
+            original: original.footsteps.clone(),
+            obstacles,
+            gate: Gate::default(),
+            filter: DriftFilter::default(),
+            map: Se2::IDENTITY,
+            log: Vec::new(),
+        }
     }
 
     /// Records the controller's own waist at tick time `t`.
@@ -212,8 +230,21 @@ impl CorrectionLoop {
         self.filter.record_own_waist(t, waist);
     }
 
-    fn log(&mut self, t: f64, step: usize, verdict: Verdict, raw: Option<Se2>, bounded: Option<Se2>) -> Option<Decision> {
-        let d = Decision { t, step, raw, bounded, verdict };
+    fn log(
+        &mut self,
+        t: f64,
+        step: usize,
+        verdict: Verdict,
+        raw: Option<Se2>,
+        bounded: Option<Se2>,
+    ) -> Option<Decision> {
+        let d = Decision {
+            t,
+            step,
+            raw,
+            bounded,
+            verdict,
+        };
         self.log.push(d.clone());
         Some(d)
     }
@@ -221,9 +252,20 @@ impl CorrectionLoop {
     /// One control tick at time `t` with the current plan and the latest
     /// estimate (its measurement time, pose). Returns the corrected plan when
     /// a correction is applied, and the decision when one is logged.
-    pub fn tick(&mut self, t: f64, plan: &WalkingPlan, estimate: Option<(f64, Se2)>) -> (Option<WalkingPlan>, Option<Decision>) {
+    pub fn tick(
+        &mut self,
+        t: f64,
+        plan: &WalkingPlan,
+        estimate: Option<(f64, Se2)>,
+    ) -> (Option<WalkingPlan>, Option<Decision>) {
         let s = self.settings;
-        let params = FilterParams { kind: s.filter, window: s.window_steps * plan.gait.step_duration, gate_distance: s.outlier_gate_distance, gate_yaw: s.outlier_gate_yaw, min_samples: s.min_samples };
+        let params = FilterParams {
+            kind: s.filter,
+            window: s.window_steps * plan.gait.step_duration,
+            gate_distance: s.outlier_gate_distance,
+            gate_yaw: s.outlier_gate_yaw,
+            min_samples: s.min_samples,
+        };
         self.filter.observe(t, &params, estimate);
         let step_now = plan.phase_at(t).step;
         let (phase, step, last_tick) = match self.gate.check(t, plan) {
@@ -232,7 +274,11 @@ impl CorrectionLoop {
             Opening::InProgress => return (None, self.log(t, step_now, Verdict::InProgress, None, None)),
             Opening::Open { phase, step, last_tick } => (phase, step, last_tick),
         };
-        let needed = if s.filter == FilterKind::Paper { 1 } else { s.min_samples };
+        let needed = if s.filter == FilterKind::Paper {
+            1
+        } else {
+            s.min_samples
+        };
         if self.filter.len() < needed || !self.filter.has_sample_since(t - s.max_age) {
             // Wait for a fresh estimate until the double support's last tick.
             if last_tick {
@@ -241,7 +287,9 @@ impl CorrectionLoop {
             }
             return (None, None);
         }
-        let Some(w) = self.filter.own_at(t) else { return (None, None) };
+        let Some(w) = self.filter.own_at(t) else {
+            return (None, None);
+        };
         self.gate.settle(phase);
         let m = self.filter.estimate(s.filter).expect("enough samples");
         let x_hat = m.inverse().compose(&w);
@@ -259,7 +307,10 @@ impl CorrectionLoop {
                 Ok(new_plan) => {
                     self.gate.applied(t, s.period_steps * plan.gait.step_duration);
                     self.map = p.map;
-                    return (Some(new_plan), self.log(t, step, Verdict::Applied, Some(p.raw), Some(p.bounded)));
+                    return (
+                        Some(new_plan),
+                        self.log(t, step, Verdict::Applied, Some(p.raw), Some(p.bounded)),
+                    );
                 }
                 Err(verdict) => {
                     refused.get_or_insert((verdict, p.raw, p.bounded));
@@ -281,7 +332,11 @@ pub(crate) mod tests {
 
     /// Eight 0.2 m steps straight ahead from the origin, left foot first.
     pub(crate) fn plan() -> WalkingPlan {
-        let f = |side, x: f64| Footstep { side, pose: Se2::new(x, side_y(side), 0.0), swing_height: None };
+        let f = |side, x: f64| Footstep {
+            side,
+            pose: Se2::new(x, side_y(side), 0.0),
+            swing_height: None,
+        };
         let mut steps = vec![f(Side::Left, 0.0), f(Side::Right, 0.0)];
         let mut side = Side::Left;
         for k in 1..=8 {
@@ -289,8 +344,19 @@ pub(crate) mod tests {
             side = side.other();
         }
         steps.push(f(side, 1.6));
-        let gait = GaitParams { com_height: 0.8, ..GaitParams::default() };
-        WalkingPlan::new(steps, gait, Vector2::new(0.0, 0.0), 0.8, Vector2::zeros(), crate::footstep::test_sole()).unwrap()
+        let gait = GaitParams {
+            com_height: 0.8,
+            ..GaitParams::default()
+        };
+        WalkingPlan::new(
+            steps,
+            gait,
+            Vector2::new(0.0, 0.0),
+            0.8,
+            Vector2::zeros(),
+            crate::footstep::test_sole(),
+        )
+        .unwrap()
     }
 
     fn side_y(side: Side) -> f64 {
@@ -300,7 +366,13 @@ pub(crate) mod tests {
     /// Runs the loop from t0 to t1 as the controller would, with the robot
     /// really at drift·(own waist) and an estimate of it every tick (`None`
     /// for no estimates). Returns the plan in force and the decisions.
-    fn run(lp: &mut CorrectionLoop, mut plan: WalkingPlan, t0: f64, t1: f64, drift: Option<Se2>) -> (WalkingPlan, Vec<Decision>) {
+    fn run(
+        lp: &mut CorrectionLoop,
+        mut plan: WalkingPlan,
+        t0: f64,
+        t1: f64,
+        drift: Option<Se2>,
+    ) -> (WalkingPlan, Vec<Decision>) {
         let dt = plan.gait.dt;
         let mut out = Vec::new();
         let mut k = (t0 / dt).round() as usize;
@@ -319,7 +391,11 @@ pub(crate) mod tests {
     }
 
     fn first_ds(plan: &WalkingPlan, step: usize) -> (f64, f64) {
-        let ph = plan.phases.iter().find(|p| p.kind == PhaseKind::DoubleSupport && p.step == step).unwrap();
+        let ph = plan
+            .phases
+            .iter()
+            .find(|p| p.kind == PhaseKind::DoubleSupport && p.step == step)
+            .unwrap();
         (ph.t0, ph.t1)
     }
 
@@ -340,7 +416,10 @@ pub(crate) mod tests {
         for j in 4..p.footsteps.len() {
             let real = drift.compose(&new_plan.footsteps[j].pose);
             let want = p.footsteps[j].pose;
-            assert!((real.translation() - want.translation()).norm() < 1e-9 && (real.theta - want.theta).abs() < 1e-9, "step {j}");
+            assert!(
+                (real.translation() - want.translation()).norm() < 1e-9 && (real.theta - want.theta).abs() < 1e-9,
+                "step {j}"
+            );
         }
         // Past footsteps stay where they are.
         for j in 0..4 {
@@ -377,7 +456,11 @@ pub(crate) mod tests {
         let (t0, _) = first_ds(&p, 4);
         let (_, t1) = first_ds(&p, 5);
         let (_, log) = run(&mut lp, p.clone(), t0 - 0.6, t1, Some(Se2::new(0.01, 0.0, 0.0)));
-        assert_eq!(reasons(&log), ["not-double-support", "applied", "in-progress"], "{log:?}");
+        assert_eq!(
+            reasons(&log),
+            ["not-double-support", "applied", "in-progress"],
+            "{log:?}"
+        );
     }
 
     #[test]
@@ -385,22 +468,44 @@ pub(crate) mod tests {
         // With `paper`'s timing (2.5 s of standing, 0.8 s steps) double
         // supports start at 17.6 s and 19.2 s, and 17.6 + 1.6 > 3840 · 0.005
         // in floating point.
-        let f = |side, x: f64| Footstep { side, pose: Se2::new(x, side_y(side), 0.0), swing_height: None };
+        let f = |side, x: f64| Footstep {
+            side,
+            pose: Se2::new(x, side_y(side), 0.0),
+            swing_height: None,
+        };
         let mut steps = vec![f(Side::Left, 0.0), f(Side::Right, 0.0)];
         let mut side = Side::Left;
         for k in 1..=24 {
             steps.push(f(side, 0.1 * k as f64));
             side = side.other();
         }
-        let gait = GaitParams { com_height: 0.8, standing_start: 2.5, ..GaitParams::default() };
-        let p = WalkingPlan::new(steps, gait, Vector2::zeros(), 0.8, Vector2::zeros(), crate::footstep::test_sole()).unwrap();
+        let gait = GaitParams {
+            com_height: 0.8,
+            standing_start: 2.5,
+            ..GaitParams::default()
+        };
+        let p = WalkingPlan::new(
+            steps,
+            gait,
+            Vector2::zeros(),
+            0.8,
+            Vector2::zeros(),
+            crate::footstep::test_sole(),
+        )
+        .unwrap();
         let dt = p.gait.dt;
-        assert!(3520.0 * dt + 2.0 * p.gait.step_duration > 3840.0 * dt, "the case this test is about");
+        assert!(
+            3520.0 * dt + 2.0 * p.gait.step_duration > 3840.0 * dt,
+            "the case this test is about"
+        );
         assert_eq!(p.phase_at(3840.0 * dt).kind, PhaseKind::DoubleSupport);
         let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default());
         lp.gate.set_next(3520.0 * dt + 2.0 * p.gait.step_duration);
         let (_, log) = run(&mut lp, p, 3700.0 * dt, 3850.0 * dt, Some(Se2::new(0.01, 0.0, 0.0)));
-        let d = log.iter().find(|d| d.t >= 3840.0 * dt - 1e-9).expect("a decision at 19.2 s");
+        let d = log
+            .iter()
+            .find(|d| d.t >= 3840.0 * dt - 1e-9)
+            .expect("a decision at 19.2 s");
         assert_eq!(d.verdict, Verdict::Applied, "{log:?}");
     }
 
@@ -429,7 +534,14 @@ pub(crate) mod tests {
     #[test]
     fn a_large_error_the_samples_agree_on_is_corrected_one_bound_at_a_time() {
         let p = plan();
-        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings { validator: Validator::Paper, ..Default::default() });
+        let mut lp = CorrectionLoop::new(
+            &p,
+            Vec::new(),
+            CorrectionSettings {
+                validator: Validator::Paper,
+                ..Default::default()
+            },
+        );
         let (t0, t1) = first_ds(&p, 4);
         // Every estimate 0.4 m behind: a real error, clamped to the 5 cm bound.
         let (new_plan, log) = run(&mut lp, p.clone(), t0 - 0.6, t1, Some(Se2::new(-0.4, 0.0, 0.0)));
@@ -441,7 +553,15 @@ pub(crate) mod tests {
 
     /// Runs the loop over [t0, t1] with estimates of the robot at `before`
     /// drift until `t_jump` and at `after` from then on.
-    fn run_jump(lp: &mut CorrectionLoop, p: &WalkingPlan, t0: f64, t1: f64, t_jump: f64, before: Se2, after: Se2) -> Vec<Decision> {
+    fn run_jump(
+        lp: &mut CorrectionLoop,
+        p: &WalkingPlan,
+        t0: f64,
+        t1: f64,
+        t_jump: f64,
+        before: Se2,
+        after: Se2,
+    ) -> Vec<Decision> {
         let dt = p.gait.dt;
         let mut k = (t0 / dt).round() as usize;
         let mut log = Vec::new();
@@ -459,18 +579,40 @@ pub(crate) mod tests {
     fn a_real_jump_replaces_the_window_once_enough_samples_agree() {
         let p = plan();
         let (t0, t1) = first_ds(&p, 4);
-        let s = CorrectionSettings { validator: Validator::Paper, ..Default::default() };
+        let s = CorrectionSettings {
+            validator: Validator::Paper,
+            ..Default::default()
+        };
         // A push moves the robot 0.15 m to the right 0.3 s before the double
         // support: every sample after it is outside the gate of the window.
         let mut lp = CorrectionLoop::new(&p, Vec::new(), s);
-        let log = run_jump(&mut lp, &p, t0 - 0.6, t1, t0 - 0.3, Se2::new(0.0, 0.0, 0.0), Se2::new(0.0, -0.15, 0.0));
-        let d = log.iter().find(|d| d.verdict.reason() == "applied").unwrap_or_else(|| panic!("{log:?}"));
+        let log = run_jump(
+            &mut lp,
+            &p,
+            t0 - 0.6,
+            t1,
+            t0 - 0.3,
+            Se2::new(0.0, 0.0, 0.0),
+            Se2::new(0.0, -0.15, 0.0),
+        );
+        let d = log
+            .iter()
+            .find(|d| d.verdict.reason() == "applied")
+            .unwrap_or_else(|| panic!("{log:?}"));
         assert!((d.raw.unwrap().y - 0.15).abs() < 1e-9, "{d:?}");
         assert_eq!(lp.filter.jumps, 1);
         // With min_samples above the samples a 0.3 s run gives, the move is
         // not yet believed and the decision acts on the old window.
         let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings { min_samples: 100, ..s });
-        let log = run_jump(&mut lp, &p, t0 - 0.6, t1, t0 - 0.3, Se2::new(0.0, 0.0, 0.0), Se2::new(0.0, -0.15, 0.0));
+        let log = run_jump(
+            &mut lp,
+            &p,
+            t0 - 0.6,
+            t1,
+            t0 - 0.3,
+            Se2::new(0.0, 0.0, 0.0),
+            Se2::new(0.0, -0.15, 0.0),
+        );
         assert_eq!(lp.filter.jumps, 0, "{log:?}");
     }
 
@@ -478,7 +620,11 @@ pub(crate) mod tests {
     fn the_paper_filter_acts_on_the_newest_estimate_alone() {
         let p = plan();
         let (t0, t1) = first_ds(&p, 4);
-        let s = CorrectionSettings { filter: FilterKind::Paper, validator: Validator::Paper, ..Default::default() };
+        let s = CorrectionSettings {
+            filter: FilterKind::Paper,
+            validator: Validator::Paper,
+            ..Default::default()
+        };
         // One estimate, at the double support's first tick: the median
         // filter would need ten.
         let single = |s: CorrectionSettings| {
@@ -488,7 +634,8 @@ pub(crate) mod tests {
             let mut decided = None;
             while k as f64 * dt <= t1 {
                 let t = k as f64 * dt;
-                let est = ((t - t0).abs() < 1e-9).then(|| (t - dt, Se2::new(-0.01, -0.02, 0.0).compose(&p.waist_pose(t - dt))));
+                let est = ((t - t0).abs() < 1e-9)
+                    .then(|| (t - dt, Se2::new(-0.01, -0.02, 0.0).compose(&p.waist_pose(t - dt))));
                 let (_, d) = lp.tick(t, &p, est);
                 decided = decided.or(d.filter(|d| d.verdict.reason() != "not-double-support"));
                 lp.record_own_waist(t, p.waist_pose(t));
@@ -496,7 +643,14 @@ pub(crate) mod tests {
             }
             decided.expect("a decision")
         };
-        assert_eq!(single(CorrectionSettings { filter: FilterKind::Median, ..s }).verdict, Verdict::NoEstimate);
+        assert_eq!(
+            single(CorrectionSettings {
+                filter: FilterKind::Median,
+                ..s
+            })
+            .verdict,
+            Verdict::NoEstimate
+        );
         let applied = Some(single(s)).filter(|d| d.verdict == Verdict::Applied);
         let raw = applied.unwrap_or_else(|| panic!("{:?}", single(s))).raw.unwrap();
         assert!((raw.x - 0.01).abs() < 1e-9 && (raw.y - 0.02).abs() < 1e-9, "{raw:?}");
@@ -513,7 +667,11 @@ pub(crate) mod tests {
         let mut applied = None;
         while k as f64 * dt <= t1 {
             let t = k as f64 * dt;
-            let d = if k.is_multiple_of(10) { Se2::new(0.5, 0.5, 0.3) } else { drift };
+            let d = if k.is_multiple_of(10) {
+                Se2::new(0.5, 0.5, 0.3)
+            } else {
+                drift
+            };
             let (np, dec) = lp.tick(t, &p, Some((t - dt, d.compose(&p.waist_pose(t - dt)))));
             if np.is_some() {
                 applied = dec;
@@ -531,7 +689,12 @@ pub(crate) mod tests {
         let mut lp = CorrectionLoop::new(&p, Vec::new(), settings);
         let (t0, t1) = first_ds(&p, 4);
         let (_, log) = run(&mut lp, p, t0 - 0.6, t1, Some(drift));
-        match &log.iter().find(|d| d.verdict.reason() != "not-double-support").unwrap().verdict {
+        match &log
+            .iter()
+            .find(|d| d.verdict.reason() != "not-double-support")
+            .unwrap()
+            .verdict
+        {
             Verdict::Rejected { check, detail } => (check, detail.clone()),
             other => panic!("expected a rejection, got {other:?}"),
         }
@@ -541,7 +704,10 @@ pub(crate) mod tests {
     fn rejected_by_the_papers_inward_rule() {
         // Step 4 is a left step; the robot is 2 cm left of the plan, so the
         // correction moves the left foot 2 cm inward (towards the right).
-        let s = CorrectionSettings { validator: Validator::Paper, ..Default::default() };
+        let s = CorrectionSettings {
+            validator: Validator::Paper,
+            ..Default::default()
+        };
         let (check, detail) = rejected_check(s, Se2::new(0.0, 0.02, 0.0));
         assert_eq!(check, "paper-inward", "{detail}");
         assert_eq!(plan().footsteps[4].side, Side::Left);
@@ -549,7 +715,11 @@ pub(crate) mod tests {
 
     #[test]
     fn rejected_for_reach() {
-        let s = CorrectionSettings { max_forward: 1.0, outlier_gate_distance: 1.0, ..Default::default() };
+        let s = CorrectionSettings {
+            max_forward: 1.0,
+            outlier_gate_distance: 1.0,
+            ..Default::default()
+        };
         let (check, detail) = rejected_check(s, Se2::new(-0.9, 0.0, 0.0));
         assert_eq!(check, "reach", "{detail}");
     }
@@ -558,16 +728,32 @@ pub(crate) mod tests {
     fn the_full_validator_applies_a_fraction_of_a_refused_correction() {
         // 0.3 m forward is out of reach; the paper's scheme refuses it and
         // waits, the full validator applies half or a quarter of it.
-        let s = CorrectionSettings { max_forward: 1.0, outlier_gate_distance: 1.0, ..Default::default() };
-        let (check, detail) = rejected_check(CorrectionSettings { validator: Validator::Paper, ..s }, Se2::new(-0.3, 0.0, 0.0));
+        let s = CorrectionSettings {
+            max_forward: 1.0,
+            outlier_gate_distance: 1.0,
+            ..Default::default()
+        };
+        let (check, detail) = rejected_check(
+            CorrectionSettings {
+                validator: Validator::Paper,
+                ..s
+            },
+            Se2::new(-0.3, 0.0, 0.0),
+        );
         assert_eq!(check, "reach", "{detail}");
         let p = plan();
         let mut lp = CorrectionLoop::new(&p, Vec::new(), s);
         let (t0, t1) = first_ds(&p, 4);
         let (_, log) = run(&mut lp, p, t0 - 0.6, t1, Some(Se2::new(-0.3, 0.0, 0.0)));
-        let d = log.iter().find(|d| d.verdict == Verdict::Applied).unwrap_or_else(|| panic!("{log:?}"));
+        let d = log
+            .iter()
+            .find(|d| d.verdict == Verdict::Applied)
+            .unwrap_or_else(|| panic!("{log:?}"));
         let (raw, bounded) = (d.raw.unwrap().x, d.bounded.unwrap().x);
-        assert!((raw - 0.3).abs() < 1e-9 && [0.15, 0.075].iter().any(|f| (bounded - f).abs() < 1e-9), "{d:?}");
+        assert!(
+            (raw - 0.3).abs() < 1e-9 && [0.15, 0.075].iter().any(|f| (bounded - f).abs() < 1e-9),
+            "{d:?}"
+        );
     }
 
     #[test]
@@ -599,16 +785,28 @@ pub(crate) mod tests {
         let (t1, _) = first_ds(&p, 4);
         let step = p.footsteps.last().unwrap().pose;
         let ahead = step.transform_point(Vector2::new(0.135 + 0.02 + 0.01, 0.0));
-        let bar = Obstacle { name: "box".into(), center: [ahead.x, ahead.y], size: [0.02, 0.05, 0.03], yaw: step.theta, step_over: false };
+        let bar = Obstacle {
+            name: "box".into(),
+            center: [ahead.x, ahead.y],
+            size: [0.02, 0.05, 0.03],
+            yaw: step.theta,
+            step_over: false,
+        };
         let same: Vec<Se2> = p.footsteps[4..].iter().map(|s| s.pose).collect();
         let forward: Vec<Se2> = same.iter().map(|s| s.compose(&Se2::new(0.05, 0.0, 0.0))).collect();
         let full = CorrectionSettings::default();
-        assert!(validation::validate(&full, std::slice::from_ref(&bar), t1, &p, 4, &same).is_ok(), "the plan itself clears the box");
+        assert!(
+            validation::validate(&full, std::slice::from_ref(&bar), t1, &p, 4, &same).is_ok(),
+            "the plan itself clears the box"
+        );
         match validation::validate(&full, std::slice::from_ref(&bar), t1, &p, 4, &forward) {
             Err(Verdict::Rejected { check, detail }) => assert_eq!(check, "obstacle", "{detail}"),
             other => panic!("expected a rejection, got {other:?}"),
         }
-        let paper = CorrectionSettings { validator: Validator::Paper, ..full };
+        let paper = CorrectionSettings {
+            validator: Validator::Paper,
+            ..full
+        };
         assert!(validation::validate(&paper, std::slice::from_ref(&bar), t1, &p, 4, &forward).is_ok());
     }
 
@@ -621,19 +819,45 @@ pub(crate) mod tests {
         let (t1, _) = first_ds(&p, 4);
         let near = |k: usize| {
             let f = &p.footsteps[k];
-            let outer = p.sole.outline().corners(f.side, &Se2::IDENTITY).iter().map(|c| f.side.sign() * c.y).fold(f64::MIN, f64::max);
-            let c = f.pose.transform_point(Vector2::new(0.0, f.side.sign() * (outer + 0.005 + 0.01)));
-            Obstacle { name: "box".into(), center: [c.x, c.y], size: [0.05, 0.02, 0.03], yaw: f.pose.theta, step_over: false }
+            let outer = p
+                .sole
+                .outline()
+                .corners(f.side, &Se2::IDENTITY)
+                .iter()
+                .map(|c| f.side.sign() * c.y)
+                .fold(f64::MIN, f64::max);
+            let c = f
+                .pose
+                .transform_point(Vector2::new(0.0, f.side.sign() * (outer + 0.005 + 0.01)));
+            Obstacle {
+                name: "box".into(),
+                center: [c.x, c.y],
+                size: [0.05, 0.02, 0.03],
+                yaw: f.pose.theta,
+                step_over: false,
+            }
         };
         let same: Vec<Se2> = p.footsteps[4..].iter().map(|s| s.pose).collect();
         let full = CorrectionSettings::default();
         let verdict = |o: Obstacle, s: &CorrectionSettings| validation::validate(s, &[o], t1, &p, 4, &same).err();
         for k in [4, 5] {
             match verdict(near(k), &full) {
-                Some(Verdict::Rejected { check: "obstacle", detail }) => assert!(detail.contains("0.005 m from obstacle"), "{detail}"),
+                Some(Verdict::Rejected {
+                    check: "obstacle",
+                    detail,
+                }) => assert!(detail.contains("0.005 m from obstacle"), "{detail}"),
                 other => panic!("step {k}: expected a rejection, got {other:?}"),
             }
-            assert_eq!(verdict(near(k), &CorrectionSettings { obstacle_margin: 0.0, ..full }), None);
+            assert_eq!(
+                verdict(
+                    near(k),
+                    &CorrectionSettings {
+                        obstacle_margin: 0.0,
+                        ..full
+                    }
+                ),
+                None
+            );
         }
         assert_eq!(verdict(near(6), &full), None, "step 6 lands after the next decision");
     }
@@ -649,7 +873,13 @@ pub(crate) mod tests {
         let p = plan();
         let last = p.footsteps.last().unwrap().pose;
         let ahead = last.transform_point(Vector2::new(0.135 + 0.01 + 0.01, 0.0));
-        let bar = Obstacle { name: "box".into(), center: [ahead.x, ahead.y], size: [0.02, 0.05, 0.03], yaw: 0.0, step_over: false };
+        let bar = Obstacle {
+            name: "box".into(),
+            center: [ahead.x, ahead.y],
+            size: [0.02, 0.05, 0.03],
+            yaw: 0.0,
+            step_over: false,
+        };
         let mut lp = CorrectionLoop::new(&p, vec![bar.clone()], CorrectionSettings::default());
         let (t0, t1) = first_ds(&p, 4);
         let drift = Se2::new(-0.03, 0.0, 0.0);
@@ -657,8 +887,18 @@ pub(crate) mod tests {
         assert!(log.iter().any(|d| d.verdict == Verdict::Applied), "{log:?}");
         let moved = new_plan.footsteps.last().unwrap().pose.x - last.x;
         assert!((moved - 0.03).abs() < 1e-6, "{moved}");
-        let own_frame = validation::validate(&lp.settings, &[bar], t1, &p, 4, &new_plan.footsteps[4..].iter().map(|f| f.pose).collect::<Vec<_>>());
-        assert!(matches!(own_frame, Err(Verdict::Rejected { check: "obstacle", .. })), "{own_frame:?}");
+        let own_frame = validation::validate(
+            &lp.settings,
+            &[bar],
+            t1,
+            &p,
+            4,
+            &new_plan.footsteps[4..].iter().map(|f| f.pose).collect::<Vec<_>>(),
+        );
+        assert!(
+            matches!(own_frame, Err(Verdict::Rejected { check: "obstacle", .. })),
+            "{own_frame:?}"
+        );
     }
 
     #[test]
@@ -673,17 +913,30 @@ pub(crate) mod tests {
         let (a, b) = validation::transition_window(&p, t1, 4);
         let same: Vec<Se2> = p.footsteps[4..].iter().map(|s| s.pose).collect();
         let (own, _) = induced_zmp_margin(&p.with_footsteps_from(4, &same, a, b, ComBlend::Lipm).unwrap(), a, b);
-        let s = CorrectionSettings { zmp_margin: own - 0.002, ..Default::default() };
+        let s = CorrectionSettings {
+            zmp_margin: own - 0.002,
+            ..Default::default()
+        };
         let mut lp = CorrectionLoop::new(&p, Vec::new(), s);
         let (_, log) = run(&mut lp, p.clone(), t1 - 0.6, first_ds(&p, 4).1, Some(Se2::IDENTITY));
-        assert!(log.iter().any(|d| d.verdict == Verdict::Applied), "no drift passes: {log:?}");
+        assert!(
+            log.iter().any(|d| d.verdict == Verdict::Applied),
+            "no drift passes: {log:?}"
+        );
         let drift = Se2::new(0.0, -0.03, -0.05);
         let (check, detail) = rejected_check(s, drift);
         assert_eq!(check, "zmp", "{detail}");
-        let paper = CorrectionSettings { validator: Validator::Paper, ..s };
+        let paper = CorrectionSettings {
+            validator: Validator::Paper,
+            ..s
+        };
         let mut lp = CorrectionLoop::new(&p, Vec::new(), paper);
         let (_, log) = run(&mut lp, p.clone(), t1 - 0.6, first_ds(&p, 4).1, Some(drift));
-        assert!(!log.iter().any(|d| matches!(&d.verdict, Verdict::Rejected { check: "zmp", .. })), "{log:?}");
+        assert!(
+            !log.iter()
+                .any(|d| matches!(&d.verdict, Verdict::Rejected { check: "zmp", .. })),
+            "{log:?}"
+        );
     }
 
     #[test]
@@ -692,7 +945,10 @@ pub(crate) mod tests {
         let (t1, _) = first_ds(&p, 4);
         let t2 = t1 + 1.6;
         let delta = Vector2::new(0.03, -0.02);
-        let poses: Vec<Se2> = p.footsteps[4..].iter().map(|s| Se2::new(s.pose.x + delta.x, s.pose.y + delta.y, s.pose.theta)).collect();
+        let poses: Vec<Se2> = p.footsteps[4..]
+            .iter()
+            .map(|s| Se2::new(s.pose.x + delta.x, s.pose.y + delta.y, s.pose.theta))
+            .collect();
         let q = p.with_footsteps_from(4, &poses, t1, t2, ComBlend::Lipm).unwrap();
         let h = 1e-6;
         // No jump at t1: value and velocity equal the old trajectory's.
@@ -734,7 +990,10 @@ pub(crate) mod tests {
         let p = plan();
         let (t1, _) = first_ds(&p, 4);
         let t2 = t1 + 1.6;
-        let poses: Vec<Se2> = p.footsteps[4..].iter().map(|s| Se2::new(s.pose.x + 0.03, s.pose.y - 0.02, s.pose.theta)).collect();
+        let poses: Vec<Se2> = p.footsteps[4..]
+            .iter()
+            .map(|s| Se2::new(s.pose.x + 0.03, s.pose.y - 0.02, s.pose.theta))
+            .collect();
         let q = p.with_footsteps_from(4, &poses, t1, t2, ComBlend::Paper).unwrap();
         let offset = |t: f64| q.com.eval(t).0 - p.com.eval(t).0;
         let h = 1e-5;
@@ -754,7 +1013,10 @@ pub(crate) mod tests {
         // right foot 2 cm left, inward: refused. 2 cm left moves it outward.
         let p = plan();
         assert_eq!(p.footsteps[5].side, Side::Right);
-        let s = CorrectionSettings { validator: Validator::Paper, ..Default::default() };
+        let s = CorrectionSettings {
+            validator: Validator::Paper,
+            ..Default::default()
+        };
         let (t0, t1) = first_ds(&p, 5);
         for (dy, verdict) in [(-0.02, "rejected-by-validator"), (0.02, "applied")] {
             let mut lp = CorrectionLoop::new(&p, Vec::new(), s);
@@ -791,8 +1053,23 @@ pub(crate) mod tests {
         let (t0, _) = first_ds(&p, 2);
         let (_, t1) = first_ds(&p, 7);
         let (_, log) = run(&mut lp, p.clone(), t0, t1, Some(Se2::new(-0.12, 0.0, 0.0)));
-        let ds: Vec<_> = log.iter().filter(|d| d.verdict != Verdict::NotDoubleSupport).map(|d| (d.step, d.verdict.reason())).collect();
-        assert_eq!(ds, [(2, "applied"), (3, "in-progress"), (4, "applied"), (5, "in-progress"), (6, "applied"), (7, "in-progress")], "{log:?}");
+        let ds: Vec<_> = log
+            .iter()
+            .filter(|d| d.verdict != Verdict::NotDoubleSupport)
+            .map(|d| (d.step, d.verdict.reason()))
+            .collect();
+        assert_eq!(
+            ds,
+            [
+                (2, "applied"),
+                (3, "in-progress"),
+                (4, "applied"),
+                (5, "in-progress"),
+                (6, "applied"),
+                (7, "in-progress")
+            ],
+            "{log:?}"
+        );
     }
 
     #[test]
@@ -808,7 +1085,13 @@ pub(crate) mod tests {
     #[test]
     fn the_com_transition_spans_the_next_two_steps() {
         let p = plan();
-        let ss_end = |s: usize| p.phases.iter().find(|ph| ph.kind == PhaseKind::SingleSupport && ph.step == s).unwrap().t1;
+        let ss_end = |s: usize| {
+            p.phases
+                .iter()
+                .find(|ph| ph.kind == PhaseKind::SingleSupport && ph.step == s)
+                .unwrap()
+                .t1
+        };
         let same = |(a0, a1): (f64, f64), (b0, b1): (f64, f64)| (a0 - b0).abs() < 1e-12 && (a1 - b1).abs() < 1e-12;
         let (t, _) = first_ds(&p, 4);
         assert!(same(validation::transition_window(&p, t, 4), (t, ss_end(5))));
@@ -818,7 +1101,10 @@ pub(crate) mod tests {
         let (t, _) = first_ds(&p, n - 1);
         assert!(same(validation::transition_window(&p, t, n - 1), (t, ss_end(n - 1))));
         let late = ss_end(n - 1);
-        assert!(same(validation::transition_window(&p, late, n - 1), (late, late + p.gait.step_duration)));
+        assert!(same(
+            validation::transition_window(&p, late, n - 1),
+            (late, late + p.gait.step_duration)
+        ));
     }
 
     #[test]
@@ -831,7 +1117,10 @@ pub(crate) mod tests {
         let x_hat = x.compose(&Se2::new(0.2, 0.1, 0.3).inverse());
         let p = proposal::propose(&s, &x_hat, &x, &Se2::IDENTITY, &[], 0.5);
         let e = p.raw;
-        assert!((e.x - 0.2).abs() < 1e-12 && (e.y - 0.1).abs() < 1e-12 && (e.theta - 0.3).abs() < 1e-12, "{e:?}");
+        assert!(
+            (e.x - 0.2).abs() < 1e-12 && (e.y - 0.1).abs() < 1e-12 && (e.theta - 0.3).abs() < 1e-12,
+            "{e:?}"
+        );
         assert_eq!((p.bounded.x, p.bounded.y, p.bounded.theta), (0.025, 0.02, 0.05));
     }
 
@@ -850,7 +1139,15 @@ pub(crate) mod tests {
     fn settings_out_of_range_name_their_key() {
         let ok = CorrectionSettings::default();
         assert_eq!(ok.validate(), Ok(()));
-        assert_eq!(CorrectionSettings { zmp_margin: 0.0, obstacle_margin: 0.0, ..ok }.validate(), Ok(()));
+        assert_eq!(
+            CorrectionSettings {
+                zmp_margin: 0.0,
+                obstacle_margin: 0.0,
+                ..ok
+            }
+            .validate(),
+            Ok(())
+        );
         for v in [0.0, -0.01, f64::NAN, f64::INFINITY] {
             for (key, bad) in [
                 ("max_forward", CorrectionSettings { max_forward: v, ..ok }),
@@ -859,15 +1156,40 @@ pub(crate) mod tests {
                 ("period_steps", CorrectionSettings { period_steps: v, ..ok }),
                 ("window_steps", CorrectionSettings { window_steps: v, ..ok }),
                 ("max_age", CorrectionSettings { max_age: v, ..ok }),
-                ("outlier_gate_distance", CorrectionSettings { outlier_gate_distance: v, ..ok }),
-                ("outlier_gate_yaw", CorrectionSettings { outlier_gate_yaw: v, ..ok }),
+                (
+                    "outlier_gate_distance",
+                    CorrectionSettings {
+                        outlier_gate_distance: v,
+                        ..ok
+                    },
+                ),
+                (
+                    "outlier_gate_yaw",
+                    CorrectionSettings {
+                        outlier_gate_yaw: v,
+                        ..ok
+                    },
+                ),
             ] {
                 let e = bad.validate().unwrap_err();
-                assert!(e.starts_with(&format!("controller.correction.{key} = ")) && e.ends_with("must be a positive finite number"), "{e}");
+                assert!(
+                    e.starts_with(&format!("controller.correction.{key} = "))
+                        && e.ends_with("must be a positive finite number"),
+                    "{e}"
+                );
             }
         }
         for v in [-0.01, f64::NAN, f64::INFINITY] {
-            for (key, bad) in [("zmp_margin", CorrectionSettings { zmp_margin: v, ..ok }), ("obstacle_margin", CorrectionSettings { obstacle_margin: v, ..ok })] {
+            for (key, bad) in [
+                ("zmp_margin", CorrectionSettings { zmp_margin: v, ..ok }),
+                (
+                    "obstacle_margin",
+                    CorrectionSettings {
+                        obstacle_margin: v,
+                        ..ok
+                    },
+                ),
+            ] {
                 let e = bad.validate().unwrap_err();
                 assert!(e.starts_with(&format!("controller.correction.{key} = ")), "{e}");
             }

@@ -38,13 +38,25 @@ impl Validator {
 /// The CoM transition runs from now to the end of the step after next:
 /// "applied during the next two steps" (paper §IV-C).
 pub fn transition_window(plan: &WalkingPlan, t: f64, step: usize) -> (f64, f64) {
-    let end_of = |s: usize| plan.phases.iter().find(|ph| ph.kind == PhaseKind::SingleSupport && ph.step == s).map(|ph| ph.t1);
+    let end_of = |s: usize| {
+        plan.phases
+            .iter()
+            .find(|ph| ph.kind == PhaseKind::SingleSupport && ph.step == s)
+            .map(|ph| ph.t1)
+    };
     let t2 = end_of(step + 1).or_else(|| end_of(step)).unwrap_or(plan.duration);
     (t, t2.max(t + plan.gait.step_duration))
 }
 
 /// The corrected plan, or the verdict that refuses it.
-pub fn validate(s: &CorrectionSettings, obstacles: &[Obstacle], t: f64, plan: &WalkingPlan, step: usize, poses: &[Se2]) -> Result<WalkingPlan, Verdict> {
+pub fn validate(
+    s: &CorrectionSettings,
+    obstacles: &[Obstacle],
+    t: f64,
+    plan: &WalkingPlan,
+    step: usize,
+    poses: &[Se2],
+) -> Result<WalkingPlan, Verdict> {
     if s.validator == Validator::Paper {
         // The next flying foot may only move away from the other foot.
         let f = &plan.footsteps[step];
@@ -54,23 +66,42 @@ pub fn validate(s: &CorrectionSettings, obstacles: &[Obstacle], t: f64, plan: &W
             Side::Right => rel.y <= 0.0,
         };
         if !ok {
-            return Err(Verdict::Rejected { check: "paper-inward", detail: format!("the {} foot would move {:.4} m inward", f.side.name(), rel.y.abs()) });
+            return Err(Verdict::Rejected {
+                check: "paper-inward",
+                detail: format!("the {} foot would move {:.4} m inward", f.side.name(), rel.y.abs()),
+            });
         }
     }
     let (t1, t2) = transition_window(plan, t, step);
-    let new_plan = plan.with_footsteps_from(step, poses, t1, t2, s.com_blend).map_err(|e| match e {
-        PlanError::Step(s) => Verdict::Rejected { check: step_check(&s), detail: s.to_string() },
-        other => Verdict::Rejected { check: "plan", detail: other.to_string() },
-    })?;
+    let new_plan = plan
+        .with_footsteps_from(step, poses, t1, t2, s.com_blend)
+        .map_err(|e| match e {
+            PlanError::Step(s) => Verdict::Rejected {
+                check: step_check(&s),
+                detail: s.to_string(),
+            },
+            other => Verdict::Rejected {
+                check: "plan",
+                detail: other.to_string(),
+            },
+        })?;
     if s.validator == Validator::Full {
         // The next two steps land before the next correction can undo this
         // one: they keep the localization's uncertainty from the obstacles.
-        check_clearance(&new_plan, obstacles, step, step..step + 2, s.obstacle_margin).map_err(|e| Verdict::Rejected { check: "obstacle", detail: e.to_string() })?;
+        check_clearance(&new_plan, obstacles, step, step..step + 2, s.obstacle_margin).map_err(|e| {
+            Verdict::Rejected {
+                check: "obstacle",
+                detail: e.to_string(),
+            }
+        })?;
         let (worst, at) = induced_zmp_margin(&new_plan, t1, t2);
         if worst < s.zmp_margin {
             return Err(Verdict::Rejected {
                 check: "zmp",
-                detail: format!("induced ZMP {:.4} m from the support polygon's edge at t = {at:.3} s (need {:.3})", worst, s.zmp_margin),
+                detail: format!(
+                    "induced ZMP {:.4} m from the support polygon's edge at t = {at:.3} s (need {:.3})",
+                    worst, s.zmp_margin
+                ),
             });
         }
     }

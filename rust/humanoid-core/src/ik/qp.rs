@@ -4,7 +4,9 @@
 //! changes and `update_P` applies (presolve must be off for that).
 
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use clarabel::solver::{
+    DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
 use nalgebra::{DMatrix, DVector};
 
 pub struct BoxQp {
@@ -33,7 +35,12 @@ impl BoxQp {
             .max_iter(60)
             .build()
             .expect("static Clarabel settings are valid");
-        BoxQp { n, bounded, solver: None, settings }
+        BoxQp {
+            n,
+            bounded,
+            solver: None,
+            settings,
+        }
     }
 
     fn upper_triangle(&self, h: &DMatrix<f64>) -> Vec<f64> {
@@ -50,7 +57,13 @@ impl BoxQp {
         hi.iter().copied().chain(lo.iter().map(|x| -x)).collect()
     }
 
-    pub fn solve(&mut self, h: &DMatrix<f64>, g: &DVector<f64>, lo: &[f64], hi: &[f64]) -> Result<DVector<f64>, QpFailure> {
+    pub fn solve(
+        &mut self,
+        h: &DMatrix<f64>,
+        g: &DVector<f64>,
+        lo: &[f64],
+        hi: &[f64],
+    ) -> Result<DVector<f64>, QpFailure> {
         // Task weights span 1e1..1e4: scale the cost to order one so the
         // interior-point tolerances mean the same thing on every tick.
         let scale = 1.0 / h.diagonal().amax().max(1e-12);
@@ -60,7 +73,8 @@ impl BoxQp {
         match self.solver.as_mut() {
             Some(s) => {
                 s.update_P(&p_vals).map_err(|e| QpFailure::Setup(e.to_string()))?;
-                s.update_q(&g.as_slice().to_vec()).map_err(|e| QpFailure::Setup(e.to_string()))?;
+                s.update_q(&g.as_slice().to_vec())
+                    .map_err(|e| QpFailure::Setup(e.to_string()))?;
                 s.update_b(&b).map_err(|e| QpFailure::Setup(e.to_string()))?;
             }
             None => {
@@ -89,7 +103,8 @@ impl BoxQp {
                 }
                 let a = CscMatrix::new(2 * m, n, ac, ar, av);
                 let cones = [SupportedConeT::NonnegativeConeT(2 * m)];
-                let s = DefaultSolver::new(&p, g.as_slice(), &a, &b, &cones, self.settings.clone()).map_err(|e| QpFailure::Setup(e.to_string()))?;
+                let s = DefaultSolver::new(&p, g.as_slice(), &a, &b, &cones, self.settings.clone())
+                    .map_err(|e| QpFailure::Setup(e.to_string()))?;
                 self.solver = Some(s);
             }
         }
@@ -116,12 +131,25 @@ mod tests {
     /// The optimality conditions of a box-constrained convex QP, which
     /// single out its minimiser: feasible, the gradient Hx + g zero on every
     /// free coordinate, and on a coordinate at a bound pointing out of the box.
-    fn assert_kkt(h: &DMatrix<f64>, g: &DVector<f64>, bounded: &[usize], lo: &[f64], hi: &[f64], x: &DVector<f64>) -> Vec<&'static str> {
+    fn assert_kkt(
+        h: &DMatrix<f64>,
+        g: &DVector<f64>,
+        bounded: &[usize],
+        lo: &[f64],
+        hi: &[f64],
+        x: &DVector<f64>,
+    ) -> Vec<&'static str> {
         let grad = h * x + g;
         let tol = 1e-6;
         let mut at = vec!["free"; x.len()];
         for (k, &i) in bounded.iter().enumerate() {
-            assert!(x[i] >= lo[k] - tol && x[i] <= hi[k] + tol, "x[{i}] = {} outside [{}, {}]", x[i], lo[k], hi[k]);
+            assert!(
+                x[i] >= lo[k] - tol && x[i] <= hi[k] + tol,
+                "x[{i}] = {} outside [{}, {}]",
+                x[i],
+                lo[k],
+                hi[k]
+            );
             if (x[i] - hi[k]).abs() < tol {
                 at[i] = "upper";
             } else if (x[i] - lo[k]).abs() < tol {
@@ -148,7 +176,10 @@ mod tests {
         let free = h.clone().cholesky().unwrap().solve(&(-&g));
         let x = qp.solve(&h, &g, &[-10.0, -10.0], &[10.0, 10.0]).unwrap();
         assert!((&x - &free).norm() < 1e-6, "{x} vs {free}");
-        assert_eq!(assert_kkt(&h, &g, &bounded, &[-10.0, -10.0], &[10.0, 10.0], &x), ["free"; 3]);
+        assert_eq!(
+            assert_kkt(&h, &g, &bounded, &[-10.0, -10.0], &[10.0, 10.0], &x),
+            ["free"; 3]
+        );
         // Both bounds bind, one from above and one from below, on the solver
         // built above: only its values change.
         let (lo, hi) = ([-1.0, -1.0], [1.0, 1.0]);
@@ -159,7 +190,10 @@ mod tests {
         let g2 = DVector::from_column_slice(&[0.5, 4.0, -0.5]);
         let (lo2, hi2) = ([-0.5, 0.0], [0.5, 1.0]);
         let x = qp.solve(&h2, &g2, &lo2, &hi2).unwrap();
-        assert_eq!(assert_kkt(&h2, &g2, &bounded, &lo2, &hi2, &x), ["free", "lower", "free"]);
+        assert_eq!(
+            assert_kkt(&h2, &g2, &bounded, &lo2, &hi2, &x),
+            ["free", "lower", "free"]
+        );
         // The cost is rescaled inside: weights of 1e4 change nothing.
         let y = qp.solve(&(&h2 * 1e4), &(&g2 * 1e4), &lo2, &hi2).unwrap();
         assert!((&x - &y).norm() < 1e-7, "{x} vs {y}");

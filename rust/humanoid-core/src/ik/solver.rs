@@ -75,7 +75,12 @@ pub struct IkTargets {
 impl IkTargets {
     /// The plan's reference as it stands.
     pub fn of(r: &crate::plan::TickReference) -> Self {
-        IkTargets { com: r.com, feet: [r.feet[0].pose, r.feet[1].pose], waist_yaw: r.waist_yaw, support: r.support }
+        IkTargets {
+            com: r.com,
+            feet: [r.feet[0].pose, r.feet[1].pose],
+            waist_yaw: r.waist_yaw,
+            support: r.support,
+        }
     }
 }
 
@@ -94,8 +99,12 @@ pub struct TaskErrors {
 
 impl TaskErrors {
     pub fn within(&self, tol_m: f64, tol_rad: f64) -> bool {
-        [self.com, self.right_position, self.left_position].iter().all(|&e| e <= tol_m)
-            && [self.right_rotation, self.left_rotation, self.waist_rotation].iter().all(|&e| e <= tol_rad)
+        [self.com, self.right_position, self.left_position]
+            .iter()
+            .all(|&e| e <= tol_m)
+            && [self.right_rotation, self.left_rotation, self.waist_rotation]
+                .iter()
+                .all(|&e| e <= tol_rad)
     }
 
     pub fn worst_foot_position(&self) -> f64 {
@@ -182,7 +191,9 @@ pub enum IkError {
     Model(#[from] crate::error::ModelError),
     #[error("IK target {what} is not finite")]
     NonFiniteTarget { what: &'static str },
-    #[error("the inverse geometry solves for {expected} leg joints (names containing LEG_JOINT); the model has {found}")]
+    #[error(
+        "the inverse geometry solves for {expected} leg joints (names containing LEG_JOINT); the model has {found}"
+    )]
     LegJointCount { found: usize, expected: usize },
 }
 
@@ -203,12 +214,32 @@ impl InverseGeometry {
     pub fn new(model: RobotModel, posture: &[f64], settings: IkSettings) -> Result<Self, IkError> {
         let posture = model.checked_q("posture", posture)?.into_owned();
         let soles = [model.body("RLEG_SOLE")?, model.body("LLEG_SOLE")?];
-        let legs: Vec<usize> = (0..model.njoints()).filter(|&j| model.joints[j].name.contains("LEG_JOINT")).collect();
-        let leg_joints: [usize; LEG_JOINTS] = legs.as_slice().try_into().map_err(|_| IkError::LegJointCount { found: legs.len(), expected: LEG_JOINTS })?;
+        let legs: Vec<usize> = (0..model.njoints())
+            .filter(|&j| model.joints[j].name.contains("LEG_JOINT"))
+            .collect();
+        let leg_joints: [usize; LEG_JOINTS] = legs.as_slice().try_into().map_err(|_| IkError::LegJointCount {
+            found: legs.len(),
+            expected: LEG_JOINTS,
+        })?;
         let upper_joints: Vec<usize> = (0..model.njoints()).filter(|j| !leg_joints.contains(j)).collect();
-        let vars: [usize; NVAR] = std::array::from_fn(|k| if k < BASE_NV { k } else { BASE_NV + leg_joints[k - BASE_NV] });
+        let vars: [usize; NVAR] = std::array::from_fn(|k| {
+            if k < BASE_NV {
+                k
+            } else {
+                BASE_NV + leg_joints[k - BASE_NV]
+            }
+        });
         let qp = BoxQp::new(NVAR, (BASE_NV..NVAR).collect());
-        Ok(InverseGeometry { model, settings, posture, vars, leg_joints, upper_joints, soles, qp })
+        Ok(InverseGeometry {
+            model,
+            settings,
+            posture,
+            vars,
+            leg_joints,
+            upper_joints,
+            soles,
+            qp,
+        })
     }
 
     pub fn model(&self) -> &RobotModel {
@@ -228,10 +259,25 @@ impl InverseGeometry {
             _ => s.weight_swing_foot,
         };
         WalkingTasks {
-            right: FrameTask { body: self.soles[0], target: t.feet[0], weight: w(Side::Right) },
-            left: FrameTask { body: self.soles[1], target: t.feet[1], weight: w(Side::Left) },
-            com: ComTask { target: t.com, weight: s.weight_com },
-            waist: OrientationTask { body: 0, target: Rotation3::from_axis_angle(&Vector3::z_axis(), t.waist_yaw), weight: s.weight_waist },
+            right: FrameTask {
+                body: self.soles[0],
+                target: t.feet[0],
+                weight: w(Side::Right),
+            },
+            left: FrameTask {
+                body: self.soles[1],
+                target: t.feet[1],
+                weight: w(Side::Left),
+            },
+            com: ComTask {
+                target: t.com,
+                weight: s.weight_com,
+            },
+            waist: OrientationTask {
+                body: 0,
+                target: Rotation3::from_axis_angle(&Vector3::z_axis(), t.waist_yaw),
+                weight: s.weight_waist,
+            },
         }
     }
 
@@ -245,7 +291,9 @@ impl InverseGeometry {
         }
         for (k, f) in t.feet.iter().enumerate() {
             if !f.is_finite() {
-                return Err(IkError::NonFiniteTarget { what: if k == 0 { "right sole pose" } else { "left sole pose" } });
+                return Err(IkError::NonFiniteTarget {
+                    what: if k == 0 { "right sole pose" } else { "left sole pose" },
+                });
             }
         }
         if !t.waist_yaw.is_finite() {
@@ -289,15 +337,24 @@ impl InverseGeometry {
             for i in 0..NVAR {
                 h[(i, i)] += lambda;
             }
-            let lo: [f64; LEG_JOINTS] = std::array::from_fn(|k| bounds.lower[self.leg_joints[k]] - q[7 + self.leg_joints[k]]);
-            let hi: [f64; LEG_JOINTS] = std::array::from_fn(|k| bounds.upper[self.leg_joints[k]] - q[7 + self.leg_joints[k]]);
+            let lo: [f64; LEG_JOINTS] =
+                std::array::from_fn(|k| bounds.lower[self.leg_joints[k]] - q[7 + self.leg_joints[k]]);
+            let hi: [f64; LEG_JOINTS] =
+                std::array::from_fn(|k| bounds.upper[self.leg_joints[k]] - q[7 + self.leg_joints[k]]);
             let within = |dx: &Step| (0..LEG_JOINTS).all(|k| dx[BASE_NV + k] >= lo[k] && dx[BASE_NV + k] <= hi[k]);
-            let free = if s.always_qp { None } else { h.cholesky().map(|c| c.solve(&(-g))).filter(within) };
+            let free = if s.always_qp {
+                None
+            } else {
+                h.cholesky().map(|c| c.solve(&(-g))).filter(within)
+            };
             let dx = match free {
                 Some(dx) => dx,
                 None => {
                     qp_solves += 1;
-                    let (hd, gd) = (DMatrix::from_fn(NVAR, NVAR, |r, c| h[(r, c)]), DVector::from_column_slice(g.as_slice()));
+                    let (hd, gd) = (
+                        DMatrix::from_fn(NVAR, NVAR, |r, c| h[(r, c)]),
+                        DVector::from_column_slice(g.as_slice()),
+                    );
                     match self.qp.solve(&hd, &gd, &lo, &hi) {
                         Ok(dx) => Step::from_column_slice(dx.as_slice()),
                         Err(e) => {
@@ -321,8 +378,19 @@ impl InverseGeometry {
         }
         if let Some(detail) = failure {
             let joints = q_prev[7..].to_vec();
-            let errors = task_errors(&tasks.residuals(&self.model, &Kinematics::compute_unchecked(&self.model, &q_prev)));
-            return Ok(IkResult { status: IkStatus::SolverFailed, q: q_prev, joint_targets: joints, joint_velocities: vec![0.0; nj], errors, active_limits: Vec::new(), iterations, qp_solves, detail });
+            let errors =
+                task_errors(&tasks.residuals(&self.model, &Kinematics::compute_unchecked(&self.model, &q_prev)));
+            return Ok(IkResult {
+                status: IkStatus::SolverFailed,
+                q: q_prev,
+                joint_targets: joints,
+                joint_velocities: vec![0.0; nj],
+                errors,
+                active_limits: Vec::new(),
+                iterations,
+                qp_solves,
+                detail,
+            });
         }
         let errors = task_errors(&current);
         let mut active = Vec::new();
@@ -344,7 +412,17 @@ impl InverseGeometry {
         };
         let joint_targets = q[7..].to_vec();
         let joint_velocities = (0..nj).map(|j| (q[7 + j] - q_prev[7 + j]) / s.dt).collect();
-        Ok(IkResult { status, q, joint_targets, joint_velocities, errors, active_limits: active, iterations, qp_solves, detail: String::new() })
+        Ok(IkResult {
+            status,
+            q,
+            joint_targets,
+            joint_velocities,
+            errors,
+            active_limits: active,
+            iterations,
+            qp_solves,
+            detail: String::new(),
+        })
     }
 }
 

@@ -60,7 +60,12 @@ impl Task for FrameTask {
         let rot = log_so3(&(self.target.rotation * pose.rotation.inverse()));
         let pos = self.target.translation - pose.translation;
         let error = Vector6::new(rot.x, rot.y, rot.z, pos.x, pos.y, pos.z);
-        Residual { error, rows: 6, rotation: Some((0, 3)), position: Some((3, 3)) }
+        Residual {
+            error,
+            rows: 6,
+            rotation: Some((0, 3)),
+            position: Some((3, 3)),
+        }
     }
     fn jacobian_into(&self, model: &RobotModel, kin: &Kinematics, out: &mut Matrix6xX<f64>) {
         kin.frame_jacobian_into(model, self.body, &Vector3::zeros(), out);
@@ -80,7 +85,12 @@ pub struct OrientationTask {
 impl Task for OrientationTask {
     fn residual(&self, _model: &RobotModel, kin: &Kinematics) -> Residual {
         let rot = log_so3(&(self.target * kin.pose(self.body).rotation.inverse()));
-        Residual { error: three(&rot), rows: 3, rotation: Some((0, 3)), position: None }
+        Residual {
+            error: three(&rot),
+            rows: 3,
+            rotation: Some((0, 3)),
+            position: None,
+        }
     }
     fn jacobian_into(&self, model: &RobotModel, kin: &Kinematics, out: &mut Matrix6xX<f64>) {
         // The frame Jacobian's angular rows are this task's; its linear rows go.
@@ -100,7 +110,12 @@ pub struct ComTask {
 
 impl Task for ComTask {
     fn residual(&self, model: &RobotModel, kin: &Kinematics) -> Residual {
-        Residual { error: three(&(self.target - kin.com(model))), rows: 3, rotation: None, position: Some((0, 3)) }
+        Residual {
+            error: three(&(self.target - kin.com(model))),
+            rows: 3,
+            rotation: None,
+            position: Some((0, 3)),
+        }
     }
     fn jacobian_into(&self, model: &RobotModel, kin: &Kinematics, out: &mut Matrix6xX<f64>) {
         kin.com_jacobian_into(model, out);
@@ -122,14 +137,34 @@ mod tests {
     #[test]
     fn task_jacobians_match_finite_differences() {
         let m = hrp2();
-        let mut joints: Vec<f64> = m.joints.iter().map(|j| 0.5 * (j.lower.max(-1.0) + j.upper.min(1.0))).collect();
+        let mut joints: Vec<f64> = m
+            .joints
+            .iter()
+            .map(|j| 0.5 * (j.lower.max(-1.0) + j.upper.min(1.0)))
+            .collect();
         joints[3] = 0.8;
-        let q = m.make_q(&Se3::new(rotation_from_rpy(0.1, -0.05, 0.3), Vector3::new(0.1, 0.2, 0.6)), &joints).unwrap();
+        let q = m
+            .make_q(
+                &Se3::new(rotation_from_rpy(0.1, -0.05, 0.3), Vector3::new(0.1, 0.2, 0.6)),
+                &joints,
+            )
+            .unwrap();
         let k0 = Kinematics::compute(&m, &q).unwrap();
         let sole = m.body("RLEG_SOLE").unwrap();
-        let at_target = FrameTask { body: sole, target: *k0.pose(sole), weight: 1.0 };
-        let com = ComTask { target: k0.com(&m) + Vector3::new(0.1, 0.0, 0.0), weight: 1.0 };
-        let waist = OrientationTask { body: 0, target: k0.pose(0).rotation, weight: 1.0 };
+        let at_target = FrameTask {
+            body: sole,
+            target: *k0.pose(sole),
+            weight: 1.0,
+        };
+        let com = ComTask {
+            target: k0.com(&m) + Vector3::new(0.1, 0.0, 0.0),
+            weight: 1.0,
+        };
+        let waist = OrientationTask {
+            body: 0,
+            target: k0.pose(0).rotation,
+            weight: 1.0,
+        };
         let h = 1e-7;
         for col in 0..m.nv() {
             let mut dv = vec![0.0; m.nv()];

@@ -48,7 +48,11 @@ pub struct TrueState {
 impl TrueState {
     pub fn is_finite(&self) -> bool {
         let (w, v) = &self.imu_velocity;
-        self.waist.is_finite() && self.imu.is_finite() && [w, v, &self.com, &self.com_velocity].iter().all(|x| x.iter().all(|c| c.is_finite()))
+        self.waist.is_finite()
+            && self.imu.is_finite()
+            && [w, v, &self.com, &self.com_velocity]
+                .iter()
+                .all(|x| x.iter().all(|c| c.is_finite()))
     }
 }
 
@@ -69,17 +73,37 @@ impl BodyState {
     /// `inertia`: each model body's mass and centre of mass (body frame) in
     /// the plant, in the model's body order; `imu` the body whose frame the
     /// IMU is.
-    pub fn new(model: Arc<RobotModel>, inertia: Vec<(f64, Vector3<f64>)>, q_map: Vec<usize>, v_map: Vec<usize>, imu: usize, bushes: Vec<BushLinks>) -> Self {
+    pub fn new(
+        model: Arc<RobotModel>,
+        inertia: Vec<(f64, Vector3<f64>)>,
+        q_map: Vec<usize>,
+        v_map: Vec<usize>,
+        imu: usize,
+        bushes: Vec<BushLinks>,
+    ) -> Self {
         assert_eq!(inertia.len(), model.bodies.len(), "a mass and centre of mass per body");
         let links = bushes.iter().flat_map(|b| b.links.iter().map(|(m, _)| m));
         let total_mass = inertia.iter().map(|(m, _)| m).chain(links).sum();
-        BodyState { model, inertia, q_map, v_map, imu, bushes, total_mass }
+        BodyState {
+            model,
+            inertia,
+            q_map,
+            v_map,
+            imu,
+            bushes,
+            total_mass,
+        }
     }
 
     /// The least lengths of the `q` and `v` that `read` indexes.
     pub fn needs(&self) -> (usize, usize) {
         let most = |model: &[usize], bush: &dyn Fn(&BushLinks) -> [usize; 6]| {
-            model.iter().copied().chain(self.bushes.iter().flat_map(bush)).max().map_or(0, |m| m + 1)
+            model
+                .iter()
+                .copied()
+                .chain(self.bushes.iter().flat_map(bush))
+                .max()
+                .map_or(0, |m| m + 1)
         };
         (most(&self.q_map, &|b| b.q), most(&self.v_map, &|b| b.v))
     }
@@ -125,7 +149,13 @@ impl BodyState {
             }
         }
         let imu = *kin.pose(self.imu);
-        TrueState { waist: *kin.pose(0), imu, imu_velocity: vel[self.imu], com: moment / self.total_mass, com_velocity: momentum / self.total_mass }
+        TrueState {
+            waist: *kin.pose(0),
+            imu,
+            imu_velocity: vel[self.imu],
+            com: moment / self.total_mass,
+            com_velocity: momentum / self.total_mass,
+        }
     }
 }
 
@@ -141,22 +171,43 @@ mod tests {
     fn state(model: &RobotModel) -> (Vec<f64>, Vec<f64>) {
         let mut q = vec![0.0; model.nq()];
         q[..7].copy_from_slice(&[0.1, -0.2, 0.65, 0.995, 0.0, 0.0, 0.0998]);
-        for (name, a) in [("RLEG_JOINT2", -0.4), ("RLEG_JOINT3", 0.8), ("LLEG_JOINT2", -0.3), ("LLEG_JOINT3", 0.7), ("CHEST_JOINT0", 0.2)] {
+        for (name, a) in [
+            ("RLEG_JOINT2", -0.4),
+            ("RLEG_JOINT3", 0.8),
+            ("LLEG_JOINT2", -0.3),
+            ("LLEG_JOINT3", 0.7),
+            ("CHEST_JOINT0", 0.2),
+        ] {
             q[7 + model.joint(name).unwrap()] = a;
         }
         let n = q[3..7].iter().map(|x| x * x).sum::<f64>().sqrt();
         q[3..7].iter_mut().for_each(|x| *x /= n);
         let v: Vec<f64> = (0..model.nv()).map(|i| 0.3 * ((i as f64) * 0.7).sin()).collect();
-        q.extend([0.002, -0.001, 0.003, 0.05, -0.03, 0.04, -0.001, 0.002, 0.001, -0.02, 0.01, 0.03]);
+        q.extend([
+            0.002, -0.001, 0.003, 0.05, -0.03, 0.04, -0.001, 0.002, 0.001, -0.02, 0.01, 0.03,
+        ]);
         let mut v = v;
         v.extend([0.01, -0.02, 0.03, 0.2, -0.1, 0.3, -0.03, 0.01, 0.02, -0.2, 0.4, 0.1]);
         (q, v)
     }
 
     fn body_state(model: &Arc<RobotModel>) -> BodyState {
-        let inertia: Vec<_> = model.bodies.iter().enumerate().map(|(i, b)| (b.mass * (1.0 + 0.01 * i as f64), b.com + Vector3::new(0.001, 0.0, -0.002))).collect();
+        let inertia: Vec<_> = model
+            .bodies
+            .iter()
+            .enumerate()
+            .map(|(i, b)| {
+                (
+                    b.mass * (1.0 + 0.01 * i as f64),
+                    b.com + Vector3::new(0.001, 0.0, -0.002),
+                )
+            })
+            .collect();
         let (nq, nv) = (model.nq(), model.nv());
-        let mount = Se3::new(Rotation3::from_euler_angles(0.0, 0.0, 0.1), Vector3::new(0.0, 0.0, -0.1));
+        let mount = Se3::new(
+            Rotation3::from_euler_angles(0.0, 0.0, 0.1),
+            Vector3::new(0.0, 0.0, -0.1),
+        );
         let bushes = ["RLEG_LINK5", "LLEG_LINK5"]
             .iter()
             .enumerate()
@@ -168,7 +219,14 @@ mod tests {
                 links: std::array::from_fn(|j| (0.05 + 0.1 * j as f64, Vector3::new(0.01 * j as f64, -0.005, 0.002))),
             })
             .collect();
-        BodyState::new(model.clone(), inertia, (0..nq).collect(), (0..nv).collect(), model.body("CHEST_LINK1").unwrap(), bushes)
+        BodyState::new(
+            model.clone(),
+            inertia,
+            (0..nq).collect(),
+            (0..nv).collect(),
+            model.body("CHEST_LINK1").unwrap(),
+            bushes,
+        )
     }
 
     #[test]
@@ -187,10 +245,18 @@ mod tests {
         let h = 1e-6;
         let (lo, hi, now) = (at(-h), at(h), bs.read(&q, &v, None));
         let dc = (hi.com - lo.com) / (2.0 * h);
-        assert!((dc - now.com_velocity).norm() < 1e-8, "CoM velocity {} against {dc}", now.com_velocity);
+        assert!(
+            (dc - now.com_velocity).norm() < 1e-8,
+            "CoM velocity {} against {dc}",
+            now.com_velocity
+        );
         let dp = (hi.imu.translation - lo.imu.translation) / (2.0 * h);
         let dw = crate::se3::log_so3(&(hi.imu.rotation * lo.imu.rotation.inverse())) / (2.0 * h);
-        assert!((dp - now.imu_velocity.1).norm() < 1e-8 && (dw - now.imu_velocity.0).norm() < 1e-8, "IMU {:?} against {dw}, {dp}", now.imu_velocity);
+        assert!(
+            (dp - now.imu_velocity.1).norm() < 1e-8 && (dw - now.imu_velocity.0).norm() < 1e-8,
+            "IMU {:?} against {dw}, {dp}",
+            now.imu_velocity
+        );
         // The bush's rates move the CoM: the test sees them.
         let mut still = v.clone();
         still[nv..].iter_mut().for_each(|r| *r = 0.0);
@@ -205,12 +271,24 @@ mod tests {
         let (q, v) = state(&model);
         let (nq, nv) = (model.nq(), model.nv());
         let own: Vec<_> = model.bodies.iter().map(|b| (b.mass, b.com)).collect();
-        let bare = BodyState::new(model.clone(), own, (0..nq).collect(), (0..nv).collect(), model.body("CHEST_LINK1").unwrap(), vec![]);
+        let bare = BodyState::new(
+            model.clone(),
+            own,
+            (0..nq).collect(),
+            (0..nv).collect(),
+            model.body("CHEST_LINK1").unwrap(),
+            vec![],
+        );
         assert!((bare.total_mass() - 56.868).abs() < 1e-3, "{}", bare.total_mass());
         let com = Kinematics::compute_unchecked(&model, &q[..nq]).com(&model);
         assert!((bare.read(&q, &v, None).com - com).norm() < 1e-12);
         // The fixture's bush links weigh 0.05 + 0.15 + ... + 0.55 = 1.8 kg a foot.
-        let fixture: f64 = model.bodies.iter().enumerate().map(|(i, b)| b.mass * (1.0 + 0.01 * i as f64)).sum();
+        let fixture: f64 = model
+            .bodies
+            .iter()
+            .enumerate()
+            .map(|(i, b)| b.mass * (1.0 + 0.01 * i as f64))
+            .sum();
         assert!((body_state(&model).total_mass() - (fixture + 3.6)).abs() < 1e-9);
     }
 
@@ -265,7 +343,11 @@ mod tests {
         other[7] += 0.3;
         let stale = Kinematics::compute_unchecked(&model, &other);
         assert_eq!(bs.read(&q, &v, Some((&model, &other, &stale))), own);
-        assert_ne!(bs.read(&q, &v, Some((&model, &q[..nq], &stale))), own, "the test's stale kinematics differ");
+        assert_ne!(
+            bs.read(&q, &v, Some((&model, &q[..nq], &stale))),
+            own,
+            "the test's stale kinematics differ"
+        );
         let twin = Arc::new(hrp2());
         assert_eq!(bs.read(&q, &v, Some((&twin, &q[..nq], &stale))), own);
     }

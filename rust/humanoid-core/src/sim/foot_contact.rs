@@ -117,10 +117,32 @@ pub struct FootContacts {
 
 impl FootContacts {
     /// `rise`: see `FootReading::uncertain`.
-    pub fn new(feet: [Foot; 2], model: Arc<RobotModel>, q_map: Vec<usize>, ground: GroundPlane, min_force: f64, rise: f64) -> Self {
-        let kin = Kinematics { poses: Vec::with_capacity(model.bodies.len()) };
-        let ground = GroundPlane { point: ground.point, normal: ground.normal.normalize() };
-        FootContacts { feet, model, q_map, ground, min_force, rise, previous: None, q_model: Vec::new(), kin }
+    pub fn new(
+        feet: [Foot; 2],
+        model: Arc<RobotModel>,
+        q_map: Vec<usize>,
+        ground: GroundPlane,
+        min_force: f64,
+        rise: f64,
+    ) -> Self {
+        let kin = Kinematics {
+            poses: Vec::with_capacity(model.bodies.len()),
+        };
+        let ground = GroundPlane {
+            point: ground.point,
+            normal: ground.normal.normalize(),
+        };
+        FootContacts {
+            feet,
+            model,
+            q_map,
+            ground,
+            min_force,
+            rise,
+            previous: None,
+            q_model: Vec::new(),
+            kin,
+        }
     }
 
     /// The least lengths of the `tau` and `q` that `update` indexes.
@@ -173,8 +195,17 @@ impl FootContacts {
         // entered or left the ground during the step, or rose by `rise` or
         // more in it, may or may not have (the plant's contact force depends
         // on its velocity), which `uncertain` flags.
-        let pairs = || start.spheres.iter().zip(&now.spheres).map(|((p, d0), (_, d1))| (p, *d0, *d1));
-        let support: Vec<Vector2<f64>> = pairs().filter(|(_, d0, d1)| *d0 < 0.0 && *d1 < 0.0).map(|(p, _, _)| p.xy()).collect();
+        let pairs = || {
+            start
+                .spheres
+                .iter()
+                .zip(&now.spheres)
+                .map(|((p, d0), (_, d1))| (p, *d0, *d1))
+        };
+        let support: Vec<Vector2<f64>> = pairs()
+            .filter(|(_, d0, d1)| *d0 < 0.0 && *d1 < 0.0)
+            .map(|(p, _, _)| p.xy())
+            .collect();
         let uncertain = pairs().any(|(_, d0, d1)| (d0 < 0.0) != (d1 < 0.0) || (d0 < 0.0 && d1 - d0 >= self.rise));
         let zmp = self.centre_of_pressure(&force, &moment, &start, &support);
         let soles = [0, 1].map(|s| {
@@ -182,7 +213,14 @@ impl FootContacts {
             let r = sole.rotation.matrix();
             [sole.translation.x, sole.translation.y, r[(1, 0)].atan2(r[(0, 0)])]
         });
-        FootReading { force, wrench, zmp, soles, ground_contacts: start.in_ground(), uncertain }
+        FootReading {
+            force,
+            wrench,
+            zmp,
+            soles,
+            ground_contacts: start.in_ground(),
+            uncertain,
+        }
     }
 
     /// The model, its positions at the last update and their kinematics.
@@ -198,7 +236,9 @@ impl FootContacts {
             let foot = &self.feet[s];
             origins[s] = bodies[s].translation;
             twists[s] = match &foot.chain {
-                Chain::Bush { mount, q: index } => bush_twists(&ankles[s].compose(mount), &index.map(|i| q[i]), &origins[s]),
+                Chain::Bush { mount, q: index } => {
+                    bush_twists(&ankles[s].compose(mount), &index.map(|i| q[i]), &origins[s])
+                }
                 Chain::Leg { joints } => {
                     let jac = kin.frame_jacobian(&self.model, foot.ankle, &Vector3::zeros());
                     Matrix6::from_fn(|r, c| jac[(r, BASE_NV + joints[c])])
@@ -210,13 +250,25 @@ impl FootContacts {
                 spheres.push((centre - self.ground.normal * (r + depth / 2.0), depth));
             }
         }
-        Geometry { twists, origins, spheres }
+        Geometry {
+            twists,
+            origins,
+            spheres,
+        }
     }
 
-    fn centre_of_pressure(&self, force: &[Vector3<f64>; 2], moment: &[Vector3<f64>; 2], start: &Geometry, support: &[Vector2<f64>]) -> Option<ContactZmp> {
+    fn centre_of_pressure(
+        &self,
+        force: &[Vector3<f64>; 2],
+        moment: &[Vector3<f64>; 2],
+        start: &Geometry,
+        support: &[Vector2<f64>],
+    ) -> Option<ContactZmp> {
         let g = self.ground.point;
         let f = force[0] + force[1];
-        let m = (0..2).fold(Vector3::zeros(), |acc, s| acc + moment[s] + (start.origins[s] - g).cross(&force[s]));
+        let m = (0..2).fold(Vector3::zeros(), |acc, s| {
+            acc + moment[s] + (start.origins[s] - g).cross(&force[s])
+        });
         centre_of_pressure(&f, &m, support, &self.ground, self.min_force)
     }
 }
@@ -231,7 +283,8 @@ pub fn pad_pose(mount: &Se3, q: &[f64; 6]) -> Se3 {
 /// The pose of each bush joint's child link, mount to pad (the last is the
 /// pad), the joints at `q`.
 pub fn bush_link_poses(mount: &Se3, q: &[f64; 6]) -> [Se3; 6] {
-    let hinge = |axis: &nalgebra::Unit<Vector3<f64>>, a: f64| Se3::new(Rotation3::from_axis_angle(axis, a), Vector3::zeros());
+    let hinge =
+        |axis: &nalgebra::Unit<Vector3<f64>>, a: f64| Se3::new(Rotation3::from_axis_angle(axis, a), Vector3::zeros());
     let x = mount.compose(&Se3::from_translation(Vector3::new(q[0], 0.0, 0.0)));
     let y = mount.compose(&Se3::from_translation(Vector3::new(q[0], q[1], 0.0)));
     let z = mount.compose(&Se3::from_translation(Vector3::new(q[0], q[1], q[2])));
@@ -248,10 +301,21 @@ pub fn bush_twists(mount: &Se3, q: &[f64; 6], origin: &Vector3<f64>) -> Matrix6<
     let hinge = mount.transform_point(&Vector3::new(q[0], q[1], q[2]));
     let yawed = r * Rotation3::from_axis_angle(&Vector3::z_axis(), q[3]);
     let rolled = yawed * Rotation3::from_axis_angle(&Vector3::x_axis(), q[4]);
-    let axes = [r * Vector3::x(), r * Vector3::y(), r * Vector3::z(), r * Vector3::z(), yawed * Vector3::x(), rolled * Vector3::y()];
+    let axes = [
+        r * Vector3::x(),
+        r * Vector3::y(),
+        r * Vector3::z(),
+        r * Vector3::z(),
+        yawed * Vector3::x(),
+        rolled * Vector3::y(),
+    ];
     let mut twists = Matrix6::zeros();
     for (j, a) in axes.iter().enumerate() {
-        let (w, v) = if j < 3 { (Vector3::zeros(), *a) } else { (*a, a.cross(&(origin - hinge))) };
+        let (w, v) = if j < 3 {
+            (Vector3::zeros(), *a)
+        } else {
+            (*a, a.cross(&(origin - hinge)))
+        };
         twists.fixed_view_mut::<3, 1>(0, j).copy_from(&w);
         twists.fixed_view_mut::<3, 1>(3, j).copy_from(&v);
     }
@@ -261,7 +325,11 @@ pub fn bush_twists(mount: &Se3, q: &[f64; 6], origin: &Vector3<f64>) -> Matrix6<
 /// W with twistsᵀ W = tau; least squares if the chain is singular.
 fn solve_wrench(twists: &Matrix6<f64>, tau: &Vector6<f64>) -> Vector6<f64> {
     let a = twists.transpose();
-    a.lu().solve(tau).unwrap_or_else(|| a.svd(true, true).solve(tau, 1e-12).unwrap_or_else(|_| Vector6::repeat(f64::NAN)))
+    a.lu().solve(tau).unwrap_or_else(|| {
+        a.svd(true, true)
+            .solve(tau, 1e-12)
+            .unwrap_or_else(|_| Vector6::repeat(f64::NAN))
+    })
 }
 
 #[cfg(test)]
@@ -271,7 +339,10 @@ mod tests {
     use crate::support::contact_zmp;
 
     fn mount() -> Se3 {
-        Se3::new(Rotation3::from_euler_angles(0.1, -0.2, 0.7), Vector3::new(0.3, -0.1, 0.05))
+        Se3::new(
+            Rotation3::from_euler_angles(0.1, -0.2, 0.7),
+            Vector3::new(0.3, -0.1, 0.05),
+        )
     }
 
     #[test]
@@ -291,8 +362,16 @@ mod tests {
             let v = (b.translation - a.translation) / (2.0 * h);
             let w = crate::se3::log_so3(&(b.rotation * a.rotation.inverse())) / (2.0 * h);
             let col = twists.column(j);
-            assert!((col.fixed_rows::<3>(0) - w).norm() < 1e-8, "joint {j}: ω {w:?} against {:?}", col.fixed_rows::<3>(0));
-            assert!((col.fixed_rows::<3>(3) - v).norm() < 1e-8, "joint {j}: v {v:?} against {:?}", col.fixed_rows::<3>(3));
+            assert!(
+                (col.fixed_rows::<3>(0) - w).norm() < 1e-8,
+                "joint {j}: ω {w:?} against {:?}",
+                col.fixed_rows::<3>(0)
+            );
+            assert!(
+                (col.fixed_rows::<3>(3) - v).norm() < 1e-8,
+                "joint {j}: v {v:?} against {:?}",
+                col.fixed_rows::<3>(3)
+            );
         }
     }
 
@@ -312,12 +391,25 @@ mod tests {
         let mut q = vec![0.0; model.nq()];
         q[2] = 0.65;
         q[3] = 1.0;
-        for (name, a) in [("RLEG_JOINT2", -0.4), ("RLEG_JOINT3", 0.8), ("RLEG_JOINT4", -0.4), ("LLEG_JOINT2", -0.3), ("LLEG_JOINT3", 0.7), ("LLEG_JOINT4", -0.35), ("RLEG_JOINT1", 0.05)] {
+        for (name, a) in [
+            ("RLEG_JOINT2", -0.4),
+            ("RLEG_JOINT3", 0.8),
+            ("RLEG_JOINT4", -0.4),
+            ("LLEG_JOINT2", -0.3),
+            ("LLEG_JOINT3", 0.7),
+            ("LLEG_JOINT4", -0.35),
+            ("RLEG_JOINT1", 0.05),
+        ] {
             q[7 + model.joint(name).unwrap()] = a;
         }
         q.extend(bush.iter().flatten());
         let ankles = [model.body("RLEG_LINK5").unwrap(), model.body("LLEG_LINK5").unwrap()];
-        Rig { model, q, ankles, sensor: Se3::from_translation(Vector3::new(0.0, 0.0, -0.02)) }
+        Rig {
+            model,
+            q,
+            ankles,
+            sensor: Se3::from_translation(Vector3::new(0.0, 0.0, -0.02)),
+        }
     }
 
     impl Rig {
@@ -326,11 +418,31 @@ mod tests {
         }
 
         /// With `spheres` under the right foot (none under the left) and the ground at `ground`.
-        fn contacts_on(&self, chains: [Chain; 2], tau: [[usize; 6]; 2], spheres: Vec<(Vector3<f64>, f64)>, ground: GroundPlane) -> FootContacts {
+        fn contacts_on(
+            &self,
+            chains: [Chain; 2],
+            tau: [[usize; 6]; 2],
+            spheres: Vec<(Vector3<f64>, f64)>,
+            ground: GroundPlane,
+        ) -> FootContacts {
             let [c0, c1] = chains;
-            let foot = |s: usize, chain, spheres| Foot { ankle: self.ankles[s], sensor: self.sensor, chain, tau: tau[s], spheres, sole: Se3::identity() };
+            let foot = |s: usize, chain, spheres| Foot {
+                ankle: self.ankles[s],
+                sensor: self.sensor,
+                chain,
+                tau: tau[s],
+                spheres,
+                sole: Se3::identity(),
+            };
             let map = (0..self.model.nq()).collect();
-            FootContacts::new([foot(0, c0, spheres), foot(1, c1, vec![])], self.model.clone(), map, ground, 1.0, RISE)
+            FootContacts::new(
+                [foot(0, c0, spheres), foot(1, c1, vec![])],
+                self.model.clone(),
+                map,
+                ground,
+                1.0,
+                RISE,
+            )
         }
 
         fn kin(&self) -> Kinematics {
@@ -345,7 +457,11 @@ mod tests {
         let sensors = [0, 1].map(|s| kin.pose(r.ankles[s]).compose(&r.sensor));
         for s in 0..2 {
             let f: Vector3<f64> = fs[s].iter().sum();
-            let m: Vector3<f64> = pts[s].iter().zip(&fs[s]).map(|(p, fi)| (p - sensors[s].translation).cross(fi)).sum();
+            let m: Vector3<f64> = pts[s]
+                .iter()
+                .zip(&fs[s])
+                .map(|(p, fi)| (p - sensors[s].translation).cross(fi))
+                .sum();
             let r = sensors[s].rotation.inverse();
             let (fe, me) = (r * f, r * m);
             let want = [fe.x, fe.y, fe.z, me.x, me.y, me.z];
@@ -362,12 +478,18 @@ mod tests {
     }
 
     fn forces() -> [[Vector3<f64>; 2]; 2] {
-        [[Vector3::new(3.0, -1.0, 120.0), Vector3::new(-2.0, 4.0, 80.0)], [Vector3::new(1.0, 1.0, 200.0), Vector3::new(0.5, -3.0, 50.0)]]
+        [
+            [Vector3::new(3.0, -1.0, 120.0), Vector3::new(-2.0, 4.0, 80.0)],
+            [Vector3::new(1.0, 1.0, 200.0), Vector3::new(0.5, -3.0, 50.0)],
+        ]
     }
 
     /// Points a few centimetres around a foot body's origin, below it.
     fn points_under(body: &Se3) -> [Vector3<f64>; 2] {
-        [body.transform_point(&Vector3::new(0.08, -0.03, -0.1)), body.transform_point(&Vector3::new(-0.05, 0.04, -0.1))]
+        [
+            body.transform_point(&Vector3::new(0.08, -0.03, -0.1)),
+            body.transform_point(&Vector3::new(-0.05, 0.04, -0.1)),
+        ]
     }
 
     #[test]
@@ -375,14 +497,38 @@ mod tests {
         // Point forces on both pads, their joint-space forces through the
         // points' velocities per bush joint rate (τ_j = Σ v_p,j · f), and what
         // `FootContacts` makes of them against the direct sums.
-        let bush = [[0.001, 0.002, -0.003, 0.02, 0.01, -0.02], [-0.002, 0.0, 0.001, -0.01, 0.03, 0.02]];
+        let bush = [
+            [0.001, 0.002, -0.003, 0.02, 0.01, -0.02],
+            [-0.002, 0.0, 0.001, -0.01, 0.03, 0.02],
+        ];
         let r = rig(bush);
         let nq = r.model.nq();
         let index = |s: usize| [0, 1, 2, 3, 4, 5].map(|i| nq + 6 * s + i);
-        let mounts = [mount(), Se3::new(Rotation3::from_euler_angles(-0.05, 0.02, 0.3), Vector3::new(0.01, 0.0, -0.1))];
-        let mut contacts = r.contacts([Chain::Bush { mount: mounts[0], q: index(0) }, Chain::Bush { mount: mounts[1], q: index(1) }], [index(0), index(1)].map(|i| i.map(|j| j - nq)));
+        let mounts = [
+            mount(),
+            Se3::new(
+                Rotation3::from_euler_angles(-0.05, 0.02, 0.3),
+                Vector3::new(0.01, 0.0, -0.1),
+            ),
+        ];
+        let mut contacts = r.contacts(
+            [
+                Chain::Bush {
+                    mount: mounts[0],
+                    q: index(0),
+                },
+                Chain::Bush {
+                    mount: mounts[1],
+                    q: index(1),
+                },
+            ],
+            [index(0), index(1)].map(|i| i.map(|j| j - nq)),
+        );
         let kin = r.kin();
-        let (pts, fs) = ([0, 1].map(|s| points_under(&pad_pose(&kin.pose(r.ankles[s]).compose(&mounts[s]), &bush[s]))), forces());
+        let (pts, fs) = (
+            [0, 1].map(|s| points_under(&pad_pose(&kin.pose(r.ankles[s]).compose(&mounts[s]), &bush[s]))),
+            forces(),
+        );
         let mut tau = vec![0.0; 12];
         for s in 0..2 {
             let m = kin.pose(r.ankles[s]).compose(&mounts[s]);
@@ -404,8 +550,12 @@ mod tests {
         // Rigid ankles: point forces on the ankle links, their joint forces
         // through the model's point Jacobians (τ = J_pᵀ f).
         let r = rig([[0.0; 6]; 2]);
-        let legs = ["RLEG", "LLEG"].map(|side| [0, 1, 2, 3, 4, 5].map(|i| r.model.joint(&format!("{side}_JOINT{i}")).unwrap()));
-        let mut contacts = r.contacts([Chain::Leg { joints: legs[0] }, Chain::Leg { joints: legs[1] }], legs.map(|j| j.map(|i| BASE_NV + i)));
+        let legs = ["RLEG", "LLEG"]
+            .map(|side| [0, 1, 2, 3, 4, 5].map(|i| r.model.joint(&format!("{side}_JOINT{i}")).unwrap()));
+        let mut contacts = r.contacts(
+            [Chain::Leg { joints: legs[0] }, Chain::Leg { joints: legs[1] }],
+            legs.map(|j| j.map(|i| BASE_NV + i)),
+        );
         let kin = r.kin();
         let (pts, fs) = ([0, 1].map(|s| points_under(kin.pose(r.ankles[s]))), forces());
         let mut tau = vec![0.0; r.model.nv()];
@@ -428,7 +578,19 @@ mod tests {
         let r = rig([[0.0; 6]; 2]);
         let nq = r.model.nq();
         let index = |s: usize| [0, 1, 2, 3, 4, 5].map(|i| nq + 6 * s + i);
-        let mut contacts = r.contacts([Chain::Bush { mount: mount(), q: index(0) }, Chain::Bush { mount: mount(), q: index(1) }], [[0, 1, 2, 3, 4, 5], [6, 7, 8, 9, 10, 11]]);
+        let mut contacts = r.contacts(
+            [
+                Chain::Bush {
+                    mount: mount(),
+                    q: index(0),
+                },
+                Chain::Bush {
+                    mount: mount(),
+                    q: index(1),
+                },
+            ],
+            [[0, 1, 2, 3, 4, 5], [6, 7, 8, 9, 10, 11]],
+        );
         let mut moved = r.q.clone();
         moved[nq + 3] = 0.3; // the right pad yawed 0.3 rad
         let tau = [1.0, 2.0, 3.0, 0.4, 0.5, 0.6, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
@@ -436,14 +598,25 @@ mod tests {
         let second = contacts.update(&tau, &moved);
         for (a, b) in first.wrench[0].iter().zip(second.wrench[0]) {
             // Only the sensor frame is the same: the wrench about it is.
-            assert!((a - b).abs() < 1e-12, "{:?} against {:?}", first.wrench[0], second.wrench[0]);
+            assert!(
+                (a - b).abs() < 1e-12,
+                "{:?} against {:?}",
+                first.wrench[0],
+                second.wrench[0]
+            );
         }
         let third = contacts.update(&tau, &moved);
-        assert!((0..6).any(|i| (third.wrench[0][i] - first.wrench[0][i]).abs() > 1e-3), "the yawed twists give another wrench");
+        assert!(
+            (0..6).any(|i| (third.wrench[0][i] - first.wrench[0][i]).abs() > 1e-3),
+            "the yawed twists give another wrench"
+        );
     }
 
     fn bushes(nq: usize, mounts: [Se3; 2]) -> [Chain; 2] {
-        [0, 1].map(|s| Chain::Bush { mount: mounts[s], q: [0, 1, 2, 3, 4, 5].map(|i| nq + 6 * s + i) })
+        [0, 1].map(|s| Chain::Bush {
+            mount: mounts[s],
+            q: [0, 1, 2, 3, 4, 5].map(|i| nq + 6 * s + i),
+        })
     }
 
     const BUSH_TAU: [[usize; 6]; 2] = [[0, 1, 2, 3, 4, 5], [6, 7, 8, 9, 10, 11]];
@@ -455,7 +628,11 @@ mod tests {
 
     /// Four 1 cm spheres at a sole's corners (0.2 × 0.1 m), at heights `z` in the pad's frame.
     fn corner_spheres(z: [f64; 4]) -> Vec<(Vector3<f64>, f64)> {
-        [(0.1, 0.05), (-0.1, 0.05), (-0.1, -0.05), (0.1, -0.05)].iter().zip(z).map(|(&(x, y), z)| (Vector3::new(x, y, z), 0.01)).collect()
+        [(0.1, 0.05), (-0.1, 0.05), (-0.1, -0.05), (0.1, -0.05)]
+            .iter()
+            .zip(z)
+            .map(|(&(x, y), z)| (Vector3::new(x, y, z), 0.01))
+            .collect()
     }
 
     #[test]
@@ -469,12 +646,20 @@ mod tests {
         let spheres = corner_spheres([0.0, 0.001, 0.002, 0.004]);
         let mount = r.kin().pose(r.ankles[0]).compose(&flat);
         // A sphere's bottom with the right bush slid by dz and rolled by `roll`.
-        let bottom_at = |i: usize, dz: f64, roll: f64| pad_pose(&mount, &[0.0, 0.0, dz, 0.0, roll, 0.0]).transform_point(&spheres[i].0).z - spheres[i].1;
+        let bottom_at = |i: usize, dz: f64, roll: f64| {
+            pad_pose(&mount, &[0.0, 0.0, dz, 0.0, roll, 0.0])
+                .transform_point(&spheres[i].0)
+                .z
+                - spheres[i].1
+        };
         let bottom = |i: usize, dz: f64| bottom_at(i, dz, 0.0);
         let mut order = [0, 1, 2, 3];
         order.sort_by(|&a, &b| bottom(a, 0.0).total_cmp(&bottom(b, 0.0)));
         let plane = (bottom(order[1], 0.0) + bottom(order[2], 0.0)) / 2.0;
-        let ground = GroundPlane { point: Vector3::new(0.0, 0.0, plane), normal: Vector3::z() };
+        let ground = GroundPlane {
+            point: Vector3::new(0.0, 0.0, plane),
+            normal: Vector3::z(),
+        };
         let mut contacts = r.contacts_on(bushes(nq, [flat, flat]), BUSH_TAU, spheres.clone(), ground);
         // 500 N up the right bush's slide: a load on the right pad alone.
         let mut tau = [0.0; 12];
@@ -487,9 +672,23 @@ mod tests {
         };
         // Which spheres the support polygon's corners are, by their place
         // on the ground (0.1 m apart).
-        let places: Vec<Vector2<f64>> = spheres.iter().map(|(c, _)| pad_pose(&mount, &[0.0; 6]).transform_point(c).xy()).collect();
+        let places: Vec<Vector2<f64>> = spheres
+            .iter()
+            .map(|(c, _)| pad_pose(&mount, &[0.0; 6]).transform_point(c).xy())
+            .collect();
         let hull = |reading: &FootReading| -> Vec<usize> {
-            let mut at: Vec<usize> = reading.zmp.as_ref().expect("loaded").hull.iter().map(|p| (0..4).min_by(|&a, &b| (places[a] - p).norm().total_cmp(&(places[b] - p).norm())).unwrap()).collect();
+            let mut at: Vec<usize> = reading
+                .zmp
+                .as_ref()
+                .expect("loaded")
+                .hull
+                .iter()
+                .map(|p| {
+                    (0..4)
+                        .min_by(|&a, &b| (places[a] - p).norm().total_cmp(&(places[b] - p).norm()))
+                        .unwrap()
+                })
+                .collect();
             at.sort();
             at
         };
@@ -500,30 +699,56 @@ mod tests {
         };
         let (two, three) = (set(&order[..2]), set(&order[..3]));
         let first = read_rolled(0.0, 0.0);
-        assert_eq!((first.ground_contacts, first.uncertain, hull(&first)), (2, false, two.clone()));
+        assert_eq!(
+            (first.ground_contacts, first.uncertain, hull(&first)),
+            (2, false, two.clone())
+        );
         // Slid down until the third lowest is in the ground, the highest not.
         let down = plane - bottom(order[2], 0.0) - 2.0 * RISE;
         assert!(bottom(order[2], down) < plane && bottom(order[3], down) > plane);
         let entered = read_rolled(down, 0.0);
-        assert_eq!((entered.ground_contacts, entered.uncertain, hull(&entered)), (2, true, two.clone()), "counted from the step's start; a sphere entered");
+        assert_eq!(
+            (entered.ground_contacts, entered.uncertain, hull(&entered)),
+            (2, true, two.clone()),
+            "counted from the step's start; a sphere entered"
+        );
         let rest = read_rolled(down, 0.0);
-        assert_eq!((rest.ground_contacts, rest.uncertain, hull(&rest)), (3, false, three.clone()));
+        assert_eq!(
+            (rest.ground_contacts, rest.uncertain, hull(&rest)),
+            (3, false, three.clone())
+        );
         // Rising by more than `rise`, still in the ground: uncertain; by less: not.
         let up = down + 1.2 * RISE;
         assert!(bottom(order[2], up) < plane);
         let rising = read_rolled(up, 0.0);
-        assert_eq!((rising.ground_contacts, rising.uncertain, hull(&rising)), (3, true, three.clone()));
+        assert_eq!(
+            (rising.ground_contacts, rising.uncertain, hull(&rising)),
+            (3, true, three.clone())
+        );
         let slow = read_rolled(up + 0.4 * RISE, 0.0);
-        assert_eq!((slow.ground_contacts, slow.uncertain, hull(&slow)), (3, false, three.clone()));
+        assert_eq!(
+            (slow.ground_contacts, slow.uncertain, hull(&slow)),
+            (3, false, three.clone())
+        );
         let left = read_rolled(0.0, 0.0);
-        assert_eq!((left.ground_contacts, left.uncertain, hull(&left)), (3, true, two.clone()), "a sphere left the ground");
+        assert_eq!(
+            (left.ground_contacts, left.uncertain, hull(&left)),
+            (3, true, two.clone()),
+            "a sphere left the ground"
+        );
         // Rolled so that the two in the air rise faster than `rise` and the
         // two in the ground sink: what moves in the air says nothing of the support.
-        let roll = [4e-3, -4e-3].into_iter().find(|&a| order[2..].iter().all(|&i| bottom_at(i, 0.0, a) - bottom(i, 0.0) > RISE)).expect("a roll lifting the two in the air");
+        let roll = [4e-3, -4e-3]
+            .into_iter()
+            .find(|&a| order[2..].iter().all(|&i| bottom_at(i, 0.0, a) - bottom(i, 0.0) > RISE))
+            .expect("a roll lifting the two in the air");
         assert!(order[..2].iter().all(|&i| bottom_at(i, 0.0, roll) < bottom(i, 0.0)));
         read_rolled(0.0, 0.0);
         let rolled = read_rolled(0.0, roll);
-        assert_eq!((rolled.ground_contacts, rolled.uncertain, hull(&rolled)), (2, false, two));
+        assert_eq!(
+            (rolled.ground_contacts, rolled.uncertain, hull(&rolled)),
+            (2, false, two)
+        );
     }
 
     #[test]
@@ -532,8 +757,12 @@ mod tests {
         let (nq, nv) = (r.model.nq(), r.model.nv());
         let on_bushes = r.contacts(bushes(nq, [mount(), mount()]), BUSH_TAU);
         assert_eq!(on_bushes.needs(), (12, nq + 12));
-        let legs = ["RLEG", "LLEG"].map(|side| [0, 1, 2, 3, 4, 5].map(|i| r.model.joint(&format!("{side}_JOINT{i}")).unwrap()));
-        let on_legs = r.contacts([Chain::Leg { joints: legs[0] }, Chain::Leg { joints: legs[1] }], legs.map(|j| j.map(|i| BASE_NV + i)));
+        let legs = ["RLEG", "LLEG"]
+            .map(|side| [0, 1, 2, 3, 4, 5].map(|i| r.model.joint(&format!("{side}_JOINT{i}")).unwrap()));
+        let on_legs = r.contacts(
+            [Chain::Leg { joints: legs[0] }, Chain::Leg { joints: legs[1] }],
+            legs.map(|j| j.map(|i| BASE_NV + i)),
+        );
         let last_leg_velocity = BASE_NV + legs.iter().flatten().max().unwrap();
         assert!(last_leg_velocity < nv);
         assert_eq!(on_legs.needs(), (last_leg_velocity + 1, nq));
@@ -571,7 +800,10 @@ mod tests {
             let mut contacts = r.contacts_on(bushes(nq, [flat, flat]), BUSH_TAU, spheres.clone(), ground);
             contacts.update(&tau, &q)
         };
-        let (here, there) = (read_from(on_plane(Vector3::zeros())), read_from(on_plane(Vector3::new(1.0, -0.5, 0.3))));
+        let (here, there) = (
+            read_from(on_plane(Vector3::zeros())),
+            read_from(on_plane(Vector3::new(1.0, -0.5, 0.3))),
+        );
         let (a, b) = (here.zmp.expect("loaded"), there.zmp.expect("loaded"));
         assert!((a.cop - b.cop).norm() < 1e-12, "{:?} against {:?}", a.cop, b.cop);
         assert_eq!(a.hull.len(), 2, "{:?}", a.hull);
@@ -582,7 +814,10 @@ mod tests {
                 ((deepest - below).dot(&normal) < 0.0).then(|| ((deepest + below) / 2.0).xy())
             });
             let nearest = expected.map(|e| (e - corner).norm()).fold(f64::INFINITY, f64::min);
-            assert!(nearest < 1e-12, "corner {corner:?} is {nearest} m from any sphere's midpoint");
+            assert!(
+                nearest < 1e-12,
+                "corner {corner:?} is {nearest} m from any sphere's midpoint"
+            );
         }
     }
 }

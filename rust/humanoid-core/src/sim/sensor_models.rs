@@ -64,16 +64,40 @@ pub struct Readings {
 }
 
 impl SensorModels {
-    pub fn new(period: f64, force_torque: Noise<12>, imu: Noise<6>, calibration: Calibration, encoder_step: f64) -> Self {
-        SensorModels { period, force_torque, imu, calibration, encoder_step, last: None }
+    pub fn new(
+        period: f64,
+        force_torque: Noise<12>,
+        imu: Noise<6>,
+        calibration: Calibration,
+        encoder_step: f64,
+    ) -> Self {
+        SensorModels {
+            period,
+            force_torque,
+            imu,
+            calibration,
+            encoder_step,
+            last: None,
+        }
     }
 
     /// From the true ankle wrenches (force, moment per foot, sensor frames),
     /// the IMU frame's motion and the joints' true angles; `n_ft`, `n_imu`
     /// standard normal samples. Called once per control period.
-    pub fn read(&mut self, wrenches: &[f64; 12], motion: &ImuMotion, joints: &[f64], n_ft: &[f64; 12], n_imu: &[f64; 6]) -> Readings {
+    pub fn read(
+        &mut self,
+        wrenches: &[f64; 12],
+        motion: &ImuMotion,
+        joints: &[f64],
+        n_ft: &[f64; 12],
+        n_imu: &[f64; 6],
+    ) -> Readings {
         let imu = self.imu_truth(motion);
-        Readings { force_torque: self.force_torque.apply(*wrenches, n_ft), imu: self.imu.apply(imu, n_imu), encoders: self.encoders(joints) }
+        Readings {
+            force_torque: self.force_torque.apply(*wrenches, n_ft),
+            imu: self.imu.apply(imu, n_imu),
+            encoders: self.encoders(joints),
+        }
     }
 
     /// Both IMU readings are the means over the period, as a delta-angle and
@@ -82,10 +106,17 @@ impl SensorModels {
     /// first reading, with no period behind it, takes the instant's rate
     /// and no acceleration.
     fn imu_truth(&mut self, motion: &ImuMotion) -> [f64; 6] {
-        let ImuMotion { rotation, omega, velocity } = motion;
+        let ImuMotion {
+            rotation,
+            omega,
+            velocity,
+        } = motion;
         let (gyro, a) = match self.last {
             None => (rotation.inverse() * omega, Vector3::zeros()),
-            Some((r0, v0)) => (log_so3(&(r0.inverse() * rotation)) / self.period, (velocity - v0) / self.period),
+            Some((r0, v0)) => (
+                log_so3(&(r0.inverse() * rotation)) / self.period,
+                (velocity - v0) / self.period,
+            ),
         };
         self.last = Some((*rotation, *velocity));
         let specific = rotation.inverse() * (a + Vector3::new(0.0, 0.0, GRAVITY));
@@ -113,7 +144,19 @@ mod tests {
     use super::*;
 
     fn quiet() -> SensorModels {
-        SensorModels::new(0.005, Noise { bias: [0.0; 12], white: [0.0; 12] }, Noise { bias: [0.0; 6], white: [0.0; 6] }, Calibration::default(), 1e-5)
+        SensorModels::new(
+            0.005,
+            Noise {
+                bias: [0.0; 12],
+                white: [0.0; 12],
+            },
+            Noise {
+                bias: [0.0; 6],
+                white: [0.0; 6],
+            },
+            Calibration::default(),
+            1e-5,
+        )
     }
 
     #[test]
@@ -125,9 +168,23 @@ mod tests {
         let tilt = Rotation3::from_axis_angle(&Vector3::x_axis(), 0.1);
         // Walking at 0.3 m/s along y: the acceleration is a difference of velocities.
         let walking = Vector3::new(0.0, 0.3, 0.0);
-        s.read(&[0.0; 12], &ImuMotion { rotation: tilt, omega: Vector3::zeros(), velocity: walking }, &[], &[0.0; 12], &[0.0; 6]);
+        s.read(
+            &[0.0; 12],
+            &ImuMotion {
+                rotation: tilt,
+                omega: Vector3::zeros(),
+                velocity: walking,
+            },
+            &[],
+            &[0.0; 12],
+            &[0.0; 6],
+        );
         let after = tilt * Rotation3::from_axis_angle(&Vector3::z_axis(), 2.0 * 0.005);
-        let motion = ImuMotion { rotation: after, omega: after * Vector3::new(0.0, 0.0, 0.6), velocity: walking + Vector3::new(0.005, 0.0, 0.0) };
+        let motion = ImuMotion {
+            rotation: after,
+            omega: after * Vector3::new(0.0, 0.0, 0.6),
+            velocity: walking + Vector3::new(0.005, 0.0, 0.0),
+        };
         let r = s.read(&[0.0; 12], &motion, &[], &[0.0; 12], &[0.0; 6]);
         let want_g = [0.0, 0.0, 2.0];
         let want_a = after.inverse() * Vector3::new(1.0, 0.0, GRAVITY);
@@ -142,9 +199,15 @@ mod tests {
         // Standard normal draws scaled by each axis's 1σ, on top of the
         // run's bias: fz biased by 1 N, 2 N of noise drawn at 1.5σ; the
         // gyro's x biased by 0.01 rad/s, 0.002 drawn at −2σ.
-        let mut ft = Noise { bias: [0.0; 12], white: [0.0; 12] };
+        let mut ft = Noise {
+            bias: [0.0; 12],
+            white: [0.0; 12],
+        };
         (ft.bias[2], ft.white[2]) = (1.0, 2.0);
-        let mut imu = Noise { bias: [0.0; 6], white: [0.0; 6] };
+        let mut imu = Noise {
+            bias: [0.0; 6],
+            white: [0.0; 6],
+        };
         (imu.bias[0], imu.white[0]) = (0.01, 0.002);
         let mut s = SensorModels::new(0.005, ft, imu, Calibration::default(), 1e-5);
         let mut wrench = [0.0; 12];
@@ -152,7 +215,11 @@ mod tests {
         let (mut n_ft, mut n_imu) = ([0.0; 12], [0.0; 6]);
         n_ft[2] = 1.5;
         n_imu[0] = -2.0;
-        let still = ImuMotion { rotation: Rotation3::identity(), omega: Vector3::zeros(), velocity: Vector3::zeros() };
+        let still = ImuMotion {
+            rotation: Rotation3::identity(),
+            omega: Vector3::zeros(),
+            velocity: Vector3::zeros(),
+        };
         let r = s.read(&wrench, &still, &[], &n_ft, &n_imu);
         assert_eq!(r.force_torque[2], 304.0);
         assert!(r.force_torque.iter().enumerate().all(|(i, &x)| i == 2 || x == 0.0));
@@ -163,13 +230,19 @@ mod tests {
     #[test]
     fn encoders_read_what_the_servo_believes_not_the_joint() {
         let mut s = quiet();
-        s.calibration = Calibration { offsets: Some(vec![0.01, -0.02]), gains: Some(vec![0.9, 1.0]) };
+        s.calibration = Calibration {
+            offsets: Some(vec![0.01, -0.02]),
+            gains: Some(vec![0.9, 1.0]),
+        };
         let target = [0.3, -0.4];
         let true_angles = [target[0] * 0.9 + 0.01, target[1] - 0.02];
         let e = s.encoders(&true_angles);
         assert!((e[0] - 0.3).abs() < 1e-5 && (e[1] + 0.4).abs() < 1e-5, "{e:?}");
         // Resolution 1e-5 rad, ties to even as numpy rounds.
         let plain = quiet().encoders(&[0.123456789, 2.5e-5]);
-        assert!((plain[0] - 0.12346).abs() < 1e-12 && (plain[1] - 2e-5).abs() < 1e-15, "{plain:?}");
+        assert!(
+            (plain[0] - 0.12346).abs() < 1e-12 && (plain[1] - 2e-5).abs() < 1e-15,
+            "{plain:?}"
+        );
     }
 }

@@ -28,7 +28,12 @@ pub struct ComSettings {
 
 impl Default for ComSettings {
     fn default() -> Self {
-        ComSettings { enabled: false, admittance: [0.5, 0.5], leak_time: 1.0, limit: 0.03 }
+        ComSettings {
+            enabled: false,
+            admittance: [0.5, 0.5],
+            leak_time: 1.0,
+            limit: 0.03,
+        }
     }
 }
 
@@ -50,7 +55,10 @@ pub struct ComAdmittance {
 
 impl ComAdmittance {
     pub fn new(settings: ComSettings) -> Self {
-        ComAdmittance { settings, offset: Vector2::zeros() }
+        ComAdmittance {
+            settings,
+            offset: Vector2::zeros(),
+        }
     }
 
     /// One period with the desired and the measured ZMP (none in the air).
@@ -71,15 +79,25 @@ mod tests {
 
     #[test]
     fn a_lagging_zmp_moves_the_com_back_and_off_does_nothing() {
-        let mut c = ComAdmittance::new(ComSettings { enabled: true, ..ComSettings::default() });
+        let mut c = ComAdmittance::new(ComSettings {
+            enabled: true,
+            ..ComSettings::default()
+        });
         let d = c.update(Vector2::new(0.02, 0.0), Some(Vector2::zeros()), 0.005);
         assert!(d.x < 0.0 && d.y == 0.0);
         for _ in 0..10_000 {
             c.update(Vector2::new(1.0, 0.0), Some(Vector2::zeros()), 0.005);
         }
-        assert_eq!(c.update(Vector2::new(1.0, 0.0), Some(Vector2::zeros()), 0.005).x, -0.03, "limited");
+        assert_eq!(
+            c.update(Vector2::new(1.0, 0.0), Some(Vector2::zeros()), 0.005).x,
+            -0.03,
+            "limited"
+        );
         let mut off = ComAdmittance::new(ComSettings::default());
-        assert_eq!(off.update(Vector2::new(0.02, 0.0), Some(Vector2::zeros()), 0.005), Vector2::zeros());
+        assert_eq!(
+            off.update(Vector2::new(0.02, 0.0), Some(Vector2::zeros()), 0.005),
+            Vector2::zeros()
+        );
     }
 
     /// A steady ZMP error e settles Δc where the admittance and the leak
@@ -87,7 +105,12 @@ mod tests {
     /// e^(−t/T).
     #[test]
     fn a_steady_error_settles_at_admittance_times_leak_time_and_leaks_back() {
-        let s = ComSettings { enabled: true, admittance: [0.5, 0.25], leak_time: 2.0, limit: 0.03 };
+        let s = ComSettings {
+            enabled: true,
+            admittance: [0.5, 0.25],
+            leak_time: 2.0,
+            limit: 0.03,
+        };
         let mut c = ComAdmittance::new(s);
         let (desired, measured) = (Vector2::new(0.01, -0.02), Vector2::zeros());
         let mut d = Vector2::zeros();
@@ -99,6 +122,10 @@ mod tests {
         for _ in 0..400 {
             d = c.update(desired, None, 0.005);
         }
-        assert!((d - settled * (-1.0f64).exp()).norm() < 2e-5, "{d} vs {}", settled * (-1.0f64).exp());
+        assert!(
+            (d - settled * (-1.0f64).exp()).norm() < 2e-5,
+            "{d} vs {}",
+            settled * (-1.0f64).exp()
+        );
     }
 }

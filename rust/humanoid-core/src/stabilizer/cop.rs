@@ -43,7 +43,15 @@ pub struct CopSettings {
 
 impl Default for CopSettings {
     fn default() -> Self {
-        CopSettings { enabled: true, admittance: 0.01, leak_time: 2.0, swing_leak_time: 0.1, max_rate: 0.5, max_angle: 0.1, min_force: 30.0 }
+        CopSettings {
+            enabled: true,
+            admittance: 0.01,
+            leak_time: 2.0,
+            swing_leak_time: 0.1,
+            max_rate: 0.5,
+            max_angle: 0.1,
+            min_force: 30.0,
+        }
     }
 }
 
@@ -68,7 +76,10 @@ pub struct CopControl {
 
 impl CopControl {
     pub fn new(settings: CopSettings) -> Self {
-        CopControl { settings, tilts: [Vector2::zeros(); 2] }
+        CopControl {
+            settings,
+            tilts: [Vector2::zeros(); 2],
+        }
     }
 
     pub fn tilts(&self) -> [Vector2<f64>; 2] {
@@ -77,7 +88,13 @@ impl CopControl {
 
     /// One period. Per foot: its pose, its desired CoP (none when it swings),
     /// its measured CoP and normal force (none without a sensor), all world.
-    pub fn update(&mut self, feet: [Se2; 2], desired: [Option<Vector2<f64>>; 2], measured: [Option<(Vector2<f64>, f64)>; 2], dt: f64) -> [Vector2<f64>; 2] {
+    pub fn update(
+        &mut self,
+        feet: [Se2; 2],
+        desired: [Option<Vector2<f64>>; 2],
+        measured: [Option<(Vector2<f64>, f64)>; 2],
+        dt: f64,
+    ) -> [Vector2<f64>; 2] {
         let s = self.settings;
         for i in 0..2 {
             let th = &mut self.tilts[i];
@@ -108,7 +125,11 @@ mod tests {
     #[test]
     fn a_foot_on_a_spring_reaches_its_desired_cop() {
         let (k, fz) = (600.0, 560.0);
-        let mut c = CopControl::new(CopSettings { enabled: true, leak_time: 1e6, ..CopSettings::default() });
+        let mut c = CopControl::new(CopSettings {
+            enabled: true,
+            leak_time: 1e6,
+            ..CopSettings::default()
+        });
         let yaw = 0.7;
         let feet = [Se2::new(0.0, 0.0, yaw), Se2::new(0.0, 0.2, 0.0)];
         let foot = feet[0];
@@ -127,10 +148,18 @@ mod tests {
 
     #[test]
     fn an_unloaded_foot_returns_to_the_plan() {
-        let mut c = CopControl::new(CopSettings { enabled: true, ..CopSettings::default() });
+        let mut c = CopControl::new(CopSettings {
+            enabled: true,
+            ..CopSettings::default()
+        });
         let feet = [Se2::new(0.0, 0.0, 0.0); 2];
         for _ in 0..100 {
-            c.update(feet, [Some(Vector2::new(0.05, 0.0)); 2], [Some((Vector2::zeros(), 500.0)); 2], 0.005);
+            c.update(
+                feet,
+                [Some(Vector2::new(0.05, 0.0)); 2],
+                [Some((Vector2::zeros(), 500.0)); 2],
+                0.005,
+            );
         }
         let loaded = c.tilts()[0].y;
         assert!(loaded > 0.05);
@@ -145,9 +174,17 @@ mod tests {
     /// −y, which a roll corrects (roll + moves the CoP to −y), not a pitch.
     #[test]
     fn the_error_is_taken_in_the_soles_frame() {
-        let s = CopSettings { enabled: true, ..CopSettings::default() };
+        let s = CopSettings {
+            enabled: true,
+            ..CopSettings::default()
+        };
         let feet = [Se2::new(0.0, 0.0, std::f64::consts::FRAC_PI_2), Se2::new(0.0, 0.2, 0.0)];
-        let th = CopControl::new(s).update(feet, [Some(Vector2::new(0.001, 0.0)), None], [Some((Vector2::zeros(), 500.0)), None], 0.005)[0];
+        let th = CopControl::new(s).update(
+            feet,
+            [Some(Vector2::new(0.001, 0.0)), None],
+            [Some((Vector2::zeros(), 500.0)), None],
+            0.005,
+        )[0];
         let roll = s.admittance * 500.0 * 0.001 * 0.005;
         assert!((th - Vector2::new(roll, 0.0)).norm() < 1e-12, "{th} vs ({roll}, 0)");
     }
@@ -158,11 +195,20 @@ mod tests {
     #[test]
     fn tilts_leak_back_on_target_and_below_the_force_threshold() {
         // Not 1 s, so a leak time multiplied instead of divided shows.
-        let s = CopSettings { enabled: true, leak_time: 2.0, ..CopSettings::default() };
+        let s = CopSettings {
+            enabled: true,
+            leak_time: 2.0,
+            ..CopSettings::default()
+        };
         let feet = [Se2::new(0.0, 0.0, 0.0); 2];
         let tilted = |c: &mut CopControl| {
             for _ in 0..20 {
-                c.update(feet, [Some(Vector2::new(0.05, 0.0)); 2], [Some((Vector2::zeros(), 500.0)); 2], 0.005);
+                c.update(
+                    feet,
+                    [Some(Vector2::new(0.05, 0.0)); 2],
+                    [Some((Vector2::zeros(), 500.0)); 2],
+                    0.005,
+                );
             }
             c.tilts()[0].y
         };
@@ -170,16 +216,35 @@ mod tests {
         let start = tilted(&mut c);
         assert!(start > 0.01);
         for _ in 0..400 {
-            c.update(feet, [Some(Vector2::zeros()); 2], [Some((Vector2::zeros(), 500.0)); 2], 0.005);
+            c.update(
+                feet,
+                [Some(Vector2::zeros()); 2],
+                [Some((Vector2::zeros(), 500.0)); 2],
+                0.005,
+            );
         }
-        assert!((c.tilts()[0].y - start * (-1.0f64).exp()).abs() < 2e-3 * start, "{} vs {}", c.tilts()[0].y, start * (-1.0f64).exp());
+        assert!(
+            (c.tilts()[0].y - start * (-1.0f64).exp()).abs() < 2e-3 * start,
+            "{} vs {}",
+            c.tilts()[0].y,
+            start * (-1.0f64).exp()
+        );
         let mut c = CopControl::new(s);
         let start = tilted(&mut c);
         let light = s.min_force - 1.0;
         for _ in 0..20 {
-            c.update(feet, [Some(Vector2::new(0.05, 0.0)); 2], [Some((Vector2::zeros(), light)); 2], 0.005);
+            c.update(
+                feet,
+                [Some(Vector2::new(0.05, 0.0)); 2],
+                [Some((Vector2::zeros(), light)); 2],
+                0.005,
+            );
         }
         let expected = start * (1.0 - 0.005 / s.swing_leak_time).powi(20);
-        assert!((c.tilts()[0].y - expected).abs() < 1e-12, "{} vs {expected}", c.tilts()[0].y);
+        assert!(
+            (c.tilts()[0].y - expected).abs() < 1e-12,
+            "{} vs {expected}",
+            c.tilts()[0].y
+        );
     }
 }

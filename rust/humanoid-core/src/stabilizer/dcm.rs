@@ -35,7 +35,13 @@ pub struct DcmSettings {
 
 impl Default for DcmSettings {
     fn default() -> Self {
-        DcmSettings { enabled: true, gain_p: 4.0, gain_i: 1.0, integral_time: 10.0, max_offset: 0.1 }
+        DcmSettings {
+            enabled: true,
+            gain_p: 4.0,
+            gain_i: 1.0,
+            integral_time: 10.0,
+            max_offset: 0.1,
+        }
     }
 }
 
@@ -57,12 +63,22 @@ pub struct DcmTracking {
 
 impl DcmTracking {
     pub fn new(settings: DcmSettings) -> Self {
-        DcmTracking { settings, integral: Vector2::zeros() }
+        DcmTracking {
+            settings,
+            integral: Vector2::zeros(),
+        }
     }
 
     /// The desired ZMP for the reference ZMP and DCM and the estimated DCM
     /// (none: the reference ZMP, and the integral only leaks).
-    pub fn update(&mut self, reference_zmp: Vector2<f64>, reference_dcm: Vector2<f64>, estimated_dcm: Option<Vector2<f64>>, omega: f64, dt: f64) -> Vector2<f64> {
+    pub fn update(
+        &mut self,
+        reference_zmp: Vector2<f64>,
+        reference_dcm: Vector2<f64>,
+        estimated_dcm: Option<Vector2<f64>>,
+        omega: f64,
+        dt: f64,
+    ) -> Vector2<f64> {
         let s = self.settings;
         let e = match (s.enabled, estimated_dcm) {
             (true, Some(xi)) => xi - reference_dcm,
@@ -74,7 +90,11 @@ impl DcmTracking {
         self.integral += (e - self.integral / s.integral_time) * dt;
         let offset = e * (1.0 + s.gain_p / omega) + self.integral * s.gain_i;
         let n = offset.norm();
-        let offset = if n > s.max_offset { offset * (s.max_offset / n) } else { offset };
+        let offset = if n > s.max_offset {
+            offset * (s.max_offset / n)
+        } else {
+            offset
+        };
         reference_zmp + offset
     }
 }
@@ -88,7 +108,11 @@ mod tests {
     #[test]
     fn brings_a_displaced_dcm_back_at_rate_kp() {
         let omega = 3.5;
-        let s = DcmSettings { enabled: true, gain_i: 0.0, ..DcmSettings::default() };
+        let s = DcmSettings {
+            enabled: true,
+            gain_i: 0.0,
+            ..DcmSettings::default()
+        };
         let mut c = DcmTracking::new(s);
         let (p_ref, xi_ref) = (Vector2::zeros(), Vector2::zeros());
         let mut xi = Vector2::new(0.02, -0.01);
@@ -108,7 +132,12 @@ mod tests {
         // integral a steady DCM error remains; with it, it goes.
         let omega = 3.5;
         let run = |gain_i: f64| {
-            let mut c = DcmTracking::new(DcmSettings { enabled: true, gain_i, integral_time: 1e3, ..DcmSettings::default() });
+            let mut c = DcmTracking::new(DcmSettings {
+                enabled: true,
+                gain_i,
+                integral_time: 1e3,
+                ..DcmSettings::default()
+            });
             let mut xi = Vector2::zeros();
             for _ in 0..20_000 {
                 let p = c.update(Vector2::zeros(), Vector2::zeros(), Some(xi), omega, 0.001) - Vector2::new(0.01, 0.0);
@@ -123,9 +152,18 @@ mod tests {
     #[test]
     fn off_or_blind_gives_the_reference() {
         let p = Vector2::new(0.1, 0.2);
-        let mut c = DcmTracking::new(DcmSettings { enabled: false, ..DcmSettings::default() });
-        assert_eq!(c.update(p, Vector2::zeros(), Some(Vector2::new(0.05, 0.0)), 3.5, 0.005), p);
-        let mut c = DcmTracking::new(DcmSettings { enabled: true, ..DcmSettings::default() });
+        let mut c = DcmTracking::new(DcmSettings {
+            enabled: false,
+            ..DcmSettings::default()
+        });
+        assert_eq!(
+            c.update(p, Vector2::zeros(), Some(Vector2::new(0.05, 0.0)), 3.5, 0.005),
+            p
+        );
+        let mut c = DcmTracking::new(DcmSettings {
+            enabled: true,
+            ..DcmSettings::default()
+        });
         assert_eq!(c.update(p, Vector2::zeros(), None, 3.5, 0.005), p);
         let far = c.update(p, Vector2::zeros(), Some(Vector2::new(1.0, 0.0)), 3.5, 0.005);
         assert!(((far - p).norm() - 0.1).abs() < 1e-12, "clamped to max_offset");
@@ -137,9 +175,15 @@ mod tests {
     #[test]
     fn the_error_is_measured_from_the_reference_dcm() {
         let (omega, dt) = (3.5, 0.005);
-        let s = DcmSettings { enabled: true, ..DcmSettings::default() };
+        let s = DcmSettings {
+            enabled: true,
+            ..DcmSettings::default()
+        };
         let (p_ref, xi_ref) = (Vector2::new(0.3, -0.1), Vector2::new(0.35, -0.08));
-        assert_eq!(DcmTracking::new(s).update(p_ref, xi_ref, Some(xi_ref), omega, dt), p_ref);
+        assert_eq!(
+            DcmTracking::new(s).update(p_ref, xi_ref, Some(xi_ref), omega, dt),
+            p_ref
+        );
         let ahead = DcmTracking::new(s).update(p_ref, xi_ref, Some(xi_ref + Vector2::new(0.01, 0.0)), omega, dt);
         let expected = 0.01 * (1.0 + s.gain_p / omega) + s.gain_i * 0.01 * dt;
         assert!((ahead - p_ref - Vector2::new(expected, 0.0)).norm() < 1e-12, "{ahead}");
@@ -151,7 +195,12 @@ mod tests {
     #[test]
     fn the_integral_settles_at_error_times_its_time_and_leaks_without_an_estimate() {
         let (omega, dt, e) = (3.5, 0.005, 0.004);
-        let s = DcmSettings { enabled: true, gain_i: 1.0, integral_time: 2.0, ..DcmSettings::default() };
+        let s = DcmSettings {
+            enabled: true,
+            gain_i: 1.0,
+            integral_time: 2.0,
+            ..DcmSettings::default()
+        };
         let mut c = DcmTracking::new(s);
         let xi = Vector2::new(e, 0.0);
         let mut p = Vector2::zeros();
@@ -161,10 +210,17 @@ mod tests {
         let settled = e * (1.0 + s.gain_p / omega) + s.gain_i * e * s.integral_time;
         assert!((p.x - settled).abs() < 1e-6, "{} vs {settled}", p.x);
         for _ in 0..200 {
-            assert_eq!(c.update(Vector2::zeros(), Vector2::zeros(), None, omega, dt), Vector2::zeros(), "blind: the reference");
+            assert_eq!(
+                c.update(Vector2::zeros(), Vector2::zeros(), None, omega, dt),
+                Vector2::zeros(),
+                "blind: the reference"
+            );
         }
         // Back on the reference DCM, what is left of the integral shows.
-        let left = c.update(Vector2::zeros(), Vector2::zeros(), Some(Vector2::zeros()), omega, dt).x / s.gain_i;
+        let left = c
+            .update(Vector2::zeros(), Vector2::zeros(), Some(Vector2::zeros()), omega, dt)
+            .x
+            / s.gain_i;
         let expected = e * s.integral_time * (-1.0f64 / s.integral_time).exp();
         assert!((left - expected).abs() < 2e-5, "{left} vs {expected}");
     }

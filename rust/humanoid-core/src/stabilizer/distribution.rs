@@ -55,7 +55,13 @@ fn clamp_into(p: Vector2<f64>, poly: &[Vector2<f64>]) -> Vector2<f64> {
 /// `sole` shrunk by `margin` on every side (never below a point).
 fn shrunk(sole: &SoleShape, margin: f64) -> SoleShape {
     let m = |x: f64| (x - margin).max(1e-4);
-    SoleShape { front: m(sole.front), rear: m(sole.rear), inner: m(sole.inner), outer: m(sole.outer), radius: 0.0 }
+    SoleShape {
+        front: m(sole.front),
+        rear: m(sole.rear),
+        inner: m(sole.inner),
+        outer: m(sole.outer),
+        radius: 0.0,
+    }
 }
 
 /// The right foot's share `projected` blended into the neighbouring single
@@ -79,7 +85,11 @@ pub fn distribute(desired: Vector2<f64>, r: &TickReference, sole: &SoleShape, ma
             let zmp = clamp_into(desired, &rect(s));
             let mut cops = [None, None];
             cops[s.index()] = Some(zmp);
-            Distribution { zmp, right_share: if s == Side::Right { 1.0 } else { 0.0 }, cops }
+            Distribution {
+                zmp,
+                right_share: if s == Side::Right { 1.0 } else { 0.0 },
+                cops,
+            }
         }
         _ => {
             let mut pts = rect(Side::Right);
@@ -88,11 +98,19 @@ pub fn distribute(desired: Vector2<f64>, r: &TickReference, sole: &SoleShape, ma
             let (pr, pl) = (r.feet[0].pose.translation.xy(), r.feet[1].pose.translation.xy());
             let seg = pl - pr;
             let l2 = seg.norm_squared();
-            let projected = if l2 < 1e-12 { 0.5 } else { 1.0 - ((zmp - pr).dot(&seg) / l2).clamp(0.0, 1.0) };
+            let projected = if l2 < 1e-12 {
+                0.5
+            } else {
+                1.0 - ((zmp - pr).dot(&seg) / l2).clamp(0.0, 1.0)
+            };
             let share = r.transfer.map_or(projected, |tr| blended(projected, &tr));
             let rest = zmp - (pr * share + pl * (1.0 - share));
             let cop = |s: Side, o: Vector2<f64>| Some(clamp_into(o + rest, &rect(s)));
-            Distribution { zmp, right_share: share, cops: [cop(Side::Right, pr), cop(Side::Left, pl)] }
+            Distribution {
+                zmp,
+                right_share: share,
+                cops: [cop(Side::Right, pr), cop(Side::Left, pl)],
+            }
         }
     }
 }
@@ -105,9 +123,22 @@ mod tests {
     use crate::plan::WalkingPlan;
 
     fn plan() -> WalkingPlan {
-        let f = |side, x: f64, y: f64| Footstep { side, pose: Se2::new(x, y, 0.0), swing_height: None };
-        let steps = vec![f(Side::Right, 0.0, -0.095), f(Side::Left, 0.0, 0.095), f(Side::Right, 0.2, -0.095), f(Side::Left, 0.4, 0.095), f(Side::Right, 0.4, -0.095)];
-        let gait = GaitParams { com_height: 0.8, ..GaitParams::default() };
+        let f = |side, x: f64, y: f64| Footstep {
+            side,
+            pose: Se2::new(x, y, 0.0),
+            swing_height: None,
+        };
+        let steps = vec![
+            f(Side::Right, 0.0, -0.095),
+            f(Side::Left, 0.0, 0.095),
+            f(Side::Right, 0.2, -0.095),
+            f(Side::Left, 0.4, 0.095),
+            f(Side::Right, 0.4, -0.095),
+        ];
+        let gait = GaitParams {
+            com_height: 0.8,
+            ..GaitParams::default()
+        };
         WalkingPlan::new(steps, gait, Vector2::zeros(), 0.8, Vector2::zeros(), test_sole()).unwrap()
     }
 
@@ -126,8 +157,18 @@ mod tests {
     #[test]
     fn a_double_support_blends_from_one_single_support_into_the_next() {
         let p = plan();
-        let i = (1..p.phases.len() - 1).find(|&i| p.phases[i].kind == PhaseKind::DoubleSupport && p.phases[i - 1].kind == PhaseKind::SingleSupport && p.phases[i + 1].kind == PhaseKind::SingleSupport).expect("a double support between two steps");
-        let (ds, before, after) = (p.phases[i], p.phases[i - 1].support(&p.footsteps).unwrap(), p.phases[i + 1].support(&p.footsteps).unwrap());
+        let i = (1..p.phases.len() - 1)
+            .find(|&i| {
+                p.phases[i].kind == PhaseKind::DoubleSupport
+                    && p.phases[i - 1].kind == PhaseKind::SingleSupport
+                    && p.phases[i + 1].kind == PhaseKind::SingleSupport
+            })
+            .expect("a double support between two steps");
+        let (ds, before, after) = (
+            p.phases[i],
+            p.phases[i - 1].support(&p.footsteps).unwrap(),
+            p.phases[i + 1].support(&p.footsteps).unwrap(),
+        );
         assert_ne!(before, after);
         let share_of = |s: Side| if s == Side::Right { 1.0 } else { 0.0 };
         let at = |tau: f64| p.sample(ds.t0 + tau * (ds.t1 - ds.t0));
@@ -137,16 +178,29 @@ mod tests {
             let across = pl - pr;
             (pr + pl) / 2.0 + Vector2::new(across.y, -across.x).normalize() * 0.002
         };
-        for (tau, want) in [(0.0, share_of(before)), (0.25, 0.5 * 0.5 + 0.5 * share_of(before)), (0.5, 0.5), (0.75, 0.5 * 0.5 + 0.5 * share_of(after)), (1.0 - 1e-9, share_of(after))] {
+        for (tau, want) in [
+            (0.0, share_of(before)),
+            (0.25, 0.5 * 0.5 + 0.5 * share_of(before)),
+            (0.5, 0.5),
+            (0.75, 0.5 * 0.5 + 0.5 * share_of(after)),
+            (1.0 - 1e-9, share_of(after)),
+        ] {
             let r = at(tau);
             let d = distribute(zmp(&r), &r, &test_sole(), 0.0);
-            assert!((d.right_share - want).abs() < 1e-6, "at τ = {tau}: {} instead of {want}", d.right_share);
+            assert!(
+                (d.right_share - want).abs() < 1e-6,
+                "at τ = {tau}: {} instead of {want}",
+                d.right_share
+            );
             // What the share leaves is the CoPs' common offset, weighed back
             // to the ZMP while it fits in the soles (at the ends, a ZMP
             // between the feet does not: the CoP stops at the sole's edge).
             let (cr, cl) = (d.cops[0].unwrap(), d.cops[1].unwrap());
             if tau > 0.0 && tau < 0.9 {
-                assert!((cr * d.right_share + cl * (1.0 - d.right_share) - zmp(&r)).norm() < 1e-9, "at τ = {tau}: {cr} {cl}");
+                assert!(
+                    (cr * d.right_share + cl * (1.0 - d.right_share) - zmp(&r)).norm() < 1e-9,
+                    "at τ = {tau}: {cr} {cl}"
+                );
             }
         }
     }
@@ -163,7 +217,10 @@ mod tests {
         let shares: Vec<(PhaseKind, f64)> = (0..p.n_ticks())
             .map(|k| {
                 let r = p.sample(k as f64 * crate::gait::CONTROL_PERIOD);
-                (r.phase, distribute(r.zmp + Vector2::new(0.02, 0.01), &r, &sole, 0.01).right_share)
+                (
+                    r.phase,
+                    distribute(r.zmp + Vector2::new(0.02, 0.01), &r, &sole, 0.01).right_share,
+                )
             })
             .collect();
         let mut switches = 0;
@@ -171,7 +228,12 @@ mod tests {
             if w[0].0 != w[1].0 && (w[0].0 == PhaseKind::SingleSupport || w[1].0 == PhaseKind::SingleSupport) {
                 switches += 1;
                 // One tick of the blend's own motion: at most 2 / 20 ticks of double support.
-                assert!((w[0].1 - w[1].1).abs() < 0.02, "the share steps at a change of phase: {:?} -> {:?}", w[0], w[1]);
+                assert!(
+                    (w[0].1 - w[1].1).abs() < 0.02,
+                    "the share steps at a change of phase: {:?} -> {:?}",
+                    w[0],
+                    w[1]
+                );
             }
         }
         assert!(switches >= 4, "{switches}");
@@ -185,10 +247,18 @@ mod tests {
         let s = r.support.unwrap();
         let foot = r.feet[s.index()].pose.translation.xy();
         let d = distribute(foot + Vector2::new(0.5, 0.0), &r, &test_sole(), 0.01);
-        assert!((d.zmp.x - (foot.x + test_sole().front - 0.01)).abs() < 1e-9, "on the front edge less the margin: {}", d.zmp);
+        assert!(
+            (d.zmp.x - (foot.x + test_sole().front - 0.01)).abs() < 1e-9,
+            "on the front edge less the margin: {}",
+            d.zmp
+        );
         assert!(d.cops[s.other().index()].is_none());
         assert_eq!(d.right_share, if s == Side::Right { 1.0 } else { 0.0 });
         let inside = foot + Vector2::new(0.01, 0.0);
-        assert_eq!(distribute(inside, &r, &test_sole(), 0.01).zmp, inside, "a feasible ZMP is kept");
+        assert_eq!(
+            distribute(inside, &r, &test_sole(), 0.01).zmp,
+            inside,
+            "a feasible ZMP is kept"
+        );
     }
 }

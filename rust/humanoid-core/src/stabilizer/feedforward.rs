@@ -32,13 +32,21 @@ pub struct FeedforwardSettings {
 
 impl Default for FeedforwardSettings {
     fn default() -> Self {
-        FeedforwardSettings { enabled: true, stiffness_z: 4.0e4 }
+        FeedforwardSettings {
+            enabled: true,
+            stiffness_z: 4.0e4,
+        }
     }
 }
 
 impl FeedforwardSettings {
     pub fn validate(&self) -> Result<(), String> {
-        crate::error::check_positive("controller.stabilizer.feedforward", "stiffness_z", self.stiffness_z, 1e9)
+        crate::error::check_positive(
+            "controller.stabilizer.feedforward",
+            "stiffness_z",
+            self.stiffness_z,
+            1e9,
+        )
     }
 
     /// z_R − z_L, m, for the desired normal forces [right, left], N: the
@@ -58,9 +66,15 @@ mod tests {
 
     #[test]
     fn the_heavier_foot_goes_down_by_its_bush_compression() {
-        let ff = FeedforwardSettings { enabled: true, ..FeedforwardSettings::default() };
+        let ff = FeedforwardSettings {
+            enabled: true,
+            ..FeedforwardSettings::default()
+        };
         assert!((ff.height_difference([400.0, 160.0]) + 240.0 / 4e4).abs() < 1e-15);
         assert!((ff.height_difference([0.0, 560.0]) - 0.014).abs() < 1e-15);
-        assert_eq!(FeedforwardSettings { enabled: false, ..ff }.height_difference([400.0, 160.0]), 0.0);
+        assert_eq!(
+            FeedforwardSettings { enabled: false, ..ff }.height_difference([400.0, 160.0]),
+            0.0
+        );
     }
 }

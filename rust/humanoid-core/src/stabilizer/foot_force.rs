@@ -44,7 +44,13 @@ pub struct FootForceSettings {
 
 impl Default for FootForceSettings {
     fn default() -> Self {
-        FootForceSettings { enabled: true, gain: 3e-4, time_constant: 1.0, limit: 0.01, min_force: 50.0 }
+        FootForceSettings {
+            enabled: true,
+            gain: 3e-4,
+            time_constant: 1.0,
+            limit: 0.01,
+            min_force: 50.0,
+        }
     }
 }
 
@@ -100,7 +106,10 @@ mod tests {
     #[test]
     fn raises_the_overloaded_foot_and_leaks_back() {
         // A leak time other than 1 s, so the leak's division shows.
-        let mut c = FootForceControl::new(FootForceSettings { time_constant: 2.0, ..FootForceSettings::default() });
+        let mut c = FootForceControl::new(FootForceSettings {
+            time_constant: 2.0,
+            ..FootForceSettings::default()
+        });
         // Even shares wanted; the right foot carries 100 N more than its half: it must go up.
         let dz = c.update(0.5, Some([330.0, 230.0]), 0.005);
         assert!((dz - 0.005 * 3e-4 * 100.0).abs() < 1e-15);
@@ -110,10 +119,20 @@ mod tests {
         assert!(c.offset() > dz);
         let before = c.offset();
         c.update(0.5, None, 0.005);
-        assert!((c.offset() - before * (1.0 - 0.005 / 2.0)).abs() < 1e-15, "only the leak without a measurement");
+        assert!(
+            (c.offset() - before * (1.0 - 0.005 / 2.0)).abs() < 1e-15,
+            "only the leak without a measurement"
+        );
         let mut airborne = FootForceControl::new(FootForceSettings::default());
-        assert_eq!(airborne.update(0.5, Some([10.0, 5.0]), 0.005), 0.0, "no correction off the ground");
-        let mut off = FootForceControl::new(FootForceSettings { enabled: false, ..FootForceSettings::default() });
+        assert_eq!(
+            airborne.update(0.5, Some([10.0, 5.0]), 0.005),
+            0.0,
+            "no correction off the ground"
+        );
+        let mut off = FootForceControl::new(FootForceSettings {
+            enabled: false,
+            ..FootForceSettings::default()
+        });
         assert_eq!(off.update(0.5, Some([330.0, 230.0]), 0.005), 0.0, "switched off");
     }
 
@@ -122,7 +141,10 @@ mod tests {
         // 70 % wanted on the right: 392/168 N is on target, no correction.
         let mut c = FootForceControl::new(FootForceSettings::default());
         assert!(c.update(0.7, Some([392.0, 168.0]), 0.005).abs() < 1e-12);
-        assert!(c.update(0.7, Some([280.0, 280.0]), 0.005) < 0.0, "the right foot underloaded goes down");
+        assert!(
+            c.update(0.7, Some([280.0, 280.0]), 0.005) < 0.0,
+            "the right foot underloaded goes down"
+        );
     }
 
     #[test]

@@ -50,7 +50,14 @@ pub struct StabilizerSettings {
 
 impl Default for StabilizerSettings {
     fn default() -> Self {
-        StabilizerSettings { dcm: DcmSettings::default(), cop: CopSettings::default(), foot_force: FootForceSettings::default(), com: ComSettings::default(), feedforward: FeedforwardSettings::default(), zmp_margin: 0.01 }
+        StabilizerSettings {
+            dcm: DcmSettings::default(),
+            cop: CopSettings::default(),
+            foot_force: FootForceSettings::default(),
+            com: ComSettings::default(),
+            feedforward: FeedforwardSettings::default(),
+            zmp_margin: 0.01,
+        }
     }
 }
 
@@ -93,23 +100,48 @@ pub struct Stabilizer {
 impl Stabilizer {
     /// `mass`: the robot's, kg.
     pub fn new(settings: StabilizerSettings, mass: f64) -> Self {
-        Stabilizer { settings, weight: mass * crate::gait::GRAVITY, dcm: DcmTracking::new(settings.dcm), cop: CopControl::new(settings.cop), foot_force: FootForceControl::new(settings.foot_force), com: ComAdmittance::new(settings.com) }
+        Stabilizer {
+            settings,
+            weight: mass * crate::gait::GRAVITY,
+            dcm: DcmTracking::new(settings.dcm),
+            cop: CopControl::new(settings.cop),
+            foot_force: FootForceControl::new(settings.foot_force),
+            com: ComAdmittance::new(settings.com),
+        }
     }
 
     /// One period: the reference, the estimate (none without an IMU and
     /// encoders) and the feet's measured contacts (none without F/T sensors).
-    pub fn update(&mut self, r: &TickReference, estimate: Option<&Estimate>, feet: Option<&FootContacts>, sole: &SoleShape, omega: f64, dt: f64) -> StabilizerOutput {
+    pub fn update(
+        &mut self,
+        r: &TickReference,
+        estimate: Option<&Estimate>,
+        feet: Option<&FootContacts>,
+        sole: &SoleShape,
+        omega: f64,
+        dt: f64,
+    ) -> StabilizerOutput {
         let dcm_reference = r.com.xy() + r.com_velocity.xy() / omega;
-        let wanted = self.dcm.update(r.zmp, dcm_reference, estimate.map(|e| e.dcm), omega, dt);
+        let wanted = self
+            .dcm
+            .update(r.zmp, dcm_reference, estimate.map(|e| e.dcm), omega, dt);
         let split = distribution::distribute(wanted, r, sole, self.settings.zmp_margin);
-        let foot_dz = self.foot_force.update(split.right_share, feet.map(|f| f.normal_forces), dt);
+        let foot_dz = self
+            .foot_force
+            .update(split.right_share, feet.map(|f| f.normal_forces), dt);
         let poses = [Se2::from_se3(&r.feet[0].pose), Se2::from_se3(&r.feet[1].pose)];
         let measured = [0, 1].map(|i| feet.and_then(|f| f.cops[i].map(|c| (c, f.normal_forces[i]))));
         let foot_tilts = self.cop.update(poses, split.cops, measured, dt);
         let forces = [split.right_share * self.weight, (1.0 - split.right_share) * self.weight];
         let dz_ff = self.settings.feedforward.height_difference(forces);
         let com_offset = self.com.update(split.zmp, feet.and_then(|f| f.zmp), dt);
-        StabilizerOutput { dcm_reference, zmp_desired: split.zmp, foot_dz: foot_dz + dz_ff, foot_tilts, com_offset }
+        StabilizerOutput {
+            dcm_reference,
+            zmp_desired: split.zmp,
+            foot_dz: foot_dz + dz_ff,
+            foot_tilts,
+            com_offset,
+        }
     }
 }
 
@@ -124,11 +156,20 @@ mod tests {
 
     /// The first tick of the plan's walk (past its start) that `pick` takes.
     fn first(plan: &WalkingPlan, pick: impl Fn(&TickReference) -> bool) -> TickReference {
-        (1..plan.n_ticks()).map(|k| plan.sample(k as f64 * 0.005)).find(|r| r.phase != PhaseKind::Standing && pick(r)).expect("the walk has such a tick")
+        (1..plan.n_ticks())
+            .map(|k| plan.sample(k as f64 * 0.005))
+            .find(|r| r.phase != PhaseKind::Standing && pick(r))
+            .expect("the walk has such a tick")
     }
 
     fn estimate_at(dcm: Vector2<f64>, r: &TickReference) -> Estimate {
-        Estimate { com: r.com, com_velocity: r.com_velocity, dcm, base_tilt: Vector2::zeros(), weights: [0.5, 0.5] }
+        Estimate {
+            com: r.com,
+            com_velocity: r.com_velocity,
+            dcm,
+            base_tilt: Vector2::zeros(),
+            weights: [0.5, 0.5],
+        }
     }
 
     /// A robot on its reference DCM ξ = c + ċ/ω gets the reference ZMP
@@ -140,15 +181,35 @@ mod tests {
     fn the_reference_dcm_leaves_the_reference_zmp() {
         let plan = crate::correction::tests::plan();
         let omega = plan.gait.omega();
-        let r = first(&plan, |r| r.phase == PhaseKind::SingleSupport && r.com_velocity.xy().norm() > 0.1);
+        let r = first(&plan, |r| {
+            r.phase == PhaseKind::SingleSupport && r.com_velocity.xy().norm() > 0.1
+        });
         let settings = StabilizerSettings::default();
         let on_it = r.com.xy() + r.com_velocity.xy() / omega;
         let reference = distribution::distribute(r.zmp, &r, &plan.sole, settings.zmp_margin).zmp;
-        let out = Stabilizer::new(settings, MASS).update(&r, Some(&estimate_at(on_it, &r)), None, &plan.sole, omega, 0.005);
-        assert!((out.zmp_desired - reference).norm() < 1e-12, "{} vs {}", out.zmp_desired, reference);
+        let out =
+            Stabilizer::new(settings, MASS).update(&r, Some(&estimate_at(on_it, &r)), None, &plan.sole, omega, 0.005);
+        assert!(
+            (out.zmp_desired - reference).norm() < 1e-12,
+            "{} vs {}",
+            out.zmp_desired,
+            reference
+        );
         assert!((out.dcm_reference - on_it).norm() < 1e-12);
-        let ahead = Stabilizer::new(settings, MASS).update(&r, Some(&estimate_at(on_it + Vector2::new(0.01, 0.0), &r)), None, &plan.sole, omega, 0.005);
-        assert!(ahead.zmp_desired.x > reference.x, "{} vs {}", ahead.zmp_desired, reference);
+        let ahead = Stabilizer::new(settings, MASS).update(
+            &r,
+            Some(&estimate_at(on_it + Vector2::new(0.01, 0.0), &r)),
+            None,
+            &plan.sole,
+            omega,
+            0.005,
+        );
+        assert!(
+            ahead.zmp_desired.x > reference.x,
+            "{} vs {}",
+            ahead.zmp_desired,
+            reference
+        );
     }
 
     /// In single support the stance bush carries the whole weight m·g and
@@ -160,14 +221,26 @@ mod tests {
         let settings = StabilizerSettings::default();
         let compression = MASS * crate::gait::GRAVITY / settings.feedforward.stiffness_z;
         for (support, sign) in [(Side::Right, -1.0), (Side::Left, 1.0)] {
-            let r = first(&plan, |r| r.phase == PhaseKind::SingleSupport && r.support == Some(support));
+            let r = first(&plan, |r| {
+                r.phase == PhaseKind::SingleSupport && r.support == Some(support)
+            });
             let out = Stabilizer::new(settings, MASS).update(&r, None, None, &plan.sole, plan.gait.omega(), 0.005);
-            assert!((out.foot_dz - sign * compression).abs() < 1e-12, "{support:?}: {} vs {}", out.foot_dz, sign * compression);
+            assert!(
+                (out.foot_dz - sign * compression).abs() < 1e-12,
+                "{support:?}: {} vs {}",
+                out.foot_dz,
+                sign * compression
+            );
         }
         let mut rigid = settings;
         rigid.feedforward.enabled = false;
         let r = first(&plan, |r| r.phase == PhaseKind::SingleSupport);
-        assert_eq!(Stabilizer::new(rigid, MASS).update(&r, None, None, &plan.sole, plan.gait.omega(), 0.005).foot_dz, 0.0);
+        assert_eq!(
+            Stabilizer::new(rigid, MASS)
+                .update(&r, None, None, &plan.sole, plan.gait.omega(), 0.005)
+                .foot_dz,
+            0.0
+        );
     }
 
     /// Each part's settings are checked through the whole table's, with
@@ -183,7 +256,10 @@ mod tests {
         bad[3].com.leak_time = 0.0;
         bad[4].feedforward.stiffness_z = 0.0;
         bad[5].zmp_margin = 0.2;
-        for (s, part) in bad.iter().zip(["dcm", "cop", "foot_force", "com", "feedforward", "zmp_margin"]) {
+        for (s, part) in bad
+            .iter()
+            .zip(["dcm", "cop", "foot_force", "com", "feedforward", "zmp_margin"])
+        {
             let e = s.validate().expect_err(part);
             assert!(e.contains(part), "{part}: {e}");
         }
