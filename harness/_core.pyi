@@ -13,8 +13,8 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
-    "CONTROL_PERIOD", "GRAVITY", "MODES", "BodyState", "Controller", "CopWindow", "Decision", "FootContacts", "InverseGeometry", "Model", "Plan", "Scenario", "SensorModels", "TaskErrors", "Tick",
-    "polygon_margin", "support_hull",
+    "CONTROL_PERIOD", "GRAVITY", "MODES", "VALIDATORS", "BodyState", "Controller", "CopWindow", "Decision", "FootContacts", "InverseGeometry", "Model", "Plan", "Scenario", "SensorModels", "TaskErrors", "Tick",
+    "mode_reads", "polygon_margin", "support_hull",
 ]
 
 _ArrayLike = npt.ArrayLike
@@ -26,6 +26,12 @@ GRAVITY: float
 """m/s², the value the controller plans with."""
 MODES: list[str]
 """The controller modes: open-loop, naive, corrected."""
+VALIDATORS: list[str]
+"""The corrected mode's step validators (`controller.correction.validator`): paper, full."""
+
+def mode_reads(mode: str, key: str) -> bool:
+    """Whether the mode named `mode` reads the scenario setting `key` (dotted).
+    Raises ValueError for an unknown mode."""
 
 @final
 class Model:

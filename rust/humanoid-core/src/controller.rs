@@ -89,6 +89,37 @@ impl Mode {
             Mode::Corrected(_) => "corrected",
         }
     }
+
+    /// Whether the mode named `mode` reads the scenario setting `key`
+    /// (dotted, as an override names it), so that a study runs a mode once
+    /// per value of the settings it reads only. Open loop ignores the motion
+    /// capture, and each closed-loop mode reads its own table alone; the
+    /// plant, the estimator, the stabilizer and the walk are everyone's.
+    pub fn reads(mode: &str, key: &str) -> Result<bool, String> {
+        if !Self::NAMES.contains(&mode) {
+            return Err(format!("mode '{mode}' must be one of {}", Self::NAMES.join(", ")));
+        }
+        let under = |table: &str| key.strip_prefix(table).is_some_and(|rest| rest.starts_with('.'));
+        Ok(if under("mocap") {
+            mode != "open-loop"
+        } else if under("controller.naive") {
+            mode == "naive"
+        } else if under("controller.correction") {
+            mode == "corrected"
+        } else {
+            true
+        })
+    }
+}
+
+/// What to change when a plan is out of reach: a CoM held above its target
+/// asks for more height, anything else for less of the walk.
+fn unreachable_hint(com_too_low: bool, com_height: f64) -> String {
+    if com_too_low {
+        format!("gait.com_height = {com_height} m is lower than the legs can bring the CoM: raise it")
+    } else {
+        format!("lower gait.com_height (now {com_height} m), shorten the steps or lower the swing")
+    }
 }
 
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -103,7 +134,7 @@ pub enum ControllerError {
     DuplicateJoint(String),
     #[error("the actuated joints leave out {0:?}: every joint of the model must be driven")]
     MissingJoints(Vec<String>),
-    #[error("the plan cannot be tracked: the inverse geometry misses {unreachable} of {ticks} ticks, the first at t = {first_t:.3} s (footstep {step}; CoM error {com_error:.4} m, worst sole error {foot_error:.4} m). Lower gait.com_height, shorten the steps or lower the swing")]
+    #[error("the plan cannot be tracked: the inverse geometry misses {unreachable} of {ticks} ticks, the first at t = {first_t:.3} s (footstep {step}; CoM error {com_error:.4} m, worst sole error {foot_error:.4} m). {}", unreachable_hint(*.com_too_low, *.com_height))]
     Unreachable {
         unreachable: usize,
         ticks: usize,
@@ -111,6 +142,11 @@ pub enum ControllerError {
         step: usize,
         com_error: f64,
         foot_error: f64,
+        /// Whether most missed ticks missed mostly by holding the CoM above
+        /// its target: the legs cannot bring it that low.
+        com_too_low: bool,
+        /// The plan's CoM height, m (gait.com_height).
+        com_height: f64,
     },
     #[error("measured {what} is not finite")]
     NonFiniteMeasurement { what: &'static str },
@@ -241,7 +277,7 @@ impl Controller {
     pub fn check_reachable(&self) -> Result<(), ControllerError> {
         let mut ik = InverseGeometry::new(self.ik.model().clone(), self.ik.posture(), self.ik.settings)?;
         let mut q = self.q.clone();
-        let (mut unreachable, mut first) = (0, None);
+        let (mut unreachable, mut first, mut com_held_up) = (0, None, 0);
         let n = self.plan.n_ticks();
         for k in 0..n {
             let r = self.plan.sample(k as f64 * self.plan.gait.dt);
@@ -249,6 +285,13 @@ impl Controller {
             if out.status == IkStatus::Unreachable {
                 unreachable += 1;
                 first.get_or_insert((r.t, r.step, out.errors));
+                // The miss is mostly the CoM held above its target: the legs
+                // cannot bend that far.
+                let reached = Kinematics::compute(self.ik.model(), &out.q)?.com(self.ik.model());
+                let held_up = reached.z - r.com.z;
+                if held_up > 1e-3 && held_up > 2.0 * out.errors.worst_foot_position() {
+                    com_held_up += 1;
+                }
             }
             q = out.q;
         }
@@ -261,6 +304,8 @@ impl Controller {
                 step,
                 com_error: e.com,
                 foot_error: e.worst_foot_position(),
+                com_too_low: 2 * com_held_up > unreachable,
+                com_height: self.plan.gait.com_height,
             }),
         }
     }
@@ -422,6 +467,7 @@ impl Controller {
 #[cfg(test)]
 mod tests {
     use super::*;
+
     use crate::model::tests::hrp2;
     use crate::posture::{test_half_sitting, test_stance};
     use crate::scenario::Scenario;
@@ -475,5 +521,55 @@ mod tests {
             }
             other => panic!("{other:?}"),
         }
+        let e = controller("swing_height = 0.5")
+            .check_reachable()
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("lower gait.com_height (now "), "{e}");
+    }
+
+    /// A CoM asked lower than the legs bend is told to rise, not to sink.
+    #[test]
+    fn a_com_too_low_for_the_legs_is_told_to_rise() {
+        for height in [0.3, 1e-3] {
+            let e = controller(&format!("com_height = {height}"))
+                .check_reachable()
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains(&format!(
+                    "gait.com_height = {height} m is lower than the legs can bring the CoM: raise it"
+                )),
+                "{e}"
+            );
+        }
+    }
+
+    #[test]
+    fn each_mode_reads_its_own_tables_and_everyone_reads_the_rest() {
+        let reads = |mode, key| Mode::reads(mode, key).unwrap();
+        for mode in Mode::NAMES {
+            for key in [
+                "plant.friction",
+                "controller.stabilizer.dcm.gain",
+                "controller.estimator.x",
+                "gait.step_duration",
+            ] {
+                assert!(reads(mode, key), "{mode} {key}");
+            }
+        }
+        assert!(!reads("open-loop", "mocap.sigma_xy"));
+        assert!(reads("naive", "mocap.sigma_xy") && reads("corrected", "mocap.rate"));
+        assert!(reads("naive", "controller.naive.rate_gain"));
+        assert!(!reads("corrected", "controller.naive.rate_gain") && !reads("open-loop", "controller.naive.law"));
+        assert!(reads("corrected", "controller.correction.max_age"));
+        assert!(
+            !reads("naive", "controller.correction.max_age") && !reads("open-loop", "controller.correction.filter")
+        );
+        // A table whose name only starts like another's is not that table.
+        assert!(reads("open-loop", "mocapx.rate") && reads("naive", "controller.correctionx.a"));
+        assert!(Mode::reads("walk", "plant.friction")
+            .unwrap_err()
+            .contains("open-loop, naive, corrected"));
     }
 }

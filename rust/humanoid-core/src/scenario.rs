@@ -25,10 +25,50 @@ pub enum ScenarioError {
     Io { path: String, reason: String },
     #[error("scenario {path}: {reason}")]
     Malformed { path: String, reason: String },
-    #[error("scenario {path}: {source}")]
-    Plan { path: String, source: PlanError },
-    #[error("scenario {path}: {source}")]
-    Clearance { path: String, source: ClearanceError },
+    #[error("scenario {path}: {source}{}", .numbering.note())]
+    Plan {
+        path: String,
+        source: PlanError,
+        numbering: Numbering,
+    },
+    #[error("scenario {path}: {source}{}", .numbering.note())]
+    Clearance {
+        path: String,
+        source: ClearanceError,
+        numbering: Numbering,
+    },
+}
+
+/// How the file wrote its footsteps, so that an error's "footstep N" can be
+/// found in it: the plan counts the two starting feet as footsteps 0 and 1.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Numbering {
+    Path,
+    Steps,
+}
+
+impl Numbering {
+    fn note(self) -> &'static str {
+        match self {
+            Numbering::Path => "",
+            Numbering::Steps => {
+                " (footstep k is the file's [[steps]] entry k - 1: footsteps 0 and 1 are the starting feet)"
+            }
+        }
+    }
+}
+
+/// A name as a message or a terminal will show it: no control characters
+/// (an escape sequence would reach the terminal) and no blanks at either end
+/// (Drake trims them, so `a` and `a ` would become one name).
+fn check_name(what: &str, name: &str) -> Result<(), String> {
+    if name.chars().any(char::is_control) {
+        return Err(format!("{what} {name:?} holds a control character"));
+    }
+    if name.trim() != name {
+        return Err(format!("{what} {name:?} starts or ends with a blank"));
+    }
+    Ok(())
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -121,6 +161,7 @@ pub struct Scenario {
     pub plant: toml::Table,
     pub mocap: toml::Table,
     pub controller: ControllerSettings,
+    pub numbering: Numbering,
 }
 
 /// The sections a dotted override may reach.
@@ -172,6 +213,7 @@ impl Scenario {
             toml::from_str(&again).map_err(|e| bad(format!("{} (after the overrides)", describe(&again, &e))))?
         };
         file.controller.validate().map_err(bad)?;
+        check_name("name", &file.name).map_err(bad)?;
         // In single support the polygon is one sole: no ZMP keeps more than
         // half its narrower side, and the full validator would refuse every
         // correction.
@@ -207,6 +249,7 @@ impl Scenario {
             if o.name.is_empty() {
                 return Err(bad(format!("obstacles[{i}] has an empty name")));
             }
+            check_name(&format!("obstacles[{i}].name"), &o.name).map_err(bad)?;
             if file.obstacles[..i].iter().any(|p| p.name == o.name) {
                 return Err(bad(format!(
                     "two obstacles are named '{}': names must be unique",
@@ -260,6 +303,11 @@ impl Scenario {
             plant: file.plant.unwrap_or_default(),
             mocap: file.mocap.unwrap_or_default(),
             controller: file.controller,
+            numbering: if file.steps.is_some() {
+                Numbering::Steps
+            } else {
+                Numbering::Path
+            },
         })
     }
 
@@ -278,10 +326,12 @@ impl Scenario {
         .map_err(|source| ScenarioError::Plan {
             path: self.source.clone(),
             source,
+            numbering: self.numbering,
         })?;
         check_clearance(&plan, &self.obstacles, 0, 0..0, 0.0).map_err(|source| ScenarioError::Clearance {
             path: self.source.clone(),
             source,
+            numbering: self.numbering,
         })?;
         Ok(plan)
     }
@@ -551,6 +601,31 @@ mod tests {
     }
 
     #[test]
+    fn names_that_a_terminal_or_drake_would_change_are_refused() {
+        let e = parse("name=\"s\\u001b[2J\"\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.2\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("name \"s\\u{1b}[2J\" holds a control character"), "{e}");
+        let two = "[[obstacles]]\nname='a'\ncenter=[3,3]\nsize=[0.1,0.1,0.1]\n[[obstacles]]\nname='a '\ncenter=[4,4]\nsize=[0.1,0.1,0.1]\n";
+        let e = parse(&format!(
+            "name='s'\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.2\n{two}"
+        ))
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("obstacles[1].name \"a \" starts or ends with a blank"),
+            "{e}"
+        );
+        // A path's footsteps are the planner's: no note about entries.
+        let e = parse("name='s'\n[gait]\nstep_duration=0.0\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.2\n")
+            .unwrap()
+            .plan(&crate::posture::test_stance())
+            .unwrap_err()
+            .to_string();
+        assert!(!e.contains("[[steps]]"), "{e}");
+    }
+
+    #[test]
     fn errors_name_the_problem() {
         let e = parse("name='s'\nbogus=1\n[path]\nwaypoints=[[0,0],[1,0]]\nstep_length=0.2\n")
             .unwrap_err()
@@ -581,6 +656,7 @@ mod tests {
                 .unwrap_err()
                 .to_string();
         assert!(e.contains("footstep 3") && e.contains("alternate"), "{e}");
+        assert!(e.contains("footstep k is the file's [[steps]] entry k - 1"), "{e}");
         let e = parse("name='s'\n[[steps]]\nside='right'\npose=[0.6,-0.095,0]\n")
             .unwrap()
             .plan(&crate::posture::test_stance())

@@ -360,3 +360,9 @@ impl PyController {
         })
     }
 }
+
+/// Whether the mode named `mode` reads the scenario setting `key` (dotted).
+#[pyfunction]
+pub fn mode_reads(mode: &str, key: &str) -> PyResult<bool> {
+    humanoid_core::controller::Mode::reads(mode, key).map_err(pyo3::exceptions::PyValueError::new_err)
+}

@@ -12,13 +12,21 @@ mod plan;
 mod sensor_models;
 mod support;
 
+use humanoid_core::keyword::Keyword;
 use pyo3::prelude::*;
+
+/// The words a one-word setting takes, in the core's order.
+fn words<T: Keyword>() -> Vec<&'static str> {
+    T::ALL.iter().map(|k| k.word()).collect()
+}
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("CONTROL_PERIOD", humanoid_core::gait::CONTROL_PERIOD)?;
     m.add("GRAVITY", humanoid_core::gait::GRAVITY)?;
     m.add("MODES", humanoid_core::controller::Mode::NAMES.to_vec())?;
+    m.add("VALIDATORS", words::<humanoid_core::correction::Validator>())?;
+    m.add_function(wrap_pyfunction!(controller::mode_reads, m)?)?;
     m.add_class::<model::PyModel>()?;
     m.add_class::<plan::PyScenario>()?;
     m.add_class::<plan::PyPlan>()?;
