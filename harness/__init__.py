@@ -1,7 +1,13 @@
 """Drake co-simulation harness for closed-loop humanoid trajectory following.
 
 The controller lives in Rust (`harness._core`); this package builds the Drake
-plant, runs the loop, and measures and records what happens.
+plant, runs the loop, and measures and records what happens. A notebook needs:
+
+- `RunSpec` (with `Mode`, `Plant`, `Validator`): one run, checked when made;
+- `run(spec)` and `execute(specs)`: walk it, or many, into `RunResult`s;
+- `Metrics`: a run's `metrics.json`, typed (`Metrics.from_json(path)`).
+
+Importing `harness` loads neither Drake nor matplotlib.
 """
 
 from pathlib import Path
@@ -11,3 +17,21 @@ MODELS_DIR = REPO_ROOT / "models"
 HRP2_URDF = MODELS_DIR / "hrp2" / "hrp2.urdf"
 HRP2_HALF_SITTING = MODELS_DIR / "hrp2" / "half_sitting.toml"
 SCENARIOS_DIR = MODELS_DIR / "scenarios"
+
+from harness.api import RunResult, execute, run  # noqa: E402
+from harness.engine import Interrupted  # noqa: E402
+from harness.results import Metrics  # noqa: E402
+from harness.spec import Mode, Plant, RunSpec, SpecError, Validator  # noqa: E402
+
+__all__ = [
+    "Interrupted",
+    "Metrics",
+    "Mode",
+    "Plant",
+    "RunResult",
+    "RunSpec",
+    "SpecError",
+    "Validator",
+    "execute",
+    "run",
+]

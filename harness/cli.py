@@ -7,8 +7,31 @@ import os
 import sys
 from pathlib import Path
 
-from harness._core import CONTROL_PERIOD, MODES
-from harness.config import PLANT_LABELS, VALIDATORS
+from harness._core import CONTROL_PERIOD
+from harness.engine import Interrupted
+from harness.spec import Mode, Plant, RunSpec, SpecError, Validator
+
+MODES = [m.value for m in Mode]
+PLANT_LABELS = [p.value for p in Plant]
+VALIDATORS = [v.value for v in Validator]
+#: The flag that sets each library setting, for the library's errors.
+FLAGS = {
+    "scenario": "--scenario",
+    "mode": "--mode",
+    "modes": "--modes",
+    "plant": "--plant",
+    "seed": "--seed",
+    "seeds": "--seeds",
+    "plant_dt": "--dt",
+    "validator": "--validator",
+    "out": "--out",
+    "workers": "--workers",
+    "vary": "--vary",
+    "engine": "--engine",
+    "address": "--address",
+    "resume": "--resume",
+    "ablation": "--ablation",
+}
 
 
 def _out_dir(text: str) -> Path:
@@ -77,6 +100,12 @@ def _parser() -> argparse.ArgumentParser:
         "--meshcat",
         action="store_true",
         help="serve a live Meshcat view of the walk (its URL is printed), then its replay, until Ctrl-C",
+    )
+    r.add_argument(
+        "--meshcat-host",
+        default="localhost",
+        metavar="HOST",
+        help="the interface --meshcat listens on; Meshcat has no authentication (default: localhost)",
     )
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     c = sub.add_parser(
@@ -168,6 +197,19 @@ def _parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
+    try:
+        return _dispatch(args)
+    except KeyboardInterrupt:
+        # Ctrl-C: the engine stopped the workers; what finished is kept
+        # (a sweep resumes from runs.jsonl).
+        print(f"harness {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except Interrupted as e:
+        print(f"harness {args.command}: {e}", file=sys.stderr)
+        return 130
+
+
+def _dispatch(args) -> int:
     if args.command == "model-check":
         from harness import model_check
 
@@ -202,8 +244,29 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _error(command: str, e: Exception) -> int:
-    print(f"harness {command}: error: {e}", file=sys.stderr)
+    """One line on stderr, exit 2. A setting's error names its flag."""
+    if isinstance(e, SpecError) and e.setting in FLAGS:
+        value = e.value.value if hasattr(e.value, "value") else e.value
+        shown = repr(value) if isinstance(value, str) else value
+        text = f"{FLAGS[e.setting]} {shown}: {e.reason}"
+    else:
+        text = str(e)
+    print(f"harness {command}: error: {printable(text)}", file=sys.stderr)
     return 2
+
+
+#: An error line longer than this is cut: a message quotes what it refuses,
+#: which may be a whole file.
+MAX_MESSAGE = 600
+
+
+def printable(text: str) -> str:
+    """`text` safe for a terminal, on one line: control characters (an
+    escape sequence in a scenario name, say) are shown escaped, not sent."""
+    out = "".join(c if c.isprintable() else c.encode("unicode_escape").decode() for c in text)
+    if len(out) > MAX_MESSAGE:
+        out = f"{out[:MAX_MESSAGE]}… ({len(out) - MAX_MESSAGE} more characters)"
+    return out
 
 
 def _compare(args) -> int:
@@ -215,10 +278,10 @@ def _compare(args) -> int:
         compare.main(
             args.scenario,
             parse_seeds(args.seeds),
-            args.plant,
-            args.validator,
-            args.dt,
-            args.out,
+            plant=args.plant,
+            validator=args.validator,
+            plant_dt=args.dt,
+            out=args.out,
             record=not args.no_recording,
             progress=not args.quiet,
             workers=workers,
@@ -269,20 +332,21 @@ def _sweep(args) -> int:
 
 
 def _run(args) -> int:
-    from harness.outputs import prepare_out
+    from harness import outputs
     from harness.run import run_to_dir, summary_line
     from harness.sim import cosim
 
     try:
-        world = cosim.prepare(args.scenario, args.mode, args.plant, args.seed, args.dt, args.validator)
-        prepare_out(args.out)
+        spec = RunSpec(args.scenario, args.mode, args.plant, args.seed, args.dt, args.validator)
+        world = cosim.prepare(spec)
+        outputs.claim_out(args.out, "run")
     except (ValueError, FileNotFoundError) as e:
         return _error("run", e)
     live = None
     if args.meshcat:
         from harness.report import replay
 
-        live = replay.LiveView(world.scenario.obstacles)
+        live = replay.LiveView(world.scenario.obstacles, args.meshcat_host)
         print(f"Meshcat live view: {live.url}", flush=True)
     m, rec = run_to_dir(
         world,

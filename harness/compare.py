@@ -6,22 +6,35 @@ of this project's additions buys, one row each (`ABLATION`)."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
-from harness._core import CONTROL_PERIOD, MODES
-from harness.outputs import prepare_out
+from harness import outputs
+from harness._core import CONTROL_PERIOD
+from harness.engine import execute
 from harness.pool import check_workers
 from harness.report import comparison, metrics
 from harness.run import run_to_dir
 from harness.sim import cosim
+from harness.spec import Mode, RunSpec, SpecError
 
 
-def _run(job: tuple):
+@dataclass(frozen=True)
+class CompareJob:
+    """One run of a comparison: its row, its spec and where it writes."""
+
+    row: str
+    spec: RunSpec
+    out: Path
+    record: bool
+    html: bool
+
+
+def _run(job: CompareJob):
     """One compare run in a worker: prepared again there (the Rust objects
     do not cross processes), checked already by the parent."""
-    scenario, mode, plant, seed, dt, validator, overrides, out, record, html = job
-    world = cosim.prepare(scenario, mode, plant, seed, dt, validator, overrides, check_reach=False)
-    m, rec = run_to_dir(world, out, progress=False, record=record, html=html)
+    world = cosim.prepare(job.spec, check_reach=False)
+    m, rec = run_to_dir(world, job.out, progress=False, record=job.record, html=job.html)
     rec.body_poses = []  # the plots need the paths only
     return m, rec
 
@@ -34,23 +47,24 @@ _PAPER = "controller.correction."
 ABLATION = [
     (
         "paper-exact",
-        "corrected",
+        Mode.CORRECTED,
         {_PAPER + "filter": "paper", _PAPER + "validator": "paper", _PAPER + "com_blend": "paper"},
     ),
-    ("+ median filter", "corrected", {_PAPER + "validator": "paper", _PAPER + "com_blend": "paper"}),
-    ("+ full validator", "corrected", {_PAPER + "com_blend": "paper"}),
-    ("+ LIPM blend", "corrected", {}),
-    ("open-loop", "open-loop", {}),
-    ("naive", "naive", {}),
+    ("+ median filter", Mode.CORRECTED, {_PAPER + "validator": "paper", _PAPER + "com_blend": "paper"}),
+    ("+ full validator", Mode.CORRECTED, {_PAPER + "com_blend": "paper"}),
+    ("+ LIPM blend", Mode.CORRECTED, {}),
+    ("open-loop", Mode.OPEN_LOOP, {}),
+    ("naive", Mode.NAIVE, {}),
 ]
 
 
 def main(
     scenario: str,
     seeds: list[int],
+    *,
     plant: str = "scenario",
     validator: str | None = None,
-    dt: float = CONTROL_PERIOD,
+    plant_dt: float = CONTROL_PERIOD,
     out: Path = Path("out"),
     record: bool = True,
     overrides: dict | None = None,
@@ -60,79 +74,65 @@ def main(
 ) -> dict:
     """`workers` > 1 runs the co-simulations on a local process pool."""
     if ablation and validator is not None:
-        raise ValueError(
-            f"--validator {validator} and --ablation cannot be combined: the ablation's rows set "
-            "the validator themselves"
-        )
-    rows = ABLATION if ablation else [(mode, mode, {}) for mode in MODES]
+        raise SpecError("ablation", True, "sets the validator in its rows: give no validator with it")
+    rows = ABLATION if ablation else [(m.value, m, {}) for m in Mode]
     check_workers(workers, len(rows) * len(seeds))
     # Every input is checked before the first run. The validator is the
     # corrected mode's only.
-    jobs = {}
+    jobs = []
     for label, mode, row_overrides in rows:
-        v = validator if mode == "corrected" else None
-        merged = {**(overrides or {}), **row_overrides} or None
         for seed in seeds:
-            cosim.prepare(scenario, mode, plant, seed, dt, v, merged, check_reach=(seed == seeds[0]))
-            # One browser replay per row, of the first seed, with the recordings.
-            jobs[(label, seed)] = (
+            spec = RunSpec(
                 scenario,
                 mode,
                 plant,
                 seed,
-                dt,
-                v,
-                merged,
-                out / _dirname(label) / f"seed_{seed}",
-                record,
-                record and seed == seeds[0],
+                plant_dt,
+                validator if mode == Mode.CORRECTED else None,
+                {**(overrides or {}), **row_overrides},
             )
-    prepare_out(out)
+            cosim.prepare(spec, check_reach=(seed == seeds[0]))
+            # One browser replay per row, of the first seed, with the recordings.
+            where = out / _dirname(label) / f"seed_{seed}"
+            jobs.append(CompareJob(label, spec, where, record, record and seed == seeds[0]))
+    outputs.claim_out(out, "compare")
+    # An earlier comparison's rows go: a row or a seed this one does not
+    # run would otherwise stay beside the new ones.
+    rows_ever = {_dirname(label) for label, _, _ in ABLATION} | {_dirname(m.value) for m in Mode}
+    outputs.clear(out, outputs.WRITES["compare"], sorted(rows_ever))
     bar = None
     if progress:
         from tqdm import tqdm
 
         bar = tqdm(total=len(jobs), desc=f"compare {scenario}", unit="run")
-    done = {}
-    if workers == 1:
-        for key, job in jobs.items():
-            done[key] = _run(job)
-            if bar is not None:
-                bar.update(1)
-    else:
-        from concurrent.futures import as_completed
-
-        from harness.pool import process_pool
-
-        # The longest runs first, so that the last one does not run alone:
-        # the naive mode usually falls early, the others walk to the end.
-        order = sorted(jobs, key=lambda key: jobs[key][1] == "naive")
-        with process_pool(workers, len(jobs)) as pool:
-            futures = {pool.submit(_run, jobs[key]): key for key in order}
-            for f in as_completed(futures):
-                done[futures[f]] = f.result()
-                if bar is not None:
-                    bar.update(1)
-    if bar is not None:
-        bar.close()
-    mode_of = {label: mode for label, mode, _ in rows}
+    # The longest runs first, so that the last one does not run alone: the
+    # naive mode usually falls early, the others walk to the end.
+    order = sorted(jobs, key=lambda j: j.spec.mode == Mode.NAIVE)
+    try:
+        results = execute(order, _run, workers=workers, on_result=lambda *_: bar is not None and bar.update(1))
+    finally:
+        if bar is not None:
+            bar.close()
+    done = {(j.row, j.spec.seed): r for j, r in zip(order, results)}
+    mode_of = {label: str(mode) for label, mode, _ in rows}
     runs = [
-        {"row": label, "mode": mode_of[label], "seed": seed, "metrics": done[(label, seed)][0]} for label, seed in jobs
+        {"row": j.row, "mode": mode_of[j.row], "seed": j.spec.seed, "metrics": done[(j.row, j.spec.seed)][0]}
+        for j in jobs
     ]
-    records = {key: done[key][1] for key in jobs}
+    records = {key: r[1] for key, r in done.items()}
     summary = {label: comparison.summarize([r["metrics"] for r in runs if r["row"] == label]) for label, _, _ in rows}
     result = {
         "scenario": scenario,
         "seeds": seeds,
-        "plant": plant,
-        "validator": validator or "scenario default",
+        "plant": str(plant),
+        "validator": str(validator) if validator else "scenario default",
         "ablation": ablation,
         "runs": runs,
         "summary": summary,
     }
     metrics.write_json(out / "comparison.json", result)
     (out / "comparison.md").write_text(comparison.markdown(scenario, seeds, runs, summary))
-    comparison.plots(records, {label: mode for label, mode, _ in rows}, out)
+    comparison.plots(records, mode_of, out)
     return result
 
 

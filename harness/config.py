@@ -6,13 +6,6 @@ from __future__ import annotations
 
 import math
 
-#: The corrected mode's step validators, as the Rust core names them.
-VALIDATORS = ("full", "paper")
-#: --plant: the scenario's [plant] drift sources; none (the bush stays); or
-#: the scenario's drift sources on rigid ankles.
-PLANT_LABELS = ("scenario", "nominal", "rigid")
-
-
 #: The controller on rigid ankles (`--plant rigid`, `rigid_ankles = true`):
 #: foot force difference control alone, at the point contacts' gain. On
 #: point contacts the CoP loop and the bush feedforward, which the defaults

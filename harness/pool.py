@@ -5,6 +5,8 @@ from __future__ import annotations
 import contextlib
 import os
 
+from harness.spec import SpecError
+
 #: Memory one co-simulation process may take, bytes. Measured peaks (max
 #: RSS, `paper`): 230 MB for a run without recordings (a sweep's), 350 MB
 #: for a corrected run writing its recording and its browser replay (a
@@ -29,14 +31,16 @@ def check_workers(workers: int, runs: int) -> None:
     """Refuse a worker count that cannot run: below one, or more processes
     at once than the memory holds (a pool only starts as many as there are
     runs), which would end in the kernel killing them mid-sweep."""
-    if workers < 1:
-        raise ValueError(f"--workers {workers} must be at least 1")
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise SpecError("workers", workers, "must be at least 1")
     at_once, free = min(workers, runs), available_memory()
     if free is not None and at_once * RUN_MEMORY > free:
         fit = max(1, free // RUN_MEMORY)
-        raise ValueError(
-            f"--workers {workers}: {at_once} runs at once need about {at_once * RUN_MEMORY / 2**30:.1f} GB "
-            f"({RUN_MEMORY // 2**20} MB each), and this machine has {free / 2**30:.1f} GB available: at most {fit}"
+        raise SpecError(
+            "workers",
+            workers,
+            f"{at_once} runs at once need about {at_once * RUN_MEMORY / 2**30:.1f} GB "
+            f"({RUN_MEMORY // 2**20} MB each), and this machine has {free / 2**30:.1f} GB available: at most {fit}",
         )
 
 

@@ -34,6 +34,7 @@ import os
 import re
 import shutil
 import tempfile
+from dataclasses import dataclass
 from pathlib import Path
 
 from harness import REPO_ROOT, scenarios
@@ -50,40 +51,28 @@ OPEN_LOOP_RUNS = [(name, "nominal", CONTROL_PERIOD) for name in scenarios.shippe
 ]
 COMPARE_SEEDS = [0, 1, 2, 3, 4]
 ABLATION_SEEDS = list(range(10))
-NAIVE_SWEEP_ARGS = [
-    "--scenario",
-    "paper",
-    "--modes",
-    "naive",
-    "--seeds",
-    "0-4",
-    "--vary",
-    "controller.naive.rate_gain=0.25,0.5,1.0",
-]
-SWEEP_ARGS = [
-    "--scenario",
-    "paper",
-    "--modes",
-    "open-loop,corrected",
-    "--seeds",
-    "0-19",
-    "--vary",
-    "mocap.sigma_xy=0.005,0.01,0.02",
-]
+
+
+@dataclass(frozen=True)
+class Study:
+    """A sweep of the report: `sweep.make_tasks`'s arguments."""
+
+    modes: tuple[str, ...]
+    seeds: tuple[int, ...]
+    vary: tuple[tuple[str, tuple], ...] = ()
+    plant: str = "scenario"
+    scenario: str = "paper"
+
+
+NAIVE_SWEEP = Study(("naive",), tuple(range(5)), (("controller.naive.rate_gain", (0.25, 0.5, 1.0)),))
+SWEEP = Study(("open-loop", "corrected"), tuple(range(20)), (("mocap.sigma_xy", (0.005, 0.01, 0.02)),))
 #: How soft an ankle the stabilizer walks on: `paper` open loop with its
 #: drift set, seeds 0-4, on bushes of five tilt stiffnesses, and on rigid
 #: ankles (with the rigid ankles' settings).
-ANKLE_SWEEP_ARGS = [
-    "--scenario",
-    "paper",
-    "--modes",
-    "open-loop",
-    "--seeds",
-    "0-4",
-    "--vary",
-    "plant.ankle_compliance.stiffness_tilt=300,450,600,1000,3000",
-]
-RIGID_SWEEP_ARGS = ["--scenario", "paper", "--modes", "open-loop", "--seeds", "0-4", "--plant", "rigid"]
+ANKLE_SWEEP = Study(
+    ("open-loop",), tuple(range(5)), (("plant.ankle_compliance.stiffness_tilt", (300, 450, 600, 1000, 3000)),)
+)
+RIGID_SWEEP = Study(("open-loop",), tuple(range(5)), plant="rigid")
 #: `paper-random`'s [plant.random] sources one at a time: the others'
 #: spreads set to zero (each seed draws the same value of a source whatever
 #: the others' spreads are, so a row shows that very error's share).
@@ -311,15 +300,16 @@ def _compare_into(out: Path, **kw) -> dict:
     return result
 
 
-def _sweep_into(name: str, args: list[str]) -> str:
-    """`harness sweep` into reports/NAME (emptied); its summary table."""
-    from harness.cli import main as cli_main
+def _sweep_into(name: str, study: Study) -> str:
+    """`harness sweep` of `study` into reports/NAME (emptied); its summary table."""
+    from harness import sweep
 
     out = REPORTS / name
     if out.exists():
         shutil.rmtree(out)
-    if cli_main(["sweep", *args, "--quiet", "--out", str(out)]) != 0:
-        raise RuntimeError(f"the report's {name} failed")
+    vary = [(k, list(v)) for k, v in study.vary]
+    tasks = sweep.make_tasks(study.scenario, list(study.modes), list(study.seeds), vary, study.plant)
+    sweep.run_sweep(tasks, out, progress=False)
     return (out / "summary.md").read_text()
 
 
@@ -328,8 +318,9 @@ def replay_screenshot(png: Path) -> None:
     in its run.html replay at 9 s, between the bars."""
     from harness.report import replay
     from harness.sim import cosim
+    from harness.spec import RunSpec
 
-    rec = cosim.simulate(cosim.prepare("paper", "corrected", "scenario", 0), cosim.SimOptions(until_s=12.0))
+    rec = cosim.simulate(cosim.prepare(RunSpec("paper", "corrected", "scenario", 0)), cosim.SimOptions(until_s=12.0))
     with tempfile.TemporaryDirectory() as tmp:
         html = Path(tmp) / "run.html"
         replay.write(rec, html)
@@ -367,6 +358,7 @@ def main() -> int:
     from harness.bench import sim as bench_sim
     from harness.bench import sweep as bench_sweep
     from harness.sim import cosim
+    from harness.spec import RunSpec
 
     REPORTS.mkdir(exist_ok=True)
     text = README.read_text()
@@ -374,7 +366,9 @@ def main() -> int:
     print("open-loop runs ...", flush=True)
     rows = []
     for name, plant, dt in OPEN_LOOP_RUNS:
-        rec = cosim.simulate(cosim.prepare(name, "open-loop", plant, 0, dt), cosim.SimOptions(record_bodies=False))
+        rec = cosim.simulate(
+            cosim.prepare(RunSpec(name, "open-loop", plant, 0, dt)), cosim.SimOptions(record_bodies=False)
+        )
         rows.append(open_loop_row(metrics.compute(rec)))
     metrics.write_json(REPORTS / "open-loop.json", rows)
     text = replace_block(text, "open-loop", open_loop_markdown(rows))
@@ -389,7 +383,7 @@ def main() -> int:
     result = _compare_into(REPORTS / "paper-ablation", scenario="paper", seeds=ABLATION_SEEDS, ablation=True)
     text = replace_block(text, "ablation", ablation_markdown(ablation_rows(result)))
     print("naive gain sweep ...", flush=True)
-    text = replace_block(text, "naive-sweep", _sweep_into("paper-naive-sweep", NAIVE_SWEEP_ARGS))
+    text = replace_block(text, "naive-sweep", _sweep_into("paper-naive-sweep", NAIVE_SWEEP))
 
     print("drift sources ...", flush=True)
     rows = drift_source_rows(os.cpu_count() or 1)
@@ -397,12 +391,12 @@ def main() -> int:
     text = replace_block(text, "drift-sources", drift_sources_markdown(rows))
 
     print("sweep ...", flush=True)
-    text = replace_block(text, "sweep", _sweep_into("paper-sweep", SWEEP_ARGS))
+    text = replace_block(text, "sweep", _sweep_into("paper-sweep", SWEEP))
 
     print("ankle sweep ...", flush=True)
     parts = [
         _sweep_into(name, args)
-        for name, args in (("paper-ankle-sweep", ANKLE_SWEEP_ARGS), ("paper-rigid-sweep", RIGID_SWEEP_ARGS))
+        for name, args in (("paper-ankle-sweep", ANKLE_SWEEP), ("paper-rigid-sweep", RIGID_SWEEP))
     ]
     text = replace_block(text, "ankle-sweep", ankle_sweep_markdown(*parts))
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from harness.outputs import prepare_out
+from harness import outputs
 from harness.report import metrics
 from harness.sim import cosim
 
@@ -20,7 +20,10 @@ def run_to_dir(
     # has been refused.
     from harness.report import plots, recording
 
-    prepare_out(out)
+    outputs.claim_out(out, "run")
+    # A reused directory keeps nothing of an earlier run (a run.html the
+    # new run does not write, say).
+    outputs.clear(out, outputs.WRITES["run"])
     rec = cosim.simulate(
         world,
         cosim.SimOptions(progress=progress, record_bodies=record or html or on_bodies is not None, on_bodies=on_bodies),

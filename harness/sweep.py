@@ -25,9 +25,7 @@ import itertools
 import json
 import os
 import shutil
-import socket
 import sys
-import tempfile
 import time
 import traceback
 from dataclasses import dataclass
@@ -36,32 +34,18 @@ from pathlib import Path
 import numpy as np
 
 import harness
-from harness import MODELS_DIR
-from harness._core import CONTROL_PERIOD, MODES
-from harness.outputs import prepare_out
+from harness import MODELS_DIR, outputs
+from harness._core import CONTROL_PERIOD
+from harness.engine import Engine, default_workers, execute
 from harness.pool import check_workers
 from harness.report import metrics
 from harness.sim import cosim
+from harness.spec import Mode, Plant, RunSpec, SpecError
 
 #: Final error at or under this, no fall and no obstacle contact: a success.
 SUCCESS_XY_M = 0.02
 #: The value of a varied key in the rows of a mode that does not read it.
 NOT_READ = "n/a"
-#: Seconds to reach a Ray cluster's address before giving up.
-RAY_CONNECT_TIMEOUT_S = 5.0
-
-
-def reads(mode: str, key: str) -> bool:
-    """Whether `mode` reads the scenario key `key` (dotted)."""
-    if key.startswith("plant."):
-        return True
-    if key.startswith("mocap."):
-        return mode != "open-loop"
-    if key.startswith("controller.naive."):
-        return mode == "naive"
-    if key.startswith("controller.correction."):
-        return mode == "corrected"
-    return True
 
 
 @dataclass(frozen=True)
@@ -87,15 +71,16 @@ class Task:
 
 
 def parse_vary(items: list[str]) -> list[tuple[str, list]]:
-    """KEY=V1,V2,... → [(key, [values])]; values are numbers where they parse."""
+    """KEY=V1,V2,... → [(key, [values])]; values are numbers where they
+    parse, true and false bools, strings otherwise."""
     out = []
     for item in items:
         if "=" not in item:
-            raise ValueError(f"--vary {item!r} must be KEY=V1,V2,...")
+            raise SpecError("vary", item, "must be KEY=V1,V2,...")
         key, vals = item.split("=", 1)
         key = key.strip()
         if not vals.strip():
-            raise ValueError(f"--vary {item!r} gives no values")
+            raise SpecError("vary", item, "gives no values")
         values = []
         for v in vals.split(","):
             v = v.strip()
@@ -104,9 +89,14 @@ def parse_vary(items: list[str]) -> list[tuple[str, list]]:
             except ValueError:
                 values.append({"true": True, "false": False}.get(v.lower(), v))
         if any(k == key for k, _ in out):
-            raise ValueError(f"--vary {key} is given twice")
-        if len(set(map(repr, values))) != len(values):
-            raise ValueError(f"--vary {key} repeats a value")
+            raise SpecError("vary", key, "is given twice")
+        seen = set()
+        for v in values:
+            # 1 and 1.0 are one value, though spelt apart; true is not 1.
+            same = ("bool", v) if isinstance(v, bool) else ("str", v) if isinstance(v, str) else ("number", float(v))
+            if same in seen:
+                raise SpecError("vary", item, f"repeats the value {v}")
+            seen.add(same)
         out.append((key, values))
     return out
 
@@ -120,30 +110,53 @@ def make_tasks(
     plant_dt: float = CONTROL_PERIOD,
 ) -> list[Task]:
     """The cross product, each mode over the keys it reads only, every
-    combination checked before any run starts."""
-    for m in modes:
-        if m not in MODES:
-            raise ValueError(f"--modes: {m!r} is not one of {', '.join(MODES)}")
+    value checked against every mode that reads it before any run starts."""
+    modes = [_mode(m) for m in modes]
     if len(set(modes)) != len(modes):
-        raise ValueError("--modes names a mode twice")
+        raise SpecError("modes", ",".join(modes), "names a mode twice")
+    if not seeds:
+        raise SpecError("seeds", seeds, "must name at least one seed")
     keys = [k for k, _ in vary]
-    first = cosim.prepare(scenario, modes[0], plant, seeds[0], plant_dt)  # the walk itself, once
+    for key in keys:
+        _check_kept(key, plant)
+    first = cosim.prepare(RunSpec(scenario, modes[0], plant, seeds[0], plant_dt))  # the walk itself, once
     path, digest = str(first.setup.scenario_path), cosim.scenario_hash(first.setup.scenario_path, {})
-    # Every value is checked, whichever mode reads it: the scenario checks
-    # all its tables in any mode, so a bad value never hides behind one.
-    for combo in itertools.product(*[v for _, v in vary]):
-        overrides = dict(zip(keys, combo))
-        try:
-            cosim.prepare(path, modes[0], plant, seeds[0], plant_dt, None, overrides, check_reach=False)
-        except (ValueError, FileNotFoundError) as e:
-            where = ", ".join(f"{k}={v}" for k, v in overrides.items()) or "no --vary"
-            raise ValueError(f"{e} (with {where})") from None
+    # Every value with every mode: the scenario checks all its tables in
+    # any mode, and each mode adds its own checks (the motion capture's
+    # supply for the corrected mode, the naive gain against its rate), so a
+    # bad value never hides behind the first mode.
+    for m in modes:
+        for combo in itertools.product(*[v for _, v in vary]):
+            overrides = dict(zip(keys, combo))
+            try:
+                cosim.prepare(RunSpec(path, m, plant, seeds[0], plant_dt, overrides=overrides), check_reach=False)
+            except (ValueError, FileNotFoundError) as e:
+                where = ", ".join(f"{k}={v}" for k, v in overrides.items()) or "no varied key"
+                raise ValueError(f"{e} (mode {m}, with {where})") from None
     tasks = []
     for m in modes:
-        axes = [values if reads(m, k) else [NOT_READ] for k, values in vary]
+        axes = [values if m.reads(k) else [NOT_READ] for k, values in vary]
         for combo in itertools.product(*axes):
-            tasks += [Task(path, m, s, tuple(zip(keys, combo)), plant, plant_dt, digest) for s in seeds]
+            tasks += [Task(path, m.value, s, tuple(zip(keys, combo)), plant, plant_dt, digest) for s in seeds]
     return tasks
+
+
+def _check_kept(key: str, plant: str) -> None:
+    """A varied `plant.*` key that the plant variant throws away would run
+    one walk per value and report them apart."""
+    plant = Plant(plant) if isinstance(plant, str) and plant in {p.value for p in Plant} else plant
+    robot = key.startswith("plant.ankle_compliance.") or key == "plant.rigid_ankles"  # kept by nominal
+    if plant is Plant.NOMINAL and key.startswith("plant.") and not robot:
+        raise SpecError("vary", key, "the nominal plant has no drift source, so every value would walk the same")
+    if plant is Plant.RIGID and key.startswith("plant.ankle_compliance."):
+        raise SpecError("vary", key, "the rigid plant has no bush, so every value would walk the same")
+
+
+def _mode(word: str) -> Mode:
+    try:
+        return Mode(word.strip() if isinstance(word, str) else word)
+    except ValueError:
+        raise SpecError("modes", word, f"must be one of {', '.join(m.value for m in Mode)}") from None
 
 
 def run_task(task: Task) -> dict:
@@ -157,9 +170,8 @@ def run_task(task: Task) -> dict:
     }
     t0 = time.perf_counter()
     try:
-        world = cosim.prepare(
-            task.scenario, task.mode, task.plant, task.seed, task.plant_dt, None, task.overrides, check_reach=False
-        )
+        spec = RunSpec(task.scenario, task.mode, task.plant, task.seed, task.plant_dt, overrides=task.overrides)
+        world = cosim.prepare(spec, check_reach=False)
         rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False))
         m = metrics.compute(rec)
         row.update(
@@ -189,6 +201,10 @@ def run_task(task: Task) -> dict:
     return row
 
 
+#: What every row of runs.jsonl holds, a crashed run's too (`run_task`).
+ROW_FIELDS = ("key", "scenario", "mode", "seed", "status")
+
+
 def read_log(path: Path) -> list[dict]:
     """The rows of runs.jsonl, the last of each key winning. A line cut by
     an interruption can only be the last one, and `repair_log` removes it
@@ -201,10 +217,13 @@ def read_log(path: Path) -> list[dict]:
             continue
         try:
             r = json.loads(line)
-            key = r["key"]
-        except (json.JSONDecodeError, KeyError, TypeError):
-            raise ValueError(f"{path} line {n} is not a run record: {line[:80]!r}") from None
-        rows[key] = r
+            missing = [f for f in ROW_FIELDS if f not in r]
+        except (json.JSONDecodeError, TypeError):
+            r, missing = None, ROW_FIELDS
+        if r is None or not isinstance(r, dict) or missing:
+            lacks = f" (it lacks {', '.join(missing)})" if r is not None else ""
+            raise ValueError(f"{path} line {n} is not a run record{lacks}: {line[:80]!r}")
+        rows[r["key"]] = r
     return list(rows.values())
 
 
@@ -242,11 +261,11 @@ def claim_out(out: Path, tasks: list[Task], resume: bool = False, force: bool = 
     """Checks that `out` is empty or holds this sweep. A different sweep is
     refused unless `force` (its rows are discarded) or `resume` (the new
     sweep's rows are added; its keys differ, so none is mixed up)."""
-    prepare_out(out)
+    outputs.claim_out(out, "sweep")
     manifest, log = out / "sweep.json", out / "runs.jsonl"
     ident = _sweep_identity(tasks)
     if log.exists() and log.stat().st_size:
-        old = json.loads(manifest.read_text()) if manifest.exists() else None
+        old = _manifest(manifest)
         if old != ident:
             if force:
                 log.unlink()
@@ -255,43 +274,29 @@ def claim_out(out: Path, tasks: list[Task], resume: bool = False, force: bool = 
                     f"scenario {old['scenario']} ({old['scenario_hash']}), plant {old['plant']}, modes "
                     f"{','.join(old['modes'])}"
                     if old
-                    else "an unnamed sweep"
+                    else "a sweep whose sweep.json is missing"
                 )
-                raise ValueError(
-                    f"--out {out} holds a different sweep ({was}): give --force to replace it or --resume to add to it"
-                )
+                reason = f"holds a different sweep ({was}): force replaces it, resume adds to it"
+                raise SpecError("out", str(out), reason)
     manifest.write_text(json.dumps(ident, indent=2) + "\n")
 
 
-def _local(tasks, workers, on_row):
-    from concurrent.futures import as_completed
-
-    from harness.pool import process_pool
-
-    with process_pool(workers, len(tasks)) as pool:
-        futures = [pool.submit(run_task, t) for t in tasks]
-        for f in as_completed(futures):
-            on_row(f.result())
+#: The fields of sweep.json, as `_sweep_identity` writes them.
+_IDENTITY = ("scenario", "scenario_hash", "plant", "plant_dt", "modes", "seeds", "vary")
 
 
-#: Seconds the last Ray engine run spent starting or joining Ray (for `bench sweep`).
-last_ray_init_s = 0.0
-
-
-def _check_reachable(address: str) -> None:
-    """A dead address would make ray.init wait for minutes: try it first."""
-    if address == "auto":
-        return
-    hostport = address.split("://", 1)[-1]
-    host, _, port = hostport.rpartition(":")
-    if not host or not port.isdigit():
-        raise ValueError(f"--address {address!r} must be HOST:PORT (or ray://HOST:PORT, or auto)")
+def _manifest(path: Path) -> dict | None:
+    """The sweep a directory's sweep.json names; None without one, and an
+    error naming the file when it is not one."""
+    if not path.exists():
+        return None
     try:
-        socket.create_connection((host, int(port)), timeout=RAY_CONNECT_TIMEOUT_S).close()
-    except OSError as e:
-        raise ValueError(
-            f"--address {address}: no Ray cluster answers there within {RAY_CONNECT_TIMEOUT_S:g} s ({e})"
-        ) from None
+        old = json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as e:
+        raise SpecError("out", str(path.parent), f"{path} is not a sweep manifest ({e}): remove it or force") from None
+    if not isinstance(old, dict) or sorted(old) != sorted(_IDENTITY):
+        raise SpecError("out", str(path.parent), f"{path} lacks the fields of a sweep ({', '.join(_IDENTITY)})")
+    return old
 
 
 #: The scenario files' folder in the shipped working directory.
@@ -314,39 +319,6 @@ def ship(tasks: list[Task], stage: Path) -> list[Task]:
     return [dataclasses.replace(t, scenario=f"{SHIPPED_SCENARIOS}/{scenario.name}") for t in tasks]
 
 
-def _ray(tasks, workers, address, on_row):
-    global last_ray_init_s
-    try:
-        import ray
-    except ImportError:
-        raise ValueError("--engine ray needs the ray extra: .tools/bin/uv sync --extra ray") from None
-    t0 = time.perf_counter()
-    with tempfile.TemporaryDirectory(prefix="harness-ship-") as stage:
-        if address:
-            _check_reachable(address)
-            # The cluster's nodes need not have the project: it travels with
-            # the job, so every worker runs this very code.
-            tasks = ship(tasks, Path(stage))
-            ray.init(address=address, runtime_env={"working_dir": stage}, ignore_reinit_error=True, log_to_driver=False)
-        else:
-            ray.init(
-                num_cpus=min(workers, len(tasks)),
-                include_dashboard=False,
-                ignore_reinit_error=True,
-                log_to_driver=False,
-            )
-        last_ray_init_s = time.perf_counter() - t0
-        try:
-            remote = ray.remote(num_cpus=1)(run_task)
-            pending = [remote.remote(t) for t in tasks]
-            while pending:
-                ready, pending = ray.wait(pending, num_returns=1)
-                for r in ready:
-                    on_row(ray.get(r))
-        finally:
-            ray.shutdown()
-
-
 def run_sweep(
     tasks: list[Task],
     out: Path,
@@ -357,13 +329,18 @@ def run_sweep(
     resume: bool = False,
     force: bool = False,
 ) -> list[dict]:
-    if engine not in ("local", "ray"):
-        raise ValueError(f"--engine {engine!r} must be local or ray")
-    if address and engine != "ray":
-        raise ValueError("--address needs --engine ray")
-    workers = workers if workers is not None else (os.cpu_count() or 1)
-    if engine == "local" or not address:
-        # A local Ray instance starts as many worker processes.
+    if resume and force:
+        raise SpecError("resume", True, "and force say opposite things: give one")
+    try:
+        engine = Engine(engine)
+    except ValueError:
+        raise SpecError("engine", engine, f"must be one of {', '.join(e.value for e in Engine)}") from None
+    if address and engine is not Engine.RAY:
+        raise SpecError("address", address, "needs the ray engine")
+    workers = default_workers() if workers is None else workers
+    if engine is Engine.LOCAL or not address:
+        # Checked before anything is written; a local Ray instance starts as
+        # many worker processes.
         check_workers(workers, len(tasks))
     claim_out(out, tasks, resume, force)
     log = out / "runs.jsonl"
@@ -378,7 +355,7 @@ def run_sweep(
         bar = tqdm(total=len(tasks), initial=len(tasks) - len(todo), desc="sweep", unit="run")
     failures = 0
 
-    def on_row(row):
+    def on_row(_task, row):
         nonlocal failures
         with open(log, "a") as f:
             f.write(json.dumps(row, allow_nan=False) + "\n")
@@ -389,13 +366,11 @@ def run_sweep(
             bar.set_postfix(fell_or_failed=failures)
             bar.update(1)
 
-    if todo:
-        if engine == "local":
-            _local(todo, workers, on_row)
-        else:
-            _ray(todo, workers, address, on_row)
-    if bar is not None:
-        bar.close()
+    try:
+        execute(todo, run_task, workers=workers, engine=engine, address=address, on_result=on_row, ship=ship)
+    finally:
+        if bar is not None:
+            bar.close()
     keys = {t.key for t in tasks}
     rows = [r for r in read_log(log) if r["key"] in keys]
     write_outputs(rows, [k for k, _ in tasks[0].params] if tasks else [], out)
@@ -505,13 +480,11 @@ def summary_markdown(groups: list[dict], params: list[str]) -> str:
 
 
 def _plots(rows, params, groups, out: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     modes = sorted({r["mode"] for r in rows})
-    fig, ax = plt.subplots(figsize=(8, 5))
+    fig = Figure(figsize=(8, 5))
+    ax = fig.subplots()
     data = [[r["final_xy_m"] * 100 for r in rows if r["mode"] == m and r.get("final_xy_m") is not None] for m in modes]
     ax.boxplot(data, showfliers=True)
     ax.set_xticks(range(1, len(modes) + 1), modes)
@@ -522,9 +495,9 @@ def _plots(rows, params, groups, out: Path) -> None:
     ax.legend()
     fig.tight_layout()
     fig.savefig(out / "error_distribution.png", dpi=110)
-    plt.close(fig)
     for p in params:
-        fig, ax = plt.subplots(figsize=(7, 4.5))
+        fig = Figure(figsize=(7, 4.5))
+        ax = fig.subplots()
         for m in modes:
             vals = sorted({g[p] for g in groups if g["mode"] == m}, key=lambda v: (isinstance(v, str), v))
             rates = [np.mean([g["success_rate"] for g in groups if g["mode"] == m and g[p] == v]) for v in vals]
@@ -533,9 +506,8 @@ def _plots(rows, params, groups, out: Path) -> None:
                 continue
             ax.plot([str(v) for v in vals], rates, marker="o", label=m)
         ax.set_ylim(-0.05, 1.05)
-        ax.set_xlabel(p)
+        ax.set_xlabel(p, parse_math=False)
         ax.set_ylabel("success rate")
         ax.legend()
         fig.tight_layout()
         fig.savefig(out / f"success_vs_{p.replace('.', '_')}.png", dpi=110)
-        plt.close(fig)

@@ -64,6 +64,40 @@ def _cases(tmp: Path) -> list:
     swp("--address without ray", *SW, "--address", "127.0.0.1:9")
     swp("--resume and --force", *SW, "--resume", "--force")
     swp("--out empty", "--scenario", "straight", "--seeds", "0", "--quiet", "--out", "")
+    # Each was checked against the first mode only, which does not read it:
+    # the sweep ran and wrote error rows.
+    TWO = ["--scenario", "straight", "--seeds", "0", "--quiet"]
+    swp("max_age for corrected, listed second", *TWO, "--modes", "open-loop,corrected",
+        "--vary", "controller.correction.max_age=0.01", "--out", str(tmp / "w1"))  # fmt: skip
+    swp("mocap.rate for corrected, listed second", *TWO, "--modes", "open-loop,corrected",
+        "--vary", "mocap.rate=1", "--out", str(tmp / "w2"))  # fmt: skip
+    swp("naive gain for naive, listed second", *TWO, "--modes", "open-loop,naive",
+        "--vary", "controller.naive.rate_gain=1000", "--out", str(tmp / "w3"))  # fmt: skip
+    # A plant variant that throws the varied key away walked every value the same.
+    swp("friction on the nominal plant", *SW, "--plant", "nominal", "--vary", "plant.friction=0.5,0.9")
+    swp("bush on rigid ankles", *SW, "--plant", "rigid", "--vary", "plant.ankle_compliance.stiffness_z=1e4,2e4")
+    swp("one value spelt twice", *SW, "--vary", "plant.friction=1,1.0")
+    # A path component longer than the file system's 255 bytes.
+    run("--out name too long", "--scenario", "straight", "--out", str(tmp / ("x" * 300)), "--quiet")
+    # A sweep's directory is not a run's, nor a run's a sweep's.
+    swept = tmp / "swept"
+    swept.mkdir()
+    (swept / "sweep.json").write_text("{}")
+    run("--out holds a sweep", "--scenario", "straight", "--out", str(swept), "--quiet")
+    ran = tmp / "ran"
+    ran.mkdir()
+    (ran / "metrics.json").write_text("{}")
+    swp("--out holds a run", "--scenario", "straight", "--seeds", "0", "--quiet", "--out", str(ran))
+    # A cut or foreign sweep.json and a runs.jsonl row without its fields, on resume.
+    for name, manifest, log in [
+        ("corrupt sweep.json", "{not json", '{"key": "k"}\n'),
+        ("partial sweep.json", '{"scenario": "straight"}', '{"key": "k"}\n'),
+    ]:
+        d = tmp / name.replace(" ", "_")
+        d.mkdir()
+        (d / "sweep.json").write_text(manifest)
+        (d / "runs.jsonl").write_text(log)
+        swp(name, "--scenario", "straight", "--seeds", "0", "--quiet", "--out", str(d))
 
     def bad(label, text):
         run(label, "--scenario", sc(text), *OUT)
@@ -145,6 +179,9 @@ def _cases(tmp: Path) -> list:
         )
 
     obst("obstacles duplicate names", ("b", 3, 3, 0.1, 0.1, 0.1, ""), ("b", 4, 3, 0.1, 0.1, 0.1, ""))
+    # Drake trims names: these two became one.
+    obst("obstacle names apart by a blank", ("a", 3, 3, 0.1, 0.1, 0.1, ""), ("a ", 4, 3, 0.1, 0.1, 0.1, ""))
+    bad("name with an escape sequence", BASE.replace("name = 't'", 'name = "t\\u001b[2J"'))
     obst("obstacle negative size", ("b", 3, 3, -0.1, 0.1, 0.1, ""))
     obst("wall across the path", ("w", 0.5, 0, 0.05, 1.0, 0.5, ""))
     obst("bar taller than step_over_height", ("b", 0.5, 0, 0.02, 1.0, 0.15, "step_over = true\n"))
@@ -169,6 +206,8 @@ def _cases(tmp: Path) -> list:
         "[[plant.pushes]]\ntime = 1.0\nduration = 0.003\nforce = [0, 1, 0]",
         "[[plant.pushes]]\ntime = 100.0\nduration = 0.1\nforce = [0, 1, 0]",
         "[[plant.pushes]]\ntime = 1.0\nduration = 1e-12\nforce = [0, 1, 0]",
+        "[[plant.pushes]]\ntime = 1e308\nduration = 0.1\nforce = [0, 1, 0]",
+        "[[plant.pushes]]\ntime = 1.0\nduration = 1e308\nforce = [0, 1, 0]",
         "[[plant.pushes]]\ntime = 1.0\nduration = 0.1\nforce = [0, 1, 0]\nlink = 'TAIL'",
         "[[plant.pushes]]\ntime = 1.0\nduration = 0.1\nforce = [1e6, 0, 0]",
         "[plant]\nfriction = true",
@@ -298,10 +337,13 @@ def test_every_bad_input_is_a_clear_error(cases, capsys):
         except Exception as e:  # noqa: BLE001 - a traceback is what this test catches
             failures.append(f"{label}: traceback {type(e).__name__}: {e}")
             continue
-        lines = capsys.readouterr().err.strip().splitlines()
+        err = capsys.readouterr().err
+        lines = err.strip().splitlines()
         one_line = len(lines) == 1 or (usage and lines[0].startswith("usage:"))
         if code != 2 or not lines or not one_line or "error:" not in lines[-1]:
             failures.append(f"{label}: exit {code}, stderr {lines!r}")
+        elif any(not c.isprintable() for line in lines for c in line) or len(lines[-1]) > 1000:
+            failures.append(f"{label}: a control character or {len(lines[-1])} characters reached the terminal")
     assert not failures, "\n".join(failures)
 
 
@@ -344,12 +386,13 @@ def test_every_bad_input_is_a_clear_error(cases, capsys):
 )
 def test_settings_that_could_never_work_name_the_key_and_the_limit(tmp_path, setting, named):
     from harness.sim import cosim
+    from harness.spec import RunSpec
 
     f = tmp_path / "s.toml"
     f.write_text("name = 't'\n[path]\nwaypoints = [[0.0, 0.0], [1.0, 0.0]]\nstep_length = 0.2\n" + setting + "\n")
     mode = "naive" if "controller.naive" in setting else "corrected"
     with pytest.raises(ValueError) as e:
-        cosim.prepare(str(f), mode, check_reach=False)
+        cosim.prepare(RunSpec(str(f), mode), check_reach=False)
     assert all(n in str(e.value) for n in named), str(e.value)
     # The limit is where it says: just inside it, the same walk is accepted.
     inside = {
@@ -363,4 +406,42 @@ def test_settings_that_could_never_work_name_the_key_and_the_limit(tmp_path, set
     for was, now in inside.items():
         if was in setting:
             f.write_text(f.read_text().replace(was, now))
-            cosim.prepare(str(f), mode, check_reach=False)
+            cosim.prepare(RunSpec(str(f), mode), check_reach=False)
+
+
+def test_an_error_reaches_the_terminal_escaped_and_cut():
+    from harness.cli import MAX_MESSAGE, printable
+
+    assert printable("a\x1b[2Jb\nc\x07") == "a\\x1b[2Jb\\nc\\x07"
+    cut = printable("x" * 5000)
+    assert cut == "x" * MAX_MESSAGE + f"… ({5000 - MAX_MESSAGE} more characters)"
+
+
+def test_an_out_directory_is_written_by_one_command_at_a_time(tmp_path, capsys):
+    import subprocess
+    import sys
+
+    out = tmp_path / "d"
+    hold = (
+        "import sys, time\nfrom harness import outputs\n"
+        "outputs.claim_out(sys.argv[1], 'sweep')\nprint('held', flush=True)\ntime.sleep(120)"
+    )
+    holder = subprocess.Popen([sys.executable, "-c", hold, str(out)], stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        args = ["sweep", "--scenario", "straight", "--seeds", "0", "--modes", "open-loop", "--quiet", "--out", str(out)]
+        assert cli_main(args) == 2
+        assert "another harness command is writing into it" in capsys.readouterr().err
+    finally:
+        holder.kill()
+        holder.wait()
+    assert not (out / "runs.jsonl").exists()
+
+
+def test_bench_ik_without_its_peers_says_how_to_install_them(capsys, monkeypatch):
+    from harness.bench import ik
+
+    monkeypatch.setattr(ik, "PEERS", ("scipy", "no_such_peer_module"))
+    assert cli_main(["bench", "ik"]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and "no_such_peer_module" in lines[0] and "make bench" in lines[0]

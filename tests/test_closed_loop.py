@@ -13,6 +13,7 @@ from harness._core import MODES
 from harness.cli import main as cli_main
 from harness.report import metrics
 from harness.sim import cosim
+from harness.spec import RunSpec
 
 # One exact frame per tick (the motion capture synchronised with the controller).
 PERFECT_MOCAP = {
@@ -43,7 +44,7 @@ FAULTS = {
 
 
 def run(scenario, mode, seed=0, plant="scenario", overrides=None, **kw):
-    world = cosim.prepare(scenario, mode, plant, seed, 0.005, None, overrides)
+    world = cosim.prepare(RunSpec(scenario, mode, plant, seed, 0.005, None, overrides))
     rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False, **kw))
     return rec, metrics.compute(rec)
 

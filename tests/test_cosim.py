@@ -21,6 +21,7 @@ from harness.cli import main as cli_main
 from harness.report import metrics
 from harness.sim import cosim
 from harness.sim.drift import MassError, PlantDrift, Push
+from harness.spec import RunSpec
 
 REQUIRED_KEYS = [
     "scenario",
@@ -46,7 +47,7 @@ REQUIRED_KEYS = [
 
 
 def run(scenario, plant="nominal", dt=0.005, mode="open-loop", overrides=None, **kw):
-    world = cosim.prepare(scenario, mode, plant, 0, dt, None, overrides)
+    world = cosim.prepare(RunSpec(scenario, mode, plant, 0, dt, None, overrides))
     rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False, **kw))
     return rec, metrics.compute(rec)
 
@@ -111,7 +112,7 @@ def test_the_loop_parts_account_for_the_loop_time():
 def test_work_between_ticks_is_off_the_clock_and_changes_nothing():
     """`bench sim` steps a replay in lockstep with the walk through
     `between_ticks`: the walk must not feel it, nor its clock count it."""
-    world = cosim.prepare("straight", "open-loop", "nominal", 0)
+    world = cosim.prepare(RunSpec("straight", "open-loop", "nominal", 0))
     plain = cosim.simulate(world, cosim.SimOptions(record_bodies=False, until_s=1.0))
     seen = []
 
@@ -131,7 +132,7 @@ def test_bench_sim_replays_the_same_walk_in_lockstep():
     bare plant replays every one of its ticks, each timed."""
     from harness.bench import sim as bench_sim
 
-    world = cosim.prepare("straight", "open-loop", "nominal", 0)
+    world = cosim.prepare(RunSpec("straight", "open-loop", "nominal", 0))
     record = cosim.simulate(world, cosim.SimOptions(record_bodies=False, keep_commands=True, until_s=1.5))
     rec, bare = bench_sim.paired(world, record)
     assert len(rec.t) == len(record.t) == bare.k == 300
@@ -340,7 +341,7 @@ def test_the_probe_reads_the_plant_as_drakes_contacts_and_kinematics_have_it(pla
     from harness.sim.plant import PlantOptions, build_robot_plant, set_configuration
     from harness.sim.truth import Probe
 
-    world = cosim.prepare("paper", "open-loop", plant_label)
+    world = cosim.prepare(RunSpec("paper", "open-loop", plant_label))
     drift = dataclasses.replace(world.setup.drift, mass_errors=_MASS_ERRORS)
     if plant_label == "rigid":
         drift = dataclasses.replace(drift, slope_deg=(1.0, -0.5))
@@ -444,7 +445,7 @@ def test_controller_gets_no_true_state():
     kw = dict(record_bodies=False, keep_commands=True, until_s=6.0)
     push = (Push(time=3.5, duration=0.2, force=(0.0, 60.0, 0.0)),)
     for mode, overrides in [("open-loop", None), ("corrected", {"mocap.enabled": False})]:
-        world = cosim.prepare("straight", mode, "nominal", 0, 0.005, None, overrides)
+        world = cosim.prepare(RunSpec("straight", mode, "nominal", 0, 0.005, None, overrides))
         pushed = cosim.World(
             world.model, world.scenario, cosim.RunSetup(**{**world.setup.__dict__, "drift": PlantDrift(pushes=push)})
         )
@@ -457,7 +458,7 @@ def test_controller_gets_no_true_state():
                 "no estimate, no correction"
             )
 
-    world = cosim.prepare("straight", "open-loop", "nominal", 0, 0.005)
+    world = cosim.prepare(RunSpec("straight", "open-loop", "nominal", 0, 0.005))
     pushed = cosim.World(
         world.model, world.scenario, cosim.RunSetup(**{**world.setup.__dict__, "drift": PlantDrift(pushes=push)})
     )
@@ -552,7 +553,7 @@ def test_walks_the_robot_cannot_do_are_refused_before_simulating(tmp_path, capsy
         (["--scenario", "no_such_scenario"], "unknown scenario 'no_such_scenario'"),
         (["--scenario", "straight", "--dt", "0.003"], "--dt 0.003"),
         (["--scenario", "straight", "--dt", "0"], "--dt 0.0"),
-        (["--scenario", "straight", "--dt", "1e-9"], "--dt 1e-09 must be in [0.0001"),
+        (["--scenario", "straight", "--dt", "1e-9"], "--dt 1e-09: must be in [0.0001"),
         (["--scenario", "straight", "--seed", "-1"], "--seed -1"),
         (["--scenario", "/nonexistent/x.toml"], "does not exist"),
         (["--scenario", "straight", "--validator", "paper"], "applies to the corrected mode only"),
@@ -613,7 +614,7 @@ def test_every_drift_source_builds_and_stands(tmp_path):
     ]
     for extra in extras:
         p = _scenario_with(tmp_path, extra)
-        world = cosim.prepare(str(p), "open-loop", "scenario", 0, 0.005)
+        world = cosim.prepare(RunSpec(str(p), "open-loop", "scenario", 0, 0.005))
         assert world.setup.drift != PlantDrift()
         assert world.setup.drift.is_nominal == ("ankle_compliance" in extra or "rigid_ankles" in extra), (
             "the bush is the robot's, not a drift source"

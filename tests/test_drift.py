@@ -11,6 +11,7 @@ from harness import HRP2_URDF, scenarios
 from harness._core import Model
 from harness.sim import cosim
 from harness.sim.drift import LEG_JOINTS, MASS_LINKS, MassError, PlantDrift, parse_plant
+from harness.spec import RunSpec
 
 FULL = {
     "joint_offset_sigma": 0.002,
@@ -102,14 +103,14 @@ def test_the_run_carries_its_draws_and_nominal_drops_them(tmp_path):
     )
     path = tmp_path / "random.toml"
     path.write_text(text)
-    a = cosim.prepare(str(path), "open-loop", "scenario", 5, check_reach=False).setup.drift
-    b = cosim.prepare(str(path), "open-loop", "scenario", 6, check_reach=False).setup.drift
+    a = cosim.prepare(RunSpec(str(path), "open-loop", "scenario", 5), check_reach=False).setup.drift
+    b = cosim.prepare(RunSpec(str(path), "open-loop", "scenario", 6), check_reach=False).setup.drift
     assert a != b and a.random is None
     values = a.values()
     assert values["friction"] == a.friction and values["joint_offsets"] == a.joint_offsets
-    nominal = cosim.prepare(str(path), "open-loop", "nominal", 5, check_reach=False).setup.drift
+    nominal = cosim.prepare(RunSpec(str(path), "open-loop", "nominal", 5), check_reach=False).setup.drift
     assert nominal.is_nominal and nominal.joint_offsets == {}
-    rigid = cosim.prepare(str(path), "open-loop", "rigid", 5, check_reach=False).setup.drift
+    rigid = cosim.prepare(RunSpec(str(path), "open-loop", "rigid", 5), check_reach=False).setup.drift
     assert rigid.ankle_compliance is None and rigid.joint_offsets == a.joint_offsets
 
 
@@ -126,7 +127,7 @@ def test_a_twist_turns_the_soles_only_past_their_torsional_friction(stand_scenar
             {"time": 2.0, "duration": 0.5, "force": [0.0, 0.0, 0.0], "torque": [0.0, 0.0, 25.0], "link": "WAIST"}
         ],
     }
-    world = cosim.prepare(str(stand_scenario), "open-loop", "scenario", 0, overrides=twist)
+    world = cosim.prepare(RunSpec(str(stand_scenario), "open-loop", "scenario", 0, overrides=twist))
     rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False, until_s=4.0))
     assert not rec.fell
     turned = rec.waist[-1, 2] - rec.waist[rec.t < 2.0][-1, 2]

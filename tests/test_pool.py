@@ -21,12 +21,12 @@ def two_gib(monkeypatch):
 def test_workers_are_bounded_by_the_runs_at_once_the_memory_holds(two_gib):
     pool.check_workers(5, 100)
     with pytest.raises(
-        ValueError, match=r"--workers 6: 6 runs at once need about 2\.3 GB .* 2\.0 GB available: at most 5"
+        ValueError, match=r"workers = 6: 6 runs at once need about 2\.3 GB .* 2\.0 GB available: at most 5"
     ):
         pool.check_workers(6, 100)
     # Only as many processes start as there are runs.
     pool.check_workers(10**14, 5)
-    with pytest.raises(ValueError, match="--workers 0 must be at least 1"):
+    with pytest.raises(ValueError, match="workers = 0: must be at least 1"):
         pool.check_workers(0, 5)
 
 

@@ -11,6 +11,7 @@ import pytest
 
 from harness.report import replay
 from harness.sim import cosim
+from harness.spec import RunSpec
 
 pytest.importorskip("playwright.sync_api", reason="Playwright is not installed (the dev group has it: uv sync)")
 pytestmark = pytest.mark.skipif(
@@ -26,7 +27,7 @@ def _rgb(png: bytes) -> np.ndarray:
 
 
 def test_the_replay_draws_the_walk_and_moves_the_robot(tmp_path):
-    rec = cosim.simulate(cosim.prepare("paper", "corrected", "scenario", 0), cosim.SimOptions(until_s=12.0))
+    rec = cosim.simulate(cosim.prepare(RunSpec("paper", "corrected", "scenario", 0)), cosim.SimOptions(until_s=12.0))
     assert rec.plan_footsteps, "the run must have applied corrections for the replay to show them"
     path = tmp_path / "run.html"
     replay.write(rec, path)

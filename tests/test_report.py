@@ -17,6 +17,7 @@ from harness import regenerate
 from harness._core import MODES
 from harness.report import metrics
 from harness.sim import cosim
+from harness.spec import RunSpec
 
 TOL_M = 1e-3
 
@@ -68,7 +69,7 @@ def test_the_compare_headline_runs_are_reproduced(mode):
     _, comp = regenerate.load_committed()
     want = next(r["metrics"] for r in comp["runs"] if r["mode"] == mode and r["seed"] == 0)
     got = metrics.compute(
-        cosim.simulate(cosim.prepare("paper", mode, "scenario", 0), cosim.SimOptions(record_bodies=False))
+        cosim.simulate(cosim.prepare(RunSpec("paper", mode, "scenario", 0)), cosim.SimOptions(record_bodies=False))
     )
     assert got["fell"] == want["fell"]
     _close(got["final_error"]["xy_m"], want["final_error"]["xy_m"], "final error")
@@ -83,7 +84,9 @@ def test_the_open_loop_drift_row_is_reproduced():
     want = next(r for r in rows if r["scenario"] == "paper" and r["plant"] == "scenario")
     got = regenerate.open_loop_row(
         metrics.compute(
-            cosim.simulate(cosim.prepare("paper", "open-loop", "scenario", 0), cosim.SimOptions(record_bodies=False))
+            cosim.simulate(
+                cosim.prepare(RunSpec("paper", "open-loop", "scenario", 0)), cosim.SimOptions(record_bodies=False)
+            )
         )
     )
     assert got["fell"] == want["fell"] and got["landings"] == want["landings"]
@@ -99,7 +102,8 @@ def test_the_paper_exact_ablation_row_is_reproduced():
     want = next(r["metrics"] for r in _ablation()["runs"] if r["row"] == label and r["seed"] == 0)
     got = metrics.compute(
         cosim.simulate(
-            cosim.prepare("paper", mode, "scenario", 0, overrides=overrides), cosim.SimOptions(record_bodies=False)
+            cosim.prepare(RunSpec("paper", mode, "scenario", 0, overrides=overrides)),
+            cosim.SimOptions(record_bodies=False),
         )
     )
     assert got["fell"] == want["fell"]

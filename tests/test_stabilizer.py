@@ -17,10 +17,11 @@ import pytest
 from harness.config import RIGID_STABILIZER
 from harness.report import metrics
 from harness.sim import cosim
+from harness.spec import RunSpec
 
 
 def run(scenario, overrides=None, dt=0.005):
-    world = cosim.prepare(scenario, "open-loop", "nominal", 0, dt, overrides=overrides)
+    world = cosim.prepare(RunSpec(scenario, "open-loop", "nominal", 0, dt, overrides=overrides))
     rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False))
     return rec, metrics.compute(rec)
 
@@ -81,7 +82,7 @@ def test_a_standing_push_is_survived_with_the_stabilizer_and_not_without(stand_s
     push = {"plant.pushes": [{"time": 2.0, "duration": 0.1, "force": list(force), "link": "WAIST"}]}
 
     def after_push(stabilizer):
-        world = cosim.prepare(str(stand_scenario), "open-loop", "scenario", 0, overrides=stabilizer | push)
+        world = cosim.prepare(RunSpec(str(stand_scenario), "open-loop", "scenario", 0, overrides=stabilizer | push))
         rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False, until_s=5.0))
         return rec.fell, float(np.min(rec.margin[rec.t >= 2.0]))
 

@@ -10,6 +10,7 @@ each tick against that tick's targets.
 
 from __future__ import annotations
 
+import sys
 import time
 
 import numpy as np
@@ -210,7 +211,26 @@ def bench_dls_floor(model, plan, targets, q0):
     return times, float("nan")
 
 
+#: The peers' modules, of the `bench` dependency group: Drake's velocity map
+#: comes back as a scipy sparse matrix, and Pink runs on Pinocchio and daqp.
+PEERS = ("scipy", "pink", "pinocchio", "daqp", "qpsolvers")
+
+
+def missing_peers() -> list[str]:
+    import importlib.util
+
+    return [m for m in PEERS if importlib.util.find_spec(m) is None]
+
+
 def main() -> int:
+    missing = missing_peers()
+    if missing:
+        print(
+            f"harness bench ik: its peers are not installed ({', '.join(missing)}): "
+            "`make bench` installs them, or `.tools/bin/uv sync --inexact --group bench`",
+            file=sys.stderr,
+        )
+        return 2
     model = Model(str(HRP2_URDF))
     sc = scenarios.load(scenarios.resolve("paper"), model)
     plan = sc.plan()
@@ -220,10 +240,7 @@ def main() -> int:
     rows = [("ours (Rust, Clarabel when a bound binds)", bench_ours(model, plan, targets, q0))]
     rows.append(("ours, Clarabel every iteration", bench_ours(model, plan, targets, q0, always_qp=True)))
     rows.append(("Drake DoDifferentialInverseKinematics", bench_drake(model, plan, targets, q0)))
-    try:
-        rows.append(("Pink 4 + daqp", bench_pink(model, plan, targets, q0)))
-    except ImportError as e:
-        print(f"Pink not installed ({e}); install the bench group: .tools/bin/uv sync --group bench")
+    rows.append(("Pink 4 + daqp", bench_pink(model, plan, targets, q0)))
     rows.append(("DLS floor (numpy, 18 vars, one step)", bench_dls_floor(model, plan, targets, q0)))
     print(f"paper plan, {plan.n_ticks} ticks, per-tick cost from Python")
     print(f"{'solver':<42} {'median µs':>10} {'p99 µs':>10} {'worst pos err m':>16}")

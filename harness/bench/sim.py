@@ -29,6 +29,7 @@ import numpy as np
 from harness import HRP2_URDF
 from harness.sim import cosim
 from harness.sim.plant import PlantOptions, build_robot_plant, set_configuration
+from harness.spec import RunSpec
 
 #: Ticks of the walk between the loop and its replay taking turns.
 CHUNK = 200
@@ -87,7 +88,7 @@ def main(scenario: str = "paper", repeats: int = 3) -> int:
     med = lambda xs: float(np.median(xs))  # noqa: E731
     results = {}
     for name, mode, plant in ROWS:
-        world = cosim.prepare(scenario, mode, plant, 0)
+        world = cosim.prepare(RunSpec(scenario, mode, plant, 0))
         record = cosim.simulate(world, cosim.SimOptions(record_bodies=False, keep_commands=True))
         results[name] = [paired(world, record) for _ in range(repeats)]
     rec = results[ROWS[0][0]][0][0]

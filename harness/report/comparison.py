@@ -77,10 +77,8 @@ def markdown(scenario: str, seeds: list[int], runs: list[dict], summary: dict) -
 
 def plots(records: dict, modes: dict, out: Path) -> None:
     """`records` by (row, seed); `modes` gives each row's mode."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    import matplotlib as mpl
+    from matplotlib.figure import Figure
     from matplotlib.patches import Polygon
 
     from harness.report.plots import obstacle_outline, sole_outline
@@ -89,9 +87,10 @@ def plots(records: dict, modes: dict, out: Path) -> None:
     rows = list(modes)
     # One colour per row: the mode's own when it is the mode's only row.
     shared = {m: [r for r in rows if modes[r] == m] for m in set(modes.values())}
-    cycle = iter(plt.rcParams["axes.prop_cycle"].by_key()["color"])
+    cycle = iter(mpl.rcParams["axes.prop_cycle"].by_key()["color"])
     colors = {r: base[modes[r]] if len(shared[modes[r]]) == 1 else next(cycle) for r in rows}
-    fig, ax = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
+    fig = Figure(figsize=(9, 7))
+    ax = fig.subplots(2, 1, sharex=True)
     for (row, seed), rec in records.items():
         d = drift(rec)
         label = row if seed == min(s for r, s in records if r == row) else None
@@ -104,9 +103,9 @@ def plots(records: dict, modes: dict, out: Path) -> None:
     fig.suptitle("drift against the original plan, every seed")
     fig.tight_layout()
     fig.savefig(out / "drift_compare.png", dpi=110)
-    plt.close(fig)
 
-    fig, ax = plt.subplots(figsize=(8, 8))
+    fig = Figure(figsize=(8, 8))
+    ax = fig.subplots()
     first = min(s for _, s in records)
     any_rec = next(iter(records.values()))
     for ob in any_rec.obstacles:
@@ -136,4 +135,3 @@ def plots(records: dict, modes: dict, out: Path) -> None:
     ax.set_title("planned footsteps and each mode's footprints and waist path")
     fig.tight_layout()
     fig.savefig(out / "path_compare.png", dpi=110)
-    plt.close(fig)

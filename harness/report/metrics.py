@@ -7,12 +7,14 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from harness import REPO_ROOT
-from harness.sim.cosim import ZMP_FILTER_TICKS, RunRecord
-from harness.sim.plant import BUSH_AXES
+
+if TYPE_CHECKING:
+    from harness.sim.cosim import RunRecord
 
 
 def _shown(path: Path) -> str:
@@ -51,6 +53,8 @@ def write_json(path: Path, obj) -> None:
 
 
 def compute(record: RunRecord) -> dict:
+    from harness.sim.cosim import ZMP_FILTER_TICKS
+
     s = record.setup
     d = drift(record)
     sim_time = float(record.t[-1]) if len(record.t) else 0.0
@@ -64,9 +68,9 @@ def compute(record: RunRecord) -> dict:
     return {
         "scenario": s.scenario_name,
         "scenario_file": _shown(s.scenario_path),
-        "mode": s.mode,
+        "mode": s.mode.value,
         "seed": s.seed,
-        "plant": s.plant_label,
+        "plant": s.plant_label.value,
         "drift_sources": record.setup.drift.values(),
         "ankle": record.setup.drift.ankle(),
         "plant_dt_s": s.plant_dt,
@@ -170,6 +174,8 @@ _BUSH_KINDS = {
 def _bush_extremes(bush) -> dict:
     """The bush's largest deflection on each kind of axis, both feet (its
     columns are `plant.BUSH_AXES`)."""
+    from harness.sim.plant import BUSH_AXES
+
     if bush is None or not len(bush):
         return dict.fromkeys(_BUSH_KINDS)
     return {

@@ -1,18 +1,20 @@
-"""drift.png and path.png of one run (matplotlib, no display)."""
+"""drift.png and path.png of one run. Each plot returns its matplotlib
+`Figure`, made without pyplot, so that neither the caller's backend nor a
+display is touched; with `path` it is also saved there."""
 
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.patches import Polygon
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.patches import Polygon  # noqa: E402
+from harness.report.metrics import drift
 
-from harness.report.metrics import drift  # noqa: E402
-from harness.sim.cosim import RunRecord  # noqa: E402
+if TYPE_CHECKING:
+    from harness.sim.cosim import RunRecord
 
 
 def sole_outline(shape, side: int, x: float, y: float, yaw: float) -> np.ndarray:
@@ -32,9 +34,10 @@ def obstacle_outline(ob) -> np.ndarray:
     return pts @ np.array([[c, s], [-s, c]]) + [cx, cy]
 
 
-def drift_plot(record: RunRecord, path) -> None:
+def drift_plot(record: RunRecord, path=None) -> Figure:
     d = drift(record)
-    fig, ax = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    fig = Figure(figsize=(9, 8))
+    ax = fig.subplots(3, 1, sharex=True)
     ax[0].plot(record.t, d[:, 0] * 100, label="x")
     ax[0].plot(record.t, d[:, 1] * 100, label="y")
     ax[0].plot(record.t, np.hypot(d[:, 0], d[:, 1]) * 100, "k", label="|xy|")
@@ -47,16 +50,20 @@ def drift_plot(record: RunRecord, path) -> None:
     ax[2].set_ylabel("ZMP margin (cm)")
     ax[2].set_xlabel("time (s)")
     s = record.setup
+    # A name is shown as written: matplotlib would read `$...$` in it as math.
     fig.suptitle(
-        f"{s.scenario_name}, {s.mode}, plant {s.plant_label}, seed {s.seed}" + (" (fell)" if record.fell else "")
+        f"{s.scenario_name}, {s.mode}, plant {s.plant_label}, seed {s.seed}" + (" (fell)" if record.fell else ""),
+        parse_math=False,
     )
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    if path is not None:
+        fig.savefig(path, dpi=110)
+    return fig
 
 
-def path_plot(record: RunRecord, path) -> None:
-    fig, ax = plt.subplots(figsize=(8, 8))
+def path_plot(record: RunRecord, path=None) -> Figure:
+    fig = Figure(figsize=(8, 8))
+    ax = fig.subplots()
     for ob in record.obstacles:
         ax.add_patch(Polygon(obstacle_outline(ob), closed=True, color="tab:brown", alpha=0.5))
     for side, x, y, yaw in record.footsteps:
@@ -78,7 +85,8 @@ def path_plot(record: RunRecord, path) -> None:
     ax.legend(loc="best")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.set_title(f"{record.setup.scenario_name}, {record.setup.mode}: top view")
+    ax.set_title(f"{record.setup.scenario_name}, {record.setup.mode}: top view", parse_math=False)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    if path is not None:
+        fig.savefig(path, dpi=110)
+    return fig

@@ -11,10 +11,11 @@ the feet land (red), the measured ZMP (a red ball) and the support polygon
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
 import numpy as np
-from pydrake.geometry import Box, Meshcat, Rgba, Sphere
+from pydrake.geometry import Box, Meshcat, MeshcatParams, Rgba, Sphere
 from pydrake.math import RigidTransform, RotationMatrix
 
 from harness import HRP2_URDF
@@ -74,10 +75,12 @@ def _draw_obstacles(mc: Meshcat, obstacles: list) -> None:
 
 class LiveView:
     """`harness run --meshcat`: the robot in a Meshcat server as it walks,
-    then the run's whole replay in the same page."""
+    then the run's whole replay in the same page. It listens on `host`
+    only: localhost unless asked otherwise, since Meshcat has no
+    authentication."""
 
-    def __init__(self, obstacles: list):
-        self.mc = Meshcat()
+    def __init__(self, obstacles: list, host: str = "localhost"):
+        self.mc = Meshcat(MeshcatParams(host=host))
         _draw_robot(self.mc)
         _draw_obstacles(self.mc, obstacles)
         self.mc.SetCameraPose(*CAMERA)
@@ -159,8 +162,15 @@ def _same(a, b) -> bool:
 
 
 def write(record: RunRecord, path: Path) -> None:
-    """DIR/run.html for `record`."""
-    mc = Meshcat()
+    """DIR/run.html for `record`. Drake's Meshcat always serves; this one
+    listens on localhost and says nothing, as only its page is wanted."""
+    drake = logging.getLogger("drake")  # pydrake routes Drake's log through it
+    level = drake.level
+    drake.setLevel(logging.WARNING)
+    try:
+        mc = Meshcat(MeshcatParams(host="localhost"))
+    finally:
+        drake.setLevel(level)
     publish(record, mc)
     Path(path).write_text(mc.StaticHtml())
 

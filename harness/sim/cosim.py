@@ -23,13 +23,14 @@ from pathlib import Path
 import numpy as np
 
 from harness import HRP2_HALF_SITTING, HRP2_URDF, scenarios
-from harness._core import CONTROL_PERIOD, MODES, Controller, CopWindow, Model, Scenario
-from harness.config import PLANT_LABELS, RIGID_STABILIZER, VALIDATORS, ScenarioConfigError
+from harness._core import Controller, CopWindow, Model, Scenario
+from harness.config import RIGID_STABILIZER, ScenarioConfigError
 from harness.sim.drift import PlantDrift, check_pushes, parse_plant
 from harness.sim.mocap import MocapConfig, MotionCapture, check_naive, check_supply, parse_mocap
 from harness.sim.plant import BUSH_AXES, PlantOptions, build_robot_plant, set_configuration
 from harness.sim.sensors import RobotSensors
 from harness.sim.truth import Probe, Sample, fallen
+from harness.spec import Mode, Plant, RunSpec, SpecError
 
 #: The measured CoP is a moving average over this many ticks (`CopWindow`): impacts make it jumpy.
 ZMP_FILTER_TICKS = 5
@@ -37,8 +38,6 @@ ZMP_FILTER_TICKS = 5
 LANDING_SETTLE_TICKS = 10
 #: How often body poses are kept for the recording (ticks).
 RECORD_EVERY = 10
-#: Plant time steps allowed, s: finer than 0.1 ms only costs time.
-MIN_PLANT_DT = 1e-4
 
 
 @dataclass(frozen=True)
@@ -49,15 +48,17 @@ class RunSetup:
     scenario_name: str
     #: sha256 of the scenario file's text and the overrides: what a run's results depend on.
     scenario_hash: str
-    mode: str
+    mode: Mode
     seed: int
     plant_dt: float
     control_dt: float
     drift: PlantDrift
-    plant_label: str
+    plant_label: Plant
     mocap: MocapConfig
     #: The dotted-key overrides applied to the scenario.
     overrides: tuple = ()
+    #: What was asked for.
+    spec: RunSpec | None = None
 
 
 @dataclass(frozen=True)
@@ -79,6 +80,17 @@ class SimOptions:
     progress: bool = False
     on_bodies: Callable[[float, list, np.ndarray], None] | None = None
     between_ticks: Callable[[int], None] | None = None
+
+    def __post_init__(self):
+        u = self.until_s
+        if u is not None and (isinstance(u, bool) or not isinstance(u, int | float) or not math.isfinite(u) or u <= 0):
+            raise SpecError("until_s", u, "must be a positive finite number of seconds, or None for the whole walk")
+        o = self.initial_offset
+        if o is not None:
+            ok = isinstance(o, list | tuple) and len(o) == 3
+            ok = ok and all(not isinstance(x, bool) and isinstance(x, int | float) and math.isfinite(x) for x in o)
+            if not ok:
+                raise SpecError("initial_offset", o, "must be three finite numbers (x m, y m, yaw rad), or None")
 
 
 @dataclass
@@ -141,25 +153,15 @@ def scenario_hash(path: Path, overrides: dict) -> str:
     return h.hexdigest()[:16]
 
 
-def load_drift(table: dict, plant_label: str, model: Model, seed: int = 0) -> PlantDrift:
-    """The scenario's [plant] as seed `seed` runs it: its drift set
-    ('scenario'), none but the bush ('nominal'), or its drift set on rigid
-    ankles ('rigid')."""
-    if plant_label not in PLANT_LABELS:
-        raise ScenarioConfigError(f"--plant {plant_label!r}: expected one of {', '.join(PLANT_LABELS)}")
+def load_drift(table: dict, plant: Plant, model: Model, seed: int = 0) -> PlantDrift:
+    """The scenario's [plant] as seed `seed` runs it on `plant`: its drift
+    set, none but the bush, or its drift set on rigid ankles."""
     drift = parse_plant(table, model.joint_names, model.body_names)  # checked even when unused
-    if plant_label == "nominal":
+    if plant is Plant.NOMINAL:
         return drift.without_drift()
-    if plant_label == "rigid":
+    if plant is Plant.RIGID:
         drift = dataclasses.replace(drift, ankle_compliance=None)
     return drift.drawn(seed)
-
-
-def check_plant_dt(plant_dt: float, control_dt: float) -> None:
-    if not (math.isfinite(plant_dt) and MIN_PLANT_DT <= plant_dt <= control_dt):
-        raise ValueError(f"--dt {plant_dt} must be in [{MIN_PLANT_DT}, {control_dt}] s (the control period)")
-    if abs(round(control_dt / plant_dt) * plant_dt - control_dt) > 1e-12:
-        raise ValueError(f"--dt {plant_dt} must divide the {control_dt * 1000:g} ms control period")
 
 
 @dataclass
@@ -171,40 +173,21 @@ class World:
     setup: RunSetup
 
 
-def prepare(
-    scenario: str,
-    mode: str = "open-loop",
-    plant_label: str = "scenario",
-    seed: int = 0,
-    plant_dt: float = CONTROL_PERIOD,
-    validator: str | None = None,
-    overrides: dict | None = None,
-    check_reach: bool = True,
-) -> World:
-    """Validates everything before any simulation; raises ValueError subclasses naming the problem.
+def prepare(spec: RunSpec, *, check_reach: bool = True) -> World:
+    """Checks everything a run needs before any simulation; raises a
+    ValueError naming the file, the key and the value.
 
-    `overrides` replaces keys of the scenario by dotted key (e.g.
-    {"mocap.dropout": 0.3}); `validator` sets controller.correction.validator
-    and needs the corrected mode. `check_reach` runs the inverse geometry
-    over the whole plan first, so a walk the robot cannot do is refused.
+    `check_reach` runs the inverse geometry over the whole plan first, so a
+    walk the robot cannot do is refused (a study checks it once per walk).
     """
-    if mode not in MODES:
-        raise ValueError(f"mode {mode!r} is not one of {', '.join(MODES)}")
-    check_plant_dt(plant_dt, CONTROL_PERIOD)
-    if seed < 0:
-        raise ValueError(f"--seed {seed} must be non-negative")
-    overrides = dict(overrides or {})
-    if validator is not None:
-        if validator not in VALIDATORS:
-            raise ValueError(f"--validator {validator!r} is not one of {', '.join(VALIDATORS)}")
-        if mode != "corrected":
-            raise ValueError(f"--validator {validator} applies to the corrected mode only, not {mode}")
-        overrides["controller.correction.validator"] = validator
+    if not isinstance(spec, RunSpec):
+        raise TypeError(f"prepare takes a RunSpec, not {type(spec).__name__}")
+    overrides = spec.settings
     model = Model(str(HRP2_URDF))
-    path = scenarios.resolve(scenario)
+    path = scenarios.resolve(spec.scenario)
     sc = scenarios.load(path, model, overrides)
     try:
-        drift = load_drift(sc.plant, plant_label, model, seed)
+        drift = load_drift(sc.plant, spec.plant, model, spec.seed)
         mocap = parse_mocap(sc.mocap)
     except ScenarioConfigError as e:
         raise ScenarioConfigError(f"scenario {path}: {e}") from None
@@ -215,28 +198,32 @@ def prepare(
         sc = scenarios.load(path, model, overrides)
     plan = sc.plan()  # an unplannable walk fails here, with the planner's reason
     try:
-        if mode == "corrected":
+        if spec.mode is Mode.CORRECTED:
             check_supply(mocap, sc.controller["correction"], plan.step_duration)
-        elif mode == "naive":
+        elif spec.mode is Mode.NAIVE:
             check_naive(mocap, sc.controller["naive"])
+        check_pushes(drift.pushes, spec.plant_dt, plan.duration)
     except ScenarioConfigError as e:
         raise ScenarioConfigError(f"scenario {path}: {e}") from None
-    check_pushes(drift.pushes, plant_dt, plan.duration)
-    ctrl = Controller(model, sc, model.load_posture(str(HRP2_HALF_SITTING)), list(model.joint_names), mode)
+    ctrl = Controller(model, sc, model.load_posture(str(HRP2_HALF_SITTING)), list(model.joint_names), spec.mode.value)
     if check_reach:
-        ctrl.check_reachable()
+        try:
+            ctrl.check_reachable()
+        except ValueError as e:
+            raise ValueError(f"scenario {path}: {e}") from None
     setup = RunSetup(
         path,
         sc.name,
         scenario_hash(path, overrides),
-        mode,
-        seed,
-        plant_dt,
+        spec.mode,
+        spec.seed,
+        spec.plant_dt,
         ctrl.dt,
         drift,
-        plant_label,
+        spec.plant,
         mocap,
         tuple(sorted(overrides.items())),
+        spec,
     )
     return World(model, sc, setup)
 
@@ -405,10 +392,10 @@ def simulate(world: World, options: SimOptions = SimOptions()) -> RunRecord:
     model, sc, setup = world.model, world.scenario, world.setup
     posture = model.load_posture(str(HRP2_HALF_SITTING))
     rp = build_robot_plant(model, HRP2_URDF, PlantOptions(time_step=setup.plant_dt), setup.drift, sc.obstacles)
-    ctrl = Controller(model, sc, posture, rp.actuated_joints, setup.mode)
+    ctrl = Controller(model, sc, posture, rp.actuated_joints, setup.mode.value)
     dt = ctrl.dt
     mocap = MotionCapture(setup.mocap, setup.seed, dt)
-    uses_mocap = setup.mode != "open-loop"
+    uses_mocap = setup.mode is not Mode.OPEN_LOOP
     plan = ctrl.plan()
     original, footsteps = plan.arrays(), plan.footsteps
     n = ctrl.n_ticks if options.until_s is None else min(ctrl.n_ticks, int(round(options.until_s / dt)))

@@ -192,9 +192,14 @@ class PlantDrift:
 def check_pushes(pushes, plant_dt: float, walk_end: float) -> None:
     """Each push starts and lasts a whole number of plant steps (the plant
     samples its input at step starts, so anything else would be rounded
-    into a different impulse) and starts before the walk ends."""
+    into a different impulse), starts before the walk ends and lasts no
+    longer than the walk."""
     for i, p in enumerate(pushes):
         w = f"plant.pushes[{i}]"
+        if p.time >= walk_end:
+            raise ScenarioConfigError(f"{w}.time = {p.time} s is after the walk's end at {walk_end:.3f} s")
+        if p.duration > walk_end:
+            raise ScenarioConfigError(f"{w}.duration = {p.duration} s is longer than the {walk_end:.3f} s walk")
         for key, v in (("time", p.time), ("duration", p.duration)):
             k = v / plant_dt
             if abs(k - round(k)) > 1e-6:
@@ -204,8 +209,6 @@ def check_pushes(pushes, plant_dt: float, walk_end: float) -> None:
                 f"{w}.duration = {p.duration} s must last at least one plant step of {plant_dt} s: "
                 "a shorter push is none"
             )
-        if p.time >= walk_end:
-            raise ScenarioConfigError(f"{w}.time = {p.time} s is after the walk's end at {walk_end:.3f} s")
 
 
 def _per_joint(where: str, value, joint_names: list[str], bound: float) -> dict[str, float]:
