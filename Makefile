@@ -6,7 +6,7 @@ export UV_PYTHON := 3.12
 UV := .tools/bin/uv
 PY := .venv/bin/python
 
-.PHONY: setup run test lint format test-rust test-stub test-python bench report clean
+.PHONY: setup run test test-fast lint format test-rust test-stub test-python test-python-fast bench report clean
 
 $(UV):
 	python3.12 -m venv .tools
@@ -30,6 +30,12 @@ run: setup
 	$(PY) -m harness compare --scenario paper --seeds 0-4 --out out/paper
 
 test: setup .venv/.synced-ray lint test-rust test-stub test-python
+
+# The inner loop (CONTRIBUTING.md): the core's unit tests, the stub check and
+# the pytest cases that walk no whole scenario; about a minute on a built tree.
+test-fast: setup lint test-stub
+	cargo test -p humanoid-core --lib --release --quiet
+	$(PY) -m pytest -q -n 2 -m "not walk"
 
 # Formatting and lint, checked; `make format` rewrites.
 lint: setup

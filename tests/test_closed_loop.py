@@ -49,6 +49,7 @@ def run(scenario, mode, seed=0, plant="scenario", overrides=None, **kw):
     return rec, metrics.compute(rec)
 
 
+@pytest.mark.walk
 @pytest.mark.parametrize("seed", range(5))
 def test_paper_corrected_reaches_the_goal(seed):
     rec, m = run("paper", "corrected", seed)
@@ -72,6 +73,7 @@ def test_paper_corrected_reaches_the_goal(seed):
     assert len(in_progress) >= len(applied) - 1
 
 
+@pytest.mark.walk
 @pytest.mark.parametrize("seed", range(5))
 def test_paper_open_loop_drifts(seed):
     _, m = run("paper", "open-loop", seed)
@@ -80,6 +82,7 @@ def test_paper_open_loop_drifts(seed):
     assert m["corrections"] == {"applied": 0, "rejected": 0, "rejected_by_check": {}, "by_reason": {}}
 
 
+@pytest.mark.walk
 @pytest.mark.parametrize("seed", range(3))
 def test_the_late_bar_stops_open_loop_and_not_the_corrected_walk(seed):
     """`paper-late`: a bar across the last leg, after the drift has built up
@@ -120,6 +123,7 @@ TWIST_IN_BLACKOUT = {
 }
 
 
+@pytest.mark.walk
 def test_a_real_error_found_after_a_blackout_is_corrected(tmp_path):
     """The twist turns the robot 0.33 rad while nothing is measured; at the
     blackout's end it is 18 cm off its path. The estimates after it all
@@ -143,6 +147,7 @@ def test_a_real_error_found_after_a_blackout_is_corrected(tmp_path):
     assert first["t"] < 7.5 and math.hypot(*first["raw"][:2]) >= 0.15, first
 
 
+@pytest.mark.walk
 def test_corrected_survives_localization_faults():
     rec, m = run("paper", "corrected", 0, overrides=FAULTS)
     assert not m["fell"]
@@ -150,6 +155,7 @@ def test_corrected_survives_localization_faults():
     assert m["corrections"]["by_reason"].get("no-estimate", 0) >= 1, "the blackout must show"
 
 
+@pytest.mark.walk
 def test_frames_a_known_start_offset_is_corrected():
     """Start the real robot 3 cm, -2 cm, 0.05 rad off (about the world origin);
     noise-free motion capture on the nominal plant."""
@@ -173,6 +179,7 @@ def test_frames_a_known_start_offset_is_corrected():
     assert abs(m_o["final_error"]["yaw_rad"] - offset[2]) <= 0.01
 
 
+@pytest.mark.walk
 def test_naive_mode_moves_the_com_not_the_feet():
     rec, m = run("paper", "naive", 0)
     assert m["corrections"]["applied"] == 0
@@ -186,6 +193,7 @@ def test_naive_mode_moves_the_com_not_the_feet():
     assert m["fell"] and m["zmp"]["min_margin_m"] < 0.001
 
 
+@pytest.mark.walk
 def test_compare_writes_every_file_and_the_table_matches(tmp_path):
     out = tmp_path / "cmp"
     assert cli_main(["compare", "--scenario", "lateral", "--seeds", "0", "--out", str(out)]) == 0
@@ -217,6 +225,7 @@ def test_compare_writes_every_file_and_the_table_matches(tmp_path):
     assert re.search(r"\| \*\*corrected\*\* \| all \|", table)
 
 
+@pytest.mark.walk
 def test_compare_on_one_worker_gives_the_same_runs(tmp_path):
     """The pool only schedules: one worker and two give the same figures."""
     from harness import compare

@@ -64,6 +64,7 @@ def nominal_runs():
     return {name: run(name) for name in scenarios.shipped_names()}
 
 
+@pytest.mark.walk
 @pytest.mark.parametrize("name", scenarios.shipped_names())
 def test_nominal_open_loop_walks_every_scenario(nominal_runs, name):
     _, m = nominal_runs[name]
@@ -139,6 +140,7 @@ def test_bench_sim_replays_the_same_walk_in_lockstep():
     assert np.all(bare.step_us > 0) and bare.wall >= bare.step_us.sum() / 1e6
 
 
+@pytest.mark.walk
 def test_paper_drift_set_drifts_without_falling():
     _, m = run("paper", plant="scenario")
     assert not m["fell"]
@@ -147,6 +149,7 @@ def test_paper_drift_set_drifts_without_falling():
     assert m["drift_sources"]["joint_scale_errors"] == {"RLEG_JOINT0": -0.12, "LLEG_JOINT0": -0.12}
 
 
+@pytest.mark.walk
 def test_paper_nominal_holds_at_one_millisecond():
     _, m = run("paper", dt=0.001)
     assert not m["fell"]
@@ -156,6 +159,7 @@ def test_paper_nominal_holds_at_one_millisecond():
     assert m["plant_dt_s"] == 0.001 and m["control_dt_s"] == 0.005
 
 
+@pytest.mark.walk
 def test_metrics_json_and_outputs(tmp_path):
     out = tmp_path / "run"
     assert cli_main(["run", "--scenario", "lateral", "--plant", "nominal", "--out", str(out), "--quiet"]) == 0
@@ -327,6 +331,7 @@ _MASS_ERRORS = {
 }
 
 
+@pytest.mark.walk
 @pytest.mark.parametrize("plant_label", ["scenario", "rigid"])
 def test_the_probe_reads_the_plant_as_drakes_contacts_and_kinematics_have_it(plant_label):
     """The probe takes each foot's wrench from the plant's generalized
@@ -437,6 +442,7 @@ def test_the_probe_takes_the_centre_of_pressure_on_the_sloped_ground(model):
     assert n[0] == pytest.approx(-np.sin(a), abs=1e-3) and n[1] == pytest.approx(-np.sin(b), abs=2e-3) and n[2] > 0.99
 
 
+@pytest.mark.walk
 def test_controller_gets_no_true_state():
     """A push moves the plant but not the controller: without force sensors
     the commands are bit-identical, open loop and in corrected mode with the
@@ -599,6 +605,7 @@ def test_model_check_fails_on_a_mismatch(monkeypatch, capsys):
     assert "MISMATCH" in capsys.readouterr().out
 
 
+@pytest.mark.walk
 def test_every_drift_source_builds_and_stands(tmp_path):
     """Each [plant] source on its own, and the bush: the plant builds, and
     2 s of standing and shifting neither crashes nor falls."""

@@ -114,6 +114,7 @@ def test_the_run_carries_its_draws_and_nominal_drops_them(tmp_path):
     assert rigid.ankle_compliance is None and rigid.joint_offsets == a.joint_offsets
 
 
+@pytest.mark.walk
 @pytest.mark.parametrize("mu, slips", [(0.9, False), (0.2, True)])
 def test_a_twist_turns_the_soles_only_past_their_torsional_friction(stand_scenario, mu, slips):
     """Slip is the plant's own: a 25 N·m yaw twist on the waist for 0.5 s,

@@ -4,6 +4,8 @@ import re
 import subprocess
 import sys
 
+import pytest
+
 from harness import REPO_ROOT
 
 
@@ -15,6 +17,7 @@ def _run(name: str) -> str:
     return out.stdout
 
 
+@pytest.mark.walk
 def test_the_quickstart_walks_and_prints_its_headline_numbers():
     text = _run("quickstart.py")
     m = re.search(
@@ -24,6 +27,7 @@ def test_the_quickstart_walks_and_prints_its_headline_numbers():
     assert float(m[1]) < 2.0 and float(m[2]) > 1.0 and int(m[3]) > 0
 
 
+@pytest.mark.walk
 def test_the_sweep_in_code_walks_each_mode_once_per_value_it_reads():
     lines = _run("sweep_in_code.py").strip().splitlines()
     assert len(lines) == 3, lines  # open loop once, corrected per noise level

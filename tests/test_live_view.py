@@ -9,7 +9,10 @@ import subprocess
 import sys
 import urllib.request
 
+import pytest
 
+
+@pytest.mark.walk
 def test_the_live_view_serves_the_walk_until_interrupted(tmp_path):
     cmd = [
         sys.executable,

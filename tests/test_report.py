@@ -64,6 +64,7 @@ def _close(got, want, what):
         assert got == pytest.approx(want, abs=TOL_M), what
 
 
+@pytest.mark.walk
 @pytest.mark.parametrize("mode", MODES)
 def test_the_compare_headline_runs_are_reproduced(mode):
     _, comp = regenerate.load_committed()
@@ -79,6 +80,7 @@ def test_the_compare_headline_runs_are_reproduced(mode):
     assert got["obstacle_contacts"] == want["obstacle_contacts"]
 
 
+@pytest.mark.walk
 def test_the_open_loop_drift_row_is_reproduced():
     rows, _ = regenerate.load_committed()
     want = next(r for r in rows if r["scenario"] == "paper" and r["plant"] == "scenario")
@@ -94,6 +96,7 @@ def test_the_open_loop_drift_row_is_reproduced():
         _close(got[k], want[k], k)
 
 
+@pytest.mark.walk
 def test_the_paper_exact_ablation_row_is_reproduced():
     """Algorithm 1 as written, seed 0, against the committed ablation."""
     from harness.compare import ABLATION

@@ -26,6 +26,7 @@ def run(scenario, overrides=None, dt=0.005):
     return rec, metrics.compute(rec)
 
 
+@pytest.mark.walk
 @pytest.mark.parametrize("scenario", ["straight", "lateral", "turn", "paper"])
 def test_every_shipped_scenario_walks_on_the_hrp2_bush(scenario):
     rec, m = run(scenario)
@@ -50,6 +51,7 @@ def test_every_shipped_scenario_walks_on_the_hrp2_bush(scenario):
     assert np.sqrt(np.mean(err**2)) <= 0.02
 
 
+@pytest.mark.walk
 def test_a_1_ms_plant_step_walks_as_the_5_ms_one():
     # The 5 ms step damps the bush's own dynamics numerically; 1 ms does not.
     _, fine = run("paper", dt=0.001)
@@ -61,11 +63,13 @@ def test_a_1_ms_plant_step_walks_as_the_5_ms_one():
     assert np.hypot(a["x_m"] - b["x_m"], a["y_m"] - b["y_m"]) <= 0.01, (a, b)
 
 
+@pytest.mark.walk
 def test_without_the_stabilizer_the_robot_falls_on_its_bush():
     _, off = run("straight", RIGID_STABILIZER)
     assert off["fell"], "the foot force difference control alone should not carry the robot on its bush"
 
 
+@pytest.mark.walk
 @pytest.mark.parametrize(
     "force",
     [

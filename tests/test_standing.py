@@ -8,6 +8,7 @@ from harness.sim.drift import AnkleCompliance, PlantDrift, Push
 from harness.sim.plant import BUSH_AXES, build_robot_plant, set_configuration
 
 
+@pytest.mark.walk
 @pytest.mark.parametrize("drift", [PlantDrift(ankle_compliance=None), PlantDrift()], ids=["rigid", "bush"])
 def test_stands_five_seconds(model, half_sitting, drift):
     rp = build_robot_plant(model, drift=drift)

@@ -33,6 +33,7 @@ def local_sweep(tmp_path_factory):
     return out
 
 
+@pytest.mark.walk
 def test_local_and_ray_engines_give_identical_rows(local_sweep, tmp_path):
     pytest.importorskip("ray", reason="the ray extra is part of `make test`'s set-up")
     out = tmp_path / "ray"
@@ -171,6 +172,7 @@ def test_a_ray_cluster_without_the_project_runs_the_shipped_code(local_sweep, ba
     assert {r["env"] for r in runs} == {"node-env"}, "the cluster's workers ran the tasks"
 
 
+@pytest.mark.walk
 def test_sweep_rows_are_the_runs_harness_run_makes(local_sweep, tmp_path):
     """A sweep row and `harness run` of the same task are the same run; and
     the summary's medians are those of runs.csv (computed here with the
@@ -259,6 +261,7 @@ def test_a_dead_ray_address_fails_fast(tmp_path, capsys):
 ONE = ["--modes", "open-loop", "--seeds", "0", "--workers", "1", "--quiet"]
 
 
+@pytest.mark.walk
 def test_another_sweep_into_the_same_out_is_refused(tmp_path, capsys):
     out = tmp_path / "mixed"
     assert cli_main(["sweep", "--scenario", "lateral", *ONE, "--out", str(out)]) == 0
@@ -276,6 +279,7 @@ def test_another_sweep_into_the_same_out_is_refused(tmp_path, capsys):
     assert [json.loads(x)["scenario"] for x in (out / "runs.jsonl").read_text().splitlines()] == ["lateral"]
 
 
+@pytest.mark.walk
 def test_a_cut_last_line_does_not_swallow_the_next_row(tmp_path):
     out = tmp_path / "cut"
     tasks = sweep.make_tasks("lateral", ["open-loop"], [0, 1], [])
@@ -288,6 +292,7 @@ def test_a_cut_last_line_does_not_swallow_the_next_row(tmp_path):
     assert len(lines) == 2 and all(json.loads(x)["status"] == "ok" for x in lines)
 
 
+@pytest.mark.walk
 def test_a_malformed_line_is_a_clear_error(tmp_path, capsys):
     out = tmp_path / "bad"
     assert cli_main(["sweep", "--scenario", "lateral", *ONE, "--out", str(out)]) == 0
@@ -297,6 +302,7 @@ def test_a_malformed_line_is_a_clear_error(tmp_path, capsys):
     assert "runs.jsonl line 1 is not a run record" in capsys.readouterr().err
 
 
+@pytest.mark.walk
 def test_error_rows_are_run_again_on_resume(tmp_path):
     out = tmp_path / "retry"
     tasks = sweep.make_tasks("lateral", ["open-loop"], [0], [])
@@ -318,6 +324,7 @@ def test_error_rows_are_run_again_on_resume(tmp_path):
     assert [r["status"] for r in rows] == ["ok"]
 
 
+@pytest.mark.walk
 def test_a_killed_sweep_leaves_no_workers(tmp_path):
     out = tmp_path / "orphans"
     cmd = [
@@ -374,6 +381,7 @@ def _alive(pid: int) -> bool:
         return False
 
 
+@pytest.mark.walk
 def test_vary_crosses_parameters_and_plots_success(tmp_path):
     out = tmp_path / "vary"
     args = [
@@ -399,6 +407,7 @@ def test_vary_crosses_parameters_and_plots_success(tmp_path):
     assert (out / "success_vs_mocap_sigma_xy.png").exists()
 
 
+@pytest.mark.walk
 def test_resume_after_a_kill_gives_every_row_once(tmp_path):
     out = tmp_path / "resume"
     cmd = [
