@@ -1,7 +1,7 @@
 """`harness compare`: open loop, naive and corrected on the same plant,
 disturbances, motion-capture noise and seeds, side by side.
 
-`--ablation` compares instead the paper's scheme as written and what each
+With `ablation`, it compares instead the paper's scheme as written and what each
 of this project's additions buys, one row each (`ABLATION`)."""
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 
-#: The controller on rigid ankles (`--plant rigid`, `rigid_ankles = true`):
+#: The controller on rigid ankles (the rigid plant, or `rigid_ankles = true`):
 #: foot force difference control alone, at the point contacts' gain. On
 #: point contacts the CoP loop and the bush feedforward, which the defaults
 #: switch on for HRP-2's bush, rock the robot off its feet.

@@ -128,10 +128,32 @@ def check_ray_address(address: str) -> None:
     if not host or not port.isdigit():
         raise SpecError("address", address, "must be HOST:PORT (or ray://HOST:PORT, or auto)")
     try:
-        socket.create_connection((host, int(port)), timeout=RAY_CONNECT_TIMEOUT_S).close()
+        with socket.create_connection((host, int(port)), timeout=RAY_CONNECT_TIMEOUT_S) as s:
+            speaks = _speaks_grpc(s)
     except OSError as e:
         reason = f"no Ray cluster answers there within {RAY_CONNECT_TIMEOUT_S:g} s ({e})"
         raise SpecError("address", address, reason) from None
+    if not speaks:
+        # ray.init would wait for minutes on a port that is open but not Ray's.
+        reason = "the port is open but does not answer as Ray's gRPC server does"
+        raise SpecError("address", address, reason)
+
+
+#: HTTP/2's client preface, then an empty SETTINGS frame (RFC 9113 §3.4).
+_H2_PREFACE = b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n" + b"\x00\x00\x00\x04\x00\x00\x00\x00\x00"
+
+
+def _speaks_grpc(s: socket.socket) -> bool:
+    """Whether the server on `s` answers HTTP/2's preface with a SETTINGS
+    frame, as Ray's GCS and client servers (gRPC) do."""
+    s.sendall(_H2_PREFACE)
+    head = b""
+    while len(head) < 9:
+        chunk = s.recv(9 - len(head))
+        if not chunk:
+            return False
+        head += chunk
+    return head[3] == 0x04  # the frame type byte
 
 
 def _ray(jobs, fn, workers, address, done, ship) -> None:

@@ -10,7 +10,7 @@ between their markers (`<!-- report:NAME -->` … `<!-- /report:NAME -->`).
   0–4 (reports/paper-compare/, reports/paper-late-compare/);
 - `drift-sources`: `paper-random` open loop with each of its drift sources
   alone, none and all, and corrected with all (reports/drift-sources.json);
-- `ablation`: `harness compare --ablation` of `paper`, seeds 0–9: the
+- `ablation`: the ablation comparison of `paper`, seeds 0–9: the
   paper's scheme as written, each addition in turn, open loop and naive
   (reports/paper-ablation/);
 - `naive-sweep`: the naive mode's Fig. 2 gain K (reports/paper-naive-sweep/);

@@ -168,3 +168,30 @@ def test_a_name_matplotlib_would_read_as_math_is_drawn_as_written(tmp_path):
         title = fig.texts[0].get_text() if fig.texts else fig.axes[0].get_title()
         assert "$\\undefined$" in title
         assert (tmp_path / f"{plot.__name__}.png").stat().st_size > 1000
+
+
+def test_a_port_that_is_open_but_not_ray_is_refused_in_seconds():
+    import socket
+    import threading
+    import time
+
+    from harness.engine import RAY_CONNECT_TIMEOUT_S, check_ray_address
+
+    for reply in (b"", b"HTTP/1.1 400 Bad Request\r\n\r\n"):
+        server = socket.create_server(("127.0.0.1", 0))
+        port = server.getsockname()[1]
+
+        def answer(server=server, reply=reply):
+            conn, _ = server.accept()
+            conn.recv(64)
+            conn.sendall(reply)
+            if not reply:
+                time.sleep(RAY_CONNECT_TIMEOUT_S + 1)  # says nothing: the read times out
+            conn.close()
+
+        threading.Thread(target=answer, daemon=True).start()
+        t0 = time.monotonic()
+        with pytest.raises(SpecError) as e:
+            check_ray_address(f"127.0.0.1:{port}")
+        assert e.value.setting == "address" and time.monotonic() - t0 < RAY_CONNECT_TIMEOUT_S + 2
+        server.close()

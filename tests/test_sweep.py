@@ -15,6 +15,7 @@ import pytest
 
 from harness import sweep
 from harness.cli import main as cli_main
+from harness.engine import check_ray_address
 
 SMALL = ["--scenario", "lateral", "--modes", "open-loop,corrected", "--seeds", "0-1", "--quiet"]
 #: Everything a run measures; wall time and worker pid differ by design.
@@ -131,7 +132,7 @@ def bare_ray_cluster(tmp_path):
         deadline = time.monotonic() + 60
         while True:
             try:
-                sweep._check_reachable(f"127.0.0.1:{port}")
+                check_ray_address(f"127.0.0.1:{port}")
                 break
             except ValueError:
                 assert head.poll() is None and time.monotonic() < deadline, (

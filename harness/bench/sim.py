@@ -5,7 +5,7 @@ sensors and probe in the loop, as `harness run` does it (no recording), and
 the same plant with no controller replaying that walk's joint targets: one
 FixValue and one AdvanceTo per tick, i.e. bare Drake. The rows: open loop
 on HRP-2's bush, the corrected mode (the correction and the motion capture
-in the tick), and open loop on rigid ankles (`--plant rigid`, the
+in the tick), and open loop on rigid ankles (the rigid plant, the
 stabilizer as tuned for them).
 
 This machine's speed drifts by a quarter within a minute, so the loop and

@@ -17,6 +17,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from harness import engine as engine_mod
 from harness import sweep
 
 REPETITIONS = 2
@@ -28,7 +29,7 @@ def _once(tasks, engine: str, workers: int) -> tuple[float, float, float]:
         rows = sweep.run_sweep(tasks, Path(d), engine, workers, progress=False)
         elapsed = time.perf_counter() - t0
     busy = sum(r["wall_s"] for r in rows) / len(rows)
-    start = sweep.last_ray_init_s if engine == "ray" else 0.0
+    start = engine_mod.last_ray_init_s if engine == "ray" else 0.0
     return elapsed, busy, start
 
 

@@ -74,7 +74,7 @@ def _draw_obstacles(mc: Meshcat, obstacles: list) -> None:
 
 
 class LiveView:
-    """`harness run --meshcat`: the robot in a Meshcat server as it walks,
+    """The live view of `harness run`: the robot in a Meshcat server as it walks,
     then the run's whole replay in the same page. It listens on `host`
     only: localhost unless asked otherwise, since Meshcat has no
     authentication."""

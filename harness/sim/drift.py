@@ -7,8 +7,8 @@ the controller never sees them. Every key is checked, and a bad one raises
 The rubber bush under each sole is not a drift source but part of HRP-2:
 every plant carries it unless the scenario says `rigid_ankles = true`
 (`[plant.ankle_compliance]` changes its figures, which are HRP-2's).
-`--plant nominal` removes the drift sources and keeps the bush, and
-`--plant rigid` takes the bush away and keeps the drift sources. A rigid
+The nominal plant (`Plant.NOMINAL`) removes the drift sources and keeps
+the bush, and the rigid plant takes the bush away and keeps the drift sources. A rigid
 ankle runs with the stabilizer as tuned for it
 (`harness.config.RIGID_STABILIZER`).
 
