@@ -13,7 +13,7 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
-    "CONTROL_PERIOD", "GRAVITY", "MODES", "VALIDATORS", "BodyState", "Controller", "CopWindow", "Decision", "FootContacts", "InverseGeometry", "Model", "Plan", "Scenario", "SensorModels", "TaskErrors", "Tick",
+    "CONTROL_PERIOD", "GRAVITY", "MODES", "VALIDATORS", "BodyReading", "BodyState", "Controller", "CopScore", "CopWindow", "Decision", "FootContacts", "FootReading", "IkSolution", "InverseGeometry", "Model", "Phase", "Plan", "Scenario", "SensorModels", "Side", "TaskErrors", "Tick",
     "mode_reads", "polygon_margin", "support_hull",
 ]
 
@@ -150,9 +150,49 @@ class InverseGeometry:
         left_sole: _ArrayLike,
         waist_yaw: float,
         support: str | None = None,
-    ) -> dict[str, Any]:
-        """status ('solved', 'solved-limits-active', 'unreachable', 'solver-failed'),
-        q, joint_targets, joint_velocities, errors (TaskErrors), active_limits, iterations, qp_solves."""
+    ) -> IkSolution:
+        """One tick toward the targets; support None (double support), "right" or "left"."""
+
+@final
+class IkSolution:
+    """One tick of the inverse geometry."""
+
+    @property
+    def status(self) -> str:
+        """solved, solved-limits-active, unreachable, solver-failed."""
+    @property
+    def q(self) -> _F64:
+        """The next configuration (nq)."""
+    @property
+    def joint_targets(self) -> _F64: ...
+    @property
+    def joint_velocities(self) -> _F64: ...
+    @property
+    def errors(self) -> TaskErrors: ...
+    @property
+    def active_limits(self) -> list[tuple[str, str]]:
+        """(joint name, kind) of each bound that binds: position-lower, velocity-upper, ..."""
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def qp_solves(self) -> int: ...
+
+@final
+class Phase:
+    """Where the walk is at a tick."""
+
+    STANDING: Phase
+    DOUBLE_SUPPORT: Phase
+    SINGLE_SUPPORT: Phase
+    def __int__(self) -> int: ...
+
+@final
+class Side:
+    """A foot."""
+
+    RIGHT: Side
+    LEFT: Side
+    def __int__(self) -> int: ...
 
 @final
 class Decision:
@@ -199,11 +239,10 @@ class Tick:
     @property
     def qp_solves(self) -> int: ...
     @property
-    def phase(self) -> int:
-        """0 standing, 1 double support, 2 single support."""
+    def phase(self) -> Phase: ...
     @property
-    def support(self) -> int:
-        """−1 none (double support), 0 right, 1 left."""
+    def support(self) -> Side | None:
+        """The support foot; None in double support and standing."""
     @property
     def step(self) -> int: ...
     @property
@@ -295,10 +334,24 @@ class CopWindow:
     all. Cleared when the robot leaves the ground."""
 
     def __new__(cls, ticks: int) -> CopWindow: ...
-    def update(self, cop: _ArrayLike | None, hull: _ArrayLike | None) -> tuple[tuple[float, float], _F64, float] | None:
+    def update(self, cop: _ArrayLike | None, hull: _ArrayLike | None) -> CopScore | None:
         """This tick's CoP (2) and hull (m, 2), both None in the air: the
-        mean CoP, the window's hull and the mean's signed margin to it
+        window's score (mean CoP, the window's hull and the mean's signed margin to it)
         (positive inside); None in the air, which clears the window."""
+
+@final
+class CopScore:
+    """The CoP window's score at one tick."""
+
+    @property
+    def cop(self) -> tuple[float, float]:
+        """The mean CoP over the window's ticks."""
+    @property
+    def hull(self) -> _F64:
+        """(m, 2): every contact those ticks loaded."""
+    @property
+    def margin(self) -> float:
+        """The mean's signed margin to the hull, m (positive inside)."""
 
 @final
 class BodyState:
@@ -339,12 +392,32 @@ class BodyState:
     def total_mass(self) -> float:
         """The plant's total mass, bush links included."""
 
-    def read(self, q: _ArrayLike, v: _ArrayLike, feet: FootContacts | None = None) -> tuple[_F64, _F64, _F64, _F64, _F64, _F64]:
-        """At the plant's positions q and velocities v: the waist's pose (4,
-        4), the IMU frame's pose (4, 4), its angular velocity and its
-        origin's linear velocity (3,), the centre of mass (3,) and its
-        velocity (3,), all in world. feet: a FootContacts of the same model,
-        whose kinematics are reused if its last update was at this q."""
+    def read(self, q: _ArrayLike, v: _ArrayLike, feet: FootContacts | None = None) -> BodyReading:
+        """At the plant's positions q and velocities v. feet: a FootContacts
+        of the same model, whose kinematics are reused if its last update
+        was at this q."""
+
+@final
+class BodyReading:
+    """The body at one instant, world frame."""
+
+    @property
+    def waist(self) -> _F64:
+        """The waist's pose (4, 4)."""
+    @property
+    def imu(self) -> _F64:
+        """The IMU frame's pose (4, 4)."""
+    @property
+    def imu_angular_velocity(self) -> _F64:
+        """(3,), rad/s."""
+    @property
+    def imu_linear_velocity(self) -> _F64:
+        """(3,) of the IMU frame's origin, m/s."""
+    @property
+    def com(self) -> _F64:
+        """The centre of mass (3,), m, the plant's masses."""
+    @property
+    def com_velocity(self) -> _F64: ...
 
 @final
 class FootContacts:
@@ -399,16 +472,37 @@ class FootContacts:
         plant's velocities; the rest as on_bushes, spheres and soles in the
         ankle links' frames."""
 
-    def update(self, tau: _ArrayLike, q: _ArrayLike) -> tuple[_F64, _F64, tuple[_F64, float, _F64] | None, _F64, int, bool]:
-        """tau: the plant's generalized contact forces; q: its positions.
-        Returns each foot's force (2, 3), world; its wrench (2, 6) in its
-        sensor's frame, force then moment about the sensor's origin; the
-        centre of pressure on the ground plane, its margin to the hull of
-        the sole points in the ground at both ends of the step, and that
-        hull (None below min_force normal to the ground); the soles' (x, y,
-        yaw) (2, 3); how many sole points were in the ground when the step
-        began; and whether one entered or left the ground, or rose by rise m
-        or more, during the step (the hull is then uncertain)."""
+    def update(self, tau: _ArrayLike, q: _ArrayLike) -> FootReading:
+        """tau: the plant's generalized contact forces; q: its positions."""
+
+@final
+class FootReading:
+    """One read of the feet after a plant step."""
+
+    @property
+    def force(self) -> _F64:
+        """Each foot's ground force (2, 3), world, N."""
+    @property
+    def wrench(self) -> _F64:
+        """(2, 6) at each ankle sensor, its frame: force then moment about its origin."""
+    @property
+    def cop(self) -> _F64 | None:
+        """The centre of pressure on the ground plane (2,); None below min_force."""
+    @property
+    def margin(self) -> float | None:
+        """The CoP's margin to `hull`, m (positive inside)."""
+    @property
+    def hull(self) -> _F64 | None:
+        """(m, 2): the hull of the sole points in the ground at both ends of the step."""
+    @property
+    def soles(self) -> _F64:
+        """The soles' (x, y, yaw) (2, 3)."""
+    @property
+    def ground_contacts(self) -> int:
+        """Sole points in the ground when the step began."""
+    @property
+    def uncertain(self) -> bool:
+        """A sole point entered or left the ground, or rose by `rise` or more, in the step."""
 
 @final
 class SensorModels:

@@ -10,7 +10,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import logging
-import time
 
 import numpy as np
 import pytest
@@ -110,22 +109,31 @@ def test_the_loop_parts_account_for_the_loop_time():
     assert rec.part_us["step"].sum() > rec.part_us["tick"].sum()  # the physics outweighs the controller
 
 
-def test_work_between_ticks_is_off_the_clock_and_changes_nothing():
-    """`bench sim` steps a replay in lockstep with the walk through
-    `between_ticks`: the walk must not feel it, nor its clock count it."""
+def test_a_walk_run_in_chunks_is_the_same_walk_and_its_clock_counts_the_chunks_only(monkeypatch):
+    """`bench sim` runs the walk in chunks and a replay between them: the
+    walk must not feel it, nor its clock count it. A fake clock that
+    advances 1 µs a read, and 1 s between chunks, makes the count exact."""
     world = cosim.prepare(RunSpec("straight", "open-loop", "nominal", 0))
     plain = cosim.simulate(world, cosim.SimOptions(record_bodies=False, until_s=1.0))
-    seen = []
+    now = [0]
 
-    def busy(k):
-        seen.append(k)
-        time.sleep(0.002)
+    def fake_ns():
+        now[0] += 1000
+        return now[0]
 
-    hooked = cosim.simulate(world, cosim.SimOptions(record_bodies=False, until_s=1.0, between_ticks=busy))
-    assert seen == list(range(len(plain.t)))
-    np.testing.assert_array_equal(hooked.waist, plain.waist)
-    parts_s = sum(a.sum() for a in hooked.part_us.values()) / 1e6
-    assert 0.9 * hooked.wall_time_s <= parts_s <= hooked.wall_time_s, (parts_s, hooked.wall_time_s, 0.002 * len(seen))
+    monkeypatch.setattr(cosim.time, "perf_counter_ns", fake_ns)
+    sim = cosim.CoSimulation(world, cosim.SimOptions(record_bodies=False, until_s=1.0))
+    chunks = 0
+    while not sim.done:
+        sim.run(sim.k + 7)
+        chunks += 1
+        now[0] += 10**9  # work between chunks, off the walk's clock
+    chunked = sim.record()
+    np.testing.assert_array_equal(chunked.waist, plain.waist)
+    np.testing.assert_array_equal(chunked.cop, plain.cop)
+    reads_per_tick = len(cosim.LOOP_PARTS) + 1
+    assert chunked.wall_time_s == pytest.approx((len(plain.t) * reads_per_tick + chunks) * 1e-6)
+    assert all(np.all(a == 1.0) for a in chunked.part_us.values())
 
 
 def test_bench_sim_replays_the_same_walk_in_lockstep():
@@ -222,16 +230,17 @@ def test_the_averaged_cop_is_scored_against_the_support_of_its_own_ticks():
     both = np.vstack([right, left])
     filt = CopWindow(5)
     for cop, hull in [((0.0, 0.0), both)] * 3 + [((0.0, 0.15), left)] * 2:
-        mean, window, margin = filt.update(cop, hull)
+        score = filt.update(cop, hull)
+        mean, window, margin = score.cop, score.hull, score.margin
     assert mean == pytest.approx((0.0, 0.06))
     assert polygon_margin(mean, left) < 0.0, "outside the current sole: the lag of the average"
     assert margin == pytest.approx(0.1) == polygon_margin(mean, window), (
         "inside the soles its ticks stood on, 10 cm from their sides"
     )
     for _ in range(5):
-        mean, window, margin = filt.update((0.0, 0.15), left)
+        margin = filt.update((0.0, 0.15), left).margin
     assert margin == pytest.approx(0.05), "once the window is all single support, the left sole alone"
-    assert filt.update(None, None) is None and filt.update((0.0, 0.15), left)[0] == (0.0, 0.15), (
+    assert filt.update(None, None) is None and filt.update((0.0, 0.15), left).cop == (0.0, 0.15), (
         "the air clears the window"
     )
     with pytest.raises(ValueError, match="both"):
@@ -421,7 +430,7 @@ def test_bad_foot_contacts_input_is_an_error_naming_it(model):
     rp = build_robot_plant(model)
     feet = _foot_contacts(rp)
     q, tau = rp.plant.GetPositions(rp.plant_context), np.zeros(rp.plant.num_velocities())
-    assert np.isfinite(feet.update(tau, q)[1]).all()
+    assert np.isfinite(feet.update(tau, q).wrench).all()
     with pytest.raises(ValueError, match="base quaternion is zero"):
         feet.update(tau, np.zeros_like(q))
     with pytest.raises(ValueError, match="at least"):

@@ -18,20 +18,20 @@ def standing(model, q):
 def test_standing_targets_solve_and_move_the_com(model, half_sitting, ik):
     com, rs, ls = standing(model, half_sitting)
     r = ik.solve(half_sitting, com, rs, ls, 0.0)
-    e = r["errors"]
+    e = r.errors
     assert (
-        r["status"] == "solved"
+        r.status == "solved"
         and max(e.com, e.right_position, e.left_position, e.right_rotation, e.left_rotation, e.waist_rotation) < 1e-5
     )
     target = com + np.array([0.01, 0.0, -0.02])
     q = half_sitting
     for _ in range(50):
         r = ik.solve(q, target, rs, ls, 0.0)
-        q = r["q"]
-    assert r["status"] == "solved"
+        q = r.q
+    assert r.status == "solved"
     assert np.linalg.norm(model.com(q) - target) < 1e-5
-    assert np.all(r["joint_targets"] >= model.lower_limits) and np.all(r["joint_targets"] <= model.upper_limits)
-    assert r["joint_targets"].shape == (30,) and r["joint_velocities"].shape == (30,)
+    assert np.all(r.joint_targets >= model.lower_limits) and np.all(r.joint_targets <= model.upper_limits)
+    assert r.joint_targets.shape == (30,) and r.joint_velocities.shape == (30,)
 
 
 def test_bad_input_raises_named_errors(model, half_sitting, ik):
@@ -62,14 +62,14 @@ def test_the_binding_names_the_joint_and_the_limit_that_binds(model, half_sittin
     right hip yaw to its lower position limit (-0.785 rad)."""
     com, rs, ls = standing(model, half_sitting)
     r = ik.solve(half_sitting, com + np.array([0.0, 0.0, -0.1]), rs, ls, 0.0)
-    assert set(r["active_limits"]) == {("RLEG_JOINT3", "velocity-upper"), ("LLEG_JOINT3", "velocity-upper")}
+    assert set(r.active_limits) == {("RLEG_JOINT3", "velocity-upper"), ("LLEG_JOINT3", "velocity-upper")}
     c, s = np.cos(-1.4), np.sin(-1.4)
     yawed = rs.copy()
     yawed[:3, :3] = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ rs[:3, :3]
     q = half_sitting
     for _ in range(400):
         r = ik.solve(q, com, yawed, ls, 0.0)
-        q = r["q"]
-    assert r["status"] == "unreachable" and r["active_limits"] == [("RLEG_JOINT0", "position-lower")]
+        q = r.q
+    assert r.status == "unreachable" and r.active_limits == [("RLEG_JOINT0", "position-lower")]
     j = model.joint_names.index("RLEG_JOINT0")
-    assert abs(r["joint_targets"][j] - (model.lower_limits[j] + 0.01)) < 1e-6  # the 0.01 rad margin
+    assert abs(r.joint_targets[j] - (model.lower_limits[j] + 0.01)) < 1e-6  # the 0.01 rad margin

@@ -146,6 +146,7 @@ def bare_ray_cluster(tmp_path):
         head.wait(timeout=60)
 
 
+@pytest.mark.walk
 def test_a_ray_cluster_without_the_project_runs_the_shipped_code(local_sweep, bare_ray_cluster, tmp_path):
     """`--address`: the job's working directory carries the package (with
     its extension), the models and the scenario, and the rows are the

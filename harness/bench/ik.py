@@ -49,8 +49,8 @@ def bench_ours(model, plan, targets, q0, always_qp=False):
         t0 = time.perf_counter()
         r = ik.solve(q, com, rs, ls, yaw, sup)
         times.append((time.perf_counter() - t0) * 1e6)
-        q = r["q"]
-        e = r["errors"]
+        q = r.q
+        e = r.errors
         worst = max(worst, e.com, e.right_position, e.left_position)
     return times, worst
 

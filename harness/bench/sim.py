@@ -67,14 +67,14 @@ class Replay:
 
 
 def paired(world: cosim.World, record: cosim.RunRecord) -> tuple[cosim.RunRecord, Replay]:
-    """The loop again, as far as `record` went, with its replay in lockstep."""
+    """The loop again, as far as `record` went, with its replay in lockstep:
+    each runs `CHUNK` ticks in turn, on its own clock."""
     bare = Replay(world, record)
-
-    def turn(k: int) -> None:
-        if (k + 1) % CHUNK == 0:
-            bare.advance(k + 1)
-
-    rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False, until_s=float(record.t[-1]), between_ticks=turn))
+    sim = cosim.CoSimulation(world, cosim.SimOptions(record_bodies=False, until_s=float(record.t[-1])))
+    while not sim.done:
+        sim.run(sim.k + CHUNK)
+        bare.advance(sim.k)
+    rec = sim.record()
     bare.advance(len(record.commands))
     if not np.array_equal(rec.waist, record.waist):
         raise RuntimeError(

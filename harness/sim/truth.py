@@ -82,25 +82,27 @@ class Probe:
         (sensor frame), the centre of pressure and support hull, and the
         obstacles touched."""
         ctx = self._ctx
-        force, wrenches, zmp, self._soles, in_ground, uncertain = self._feet.update(self._tau.Eval(ctx), q)
+        feet = self._feet.update(self._tau.Eval(ctx), q)
+        self._soles = feet.soles
+        cop, hull = feet.cop, feet.hull
         contacts = None
-        if uncertain and zmp is not None:
+        if feet.uncertain and cop is not None:
             # A sole point entered or left the ground during the step, or
             # rose fast in it: only the plant's contact forces tell whether
             # it carried load.
             contacts = self._port.Eval(ctx)
-            zmp = (zmp[0], None, self._loaded_hull(contacts))
+            hull = self._loaded_hull(contacts)
         touched = frozenset()
         if self._obstacles >= 0:
             contacts = contacts or self._port.Eval(ctx)
-            if contacts.num_point_pair_contacts() != in_ground:
+            if contacts.num_point_pair_contacts() != feet.ground_contacts:
                 touched = self._touched(contacts)
-                if touched and zmp is not None:
+                if touched and cop is not None:
                     # The feet's wrenches hold what an obstacle pushes on them
                     # (an ankle sensor reads it too), so the support holds
                     # those contacts as well.
-                    zmp = (zmp[0], None, self._loaded_hull(contacts, obstacles=True))
-        return force, wrenches, zmp, touched
+                    hull = self._loaded_hull(contacts, obstacles=True)
+        return feet.force, feet.wrench, cop, hull, touched
 
     def _loaded_hull(self, contacts, obstacles: bool = False) -> np.ndarray:
         """The hull of the ground contacts that pushed on the robot, and of
@@ -134,19 +136,17 @@ class Probe:
         """The feet's wrenches alone, for the sensors between control ticks
         (every step must be read: the next one's wrenches are found at the
         configuration this one ends in)."""
-        return self._feet.update(self._tau.Eval(self._ctx), self.plant.GetPositions(self._ctx))[1]
+        return self._feet.update(self._tau.Eval(self._ctx), self.plant.GetPositions(self._ctx)).wrench
 
     def read(self) -> Sample:
         x = self.plant.GetPositionsAndVelocities(self._ctx)
         q, v = x[: self._nq], x[self._nq :]
-        force, wrenches, zmp, touched = self._contacts(q)
-        waist, imu, imu_w, imu_v, com, com_v = self._body.read(q, v, self._feet)
+        force, wrenches, cop, hull, touched = self._contacts(q)
+        body = self._body.read(q, v, self._feet)
+        waist = body.waist
         bush = None
         if self.rp.bush_q_index is not None:
             bush = q[self.rp.bush_q_index]
-        cop = hull = None
-        if zmp is not None:
-            cop, _, hull = zmp
         return Sample(
             waist=np.array([waist[0, 3], waist[1, 3], math.atan2(waist[1, 0], waist[0, 0])]),
             waist_height=float(waist[2, 3]),
@@ -156,10 +156,10 @@ class Probe:
             obstacle_contacts=touched,
             foot_forces=force,
             wrenches=wrenches,
-            imu=(imu[:3, :3], imu_w, imu_v),
+            imu=(body.imu[:3, :3], body.imu_angular_velocity, body.imu_linear_velocity),
             joints=q[self.rp.joint_q_index],
-            com=com,
-            com_velocity=com_v,
+            com=body.com,
+            com_velocity=body.com_velocity,
             bush=bush,
         )
 

@@ -12,8 +12,18 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 type Array1<'py> = PyArrayLike1<'py, f64, AllowTypeChange>;
-type Vec3<'py> = Bound<'py, PyArray1<f64>>;
-type Mat<'py> = Bound<'py, PyArray2<f64>>;
+/// The body at one instant, world frame: `waist` and `imu` (4, 4) poses,
+/// the IMU frame's `imu_angular_velocity` and its origin's
+/// `imu_linear_velocity` (3,), the centre of mass `com` and `com_velocity` (3,).
+#[pyclass(name = "BodyReading", module = "harness._core", frozen, get_all)]
+pub struct PyBodyReading {
+    pub waist: Py<PyArray2<f64>>,
+    pub imu: Py<PyArray2<f64>>,
+    pub imu_angular_velocity: Py<PyArray1<f64>>,
+    pub imu_linear_velocity: Py<PyArray1<f64>>,
+    pub com: Py<PyArray1<f64>>,
+    pub com_velocity: Py<PyArray1<f64>>,
+}
 
 #[pyclass(name = "BodyState", module = "harness._core")]
 pub struct PyBodyState {
@@ -166,14 +176,13 @@ impl PyBodyState {
     /// velocity (3,), all in world. `feet`: a FootContacts of the same
     /// model, whose kinematics are reused if its last update was at this q.
     #[pyo3(signature = (q, v, feet = None))]
-    #[allow(clippy::type_complexity)]
     fn read<'py>(
         &self,
         py: Python<'py>,
         q: Array1<'py>,
         v: Array1<'py>,
         feet: Option<PyRef<'py, PyFootContacts>>,
-    ) -> PyResult<(Mat<'py>, Mat<'py>, Vec3<'py>, Vec3<'py>, Vec3<'py>, Vec3<'py>)> {
+    ) -> PyResult<PyBodyReading> {
         let (qa, va) = (q.as_array(), v.as_array());
         let (nq, nv) = self.needs;
         if qa.len() < nq || va.len() < nv {
@@ -196,14 +205,14 @@ impl PyBodyState {
                 "q is not a configuration: its base quaternion is zero",
             ));
         }
-        let v3 = |x: &Vector3<f64>| PyArray1::from_slice(py, x.as_slice());
-        Ok((
-            matrix_to_py(py, &s.waist.to_homogeneous()),
-            matrix_to_py(py, &s.imu.to_homogeneous()),
-            v3(&s.imu_velocity.0),
-            v3(&s.imu_velocity.1),
-            v3(&s.com),
-            v3(&s.com_velocity),
-        ))
+        let v3 = |x: &Vector3<f64>| PyArray1::from_slice(py, x.as_slice()).unbind();
+        Ok(PyBodyReading {
+            waist: matrix_to_py(py, &s.waist.to_homogeneous()).unbind(),
+            imu: matrix_to_py(py, &s.imu.to_homogeneous()).unbind(),
+            imu_angular_velocity: v3(&s.imu_velocity.0),
+            imu_linear_velocity: v3(&s.imu_velocity.1),
+            com: v3(&s.com),
+            com_velocity: v3(&s.com_velocity),
+        })
     }
 }

@@ -7,6 +7,7 @@ use crate::model::PyModel;
 use crate::plan::{PyPlan, PyScenario};
 use humanoid_core::controller::{Controller, ControllerError, Measurements};
 use humanoid_core::correction::{Decision, Verdict};
+use humanoid_core::footstep::Side;
 use humanoid_core::ik::{IkError, IkSettings, TaskErrors};
 use humanoid_core::plan::PhaseKind;
 use humanoid_core::se2::Se2;
@@ -25,11 +26,44 @@ fn controller_err(e: ControllerError) -> PyErr {
     }
 }
 
-pub fn phase_code(p: PhaseKind) -> i64 {
-    match p {
-        PhaseKind::Standing => 0,
-        PhaseKind::DoubleSupport => 1,
-        PhaseKind::SingleSupport => 2,
+/// Where the walk is at a tick.
+#[pyclass(name = "Phase", module = "harness._core", eq, eq_int, frozen, hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum PyPhase {
+    #[pyo3(name = "STANDING")]
+    Standing,
+    #[pyo3(name = "DOUBLE_SUPPORT")]
+    DoubleSupport,
+    #[pyo3(name = "SINGLE_SUPPORT")]
+    SingleSupport,
+}
+
+impl From<PhaseKind> for PyPhase {
+    fn from(p: PhaseKind) -> Self {
+        match p {
+            PhaseKind::Standing => PyPhase::Standing,
+            PhaseKind::DoubleSupport => PyPhase::DoubleSupport,
+            PhaseKind::SingleSupport => PyPhase::SingleSupport,
+        }
+    }
+}
+
+/// A foot: the support foot in single support, a footstep's side.
+#[pyclass(name = "Side", module = "harness._core", eq, eq_int, frozen, hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum PySide {
+    #[pyo3(name = "RIGHT")]
+    Right,
+    #[pyo3(name = "LEFT")]
+    Left,
+}
+
+impl From<Side> for PySide {
+    fn from(s: Side) -> Self {
+        match s {
+            Side::Right => PySide::Right,
+            Side::Left => PySide::Left,
+        }
     }
 }
 
@@ -112,8 +146,8 @@ impl From<&Decision> for PyDecision {
 }
 
 /// What one control tick returns. `targets`, `velocities`: joint targets in
-/// the actuator order the controller was built with. `phase`: 0 standing,
-/// 1 double, 2 single support; `support`: −1 none, 0 right, 1 left; `step`:
+/// the actuator order the controller was built with. `phase`: a Phase;
+/// `support`: the support foot (a Side), None in double support; `step`:
 /// the footstep being swung to or next. `com`, `zmp`, `planned_waist`: the
 /// plan in force (corrections included, the naive offset not);
 /// `naive_offset`: the naive mode's CoM/yaw offset; `foot_dz`: the foot
@@ -132,8 +166,8 @@ pub struct PyTick {
     pub errors: PyTaskErrors,
     pub active_limits: usize,
     pub qp_solves: usize,
-    pub phase: i64,
-    pub support: i64,
+    pub phase: PyPhase,
+    pub support: Option<PySide>,
     pub step: usize,
     pub com: (f64, f64, f64),
     pub zmp: (f64, f64),
@@ -329,8 +363,8 @@ impl PyController {
             errors: PyTaskErrors::from(&out.ik.errors),
             active_limits: out.ik.active_limits.len(),
             qp_solves: out.ik.qp_solves,
-            phase: phase_code(r.phase),
-            support: r.support.map_or(-1, |s| s.index() as i64),
+            phase: r.phase.into(),
+            support: r.support.map(PySide::from),
             step: r.step,
             com: (r.com.x, r.com.y, r.com.z),
             zmp: (r.zmp.x, r.zmp.y),

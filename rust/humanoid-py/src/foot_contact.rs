@@ -17,7 +17,25 @@ type Array1<'py> = PyArrayLike1<'py, f64, AllowTypeChange>;
 pub(crate) type Indices<'py> = PyArrayLike2<'py, i64, AllowTypeChange>;
 /// A foot's contact spheres: centre (body frame) and radius.
 type Spheres = Vec<(Vector3<f64>, f64)>;
-type Zmp<'py> = (Bound<'py, PyArray1<f64>>, f64, Bound<'py, PyArray2<f64>>);
+/// One read of the feet after a plant step. `force` (2, 3): each foot's
+/// ground force, world; `wrench` (2, 6): at its ankle sensor, sensor frame,
+/// force then moment; `cop` (2,), `margin` (m) and `hull` (m, 2): the
+/// centre of pressure on the ground plane, its margin to the hull of the
+/// sole points in the ground at both ends of the step, and that hull, all
+/// None below the minimum normal force; `soles` (2, 3): the soles' (x, y,
+/// yaw); `ground_contacts`: sole points in the ground as the step began;
+/// `uncertain`: one entered or left the ground, or rose fast, in the step.
+#[pyclass(name = "FootReading", module = "harness._core", frozen, get_all)]
+pub struct PyFootReading {
+    pub force: Py<PyArray2<f64>>,
+    pub wrench: Py<PyArray2<f64>>,
+    pub cop: Option<Py<PyArray1<f64>>>,
+    pub margin: Option<f64>,
+    pub hull: Option<Py<PyArray2<f64>>>,
+    pub soles: Py<PyArray2<f64>>,
+    pub ground_contacts: usize,
+    pub uncertain: bool,
+}
 
 #[pyclass(name = "FootContacts", module = "harness._core")]
 pub struct PyFootContacts {
@@ -266,19 +284,7 @@ impl PyFootContacts {
     /// more in it (the hull, of the points in the ground at both ends, may
     /// then miss one that carried load, or hold one that did not).
     #[allow(clippy::type_complexity)]
-    fn update<'py>(
-        &mut self,
-        py: Python<'py>,
-        tau: Array1<'py>,
-        q: Array1<'py>,
-    ) -> PyResult<(
-        Bound<'py, PyArray2<f64>>,
-        Bound<'py, PyArray2<f64>>,
-        Option<Zmp<'py>>,
-        Bound<'py, PyArray2<f64>>,
-        usize,
-        bool,
-    )> {
+    fn update<'py>(&mut self, py: Python<'py>, tau: Array1<'py>, q: Array1<'py>) -> PyResult<PyFootReading> {
         let (t, qa) = (tau.as_array(), q.as_array());
         let (nt, nq) = self.needs;
         if t.len() < nt || qa.len() < nq {
@@ -301,13 +307,23 @@ impl PyFootContacts {
         let force = PyArray2::from_owned_array(py, Array2::from_shape_fn((2, 3), |(i, j)| r.force[i][j]));
         let wrench = PyArray2::from_owned_array(py, Array2::from_shape_fn((2, 6), |(i, j)| r.wrench[i][j]));
         let soles = PyArray2::from_owned_array(py, Array2::from_shape_fn((2, 3), |(i, j)| r.soles[i][j]));
-        let zmp = r.zmp.map(|z| {
-            (
-                PyArray1::from_slice(py, z.cop.as_slice()),
-                z.margin,
-                crate::support::polygon_array(py, &z.hull),
-            )
-        });
-        Ok((force, wrench, zmp, soles, r.ground_contacts, r.uncertain))
+        let (cop, margin, hull) = match r.zmp {
+            Some(z) => (
+                Some(PyArray1::from_slice(py, z.cop.as_slice()).unbind()),
+                Some(z.margin),
+                Some(crate::support::polygon_array(py, &z.hull).unbind()),
+            ),
+            None => (None, None, None),
+        };
+        Ok(PyFootReading {
+            force: force.unbind(),
+            wrench: wrench.unbind(),
+            cop,
+            margin,
+            hull,
+            soles: soles.unbind(),
+            ground_contacts: r.ground_contacts,
+            uncertain: r.uncertain,
+        })
     }
 }

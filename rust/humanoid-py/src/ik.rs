@@ -9,7 +9,6 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 use numpy::{AllowTypeChange, PyArray1, PyArrayLike2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 
 fn ik_err(e: IkError) -> PyErr {
     match e {
@@ -41,6 +40,22 @@ fn pose_from(name: &str, m: &PyArrayLike2<'_, f64, AllowTypeChange>) -> PyResult
     ))
 }
 
+/// One tick of the inverse geometry: `status` (solved,
+/// solved-limits-active, unreachable, solver-failed), `q` (nq), `joint_targets` and
+/// `joint_velocities` (one per joint), the task `errors`, the
+/// `active_limits` as (joint name, kind), `iterations` and `qp_solves`.
+#[pyclass(name = "IkSolution", module = "harness._core", frozen, get_all)]
+pub struct PyIkSolution {
+    pub status: &'static str,
+    pub q: Py<PyArray1<f64>>,
+    pub joint_targets: Py<PyArray1<f64>>,
+    pub joint_velocities: Py<PyArray1<f64>>,
+    pub errors: crate::controller::PyTaskErrors,
+    pub active_limits: Vec<(String, &'static str)>,
+    pub iterations: usize,
+    pub qp_solves: usize,
+}
+
 #[pyclass(name = "InverseGeometry", module = "harness._core", unsendable)]
 pub struct PyInverseGeometry {
     inner: InverseGeometry,
@@ -65,9 +80,7 @@ impl PyInverseGeometry {
     }
 
     /// One tick. `support`: None (double support), "right" or "left".
-    /// Returns a dict: status, q (nq), joint_targets (30), joint_velocities (30),
-    /// errors (TaskErrors), active_limits
-    /// [(joint name, kind)], iterations, qp_solves.
+    /// Returns an IkSolution.
     #[pyo3(signature = (q, com, right_sole, left_sole, waist_yaw, support = None))]
     #[allow(clippy::too_many_arguments)]
     fn solve<'py>(
@@ -79,7 +92,7 @@ impl PyInverseGeometry {
         left_sole: PyArrayLike2<'py, f64, AllowTypeChange>,
         waist_yaw: f64,
         support: Option<&str>,
-    ) -> PyResult<Bound<'py, PyDict>> {
+    ) -> PyResult<PyIkSolution> {
         let com = to_vec(&com);
         if com.len() != 3 {
             return Err(PyValueError::new_err(format!(
@@ -107,20 +120,20 @@ impl PyInverseGeometry {
             support,
         };
         let r = self.inner.solve(&to_vec(&q), &targets).map_err(ik_err)?;
-        let d = PyDict::new(py);
-        d.set_item("status", r.status.name())?;
-        d.set_item("q", PyArray1::from_vec(py, r.q))?;
-        d.set_item("joint_targets", PyArray1::from_vec(py, r.joint_targets))?;
-        d.set_item("joint_velocities", PyArray1::from_vec(py, r.joint_velocities))?;
-        d.set_item("errors", crate::controller::PyTaskErrors::from(&r.errors))?;
-        let names: Vec<(String, &str)> = r
+        let active_limits = r
             .active_limits
             .iter()
             .map(|(j, k)| (self.inner.model().joints[*j].name.clone(), k.name()))
             .collect();
-        d.set_item("active_limits", names)?;
-        d.set_item("iterations", r.iterations)?;
-        d.set_item("qp_solves", r.qp_solves)?;
-        Ok(d)
+        Ok(PyIkSolution {
+            status: r.status.name(),
+            q: PyArray1::from_vec(py, r.q).unbind(),
+            joint_targets: PyArray1::from_vec(py, r.joint_targets).unbind(),
+            joint_velocities: PyArray1::from_vec(py, r.joint_velocities).unbind(),
+            errors: crate::controller::PyTaskErrors::from(&r.errors),
+            active_limits,
+            iterations: r.iterations,
+            qp_solves: r.qp_solves,
+        })
     }
 }

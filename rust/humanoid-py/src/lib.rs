@@ -39,6 +39,12 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<foot_contact::PyFootContacts>()?;
     m.add_class::<sensor_models::PySensorModels>()?;
     m.add_class::<support::PyCopWindow>()?;
+    m.add_class::<support::PyCopScore>()?;
+    m.add_class::<foot_contact::PyFootReading>()?;
+    m.add_class::<body_state::PyBodyReading>()?;
+    m.add_class::<ik::PyIkSolution>()?;
+    m.add_class::<controller::PyPhase>()?;
+    m.add_class::<controller::PySide>()?;
     m.add_function(wrap_pyfunction!(support::polygon_margin, m)?)?;
     m.add_function(wrap_pyfunction!(support::support_hull, m)?)?;
     Ok(())

@@ -6,9 +6,18 @@ use nalgebra::Vector2;
 use numpy::ndarray::{Array2, ArrayView2};
 use numpy::{AllowTypeChange, PyArray2, PyArrayLike1, PyArrayLike2};
 
-type Averaged<'py> = ((f64, f64), Bound<'py, PyArray2<f64>>, f64);
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+
+/// The CoP window's score at one tick: the mean `cop` (x, y) over its
+/// ticks, the `hull` (m, 2) of every contact they loaded, and the mean's
+/// signed `margin` to it, m (positive inside).
+#[pyclass(name = "CopScore", module = "harness._core", frozen, get_all)]
+pub struct PyCopScore {
+    pub cop: (f64, f64),
+    pub hull: Py<PyArray2<f64>>,
+    pub margin: f64,
+}
 
 /// Signed distance from `point` (2) to the convex polygon `hull` (m, 2),
 /// either orientation: positive inside.
@@ -87,7 +96,7 @@ impl PyCopWindow {
         py: Python<'py>,
         cop: Option<PyArrayLike1<'py, f64, AllowTypeChange>>,
         hull: Option<PyArrayLike2<'py, f64, AllowTypeChange>>,
-    ) -> PyResult<Option<Averaged<'py>>> {
+    ) -> PyResult<Option<PyCopScore>> {
         let sample = match (cop, hull) {
             (Some(c), Some(h)) => {
                 let (c, h) = (c.as_array(), h.as_array());
@@ -107,9 +116,10 @@ impl PyCopWindow {
                 ))
             }
         };
-        Ok(self
-            .inner
-            .update(sample)
-            .map(|(m, h, margin)| ((m.x, m.y), polygon_array(py, &h), margin)))
+        Ok(self.inner.update(sample).map(|(m, h, margin)| PyCopScore {
+            cop: (m.x, m.y),
+            hull: polygon_array(py, &h).unbind(),
+            margin,
+        }))
     }
 }

@@ -1,0 +1,306 @@
+"""What the loop measures, one observer per concern. After each plant step
+an observer sees the tick's controller output and the plant's true state;
+it owns its preallocated arrays and, at the end, returns its part of the
+`RunRecord` as keyword fields. None of them reaches the controller.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from harness._core import CopWindow, Phase, Side
+from harness.sim.plant import BUSH_AXES
+from harness.sim.truth import Probe, Sample
+
+if TYPE_CHECKING:
+    from harness._core import Tick
+
+#: The measured CoP is a moving average over this many ticks (`CopWindow`): impacts make it jumpy.
+ZMP_FILTER_TICKS = 5
+#: Ticks after a touchdown at which a footprint is read (mid double support).
+LANDING_SETTLE_TICKS = 10
+#: How often body poses are kept for the recording (ticks).
+RECORD_EVERY = 10
+#: `RunRecord.support`'s codes: the support foot, −1 in double support.
+SUPPORT_CODE = {None: -1, Side.RIGHT: 0, Side.LEFT: 1}
+
+
+class Observer:
+    """Sees tick `k` (time `t`, the controller's output `out`, the plant's
+    state `s` after the step) and gives its record fields up to tick `last`."""
+
+    def observe(self, k: int, t: float, out: Tick, s: Sample) -> None:
+        raise NotImplementedError
+
+    def fields(self, last: int) -> dict:
+        raise NotImplementedError
+
+
+class TickLog(Observer):
+    """The controller's references and the plant's waist, tick by tick."""
+
+    def __init__(self, n: int, n_joints: int, keep_commands: bool, bush: bool):
+        self.waist = np.full((n, 3), np.nan)
+        self.ref_zmp = np.empty((n, 2))
+        self.ref_com = np.empty((n, 3))
+        self.support = np.empty(n, dtype=int)
+        self.status: list = []
+        self.active = np.zeros(n, dtype=int)
+        self.foot_dz = np.zeros(n)
+        self.zmp_desired = np.full((n, 2), np.nan)
+        self.zmp_measured = np.full((n, 2), np.nan)
+        self.dcm_ref = np.full((n, 2), np.nan)
+        self.dcm_est = np.full((n, 2), np.nan)
+        self.bush = np.full((n, 2, len(BUSH_AXES)), np.nan) if bush else None
+        self.naive = np.zeros((n, 3))
+        self.commands = np.zeros((n, 2, n_joints)) if keep_commands else None
+
+    def observe(self, k, t, out, s):
+        self.waist[k] = s.waist
+        self.zmp_desired[k] = out.zmp_desired
+        self.dcm_ref[k] = out.dcm_ref
+        if out.dcm_est is not None:
+            self.dcm_est[k] = out.dcm_est
+        if out.zmp_measured is not None:
+            self.zmp_measured[k] = out.zmp_measured
+        if self.bush is not None:
+            self.bush[k] = s.bush
+        self.ref_zmp[k] = out.zmp
+        self.ref_com[k] = out.com
+        self.support[k] = SUPPORT_CODE[out.support]
+        self.status.append(out.status)
+        self.active[k] = out.active_limits
+        self.foot_dz[k] = out.foot_dz
+        self.naive[k] = out.naive_offset
+        if self.commands is not None:
+            self.commands[k] = out.targets, out.velocities
+
+    def fields(self, last):
+        cut = slice(0, last)
+        return {
+            "waist": self.waist[cut],
+            "ref_zmp": self.ref_zmp[cut],
+            "ref_com": self.ref_com[cut],
+            "support": self.support[cut],
+            "ik_status": self.status,
+            "ik_active_limits": self.active[cut],
+            "foot_dz": self.foot_dz[cut],
+            "zmp_desired": self.zmp_desired[cut],
+            "zmp_measured": self.zmp_measured[cut],
+            "dcm_ref": self.dcm_ref[cut],
+            "dcm_est": self.dcm_est[cut],
+            "bush": self.bush[cut] if self.bush is not None else None,
+            "naive_offset": self.naive[cut],
+            "commands": self.commands[cut] if self.commands is not None else None,
+        }
+
+
+class ZmpScore(Observer):
+    """The measured CoP averaged over `ZMP_FILTER_TICKS` and scored against
+    the support of those ticks; it and the plant's DCM are also moved into
+    the plan's frame as the estimator anchors its own (`anchoring`), to be
+    set beside the stabilizer's references."""
+
+    def __init__(self, n: int, probe: Probe, omega: float):
+        self.window = CopWindow(ZMP_FILTER_TICKS)
+        self.probe, self.omega = probe, omega
+        self.cop = np.full((n, 2), np.nan)
+        self.margin = np.full(n, np.nan)
+        self.hulls: list = [None] * n
+        self.dcm_true = np.full((n, 2), np.nan)
+        self.zmp_anchored = np.full((n, 2), np.nan)
+
+    def observe(self, k, t, out, s):
+        score = self.window.update(s.cop, s.hull)
+        shift = anchoring(s, self.probe.soles(), out.feet_xy)
+        self.dcm_true[k] = s.com[:2] + s.com_velocity[:2] / self.omega + shift
+        if score is not None:
+            self.zmp_anchored[k] = np.asarray(score.cop) + shift
+            self.cop[k] = score.cop
+            self.hulls[k] = score.hull
+            self.margin[k] = score.margin
+
+    def fields(self, last):
+        cut = slice(0, last)
+        return {
+            "cop": self.cop[cut],
+            "margin": self.margin[cut],
+            "hulls": self.hulls[:last],
+            "dcm_true": self.dcm_true[cut],
+            "zmp_anchored": self.zmp_anchored[cut],
+        }
+
+
+def anchoring(s: Sample, soles: np.ndarray, planned) -> np.ndarray:
+    """What moves a point of the plant into the plan's frame as the
+    estimator anchors its own: each foot's error from its planned place,
+    weighted by the load it carries. The plant's DCM and ZMP plus this are
+    comparable with the stabilizer's references whatever the drift.
+    `planned`: the planned soles' (x, y), right then left, flat."""
+    right, left = max(float(s.foot_forces[0, 2]), 0.0), max(float(s.foot_forces[1, 2]), 0.0)
+    total = right + left
+    wr, wl = (right / total, left / total) if total > 1.0 else (0.5, 0.5)
+    (rx, ry, _), (lx, ly, _) = soles.tolist()
+    return np.array([wr * (planned[0] - rx) + wl * (planned[2] - lx), wr * (planned[1] - ry) + wl * (planned[3] - ly)])
+
+
+class Contacts(Observer):
+    """Each obstacle contact, at its start."""
+
+    def __init__(self):
+        self.contacts: list = []
+        self._touching: frozenset = frozenset()
+
+    def observe(self, k, t, out, s):
+        for name in s.obstacle_contacts - self._touching:
+            self.contacts.append((t, name))
+        self._touching = s.obstacle_contacts
+
+    def fields(self, last):
+        return {"obstacle_contacts": self.contacts}
+
+
+class Swings(Observer):
+    """The swing phases the controller finished."""
+
+    def __init__(self):
+        self.swings = 0
+        self._prev = (Phase.STANDING, 0)
+
+    def observe(self, k, t, out, s):
+        prev_phase, prev_step = self._prev
+        single = Phase.SINGLE_SUPPORT
+        if prev_phase == single and (out.phase != single or out.step != prev_step):
+            self.swings += 1
+        self._prev = (out.phase, out.step)
+
+    def fields(self, last):
+        return {"swings_completed": self.swings}
+
+
+class Landings(Observer):
+    """Touchdowns in the plant, from each foot's true normal force with
+    hysteresis: a foot that has carried less than `off` newtons for `air`
+    ticks in a row is in the air (a bounce at landing is shorter), and it
+    lands when it carries more than `on`. Each touchdown is paired with the
+    footstep that foot was last swinging to in the controller's plan, and
+    its footprint read `settle` ticks later; a foot that lifts and lands
+    again on the same footstep is counted apart, as a re-landing."""
+
+    def __init__(
+        self,
+        footsteps: np.ndarray,
+        probe: Probe,
+        dt: float,
+        on: float = 100.0,
+        off: float = 20.0,
+        air: int = 20,
+        settle: int = LANDING_SETTLE_TICKS,
+    ):
+        self.footsteps, self.probe, self.dt = footsteps, probe, dt
+        self.on, self.off, self.air, self.settle = on, off, air, settle
+        self.airborne = [False, False]
+        self.unloaded = [0, 0]  # consecutive ticks under `off`
+        self.target = [None, None]  # footstep each side is swinging to
+        self.landed = [None, None]  # footstep each side last landed on
+        self.pending: list = []  # (tick to read, step, side)
+        self.landings: list = []
+        self.landing_ticks: list = []
+        self.relandings = 0
+
+    def observe(self, k, t, out, s):
+        if out.phase == Phase.SINGLE_SUPPORT:
+            self.target[int(self.footsteps[out.step, 0])] = out.step
+        for side in (0, 1):
+            fz = s.foot_forces[side, 2]
+            self.unloaded[side] = self.unloaded[side] + 1 if fz < self.off else 0
+            if not self.airborne[side] and self.unloaded[side] >= self.air:
+                self.airborne[side] = True
+            elif self.airborne[side] and fz > self.on:
+                self.airborne[side] = False
+                if self.target[side] is None:
+                    continue
+                if self.target[side] == self.landed[side]:
+                    self.relandings += 1
+                    continue
+                self.landed[side] = self.target[side]
+                self.pending.append((k + self.settle, self.target[side], side))
+        if self.pending and self.pending[0][0] <= k:
+            self.read(until=k)
+
+    def read(self, until: int | None = None) -> None:
+        """The footprints due by tick `until` (all, if None)."""
+        soles = self.probe.soles()
+        while self.pending and (until is None or self.pending[0][0] <= until):
+            k, i, side = self.pending.pop(0)
+            self.landings.append((i, side, self.footsteps[i, 1:].copy(), soles[side].copy()))
+            self.landing_ticks.append(k)
+
+    def fields(self, last):
+        return {
+            "landings": self.landings,
+            "relandings": self.relandings,
+            "landing_times": [(k + 1) * self.dt for k in self.landing_ticks],
+        }
+
+
+class BodyPoses(Observer):
+    """Every body's pose every `RECORD_EVERY` ticks, for the recordings;
+    `on_bodies(t, names, poses)` sees each set as it is taken (a live view)."""
+
+    def __init__(self, rp, dt: float, on_bodies=None):
+        self.rp, self.dt, self.on_bodies = rp, dt, on_bodies
+        self.bodies = [rp.plant.get_body(i) for i in rp.plant.GetBodyIndices(rp.robot)]
+        self.names = [b.name() for b in self.bodies]
+        self.poses: list = []
+
+    def observe(self, k, t, out, s):
+        if k % RECORD_EVERY:
+            return
+        plant, ctx = self.rp.plant, self.rp.plant_context
+        self.poses.append(
+            ((k + 1) * self.dt, np.array([plant.EvalBodyPoseInWorld(ctx, b).GetAsMatrix4() for b in self.bodies]))
+        )
+        if self.on_bodies is not None:
+            self.on_bodies(self.poses[-1][0], self.names, self.poses[-1][1])
+
+    def fields(self, last):
+        return {"body_poses": self.poses}
+
+
+class PlanHistory(Observer):
+    """The footsteps of the plan in force after each applied correction,
+    where they fall in the world (for display)."""
+
+    def __init__(self, ctrl, start: Sample):
+        self.ctrl = ctrl
+        self.before = start  # the plant's state the tick was decided on
+        self.plans: list = []
+
+    def observe(self, k, t, out, s):
+        if out.decision is not None and out.decision.verdict == "applied":
+            steps = in_world(self.ctrl.plan().footsteps, self.before.waist, self.ctrl.configuration())
+            self.plans.append(((k + 1) * self.ctrl.dt, steps))
+        self.before = s
+
+    def fields(self, last):
+        return {"plan_footsteps": self.plans}
+
+
+def in_world(steps: np.ndarray, waist: np.ndarray, q_own: np.ndarray) -> np.ndarray:
+    """The controller's footsteps (its own frame) where they fall in the
+    world: moved by the drift, the true waist composed with the inverse of
+    the controller's own waist (SE(2), for display)."""
+    w, x, y, z = q_own[3:7]
+    own_yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    d_yaw = waist[2] - own_yaw
+    c, s = math.cos(d_yaw), math.sin(d_yaw)
+    rot = np.array([[c, -s], [s, c]])
+    t = waist[:2] - rot @ q_own[:2]
+    out = steps.copy()
+    out[:, 1:3] = steps[:, 1:3] @ rot.T + t
+    out[:, 3] = steps[:, 3] + d_yaw
+    return out
