@@ -21,6 +21,7 @@ pub mod model;
 pub mod naive;
 pub mod obstacle;
 pub mod plan;
+pub mod planner;
 pub mod posture;
 pub mod scenario;
 pub mod se2;
