@@ -13,7 +13,7 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
-    "CONTROL_PERIOD", "GRAVITY", "MODES", "VALIDATORS", "BodyReading", "BodyState", "Controller", "CopScore", "CopWindow", "Decision", "FootContacts", "FootReading", "IkSolution", "InverseGeometry", "Model", "Phase", "Plan", "Scenario", "SensorModels", "Side", "TaskErrors", "Tick",
+    "CONTROL_PERIOD", "GRAVITY", "MODES", "VALIDATORS", "BodyReading", "BodyState", "Controller", "CopScore", "CopWindow", "Decision", "FootContacts", "FootReading", "IkSolution", "InverseGeometry", "Model", "Phase", "Plan", "Scenario", "SensorModels", "Side", "TaskErrors", "Tick", "Verdict",
     "mode_reads", "polygon_margin", "support_hull",
 ]
 
@@ -209,14 +209,28 @@ class Decision:
     def bounded(self) -> tuple[float, float, float] | None:
         """e bounded by the paper's limits."""
     @property
-    def verdict(self) -> str:
-        """applied, not-double-support, in-progress, no-estimate, rejected-by-validator."""
+    def verdict(self) -> Verdict: ...
+    @property
+    def reason(self) -> str:
+        """The verdict's word in corrections.jsonl: applied, not-double-support,
+        in-progress, no-estimate, rejected-by-validator."""
     @property
     def check(self) -> str | None:
         """The validator check that refused it: paper-inward, reach, sole-clearance, obstacle, zmp, ..."""
     @property
     def detail(self) -> str | None: ...
     def as_dict(self) -> dict[str, Any]: ...
+
+@final
+class Verdict:
+    """What became of a correction at a double support."""
+
+    APPLIED: Verdict
+    NOT_DOUBLE_SUPPORT: Verdict
+    IN_PROGRESS: Verdict
+    NO_ESTIMATE: Verdict
+    REJECTED_BY_VALIDATOR: Verdict
+    def __int__(self) -> int: ...
 
 @final
 class Tick:

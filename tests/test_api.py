@@ -195,3 +195,24 @@ def test_a_port_that_is_open_but_not_ray_is_refused_in_seconds():
             check_ray_address(f"127.0.0.1:{port}")
         assert e.value.setting == "address" and time.monotonic() - t0 < RAY_CONNECT_TIMEOUT_S + 2
         server.close()
+
+
+@pytest.mark.walk
+def test_decisions_carry_a_verdict_and_its_word_and_each_applied_one_is_drawn():
+    from harness._core import Verdict
+    from harness.sim import cosim
+
+    world = cosim.prepare(RunSpec("straight", mode="corrected"))
+    sim = cosim.CoSimulation(world, cosim.SimOptions(record_bodies=False, until_s=8.0))
+    sim.run()
+    record, decisions = sim.record(), sim.ctrl.decisions()
+    applied = [d for d in decisions if d.verdict == Verdict.APPLIED]
+    assert applied and all(d.reason == "applied" for d in applied)
+    assert [d.as_dict()["verdict"] for d in decisions] == [d.reason for d in decisions]
+    assert {d.reason for d in decisions if d.verdict != Verdict.APPLIED} <= {
+        "not-double-support",
+        "in-progress",
+        "no-estimate",
+        "rejected-by-validator",
+    }
+    assert len(record.plan_footsteps) == len(applied)

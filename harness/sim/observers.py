@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from harness._core import CopWindow, Phase, Side
+from harness._core import CopWindow, Phase, Side, Verdict
 from harness.sim.plant import BUSH_AXES
 from harness.sim.truth import Probe, Sample
 
@@ -281,7 +281,7 @@ class PlanHistory(Observer):
         self.plans: list = []
 
     def observe(self, k, t, out, s):
-        if out.decision is not None and out.decision.verdict == "applied":
+        if out.decision is not None and out.decision.verdict == Verdict.APPLIED:
             steps = in_world(self.ctrl.plan().footsteps, self.before.waist, self.ctrl.configuration())
             self.plans.append(((k + 1) * self.ctrl.dt, steps))
         self.before = s

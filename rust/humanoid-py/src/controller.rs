@@ -92,18 +92,56 @@ impl From<&TaskErrors> for PyTaskErrors {
     }
 }
 
+/// What became of a correction at a double support.
+#[pyclass(name = "Verdict", module = "harness._core", eq, eq_int, frozen, hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum PyVerdict {
+    #[pyo3(name = "APPLIED")]
+    Applied,
+    #[pyo3(name = "NOT_DOUBLE_SUPPORT")]
+    NotDoubleSupport,
+    #[pyo3(name = "IN_PROGRESS")]
+    InProgress,
+    #[pyo3(name = "NO_ESTIMATE")]
+    NoEstimate,
+    #[pyo3(name = "REJECTED_BY_VALIDATOR")]
+    RejectedByValidator,
+}
+
+impl From<&Verdict> for PyVerdict {
+    fn from(v: &Verdict) -> Self {
+        match v {
+            Verdict::Applied => PyVerdict::Applied,
+            Verdict::NotDoubleSupport => PyVerdict::NotDoubleSupport,
+            Verdict::InProgress => PyVerdict::InProgress,
+            Verdict::NoEstimate => PyVerdict::NoEstimate,
+            Verdict::Rejected { .. } => PyVerdict::RejectedByValidator,
+        }
+    }
+}
+
 /// One correction decision: `raw` and `bounded` are the error e and its
-/// bounded e_b in the waist frame (x, y, yaw), or None; `verdict` is the
-/// reason; `check` and `detail` say why a validator refused it.
-#[pyclass(name = "Decision", module = "harness._core", frozen, get_all)]
+/// bounded e_b in the waist frame (x, y, yaw), or None; `verdict` what
+/// became of it, `reason` its word in corrections.jsonl; `check` and
+/// `detail` say why a validator refused it.
+#[pyclass(name = "Decision", module = "harness._core", frozen)]
 #[derive(Clone)]
 pub struct PyDecision {
+    #[pyo3(get)]
     pub t: f64,
+    #[pyo3(get)]
     pub step: usize,
+    #[pyo3(get)]
     pub raw: Option<(f64, f64, f64)>,
+    #[pyo3(get)]
     pub bounded: Option<(f64, f64, f64)>,
-    pub verdict: &'static str,
+    #[pyo3(get)]
+    pub verdict: PyVerdict,
+    #[pyo3(get)]
+    pub reason: &'static str,
+    #[pyo3(get)]
     pub check: Option<&'static str>,
+    #[pyo3(get)]
     pub detail: Option<String>,
 }
 
@@ -116,7 +154,7 @@ impl PyDecision {
         d.set_item("step", self.step)?;
         d.set_item("raw", self.raw)?;
         d.set_item("bounded", self.bounded)?;
-        d.set_item("verdict", self.verdict)?;
+        d.set_item("verdict", self.reason)?;
         d.set_item("check", self.check)?;
         d.set_item("detail", self.detail.clone())?;
         Ok(d)
@@ -138,7 +176,8 @@ impl From<&Decision> for PyDecision {
             step: d.step,
             raw: se2_tuple(&d.raw),
             bounded: se2_tuple(&d.bounded),
-            verdict: d.verdict.reason(),
+            verdict: PyVerdict::from(&d.verdict),
+            reason: d.verdict.reason(),
             check,
             detail,
         }

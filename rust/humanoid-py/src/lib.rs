@@ -45,6 +45,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<ik::PyIkSolution>()?;
     m.add_class::<controller::PyPhase>()?;
     m.add_class::<controller::PySide>()?;
+    m.add_class::<controller::PyVerdict>()?;
     m.add_function(wrap_pyfunction!(support::polygon_margin, m)?)?;
     m.add_function(wrap_pyfunction!(support::support_hull, m)?)?;
     Ok(())
