@@ -86,12 +86,12 @@ def test_paper_open_loop_drifts(seed):
 @pytest.mark.parametrize("seed", range(3))
 def test_the_late_bar_stops_open_loop_and_not_the_corrected_walk(seed):
     """`paper-late`: a bar across the last leg, after the drift has built up
-    (paper §I). Open loop meets it (measured at c46b5a1, seeds 0–2: bar_3
-    touched at 29.5 s, then a fall at 30.3 s); corrected steps over it with
-    none (final error 0.26–1.24 cm, about the motion capture's marker
-    offset). Until the full validator checked the obstacles where
-    the world has them, rather than in the drifted controller's frame, it
-    refused every correction near the bar and the corrected walk fell too."""
+    (paper §I). Open loop meets it (seeds 0–2: bar_3 touched at 29.5 s,
+    then a fall at 30.3 s); corrected steps over it with none (final error
+    0.26–1.24 cm, about the motion capture's marker offset). The full
+    validator checks the obstacles where the world has them, not in the
+    drifted controller's frame: there, it would refuse every correction
+    near the bar."""
     _, open_loop = run("paper-late", "open-loop", seed, until_s=32.0)
     assert open_loop["obstacle_contacts"] > 0 or open_loop["fell"], open_loop["obstacle_contact_events"]
     assert any(e["obstacle"] == "bar_3" for e in open_loop["obstacle_contact_events"])
@@ -129,12 +129,8 @@ def test_a_real_error_found_after_a_blackout_is_corrected(tmp_path):
     blackout's end it is 18 cm off its path. The estimates after it all
     agree, so the error is real and is corrected one bounded step at a time
     (halved where the full bound is out of reach): it peaks at 0.42 m and
-    the walk ends 0.35 cm from the goal. At
-    92dbba8, whose filter called any error above 0.25 m or 0.35 rad
-    implausible and never acted on it again, the 8 m walk with a 26 N·m
-    twist for 0.5 s (0.30 rad, then a 0.39 m peak corrected) ended 2.36 m off:
-    two no-estimate decisions after the blackout, then implausible-error at
-    every double support to the end."""
+    the walk ends 0.35 cm from the goal. A filter that called any error
+    above 0.25 m or 0.35 rad implausible would never act on this one."""
     path = tmp_path / "long.toml"
     path.write_text(LONG_WALK)
     rec, m = run(str(path), "corrected", overrides=TWIST_IN_BLACKOUT)

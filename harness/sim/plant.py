@@ -2,7 +2,7 @@
 
 Discrete plant, lagged contact approximation, point contact on the four
 sphere corners of each sole, PD position control through the plant's own
-actuators: this set-up walked 45 steps in our first trials (models/hrp2/README.md).
+actuators; models/hrp2/README.md gives the contact figures and where they come from.
 
 The plant loads the same URDF as the Rust controller, and takes what else it
 needs of the model (the visual boxes, the sole's contact spheres) from the

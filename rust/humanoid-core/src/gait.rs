@@ -18,7 +18,8 @@ pub struct GaitParams {
     /// half-sitting height.
     #[serde(deserialize_with = "written_height")]
     pub com_height: f64,
-    /// Standing before the first ZMP shift; longer than HRP-2's 1.6 s preview horizon: shorter, and the planned ZMP jumped about 5 cm at t = 0 in our first trials.
+    /// Standing before the first ZMP shift; longer than HRP-2's 1.6 s preview
+    /// horizon: shorter, and the planned ZMP jumps about 5 cm at t = 0.
     pub standing_start: f64,
     pub standing_end: f64,
     /// Duration of the first ZMP shift onto the support foot and of the last one back to the middle.

@@ -90,7 +90,7 @@ pub fn centre_of_pressure(
 /// same ticks. Each tick's CoP lies in its own hull, so their mean lies in
 /// the hull of them all; against the current tick's alone, the mean of a
 /// CoP that has just left a foot reads as outside (up to 5 mm at each
-/// lift-off on `lateral`, on the bush, at 923fea8). Cleared when the robot
+/// lift-off on `lateral`, on the bush). Cleared when the robot
 /// leaves the ground.
 #[derive(Clone, Debug)]
 pub struct CopWindow {
