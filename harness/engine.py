@@ -48,6 +48,24 @@ def default_workers() -> int:
     return os.cpu_count() or 1
 
 
+def check_engine(engine: Engine | str, workers: int | None, address: str | None, runs: int) -> tuple[Engine, int]:
+    """The engine and the worker count for `runs` runs, checked before
+    anything runs or is written: None workers are the machine's cores."""
+    try:
+        engine = Engine(engine)
+    except ValueError:
+        raise SpecError("engine", engine, f"must be one of {', '.join(e.value for e in Engine)}") from None
+    if address and engine is not Engine.RAY:
+        raise SpecError("address", address, "needs the ray engine")
+    workers = default_workers() if workers is None else workers
+    if isinstance(workers, bool) or not isinstance(workers, int):
+        raise SpecError("workers", workers, "must be a whole number")
+    if engine is Engine.LOCAL or not address:
+        # A local Ray instance starts as many worker processes; a cluster sizes itself.
+        check_workers(workers, runs)
+    return engine, workers
+
+
 def execute[J, R](
     jobs: Sequence[J],
     fn: Callable[[J], R],
@@ -62,18 +80,7 @@ def execute[J, R](
     function (it is pickled to the workers). One worker runs in this
     process. On a Ray cluster (`address`), `ship(jobs, stage)` copies what
     the nodes need into `stage` and returns the jobs as they see it."""
-    try:
-        engine = Engine(engine)
-    except ValueError:
-        raise SpecError("engine", engine, f"must be one of {', '.join(e.value for e in Engine)}") from None
-    if address and engine is not Engine.RAY:
-        raise SpecError("address", address, "needs the ray engine")
-    workers = default_workers() if workers is None else workers
-    if isinstance(workers, bool) or not isinstance(workers, int):
-        raise SpecError("workers", workers, "must be a whole number")
-    if engine is Engine.LOCAL or not address:
-        # A local Ray instance starts as many worker processes.
-        check_workers(workers, len(jobs))
+    engine, workers = check_engine(engine, workers, address, len(jobs))
     results: dict[int, R] = {}
 
     def done(i: int, r: R) -> None:

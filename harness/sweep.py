@@ -36,8 +36,7 @@ import numpy as np
 import harness
 from harness import MODELS_DIR, outputs
 from harness._core import CONTROL_PERIOD
-from harness.engine import Engine, default_workers, execute
-from harness.pool import check_workers
+from harness.engine import check_engine, execute
 from harness.report import metrics
 from harness.sim import cosim
 from harness.spec import Mode, Plant, RunSpec, SpecError
@@ -331,17 +330,7 @@ def run_sweep(
 ) -> list[dict]:
     if resume and force:
         raise SpecError("resume", True, "and force say opposite things: give one")
-    try:
-        engine = Engine(engine)
-    except ValueError:
-        raise SpecError("engine", engine, f"must be one of {', '.join(e.value for e in Engine)}") from None
-    if address and engine is not Engine.RAY:
-        raise SpecError("address", address, "needs the ray engine")
-    workers = default_workers() if workers is None else workers
-    if engine is Engine.LOCAL or not address:
-        # Checked before anything is written; a local Ray instance starts as
-        # many worker processes.
-        check_workers(workers, len(tasks))
+    engine, workers = check_engine(engine, workers, address, len(tasks))  # before anything is written
     claim_out(out, tasks, resume, force)
     log = out / "runs.jsonl"
     if repair_log(log):
