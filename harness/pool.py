@@ -47,10 +47,13 @@ def check_workers(workers: int, runs: int) -> None:
 def _worker_init(parent: int) -> None:
     """Workers die with their parent: a killed sweep leaves no orphans
     (Linux). A parent that died while this worker was still starting is
-    caught by the pid check after the death signal is armed."""
+    caught by the pid check after the death signal is armed. Ctrl-C reaches
+    the terminal's whole process group: the parent alone acts on it (it
+    stops the pool), so a worker does not die mid-run of its own."""
     import ctypes
     import signal
 
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     with contextlib.suppress(OSError):
         ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
     if os.getppid() != parent:

@@ -492,3 +492,29 @@ def test_a_crashing_task_becomes_an_error_row(monkeypatch):
     monkeypatch.setattr(sweep.cosim, "simulate", crash)
     row = sweep.run_task(sweep.Task("lateral", "open-loop", 1, ()))
     assert row["status"] == "error" and "simulated crash" in row["error"] and row["success"] is False
+
+
+@pytest.mark.walk
+def test_ctrl_c_stops_a_sweep_keeps_its_finished_runs_and_exits_130(tmp_path):
+    """Ctrl-C reaches the whole process group, as a terminal sends it: the
+    pool's queued runs are dropped and its workers stopped, the finished
+    rows stay in runs.jsonl, and the command says so in one line."""
+    out = tmp_path / "stopped"
+    cmd = [sys.executable, "-m", "harness", "sweep", "--scenario", "lateral", "--modes", "open-loop"]
+    cmd += ["--seeds", "0-15", "--workers", "2", "--quiet", "--out", str(out)]
+    proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    log = out / "runs.jsonl"
+    deadline = time.monotonic() + 240
+    while not (log.exists() and log.read_text().count("\n") >= 1):
+        assert proc.poll() is None and time.monotonic() < deadline, "no run finished"
+        time.sleep(0.2)
+    t0 = time.monotonic()
+    os.killpg(proc.pid, signal.SIGINT)
+    err = proc.communicate(timeout=60)[1]
+    assert proc.returncode == 130, err
+    assert time.monotonic() - t0 < 8, "the queued runs were simulated after the signal"
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("harness sweep: interrupted"), err
+    rows = sweep.read_log(log)
+    assert 1 <= len(rows) <= 4 and all(r["status"] == "ok" for r in rows)
+    assert not (out / "summary.md").exists()
