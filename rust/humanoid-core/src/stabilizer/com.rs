@@ -9,6 +9,7 @@
 //! lags behind its target moves the CoM target back. lipm_walking_controller
 //! ships it off on HRP-2 (A = 0) and at (0.1, 0.5) on HRP-4; off by default.
 
+use super::leaky::Leaky;
 use nalgebra::Vector2;
 use serde::Deserialize;
 
@@ -50,26 +51,26 @@ impl ComSettings {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ComAdmittance {
     pub settings: ComSettings,
-    offset: Vector2<f64>,
+    offset: Leaky,
 }
 
 impl ComAdmittance {
     pub fn new(settings: ComSettings) -> Self {
         ComAdmittance {
             settings,
-            offset: Vector2::zeros(),
+            offset: Leaky::default(),
         }
     }
 
     /// One period with the desired and the measured ZMP (none in the air).
     pub fn update(&mut self, desired: Vector2<f64>, measured: Option<Vector2<f64>>, dt: f64) -> Vector2<f64> {
         let s = self.settings;
-        let mut rate = -self.offset / s.leak_time;
-        if let (true, Some(p)) = (s.enabled, measured) {
-            rate += (p - desired).component_mul(&Vector2::from(s.admittance));
-        }
-        self.offset = (self.offset + rate * dt).map(|x| x.clamp(-s.limit, s.limit));
-        self.offset
+        let input = match (s.enabled, measured) {
+            (true, Some(p)) => (p - desired).component_mul(&Vector2::from(s.admittance)),
+            _ => Vector2::zeros(),
+        };
+        let rate = self.offset.rate(input, s.leak_time);
+        self.offset.advance(rate, dt, s.limit)
     }
 }
 

@@ -15,6 +15,7 @@
 //! the CoP forward). With the bush the loop's time constant is about
 //! 1/(A·k_bush): 0.17 s at A = 0.01 rad/(N·m·s), lipm_walking's value.
 
+use super::leaky::Leaky;
 use crate::se2::Se2;
 use nalgebra::{Rotation2, Vector2};
 use serde::Deserialize;
@@ -71,19 +72,19 @@ impl CopSettings {
 pub struct CopControl {
     pub settings: CopSettings,
     /// (roll, pitch) of each foot's target about its sole frame, [right, left].
-    tilts: [Vector2<f64>; 2],
+    tilts: [Leaky; 2],
 }
 
 impl CopControl {
     pub fn new(settings: CopSettings) -> Self {
         CopControl {
             settings,
-            tilts: [Vector2::zeros(); 2],
+            tilts: [Leaky::default(); 2],
         }
     }
 
     pub fn tilts(&self) -> [Vector2<f64>; 2] {
-        self.tilts
+        self.tilts.map(|t| t.value())
     }
 
     /// One period. Per foot: its pose, its desired CoP (none when it swings),
@@ -105,14 +106,14 @@ impl CopControl {
             let rate = match active {
                 Some((err, fz)) => {
                     let e = Rotation2::new(-feet[i].theta) * err;
-                    let r = Vector2::new(-s.admittance * fz * e.y, s.admittance * fz * e.x) - *th / s.leak_time;
-                    r.map(|x| x.clamp(-s.max_rate, s.max_rate))
+                    let u = Vector2::new(-s.admittance * fz * e.y, s.admittance * fz * e.x);
+                    th.rate(u, s.leak_time).map(|x| x.clamp(-s.max_rate, s.max_rate))
                 }
-                None => -*th / s.swing_leak_time,
+                None => th.rate(Vector2::zeros(), s.swing_leak_time),
             };
-            *th = (*th + rate * dt).map(|x| x.clamp(-s.max_angle, s.max_angle));
+            th.advance(rate, dt, s.max_angle);
         }
-        self.tilts
+        self.tilts()
     }
 }
 

@@ -12,6 +12,7 @@
 //! rate k_p, and the leaky integral I removes a steady error (a mass model
 //! error, a slope) without winding up for ever.
 
+use super::leaky::Leaky;
 use nalgebra::Vector2;
 use serde::Deserialize;
 
@@ -58,14 +59,14 @@ impl DcmSettings {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DcmTracking {
     pub settings: DcmSettings,
-    integral: Vector2<f64>,
+    integral: Leaky,
 }
 
 impl DcmTracking {
     pub fn new(settings: DcmSettings) -> Self {
         DcmTracking {
             settings,
-            integral: Vector2::zeros(),
+            integral: Leaky::default(),
         }
     }
 
@@ -83,12 +84,13 @@ impl DcmTracking {
         let e = match (s.enabled, estimated_dcm) {
             (true, Some(xi)) => xi - reference_dcm,
             _ => {
-                self.integral -= self.integral * (dt / s.integral_time);
+                self.integral.decay(dt, s.integral_time);
                 return reference_zmp;
             }
         };
-        self.integral += (e - self.integral / s.integral_time) * dt;
-        let offset = e * (1.0 + s.gain_p / omega) + self.integral * s.gain_i;
+        let rate = self.integral.rate(e, s.integral_time);
+        let integral = self.integral.advance(rate, dt, f64::INFINITY);
+        let offset = e * (1.0 + s.gain_p / omega) + integral * s.gain_i;
         let n = offset.norm();
         let offset = if n > s.max_offset {
             offset * (s.max_offset / n)

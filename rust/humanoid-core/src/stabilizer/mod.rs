@@ -8,7 +8,9 @@
 //! - `cop`: each loaded foot tilted so its CoP tracks its desired one;
 //! - `feedforward`: the bush's compression under the desired forces,
 //!   taken out of the feet's heights before the feedback sees it;
-//! - `com`: the CoM target shifted against the ZMP error (off by default).
+//! - `com`: the CoM target shifted against the ZMP error (off by default);
+//! - `leaky`: the leaky integrator the DCM integral, the foot tilts and the
+//!   CoM offset are.
 //!
 //! It works on the plan's references and hands the inverse geometry small
 //! offsets; the paper's correction (footsteps, CoM Δ(t)) rides on the
@@ -21,6 +23,7 @@ pub mod dcm;
 pub mod distribution;
 pub mod feedforward;
 pub mod foot_force;
+pub mod leaky;
 
 use crate::estimator::Estimate;
 use crate::footstep::SoleShape;
