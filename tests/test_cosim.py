@@ -96,17 +96,14 @@ def test_a_walk_cut_short_lands_fewer_steps_than_planned():
     assert 0 < m["landings_measured"] < m["steps_planned"], m
 
 
-def test_the_loop_parts_account_for_the_loop_time():
-    """`bench sim`'s per-part table is only as good as this accounting: every
-    tick of every part is timed, and together they are the loop's wall time
-    but for the loop statement itself."""
+def test_every_part_of_every_tick_is_timed():
+    """`bench sim`'s per-part table is only as good as this accounting (the
+    chunked-walk test below checks, on a fake clock, that the parts add up
+    to the walk's clock; how long each takes is the bench's to print)."""
     rec, _ = run("straight", until_s=3.0)
     assert set(rec.part_us) == set(cosim.LOOP_PARTS)
     n = len(rec.t)
     assert all(len(a) == n and np.all(a > 0) for a in rec.part_us.values())
-    parts_s = sum(a.sum() for a in rec.part_us.values()) / 1e6
-    assert 0.9 * rec.wall_time_s <= parts_s <= rec.wall_time_s, (parts_s, rec.wall_time_s)
-    assert rec.part_us["step"].sum() > rec.part_us["tick"].sum()  # the physics outweighs the controller
 
 
 def test_a_walk_run_in_chunks_is_the_same_walk_and_its_clock_counts_the_chunks_only(monkeypatch):
