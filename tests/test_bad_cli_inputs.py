@@ -62,6 +62,9 @@ def _cases(tmp: Path) -> list:
     swp("--vary old flat key", *SW, "--vary", "controller.max_yaw=0.1")
     swp("--address dead", *SW, "--modes", "open-loop", "--engine", "ray", "--address", "127.0.0.1:9")
     swp("--address without ray", *SW, "--address", "127.0.0.1:9")
+    # ray.init's own ConnectionError was a traceback.
+    swp("--address auto, no cluster", "--scenario", "straight", "--seeds", "0", "--quiet", "--out", str(tmp / "w4"),
+        "--modes", "open-loop", "--engine", "ray", "--address", "auto")  # fmt: skip
     swp("--resume and --force", *SW, "--resume", "--force")
     swp("--out empty", "--scenario", "straight", "--seeds", "0", "--quiet", "--out", "")
     # Each was checked against the first mode only, which does not read it:
