@@ -14,7 +14,7 @@ import numpy.typing as npt
 
 __all__ = [
     "CONTROL_PERIOD", "GRAVITY", "MODES", "VALIDATORS", "BodyReading", "BodyState", "Controller", "CopScore", "CopWindow", "Decision", "FootContacts", "FootReading", "IkSolution", "InverseGeometry", "Model", "Phase", "Plan", "Scenario", "SensorModels", "Side", "TaskErrors", "Tick", "Verdict",
-    "mode_reads", "polygon_margin", "support_hull",
+    "displace_base", "mode_reads", "polygon_margin", "se2_moved", "sole_corners", "support_hull", "wrap_angles",
 ]
 
 _ArrayLike = npt.ArrayLike
@@ -555,6 +555,18 @@ class SensorModels:
         (6): the force/torque readings (12), the IMU's (6: the period's mean
         gyro rate and specific force, IMU frame) and the encoders'. Once per
         control period."""
+
+def wrap_angles(angles: _ArrayLike) -> _F64:
+    """Each angle wrapped to (−π, π]."""
+
+def se2_moved(poses: _ArrayLike, waist: tuple[float, float, float], q_own: _ArrayLike) -> _F64:
+    """poses (n, k ≥ 3, x y yaw last) moved as q_own's base ground pose is moved onto waist (x, y, yaw)."""
+
+def displace_base(q: _ArrayLike, offset: tuple[float, float, float]) -> _F64:
+    """q with its base moved by the SE(2) offset (x, y, yaw) about the world origin."""
+
+def sole_corners(shape: tuple[float, float, float, float], side: int, pose: tuple[float, float, float]) -> _F64:
+    """The corners (4, 2), counter-clockwise, of a sole (front, rear, inner, outer) on side 0 (right) or 1 (left) at pose."""
 
 def polygon_margin(point: _ArrayLike, hull: _ArrayLike) -> float:
     """Signed distance from a point (2,) to a convex polygon (m, 2) of either orientation, positive inside."""

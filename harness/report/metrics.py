@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from harness import REPO_ROOT
+from harness._core import wrap_angles
 
 if TYPE_CHECKING:
     from harness.sim.cosim import RunRecord
@@ -30,14 +31,10 @@ def _shown(path: Path) -> str:
 STARTUP_S = 0.5
 
 
-def _wrap(a):
-    return (np.asarray(a) + math.pi) % (2 * math.pi) - math.pi
-
-
 def drift(record: RunRecord) -> np.ndarray:
     """(n, 3): actual minus planned waist pose in the world frame (x, y, wrapped yaw)."""
     d = record.waist - record.planned_waist
-    d[:, 2] = _wrap(d[:, 2])
+    d[:, 2] = wrap_angles(d[:, 2])
     return d
 
 

@@ -11,6 +11,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
 
+from harness._core import sole_corners
 from harness.report.metrics import drift
 
 if TYPE_CHECKING:
@@ -19,12 +20,9 @@ if TYPE_CHECKING:
 
 def sole_outline(shape, side: int, x: float, y: float, yaw: float) -> np.ndarray:
     """The sole rectangle `shape` = (front, rear, inner, outer), the
-    model's (`RunRecord.sole_outline`), of a `side` foot at (x, y, yaw)."""
-    front, rear, inner, outer = shape
-    sign = 1.0 if side == 1 else -1.0  # left feet have their outer edge at +y
-    corners = np.array([[front, sign * outer], [-rear, sign * outer], [-rear, -sign * inner], [front, -sign * inner]])
-    c, s = math.cos(yaw), math.sin(yaw)
-    return corners @ np.array([[c, s], [-s, c]]) + [x, y]
+    model's (`RunRecord.sole_outline`), of a `side` foot at (x, y, yaw):
+    its corners (4, 2), as the core places them."""
+    return sole_corners(tuple(shape), int(side), (float(x), float(y), float(yaw)))
 
 
 def obstacle_outline(ob) -> np.ndarray:

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from harness import HRP2_HALF_SITTING, HRP2_URDF, scenarios
-from harness._core import Controller, Model, Scenario
+from harness._core import Controller, Model, Scenario, displace_base
 from harness.config import RIGID_STABILIZER, ScenarioConfigError
 from harness.sim.drift import PlantDrift, check_pushes, parse_plant
 from harness.sim.mocap import MocapConfig, MotionCapture, check_naive, check_supply, parse_mocap
@@ -257,7 +257,7 @@ class CoSimulation:
         self.n = ctrl.n_ticks if options.until_s is None else min(ctrl.n_ticks, int(round(options.until_s / dt)))
         q0 = self.q0 = ctrl.configuration()
         if options.initial_offset is not None:
-            q0 = self.q0 = _displace(q0, options.initial_offset)
+            q0 = self.q0 = displace_base(q0, tuple(options.initial_offset))
         set_configuration(rp.plant, rp.plant_context, q0, model.joint_names)
         rp.command(ctrl.joint_targets(), np.zeros(len(rp.actuated_joints)))
         self.probe = Probe(rp)
@@ -379,20 +379,6 @@ def simulate(world: World, options: SimOptions = SimOptions()) -> RunRecord:
     sim = CoSimulation(world, options)
     sim.run()
     return sim.record()
-
-
-def _displace(q, offset):
-    """q with its base moved by the SE(2) offset (x, y, yaw) about the world origin."""
-    x, y, yaw = offset
-    c, s = math.cos(yaw), math.sin(yaw)
-    out = np.array(q, dtype=float)
-    px, py = out[0], out[1]
-    out[0], out[1] = c * px - s * py + x, s * px + c * py + y
-    w, qx, qy, qz = out[3:7]
-    hw, hz = math.cos(yaw / 2), math.sin(yaw / 2)
-    # (hw + hz k) ⊗ (w + qx i + qy j + qz k)
-    out[3:7] = [hw * w - hz * qz, hw * qx - hz * qy, hw * qy + hz * qx, hw * qz + hz * w]
-    return out
 
 
 def _progress(n, setup, enabled):

@@ -6,12 +6,11 @@ it owns its preallocated arrays and, at the end, returns its part of the
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from harness._core import CopWindow, Phase, Side, Verdict
+from harness._core import CopWindow, Phase, Side, Verdict, se2_moved
 from harness.sim.plant import BUSH_AXES
 from harness.sim.truth import Probe, Sample
 
@@ -282,25 +281,11 @@ class PlanHistory(Observer):
 
     def observe(self, k, t, out, s):
         if out.decision is not None and out.decision.verdict == Verdict.APPLIED:
-            steps = in_world(self.ctrl.plan().footsteps, self.before.waist, self.ctrl.configuration())
+            # The plan, in the controller's frame, moved by its drift: the true
+            # waist against the controller's own.
+            steps = se2_moved(self.ctrl.plan().footsteps, tuple(self.before.waist), self.ctrl.configuration())
             self.plans.append(((k + 1) * self.ctrl.dt, steps))
         self.before = s
 
     def fields(self, last):
         return {"plan_footsteps": self.plans}
-
-
-def in_world(steps: np.ndarray, waist: np.ndarray, q_own: np.ndarray) -> np.ndarray:
-    """The controller's footsteps (its own frame) where they fall in the
-    world: moved by the drift, the true waist composed with the inverse of
-    the controller's own waist (SE(2), for display)."""
-    w, x, y, z = q_own[3:7]
-    own_yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-    d_yaw = waist[2] - own_yaw
-    c, s = math.cos(d_yaw), math.sin(d_yaw)
-    rot = np.array([[c, -s], [s, c]])
-    t = waist[:2] - rot @ q_own[:2]
-    out = steps.copy()
-    out[:, 1:3] = steps[:, 1:3] @ rot.T + t
-    out[:, 3] = steps[:, 3] + d_yaw
-    return out

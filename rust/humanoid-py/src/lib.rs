@@ -6,6 +6,7 @@ mod body_state;
 mod controller;
 mod convert;
 mod foot_contact;
+mod geometry;
 mod ik;
 mod model;
 mod plan;
@@ -46,6 +47,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controller::PyPhase>()?;
     m.add_class::<controller::PySide>()?;
     m.add_class::<controller::PyVerdict>()?;
+    m.add_function(wrap_pyfunction!(geometry::wrap_angles, m)?)?;
+    m.add_function(wrap_pyfunction!(geometry::se2_moved, m)?)?;
+    m.add_function(wrap_pyfunction!(geometry::displace_base, m)?)?;
+    m.add_function(wrap_pyfunction!(geometry::sole_corners, m)?)?;
     m.add_function(wrap_pyfunction!(support::polygon_margin, m)?)?;
     m.add_function(wrap_pyfunction!(support::support_hull, m)?)?;
     Ok(())
