@@ -54,7 +54,7 @@ def run(
     if out is not None:
         if until_s is not None:
             raise SpecError("until_s", until_s, "a run written to a directory walks the whole plan")
-        from harness.run import run_to_dir
+        from harness.run_output import run_to_dir
 
         m, rec = run_to_dir(world, Path(out), progress=progress, record=recording, html=html)
     else:

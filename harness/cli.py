@@ -333,7 +333,7 @@ def _sweep(args) -> int:
 
 def _run(args) -> int:
     from harness import outputs
-    from harness.run import run_to_dir, summary_line
+    from harness.run_output import run_to_dir, summary_line
     from harness.sim import cosim
 
     try:

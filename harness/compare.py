@@ -14,7 +14,7 @@ from harness._core import CONTROL_PERIOD
 from harness.engine import execute
 from harness.pool import check_workers
 from harness.report import comparison, metrics
-from harness.run import run_to_dir
+from harness.run_output import run_to_dir
 from harness.sim import cosim
 from harness.spec import Mode, RunSpec, SpecError
 

@@ -216,3 +216,16 @@ def test_decisions_carry_a_verdict_and_its_word_and_each_applied_one_is_drawn():
         "rejected-by-validator",
     }
     assert len(record.plan_footsteps) == len(applied)
+
+
+def test_importing_every_module_leaves_the_api_functions_in_place():
+    """A submodule named like an API function replaces it on import
+    (`import harness.run` would make `harness.run` a module)."""
+    import importlib
+    import pkgutil
+
+    for info in pkgutil.walk_packages(harness.__path__, "harness."):
+        if info.name not in ("harness.__main__",):
+            importlib.import_module(info.name)
+    assert callable(harness.run) and callable(harness.execute)
+    assert all(not isinstance(getattr(harness, n), type(harness)) for n in harness.__all__)
