@@ -247,8 +247,11 @@ def _error(command: str, e: Exception) -> int:
     """One line on stderr, exit 2. A setting's error names its flag."""
     if isinstance(e, SpecError) and e.setting in FLAGS:
         value = e.value.value if hasattr(e.value, "value") else e.value
-        shown = repr(value) if isinstance(value, str) else value
-        text = f"{FLAGS[e.setting]} {shown}: {e.reason}"
+        if value is True:  # a switch: its flag says it all
+            text = f"{FLAGS[e.setting]}: {e.reason}"
+        else:
+            shown = repr(value) if isinstance(value, str) else value
+            text = f"{FLAGS[e.setting]} {shown}: {e.reason}"
     else:
         text = str(e)
     print(f"harness {command}: error: {printable(text)}", file=sys.stderr)

@@ -18,8 +18,9 @@ WRITES = {
     "compare": ("comparison.json", "comparison.md", "drift_compare.png", "path_compare.png"),
     "sweep": ("sweep.json", "runs.jsonl", "runs.csv", "summary.md", "summary.json", "error_distribution.png"),
 }
-#: Locks this process holds, by directory: released when it exits.
-_held: dict[Path, int] = {}
+#: The directories this process holds, with their command; the locks are
+#: released when it exits.
+_held: dict[Path, str] = {}
 
 
 def prepare_out(out: Path) -> Path:
@@ -48,6 +49,8 @@ def claim_out(out: Path, command: str) -> Path:
     out = prepare_out(out)
     key = out.resolve()
     if key in _held:
+        if _held[key] != command:
+            raise SpecError("out", str(out), f"holds a `harness {_held[key]}` result: choose another directory")
         return out
     fd = os.open(out / MARKER, os.O_RDWR | os.O_CREAT, 0o644)
     try:
@@ -65,7 +68,7 @@ def claim_out(out: Path, command: str) -> Path:
         raise SpecError("out", str(out), f"holds a `harness {previous}` result: choose another directory")
     os.ftruncate(fd, 0)
     os.pwrite(fd, f"{command} {os.getpid()}\n".encode(), 0)
-    _held[key] = fd
+    _held[key] = command  # the descriptor stays open: it holds the lock
     return out
 
 

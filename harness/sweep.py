@@ -116,9 +116,9 @@ def make_tasks(
     if not seeds:
         raise SpecError("seeds", seeds, "must name at least one seed")
     keys = [k for k, _ in vary]
-    for key in keys:
-        _check_kept(key, plant)
     first = cosim.prepare(RunSpec(scenario, modes[0], plant, seeds[0], plant_dt))  # the walk itself, once
+    for key in keys:
+        _check_kept(key, first.setup.plant_label)
     path, digest = str(first.setup.scenario_path), cosim.scenario_hash(first.setup.scenario_path, {})
     # Every value with every mode: the scenario checks all its tables in
     # any mode, and each mode adds its own checks (the motion capture's
@@ -140,10 +140,9 @@ def make_tasks(
     return tasks
 
 
-def _check_kept(key: str, plant: str) -> None:
+def _check_kept(key: str, plant: Plant) -> None:
     """A varied `plant.*` key that the plant variant throws away would run
     one walk per value and report them apart."""
-    plant = Plant(plant) if isinstance(plant, str) and plant in {p.value for p in Plant} else plant
     robot = key.startswith("plant.ankle_compliance.") or key == "plant.rigid_ankles"  # kept by nominal
     if plant is Plant.NOMINAL and key.startswith("plant.") and not robot:
         raise SpecError("vary", key, "the nominal plant has no drift source, so every value would walk the same")

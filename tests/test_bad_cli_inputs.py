@@ -448,3 +448,14 @@ def test_bench_ik_without_its_peers_says_how_to_install_them(capsys, monkeypatch
     assert cli_main(["bench", "ik"]) == 2
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1 and "no_such_peer_module" in lines[0] and "make bench" in lines[0]
+
+
+def test_a_directory_this_process_holds_for_one_command_is_refused_to_another(tmp_path):
+    from harness import outputs
+    from harness.spec import SpecError
+
+    d = tmp_path / "held"
+    outputs.claim_out(d, "run")
+    outputs.claim_out(d, "run")  # the same command again: its own directory
+    with pytest.raises(SpecError, match="holds a `harness run` result"):
+        outputs.claim_out(d, "sweep")
