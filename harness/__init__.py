@@ -20,10 +20,12 @@ SCENARIOS_DIR = MODELS_DIR / "scenarios"
 
 from harness.api import RunResult, execute, run  # noqa: E402
 from harness.engine import Interrupted  # noqa: E402
+from harness.expectations import CheckReport, check  # noqa: E402
 from harness.results import Metrics  # noqa: E402
 from harness.spec import Mode, Plant, RunSpec, SpecError, Validator  # noqa: E402
 
 __all__ = [
+    "CheckReport",
     "Interrupted",
     "Metrics",
     "Mode",
@@ -32,6 +34,7 @@ __all__ = [
     "RunSpec",
     "SpecError",
     "Validator",
+    "check",
     "execute",
     "run",
 ]

@@ -13,7 +13,7 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
-    "CONTROL_PERIOD", "GRAVITY", "MODES", "VALIDATORS", "BodyReading", "BodyState", "Controller", "CopScore", "CopWindow", "Decision", "FootContacts", "FootReading", "IkSolution", "InverseGeometry", "Model", "Phase", "Plan", "Scenario", "SensorModels", "Side", "TaskErrors", "Tick", "Verdict",
+    "CONTROL_PERIOD", "EXPECT_KEYS", "GRAVITY", "MODES", "VALIDATORS", "BodyReading", "BodyState", "Bound", "Controller", "CopScore", "CopWindow", "Decision", "FootContacts", "FootReading", "IkSolution", "InverseGeometry", "MocapSettings", "Model", "Phase", "Plan", "Scenario", "SensorModels", "Side", "TaskErrors", "Tick", "Verdict",
     "displace_base", "mode_reads", "polygon_margin", "se2_moved", "sole_corners", "support_hull", "wrap_angles",
 ]
 
@@ -24,6 +24,8 @@ CONTROL_PERIOD: float
 """HRP-2's control period, s (0.005): the only one the controller runs at."""
 GRAVITY: float
 """m/s², the value the controller plans with."""
+EXPECT_KEYS: list[str]
+"""The keys [expect] takes, units in their names."""
 MODES: list[str]
 """The controller modes: open-loop, naive, corrected."""
 VALIDATORS: list[str]
@@ -96,8 +98,13 @@ class Scenario:
     def plant(self) -> dict[str, Any]:
         """The [plant] table as written (for the harness to check)."""
     @property
-    def mocap(self) -> dict[str, Any]:
-        """The [mocap] table as written."""
+    def mocap(self) -> MocapSettings:
+        """The [mocap] settings (overrides applied), checked."""
+    def expect(self, mode: str) -> list[Bound]:
+        """The [expect] bounds `mode` is held to: the common ones, each replaced by [expect.MODE]'s."""
+    @property
+    def expect_modes(self) -> list[str]:
+        """The modes [expect] has a table of their own for."""
     @property
     def controller(self) -> dict[str, dict[str, Any]]:
         """The controller settings in force: {"naive": {...}, "correction": {...}}."""
@@ -207,19 +214,101 @@ class Decision:
         """The error e in the waist frame (x, y, yaw)."""
     @property
     def bounded(self) -> tuple[float, float, float] | None:
-        """e bounded by the paper's limits."""
+        """What this correction moves: the drift beyond its deadband, less the
+        corrections in force, bounded by the paper's limits."""
+    @property
+    def drift(self) -> tuple[float, float, float] | None:
+        """The estimated error of the uncorrected plan, its waist frame (x, y, yaw)."""
+    @property
+    def sigma(self) -> tuple[float, float, float] | None:
+        """The 1σ of the estimate (x m, y m, yaw rad)."""
+    @property
+    def deadband(self) -> tuple[float, float, float] | None:
+        """The band of `drift` on each axis that is not corrected: k·σ, or zero."""
     @property
     def verdict(self) -> Verdict: ...
     @property
     def reason(self) -> str:
         """The verdict's word in corrections.jsonl: applied, not-double-support,
-        in-progress, no-estimate, rejected-by-validator."""
+        in-progress, no-estimate, within-deadband, rejected-by-validator."""
     @property
     def check(self) -> str | None:
         """The validator check that refused it: paper-inward, reach, sole-clearance, obstacle, zmp, ..."""
     @property
     def detail(self) -> str | None: ...
     def as_dict(self) -> dict[str, Any]: ...
+
+@final
+class Bound:
+    """One bound of [expect]: `key` (its unit in its name), `at_least` (a
+    floor; otherwise a ceiling) and `value`."""
+
+    @property
+    def key(self) -> str: ...
+    @property
+    def at_least(self) -> bool: ...
+    @property
+    def value(self) -> float: ...
+
+@final
+class MocapSettings:
+    """A scenario's [mocap] (the core's MocapSettings): the motion capture the
+    harness simulates and whose figures the controller is told. Keyword
+    arguments change the defaults; every value is checked."""
+
+    def __new__(cls, **changes: Any) -> MocapSettings: ...
+    def replace(self, **changes: Any) -> MocapSettings: ...
+    def as_dict(self) -> dict[str, Any]:
+        """Every key and its value, as the [mocap] table would hold them."""
+    def __getnewargs_ex__(self) -> tuple[tuple[()], dict[str, Any]]: ...
+    @property
+    def rate(self) -> float:
+        """Frames per second, on the cameras' own clock."""
+    @property
+    def synchronized(self) -> bool:
+        """Frames at tick times (otherwise a free-running clock, its phase drawn per seed)."""
+    @property
+    def latency(self) -> float:
+        """Nominal capture-to-controller delay, s."""
+    @property
+    def latency_jitter(self) -> float:
+        """The real delay is latency ± this (uniform), s."""
+    @property
+    def sigma_xy(self) -> float:
+        """White noise per frame, m (1σ)."""
+    @property
+    def sigma_yaw(self) -> float:
+        """White noise per frame, rad (1σ)."""
+    @property
+    def correlated_sigma_xy(self) -> float:
+        """Gauss-Markov error, m (stationary 1σ)."""
+    @property
+    def correlated_sigma_yaw(self) -> float:
+        """Gauss-Markov error, rad (stationary 1σ)."""
+    @property
+    def correlation_time(self) -> float:
+        """Of the Gauss-Markov error, s."""
+    @property
+    def bias_xy(self) -> float:
+        """Per-run marker offset, m (1σ per axis, waist frame)."""
+    @property
+    def bias_yaw(self) -> float:
+        """Per-run marker offset, rad (1σ)."""
+    @property
+    def dropout(self) -> float:
+        """Probability that a frame is missing."""
+    @property
+    def outlier_rate(self) -> float:
+        """Probability that a frame is aberrant."""
+    @property
+    def outlier_magnitude(self) -> float:
+        """An aberrant frame's error, m in a random direction and ± rad."""
+    @property
+    def blackout(self) -> tuple[float, float] | None:
+        """No frame over [start, end), s."""
+    @property
+    def enabled(self) -> bool: ...
+    def __eq__(self, value: object, /) -> bool: ...
 
 @final
 class Verdict:
@@ -229,6 +318,7 @@ class Verdict:
     NOT_DOUBLE_SUPPORT: Verdict
     IN_PROGRESS: Verdict
     NO_ESTIMATE: Verdict
+    WITHIN_DEADBAND: Verdict
     REJECTED_BY_VALIDATOR: Verdict
     def __int__(self) -> int: ...
 

@@ -31,6 +31,8 @@ FLAGS = {
     "address": "--address",
     "resume": "--resume",
     "ablation": "--ablation",
+    "expect": "--expect",
+    "junit": "--junit",
 }
 
 
@@ -177,6 +179,35 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--resume", action="store_true", help="DIR holds a different sweep: add this one's runs to it")
     w.add_argument("--force", action="store_true", help="DIR holds a different sweep: discard its runs")
     w.add_argument("--quiet", action="store_true", help="no progress bar")
+    k = sub.add_parser(
+        "check",
+        help="walk a scenario and hold every run to its [expect] bounds; exit 1 if one fails (for CI)",
+        description="Walks --modes x --seeds of a scenario, each run into DIR/MODE/seed_N (everything `harness run` "
+        "writes, its replay included), and holds each to the scenario's [expect] bounds, with --expect over them. "
+        "Prints expectation, bound, measured value (worst seed), margin and pass or fail, and writes DIR/check.txt "
+        "and, with --junit, JUnit XML. Exit code 0 when every bound holds, 1 when one fails, 2 on bad input.",
+    )
+    k.add_argument("--scenario", required=True, metavar="NAME|FILE", help="a shipped scenario name or a TOML file")
+    k.add_argument(
+        "--modes",
+        default=None,
+        help="comma-separated modes (default: open-loop and corrected, and naive if [expect.naive] exists, "
+        "each where [expect] bounds it)",
+    )
+    k.add_argument("--seeds", default="0-4", help="seeds as A-B or A,B,C (default: 0-4)")
+    k.add_argument("--plant", default="scenario", choices=PLANT_LABELS, help="drift sources (default: scenario)")
+    k.add_argument("--dt", type=float, default=CONTROL_PERIOD, help="plant time step in s (default: 0.005)")
+    k.add_argument(
+        "--expect",
+        action="append",
+        default=[],
+        metavar="[MODE.]KEY=BOUND",
+        help="add or override a bound, e.g. zmp_margin_p01_m=0.01 or corrected.final_error_m=0.02 (repeatable)",
+    )
+    k.add_argument("--junit", type=Path, default=None, metavar="FILE", help="also write JUnit XML here")
+    k.add_argument("--workers", type=int, default=None, help="worker processes (default: the machine's cores)")
+    k.add_argument("--out", required=True, type=_out_dir, metavar="DIR", help="output directory (created)")
+    k.add_argument("--quiet", action="store_true", help="no progress bar")
     sub.add_parser(
         "report",
         help="regenerate every README figure and the committed study from this commit",
@@ -220,6 +251,8 @@ def _dispatch(args) -> int:
         return _compare(args)
     if args.command == "sweep":
         return _sweep(args)
+    if args.command == "check":
+        return _check(args)
     if args.command == "report":
         from harness import regenerate
 
@@ -300,6 +333,70 @@ def _compare(args) -> int:
             "and one directory per run"
         )
     return 0
+
+
+def _parse_expect(items: list[str]) -> dict[str, float]:
+    """`--expect [MODE.]KEY=BOUND` pairs; the core checks the keys and bounds."""
+    out: dict[str, float] = {}
+    for item in items:
+        key, sep, text = item.partition("=")
+        if not sep or not key.strip() or not text.strip():
+            raise SpecError("expect", item, "must be [MODE.]KEY=BOUND, e.g. zmp_margin_p01_m=0.01")
+        try:
+            value: float = int(text) if text.strip().lstrip("+-").isdigit() else float(text)
+        except ValueError:
+            raise SpecError("expect", item, f"the bound {text!r} is not a number") from None
+        if key.strip() in out:
+            raise SpecError("expect", item, f"{key.strip()} is given twice")
+        out[key.strip()] = value
+    return out
+
+
+def _check(args) -> int:
+    import time
+
+    from harness import expectations, scenarios
+    from harness.seeds import parse_seeds
+
+    start = time.perf_counter()
+    try:
+        expect = _parse_expect(args.expect)
+        if args.modes is None:
+            from harness import HRP2_URDF
+            from harness._core import Model
+
+            sc = scenarios.load(scenarios.resolve(args.scenario), Model(str(HRP2_URDF)))
+            wanted = {"open-loop", "corrected", *sc.expect_modes}
+            modes = [m for m in MODES if m in wanted and sc.expect(m)] or ["open-loop", "corrected"]
+        else:
+            modes = [m.strip() for m in args.modes.split(",")]
+        specs = [
+            RunSpec(args.scenario, mode, args.plant, seed, args.dt)
+            for mode in modes
+            for seed in parse_seeds(args.seeds)
+        ]
+        if args.junit is not None:
+            if args.junit.is_dir():
+                raise SpecError("junit", str(args.junit), "is a directory: give a file")
+            there = next(p for p in (args.junit.parent.absolute(), *args.junit.parent.absolute().parents) if p.exists())
+            if not there.is_dir():
+                raise SpecError("junit", str(args.junit), f"{there} is a file, not a directory")
+        workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
+        report = expectations.check_many(specs, args.out, expect, workers=workers, progress=not args.quiet)
+    except (ValueError, FileNotFoundError) as e:
+        return _error("check", e)
+    table = report.table()
+    (args.out / "check.txt").write_text(table + "\n")
+    if args.junit is not None:
+        args.junit.parent.mkdir(parents=True, exist_ok=True)
+        args.junit.write_bytes(expectations.junit_xml(report, time.perf_counter() - start))
+    print(table)
+    held = "every bound holds" if report.passed else f"{len(report.failures)} of {len(report.lines)} checks fail"
+    print(
+        f"harness check {args.scenario}: {held}; wrote {args.out}/check.txt"
+        + (f" and {args.junit}" if args.junit else "")
+    )
+    return 0 if report.passed else 1
 
 
 def _sweep(args) -> int:

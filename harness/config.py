@@ -1,6 +1,6 @@
-"""Checks for the scenario tables the harness reads itself ([plant],
-[mocap]): each bad key or value raises ScenarioConfigError naming it. The
-[controller] tables are the Rust core's (serde), checked there."""
+"""Checks for the scenario table the harness reads itself ([plant]): each
+bad key or value raises ScenarioConfigError naming it. The [controller]
+and [mocap] tables are the Rust core's (serde), checked there."""
 
 from __future__ import annotations
 

@@ -17,6 +17,7 @@ WRITES = {
     "run": ("metrics.json", "corrections.jsonl", "drift.png", "path.png", "run.rrd", "run.html"),
     "compare": ("comparison.json", "comparison.md", "drift_compare.png", "path_compare.png"),
     "sweep": ("sweep.json", "runs.jsonl", "runs.csv", "summary.md", "summary.json", "error_distribution.png"),
+    "check": ("check.txt", "junit.xml"),
 }
 #: The directories this process holds, with their command; the locks are
 #: released when it exits.

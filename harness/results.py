@@ -59,7 +59,8 @@ class InverseGeometryStats:
 @dataclass(frozen=True)
 class Corrections:
     """The correction decisions: applied, refused by a validator (by
-    check), and every verdict's count."""
+    check), and every verdict's count (`within-deadband`: the estimated
+    drift within k·σ)."""
 
     applied: int
     rejected: int

@@ -381,7 +381,7 @@ def test_every_bad_input_is_a_clear_error(cases, capsys):
         # the inverse geometry missed every tick and the robot stood still.
         (
             "[controller.naive]\nrate_gain = 1e9",
-            ["controller.naive.rate_gain = 1e+09 1/s must be below mocap.rate = 100 Hz"],
+            ["controller.naive.rate_gain = 1e9 1/s must be below mocap.rate = 100 Hz"],
         ),
         # Accepted once: no frame ever arrived, and the corrected walk was open loop in all but name.
         ("[mocap]\ndropout = 1.0", ["mocap.dropout = 1 drops every frame", "mocap.enabled = false"]),

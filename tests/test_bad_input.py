@@ -121,7 +121,7 @@ def test_scenario_overrides_are_checked(model):
     sc = Scenario(
         path, model, str(HRP2_HALF_SITTING), {"controller.correction.max_yaw": 0.05, "mocap.blackout": [1.0, 2.0]}
     )
-    assert sc.controller["correction"]["max_yaw"] == 0.05 and sc.mocap["blackout"] == [1.0, 2.0]
+    assert sc.controller["correction"]["max_yaw"] == 0.05 and sc.mocap.blackout == (1.0, 2.0)
     with pytest.raises(ValueError, match='max_yaw = "fast"'):
         Scenario(path, model, str(HRP2_HALF_SITTING), {"controller.correction.max_yaw": "fast"})
     with pytest.raises(ValueError, match="must be a dotted key under plant., mocap., controller."):

@@ -11,6 +11,7 @@ import pytest
 
 from harness._core import MODES
 from harness.cli import main as cli_main
+from harness.expectations import evaluate
 from harness.report import metrics
 from harness.sim import cosim
 from harness.spec import RunSpec
@@ -49,15 +50,18 @@ def run(scenario, mode, seed=0, plant="scenario", overrides=None, **kw):
     return rec, metrics.compute(rec)
 
 
+def assert_expected(scenario, mode, m):
+    """The run holds the scenario's shipped [expect] bounds for its mode."""
+    report = evaluate(RunSpec(scenario, mode), m)
+    assert report.lines and report.passed, report.table()
+
+
 @pytest.mark.walk
 @pytest.mark.parametrize("seed", range(5))
 def test_paper_corrected_reaches_the_goal(seed):
     rec, m = run("paper", "corrected", seed)
-    assert not m["fell"]
-    assert m["final_error"]["xy_m"] <= 0.02, m["final_error"]
+    assert_expected("paper", "corrected", m)
     assert abs(m["final_error"]["yaw_rad"]) <= 0.02, m["final_error"]
-    assert m["zmp"]["p01_margin_m"] >= 0.005, m["zmp"]
-    assert m["obstacle_contacts"] == 0
     assert m["corrections"]["applied"] >= 5
     applied = [d for d in rec.corrections if d["verdict"] == "applied"]
     gaps = np.diff([d["t"] for d in applied])
@@ -77,7 +81,7 @@ def test_paper_corrected_reaches_the_goal(seed):
 @pytest.mark.parametrize("seed", range(5))
 def test_paper_open_loop_drifts(seed):
     _, m = run("paper", "open-loop", seed)
-    assert not m["fell"]
+    assert_expected("paper", "open-loop", m)
     assert m["final_error"]["xy_m"] >= 0.20, m["final_error"]
     assert m["corrections"] == {"applied": 0, "rejected": 0, "rejected_by_check": {}, "by_reason": {}}
 
@@ -96,9 +100,7 @@ def test_the_late_bar_stops_open_loop_and_not_the_corrected_walk(seed):
     assert open_loop["obstacle_contacts"] > 0 or open_loop["fell"], open_loop["obstacle_contact_events"]
     assert any(e["obstacle"] == "bar_3" for e in open_loop["obstacle_contact_events"])
     _, corrected = run("paper-late", "corrected", seed)
-    assert not corrected["fell"]
-    assert corrected["obstacle_contacts"] == 0, corrected["obstacle_contact_events"]
-    assert corrected["final_error"]["xy_m"] <= 0.02, corrected["final_error"]
+    assert_expected("paper-late", "corrected", corrected)
 
 
 LONG_WALK = """name = "long-straight"
@@ -257,7 +259,7 @@ def test_bad_seeds_exit_2(tmp_path, capsys):
         ("[controller.correction]\nmax_yaw = -0.1\n", "controller.correction.max_yaw"),
         ('[controller.naive]\ngain = "big"\n', 'gain = "big"'),
         ("[controller]\nmax_yaw = 0.1\n", "unknown field `max_yaw`"),
-        ("[mocap]\nsigma = 0.01\n", "mocap.sigma"),
+        ("[mocap]\nsigma = 0.01\n", "unknown field `sigma`"),
         ("[mocap]\ndropout = 1.5\n", "mocap.dropout"),
         ("[mocap]\nblackout = [5.0, 4.0]\n", "mocap.blackout"),
     ],

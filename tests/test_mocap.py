@@ -4,16 +4,16 @@ on a synthetic waist path (no Drake)."""
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from harness.sim.mocap import MocapConfig, MotionCapture
+from harness._core import MocapSettings
+from harness.sim.mocap import MotionCapture
 
 DT = 0.005
 SPEED, YAW_RATE = 0.25, 0.1
-QUIET = MocapConfig(
+QUIET = MocapSettings(
     sigma_xy=0.0,
     sigma_yaw=0.0,
     correlated_sigma_xy=0.0,
@@ -30,7 +30,7 @@ def truth(t: float) -> np.ndarray:
     return np.array([SPEED * t, 0.0, YAW_RATE * t])
 
 
-def frames(config: MocapConfig, seconds: float, seed: int = 0) -> np.ndarray:
+def frames(config: MocapSettings, seconds: float, seed: int = 0) -> np.ndarray:
     """(tick time, stamp, x, y, yaw) of every estimate delivered."""
     mc = MotionCapture(config, seed, DT)
     out = []
@@ -44,7 +44,7 @@ def frames(config: MocapConfig, seconds: float, seed: int = 0) -> np.ndarray:
 
 def test_frames_come_at_the_cameras_rate_stamped_with_the_nominal_latency():
     rate = lambda f: (len(f) - 1) / (f[-1, 0] - f[0, 0])  # noqa: E731
-    assert abs(rate(frames(replace(QUIET, latency_jitter=0.0), 20.0)) - 100.0) < 0.1
+    assert abs(rate(frames(QUIET.replace(latency_jitter=0.0), 20.0)) - 100.0) < 0.1
     # With ±5 ms of jitter, frames 10 ms apart sometimes land in one tick or
     # out of order; the controller reads the newest, the rest are lost.
     f = frames(QUIET, 20.0)
@@ -59,7 +59,7 @@ def test_frames_come_at_the_cameras_rate_stamped_with_the_nominal_latency():
 
 
 def test_the_old_white_noise_model_is_reachable_with_exact_stamps():
-    old = replace(QUIET, rate=200.0, synchronized=True, latency_jitter=0.0)
+    old = QUIET.replace(rate=200.0, synchronized=True, latency_jitter=0.0)
     f = frames(old, 5.0)
     assert len(f) == int(round((5.0 - 0.02) / DT))
     np.testing.assert_allclose(f[:, 2] / SPEED, f[:, 1], atol=1e-9)
@@ -72,7 +72,7 @@ def test_a_frame_taken_between_ticks_reads_the_waist_of_that_instant():
     # The path also moves sideways and turns across ±pi, where the yaw
     # between two ticks is not the mean of their raw angles.
     path = lambda t: np.array([SPEED * t, -0.1 * t, math.remainder(math.pi - 0.05 + 0.2 * t, 2 * math.pi)])  # noqa: E731
-    mc = MotionCapture(replace(QUIET, rate=150.0, synchronized=True, latency_jitter=0.0), 0, DT)
+    mc = MotionCapture(QUIET.replace(rate=150.0, synchronized=True, latency_jitter=0.0), 0, DT)
     got = [e for k in range(600) if (e := mc.observe(k * DT, path(k * DT))) is not None]
     taken = np.array([e[1] for e in got]) / SPEED * 150.0
     k = np.round(taken)
@@ -87,7 +87,7 @@ def test_a_frame_taken_between_ticks_reads_the_waist_of_that_instant():
 
 def test_the_correlated_error_has_its_sigma_and_correlation_time():
     # Not 1 s, so a correlation time multiplied instead of divided shows.
-    c = replace(QUIET, synchronized=True, latency_jitter=0.0, correlated_sigma_xy=0.002, correlation_time=0.5)
+    c = QUIET.replace(synchronized=True, latency_jitter=0.0, correlated_sigma_xy=0.002, correlation_time=0.5)
     f = frames(c, 600.0)
     e = f[:, 2] - SPEED * f[:, 1]
     assert abs(e.std() - 0.002) < 0.0003, e.std()
@@ -97,7 +97,7 @@ def test_the_correlated_error_has_its_sigma_and_correlation_time():
         r = np.corrcoef(e[:-lag], e[lag:])[0, 1]
         assert abs(r - expected) < 0.1, (lag, r)
     # White noise alone decorrelates from one frame to the next.
-    w = frames(replace(QUIET, synchronized=True, latency_jitter=0.0, sigma_xy=0.002), 60.0)
+    w = frames(QUIET.replace(synchronized=True, latency_jitter=0.0, sigma_xy=0.002), 60.0)
     ew = w[:, 2] - SPEED * w[:, 1]
     assert abs(np.corrcoef(ew[:-1], ew[1:])[0, 1]) < 0.05
     assert abs(ew.mean()) < 1.5e-4, ew.mean()  # 6000 frames: the mean's 1σ is 2.6e-5 m
@@ -112,7 +112,7 @@ def _waist_frame_error(f: np.ndarray) -> np.ndarray:
 
 
 def test_the_bias_is_fixed_per_seed_and_turns_with_the_waist():
-    c = replace(QUIET, synchronized=True, latency_jitter=0.0, bias_xy=0.003, bias_yaw=0.005)
+    c = QUIET.replace(synchronized=True, latency_jitter=0.0, bias_xy=0.003, bias_yaw=0.005)
     per_seed = []
     for seed in range(200):
         e = _waist_frame_error(frames(c, 0.2 if seed else 30.0, seed))
@@ -128,8 +128,8 @@ def test_the_bias_is_fixed_per_seed_and_turns_with_the_waist():
 def test_each_error_source_draws_its_own_numbers():
     """Turning the bias on changes the estimates by the bias alone: the
     white, correlated and fault sequences are the same."""
-    base = MocapConfig()
-    a = frames(replace(base, bias_xy=0.0, bias_yaw=0.0), 10.0)
+    base = MocapSettings()
+    a = frames(base.replace(bias_xy=0.0, bias_yaw=0.0), 10.0)
     b = frames(base, 10.0)
     assert len(a) == len(b)
     np.testing.assert_array_equal(a[:, 1], b[:, 1])
@@ -142,7 +142,7 @@ def test_each_error_source_draws_its_own_numbers():
 
 @pytest.mark.parametrize("seed", [0, 1])
 def test_dropouts_and_outliers_come_at_their_rates(seed):
-    c = replace(QUIET, dropout=0.1, outlier_rate=0.02, outlier_magnitude=0.3, synchronized=True, latency_jitter=0.0)
+    c = QUIET.replace(dropout=0.1, outlier_rate=0.02, outlier_magnitude=0.3, synchronized=True, latency_jitter=0.0)
     f = frames(c, 200.0, seed)
     assert abs(len(f) / (100 * (200.0 - 0.02)) - 0.9) < 0.01
     dx, dy = f[:, 2] - SPEED * f[:, 1], f[:, 3]
@@ -158,7 +158,7 @@ def test_dropouts_and_outliers_come_at_their_rates(seed):
 
 
 def test_a_blackout_delivers_nothing_taken_inside_it():
-    f = frames(replace(QUIET, blackout=(2.0, 3.0)), 5.0)
+    f = frames(QUIET.replace(blackout=(2.0, 3.0)), 5.0)
     taken = f[:, 2] / SPEED
     assert not np.any((taken >= 2.0) & (taken < 3.0))
     assert np.any(taken < 2.0) and np.any(taken >= 3.0)

@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from harness.config import RIGID_STABILIZER
+from harness.expectations import evaluate
 from harness.report import metrics
 from harness.sim import cosim
 from harness.spec import RunSpec
@@ -30,20 +31,20 @@ def run(scenario, overrides=None, dt=0.005):
 @pytest.mark.parametrize("scenario", ["straight", "lateral", "turn", "paper"])
 def test_every_shipped_scenario_walks_on_the_hrp2_bush(scenario):
     rec, m = run(scenario)
-    assert not m["fell"], m["fall_time_s"]
     assert m["landings_measured"] == m["steps_planned"]
-    # Measured at this commit: p01 4.4–5.2 cm; footstep error max up to
-    # 2.7 cm (`turn`), the bush's shear and torsion the controller does not model.
-    assert m["zmp"]["p01_margin_m"] >= 0.01, m["zmp"]
-    assert m["footstep_error_m"]["max"] <= 0.045, m["footstep_error_m"]
-    assert m["obstacle_contacts"] == 0, m["obstacle_contact_events"]
+    # The scenario's own [expect] bounds (no fall or contact, the ZMP margin,
+    # and for the walks without a drift set the footstep error and the ZMP
+    # tracking), on the nominal plant.
+    report = evaluate(RunSpec(scenario, "open-loop", "nominal"), m)
+    assert report.lines and report.passed, report.table()
     s = m["stabilizer"]
-    # Measured: ZMP tracking RMS 1.06–1.64 cm, true DCM error RMS 0.75–1.22 cm;
-    # on `paper`, the goals' walk, 1.25 and 0.89 cm against 1.5 and 1.0.
-    assert s["zmp_tracking_rms_m"] <= 0.03, s
+    # Measured: true DCM error RMS 0.75–1.22 cm; on `paper`, the goals'
+    # walk, ZMP tracking and DCM error 1.25 and 0.89 cm against 1.5 and 1.0,
+    # and the bounds of the walks without a drift set.
     assert s["dcm_error_true_rms_m"] <= 0.03, s
     if scenario == "paper":
         assert s["zmp_tracking_rms_m"] <= 0.015 and s["dcm_error_true_rms_m"] <= 0.01, s
+        assert m["zmp"]["p01_margin_m"] >= 0.01 and m["footstep_error_m"]["max"] <= 0.045, m
     assert 0.01 < s["bush_max_tilt_rad"] < 0.1, "the bush works, within its range"
     # The estimate follows the plant's DCM to within the sensors' errors.
     ok = np.isfinite(rec.dcm_est[1:, 0])

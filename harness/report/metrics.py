@@ -182,7 +182,8 @@ def _bush_extremes(bush) -> dict:
 
 def corrections(log: list) -> dict:
     """Counts of the correction decisions: applied, rejected by a validator
-    (and by which check), and every other reason."""
+    (and by which check), and every other reason (`within-deadband` among
+    them)."""
     by_reason, by_check = {}, {}
     for d in log:
         by_reason[d["verdict"]] = by_reason.get(d["verdict"], 0) + 1

@@ -23,10 +23,10 @@ from pathlib import Path
 import numpy as np
 
 from harness import HRP2_HALF_SITTING, HRP2_URDF, scenarios
-from harness._core import Controller, Model, Scenario, displace_base
+from harness._core import Controller, MocapSettings, Model, Scenario, displace_base
 from harness.config import RIGID_STABILIZER, ScenarioConfigError
 from harness.sim.drift import PlantDrift, check_pushes, parse_plant
-from harness.sim.mocap import MocapConfig, MotionCapture, check_naive, check_supply, parse_mocap
+from harness.sim.mocap import MotionCapture
 from harness.sim.observers import (
     ZMP_FILTER_TICKS,
     BodyPoses,
@@ -59,7 +59,7 @@ class RunSetup:
     control_dt: float
     drift: PlantDrift
     plant_label: Plant
-    mocap: MocapConfig
+    mocap: MocapSettings
     #: The dotted-key overrides applied to the scenario.
     overrides: tuple = ()
     #: What was asked for.
@@ -190,7 +190,6 @@ def prepare(spec: RunSpec, *, check_reach: bool = True) -> World:
     sc = scenarios.load(path, model, overrides)
     try:
         drift = load_drift(sc.plant, spec.plant, model, spec.seed)
-        mocap = parse_mocap(sc.mocap)
     except ScenarioConfigError as e:
         raise ScenarioConfigError(f"scenario {path}: {e}") from None
     if drift.ankle_compliance is None:
@@ -200,10 +199,6 @@ def prepare(spec: RunSpec, *, check_reach: bool = True) -> World:
         sc = scenarios.load(path, model, overrides)
     plan = sc.plan()  # an unplannable walk fails here, with the planner's reason
     try:
-        if spec.mode is Mode.CORRECTED:
-            check_supply(mocap, sc.controller["correction"], plan.step_duration)
-        elif spec.mode is Mode.NAIVE:
-            check_naive(mocap, sc.controller["naive"])
         check_pushes(drift.pushes, spec.plant_dt, plan.duration)
     except ScenarioConfigError as e:
         raise ScenarioConfigError(f"scenario {path}: {e}") from None
@@ -223,7 +218,7 @@ def prepare(spec: RunSpec, *, check_reach: bool = True) -> World:
         ctrl.dt,
         drift,
         spec.plant,
-        mocap,
+        sc.mocap,
         tuple(sorted(overrides.items())),
         spec,
     )

@@ -1,6 +1,8 @@
 """Simulated motion capture: the controller's estimate x̂ of the waist SE(2) pose.
 
-Built from the plant's true waist pose, from a scenario's `[mocap]` table.
+Built from the plant's true waist pose, from a scenario's `[mocap]` table,
+which the Rust core reads and checks (`_core.MocapSettings`; the controller
+is told the same figures and sizes its correction's deadband from them).
 Every key is optional; the defaults are the published figures below or,
 where nothing is published, an estimate said to be one.
 
@@ -57,131 +59,10 @@ from __future__ import annotations
 import math
 import random
 from collections import deque
-from dataclasses import dataclass
 
 import numpy as np
 
-from harness.config import ScenarioConfigError, number, only, table
-
-
-@dataclass(frozen=True)
-class MocapConfig:
-    rate: float = 100.0
-    synchronized: bool = False
-    latency: float = 0.02
-    latency_jitter: float = 0.005
-    sigma_xy: float = 0.001
-    sigma_yaw: float = 0.003
-    correlated_sigma_xy: float = 0.002
-    correlated_sigma_yaw: float = 0.003
-    correlation_time: float = 1.0
-    bias_xy: float = 0.003
-    bias_yaw: float = 0.005
-    dropout: float = 0.10
-    outlier_rate: float = 0.02
-    outlier_magnitude: float = 0.3
-    blackout: tuple[float, float] | None = None
-    enabled: bool = True
-
-
-def _flag(key: str, v) -> bool:
-    if not isinstance(v, bool):
-        raise ScenarioConfigError(f"mocap.{key} = {v!r} must be true or false")
-    return v
-
-
-def parse_mocap(raw: dict) -> MocapConfig:
-    """The `[mocap]` table, every value range-checked."""
-    t = table("mocap", raw)
-    only("mocap", t, list(MocapConfig.__dataclass_fields__))
-    kw: dict = {}
-    # A metre of error is no motion capture; a yaw error's 1σ stays below
-    # 0.5 rad so that a draw past ±π (6σ) never folds the normal law over the
-    # circle. An outlier's magnitude is both metres and radians: past π its
-    # yaw folds back to a smaller error.
-    for k in ("sigma_xy", "correlated_sigma_xy", "bias_xy"):
-        if k in t:
-            kw[k] = number(f"mocap.{k}", t[k], 0.0, 1.0)
-    for k in ("sigma_yaw", "correlated_sigma_yaw", "bias_yaw"):
-        if k in t:
-            kw[k] = number(f"mocap.{k}", t[k], 0.0, 0.5)
-    if "outlier_magnitude" in t:
-        kw["outlier_magnitude"] = number("mocap.outlier_magnitude", t["outlier_magnitude"], 0.0, math.pi)
-    if "outlier_rate" in t:
-        kw["outlier_rate"] = number("mocap.outlier_rate", t["outlier_rate"], 0.0, 1.0)
-    if "dropout" in t:
-        kw["dropout"] = number("mocap.dropout", t["dropout"], 0.0, 1.0)
-        if kw["dropout"] == 1.0:
-            raise ScenarioConfigError(
-                "mocap.dropout = 1 drops every frame, so a corrected walk would quietly walk open "
-                "loop; it must be below 1 (for no estimates at all, say mocap.enabled = false)"
-            )
-    if "rate" in t:
-        kw["rate"] = number("mocap.rate", t["rate"], 1.0, 10000.0)
-    if "latency" in t:
-        kw["latency"] = number("mocap.latency", t["latency"], 0.0, 1.0)
-    if "latency_jitter" in t:
-        kw["latency_jitter"] = number("mocap.latency_jitter", t["latency_jitter"], 0.0, 1.0)
-    if "correlation_time" in t:
-        kw["correlation_time"] = number("mocap.correlation_time", t["correlation_time"], 1e-3, 1e4)
-    if kw.get("latency_jitter", 0.0) > kw.get("latency", MocapConfig.latency):
-        raise ScenarioConfigError(
-            f"mocap.latency_jitter = {kw['latency_jitter']} s exceeds "
-            f"mocap.latency = {kw.get('latency', MocapConfig.latency)} s: a frame cannot arrive before it is taken"
-        )
-    if "blackout" in t:
-        b = t["blackout"]
-        if not (isinstance(b, list) and len(b) == 2):
-            raise ScenarioConfigError(f"mocap.blackout = {b!r} must be [start, end] in seconds")
-        t0, t1 = (number(f"mocap.blackout[{i}]", x, 0.0) for i, x in enumerate(b))
-        if t1 <= t0:
-            raise ScenarioConfigError(f"mocap.blackout = {b!r}: the end must come after the start")
-        kw["blackout"] = (t0, t1)
-    for k in ("enabled", "synchronized"):
-        if k in t:
-            kw[k] = _flag(k, t[k])
-    return MocapConfig(**kw)
-
-
-def check_supply(c: MocapConfig, correction: dict, step_duration: float) -> None:
-    """Refuse a `[controller.correction]` this motion capture can never
-    satisfy: the corrected walk would wait for an estimate it never gets and
-    quietly walk open loop."""
-    if not c.enabled:
-        return  # no estimates at all is a stress case of its own
-    max_age = correction["max_age"]
-    if max_age <= c.latency:
-        raise ScenarioConfigError(
-            f"controller.correction.max_age = {max_age:g} s must exceed mocap.latency = {c.latency:g} "
-            "s: a frame is stamped that old when it arrives, so no estimate would be fresh enough "
-            "to correct on"
-        )
-    if correction["filter"] == "median":
-        window = correction["window_steps"] * step_duration
-        most = math.floor(window * c.rate) + 1
-        if most < correction["min_samples"]:
-            raise ScenarioConfigError(
-                f"controller.correction.window_steps = {correction['window_steps']:g} ({window:.3g} "
-                f"s of {step_duration:g} s steps) holds at most "
-                f"{most} frame{'' if most == 1 else 's'} at mocap.rate = {c.rate:g} Hz, fewer than "
-                f"min_samples = {correction['min_samples']}: no correction could be decided"
-            )
-
-
-def check_naive(c: MocapConfig, naive: dict) -> None:
-    """Refuse a velocity-law gain that is not that law at this frame rate:
-    the offset moves by K·δx·T on each frame (T = 1/rate), so at K·T ≥ 1
-    one frame moves it by more than the error it measured, and it
-    oscillates instead of integrating ẋ = ẋ_ref + K·δx."""
-    if not c.enabled or naive["law"] != "velocity":
-        return
-    period = 1.0 / c.rate
-    if naive["rate_gain"] * period >= 1.0:
-        raise ScenarioConfigError(
-            f"controller.naive.rate_gain = {naive['rate_gain']:g} 1/s must be below mocap.rate "
-            f"= {c.rate:g} Hz: the offset moves by rate_gain × error × {period:g} s on each frame, "
-            "by more than the error itself once that factor reaches 1"
-        )
+from harness._core import MocapSettings
 
 
 class MotionCapture:
@@ -192,7 +73,7 @@ class MotionCapture:
     yaw) with stamp = t − nominal latency, or None.
     """
 
-    def __init__(self, config: MocapConfig, seed: int, dt: float):
+    def __init__(self, config: MocapSettings, seed: int, dt: float):
         self.c = config
         # One Python generator per error source, so that one source's
         # setting does not shift another's sequence between runs (a handful

@@ -13,6 +13,7 @@ use crate::correction::{CorrectionLoop, CorrectionSettings, Decision};
 use crate::estimator::{Estimate, EstimatorSettings, StateEstimator};
 use crate::ik::{IkError, IkResult, IkSettings, IkStatus, IkTargets, InverseGeometry};
 use crate::kinematics::Kinematics;
+use crate::mocap::MocapSettings;
 use crate::model::RobotModel;
 use crate::naive::{NaiveOffset, NaiveSettings};
 use crate::obstacle::Obstacle;
@@ -43,12 +44,19 @@ impl ControllerSettings {
         self.stabilizer.validate()
     }
 
-    /// The mode of this name with these settings.
-    pub fn mode(&self, name: &str) -> Result<Mode, String> {
+    /// The mode of this name with these settings, told `mocap` of its
+    /// motion capture; refuses settings that motion capture cannot serve.
+    pub fn mode(&self, name: &str, mocap: &MocapSettings, step_duration: f64) -> Result<Mode, String> {
         match name {
             "open-loop" => Ok(Mode::OpenLoop),
-            "naive" => Ok(Mode::Naive(self.naive)),
-            "corrected" => Ok(Mode::Corrected(self.correction)),
+            "naive" => {
+                mocap.check_naive(&self.naive)?;
+                Ok(Mode::Naive(self.naive))
+            }
+            "corrected" => {
+                mocap.check_supply(&self.correction, step_duration)?;
+                Ok(Mode::Corrected(self.correction, *mocap))
+            }
             other => Err(format!("mode '{other}' must be one of {}", Mode::NAMES.join(", "))),
         }
     }
@@ -68,15 +76,18 @@ pub struct Measurements<'a> {
     pub waist_estimate: Option<(f64, Se2)>,
 }
 
-/// How the controller uses motion capture.
+/// How the controller uses motion capture. One is made per run, so the
+/// corrected mode's settings are held inline rather than boxed.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Mode {
     /// Ignores it: the plan is executed as planned.
     OpenLoop,
     /// The mobile-robot scheme of the paper's Fig. 2 ([`crate::naive`]).
     Naive(NaiveSettings),
-    /// The paper's scheme (§IV): bounded SE(2) corrections of the footsteps.
-    Corrected(CorrectionSettings),
+    /// The paper's scheme (§IV): bounded SE(2) corrections of the footsteps,
+    /// sized by what it is told of its motion capture.
+    Corrected(CorrectionSettings, MocapSettings),
 }
 
 impl Mode {
@@ -86,7 +97,7 @@ impl Mode {
         match self {
             Mode::OpenLoop => "open-loop",
             Mode::Naive { .. } => "naive",
-            Mode::Corrected(_) => "corrected",
+            Mode::Corrected(..) => "corrected",
         }
     }
 
@@ -251,7 +262,7 @@ impl Controller {
         let ik = InverseGeometry::new(model, posture, ik)?;
         let q = stance.place(posture, &plan.start_stance());
         let correction = match mode {
-            Mode::Corrected(s) => Some(CorrectionLoop::new(&plan, obstacles.to_vec(), s)),
+            Mode::Corrected(s, mocap) => Some(CorrectionLoop::new(&plan, obstacles.to_vec(), s, mocap)),
             _ => None,
         };
         Ok(Controller {

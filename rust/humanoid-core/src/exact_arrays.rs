@@ -19,6 +19,11 @@ pub fn array<'de, D: Deserializer<'de>, const N: usize>(d: D) -> Result<[f64; N]
     exact(Vec::<f64>::deserialize(d)?)
 }
 
+/// The same on an `Option<[f64; N]>` (with `#[serde(default)]`).
+pub fn optional_array<'de, D: Deserializer<'de>, const N: usize>(d: D) -> Result<Option<[f64; N]>, D::Error> {
+    exact(Vec::<f64>::deserialize(d)?).map(Some)
+}
+
 /// The same on a `Vec<[f64; N]>`.
 pub fn arrays<'de, D: Deserializer<'de>, const N: usize>(d: D) -> Result<Vec<[f64; N]>, D::Error> {
     Vec::<Vec<f64>>::deserialize(d)?.into_iter().map(exact).collect()

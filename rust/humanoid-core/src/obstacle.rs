@@ -2,7 +2,7 @@
 //! sole must not land on one, and a swinging sole must pass above it.
 
 use crate::footstep::polygon_gap;
-use crate::plan::{PhaseKind, WalkingPlan};
+use crate::plan::{Phase, PhaseKind, WalkingPlan};
 use crate::se2::Se2;
 use nalgebra::{Vector2, Vector3};
 use serde::Deserialize;
@@ -128,22 +128,8 @@ pub fn check_clearance(
         .iter()
         .filter(|p| p.kind == PhaseKind::SingleSupport && p.step >= from)
     {
-        let swing = plan.swing_of(phase);
-        let side = plan.footsteps[phase.step].side;
         let need = if guarded.contains(&phase.step) { margin } else { 0.0 };
-        for k in 0..=SWING_SAMPLES {
-            let t = phase.t0 + (phase.t1 - phase.t0) * k as f64 / SWING_SAMPLES as f64;
-            let pose = swing.eval(t).pose;
-            let flat = Se2::from_se3(&pose);
-            let corners = outline.corners(side, &flat);
-            // The lowest corner of the (possibly tilted) sole.
-            let z = corners
-                .iter()
-                .map(|c| {
-                    let local = flat.inverse().transform_point(*c);
-                    pose.transform_point(&Vector3::new(local.x, local.y, 0.0)).z
-                })
-                .fold(f64::INFINITY, f64::min);
+        for (t, corners, z) in swing_soles(plan, *phase) {
             for (o, print) in obstacles.iter().zip(&prints) {
                 if z < o.height() && polygon_gap(&corners, print) < need {
                     return Err(ClearanceError::SwingHits {
@@ -158,4 +144,70 @@ pub fn check_clearance(
         }
     }
     Ok(())
+}
+
+/// The swing's sole at `SWING_SAMPLES` + 1 instants: (time, its outline's
+/// corners on the ground, the height of its lowest corner).
+fn swing_soles(plan: &WalkingPlan, phase: Phase) -> impl Iterator<Item = (f64, [Vector2<f64>; 4], f64)> + '_ {
+    let swing = plan.swing_of(&phase);
+    let side = plan.footsteps[phase.step].side;
+    let outline = plan.sole.outline();
+    let (t0, t1) = (phase.t0, phase.t1);
+    (0..=SWING_SAMPLES).map(move |k| {
+        let t = t0 + (t1 - t0) * k as f64 / SWING_SAMPLES as f64;
+        let pose = swing.eval(t).pose;
+        let flat = Se2::from_se3(&pose);
+        let corners = outline.corners(side, &flat);
+        // The lowest corner of the (possibly tilted) sole.
+        let z = corners
+            .iter()
+            .map(|c| {
+                let local = flat.inverse().transform_point(*c);
+                pose.transform_point(&Vector3::new(local.x, local.y, 0.0)).z
+            })
+            .fold(f64::INFINITY, f64::min);
+        (t, corners, z)
+    })
+}
+
+/// How near footstep `step` comes to one obstacle, m: its landed sole's gap,
+/// or its swing's while the sole is lower than the obstacle's top.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gap {
+    pub step: usize,
+    pub obstacle: usize,
+    pub gap: f64,
+}
+
+/// The gap of each footstep in `steps` to each obstacle, step-major.
+pub fn gaps(plan: &WalkingPlan, obstacles: &[Obstacle], steps: std::ops::Range<usize>) -> Vec<Gap> {
+    let prints: Vec<[Vector2<f64>; 4]> = obstacles.iter().map(Obstacle::footprint).collect();
+    let outline = plan.sole.outline();
+    let mut out = Vec::with_capacity(steps.len() * obstacles.len());
+    for step in steps.filter(|&i| i < plan.footsteps.len()) {
+        let f = &plan.footsteps[step];
+        let sole = outline.corners(f.side, &f.pose);
+        let first = out.len();
+        for (o, print) in prints.iter().enumerate() {
+            out.push(Gap {
+                step,
+                obstacle: o,
+                gap: polygon_gap(&sole, print),
+            });
+        }
+        for phase in plan
+            .phases
+            .iter()
+            .filter(|p| p.kind == PhaseKind::SingleSupport && p.step == step)
+        {
+            for (_, corners, z) in swing_soles(plan, *phase) {
+                for (g, (o, print)) in out[first..].iter_mut().zip(obstacles.iter().zip(&prints)) {
+                    if z < o.height() {
+                        g.gap = g.gap.min(polygon_gap(&corners, print));
+                    }
+                }
+            }
+        }
+    }
+    out
 }

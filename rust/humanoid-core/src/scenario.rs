@@ -1,12 +1,14 @@
 //! Scenario files (`models/scenarios/*.toml`): footsteps, explicit or
 //! generated from waypoints, the gait parameters, the world's obstacles and
-//! the controller's settings, parsed once. The `[plant]` and `[mocap]`
-//! tables describe the simulated world, not the robot: they are kept as
-//! tables for the harness, which checks them.
+//! the controller's settings, parsed once. `[mocap]` is the motion
+//! capture's (`mocap`); the `[plant]` table describes the simulated world,
+//! not the robot: it is kept as a table for the harness, which checks it.
 
-use crate::controller::ControllerSettings;
+use crate::controller::{ControllerSettings, Mode};
+use crate::expect::Expectations;
 use crate::footstep::{Footstep, Side};
 use crate::gait::GaitParams;
+use crate::mocap::MocapSettings;
 pub use crate::obstacle::Obstacle;
 use crate::obstacle::{check_clearance, ClearanceError};
 use crate::plan::{PlanError, WalkingPlan};
@@ -86,7 +88,9 @@ struct ScenarioFile {
     #[serde(default)]
     obstacles: Vec<Obstacle>,
     plant: Option<toml::Table>,
-    mocap: Option<toml::Table>,
+    #[serde(default)]
+    mocap: MocapSettings,
+    expect: Option<toml::Table>,
     #[serde(default)]
     controller: ControllerSettings,
 }
@@ -128,15 +132,17 @@ pub struct Scenario {
     pub start: Se2,
     pub footsteps: Vec<Footstep>,
     pub obstacles: Vec<Obstacle>,
-    /// The harness's world tables, as written (overrides applied).
+    /// The harness's world table, as written (overrides applied).
     pub plant: toml::Table,
-    pub mocap: toml::Table,
+    pub mocap: MocapSettings,
+    /// `[expect]`: the bounds `harness check` holds the walk to.
+    pub expect: Expectations,
     pub controller: ControllerSettings,
     pub numbering: Numbering,
 }
 
 /// The sections a dotted override may reach.
-const OVERRIDABLE: [&str; 3] = ["plant", "mocap", "controller"];
+const OVERRIDABLE: [&str; 4] = ["plant", "mocap", "controller", "expect"];
 
 impl Scenario {
     pub fn from_file(path: &str, stance: &StanceGeometry) -> Result<Self, ScenarioError> {
@@ -144,7 +150,7 @@ impl Scenario {
     }
 
     /// Reads the file once, then applies `overrides` (dotted keys under
-    /// `plant.`, `mocap.` or `controller.`) before anything is checked.
+    /// `plant.`, `mocap.`, `controller.` or `expect.`) before anything is checked.
     pub fn from_file_with(
         path: &str,
         stance: &StanceGeometry,
@@ -184,6 +190,8 @@ impl Scenario {
             toml::from_str(&again).map_err(|e| bad(format!("{} (after the overrides)", describe(&again, &e))))?
         };
         file.controller.validate().map_err(bad)?;
+        file.mocap.validate().map_err(bad)?;
+        let expect = Expectations::from_table(&file.expect.clone().unwrap_or_default()).map_err(bad)?;
         check_name("name", &file.name).map_err(bad)?;
         // In single support the polygon is one sole: no ZMP keeps more than
         // half its narrower side, and the full validator would refuse every
@@ -272,7 +280,8 @@ impl Scenario {
             footsteps,
             obstacles: file.obstacles,
             plant: file.plant.unwrap_or_default(),
-            mocap: file.mocap.unwrap_or_default(),
+            mocap: file.mocap,
+            expect,
             controller: file.controller,
             numbering: if file.steps.is_some() {
                 Numbering::Steps
@@ -280,6 +289,17 @@ impl Scenario {
                 Numbering::Path
             },
         })
+    }
+
+    /// The controller mode `name` with this scenario's settings; refuses
+    /// settings its motion capture cannot serve, naming the file.
+    pub fn mode(&self, name: &str) -> Result<Mode, ScenarioError> {
+        self.controller
+            .mode(name, &self.mocap, self.gait.step_duration)
+            .map_err(|reason| ScenarioError::Malformed {
+                path: self.source.clone(),
+                reason,
+            })
     }
 
     /// The reference walk; fails if it cannot be walked: a step out of
@@ -589,7 +609,7 @@ mod tests {
         .unwrap();
         assert_eq!(s.controller.correction.max_yaw, 0.05);
         let s = Scenario::from_str_with(WALK, "t.toml", &st, &ov("mocap.dropout", toml::Value::Float(0.3))).unwrap();
-        assert_eq!(s.mocap.get("dropout"), Some(&toml::Value::Float(0.3)));
+        assert_eq!(s.mocap.dropout, 0.3);
         let e = Scenario::from_str_with(
             WALK,
             "t.toml",

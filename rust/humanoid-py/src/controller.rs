@@ -4,7 +4,7 @@
 
 use crate::convert::{model_err, to_vec, Vec1};
 use crate::model::PyModel;
-use crate::plan::{PyPlan, PyScenario};
+use crate::plan::{scenario_err, PyPlan, PyScenario};
 use humanoid_core::controller::{Controller, ControllerError, Measurements};
 use humanoid_core::correction::{Decision, Verdict};
 use humanoid_core::footstep::Side;
@@ -104,6 +104,8 @@ pub enum PyVerdict {
     InProgress,
     #[pyo3(name = "NO_ESTIMATE")]
     NoEstimate,
+    #[pyo3(name = "WITHIN_DEADBAND")]
+    WithinDeadband,
     #[pyo3(name = "REJECTED_BY_VALIDATOR")]
     RejectedByValidator,
 }
@@ -115,13 +117,17 @@ impl From<&Verdict> for PyVerdict {
             Verdict::NotDoubleSupport => PyVerdict::NotDoubleSupport,
             Verdict::InProgress => PyVerdict::InProgress,
             Verdict::NoEstimate => PyVerdict::NoEstimate,
+            Verdict::WithinDeadband => PyVerdict::WithinDeadband,
             Verdict::Rejected { .. } => PyVerdict::RejectedByValidator,
         }
     }
 }
 
 /// One correction decision: `raw` and `bounded` are the error e and its
-/// bounded e_b in the waist frame (x, y, yaw), or None; `verdict` what
+/// bounded e_b in the waist frame (x, y, yaw), or None; `drift` the
+/// estimated error of the uncorrected plan, `sigma` the 1σ of the estimate
+/// and `deadband` the band of `drift` not corrected on each axis (x, y,
+/// yaw), or None; `verdict` what
 /// became of it, `reason` its word in corrections.jsonl; `check` and
 /// `detail` say why a validator refused it.
 #[pyclass(name = "Decision", module = "harness._core", frozen)]
@@ -135,6 +141,12 @@ pub struct PyDecision {
     pub raw: Option<(f64, f64, f64)>,
     #[pyo3(get)]
     pub bounded: Option<(f64, f64, f64)>,
+    #[pyo3(get)]
+    pub drift: Option<(f64, f64, f64)>,
+    #[pyo3(get)]
+    pub sigma: Option<(f64, f64, f64)>,
+    #[pyo3(get)]
+    pub deadband: Option<(f64, f64, f64)>,
     #[pyo3(get)]
     pub verdict: PyVerdict,
     #[pyo3(get)]
@@ -154,6 +166,9 @@ impl PyDecision {
         d.set_item("step", self.step)?;
         d.set_item("raw", self.raw)?;
         d.set_item("bounded", self.bounded)?;
+        d.set_item("drift", self.drift)?;
+        d.set_item("sigma", self.sigma)?;
+        d.set_item("deadband", self.deadband)?;
         d.set_item("verdict", self.reason)?;
         d.set_item("check", self.check)?;
         d.set_item("detail", self.detail.clone())?;
@@ -176,6 +191,9 @@ impl From<&Decision> for PyDecision {
             step: d.step,
             raw: se2_tuple(&d.raw),
             bounded: se2_tuple(&d.bounded),
+            drift: se2_tuple(&d.drift),
+            sigma: d.sigma.map(|s| (s.x, s.y, s.yaw)),
+            deadband: d.deadband.map(|s| (s.x, s.y, s.yaw)),
             verdict: PyVerdict::from(&d.verdict),
             reason: d.verdict.reason(),
             check,
@@ -265,7 +283,7 @@ impl PyController {
             dt: plan.gait.dt,
             ..IkSettings::default()
         };
-        let mode = scenario.inner.controller.mode(mode).map_err(PyValueError::new_err)?;
+        let mode = scenario.inner.mode(mode).map_err(scenario_err)?;
         let settings = scenario.inner.controller;
         let inner = Controller::new(
             (*model.inner).clone(),

@@ -8,6 +8,7 @@ mod convert;
 mod foot_contact;
 mod geometry;
 mod ik;
+mod mocap;
 mod model;
 mod plan;
 mod sensor_models;
@@ -26,10 +27,19 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("CONTROL_PERIOD", humanoid_core::gait::CONTROL_PERIOD)?;
     m.add("GRAVITY", humanoid_core::gait::GRAVITY)?;
     m.add("MODES", humanoid_core::controller::Mode::NAMES.to_vec())?;
+    m.add(
+        "EXPECT_KEYS",
+        humanoid_core::expect::keys()
+            .into_iter()
+            .map(|(k, _)| k)
+            .collect::<Vec<_>>(),
+    )?;
     m.add("VALIDATORS", words::<humanoid_core::correction::Validator>())?;
     m.add_function(wrap_pyfunction!(controller::mode_reads, m)?)?;
     m.add_class::<model::PyModel>()?;
     m.add_class::<plan::PyScenario>()?;
+    m.add_class::<plan::PyBound>()?;
+    m.add_class::<mocap::PyMocapSettings>()?;
     m.add_class::<plan::PyPlan>()?;
     m.add_class::<ik::PyInverseGeometry>()?;
     m.add_class::<controller::PyController>()?;

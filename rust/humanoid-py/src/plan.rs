@@ -1,7 +1,10 @@
 //! `harness._core.Scenario` and `Plan`: scenario files and their reference walks.
 
 use crate::convert::{model_err, py_to_toml, table_to_py};
+use crate::mocap::PyMocapSettings;
 use crate::model::PyModel;
+use humanoid_core::controller::Mode;
+use humanoid_core::expect::Sense;
 use humanoid_core::plan::{PhaseKind, WalkingPlan};
 use humanoid_core::posture::{load_posture, StanceGeometry};
 use humanoid_core::scenario::{Scenario, ScenarioError};
@@ -18,6 +21,16 @@ pub fn scenario_err(e: ScenarioError) -> PyErr {
         ScenarioError::Io { .. } => PyFileNotFoundError::new_err(e.to_string()),
         other => PyValueError::new_err(other.to_string()),
     }
+}
+
+/// One bound of `[expect]`: `key` (its unit in its name), `at_least`
+/// (a floor; otherwise a ceiling) and `value`.
+#[pyclass(name = "Bound", module = "harness._core", frozen, get_all)]
+#[derive(Clone)]
+pub struct PyBound {
+    pub key: &'static str,
+    pub at_least: bool,
+    pub value: f64,
 }
 
 #[pyclass(name = "Scenario", module = "harness._core", frozen)]
@@ -59,10 +72,40 @@ impl PyScenario {
         table_to_py(py, &self.inner.plant)
     }
 
-    /// The `[mocap]` table as written (overrides applied).
+    /// The `[mocap]` settings (overrides applied), checked.
     #[getter]
-    fn mocap<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        table_to_py(py, &self.inner.mocap)
+    fn mocap(&self) -> PyMocapSettings {
+        PyMocapSettings {
+            inner: self.inner.mocap,
+        }
+    }
+
+    /// The bounds of `[expect]` that `mode` is held to: the common ones,
+    /// each replaced by `[expect.MODE]`'s own.
+    fn expect(&self, mode: &str) -> PyResult<Vec<PyBound>> {
+        if !Mode::NAMES.contains(&mode) {
+            return Err(PyValueError::new_err(format!(
+                "mode '{mode}' must be one of {}",
+                Mode::NAMES.join(", ")
+            )));
+        }
+        Ok(self
+            .inner
+            .expect
+            .for_mode(mode)
+            .into_iter()
+            .map(|b| PyBound {
+                key: b.key,
+                at_least: b.sense == Sense::AtLeast,
+                value: b.value,
+            })
+            .collect())
+    }
+
+    /// The modes `[expect]` has a table of their own for.
+    #[getter]
+    fn expect_modes(&self) -> Vec<&'static str> {
+        self.inner.expect.named_modes()
     }
 
     /// The controller settings in force, defaults filled in: {"naive": {...}, "correction": {...}}.
@@ -87,6 +130,7 @@ impl PyScenario {
             ("outlier_gate_yaw", s.outlier_gate_yaw),
             ("zmp_margin", s.zmp_margin),
             ("obstacle_margin", s.obstacle_margin),
+            ("sigma_k", s.sigma_k),
         ] {
             k.set_item(name, v)?;
         }
@@ -94,6 +138,8 @@ impl PyScenario {
         k.set_item("validator", s.validator.name())?;
         k.set_item("filter", s.filter.name())?;
         k.set_item("com_blend", s.com_blend.name())?;
+        k.set_item("deadband", s.deadband.name())?;
+        k.set_item("obstacle_band", s.obstacle_band.name())?;
         let d = PyDict::new(py);
         d.set_item("naive", n)?;
         d.set_item("correction", k)?;

@@ -16,6 +16,7 @@
 //!   another, the robot really has moved (a push, a slip) and they replace
 //!   the window.
 
+use super::uncertainty::Sigma;
 use crate::se2::{wrap_angle, Se2};
 use std::collections::VecDeque;
 use std::f64::consts::PI;
@@ -185,6 +186,46 @@ impl DriftFilter {
             mean(middle(&|v| v, |m| m.y)),
             yaw,
         ))
+    }
+
+    /// The times the samples a decision pools were measured: the newest
+    /// alone (`paper`) or the window's.
+    pub fn pooled_times(&self, kind: FilterKind) -> Vec<f64> {
+        match kind {
+            FilterKind::Paper => self.samples.back().map(|(t, _)| *t).into_iter().collect(),
+            FilterKind::Median => self.samples.iter().map(|(t, _)| *t).collect(),
+        }
+    }
+
+    /// The RMS velocity of the own waist from `since` on, each tick's in its
+    /// own frame: forward, lateral (m/s) and yaw rate (rad/s).
+    pub fn own_speed(&self, since: f64) -> Sigma {
+        let (mut sum, mut n) = ([0.0; 3], 0usize);
+        let recent = self
+            .own
+            .iter()
+            .zip(self.own.iter().skip(1))
+            .filter(|((t0, _), _)| *t0 >= since);
+        for ((t0, a), (t1, b)) in recent {
+            let h = t1 - t0;
+            if h <= 0.0 {
+                continue;
+            }
+            let d = a.relative(b);
+            for (s, v) in sum.iter_mut().zip([d.x / h, d.y / h, d.theta / h]) {
+                *s += v * v;
+            }
+            n += 1;
+        }
+        if n == 0 {
+            return Sigma::default();
+        }
+        let rms = |s: f64| (s / n as f64).sqrt();
+        Sigma {
+            x: rms(sum[0]),
+            y: rms(sum[1]),
+            yaw: rms(sum[2]),
+        }
     }
 
     /// The estimate a decision acts on: the newest sample (`paper`) or the

@@ -46,16 +46,19 @@
 pub mod filter;
 pub mod gate;
 pub mod proposal;
+pub mod uncertainty;
 pub mod validation;
 
 use crate::footstep::Footstep;
 use crate::lipm::ComBlend;
+use crate::mocap::MocapSettings;
 use crate::obstacle::Obstacle;
 use crate::plan::WalkingPlan;
 use crate::se2::Se2;
 use filter::{DriftFilter, FilterKind, FilterParams};
 use gate::{Gate, Opening};
 use serde::Deserialize;
+use uncertainty::{Pool, Sigma};
 pub use validation::{induced_zmp_margin, Validator};
 
 /// `[controller.correction]` of a scenario.
@@ -95,13 +98,52 @@ pub struct CorrectionSettings {
     /// The `full` validator's ZMP margin to the support polygon, m.
     pub zmp_margin: f64,
     /// The `full` validator keeps the next two corrected footsteps and their
-    /// swings this far from every obstacle, m: a correction acts on the
-    /// estimate, which is off by the localization's own error (a marker
-    /// offset of about a centimetre, invisible to any filter), so a step the
-    /// estimate places just clear of a bar may land on it. Where the plan
-    /// itself passes closer, no correction is made until it is past.
+    /// swings this far from every obstacle, m, beyond the band
+    /// `obstacle_band` adds for the estimate's own error.
     pub obstacle_margin: f64,
+    /// Which part of the estimated drift of the uncorrected plan is
+    /// corrected. Within `sigma_k`·σ on an axis (σ the estimate's 1σ,
+    /// [`uncertainty`]) the localization cannot tell the drift from its own
+    /// noise and marker offset, and nothing is corrected; beyond it `soft`
+    /// corrects the drift less k·σ, so a correction moves the robot by no
+    /// more than the drift it is sure of, and `garrote` the drift less
+    /// (k·σ)²/drift, nearly all of a large one, but more than the drift
+    /// where a marker offset beyond k·σ makes up most of the estimate.
+    /// `none` (the default) corrects it all, as the paper does. See
+    /// [`proposal::shrink`]; neither rule is the default yet: each still
+    /// lets the corrected feet touch a bar of a shipped scenario at a 1 cm
+    /// clearance (README, known limits).
+    pub deadband: Deadband,
+    /// The obstacle margin of the `full` validator for the next two steps:
+    /// `fixed` (the default) keeps `obstacle_margin` alone, and makes no
+    /// correction while the plan itself passes closer; `uncertainty` keeps
+    /// a step `obstacle_margin` + `sigma_k`·σ from every obstacle (σ at the
+    /// step's distance from the waist, the yaw's lever arm included) unless
+    /// the correction brings it no nearer than the plan in force or open
+    /// loop's.
+    pub obstacle_band: ObstacleBand,
+    /// k of the k·σ bands. At 2, a pure-noise error passes one axis's
+    /// deadband in 4.6 % of decisions (two-sided normal), and then moves the
+    /// feet by its excess over 2σ alone, a fraction of a σ.
+    pub sigma_k: f64,
 }
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Deadband {
+    Garrote,
+    Soft,
+    None,
+}
+
+crate::keyword::keyword!(Deadband { Garrote => "garrote", Soft => "soft", None => "none" });
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ObstacleBand {
+    Uncertainty,
+    Fixed,
+}
+
+crate::keyword::keyword!(ObstacleBand { Uncertainty => "uncertainty", Fixed => "fixed" });
 
 impl Default for CorrectionSettings {
     fn default() -> Self {
@@ -120,6 +162,9 @@ impl Default for CorrectionSettings {
             validator: Validator::Full,
             zmp_margin: 0.02,
             obstacle_margin: 0.01,
+            deadband: Deadband::None,
+            obstacle_band: ObstacleBand::Fixed,
+            sigma_k: 2.0,
         }
     }
 }
@@ -154,6 +199,12 @@ impl CorrectionSettings {
                 ));
             }
         }
+        if !(self.sigma_k.is_finite() && (0.0..=10.0).contains(&self.sigma_k)) {
+            return Err(format!(
+                "controller.correction.sigma_k = {} must be in [0, 10] (a multiple of the estimate's 1σ)",
+                self.sigma_k
+            ));
+        }
         if self.min_samples == 0 {
             return Err("controller.correction.min_samples = 0 must be at least 1".into());
         }
@@ -167,6 +218,9 @@ pub enum Verdict {
     NotDoubleSupport,
     InProgress,
     NoEstimate,
+    /// Every axis of the error is within the deadband: nothing the
+    /// localization can tell from its own error.
+    WithinDeadband,
     /// Which check refused it, and why.
     Rejected {
         check: &'static str,
@@ -181,18 +235,25 @@ impl Verdict {
             Verdict::NotDoubleSupport => "not-double-support",
             Verdict::InProgress => "in-progress",
             Verdict::NoEstimate => "no-estimate",
+            Verdict::WithinDeadband => "within-deadband",
             Verdict::Rejected { .. } => "rejected-by-validator",
         }
     }
 }
 
-/// One logged decision. `raw` and `bounded` are e and e_b in the waist frame.
+/// One logged decision. `raw` and `bounded` are e and e_b in the waist
+/// frame, `drift` the estimated error of the uncorrected plan; `sigma` is
+/// the 1σ of the estimate they were measured with, and `deadband` the band
+/// of `drift` on each axis that is not corrected (k·σ, or zero).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Decision {
     pub t: f64,
     pub step: usize,
     pub raw: Option<Se2>,
     pub bounded: Option<Se2>,
+    pub drift: Option<Se2>,
+    pub sigma: Option<Sigma>,
+    pub deadband: Option<Sigma>,
     pub verdict: Verdict,
 }
 
@@ -200,11 +261,15 @@ pub struct Decision {
 #[derive(Clone, Debug)]
 pub struct CorrectionLoop {
     pub settings: CorrectionSettings,
-    /// The original footsteps, which every correction rewrites from.
+    /// The original footsteps, which every correction rewrites from, and
+    /// their plan: what open loop walks.
     original: Vec<Footstep>,
+    original_plan: WalkingPlan,
     /// The scenario's obstacles, known to the controller as to the planner,
     /// in the world frame.
     obstacles: Vec<Obstacle>,
+    /// What the controller is told of its motion capture.
+    mocap: MocapSettings,
     gate: Gate,
     pub filter: DriftFilter,
     /// The correction map in force: own footsteps = map · original footsteps.
@@ -213,10 +278,17 @@ pub struct CorrectionLoop {
 }
 
 impl CorrectionLoop {
-    pub fn new(original: &WalkingPlan, obstacles: Vec<Obstacle>, settings: CorrectionSettings) -> Self {
+    pub fn new(
+        original: &WalkingPlan,
+        obstacles: Vec<Obstacle>,
+        settings: CorrectionSettings,
+        mocap: MocapSettings,
+    ) -> Self {
         CorrectionLoop {
             settings,
+            mocap,
             original: original.footsteps.clone(),
+            original_plan: original.clone(),
             obstacles,
             gate: Gate::default(),
             filter: DriftFilter::default(),
@@ -230,23 +302,23 @@ impl CorrectionLoop {
         self.filter.record_own_waist(t, waist);
     }
 
-    fn log(
-        &mut self,
-        t: f64,
-        step: usize,
-        verdict: Verdict,
-        raw: Option<Se2>,
-        bounded: Option<Se2>,
-    ) -> Option<Decision> {
-        let d = Decision {
-            t,
-            step,
-            raw,
-            bounded,
-            verdict,
-        };
+    fn log(&mut self, d: Decision) -> Option<Decision> {
         self.log.push(d.clone());
         Some(d)
+    }
+
+    /// A decision taken without looking at an estimate.
+    fn log_blind(&mut self, t: f64, step: usize, verdict: Verdict) -> Option<Decision> {
+        self.log(Decision {
+            t,
+            step,
+            raw: None,
+            bounded: None,
+            drift: None,
+            sigma: None,
+            deadband: None,
+            verdict,
+        })
     }
 
     /// One control tick at time `t` with the current plan and the latest
@@ -270,8 +342,8 @@ impl CorrectionLoop {
         let step_now = plan.phase_at(t).step;
         let (phase, step, last_tick) = match self.gate.check(t, plan) {
             Opening::Closed => return (None, None),
-            Opening::NotDoubleSupport => return (None, self.log(t, step_now, Verdict::NotDoubleSupport, None, None)),
-            Opening::InProgress => return (None, self.log(t, step_now, Verdict::InProgress, None, None)),
+            Opening::NotDoubleSupport => return (None, self.log_blind(t, step_now, Verdict::NotDoubleSupport)),
+            Opening::InProgress => return (None, self.log_blind(t, step_now, Verdict::InProgress)),
             Opening::Open { phase, step, last_tick } => (phase, step, last_tick),
         };
         let needed = if s.filter == FilterKind::Paper {
@@ -283,7 +355,7 @@ impl CorrectionLoop {
             // Wait for a fresh estimate until the double support's last tick.
             if last_tick {
                 self.gate.settle(phase);
-                return (None, self.log(t, step, Verdict::NoEstimate, None, None));
+                return (None, self.log_blind(t, step, Verdict::NoEstimate));
             }
             return (None, None);
         }
@@ -300,25 +372,57 @@ impl CorrectionLoop {
         // drift: a step the correction puts back on the plan in the world
         // sits off it in the controller's frame, and so do the obstacles.
         let seen: Vec<Obstacle> = self.obstacles.iter().map(|o| o.transformed(&m)).collect();
+        let times = self.filter.pooled_times(s.filter);
+        let sigma = uncertainty::estimate_sigma(
+            &self.mocap,
+            &Pool {
+                kind: s.filter,
+                times: &times,
+                speed: self.filter.own_speed(t - params.window),
+                dt: plan.gait.dt,
+            },
+        );
+        let deadband = match s.deadband {
+            Deadband::None => Sigma::default(),
+            _ => sigma.scaled(s.sigma_k),
+        };
+        let decision = |verdict, p: &proposal::Proposal| Decision {
+            t,
+            step,
+            raw: Some(p.raw),
+            bounded: Some(p.bounded),
+            drift: Some(p.drift),
+            sigma: Some(sigma),
+            deadband: Some(deadband),
+            verdict,
+        };
         let mut refused = None;
         for &fraction in s.validator.fractions() {
-            let p = proposal::propose(&s, &x_hat, &w, &self.map, &self.original[step..], fraction);
-            match validation::validate(&s, &seen, t, plan, step, &p.poses) {
+            let p = proposal::propose(&s, &x_hat, &w, &self.map, &self.original[step..], &deadband, fraction);
+            if p.held {
+                let kept = proposal::Proposal {
+                    bounded: Se2::IDENTITY,
+                    ..p
+                };
+                return (None, self.log(decision(Verdict::WithinDeadband, &kept)));
+            }
+            let band = validation::Band {
+                waist: w,
+                sigma: sigma.scaled(s.sigma_k),
+                open_loop: Some(&self.original_plan),
+            };
+            match validation::validate(&s, &seen, &band, t, plan, step, &p.poses) {
                 Ok(new_plan) => {
                     self.gate.applied(t, s.period_steps * plan.gait.step_duration);
                     self.map = p.map;
-                    return (
-                        Some(new_plan),
-                        self.log(t, step, Verdict::Applied, Some(p.raw), Some(p.bounded)),
-                    );
+                    return (Some(new_plan), self.log(decision(Verdict::Applied, &p)));
                 }
                 Err(verdict) => {
-                    refused.get_or_insert((verdict, p.raw, p.bounded));
+                    refused.get_or_insert(decision(verdict, &p));
                 }
             }
         }
-        let (verdict, raw, bounded) = refused.expect("at least one fraction is tried");
-        (None, self.log(t, step, verdict, Some(raw), Some(bounded)))
+        (None, self.log(refused.expect("at least one fraction is tried")))
     }
 }
 
@@ -357,6 +461,22 @@ pub(crate) mod tests {
             crate::footstep::test_sole(),
         )
         .unwrap()
+    }
+
+    /// A motion capture that is exact: every estimate is the truth at its
+    /// stamp, so the deadband is zero.
+    pub(crate) fn exact_mocap() -> MocapSettings {
+        MocapSettings {
+            synchronized: true,
+            latency_jitter: 0.0,
+            sigma_xy: 0.0,
+            sigma_yaw: 0.0,
+            correlated_sigma_xy: 0.0,
+            correlated_sigma_yaw: 0.0,
+            bias_xy: 0.0,
+            bias_yaw: 0.0,
+            ..MocapSettings::default()
+        }
     }
 
     fn side_y(side: Side) -> f64 {
@@ -407,7 +527,7 @@ pub(crate) mod tests {
     fn frames_a_known_drift_is_undone_exactly() {
         let p = plan();
         let drift = Se2::new(0.02, -0.015, 0.03);
-        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default());
+        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default(), exact_mocap());
         let (t0, t1) = first_ds(&p, 4);
         let (new_plan, log) = run(&mut lp, p.clone(), t0 - 0.6, t1, Some(drift));
         let applied: Vec<_> = log.iter().filter(|d| d.verdict == Verdict::Applied).collect();
@@ -428,9 +548,120 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn only_the_drift_beyond_the_deadband_is_corrected() {
+        // Told of a 5 mm marker offset (1σ, nothing else), the loop leaves
+        // drift within 2σ = 1 cm on an axis alone: 8 mm forward is held back
+        // and logged so. 3 cm forward and 0.03 rad are corrected less k·σ
+        // with the soft threshold, less (k·σ)²/drift with the garrote
+        // (2.67 cm, 0.0267 rad).
+        let told = MocapSettings {
+            bias_xy: 0.005,
+            bias_yaw: 0.005,
+            ..exact_mocap()
+        };
+        let p = plan();
+        let (t0, t1) = first_ds(&p, 4);
+        let decide = |drift: Se2, s: CorrectionSettings| {
+            let mut lp = CorrectionLoop::new(&p, Vec::new(), s, told);
+            let (_, log) = run(&mut lp, p.clone(), t0 - 0.6, t1, Some(drift));
+            log.into_iter()
+                .find(|d| d.raw.is_some())
+                .expect("a decision on an estimate")
+        };
+        let s = aware();
+        let small = decide(Se2::new(-0.008, 0.0, 0.0), s);
+        assert_eq!(small.verdict, Verdict::WithinDeadband, "{small:?}");
+        let sigma = small.sigma.unwrap();
+        assert!(
+            (sigma.x - 0.005).abs() < 1e-12 && (sigma.yaw - 0.005).abs() < 1e-12,
+            "{sigma:?}"
+        );
+        assert_eq!(small.deadband, Some(sigma.scaled(2.0)));
+        for (rule, x, yaw) in [
+            (Deadband::Garrote, 0.03 * (1.0 - 1.0 / 9.0), 0.03 * (1.0 - 1.0 / 9.0)),
+            (Deadband::Soft, 0.02, 0.02),
+        ] {
+            // The drift about the waist at the decision, so that its yaw
+            // moves nothing sideways.
+            let w = p.waist_pose(t0);
+            let about_waist = w.compose(&Se2::new(-0.03, 0.0, -0.03)).compose(&w.inverse());
+            let large = decide(about_waist, CorrectionSettings { deadband: rule, ..s });
+            assert_eq!(large.verdict, Verdict::Applied, "{large:?}");
+            let (drift, b) = (large.drift.unwrap(), large.bounded.unwrap());
+            assert!(
+                (drift.x - 0.03).abs() < 1e-3 && drift.y.abs() < 1e-3 && (drift.theta - 0.03).abs() < 1e-9,
+                "{drift:?}"
+            );
+            let want = proposal::shrink(rule, &drift, &large.deadband.unwrap());
+            assert!(
+                (b.x - want.x).abs() < 1e-9 && (b.y - want.y).abs() < 1e-9 && (b.theta - want.theta).abs() < 1e-9,
+                "{rule:?} {b:?} {want:?}"
+            );
+            assert!(
+                (want.x - x).abs() < 1e-3 && (want.theta - yaw).abs() < 1e-9,
+                "{rule:?} {want:?}"
+            );
+        }
+        // `deadband = "none"`: the paper's scheme corrects it all.
+        let paper = decide(
+            Se2::new(-0.008, 0.0, 0.0),
+            CorrectionSettings {
+                deadband: Deadband::None,
+                ..s
+            },
+        );
+        assert_eq!(paper.verdict, Verdict::Applied, "{paper:?}");
+        assert_eq!(paper.bounded, paper.raw);
+        assert_eq!(paper.deadband, Some(Sigma::default()));
+    }
+
+    #[test]
+    fn what_the_deadband_leaves_does_not_pile_up_over_corrections() {
+        // A drift that grows by 1.5 cm forward every two steps, told of a
+        // 5 mm offset: each correction heads for open loop's error less its
+        // deadband, so what is left is the deadband of the whole drift (soft:
+        // k·σ = 1 cm; garrote: (k·σ)²/drift, which shrinks as the drift
+        // grows), not a deadband left by every correction in turn.
+        let told = MocapSettings {
+            bias_xy: 0.005,
+            ..exact_mocap()
+        };
+        let p0 = plan();
+        for (rule, leaves) in [
+            (Deadband::Soft, [0.01, 0.01, 0.01]),
+            (
+                Deadband::Garrote,
+                [0.01f64.powi(2) / 0.03, 0.01f64.powi(2) / 0.045, 0.01f64.powi(2) / 0.06],
+            ),
+        ] {
+            let s = CorrectionSettings {
+                deadband: rule,
+                ..aware()
+            };
+            let mut lp = CorrectionLoop::new(&p0, Vec::new(), s, told);
+            let mut p = p0.clone();
+            let mut left = Vec::new();
+            for (k, step) in [4usize, 6, 8].into_iter().enumerate() {
+                let (t0, t1) = first_ds(&p0, step);
+                let drift = Se2::new(-0.015 * (k + 2) as f64, 0.0, 0.0);
+                let (np, log) = run(&mut lp, p.clone(), t0 - 0.6, t1, Some(drift));
+                p = np;
+                let d = log.iter().rev().find(|d| d.raw.is_some()).expect("a decision");
+                assert_eq!(d.verdict, Verdict::Applied, "{d:?}");
+                let open = d.drift.unwrap().x;
+                assert!((open + drift.x).abs() < 1e-9, "{open} {drift:?}");
+                left.push(d.raw.unwrap().x - d.bounded.unwrap().x);
+            }
+            for (l, want) in left.iter().zip(leaves) {
+                assert!((l - want).abs() < 1e-9, "{rule:?}: {left:?}");
+            }
+        }
+    }
+
+    #[test]
     fn a_correction_is_bounded_in_the_waist_frame() {
         let p = plan();
-        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default());
+        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default(), exact_mocap());
         let (t0, t1) = first_ds(&p, 4);
         // The robot is 0.1 m behind and 0.08 m right of where it should be: e = (0.1, 0.08, 0).
         let (_, log) = run(&mut lp, p.clone(), t0 - 0.6, t1, Some(Se2::new(-0.1, -0.08, 0.0)));
@@ -443,7 +674,7 @@ pub(crate) mod tests {
     #[test]
     fn not_double_support() {
         let p = plan();
-        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default());
+        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default(), exact_mocap());
         let ss = p.phases.iter().find(|ph| ph.kind == PhaseKind::SingleSupport).unwrap();
         let (_, log) = run(&mut lp, p.clone(), ss.t0, ss.t0 + 0.1, Some(Se2::IDENTITY));
         assert_eq!(reasons(&log), ["not-double-support"]);
@@ -452,7 +683,7 @@ pub(crate) mod tests {
     #[test]
     fn in_progress_until_two_steps_have_passed() {
         let p = plan();
-        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default());
+        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default(), exact_mocap());
         let (t0, _) = first_ds(&p, 4);
         let (_, t1) = first_ds(&p, 5);
         let (_, log) = run(&mut lp, p.clone(), t0 - 0.6, t1, Some(Se2::new(0.01, 0.0, 0.0)));
@@ -499,7 +730,7 @@ pub(crate) mod tests {
             "the case this test is about"
         );
         assert_eq!(p.phase_at(3840.0 * dt).kind, PhaseKind::DoubleSupport);
-        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default());
+        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default(), exact_mocap());
         lp.gate.set_next(3520.0 * dt + 2.0 * p.gait.step_duration);
         let (_, log) = run(&mut lp, p, 3700.0 * dt, 3850.0 * dt, Some(Se2::new(0.01, 0.0, 0.0)));
         let d = log
@@ -512,7 +743,7 @@ pub(crate) mod tests {
     #[test]
     fn no_estimate() {
         let p = plan();
-        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default());
+        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default(), exact_mocap());
         let (t0, t1) = first_ds(&p, 4);
         let (_, log) = run(&mut lp, p.clone(), t0, t1, None);
         assert_eq!(reasons(&log), ["no-estimate"]);
@@ -523,7 +754,7 @@ pub(crate) mod tests {
         // Estimates through the single support before, until 0.3 s before
         // the double support; then a blackout.
         let p = plan();
-        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default());
+        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default(), exact_mocap());
         let (t0, t1) = first_ds(&p, 4);
         let (p, _) = run(&mut lp, p, t0 - 0.65, t0 - 0.3, Some(Se2::new(0.01, 0.0, 0.0)));
         let (_, log) = run(&mut lp, p, t0 - 0.3 + 0.005, t1, None);
@@ -541,6 +772,7 @@ pub(crate) mod tests {
                 validator: Validator::Paper,
                 ..Default::default()
             },
+            exact_mocap(),
         );
         let (t0, t1) = first_ds(&p, 4);
         // Every estimate 0.4 m behind: a real error, clamped to the 5 cm bound.
@@ -585,7 +817,7 @@ pub(crate) mod tests {
         };
         // A push moves the robot 0.15 m to the right 0.3 s before the double
         // support: every sample after it is outside the gate of the window.
-        let mut lp = CorrectionLoop::new(&p, Vec::new(), s);
+        let mut lp = CorrectionLoop::new(&p, Vec::new(), s, exact_mocap());
         let log = run_jump(
             &mut lp,
             &p,
@@ -603,7 +835,12 @@ pub(crate) mod tests {
         assert_eq!(lp.filter.jumps, 1);
         // With min_samples above the samples a 0.3 s run gives, the move is
         // not yet believed and the decision acts on the old window.
-        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings { min_samples: 100, ..s });
+        let mut lp = CorrectionLoop::new(
+            &p,
+            Vec::new(),
+            CorrectionSettings { min_samples: 100, ..s },
+            exact_mocap(),
+        );
         let log = run_jump(
             &mut lp,
             &p,
@@ -628,7 +865,7 @@ pub(crate) mod tests {
         // One estimate, at the double support's first tick: the median
         // filter would need ten.
         let single = |s: CorrectionSettings| {
-            let mut lp = CorrectionLoop::new(&p, Vec::new(), s);
+            let mut lp = CorrectionLoop::new(&p, Vec::new(), s, exact_mocap());
             let dt = p.gait.dt;
             let mut k = ((t0 - 0.6) / dt).round() as usize;
             let mut decided = None;
@@ -659,7 +896,7 @@ pub(crate) mod tests {
     #[test]
     fn single_aberrant_samples_never_reach_the_decision() {
         let p = plan();
-        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default());
+        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default(), exact_mocap());
         let (t0, t1) = first_ds(&p, 4);
         let dt = p.gait.dt;
         let drift = Se2::new(0.01, 0.0, 0.0);
@@ -686,7 +923,7 @@ pub(crate) mod tests {
 
     fn rejected_check(settings: CorrectionSettings, drift: Se2) -> (&'static str, String) {
         let p = plan();
-        let mut lp = CorrectionLoop::new(&p, Vec::new(), settings);
+        let mut lp = CorrectionLoop::new(&p, Vec::new(), settings, exact_mocap());
         let (t0, t1) = first_ds(&p, 4);
         let (_, log) = run(&mut lp, p, t0 - 0.6, t1, Some(drift));
         match &log
@@ -742,7 +979,7 @@ pub(crate) mod tests {
         );
         assert_eq!(check, "reach", "{detail}");
         let p = plan();
-        let mut lp = CorrectionLoop::new(&p, Vec::new(), s);
+        let mut lp = CorrectionLoop::new(&p, Vec::new(), s, exact_mocap());
         let (t0, t1) = first_ds(&p, 4);
         let (_, log) = run(&mut lp, p, t0 - 0.6, t1, Some(Se2::new(-0.3, 0.0, 0.0)));
         let d = log
@@ -762,12 +999,12 @@ pub(crate) mod tests {
         // of the right one, within reach, but turned 0.4 rad toe-out so its
         // heel's inner corner lands on the right sole.
         let p = plan();
-        let lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default());
+        let lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default(), exact_mocap());
         let (t1, _) = first_ds(&p, 4);
         let support = p.footsteps[3].pose;
         let mut poses: Vec<Se2> = p.footsteps[4..].iter().map(|s| s.pose).collect();
         poses[0] = support.compose(&Se2::new(0.2, 0.14, 0.4));
-        match validation::validate(&lp.settings, &[], t1, &p, 4, &poses) {
+        match validation::validate(&lp.settings, &[], &no_band(), t1, &p, 4, &poses) {
             Err(Verdict::Rejected { check, detail }) => assert_eq!(check, "sole-clearance", "{detail}"),
             other => panic!("expected a rejection, got {other:?}"),
         }
@@ -796,10 +1033,10 @@ pub(crate) mod tests {
         let forward: Vec<Se2> = same.iter().map(|s| s.compose(&Se2::new(0.05, 0.0, 0.0))).collect();
         let full = CorrectionSettings::default();
         assert!(
-            validation::validate(&full, std::slice::from_ref(&bar), t1, &p, 4, &same).is_ok(),
+            validation::validate(&full, std::slice::from_ref(&bar), &no_band(), t1, &p, 4, &same).is_ok(),
             "the plan itself clears the box"
         );
-        match validation::validate(&full, std::slice::from_ref(&bar), t1, &p, 4, &forward) {
+        match validation::validate(&full, std::slice::from_ref(&bar), &no_band(), t1, &p, 4, &forward) {
             Err(Verdict::Rejected { check, detail }) => assert_eq!(check, "obstacle", "{detail}"),
             other => panic!("expected a rejection, got {other:?}"),
         }
@@ -807,39 +1044,65 @@ pub(crate) mod tests {
             validator: Validator::Paper,
             ..full
         };
-        assert!(validation::validate(&paper, std::slice::from_ref(&bar), t1, &p, 4, &forward).is_ok());
+        assert!(validation::validate(&paper, std::slice::from_ref(&bar), &no_band(), t1, &p, 4, &forward).is_ok());
+    }
+
+    /// A 5 cm × 2 cm box 3 cm tall, `gap` outside footstep `k`'s sole,
+    /// sideways, where no swing passes.
+    fn box_beside(p: &WalkingPlan, k: usize, gap: f64) -> Obstacle {
+        let f = &p.footsteps[k];
+        let outer = p
+            .sole
+            .outline()
+            .corners(f.side, &Se2::IDENTITY)
+            .iter()
+            .map(|c| f.side.sign() * c.y)
+            .fold(f64::MIN, f64::max);
+        let c = f
+            .pose
+            .transform_point(Vector2::new(0.0, f.side.sign() * (outer + gap + 0.01)));
+        Obstacle {
+            name: "box".into(),
+            center: [c.x, c.y],
+            size: [0.05, 0.02, 0.03],
+            yaw: f.pose.theta,
+            step_over: false,
+        }
+    }
+
+    /// The correction that knows its uncertainty (not the default yet).
+    fn aware() -> CorrectionSettings {
+        CorrectionSettings {
+            deadband: Deadband::Garrote,
+            obstacle_band: ObstacleBand::Uncertainty,
+            ..CorrectionSettings::default()
+        }
+    }
+
+    fn no_band() -> validation::Band<'static> {
+        validation::Band {
+            waist: Se2::IDENTITY,
+            sigma: Sigma::default(),
+            open_loop: None,
+        }
     }
 
     #[test]
-    fn the_next_two_steps_keep_the_localization_margin_from_obstacles() {
+    fn the_next_two_steps_keep_the_fixed_margin_from_obstacles() {
         // A box 5 mm outside step k's sole, where no swing passes: the plan
-        // clears it, but not by the 1 cm margin, so a correction is refused
-        // while step k is one of the next two, and made once it is not.
+        // clears it, but not by the 1 cm margin, so with the fixed band a
+        // correction is refused while step k is one of the next two, and
+        // made once it is not.
         let p = plan();
         let (t1, _) = first_ds(&p, 4);
-        let near = |k: usize| {
-            let f = &p.footsteps[k];
-            let outer = p
-                .sole
-                .outline()
-                .corners(f.side, &Se2::IDENTITY)
-                .iter()
-                .map(|c| f.side.sign() * c.y)
-                .fold(f64::MIN, f64::max);
-            let c = f
-                .pose
-                .transform_point(Vector2::new(0.0, f.side.sign() * (outer + 0.005 + 0.01)));
-            Obstacle {
-                name: "box".into(),
-                center: [c.x, c.y],
-                size: [0.05, 0.02, 0.03],
-                yaw: f.pose.theta,
-                step_over: false,
-            }
-        };
+        let near = |k: usize| box_beside(&p, k, 0.005);
         let same: Vec<Se2> = p.footsteps[4..].iter().map(|s| s.pose).collect();
-        let full = CorrectionSettings::default();
-        let verdict = |o: Obstacle, s: &CorrectionSettings| validation::validate(s, &[o], t1, &p, 4, &same).err();
+        let full = CorrectionSettings {
+            obstacle_band: ObstacleBand::Fixed,
+            ..CorrectionSettings::default()
+        };
+        let verdict =
+            |o: Obstacle, s: &CorrectionSettings| validation::validate(s, &[o], &no_band(), t1, &p, 4, &same).err();
         for k in [4, 5] {
             match verdict(near(k), &full) {
                 Some(Verdict::Rejected {
@@ -863,16 +1126,77 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn a_correction_toward_an_obstacle_keeps_the_uncertainty_band_from_it() {
+        // A box 15 mm outside step 4's sole, sideways, and a 1σ of 5 mm at
+        // k = 2: the band is 1 cm + 1 cm. A correction 3 mm toward the box
+        // leaves 12 mm and is refused; 3 mm away, still inside the band, is
+        // made (it comes no nearer than the plan); with the box 25 mm out, 3
+        // mm toward it leaves 22 mm, outside the band, and is made.
+        let p = plan();
+        let (t1, _) = first_ds(&p, 4);
+        let f = p.footsteps[4];
+        let boxed = |gap: f64| box_beside(&p, 4, gap);
+        let moved = |dy: f64| -> Vec<Se2> {
+            p.footsteps[4..]
+                .iter()
+                .map(|s| s.pose.compose(&Se2::new(0.0, f.side.sign() * dy, 0.0)))
+                .collect()
+        };
+        let s = aware();
+        let band = validation::Band {
+            waist: p.footsteps[3].pose,
+            sigma: Sigma {
+                x: 0.005,
+                y: 0.005,
+                yaw: 0.0,
+            }
+            .scaled(s.sigma_k),
+            open_loop: None,
+        };
+        let verdict = |gap: f64, dy: f64| validation::validate(&s, &[boxed(gap)], &band, t1, &p, 4, &moved(dy)).err();
+        match verdict(0.015, 0.003) {
+            Some(Verdict::Rejected {
+                check: "obstacle",
+                detail,
+            }) => assert!(
+                detail
+                    .contains("0.0120 m from obstacle 'box', nearer than the plan's 0.0150 m (in force or open loop)")
+                    && detail.contains("inside the 0.0200 m"),
+                "{detail}"
+            ),
+            other => panic!("expected a rejection, got {other:?}"),
+        }
+        assert_eq!(verdict(0.015, -0.003), None);
+        assert_eq!(verdict(0.025, 0.003), None);
+        // The yaw's lever arm widens the band with the distance from the
+        // waist: 0.05 rad at k = 1 adds 0.05·r.
+        let turning = validation::Band {
+            sigma: Sigma {
+                x: 0.005,
+                y: 0.005,
+                yaw: 0.05,
+            }
+            .scaled(s.sigma_k),
+            ..band
+        };
+        let far = validation::validate(&s, &[boxed(0.025)], &turning, t1, &p, 4, &moved(0.003));
+        assert!(
+            matches!(far, Err(Verdict::Rejected { check: "obstacle", .. })),
+            "{far:?}"
+        );
+    }
+
+    #[test]
     fn obstacles_are_checked_where_the_world_has_them() {
         // The robot is 3 cm behind its own belief. The correction moves its
         // own footsteps 3 cm forward so they land on the plan in the world,
-        // and a box 1 cm in front of the last toe in the world stays 1 cm
-        // in front of it: the correction passes. Checked in the
-        // controller's frame without the drift, that toe would be 2 cm
-        // into the box.
+        // and a box 1.5 cm in front of the last toe in the world stays 1.5
+        // cm in front of it, outside the 1 cm margin: the correction passes.
+        // Checked in the controller's frame without the drift, that toe
+        // would be 1.5 cm into the box.
         let p = plan();
         let last = p.footsteps.last().unwrap().pose;
-        let ahead = last.transform_point(Vector2::new(0.135 + 0.01 + 0.01, 0.0));
+        let ahead = last.transform_point(Vector2::new(0.135 + 0.015 + 0.01, 0.0));
         let bar = Obstacle {
             name: "box".into(),
             center: [ahead.x, ahead.y],
@@ -880,7 +1204,7 @@ pub(crate) mod tests {
             yaw: 0.0,
             step_over: false,
         };
-        let mut lp = CorrectionLoop::new(&p, vec![bar.clone()], CorrectionSettings::default());
+        let mut lp = CorrectionLoop::new(&p, vec![bar.clone()], CorrectionSettings::default(), exact_mocap());
         let (t0, t1) = first_ds(&p, 4);
         let drift = Se2::new(-0.03, 0.0, 0.0);
         let (new_plan, log) = run(&mut lp, p.clone(), t0 - 0.6, t1, Some(drift));
@@ -890,6 +1214,7 @@ pub(crate) mod tests {
         let own_frame = validation::validate(
             &lp.settings,
             &[bar],
+            &no_band(),
             t1,
             &p,
             4,
@@ -917,7 +1242,7 @@ pub(crate) mod tests {
             zmp_margin: own - 0.002,
             ..Default::default()
         };
-        let mut lp = CorrectionLoop::new(&p, Vec::new(), s);
+        let mut lp = CorrectionLoop::new(&p, Vec::new(), s, exact_mocap());
         let (_, log) = run(&mut lp, p.clone(), t1 - 0.6, first_ds(&p, 4).1, Some(Se2::IDENTITY));
         assert!(
             log.iter().any(|d| d.verdict == Verdict::Applied),
@@ -930,7 +1255,7 @@ pub(crate) mod tests {
             validator: Validator::Paper,
             ..s
         };
-        let mut lp = CorrectionLoop::new(&p, Vec::new(), paper);
+        let mut lp = CorrectionLoop::new(&p, Vec::new(), paper, exact_mocap());
         let (_, log) = run(&mut lp, p.clone(), t1 - 0.6, first_ds(&p, 4).1, Some(drift));
         assert!(
             !log.iter()
@@ -1019,7 +1344,7 @@ pub(crate) mod tests {
         };
         let (t0, t1) = first_ds(&p, 5);
         for (dy, verdict) in [(-0.02, "rejected-by-validator"), (0.02, "applied")] {
-            let mut lp = CorrectionLoop::new(&p, Vec::new(), s);
+            let mut lp = CorrectionLoop::new(&p, Vec::new(), s, exact_mocap());
             let (_, log) = run(&mut lp, p.clone(), t0 - 0.6, t1, Some(Se2::new(0.0, dy, 0.0)));
             assert_eq!(reasons(&log), ["not-double-support", verdict], "{log:?}");
             if let Verdict::Rejected { check, .. } = &log[1].verdict {
@@ -1034,7 +1359,7 @@ pub(crate) mod tests {
         // every tick: the gate stays open to its last tick, and the tenth
         // sample decides.
         let p = plan();
-        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default());
+        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default(), exact_mocap());
         let (t0, t1) = first_ds(&p, 4);
         let (p1, mut log) = run(&mut lp, p.clone(), t0 - 0.6, t0 + 0.02, None);
         let (_, later) = run(&mut lp, p1, t0 + 0.025, t1, Some(Se2::new(0.01, 0.0, 0.0)));
@@ -1049,7 +1374,7 @@ pub(crate) mod tests {
         // the double supports before steps 2, 4 and 6: the period is two
         // steps from each applied one, not from the walk's start.
         let p = plan();
-        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default());
+        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default(), exact_mocap());
         let (t0, _) = first_ds(&p, 2);
         let (_, t1) = first_ds(&p, 7);
         let (_, log) = run(&mut lp, p.clone(), t0, t1, Some(Se2::new(-0.12, 0.0, 0.0)));
@@ -1077,7 +1402,7 @@ pub(crate) mod tests {
         // The shift to both feet once the last step has landed: no footstep is left to move.
         let p = plan();
         let (t0, t1) = first_ds(&p, p.footsteps.len());
-        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default());
+        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default(), exact_mocap());
         let (_, log) = run(&mut lp, p.clone(), t0 - 0.3, t1 + 0.3, Some(Se2::new(0.01, 0.0, 0.0)));
         assert_eq!(reasons(&log), ["not-double-support"; 3], "{log:?}");
     }
@@ -1115,7 +1440,7 @@ pub(crate) mod tests {
         // estimate, in the estimate's frame: e = (0.2, 0.1, 0.3), beyond
         // every bound.
         let x_hat = x.compose(&Se2::new(0.2, 0.1, 0.3).inverse());
-        let p = proposal::propose(&s, &x_hat, &x, &Se2::IDENTITY, &[], 0.5);
+        let p = proposal::propose(&s, &x_hat, &x, &Se2::IDENTITY, &[], &Sigma::default(), 0.5);
         let e = p.raw;
         assert!(
             (e.x - 0.2).abs() < 1e-12 && (e.y - 0.1).abs() < 1e-12 && (e.theta - 0.3).abs() < 1e-12,
@@ -1128,7 +1453,7 @@ pub(crate) mod tests {
     fn the_median_window_is_window_steps_step_durations_long() {
         // Two steps of 0.8 s: an estimate every 5 ms tick leaves 320 in the window.
         let p = plan();
-        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default());
+        let mut lp = CorrectionLoop::new(&p, Vec::new(), CorrectionSettings::default(), exact_mocap());
         run(&mut lp, p.clone(), 1.0, 4.0, Some(Se2::new(0.01, 0.0, 0.0)));
         let want = (CorrectionSettings::default().window_steps * p.gait.step_duration / p.gait.dt).round() as usize;
         assert_eq!(want, 320);

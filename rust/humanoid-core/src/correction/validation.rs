@@ -2,9 +2,10 @@
 //! feasible? `paper` is the paper's heuristic; `full` replans and checks
 //! reach, sole clearance, obstacles and the ZMP the reshaped CoM induces.
 
-use super::{CorrectionSettings, Verdict};
+use super::uncertainty::Sigma;
+use super::{CorrectionSettings, ObstacleBand, Verdict};
 use crate::footstep::{Side, StepError};
-use crate::obstacle::{check_clearance, Obstacle};
+use crate::obstacle::{check_clearance, gaps, Obstacle};
 use crate::plan::{PhaseKind, PlanError, WalkingPlan};
 use crate::se2::Se2;
 use crate::support::{convex_hull, signed_distance};
@@ -48,10 +49,21 @@ pub fn transition_window(plan: &WalkingPlan, t: f64, step: usize) -> (f64, f64) 
     (t, t2.max(t + plan.gait.step_duration))
 }
 
+/// Where the estimate's error puts the obstacles, for the `uncertainty`
+/// band: the own waist now, k·σ of the estimate, and the original plan
+/// (what open loop walks), if any.
+#[derive(Clone, Copy, Debug)]
+pub struct Band<'a> {
+    pub waist: Se2,
+    pub sigma: Sigma,
+    pub open_loop: Option<&'a WalkingPlan>,
+}
+
 /// The corrected plan, or the verdict that refuses it.
 pub fn validate(
     s: &CorrectionSettings,
     obstacles: &[Obstacle],
+    band: &Band,
     t: f64,
     plan: &WalkingPlan,
     step: usize,
@@ -88,12 +100,17 @@ pub fn validate(
     if s.validator == Validator::Full {
         // The next two steps land before the next correction can undo this
         // one: they keep the localization's uncertainty from the obstacles.
-        check_clearance(&new_plan, obstacles, step, step..step + 2, s.obstacle_margin).map_err(|e| {
-            Verdict::Rejected {
-                check: "obstacle",
-                detail: e.to_string(),
-            }
+        let guarded = match s.obstacle_band {
+            ObstacleBand::Fixed => step..step + 2,
+            ObstacleBand::Uncertainty => step..step, // checked against the band below
+        };
+        check_clearance(&new_plan, obstacles, step, guarded, s.obstacle_margin).map_err(|e| Verdict::Rejected {
+            check: "obstacle",
+            detail: e.to_string(),
         })?;
+        if s.obstacle_band == ObstacleBand::Uncertainty {
+            within_band(s, obstacles, band, plan, &new_plan, step)?;
+        }
         let (worst, at) = induced_zmp_margin(&new_plan, t1, t2);
         if worst < s.zmp_margin {
             return Err(Verdict::Rejected {
@@ -106,6 +123,57 @@ pub fn validate(
         }
     }
     Ok(new_plan)
+}
+
+/// The next two corrected steps and their swings keep `obstacle_margin` +
+/// k·σ from every obstacle (σ where the step is, seen from the waist), or
+/// come no nearer to it than in the plan in force or in the original plan:
+/// a correction that does not approach an obstacle beyond where the walk
+/// already goes, or where open loop would go, cannot make the walk worse
+/// near it, whatever the estimate's error, since all three plans see the
+/// obstacle through the same estimate. The next two land before the next
+/// decision; the steps after them are checked when they are next. (Every
+/// step at once refused every correction of `paper-late`'s turn, whose
+/// rotation moves the late bar's steps by millimetres, and open loop then
+/// met the bar.)
+fn within_band(
+    s: &CorrectionSettings,
+    obstacles: &[Obstacle],
+    band: &Band,
+    plan: &WalkingPlan,
+    new_plan: &WalkingPlan,
+    step: usize,
+) -> Result<(), Verdict> {
+    let steps = step..(step + 2).min(new_plan.footsteps.len());
+    let mut before = gaps(plan, obstacles, steps.clone());
+    if let Some(open) = band.open_loop {
+        for (b, o) in before.iter_mut().zip(gaps(open, obstacles, steps.clone())) {
+            b.gap = b.gap.min(o.gap);
+        }
+    }
+    for (b, a) in before.iter().zip(gaps(new_plan, obstacles, steps)) {
+        let f = &new_plan.footsteps[a.step];
+        let r = band.waist.relative(&f.pose).translation().norm();
+        let need = s.obstacle_margin + band.sigma.at_distance(r);
+        if a.gap < need && a.gap < b.gap - 1e-9 {
+            return Err(Verdict::Rejected {
+                check: "obstacle",
+                detail: format!(
+                    "footstep {} ({} foot) would come {:.4} m from obstacle '{}', nearer than the plan's {:.4} m (in force or open loop) and inside the {:.4} m the estimate's uncertainty needs (margin {:.3} + k·σ {:.4} at {:.2} m from the waist)",
+                    a.step,
+                    f.side.name(),
+                    a.gap,
+                    obstacles[a.obstacle].name,
+                    b.gap,
+                    need,
+                    s.obstacle_margin,
+                    need - s.obstacle_margin,
+                    r
+                ),
+            });
+        }
+    }
+    Ok(())
 }
 
 fn step_check(e: &StepError) -> &'static str {
