@@ -355,19 +355,14 @@ def _parse_expect(items: list[str]) -> dict[str, float]:
 def _check(args) -> int:
     import time
 
-    from harness import expectations, scenarios
+    from harness import expectations
     from harness.seeds import parse_seeds
 
     start = time.perf_counter()
     try:
         expect = _parse_expect(args.expect)
         if args.modes is None:
-            from harness import HRP2_URDF
-            from harness._core import Model
-
-            sc = scenarios.load(scenarios.resolve(args.scenario), Model(str(HRP2_URDF)))
-            wanted = {"open-loop", "corrected", *sc.expect_modes}
-            modes = [m for m in MODES if m in wanted and sc.expect(m)] or ["open-loop", "corrected"]
+            modes = expectations.default_modes(args.scenario)
         else:
             modes = [m.strip() for m in args.modes.split(",")]
         specs = [

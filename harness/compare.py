@@ -30,9 +30,10 @@ class CompareJob:
     html: bool
 
 
-def _run(job: CompareJob):
-    """One compare run in a worker: prepared again there (the Rust objects
-    do not cross processes), checked already by the parent."""
+def run_job(job: CompareJob):
+    """One run in a worker (a comparison's, a check's): prepared again
+    there (the Rust objects do not cross processes), checked already by the
+    parent. Returns its metrics and its record, without the body poses."""
     world = cosim.prepare(job.spec, check_reach=False)
     m, rec = run_to_dir(world, job.out, progress=False, record=job.record, html=job.html)
     rec.body_poses = []  # the plots need the paths only
@@ -109,7 +110,7 @@ def main(
     # naive mode usually falls early, the others walk to the end.
     order = sorted(jobs, key=lambda j: j.spec.mode == Mode.NAIVE)
     try:
-        results = execute(order, _run, workers=workers, on_result=lambda *_: bar is not None and bar.update(1))
+        results = execute(order, run_job, workers=workers, on_result=lambda *_: bar is not None and bar.update(1))
     finally:
         if bar is not None:
             bar.close()

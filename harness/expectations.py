@@ -20,7 +20,7 @@ from pathlib import Path
 from xml.etree import ElementTree as ET
 
 from harness.results import Metrics
-from harness.spec import RunSpec, SpecError
+from harness.spec import Mode, RunSpec, SpecError
 
 #: What each `[expect]` key measures, from a run's metrics; None where the
 #: run has no such figure (a margin after an early fall), which fails.
@@ -111,18 +111,31 @@ class CheckReport:
         return "\n".join(text)
 
 
+def _scenario(name: str, overrides: dict | None = None):
+    from harness import HRP2_URDF, scenarios
+    from harness._core import Model
+
+    return scenarios.load(scenarios.resolve(name), Model(str(HRP2_URDF)), overrides)
+
+
 def bounds_of(spec: RunSpec, expect: dict[str, float] | None = None):
     """The bounds `spec`'s mode is held to: the scenario's `[expect]`, with
     `expect` (key → bound, or `MODE.key` → bound) over it, checked by the
     core as the file's own table is."""
-    from harness import HRP2_URDF, scenarios
-    from harness._core import Model
-
     overrides = dict(spec.overrides)
     for key, value in (expect or {}).items():
         overrides[f"expect.{key}"] = value
-    sc = scenarios.load(scenarios.resolve(spec.scenario), Model(str(HRP2_URDF)), overrides)
-    return sc.expect(spec.mode.value)
+    return _scenario(spec.scenario, overrides).expect(spec.mode.value)
+
+
+def default_modes(scenario: str) -> list[str]:
+    """The modes a check walks unless told: open loop and corrected, and
+    naive if `[expect.naive]` exists, each where `[expect]` bounds it."""
+    from harness._core import MODES
+
+    sc = _scenario(scenario)
+    wanted = {"open-loop", "corrected", *sc.expect_modes}
+    return [m for m in MODES if m in wanted and sc.expect(m)] or ["open-loop", "corrected"]
 
 
 def _lines(spec: RunSpec, bounds, metrics: Metrics, run_dir: Path | None) -> list[Line]:
@@ -153,21 +166,6 @@ def check(spec: RunSpec, expect: dict[str, float] | None = None, out: str | Path
     return CheckReport(spec.scenario, tuple(_lines(spec, bounds, result.metrics, Path(out) if out else None)))
 
 
-@dataclass(frozen=True)
-class _Job:
-    spec: RunSpec
-    out: Path
-
-
-def _walk(job: _Job) -> dict:
-    from harness.run_output import run_to_dir
-    from harness.sim import cosim
-
-    world = cosim.prepare(job.spec, check_reach=False)
-    m, _ = run_to_dir(world, job.out, progress=False, record=True, html=True)
-    return m
-
-
 def check_many(
     specs: Sequence[RunSpec],
     out: Path,
@@ -180,6 +178,7 @@ def check_many(
     each into out/MODE/seed_N, and held to its bounds. Every spec and bound
     is checked before the first run."""
     from harness import outputs
+    from harness.compare import CompareJob, run_job
     from harness.engine import execute
     from harness.pool import check_workers
     from harness.sim import cosim
@@ -187,31 +186,38 @@ def check_many(
     if not specs:
         raise SpecError("seeds", specs, "a check needs at least one run")
     scenario = specs[0].scenario
+    # The seeds of a mode share its bounds: the scenario is read once per
+    # (scenario, mode, overrides), not once per run.
+    by_mode: dict[tuple, list] = {}
     bounds = {}
     for spec in specs:
-        b = bounds_of(spec, expect)
-        if not b:
+        key = (spec.scenario, spec.mode, spec.overrides)
+        if key not in by_mode:
+            by_mode[key] = bounds_of(spec, expect)
+        if not by_mode[key]:
             raise SpecError(
                 "modes", spec.mode.value, f"the scenario's [expect] holds no bound for {spec.mode.value}: give one"
             )
-        bounds[spec] = b
+        bounds[spec] = by_mode[key]
         cosim.prepare(spec, check_reach=spec.seed == specs[0].seed)
     check_workers(workers, len(specs))
     outputs.claim_out(out, "check")
-    outputs.clear(out, outputs.WRITES["check"], [m for m in ("open-loop", "naive", "corrected")])
-    jobs = [_Job(spec, out / spec.mode.value / f"seed_{spec.seed}") for spec in specs]
+    outputs.clear(out, outputs.WRITES["check"], [m.value for m in Mode])
+    jobs = [
+        CompareJob(spec.mode.value, spec, out / spec.mode.value / f"seed_{spec.seed}", True, True) for spec in specs
+    ]
     bar = None
     if progress:
         from tqdm import tqdm
 
         bar = tqdm(total=len(jobs), desc=f"check {scenario}", unit="run")
     try:
-        results = execute(jobs, _walk, workers=workers, on_result=lambda *_: bar is not None and bar.update(1))
+        results = execute(jobs, run_job, workers=workers, on_result=lambda *_: bar is not None and bar.update(1))
     finally:
         if bar is not None:
             bar.close()
     lines = []
-    for job, m in zip(jobs, results):
+    for job, (m, _) in zip(jobs, results):
         lines.extend(_lines(job.spec, bounds[job.spec], Metrics.from_json(m), job.out))
     return CheckReport(scenario, tuple(lines))
 

@@ -2,8 +2,9 @@
 //! modes their estimate x̂ of the waist SE(2) pose. The harness simulates it
 //! (`harness/sim/mocap.py`, whose docstring gives each figure's source); the
 //! controller is told these published figures, never a run's draws (its
-//! marker offset, its noise), and its correction sizes its deadband and its
-//! obstacle margins from them (`correction::uncertainty`).
+//! marker offset, its noise), from which the correction computes its
+//! estimate's 1σ (`correction::uncertainty`) for its opt-in deadband and
+//! obstacle band.
 
 use crate::correction::filter::FilterKind;
 use crate::correction::CorrectionSettings;
