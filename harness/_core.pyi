@@ -230,7 +230,7 @@ class Decision:
     @property
     def reason(self) -> str:
         """The verdict's word in corrections.jsonl: applied, not-double-support,
-        in-progress, no-estimate, within-deadband, rejected-by-validator."""
+        in-progress, no-estimate, within-deadband, withdrawn, rejected-by-validator."""
     @property
     def check(self) -> str | None:
         """The validator check that refused it: paper-inward, reach, sole-clearance, obstacle, zmp, ..."""
@@ -319,6 +319,7 @@ class Verdict:
     IN_PROGRESS: Verdict
     NO_ESTIMATE: Verdict
     WITHIN_DEADBAND: Verdict
+    WITHDRAWN: Verdict
     REJECTED_BY_VALIDATOR: Verdict
     def __int__(self) -> int: ...
 

@@ -41,19 +41,23 @@ def run_job(job: CompareJob):
 
 
 _PAPER = "controller.correction."
+#: The correction blind to its own uncertainty: every estimated error
+#: corrected, the obstacles kept a fixed margin away.
+_BLIND = {_PAPER + "deadband": "none", _PAPER + "obstacle_band": "fixed"}
 #: The ablation's rows: (label, mode, overrides). Algorithm 1 as the paper
 #: writes it (the estimate at hand, the outward-only step rule, Eq. 7's
 #: cubic on the old CoM), then this project's additions one at a time, the
-#: last row being the defaults.
+#: last corrected row being the defaults.
 ABLATION = [
     (
         "paper-exact",
         Mode.CORRECTED,
-        {_PAPER + "filter": "paper", _PAPER + "validator": "paper", _PAPER + "com_blend": "paper"},
+        {**_BLIND, _PAPER + "filter": "paper", _PAPER + "validator": "paper", _PAPER + "com_blend": "paper"},
     ),
-    ("+ median filter", Mode.CORRECTED, {_PAPER + "validator": "paper", _PAPER + "com_blend": "paper"}),
-    ("+ full validator", Mode.CORRECTED, {_PAPER + "com_blend": "paper"}),
-    ("+ LIPM blend", Mode.CORRECTED, {}),
+    ("+ median filter", Mode.CORRECTED, {**_BLIND, _PAPER + "validator": "paper", _PAPER + "com_blend": "paper"}),
+    ("+ full validator", Mode.CORRECTED, {**_BLIND, _PAPER + "com_blend": "paper"}),
+    ("+ LIPM blend", Mode.CORRECTED, _BLIND),
+    ("+ uncertainty", Mode.CORRECTED, {}),
     ("open-loop", Mode.OPEN_LOOP, {}),
     ("naive", Mode.NAIVE, {}),
 ]

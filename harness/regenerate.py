@@ -257,6 +257,8 @@ def ablation_rows(result: dict) -> list[dict]:
                 "zmp_p01_worst_m": min(p01) if p01 else None,
                 "zmp_min_worst_m": min(low) if low else None,
                 "applied": sum(m["corrections"]["applied"] for m in ms),
+                "held": sum(m["corrections"]["by_reason"].get("within-deadband", 0) for m in ms),
+                "withdrawn": sum(m["corrections"]["by_reason"].get("withdrawn", 0) for m in ms),
                 "rejected": sum(m["corrections"]["rejected"] for m in ms),
                 "falls": sum(bool(m["fell"]) for m in ms),
                 "contacts": sum(m["obstacle_contacts"] for m in ms),
@@ -271,8 +273,8 @@ def ablation_markdown(rows: list[dict]) -> str:
     lines = [
         "| row | runs | final error median / p95 / max (cm) | final yaw max abs (deg) | max "
         "error along the way (cm) | ZMP margin p01 / min, worst (cm) | corrections applied "
-        "/ rejected | falls | obstacle contacts |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "/ rejected | held back by the deadband / withdrawn | falls | obstacle contacts |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         lines.append(
@@ -281,7 +283,7 @@ def ablation_markdown(rows: list[dict]) -> str:
             f"{math.degrees(r['final_yaw_max_abs_rad']):.2f} | {_cm(r['max_error_xy_m'])} | "
             f"{_cm(r['zmp_p01_worst_m'])} "
             f"/ {_cm(r['zmp_min_worst_m'])} | "
-            f"{r['applied']} / {r['rejected']} | {r['falls']} | {r['contacts']} |"
+            f"{r['applied']} / {r['rejected']} | {r['held']} / {r['withdrawn']} | {r['falls']} | {r['contacts']} |"
         )
     return "\n".join(lines) + "\n"
 

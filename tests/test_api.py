@@ -213,9 +213,12 @@ def test_decisions_carry_a_verdict_and_its_word_and_each_applied_one_is_drawn():
         "not-double-support",
         "in-progress",
         "no-estimate",
+        "within-deadband",
+        "withdrawn",
         "rejected-by-validator",
     }
-    assert len(record.plan_footsteps) == len(applied)
+    withdrawn = [d for d in decisions if d.verdict == Verdict.WITHDRAWN]
+    assert len(record.plan_footsteps) == len(applied) + len(withdrawn)
 
 
 def test_importing_every_module_leaves_the_api_functions_in_place():

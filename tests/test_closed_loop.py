@@ -9,11 +9,12 @@ import re
 import numpy as np
 import pytest
 
-from harness._core import MODES
+from harness._core import MODES, MocapSettings
 from harness.cli import main as cli_main
 from harness.expectations import evaluate
 from harness.report import metrics
 from harness.sim import cosim
+from harness.sim.mocap import MotionCapture
 from harness.spec import RunSpec
 
 # One exact frame per tick (the motion capture synchronised with the controller).
@@ -61,17 +62,24 @@ def assert_expected(scenario, mode, m):
 def test_paper_corrected_reaches_the_goal(seed):
     rec, m = run("paper", "corrected", seed)
     assert_expected("paper", "corrected", m)
-    assert abs(m["final_error"]["yaw_rad"]) <= 0.02, m["final_error"]
+    # The heading is corrected to within what the estimate cannot see (the
+    # marker offset's yaw, 0.0113 rad on seed 4) and what the deadband
+    # leaves of the turn's 0.19 rad (2σ, 0.011 rad), with 5 mrad to spare.
+    offset = MotionCapture(MocapSettings(), seed, 0.005).bias[2]
+    band = next(d["deadband"][2] for d in rec.corrections if d["deadband"] is not None)
+    assert abs(m["final_error"]["yaw_rad"]) <= abs(offset) + band + 0.005, (m["final_error"], offset, band)
     assert m["corrections"]["applied"] >= 5
     applied = [d for d in rec.corrections if d["verdict"] == "applied"]
-    gaps = np.diff([d["t"] for d in applied])
+    changed = [d for d in rec.corrections if d["verdict"] in ("applied", "withdrawn")]
+    gaps = np.diff([d["t"] for d in changed])
     assert np.all(gaps >= 2 * 0.8 - 1e-9), "at most one correction per two steps"
-    # Each applied correction is its raw error clipped to the paper's bounds
-    # (or a half or a quarter of that, where the full validator refused it).
+    # Each correction is within the paper's bounds, and each applied one
+    # corrects a drift beyond its deadband on some axis.
     bounds = np.array([0.05, 0.04, 0.1])
+    for d in changed:
+        assert np.all(np.abs(d["bounded"]) <= bounds + 1e-12), d
     for d in applied:
-        clipped = np.clip(d["raw"], -bounds, bounds)
-        assert any(np.allclose(d["bounded"], f * clipped, atol=1e-12) for f in (1.0, 0.5, 0.25)), d
+        assert np.any(np.abs(d["drift"]) > np.array(d["deadband"])), d
     # Every double support after the first correction is either decided or in progress: none is skipped.
     in_progress = [d for d in rec.corrections if d["verdict"] == "in-progress"]
     assert len(in_progress) >= len(applied) - 1
@@ -92,10 +100,10 @@ def test_the_late_bar_stops_open_loop_and_not_the_corrected_walk(seed):
     """`paper-late`: a bar across the last leg, after the drift has built up
     (paper §I). Open loop meets it (seeds 0–2: bar_3 touched at 29.5 s,
     then a fall at 30.3 s); corrected steps over it with none (final error
-    0.26–1.24 cm, about the motion capture's marker offset). The full
-    validator checks the obstacles where the world has them, not in the
-    drifted controller's frame: there, it would refuse every correction
-    near the bar."""
+    0.88–1.38 cm, about the motion capture's marker offset and the 2σ its
+    deadband leaves). The full validator checks the obstacles where the
+    world has them, not in the drifted controller's frame: there, it would
+    refuse every correction near the bar."""
     _, open_loop = run("paper-late", "open-loop", seed, until_s=32.0)
     assert open_loop["obstacle_contacts"] > 0 or open_loop["fell"], open_loop["obstacle_contact_events"]
     assert any(e["obstacle"] == "bar_3" for e in open_loop["obstacle_contact_events"])

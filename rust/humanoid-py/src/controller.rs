@@ -106,6 +106,8 @@ pub enum PyVerdict {
     NoEstimate,
     #[pyo3(name = "WITHIN_DEADBAND")]
     WithinDeadband,
+    #[pyo3(name = "WITHDRAWN")]
+    Withdrawn,
     #[pyo3(name = "REJECTED_BY_VALIDATOR")]
     RejectedByValidator,
 }
@@ -118,6 +120,7 @@ impl From<&Verdict> for PyVerdict {
             Verdict::InProgress => PyVerdict::InProgress,
             Verdict::NoEstimate => PyVerdict::NoEstimate,
             Verdict::WithinDeadband => PyVerdict::WithinDeadband,
+            Verdict::Withdrawn => PyVerdict::Withdrawn,
             Verdict::Rejected { .. } => PyVerdict::RejectedByValidator,
         }
     }

@@ -109,15 +109,15 @@ pub struct CorrectionSettings {
     /// more than the drift it is sure of, and `garrote` the drift less
     /// (k·σ)²/drift, nearly all of a large one, but more than the drift
     /// where a marker offset beyond k·σ makes up most of the estimate.
-    /// `none` (the default) corrects it all, as the paper does. See
-    /// [`proposal::shrink`]; neither rule is the default yet: each still
-    /// lets the corrected feet touch a bar of a shipped scenario at a 1 cm
-    /// clearance (README, known limits).
+    /// `none` corrects it all, as the paper does. See [`proposal::shrink`].
+    /// `soft` is the default: on `paper` without a drift source, the
+    /// garrote ended seed 1 (a 2.4σ marker offset) 0.31 cm worse than open
+    /// loop, soft 0.16 cm (README, the correction's uncertainty).
     pub deadband: Deadband,
     /// The obstacle margin of the `full` validator for the next two steps:
-    /// `fixed` (the default) keeps `obstacle_margin` alone, and makes no
-    /// correction while the plan itself passes closer; `uncertainty` keeps
-    /// a step `obstacle_margin` + `sigma_k`·σ from every obstacle (σ at the
+    /// `fixed` keeps `obstacle_margin` alone, and makes no correction while
+    /// the plan itself passes closer; `uncertainty` (the default) keeps a
+    /// step `obstacle_margin` + `sigma_k`·σ from every obstacle (σ at the
     /// step's distance from the waist, the yaw's lever arm included) unless
     /// the correction brings it no nearer than the plan in force or open
     /// loop's.
@@ -162,8 +162,8 @@ impl Default for CorrectionSettings {
             validator: Validator::Full,
             zmp_margin: 0.02,
             obstacle_margin: 0.01,
-            deadband: Deadband::None,
-            obstacle_band: ObstacleBand::Fixed,
+            deadband: Deadband::Soft,
+            obstacle_band: ObstacleBand::Uncertainty,
             sigma_k: 2.0,
         }
     }
@@ -221,6 +221,11 @@ pub enum Verdict {
     /// Every axis of the error is within the deadband: nothing the
     /// localization can tell from its own error.
     WithinDeadband,
+    /// The drift is within the deadband but a correction is in force: the
+    /// walk is put back on open loop's plan, by the bounds, since where the
+    /// estimate cannot tell the drift from its own error, the plan is the
+    /// better guess.
+    Withdrawn,
     /// Which check refused it, and why.
     Rejected {
         check: &'static str,
@@ -236,6 +241,7 @@ impl Verdict {
             Verdict::InProgress => "in-progress",
             Verdict::NoEstimate => "no-estimate",
             Verdict::WithinDeadband => "within-deadband",
+            Verdict::Withdrawn => "withdrawn",
             Verdict::Rejected { .. } => "rejected-by-validator",
         }
     }
@@ -399,7 +405,8 @@ impl CorrectionLoop {
         let mut refused = None;
         for &fraction in s.validator.fractions() {
             let p = proposal::propose(&s, &x_hat, &w, &self.map, &self.original[step..], &deadband, fraction);
-            if p.held {
+            let in_force = self.map.translation().norm() > 1e-9 || self.map.theta.abs() > 1e-9;
+            if p.within && !in_force {
                 let kept = proposal::Proposal {
                     bounded: Se2::IDENTITY,
                     ..p
@@ -415,7 +422,8 @@ impl CorrectionLoop {
                 Ok(new_plan) => {
                     self.gate.applied(t, s.period_steps * plan.gait.step_duration);
                     self.map = p.map;
-                    return (Some(new_plan), self.log(decision(Verdict::Applied, &p)));
+                    let verdict = if p.within { Verdict::Withdrawn } else { Verdict::Applied };
+                    return (Some(new_plan), self.log(decision(verdict, &p)));
                 }
                 Err(verdict) => {
                     refused.get_or_insert(decision(verdict, &p));
@@ -655,6 +663,47 @@ pub(crate) mod tests {
             for (l, want) in left.iter().zip(leaves) {
                 assert!((l - want).abs() < 1e-9, "{rule:?}: {left:?}");
             }
+        }
+    }
+
+    #[test]
+    fn a_correction_whose_drift_falls_within_the_deadband_is_withdrawn() {
+        // 3 cm forward is corrected (garrote: 2.67 cm); two steps later the
+        // estimate says the uncorrected plan is 4 mm off, within 2σ = 1 cm:
+        // the estimate can no longer tell that drift from its own error, so
+        // the walk goes back to open loop's footsteps, and once there the
+        // next decision within the deadband changes nothing.
+        let told = MocapSettings {
+            bias_xy: 0.005,
+            ..exact_mocap()
+        };
+        let p0 = plan();
+        let mut lp = CorrectionLoop::new(&p0, Vec::new(), aware(), told);
+        let mut p = p0.clone();
+        let mut verdicts = Vec::new();
+        for (step, x) in [(4usize, -0.03), (6, -0.004), (8, -0.004)] {
+            let (t0, t1) = first_ds(&p0, step);
+            let (np, log) = run(&mut lp, p.clone(), t0 - 0.6, t1, Some(Se2::new(x, 0.0, 0.0)));
+            p = np;
+            verdicts.push(
+                log.iter()
+                    .rev()
+                    .find(|d| d.raw.is_some())
+                    .expect("a decision")
+                    .verdict
+                    .clone(),
+            );
+        }
+        assert_eq!(
+            verdicts,
+            [Verdict::Applied, Verdict::Withdrawn, Verdict::WithinDeadband]
+        );
+        for j in 8..p0.footsteps.len() {
+            let (own, open) = (p.footsteps[j].pose, p0.footsteps[j].pose);
+            assert!(
+                (own.translation() - open.translation()).norm() < 1e-9 && (own.theta - open.theta).abs() < 1e-9,
+                "step {j}: {own:?} against open loop's {open:?}"
+            );
         }
     }
 
@@ -1233,6 +1282,7 @@ pub(crate) mod tests {
         // drift the correction (a replan with the same footsteps) passes,
         // while a plausible one, 3 cm sideways and 0.05 rad, moves the ZMP
         // during the CoM's transition and is refused by the full check only.
+        // (No deadband: within it, no drift would not be replanned at all.)
         let p = plan();
         let (t1, _) = first_ds(&p, 4);
         let (a, b) = validation::transition_window(&p, t1, 4);
@@ -1240,6 +1290,7 @@ pub(crate) mod tests {
         let (own, _) = induced_zmp_margin(&p.with_footsteps_from(4, &same, a, b, ComBlend::Lipm).unwrap(), a, b);
         let s = CorrectionSettings {
             zmp_margin: own - 0.002,
+            deadband: Deadband::None,
             ..Default::default()
         };
         let mut lp = CorrectionLoop::new(&p, Vec::new(), s, exact_mocap());

@@ -16,8 +16,9 @@ pub struct Proposal {
     /// open loop would be off by now, which the deadband applies to.
     pub drift: Se2,
     /// Every axis of `drift` is within the deadband: nothing the estimate
-    /// can tell from its own error, so the correction in force stays.
-    pub held: bool,
+    /// can tell from its own error, so the walk heads back to open loop's
+    /// plan, and `bounded` withdraws the correction in force.
+    pub within: bool,
     /// The correction map own ← original this proposal puts in force.
     pub map: Se2,
     /// The rewritten footsteps from the proposal's step on.
@@ -54,7 +55,9 @@ pub fn shrink(rule: Deadband, e: &Se2, band: &Sigma) -> Se2 {
 /// it: the robot heads for where open loop would be (D̂·x, D̂ = x̂·w⁻¹ the
 /// estimated drift, x the original plan's waist) moved by the part of open
 /// loop's error the deadband lets through, so what it leaves uncorrected
-/// does not pile up from one correction to the next.
+/// does not pile up from one correction to the next. Within the deadband
+/// that target is open loop's own plan, so what is needed there is the
+/// inverse of the correction in force, whatever the estimate says.
 pub fn propose(
     s: &CorrectionSettings,
     x_hat: &Se2,
@@ -69,7 +72,7 @@ pub fn propose(
     let drift = x_hat.compose(&w.inverse());
     let open = drift.compose(&x).relative(&x);
     let kept = shrink(s.deadband, &open, deadband);
-    let held = s.deadband != Deadband::None && kept == Se2::IDENTITY && open != Se2::IDENTITY;
+    let within = s.deadband != Deadband::None && kept == Se2::IDENTITY;
     let needed = match s.deadband {
         Deadband::None => e,
         _ => x_hat.relative(&drift.compose(&x).compose(&kept)),
@@ -82,7 +85,7 @@ pub fn propose(
         raw: e,
         bounded: eb,
         drift: open,
-        held,
+        within,
         map,
         poses,
     }
