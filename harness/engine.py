@@ -10,7 +10,6 @@ they die with their parent. Ctrl-C stops the workers, keeps what finished
 
 from __future__ import annotations
 
-import contextlib
 import os
 import socket
 import tempfile
@@ -19,7 +18,7 @@ from collections.abc import Callable, Sequence
 from enum import StrEnum
 from pathlib import Path
 
-from harness.pool import check_workers, process_pool
+from harness.pool import WorkerPool, check_workers
 from harness.spec import SpecError
 
 #: Seconds to reach a Ray cluster's address before giving up.
@@ -106,7 +105,7 @@ def execute[J, R](
 def _local(jobs, fn, workers, done) -> None:
     from concurrent.futures import FIRST_COMPLETED, wait
 
-    pool = process_pool(workers, len(jobs))
+    pool = WorkerPool(workers, len(jobs))
     try:
         futures = {pool.submit(fn, job): i for i, job in enumerate(jobs)}
         pending = set(futures)
@@ -115,13 +114,7 @@ def _local(jobs, fn, workers, done) -> None:
             for f in finished:
                 done(futures[f], f.result())
     except BaseException:
-        # Queued runs are dropped and running ones killed: the pool would
-        # otherwise finish every queued run before it let go.
-        procs = list(getattr(pool, "_processes", {}).values())
-        pool.shutdown(wait=False, cancel_futures=True)
-        for p in procs:
-            with contextlib.suppress(Exception):
-                p.kill()
+        pool.stop()
         raise
     pool.shutdown(wait=True)
 

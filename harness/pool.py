@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import contextlib
 import os
+import signal
+from concurrent.futures import ProcessPoolExecutor
 
 from harness.spec import SpecError
 
@@ -44,12 +46,13 @@ def check_workers(workers: int, runs: int) -> None:
         )
 
 
-def _worker_init(parent: int) -> None:
+def _worker_init(parent: int, pids) -> None:
     """Workers die with their parent: a killed sweep leaves no orphans
     (Linux). A parent that died while this worker was still starting is
     caught by the pid check after the death signal is armed. Ctrl-C reaches
     the terminal's whole process group: the parent alone acts on it (it
-    stops the pool), so a worker does not die mid-run of its own."""
+    stops the pool), so a worker does not die mid-run of its own. Each
+    worker tells the parent its pid, for `WorkerPool.stop`."""
     import ctypes
     import signal
 
@@ -58,18 +61,33 @@ def _worker_init(parent: int) -> None:
         ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
     if os.getppid() != parent:
         os._exit(1)
+    pids.put(os.getpid())
 
 
-def process_pool(workers: int, runs: int):
+class WorkerPool(ProcessPoolExecutor):
     """A pool of spawned workers for `runs` runs: Drake and the Rust
     extension are not fork-safe. It is sized to the runs it has: its call
     queue holds one slot per worker."""
-    import multiprocessing as mp
-    from concurrent.futures import ProcessPoolExecutor
 
-    return ProcessPoolExecutor(
-        max_workers=max(1, min(workers, runs)),
-        mp_context=mp.get_context("spawn"),
-        initializer=_worker_init,
-        initargs=(os.getpid(),),
-    )
+    def __init__(self, workers: int, runs: int):
+        import multiprocessing as mp
+
+        ctx = mp.get_context("spawn")
+        self._worker_pids = ctx.SimpleQueue()
+        super().__init__(
+            max_workers=max(1, min(workers, runs)),
+            mp_context=ctx,
+            initializer=_worker_init,
+            initargs=(os.getpid(), self._worker_pids),
+        )
+
+    def stop(self) -> None:
+        """Drop the queued runs and kill the running ones: `shutdown` alone
+        would finish every queued run before it let go."""
+        pids = []
+        while not self._worker_pids.empty():
+            pids.append(self._worker_pids.get())
+        self.shutdown(wait=False, cancel_futures=True)
+        for pid in pids:
+            with contextlib.suppress(OSError):
+                os.kill(pid, signal.SIGKILL)

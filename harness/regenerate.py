@@ -172,7 +172,7 @@ def stabilizer_markdown(rows: list[dict]) -> str:
 def drift_source_rows(workers: int) -> list[dict]:
     """The drift-sources study's runs, one row per (source, mode, seed)."""
     from harness import sweep
-    from harness.pool import process_pool
+    from harness.pool import WorkerPool
 
     path = scenarios.resolve("paper-random")
     tasks, labels = [], []
@@ -180,7 +180,7 @@ def drift_source_rows(workers: int) -> list[dict]:
         for seed in DRIFT_SOURCE_SEEDS:
             tasks.append(sweep.Task(str(path), mode, seed, tuple(overrides.items()), plant))
             labels.append(label)
-    with process_pool(workers, len(tasks)) as pool:
+    with WorkerPool(workers, len(tasks)) as pool:
         rows = list(pool.map(sweep.run_task, tasks))
     keep = (
         "mode",

@@ -43,8 +43,6 @@ from harness.spec import Mode, Plant, RunSpec, SpecError
 
 #: Final error at or under this, no fall and no obstacle contact: a success.
 SUCCESS_XY_M = 0.02
-#: The value of a varied key in the rows of a mode that does not read it.
-NOT_READ = "n/a"
 
 
 @dataclass(frozen=True)
@@ -52,7 +50,9 @@ class Task:
     scenario: str
     mode: str
     seed: int
-    params: tuple  # ((dotted key, value or NOT_READ), ...)
+    #: ((dotted key, value), ...) of the varied keys this mode reads: a
+    #: mode that does not read one runs once, with no value for it.
+    params: tuple
     plant: str = "scenario"
     plant_dt: float = CONTROL_PERIOD
     #: Hash of the scenario file's text (cosim.RunSetup.scenario_hash without overrides).
@@ -60,7 +60,7 @@ class Task:
 
     @property
     def overrides(self) -> dict:
-        return {k: v for k, v in self.params if v != NOT_READ}
+        return dict(self.params)
 
     @property
     def key(self) -> str:
@@ -116,6 +116,10 @@ def make_tasks(
     if not seeds:
         raise SpecError("seeds", seeds, "must name at least one seed")
     keys = [k for k, _ in vary]
+    for key in keys:
+        if not any(m.reads(key) for m in modes):
+            names = ", ".join(m.value for m in modes)
+            raise SpecError("vary", key, f"is read by none of the modes ({names}): every value would walk the same")
     first = cosim.prepare(RunSpec(scenario, modes[0], plant, seeds[0], plant_dt))  # the walk itself, once
     for key in keys:
         _check_kept(key, first.setup.plant_label)
@@ -134,9 +138,10 @@ def make_tasks(
                 raise ValueError(f"{e} (mode {m}, with {where})") from None
     tasks = []
     for m in modes:
-        axes = [values if m.reads(k) else [NOT_READ] for k, values in vary]
-        for combo in itertools.product(*axes):
-            tasks += [Task(path, m.value, s, tuple(zip(keys, combo)), plant, plant_dt, digest) for s in seeds]
+        read = [(k, values) for k, values in vary if m.reads(k)]
+        for combo in itertools.product(*[v for _, v in read]):
+            params = tuple(zip([k for k, _ in read], combo))
+            tasks += [Task(path, m.value, s, params, plant, plant_dt, digest) for s in seeds]
     return tasks
 
 
@@ -240,6 +245,11 @@ def repair_log(path: Path) -> bool:
 def done_keys(path: Path) -> set:
     """Keys of the runs that finished; error rows are run again."""
     return {r["key"] for r in read_log(path) if r.get("status") != "error"}
+
+
+def varied_keys(tasks: list[Task]) -> list[str]:
+    """The sweep's varied keys that some mode reads, in the order given."""
+    return list(dict.fromkeys(k for t in tasks for k, _ in t.params))
 
 
 def _sweep_identity(tasks: list[Task]) -> dict:
@@ -361,7 +371,7 @@ def run_sweep(
             bar.close()
     keys = {t.key for t in tasks}
     rows = [r for r in read_log(log) if r["key"] in keys]
-    write_outputs(rows, [k for k, _ in tasks[0].params] if tasks else [], out)
+    write_outputs(rows, varied_keys(tasks), out)
     return rows
 
 
@@ -448,7 +458,7 @@ def summary_markdown(groups: list[dict], params: list[str]) -> str:
     for g in groups:
         cells = [
             g["mode"],
-            *[str(g[p]) for p in params],
+            *["n/a" if g[p] is None else str(g[p]) for p in params],
             str(g["runs"]),
             cm(g["final_xy_median_m"]),
             cm(g["final_xy_p95_m"]),
@@ -462,8 +472,8 @@ def summary_markdown(groups: list[dict], params: list[str]) -> str:
         f"Success: final waist error ≤ {SUCCESS_XY_M * 100:.0f} cm, no fall, no obstacle contact. "
         "Crashed runs count as failures."
     )
-    if any(g.get(p) == NOT_READ for g in groups for p in params):
-        note += f" {NOT_READ}: the mode does not read that key, so it ran once, not once per value."
+    if any(g.get(p) is None for g in groups for p in params):
+        note += " n/a: the mode does not read that key, so it ran once, not once per value."
     return "\n".join(lines) + "\n\n" + note + "\n"
 
 
@@ -489,7 +499,7 @@ def _plots(rows, params, groups, out: Path) -> None:
         for m in modes:
             vals = sorted({g[p] for g in groups if g["mode"] == m}, key=lambda v: (isinstance(v, str), v))
             rates = [np.mean([g["success_rate"] for g in groups if g["mode"] == m and g[p] == v]) for v in vals]
-            if vals == [NOT_READ]:
+            if vals == [None]:
                 ax.axhline(rates[0], ls=":", color="gray", label=f"{m} (does not read {p})")
                 continue
             ax.plot([str(v) for v in vals], rates, marker="o", label=m)

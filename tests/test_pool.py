@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+import time
+from concurrent.futures.process import BrokenProcessPool
 
 import pytest
 
@@ -43,8 +45,33 @@ def test_this_machine_says_its_memory():
 def test_a_huge_worker_count_for_a_few_runs_starts_a_pool_of_that_many():
     # The pool's call queue has a slot per worker: 1e14 of them overflowed
     # a C int before the pool was sized to its runs.
-    with pool.process_pool(10**14, 2) as p:
+    with pool.WorkerPool(10**14, 2) as p:
         assert {p.submit(os.getpid).result() for _ in range(2)} - {os.getpid()}
+
+
+def _alive(pid: int) -> bool:
+    """Running, not a zombie waiting to be reaped."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+def test_stop_kills_the_running_run_and_the_queued_one_never_runs():
+    p = pool.WorkerPool(1, 2)
+    worker = p.submit(os.getpid).result()
+    running, queued = p.submit(time.sleep, 60), p.submit(time.sleep, 60)
+    deadline = time.monotonic() + 10
+    while not running.running():
+        assert time.monotonic() < deadline
+        time.sleep(0.01)
+    p.stop()
+    while _alive(worker):
+        assert time.monotonic() < deadline, "the running worker was not killed"
+        time.sleep(0.05)
+    # Dropped, or lost with the killed worker if it was already handed over.
+    assert queued.cancelled() or isinstance(queued.exception(timeout=10), BrokenProcessPool)
 
 
 @pytest.mark.parametrize("command", ["sweep", "compare"])

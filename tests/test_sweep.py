@@ -224,7 +224,12 @@ def test_modes_do_not_multiply_over_keys_they_do_not_read():
     assert count == {"open-loop": 2, "naive": 4, "corrected": 12}, count
     assert len({t.key for t in tasks}) == len(tasks)
     ol = [t for t in tasks if t.mode == "open-loop"]
-    assert all(v == sweep.NOT_READ for t in ol for _, v in t.params) and all(t.overrides == {} for t in ol)
+    assert all(t.params == () and t.overrides == {} for t in ol)
+
+
+def test_a_key_no_mode_reads_is_refused():
+    with pytest.raises(ValueError, match=r"vary = 'mocap\.sigma_xy': is read by none of the modes \(open-loop\)"):
+        sweep.make_tasks("lateral", ["open-loop"], [0], sweep.parse_vary(["mocap.sigma_xy=0.005,0.02"]))
 
 
 def test_seed_ranges_are_bounded_before_building_them():
