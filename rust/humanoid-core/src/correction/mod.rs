@@ -108,7 +108,8 @@ pub struct CorrectionSettings {
     /// corrects the drift less k·σ, so a correction moves the robot by no
     /// more than the drift it is sure of, and `garrote` the drift less
     /// (k·σ)²/drift, nearly all of a large one, but more than the drift
-    /// where a marker offset beyond k·σ makes up most of the estimate.
+    /// where a marker offset beyond k·σ makes up most of the estimate;
+    /// `scad` is soft up to 2k·σ and corrects all of a drift beyond 3.7k·σ.
     /// `none` corrects it all, as the paper does. See [`proposal::shrink`].
     /// `soft` is the default: on `paper` without a drift source, the
     /// garrote ended seed 1 (a 2.4σ marker offset) 0.31 cm worse than open
@@ -131,11 +132,12 @@ pub struct CorrectionSettings {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Deadband {
     Garrote,
+    Scad,
     Soft,
     None,
 }
 
-crate::keyword::keyword!(Deadband { Garrote => "garrote", Soft => "soft", None => "none" });
+crate::keyword::keyword!(Deadband { Garrote => "garrote", Scad => "scad", Soft => "soft", None => "none" });
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ObstacleBand {
@@ -663,6 +665,37 @@ pub(crate) mod tests {
             for (l, want) in left.iter().zip(leaves) {
                 assert!((l - want).abs() < 1e-9, "{rule:?}: {left:?}");
             }
+        }
+    }
+
+    #[test]
+    fn scad_is_soft_near_the_band_and_whole_far_from_it() {
+        // A 1 cm band: 1.5 cm is soft (0.5 cm), 3 cm between (2.7·3 −
+        // 3.7)/1.7 = 2.588 cm, 5 cm whole; continuous at 2 and 3.7 cm.
+        let band = Sigma {
+            x: 0.01,
+            y: 0.01,
+            yaw: 0.01,
+        };
+        let at = |v: f64| proposal::shrink(Deadband::Scad, &Se2::new(v, -v, v), &band);
+        for (v, want) in [
+            (0.008, 0.0),
+            (0.015, 0.005),
+            (0.02, 0.01),
+            (0.025, (2.7 * 0.025 - 0.037) / 1.7),
+            (0.03, (2.7 * 0.03 - 0.037) / 1.7),
+            (0.037, 0.037),
+            (0.05, 0.05),
+        ] {
+            let got = at(v);
+            assert!(
+                (got.x - want).abs() < 1e-12 && (got.y + want).abs() < 1e-12 && (got.theta - want).abs() < 1e-12,
+                "{v}: {got:?}, want {want}"
+            );
+        }
+        for edge in [0.02, 0.037] {
+            let (below, above) = (at(edge - 1e-9), at(edge + 1e-9));
+            assert!((below.x - above.x).abs() < 1e-8, "{edge}");
         }
     }
 

@@ -34,16 +34,27 @@ pub fn bound(s: &CorrectionSettings, e: &Se2) -> Se2 {
     )
 }
 
+/// SCAD's a: Fan & Li, "Variable selection via nonconcave penalized
+/// likelihood and its oracle properties", JASA 96 (2001) 1348–1360, §2.1,
+/// where a Bayes risk argument gives 3.7.
+const SCAD_A: f64 = 3.7;
+
 /// The part of the error `e` a deadband of `band` per axis lets through:
-/// zero within it; beyond it, `e` less the band (`soft`) or `e`·(1 −
-/// (band/e)²) (`garrote`, Breiman's non-negative garrote), which tends to
-/// `e` itself as the error grows, so a large drift is corrected whole.
+/// zero within it; beyond it, `e` less the band (`soft`), `e`·(1 −
+/// (band/e)²) (`garrote`, Breiman's non-negative garrote), or `scad`
+/// (Fan & Li's rule): soft up to twice the band, `e` itself beyond 3.7
+/// times it, and linear between. The garrote and SCAD tend to `e` as the
+/// error grows, so a large drift is corrected whole; SCAD is soft where
+/// the error is near the band, where the garrote corrects more.
 pub fn shrink(rule: Deadband, e: &Se2, band: &Sigma) -> Se2 {
     let axis = |v: f64, b: f64| match rule {
         Deadband::None => v,
         _ if v.abs() <= b => 0.0,
         Deadband::Soft => v.signum() * (v.abs() - b),
         Deadband::Garrote => v * (1.0 - (b / v).powi(2)),
+        Deadband::Scad if v.abs() <= 2.0 * b => v.signum() * (v.abs() - b),
+        Deadband::Scad if v.abs() <= SCAD_A * b => ((SCAD_A - 1.0) * v - v.signum() * SCAD_A * b) / (SCAD_A - 2.0),
+        Deadband::Scad => v,
     };
     Se2::new(axis(e.x, band.x), axis(e.y, band.y), axis(e.theta, band.yaw))
 }
