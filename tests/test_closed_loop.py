@@ -138,8 +138,8 @@ def test_a_real_error_found_after_a_blackout_is_corrected(tmp_path):
     """The twist turns the robot 0.33 rad while nothing is measured; at the
     blackout's end it is 18 cm off its path. The estimates after it all
     agree, so the error is real and is corrected one bounded step at a time
-    (halved where the full bound is out of reach): it peaks at 0.42 m and
-    the walk ends 0.35 cm from the goal. A filter that called any error
+    (halved where the full bound is out of reach): it peaks at 0.46 m and
+    the walk ends 1.14 cm from the goal. A filter that called any error
     above 0.25 m or 0.35 rad implausible would never act on this one."""
     path = tmp_path / "long.toml"
     path.write_text(LONG_WALK)
