@@ -261,7 +261,7 @@ def _sweep_identity(tasks: list[Task]) -> dict:
         "plant_dt": t.plant_dt,
         "modes": sorted({x.mode for x in tasks}),
         "seeds": sorted({x.seed for x in tasks}),
-        "vary": sorted({k for x in tasks for k, _ in x.params}),
+        "vary": sorted(varied_keys(tasks)),
     }
 
 

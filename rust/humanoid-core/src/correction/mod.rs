@@ -405,9 +405,9 @@ impl CorrectionLoop {
             verdict,
         };
         let mut refused = None;
+        let in_force = self.map.translation().norm() > 1e-9 || self.map.theta.abs() > 1e-9;
         for &fraction in s.validator.fractions() {
             let p = proposal::propose(&s, &x_hat, &w, &self.map, &self.original[step..], &deadband, fraction);
-            let in_force = self.map.translation().norm() > 1e-9 || self.map.theta.abs() > 1e-9;
             if p.within && !in_force {
                 let kept = proposal::Proposal {
                     bounded: Se2::IDENTITY,
@@ -1152,7 +1152,9 @@ pub(crate) mod tests {
         }
     }
 
-    /// The correction that knows its uncertainty (not the default yet).
+    /// The correction that knows its uncertainty, with the garrote for its
+    /// deadband: a large drift is corrected nearly whole, so the tests'
+    /// figures are simple fractions.
     fn aware() -> CorrectionSettings {
         CorrectionSettings {
             deadband: Deadband::Garrote,
