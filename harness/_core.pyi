@@ -13,7 +13,7 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
-    "CONTROL_PERIOD", "EXPECT_KEYS", "GRAVITY", "MODES", "VALIDATORS", "BodyReading", "BodyState", "Bound", "Controller", "CopScore", "CopWindow", "Decision", "FootContacts", "FootReading", "IkSolution", "InverseGeometry", "MocapSettings", "Model", "Phase", "Plan", "Scenario", "SensorModels", "Side", "TaskErrors", "Tick", "Verdict",
+    "CONTROL_PERIOD", "EXPECT_KEYS", "GRAVITY", "MODES", "VALIDATORS", "BodyReading", "BodyState", "Bound", "Controller", "CopScore", "CopWindow", "Decision", "FootContacts", "FootReading", "IkSolution", "InverseGeometry", "MocapSettings", "Model", "Phase", "Plan", "PlantSample", "Scenario", "SensorModels", "SensorReadings", "Side", "TaskErrors", "Tick", "TickLog", "TruthReader", "Verdict", "ZmpScore",
     "displace_base", "mode_reads", "polygon_margin", "se2_moved", "sole_corners", "support_hull", "wrap_angles",
 ]
 
@@ -406,6 +406,10 @@ class Controller:
     def omega(self) -> float:
         """The plan's LIPM ω = √(g / z_c), 1/s."""
     @property
+    def min_contact_force(self) -> float:
+        """The estimator's minimum normal force of a support, N: below it in
+        both feet, the plan's support anchors the estimate."""
+    @property
     def n_ticks(self) -> int: ...
     @property
     def tick_index(self) -> int: ...
@@ -639,13 +643,129 @@ class SensorModels:
         joints: _ArrayLike,
         n_ft: _ArrayLike,
         n_imu: _ArrayLike,
-    ) -> tuple[_F64, _F64, _F64]:
+    ) -> SensorReadings:
         """From the true ankle wrenches ((2, 6), sensor frames), the IMU
         frame's rotation (3, 3), angular and linear velocity (world), the
         joints' true angles and standard normal samples n_ft (12) and n_imu
-        (6): the force/torque readings (12), the IMU's (6: the period's mean
-        gyro rate and specific force, IMU frame) and the encoders'. Once per
-        control period."""
+        (6). Once per control period."""
+    def read_truth(self, truth: PlantSample, n_ft: _ArrayLike, n_imu: _ArrayLike) -> SensorReadings:
+        """`read` from the plant's true state as the probe sampled it."""
+
+@final
+class SensorReadings:
+    """One control period's sensor readings."""
+
+    @property
+    def force_torque(self) -> _F64:
+        """(12): right force, moment, left force, moment, N and N·m, each sensor's frame."""
+    @property
+    def imu(self) -> _F64:
+        """(6): the period's mean gyro rate (rad/s) and specific force (m/s²), IMU frame."""
+    @property
+    def encoders(self) -> _F64:
+        """The angles the servos believe their joints at, rad, actuator order."""
+
+@final
+class TruthReader:
+    """Reads a PlantSample after each control period, in one call, from the
+    plant's positions and velocities x (nq + nv) and its generalized
+    contact forces tau: the feet as `feet` finds them, the body as `body`
+    does, the actuated joints at joint_q_index and the bushes' at
+    bush_q_index (2, 6) of the plant's positions."""
+
+    def __new__(
+        cls, feet: FootContacts, body: BodyState, nq: int, joint_q_index: _ArrayLike, bush_q_index: _ArrayLike | None = None
+    ) -> TruthReader: ...
+    def substep(self, x: _ArrayLike, tau: _ArrayLike) -> None:
+        """After a plant step within the control period: the feet's wrenches
+        go into the period's mean, which the next `read` gives."""
+    def read(self, x: _ArrayLike, tau: _ArrayLike) -> PlantSample:
+        """After the control period's last plant step."""
+
+@final
+class PlantSample:
+    """The plant's true state after a step, world frame unless said, for
+    the sensor models and the scoring only."""
+
+    @property
+    def waist(self) -> _F64:
+        """(3,): the waist's x, y (m) and yaw (rad)."""
+    @property
+    def waist_height(self) -> float: ...
+    @property
+    def tilt(self) -> float:
+        """The waist's tilt from upright, rad."""
+    @property
+    def foot_forces(self) -> _F64:
+        """(2, 3): the ground's force on each foot (right, left), N."""
+    @property
+    def wrenches(self) -> _F64:
+        """(2, 6): each foot's force and moment at its ankle sensor, sensor
+        frame, the mean over the control period's plant steps."""
+    @property
+    def cop(self) -> _F64 | None:
+        """(2,): the centre of pressure on the ground plane; None in the air."""
+    @property
+    def hull(self) -> _F64 | None:
+        """(m, 2): the support the CoP is scored against, counter-clockwise; None in the air."""
+    @hull.setter
+    def hull(self, hull: _ArrayLike) -> None: ...
+    @property
+    def obstacle_contacts(self) -> frozenset[str]:
+        """The obstacles touched now."""
+    @obstacle_contacts.setter
+    def obstacle_contacts(self, names: frozenset[str]) -> None: ...
+    @property
+    def imu_rotation(self) -> _F64:
+        """(3, 3): the IMU frame's orientation."""
+    @property
+    def imu_angular_velocity(self) -> _F64: ...
+    @property
+    def imu_linear_velocity(self) -> _F64:
+        """(3,): the IMU frame origin's velocity, m/s."""
+    @property
+    def joints(self) -> _F64:
+        """The actuated joints' true angles, rad, actuator order."""
+    @property
+    def com(self) -> _F64: ...
+    @property
+    def com_velocity(self) -> _F64: ...
+    @property
+    def bush(self) -> _F64 | None:
+        """(2, 6): each bush's deflection (x, y, z m; yaw, roll, pitch rad); None on rigid ankles."""
+    @property
+    def soles(self) -> _F64:
+        """(2, 3): each sole frame's x, y, yaw on the ground."""
+    @property
+    def ground_contacts(self) -> int:
+        """Sole points in the ground as the step began."""
+    @property
+    def uncertain(self) -> bool:
+        """A sole point entered or left the ground, or rose fast, in the step."""
+
+@final
+class TickLog:
+    """The controller's references and the plant's waist, tick by tick, kept
+    in Rust: fields(last) gives the RunRecord fields waist, ref_zmp, ref_com,
+    support (−1 double support, 0 right, 1 left), ik_status,
+    ik_active_limits, foot_dz, zmp_desired, zmp_measured, dcm_ref, dcm_est,
+    bush (None on rigid ankles), naive_offset and commands (None unless kept)."""
+
+    def __new__(cls, n: int, n_joints: int, keep_commands: bool, bush: bool) -> TickLog: ...
+    def observe(self, k: int, t: float, out: Tick, s: PlantSample) -> None: ...
+    def fields(self, last: int) -> dict[str, Any]: ...
+
+@final
+class ZmpScore:
+    """The measured CoP averaged over `ticks` and scored against the support
+    of those ticks; it and the plant's DCM moved into the plan's frame as
+    the estimator anchors its own (omega 1/s and min_contact_force N are
+    the controller's). fields(last) gives cop, margin, hulls, dcm_true and
+    zmp_anchored (NaN, or a None hull, in the air)."""
+
+    def __new__(cls, n: int, ticks: int, omega: float, min_contact_force: float) -> ZmpScore: ...
+    def observe(self, k: int, t: float, out: Tick, s: PlantSample) -> None: ...
+    def fields(self, last: int) -> dict[str, Any]: ...
 
 def wrap_angles(angles: _ArrayLike) -> _F64:
     """Each angle wrapped to (−π, π]."""

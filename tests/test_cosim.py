@@ -369,7 +369,10 @@ def test_the_probe_reads_the_plant_as_drakes_contacts_and_kinematics_have_it(pla
         rp.simulator.AdvanceTo((k + 1) * CONTROL_PERIOD)
         s = probe.read()
         for key, value in _drakes_body(rp).items():
-            mine = np.c_[s.imu[0], s.imu[1], s.imu[2]] if key == "imu" else getattr(s, key)
+            if key == "imu":
+                mine = np.c_[s.imu_rotation, s.imu_angular_velocity, s.imu_linear_velocity]
+            else:
+                mine = getattr(s, key)
             # acos near 1 turns the rotation's rounding into 1e-10 rad of tilt.
             np.testing.assert_allclose(
                 mine, value, rtol=0, atol=1e-9 if key == "tilt" else 1e-12, err_msg=f"tick {k}: {key}"
@@ -387,6 +390,59 @@ def test_the_probe_reads_the_plant_as_drakes_contacts_and_kinematics_have_it(pla
         lifts += min(s.foot_forces[:, 2]) < 1.0
     assert compared > 850 and lifts > 50, (compared, lifts)
     assert abs(s.com_velocity[0]) > 0.05, "the robot walks: the velocities are not all zero"
+
+
+def test_a_sample_on_a_finer_plant_step_holds_the_mean_wrench_of_its_period(model, half_sitting):
+    """On a 1 ms plant step the ankle sensors read the mean over the 5 ms
+    control period, as an anti-aliasing filter does: the probe reads the
+    feet after each intermediate step, and the sample's wrenches are the
+    mean of what Drake's contacts add up to at each of the period's steps."""
+    from harness.sim.plant import PlantOptions, build_robot_plant, set_configuration
+    from harness.sim.truth import Probe
+
+    rp = build_robot_plant(model, options=PlantOptions(time_step=0.001))
+    set_configuration(rp.plant, rp.plant_context, half_sitting, model.joint_names)
+    order = [model.joint_index(n) for n in rp.actuated_joints]
+    rp.command(half_sitting[7:][order], np.zeros(len(order)))
+    probe = Probe(rp)
+    for period in range(3):  # the robot settles onto its bushes: no two steps alike
+        seen = []
+        for j in range(1, 6):
+            rp.simulator.AdvanceTo(period * CONTROL_PERIOD + j * 0.001)
+            seen.append(_contact_by_contact(rp)[0])
+            if j < 5:
+                probe.substep()
+        s = probe.read()
+        np.testing.assert_allclose(s.wrenches, np.mean(seen, axis=0), rtol=0, atol=1e-8)
+        assert np.abs(seen[-1] - np.mean(seen, axis=0)).max() > 1.0, "the period's steps differ by newtons"
+
+
+def test_bad_truth_reader_input_is_an_error_naming_it(model):
+    """The reader refuses a state that would index past the plant's or make
+    the kinematics meaningless, naming it; the observers refuse a tick past
+    the walk they were sized for."""
+    from harness._core import TickLog, TruthReader, ZmpScore
+    from harness.sim.plant import build_robot_plant
+    from harness.sim.truth import _body_state, _foot_contacts
+
+    rp = build_robot_plant(model)
+    nq = rp.plant.num_positions()
+    feet, body = _foot_contacts(rp), _body_state(rp)
+    with pytest.raises(ValueError, match=f"below nq = {nq}"):
+        TruthReader(feet, body, nq, np.r_[rp.joint_q_index[:-1], nq])
+    reader = TruthReader(feet, body, nq, rp.joint_q_index, rp.bush_q_index)
+    x, tau = rp.plant.GetPositionsAndVelocities(rp.plant_context), np.zeros(rp.plant.num_velocities())
+    assert reader.read(x, tau).joints.shape == (len(rp.actuated_joints),)
+    with pytest.raises(ValueError, match=f"plant's {nq} positions"):
+        reader.read(x[:nq], tau)
+    with pytest.raises(ValueError, match="not finite"):
+        reader.substep(np.full_like(x, np.nan), tau)
+    with pytest.raises(ValueError, match="base quaternion is zero"):
+        reader.read(np.zeros_like(x), tau)
+    with pytest.raises(ValueError, match="past the 0 ticks"):
+        TickLog(0, 3, False, False).fields(1)
+    with pytest.raises(ValueError, match="omega = 0 positive"):
+        ZmpScore(10, 5, 0.0, 30.0)
 
 
 def test_bad_body_state_input_is_an_error_naming_it(model):

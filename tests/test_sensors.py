@@ -30,7 +30,7 @@ def test_the_imu_reads_the_mean_rates_of_its_period():
     # 2 rad/s about the body's own z for one period, and 1 m/s² along world x.
     w_body = np.array([0.0, 0.0, 2.0])
     after = tilt @ rot(w_body, 2.0 * 0.005)
-    _, out, _ = sensors.read(_NO_LOAD, (after, after @ w_body * 0.3, np.array([0.005, 0.0, 0.0])), np.zeros(0))
+    out = sensors.read(_NO_LOAD, (after, after @ w_body * 0.3, np.array([0.005, 0.0, 0.0])), np.zeros(0)).imu
     np.testing.assert_allclose(out[:3], w_body, atol=1e-9)  # the delta angle, not the sample passed in
     np.testing.assert_allclose(out[3:], after.T @ np.array([1.0, 0.0, GRAVITY]), atol=1e-9)
 
@@ -48,10 +48,12 @@ def test_the_noise_and_bias_are_seeded_and_sized():
     stream.standard_normal(12)
     white = np.tile(np.r_[np.full(3, ForceTorqueNoise().force), np.full(3, ForceTorqueNoise().moment)], 2)
     one_at_a_time = [a.ft_bias + white * stream.standard_normal(12) for _ in range(3 * NOISE_BATCH + 2)]
-    np.testing.assert_array_equal(np.array([r[0] for r in readings[: len(one_at_a_time)]]), np.array(one_at_a_time))
-    imu = np.array([r[1] for r in readings]) - a.imu_bias
+    np.testing.assert_array_equal(
+        np.array([r.force_torque for r in readings[: len(one_at_a_time)]]), np.array(one_at_a_time)
+    )
+    imu = np.array([r.imu for r in readings]) - a.imu_bias
     imu[:, 5] -= GRAVITY
-    ft = np.array([r[0] for r in readings]) - a.ft_bias
+    ft = np.array([r.force_torque for r in readings]) - a.ft_bias
     assert np.allclose(imu.std(axis=0)[:3], ImuNoise().gyro, rtol=0.1) and np.allclose(
         imu.std(axis=0)[3:], ImuNoise().accel, rtol=0.1
     )
@@ -68,14 +70,19 @@ def test_encoders_read_what_the_servo_believes_not_the_joint():
     target = np.array([0.3, -0.4])
     true = target * gains + offsets  # where the plant's calibration errors put the joint
     np.testing.assert_allclose(
-        RobotSensors(0, 0.005, offsets, gains, **_QUIET).read(_NO_LOAD, _STILL, true)[2], target, atol=1e-5
+        RobotSensors(0, 0.005, offsets, gains, **_QUIET).read(_NO_LOAD, _STILL, true).encoders, target, atol=1e-5
     )
-    assert abs(RobotSensors(0, 0.005, **_QUIET).read(_NO_LOAD, _STILL, np.array([0.123456789]))[2][0] - 0.12346) < 1e-12
+    assert (
+        abs(RobotSensors(0, 0.005, **_QUIET).read(_NO_LOAD, _STILL, np.array([0.123456789])).encoders[0] - 0.12346)
+        < 1e-12
+    )
 
 
 def test_force_torque_sensors_pass_the_wrench_through_without_noise():
     w = np.arange(12, dtype=float).reshape(2, 6)
-    np.testing.assert_array_equal(RobotSensors(0, 0.005, **_QUIET).read(w, _STILL, np.zeros(0))[0], w.reshape(12))
+    np.testing.assert_array_equal(
+        RobotSensors(0, 0.005, **_QUIET).read(w, _STILL, np.zeros(0)).force_torque, w.reshape(12)
+    )
 
 
 def test_bad_sensor_input_is_an_error_naming_it():

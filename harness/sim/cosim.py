@@ -265,7 +265,7 @@ class CoSimulation:
         self.bodies = BodyPoses(rp, dt, options.on_bodies)
         self.observers = [
             self.log,
-            ZmpScore(n, self.probe, ctrl.omega),
+            ZmpScore(n, ctrl.omega, ctrl.min_contact_force),
             Contacts(),
             Swings(),
             self.landings,
@@ -273,7 +273,9 @@ class CoSimulation:
         ]
         if options.record_bodies:
             self.observers.append(self.bodies)
-        self.part_us = {p: np.empty(n) for p in LOOP_PARTS}
+        # Each tick's clock reads at the stages' borders, ns: one row write
+        # a tick, the parts' durations taken from them at the end.
+        self.stamps = np.zeros((n, len(LOOP_PARTS) + 1), dtype=np.int64)
         self.k, self.wall_s = 0, 0.0
         self.fell, self.fall_time = False, None
         self.bar = _progress(n, setup, options.progress)
@@ -285,7 +287,7 @@ class CoSimulation:
     def run(self, until: int | None = None) -> None:
         """Ticks up to `until` (the walk's end if None), or to a fall."""
         until = self.n if until is None else min(until, self.n)
-        clock, us, dt, ctrl, rp, probe = time.perf_counter_ns, self.part_us, self.dt, self.ctrl, self.rp, self.probe
+        clock, stamps, dt, ctrl, rp, probe = time.perf_counter_ns, self.stamps, self.dt, self.ctrl, self.rp, self.probe
         start = clock()
         while self.k < until and not self.fell:
             k = self.k
@@ -293,50 +295,42 @@ class CoSimulation:
             truth = self.truth
             c0 = clock()
             # sense: the sensor models are the controller's only view of the plant
-            if self.sensors is not None:
-                wrenches, gyro_acc, angles = self.sensors.read(truth.wrenches, truth.imu, truth.joints)
-            else:
-                wrenches = gyro_acc = angles = None
             estimate = self.mocap.observe(t, truth.waist) if self.mocap is not None else None
-            c1 = clock()
-            out = ctrl.tick(wrenches, gyro_acc, angles, estimate)
+            if self.sensors is not None:
+                r = self.sensors.read_truth(truth)
+                c1 = clock()
+                out = ctrl.tick(r.force_torque, r.imu, r.encoders, estimate)
+            else:
+                c1 = clock()
+                out = ctrl.tick(None, None, None, estimate)
             c2 = clock()
             rp.command(out.targets, out.velocities)
             c3 = clock()
-            wrench_sum = self._step(k)
+            self._step(k)
             c4 = clock()
             # the plant's true state, for scoring only
             truth = self.truth = probe.read()
-            if wrench_sum is not None:
-                truth.wrenches = (wrench_sum + truth.wrenches) / self.substeps
             c5 = clock()
             for o in self.observers:
                 o.observe(k, t, out, truth)
             if self.bar is not None:
                 self.bar.update(1)
-            c6 = clock()
-            us["sensors"][k], us["tick"][k], us["command"][k] = (c1 - c0) / 1e3, (c2 - c1) / 1e3, (c3 - c2) / 1e3
-            us["step"][k], us["probe"][k], us["record"][k] = (c4 - c3) / 1e3, (c5 - c4) / 1e3, (c6 - c5) / 1e3
+            stamps[k] = c0, c1, c2, c3, c4, c5, clock()
             self.k = k + 1
             if fallen(truth):
                 self.fell, self.fall_time = True, (k + 1) * dt
         self.wall_s += (clock() - start) / 1e9
 
-    def _step(self, k: int) -> np.ndarray | None:
+    def _step(self, k: int) -> None:
         """The plant over one control period. With a finer plant step the
         ankle sensors read the mean over the period, as a sensor's
-        anti-aliasing filter does, not the last plant step's: the sum of
-        the intermediate steps' wrenches is returned for it."""
+        anti-aliasing filter does, not the last plant step's: the probe
+        reads the feet after each intermediate step for it."""
         sim, dt = self.rp.simulator, self.dt
-        if self.substeps == 1:
-            sim.AdvanceTo((k + 1) * dt)
-            return None
-        wrench_sum = np.zeros((2, 6))
         for j in range(1, self.substeps):
             sim.AdvanceTo(k * dt + j * self.world.setup.plant_dt)
-            wrench_sum += self.probe.foot_wrenches()
+            self.probe.substep()
         sim.AdvanceTo((k + 1) * dt)
-        return wrench_sum
 
     def record(self) -> RunRecord:
         """What the walk measured, up to where it stopped."""
@@ -364,7 +358,7 @@ class CoSimulation:
             initial_q=np.asarray(self.q0),
             actuated_joints=list(self.rp.actuated_joints),
             corrections=[d.as_dict() for d in self.ctrl.decisions()],
-            part_us={p: a[cut] for p, a in self.part_us.items()},
+            part_us=dict(zip(LOOP_PARTS, np.diff(self.stamps[cut], axis=1).T / 1e3)),
             **fields,
         )
 

@@ -64,6 +64,10 @@ import numpy as np
 
 from harness._core import MocapSettings
 
+#: Frames whose errors are drawn at a time: the same values, in the same
+#: order, as one frame's at a time, without a Python call per draw in the loop.
+FRAME_BATCH = 256
+
 
 class MotionCapture:
     """Frames on the cameras' clock, delivered to the controller's ticks.
@@ -97,6 +101,11 @@ class MotionCapture:
             for s in (config.correlated_sigma_xy, config.correlated_sigma_xy, config.correlated_sigma_yaw)
         ]
         self.decay = math.exp(-self.period / config.correlation_time)
+        self.kick = math.sqrt(1.0 - self.decay * self.decay)
+        # Read once: each is a call into the settings' Rust object.
+        self.correlated = (config.correlated_sigma_xy, config.correlated_sigma_xy, config.correlated_sigma_yaw)
+        self.latency, self.latency_jitter, self.dropout = config.latency, config.latency_jitter, config.dropout
+        self.enabled, self.blackout = config.enabled, config.blackout
         self.history: deque[tuple[float, float, float, float]] = deque(
             maxlen=int(math.ceil((2 * config.latency + 2 * self.period) / dt)) + 4
         )
@@ -104,6 +113,9 @@ class MotionCapture:
         # Frames carry their sequence number: one overtaken in transit by a
         # newer one is stale when it lands and is dropped.
         self.last_delivered = -math.inf
+        # The frames' errors, drawn ahead in batches (`_draw`), from frame `errors_from` on.
+        self.errors: list = []
+        self.errors_from = 0
 
     def _pose_at(self, tc: float) -> tuple[float, float, float]:
         """The true waist at capture time tc, linear between ticks."""
@@ -116,38 +128,66 @@ class MotionCapture:
                 return x0 + s * (x1 - x0), y0 + s * (y1 - y0), a0 + s * math.remainder(a1 - a0, 2 * math.pi)
         return h[0][1], h[0][2], h[0][3]
 
+    def _draw(self) -> None:
+        """The next `FRAME_BATCH` frames' errors, which do not depend on the
+        pose: the Gauss-Markov drift, the white noise, whether the frame is
+        lost, its outlier offset and its arrival time. Every random number
+        of a frame is drawn for every frame, used or not, in this order."""
+        c, gauss, fault, clock = self.c, self.noise.gauss, self.faults.random, self.clock.random
+        decay, kick, blackout = self.decay, self.kick, self.blackout
+        sigma_xy, sigma_yaw, m = c.sigma_xy, c.sigma_yaw, c.outlier_magnitude
+        start = len(self.errors) and self.errors_from + len(self.errors)
+        self.errors, self.errors_from = [], start
+        for frame in range(start, start + FRAME_BATCH):
+            tc = self.t_first + frame * self.period
+            nx, ny, nyaw = gauss(0.0, 1.0), gauss(0.0, 1.0), gauss(0.0, 1.0)
+            gm = (gauss(0.0, 1.0), gauss(0.0, 1.0), gauss(0.0, 1.0))
+            u_drop, u_out = fault(), fault()
+            direction, sign = fault() * 2 * math.pi, (1.0 if fault() < 0.5 else -1.0)
+            jitter = (2.0 * clock() - 1.0) * self.latency_jitter
+            self.drift = d = [decay * d + kick * s * n for d, s, n in zip(self.drift, self.correlated, gm)]
+            lost = (
+                not self.enabled or (blackout is not None and blackout[0] <= tc < blackout[1]) or u_drop < self.dropout
+            )
+            if lost:
+                self.errors.append(None)
+                continue
+            outlier = (m * math.cos(direction), m * math.sin(direction), sign * m) if u_out < c.outlier_rate else None
+            white = (nx * sigma_xy, ny * sigma_xy, nyaw * sigma_yaw)
+            self.errors.append((d, white, outlier, tc + self.latency + jitter))
+
     def _capture(self, tc: float) -> None:
-        c = self.c
-        # Every random number of a frame is drawn for every frame, used or not.
-        nx, ny, nyaw = (self.noise.gauss(0.0, 1.0) for _ in range(3))
-        gm = [self.noise.gauss(0.0, 1.0) for _ in range(3)]
-        u_drop, u_out = self.faults.random(), self.faults.random()
-        direction, sign = self.faults.random() * 2 * math.pi, (1.0 if self.faults.random() < 0.5 else -1.0)
-        jitter = (2.0 * self.clock.random() - 1.0) * c.latency_jitter
-        kick = math.sqrt(1.0 - self.decay * self.decay)
-        sig = (c.correlated_sigma_xy, c.correlated_sigma_xy, c.correlated_sigma_yaw)
-        self.drift = [self.decay * d + kick * s * n for d, s, n in zip(self.drift, sig, gm)]
-        if not c.enabled or (c.blackout is not None and c.blackout[0] <= tc < c.blackout[1]) or u_drop < c.dropout:
+        k = self.frame - self.errors_from
+        if k >= len(self.errors):
+            self._draw()
+            k = 0
+        e = self.errors[k]
+        if e is None:
             return
+        (d0, d1, d2), (wx, wy, wyaw), outlier, arrival = e
         x, y, yaw = self._pose_at(tc)
         bx, by, byaw = self.bias
         ca, sa = math.cos(yaw), math.sin(yaw)
-        x += ca * bx - sa * by + self.drift[0] + nx * c.sigma_xy
-        y += sa * bx + ca * by + self.drift[1] + ny * c.sigma_xy
-        yaw += byaw + self.drift[2] + nyaw * c.sigma_yaw
-        if u_out < c.outlier_rate:
-            m = c.outlier_magnitude
-            x, y, yaw = x + m * math.cos(direction), y + m * math.sin(direction), yaw + sign * m
-        self.in_flight.append((tc + c.latency + jitter, tc, (x, y, math.remainder(yaw, 2 * math.pi))))
+        x += ca * bx - sa * by + d0 + wx
+        y += sa * bx + ca * by + d1 + wy
+        yaw += byaw + d2 + wyaw
+        if outlier is not None:
+            x, y, yaw = x + outlier[0], y + outlier[1], yaw + outlier[2]
+        self.in_flight.append((arrival, tc, (x, y, math.remainder(yaw, 2 * math.pi))))
 
     def observe(self, t: float, pose: np.ndarray):
-        self.history.append((t, float(pose[0]), float(pose[1]), float(pose[2])))
-        while self.t_first + self.frame * self.period <= t + 1e-9:
+        x, y, yaw = pose.tolist()
+        self.history.append((t, x, y, yaw))
+        due = t + 1e-9
+        while self.t_first + self.frame * self.period <= due:
             self._capture(self.t_first + self.frame * self.period)
             self.frame += 1
-        arrived = [f for f in self.in_flight if f[0] <= t + 1e-9 and f[1] > self.last_delivered]
-        self.in_flight = [f for f in self.in_flight if f[0] > t + 1e-9]
+        # Most ticks nothing lands: a frame is in flight for the latency.
+        if not self.in_flight or min(f[0] for f in self.in_flight) > due:
+            return None
+        arrived = [f for f in self.in_flight if f[0] <= due and f[1] > self.last_delivered]
+        self.in_flight = [f for f in self.in_flight if f[0] > due]
         if not arrived:
             return None
         _, self.last_delivered, (x, y, yaw) = max(arrived, key=lambda f: f[1])
-        return (t - self.c.latency, x, y, yaw)
+        return (t - self.latency, x, y, yaw)

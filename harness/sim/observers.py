@@ -10,12 +10,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from harness._core import CopWindow, Phase, Side, Verdict, se2_moved
-from harness.sim.plant import BUSH_AXES
-from harness.sim.truth import Probe, Sample
+from harness import _core
+from harness._core import Phase, Verdict, se2_moved
+from harness.sim.truth import Probe
 
 if TYPE_CHECKING:
-    from harness._core import Tick
+    from harness._core import PlantSample, Tick
 
 #: The measured CoP is a moving average over this many ticks (`CopWindow`): impacts make it jumpy.
 ZMP_FILTER_TICKS = 5
@@ -23,15 +23,13 @@ ZMP_FILTER_TICKS = 5
 LANDING_SETTLE_TICKS = 10
 #: How often body poses are kept for the recording (ticks).
 RECORD_EVERY = 10
-#: `RunRecord.support`'s codes: the support foot, −1 in double support.
-SUPPORT_CODE = {None: -1, Side.RIGHT: 0, Side.LEFT: 1}
 
 
 class Observer:
     """Sees tick `k` (time `t`, the controller's output `out`, the plant's
     state `s` after the step) and gives its record fields up to tick `last`."""
 
-    def observe(self, k: int, t: float, out: Tick, s: Sample) -> None:
+    def observe(self, k: int, t: float, out: Tick, s: PlantSample) -> None:
         raise NotImplementedError
 
     def fields(self, last: int) -> dict:
@@ -39,111 +37,29 @@ class Observer:
 
 
 class TickLog(Observer):
-    """The controller's references and the plant's waist, tick by tick."""
+    """The controller's references and the plant's waist, tick by tick
+    (`_core.TickLog`, which reads both in Rust)."""
 
     def __init__(self, n: int, n_joints: int, keep_commands: bool, bush: bool):
-        self.waist = np.full((n, 3), np.nan)
-        self.ref_zmp = np.empty((n, 2))
-        self.ref_com = np.empty((n, 3))
-        self.support = np.empty(n, dtype=int)
-        self.status: list = []
-        self.active = np.zeros(n, dtype=int)
-        self.foot_dz = np.zeros(n)
-        self.zmp_desired = np.full((n, 2), np.nan)
-        self.zmp_measured = np.full((n, 2), np.nan)
-        self.dcm_ref = np.full((n, 2), np.nan)
-        self.dcm_est = np.full((n, 2), np.nan)
-        self.bush = np.full((n, 2, len(BUSH_AXES)), np.nan) if bush else None
-        self.naive = np.zeros((n, 3))
-        self.commands = np.zeros((n, 2, n_joints)) if keep_commands else None
-
-    def observe(self, k, t, out, s):
-        self.waist[k] = s.waist
-        self.zmp_desired[k] = out.zmp_desired
-        self.dcm_ref[k] = out.dcm_ref
-        if out.dcm_est is not None:
-            self.dcm_est[k] = out.dcm_est
-        if out.zmp_measured is not None:
-            self.zmp_measured[k] = out.zmp_measured
-        if self.bush is not None:
-            self.bush[k] = s.bush
-        self.ref_zmp[k] = out.zmp
-        self.ref_com[k] = out.com
-        self.support[k] = SUPPORT_CODE[out.support]
-        self.status.append(out.status)
-        self.active[k] = out.active_limits
-        self.foot_dz[k] = out.foot_dz
-        self.naive[k] = out.naive_offset
-        if self.commands is not None:
-            self.commands[k] = out.targets, out.velocities
+        self._log = _core.TickLog(n, n_joints, keep_commands, bush)
+        self.observe = self._log.observe
 
     def fields(self, last):
-        cut = slice(0, last)
-        return {
-            "waist": self.waist[cut],
-            "ref_zmp": self.ref_zmp[cut],
-            "ref_com": self.ref_com[cut],
-            "support": self.support[cut],
-            "ik_status": self.status,
-            "ik_active_limits": self.active[cut],
-            "foot_dz": self.foot_dz[cut],
-            "zmp_desired": self.zmp_desired[cut],
-            "zmp_measured": self.zmp_measured[cut],
-            "dcm_ref": self.dcm_ref[cut],
-            "dcm_est": self.dcm_est[cut],
-            "bush": self.bush[cut] if self.bush is not None else None,
-            "naive_offset": self.naive[cut],
-            "commands": self.commands[cut] if self.commands is not None else None,
-        }
+        return self._log.fields(last)
 
 
 class ZmpScore(Observer):
     """The measured CoP averaged over `ZMP_FILTER_TICKS` and scored against
     the support of those ticks; it and the plant's DCM are also moved into
-    the plan's frame as the estimator anchors its own (`anchoring`), to be
-    set beside the stabilizer's references."""
+    the plan's frame as the controller's estimator anchors its own, to be
+    set beside the stabilizer's references (`_core.ZmpScore`)."""
 
-    def __init__(self, n: int, probe: Probe, omega: float):
-        self.window = CopWindow(ZMP_FILTER_TICKS)
-        self.probe, self.omega = probe, omega
-        self.cop = np.full((n, 2), np.nan)
-        self.margin = np.full(n, np.nan)
-        self.hulls: list = [None] * n
-        self.dcm_true = np.full((n, 2), np.nan)
-        self.zmp_anchored = np.full((n, 2), np.nan)
-
-    def observe(self, k, t, out, s):
-        score = self.window.update(s.cop, s.hull)
-        shift = anchoring(s, self.probe.soles(), out.feet_xy)
-        self.dcm_true[k] = s.com[:2] + s.com_velocity[:2] / self.omega + shift
-        if score is not None:
-            self.zmp_anchored[k] = np.asarray(score.cop) + shift
-            self.cop[k] = score.cop
-            self.hulls[k] = score.hull
-            self.margin[k] = score.margin
+    def __init__(self, n: int, omega: float, min_contact_force: float):
+        self._score = _core.ZmpScore(n, ZMP_FILTER_TICKS, omega, min_contact_force)
+        self.observe = self._score.observe
 
     def fields(self, last):
-        cut = slice(0, last)
-        return {
-            "cop": self.cop[cut],
-            "margin": self.margin[cut],
-            "hulls": self.hulls[:last],
-            "dcm_true": self.dcm_true[cut],
-            "zmp_anchored": self.zmp_anchored[cut],
-        }
-
-
-def anchoring(s: Sample, soles: np.ndarray, planned) -> np.ndarray:
-    """What moves a point of the plant into the plan's frame as the
-    estimator anchors its own: each foot's error from its planned place,
-    weighted by the load it carries. The plant's DCM and ZMP plus this are
-    comparable with the stabilizer's references whatever the drift.
-    `planned`: the planned soles' (x, y), right then left, flat."""
-    right, left = max(float(s.foot_forces[0, 2]), 0.0), max(float(s.foot_forces[1, 2]), 0.0)
-    total = right + left
-    wr, wl = (right / total, left / total) if total > 1.0 else (0.5, 0.5)
-    (rx, ry, _), (lx, ly, _) = soles.tolist()
-    return np.array([wr * (planned[0] - rx) + wl * (planned[2] - lx), wr * (planned[1] - ry) + wl * (planned[3] - ly)])
+        return self._score.fields(last)
 
 
 class Contacts(Observer):
@@ -274,7 +190,7 @@ class PlanHistory(Observer):
     """The footsteps of the plan in force after each applied correction,
     where they fall in the world (for display)."""
 
-    def __init__(self, ctrl, start: Sample):
+    def __init__(self, ctrl, start: PlantSample):
         self.ctrl = ctrl
         self.before = start  # the plant's state the tick was decided on
         self.plans: list = []

@@ -23,10 +23,14 @@ Every model draws its noise and its per-run bias from its own seeded stream.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from harness._core import SensorModels
+from harness._core import SensorModels, SensorReadings
+
+if TYPE_CHECKING:
+    from harness._core import PlantSample
 
 
 @dataclass(frozen=True)
@@ -103,16 +107,26 @@ class RobotSensors:
         )
         self._next = NOISE_BATCH
 
-    def read(self, wrenches: np.ndarray, imu: tuple, joints: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def read(self, wrenches: np.ndarray, imu: tuple, joints: np.ndarray) -> SensorReadings:
         """From the true (2, 6) ankle wrenches, the IMU frame's rotation
         (3, 3), angular and linear velocity (world), and the joints' true
         angles. The IMU's readings are the means over the period (a
         delta-angle and delta-velocity IMU): an instantaneous sample would
         alias the chest's vibration on a fine plant step into the attitude."""
+        n_ft, n_imu = self._noise()
+        return self._models.read(wrenches, *imu, joints, n_ft, n_imu)
+
+    def read_truth(self, truth: PlantSample) -> SensorReadings:
+        """`read` of the plant's true state as the probe sampled it."""
+        n_ft, n_imu = self._noise()
+        return self._models.read_truth(truth, n_ft, n_imu)
+
+    def _noise(self) -> tuple[np.ndarray, np.ndarray]:
+        """This reading's standard normal samples, force/torque and IMU."""
         if self._next == NOISE_BATCH:
             self._ft_noise = self._ft_rng.standard_normal((NOISE_BATCH, 12))
             self._imu_noise = self._imu_rng.standard_normal((NOISE_BATCH, 6))
             self._next = 0
         k = self._next
         self._next += 1
-        return self._models.read(wrenches, *imu, joints, self._ft_noise[k], self._imu_noise[k])
+        return self._ft_noise[k], self._imu_noise[k]

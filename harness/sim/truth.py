@@ -1,19 +1,16 @@
 """Ground truth of the simulated robot, for scoring only.
 
-It reads the plant's true state: to score the run (drift, measured ZMP,
-contacts, falls), and as the physical quantity the sensor models
-(`sensors`, `mocap`) measure. The controller never sees a `Sample`: the
-loop hands it sensor outputs only.
+It reads the plant's true state (`PlantSample`): to score the run
+(drift, measured ZMP, contacts, falls), and as the physical quantity the
+sensor models (`sensors`, `mocap`) measure. The controller never sees a
+sample: the loop hands it sensor outputs only.
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
-
 import numpy as np
 
-from harness._core import BodyState, FootContacts, support_hull
+from harness._core import BodyState, FootContacts, PlantSample, TruthReader, support_hull
 from harness.sim.plant import HUNT_CROSSLEY_DISSIPATION, position_permutation, velocity_permutation
 
 #: A fall: the waist origin below this height (m; 0.61 m when walking) ...
@@ -22,37 +19,17 @@ FALL_WAIST_HEIGHT = 0.40
 FALL_TILT = 0.5
 
 
-@dataclass
-class Sample:
-    waist: np.ndarray  # (x, y, yaw)
-    waist_height: float
-    tilt: float
-    cop: np.ndarray | None  # raw centre of pressure on the ground plane (world x, y)
-    hull: np.ndarray | None  # (m, 2) support polygon, counter-clockwise
-    obstacle_contacts: frozenset  # names of obstacles touched now
-    foot_forces: np.ndarray  # (2, 3) total ground force on each foot (right, left), world frame
-    #: (2, 6) force, moment of the ground on each foot at its ankle sensor,
-    #: sensor frame (the loop averages it over the control period)
-    wrenches: np.ndarray
-    imu: tuple  # the IMU frame's rotation (3, 3), angular and linear velocity (world)
-    joints: np.ndarray  # true angles of the actuated joints, actuator order
-    com: np.ndarray  # (3,) whole-robot CoM, world
-    com_velocity: np.ndarray  # (3,)
-    bush: (
-        np.ndarray | None
-    )  # (2, 6) bush deflection per foot (plant.BUSH_AXES: x, y, z m; yaw, roll, pitch rad); None when rigid
-
-
 class Probe:
-    """Reads one Sample from a RobotPlant's current state.
+    """Reads one `PlantSample` from a RobotPlant's current state.
 
     Called after every plant step (the loop reads the feet between control
-    ticks too), so it touches as few Drake objects as it can: the feet come
-    from the plant's generalized contact forces in one array (`FootContacts`
+    ticks too), so it touches as few Drake objects as it can: one Rust call
+    (`TruthReader`) takes the plant's positions, velocities and generalized
+    contact forces. The feet come from those forces (`FootContacts`
     recovers each foot's wrench from the six joints above it, at the
     configuration the step started from), the waist, the IMU and the centre
-    of mass from the plant's positions and velocities (`BodyState`, with
-    the plant's masses). The contacts are read one by one only when a sole
+    of mass from the positions and velocities (`BodyState`, with the
+    plant's masses). The contacts are read one by one only when a sole
     point entered or left the ground in the step (which of them carried
     load), or when Drake has more of them than the soles' points in the
     ground (which obstacle is touched).
@@ -61,48 +38,50 @@ class Probe:
     def __init__(self, rp):
         self.rp = rp
         plant = self.plant = rp.plant
-        ctx = self._ctx = rp.plant_context
+        self._ctx = rp.plant_context
         self._world = int(plant.world_body().index())
         self._obstacles = int(rp.obstacle_body.index()) if rp.obstacle_body is not None else -1
         self._port = plant.get_contact_results_output_port()
         self._tau = plant.get_generalized_contact_forces_output_port(rp.robot)
-        self._soles = np.empty((2, 3))
-        self._nq = plant.num_positions()
-        self._feet = _foot_contacts(rp)
-        self._body = _body_state(rp)
+        feet = _foot_contacts(rp)
+        self._reader = TruthReader(feet, _body_state(rp), plant.num_positions(), rp.joint_q_index, rp.bush_q_index)
         # The first read's wrenches: the state as the plant starts it.
-        self._contacts(plant.GetPositions(ctx))
+        self.last = self.read()
 
     def soles(self) -> np.ndarray:
         """(2, 3): right and left sole frames' (x, y, yaw) at the last read."""
-        return self._soles
+        return self.last.soles
 
-    def _contacts(self, q: np.ndarray):
-        """Each foot's force (world) and its wrench at its ankle sensor
-        (sensor frame), the centre of pressure and support hull, and the
-        obstacles touched."""
+    def substep(self) -> None:
+        """After a plant step within the control period: the feet's
+        wrenches go into the period's mean (every step must be read: the
+        next one's wrenches are found at the configuration this one ends in)."""
         ctx = self._ctx
-        feet = self._feet.update(self._tau.Eval(ctx), q)
-        self._soles = feet.soles
-        cop, hull = feet.cop, feet.hull
+        self._reader.substep(self.plant.GetPositionsAndVelocities(ctx), self._tau.Eval(ctx))
+
+    def read(self) -> PlantSample:
+        ctx = self._ctx
+        s = self._reader.read(self.plant.GetPositionsAndVelocities(ctx), self._tau.Eval(ctx))
         contacts = None
-        if feet.uncertain and cop is not None:
+        if s.uncertain and s.hull is not None:
             # A sole point entered or left the ground during the step, or
             # rose fast in it: only the plant's contact forces tell whether
             # it carried load.
             contacts = self._port.Eval(ctx)
-            hull = self._loaded_hull(contacts)
-        touched = frozenset()
+            s.hull = self._loaded_hull(contacts)
         if self._obstacles >= 0:
             contacts = contacts or self._port.Eval(ctx)
-            if contacts.num_point_pair_contacts() != feet.ground_contacts:
+            if contacts.num_point_pair_contacts() != s.ground_contacts:
                 touched = self._touched(contacts)
-                if touched and cop is not None:
-                    # The feet's wrenches hold what an obstacle pushes on them
-                    # (an ankle sensor reads it too), so the support holds
-                    # those contacts as well.
-                    hull = self._loaded_hull(contacts, obstacles=True)
-        return feet.force, feet.wrench, cop, hull, touched
+                if touched:
+                    s.obstacle_contacts = touched
+                    if s.hull is not None:
+                        # The feet's wrenches hold what an obstacle pushes on
+                        # them (an ankle sensor reads it too), so the support
+                        # holds those contacts as well.
+                        s.hull = self._loaded_hull(contacts, obstacles=True)
+        self.last = s
+        return s
 
     def _loaded_hull(self, contacts, obstacles: bool = False) -> np.ndarray:
         """The hull of the ground contacts that pushed on the robot, and of
@@ -132,39 +111,8 @@ class Probe:
                 names.add(ids.get(pair.id_A) or ids.get(pair.id_B))
         return frozenset(names)
 
-    def foot_wrenches(self) -> np.ndarray:
-        """The feet's wrenches alone, for the sensors between control ticks
-        (every step must be read: the next one's wrenches are found at the
-        configuration this one ends in)."""
-        return self._feet.update(self._tau.Eval(self._ctx), self.plant.GetPositions(self._ctx)).wrench
 
-    def read(self) -> Sample:
-        x = self.plant.GetPositionsAndVelocities(self._ctx)
-        q, v = x[: self._nq], x[self._nq :]
-        force, wrenches, cop, hull, touched = self._contacts(q)
-        body = self._body.read(q, v, self._feet)
-        waist = body.waist
-        bush = None
-        if self.rp.bush_q_index is not None:
-            bush = q[self.rp.bush_q_index]
-        return Sample(
-            waist=np.array([waist[0, 3], waist[1, 3], math.atan2(waist[1, 0], waist[0, 0])]),
-            waist_height=float(waist[2, 3]),
-            tilt=float(math.acos(max(-1.0, min(1.0, waist[2, 2])))),
-            cop=cop,
-            hull=hull,
-            obstacle_contacts=touched,
-            foot_forces=force,
-            wrenches=wrenches,
-            imu=(body.imu[:3, :3], body.imu_angular_velocity, body.imu_linear_velocity),
-            joints=q[self.rp.joint_q_index],
-            com=body.com,
-            com_velocity=body.com_velocity,
-            bush=bush,
-        )
-
-
-def fallen(s: Sample) -> bool:
+def fallen(s: PlantSample) -> bool:
     return s.waist_height < FALL_WAIST_HEIGHT or s.tilt > FALL_TILT
 
 

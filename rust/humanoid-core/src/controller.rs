@@ -321,6 +321,11 @@ impl Controller {
         }
     }
 
+    /// The estimator's settings, which the harness's scoring anchors by.
+    pub fn estimator_settings(&self) -> &EstimatorSettings {
+        &self.estimator.settings
+    }
+
     pub fn plan(&self) -> &WalkingPlan {
         &self.plan
     }

@@ -100,6 +100,33 @@ impl EstimatorSettings {
     }
 }
 
+/// The share of the weight each foot carries, [right, left]: from the
+/// normal forces `fz` (N, negatives counting as none) when together they
+/// reach `min_contact_force`, otherwise from the plan's `support` (both
+/// feet equally in double support).
+pub fn load_weights(fz: Option<[f64; 2]>, support: Option<Side>, min_contact_force: f64) -> [f64; 2] {
+    if let Some([a, b]) = fz {
+        let (a, b) = (a.max(0.0), b.max(0.0));
+        if a + b >= min_contact_force {
+            return [a / (a + b), b / (a + b)];
+        }
+    }
+    match support {
+        Some(Side::Right) => [1.0, 0.0],
+        Some(Side::Left) => [0.0, 1.0],
+        None => [0.5, 0.5],
+    }
+}
+
+/// What moves a point measured on the ground into the plan's frame as the
+/// estimator anchors its CoM: each foot's offset from where the plan puts
+/// it (`planned` − `actual`, [right, left]), blended by `weights`. A point
+/// of the real robot plus this is comparable with the plan's references
+/// whatever the robot's drift.
+pub fn anchor_offset(weights: [f64; 2], planned: [Vector2<f64>; 2], actual: [Vector2<f64>; 2]) -> Vector2<f64> {
+    weights[0] * (planned[0] - actual[0]) + weights[1] * (planned[1] - actual[1])
+}
+
 /// One tick's estimate, world frame (the plan's).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Estimate {
@@ -147,20 +174,8 @@ impl StateEstimator {
         })
     }
 
-    /// The weight each foot carries, from the measured normal forces, or
-    /// from the plan when the feet report nothing usable.
     fn weights(&self, r: &TickReference, fz: Option<[f64; 2]>) -> [f64; 2] {
-        if let Some([a, b]) = fz {
-            let (a, b) = (a.max(0.0), b.max(0.0));
-            if a + b >= self.settings.min_contact_force {
-                return [a / (a + b), b / (a + b)];
-            }
-        }
-        match r.support {
-            Some(Side::Right) => [1.0, 0.0],
-            Some(Side::Left) => [0.0, 1.0],
-            None => [0.5, 0.5],
-        }
+        load_weights(fz, r.support, self.settings.min_contact_force)
     }
 
     /// One control period. `joints` are the encoder angles in model order;
@@ -412,6 +427,22 @@ mod tests {
             .find(|r| r.support == Some(Side::Left))
             .unwrap();
         assert_eq!(est.weights(&on_left, Some([10.0, 15.0])), [0.0, 1.0]);
+    }
+
+    /// A robot standing 3 cm to the left of where the plan put its feet is
+    /// moved back by 3 cm, whichever foot carries it; feet off their places
+    /// by different amounts blend by their loads.
+    #[test]
+    fn the_anchoring_moves_the_real_feet_onto_the_planned_ones() {
+        let planned = [Vector2::new(0.0, -0.1), Vector2::new(0.0, 0.1)];
+        let shifted = planned.map(|p| p + Vector2::new(0.0, 0.03));
+        for w in [[1.0, 0.0], [0.0, 1.0], [0.3, 0.7]] {
+            let d = anchor_offset(w, planned, shifted);
+            assert!((d - Vector2::new(0.0, -0.03)).norm() < 1e-15, "{w:?}: {d}");
+        }
+        let apart = [planned[0] + Vector2::new(0.02, 0.0), planned[1]];
+        let d = anchor_offset(load_weights(Some([150.0, 450.0]), None, 30.0), planned, apart);
+        assert!((d - Vector2::new(-0.005, 0.0)).norm() < 1e-15, "{d}");
     }
 
     /// The IMU sits on the chest: a chest pitched on its joint over an

@@ -85,6 +85,10 @@ impl PyBodyState {
         let needs = inner.needs();
         Ok(PyBodyState { inner, needs })
     }
+
+    pub(crate) fn inner(&self) -> &BodyState {
+        &self.inner
+    }
 }
 
 #[pymethods]

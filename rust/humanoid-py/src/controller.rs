@@ -336,6 +336,12 @@ impl PyController {
     fn omega(&self) -> f64 {
         self.inner.plan().gait.omega()
     }
+    /// The estimator's minimum normal force of a support, N: below it in
+    /// both feet, the plan's support anchors the estimate.
+    #[getter]
+    fn min_contact_force(&self) -> f64 {
+        self.inner.estimator_settings().min_contact_force
+    }
     #[getter]
     fn n_ticks(&self) -> usize {
         self.inner.plan().n_ticks()

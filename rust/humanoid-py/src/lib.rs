@@ -10,9 +10,11 @@ mod geometry;
 mod ik;
 mod mocap;
 mod model;
+mod observers;
 mod plan;
 mod sensor_models;
 mod support;
+mod truth;
 
 use humanoid_core::keyword::Keyword;
 use pyo3::prelude::*;
@@ -49,10 +51,15 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<body_state::PyBodyState>()?;
     m.add_class::<foot_contact::PyFootContacts>()?;
     m.add_class::<sensor_models::PySensorModels>()?;
+    m.add_class::<sensor_models::PySensorReadings>()?;
     m.add_class::<support::PyCopWindow>()?;
     m.add_class::<support::PyCopScore>()?;
     m.add_class::<foot_contact::PyFootReading>()?;
     m.add_class::<body_state::PyBodyReading>()?;
+    m.add_class::<truth::PyTruthReader>()?;
+    m.add_class::<truth::PyPlantSample>()?;
+    m.add_class::<observers::PyTickLog>()?;
+    m.add_class::<observers::PyZmpScore>()?;
     m.add_class::<ik::PyIkSolution>()?;
     m.add_class::<controller::PyPhase>()?;
     m.add_class::<controller::PySide>()?;

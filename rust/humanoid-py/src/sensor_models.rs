@@ -8,6 +8,8 @@ use numpy::{AllowTypeChange, PyArray1, PyArrayLike1, PyArrayLike2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
+use crate::truth::PyPlantSample;
+
 type Array1<'py> = PyArrayLike1<'py, f64, AllowTypeChange>;
 
 fn fixed<const N: usize>(what: &str, a: &Array1<'_>) -> PyResult<[f64; N]> {
@@ -86,10 +88,9 @@ impl PySensorModels {
     /// From the true ankle wrenches (12, or (2, 6): force, moment per foot,
     /// sensor frames), the IMU frame's rotation (3, 3), angular and linear
     /// velocity (world), the joints' true angles (actuator order) and
-    /// standard normal samples n_ft (12) and n_imu (6): the force/torque
-    /// readings (12), the IMU's (6: gyro rad/s, specific force m/s², IMU
-    /// frame) and the encoders'. Called once per control period.
-    #[allow(clippy::too_many_arguments, clippy::type_complexity)]
+    /// standard normal samples n_ft (12) and n_imu (6). Called once per
+    /// control period.
+    #[allow(clippy::too_many_arguments)]
     fn read<'py>(
         &mut self,
         py: Python<'py>,
@@ -100,11 +101,7 @@ impl PySensorModels {
         joints: Array1<'py>,
         n_ft: Array1<'py>,
         n_imu: Array1<'py>,
-    ) -> PyResult<(
-        Bound<'py, PyArray1<f64>>,
-        Bound<'py, PyArray1<f64>>,
-        Bound<'py, PyArray1<f64>>,
-    )> {
+    ) -> PyResult<PySensorReadings> {
         let w = wrenches.as_array();
         if w.len() != 12 || w.iter().any(|x| !x.is_finite()) {
             return Err(PyValueError::new_err(format!(
@@ -119,19 +116,6 @@ impl PySensorModels {
                 r.shape()
             )));
         }
-        let j = joints.as_array().to_vec();
-        let c = &self.inner.calibration;
-        if c.offsets
-            .as_ref()
-            .or(c.gains.as_ref())
-            .is_some_and(|o| o.len() != j.len())
-            || j.iter().any(|x| !x.is_finite())
-        {
-            return Err(PyValueError::new_err(format!(
-                "joints has {} entries: one finite angle per calibrated joint",
-                j.len()
-            )));
-        }
         let flat: Vec<f64> = w.iter().copied().collect();
         let wr: [f64; 12] = flat.try_into().expect("12 entries");
         let rotation = Rotation3::from_matrix_unchecked(Matrix3::from_fn(|a, b| r[[a, b]]));
@@ -140,13 +124,68 @@ impl PySensorModels {
             omega: Vector3::from(fixed::<3>("omega", &omega)?),
             velocity: Vector3::from(fixed::<3>("velocity", &velocity)?),
         };
+        self.measure(py, &wr, &motion, &joints.as_array().to_vec(), &n_ft, &n_imu)
+    }
+
+    /// `read` from the plant's true state as the probe sampled it.
+    fn read_truth(
+        &mut self,
+        py: Python<'_>,
+        truth: PyRef<'_, PyPlantSample>,
+        n_ft: Array1<'_>,
+        n_imu: Array1<'_>,
+    ) -> PyResult<PySensorReadings> {
+        let w = &truth.feet.wrench;
+        let wr: [f64; 12] = std::array::from_fn(|i| w[i / 6][i % 6]);
+        let motion = ImuMotion {
+            rotation: truth.body.imu.rotation,
+            omega: truth.body.imu_velocity.0,
+            velocity: truth.body.imu_velocity.1,
+        };
+        self.measure(py, &wr, &motion, &truth.joints, &n_ft, &n_imu)
+    }
+}
+
+impl PySensorModels {
+    fn measure(
+        &mut self,
+        py: Python<'_>,
+        wrenches: &[f64; 12],
+        motion: &ImuMotion,
+        joints: &[f64],
+        n_ft: &Array1<'_>,
+        n_imu: &Array1<'_>,
+    ) -> PyResult<PySensorReadings> {
+        let c = &self.inner.calibration;
+        if c.offsets
+            .as_ref()
+            .or(c.gains.as_ref())
+            .is_some_and(|o| o.len() != joints.len())
+            || joints.iter().any(|x| !x.is_finite())
+        {
+            return Err(PyValueError::new_err(format!(
+                "joints has {} entries: one finite angle per calibrated joint",
+                joints.len()
+            )));
+        }
         let out = self
             .inner
-            .read(&wr, &motion, &j, &fixed("n_ft", &n_ft)?, &fixed("n_imu", &n_imu)?);
-        Ok((
-            PyArray1::from_slice(py, &out.force_torque),
-            PyArray1::from_slice(py, &out.imu),
-            PyArray1::from_vec(py, out.encoders),
-        ))
+            .read(wrenches, motion, joints, &fixed("n_ft", n_ft)?, &fixed("n_imu", n_imu)?);
+        Ok(PySensorReadings {
+            force_torque: PyArray1::from_slice(py, &out.force_torque).unbind(),
+            imu: PyArray1::from_slice(py, &out.imu).unbind(),
+            encoders: PyArray1::from_vec(py, out.encoders).unbind(),
+        })
     }
+}
+
+/// One control period's sensor readings: `force_torque` (12: right force,
+/// moment, left force, moment, N and N·m, each sensor's frame), `imu` (6:
+/// gyro rad/s, specific force m/s², IMU frame) and `encoders` (the angles
+/// the servos believe their joints at, actuator order).
+#[pyclass(name = "SensorReadings", module = "harness._core", frozen, get_all)]
+pub struct PySensorReadings {
+    pub force_torque: Py<PyArray1<f64>>,
+    pub imu: Py<PyArray1<f64>>,
+    pub encoders: Py<PyArray1<f64>>,
 }

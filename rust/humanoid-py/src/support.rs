@@ -58,7 +58,7 @@ pub fn support_hull<'py>(
 }
 
 /// The rows of an (n, 2) array as points.
-fn xy_rows(a: &ArrayView2<'_, f64>) -> Vec<Vector2<f64>> {
+pub(crate) fn xy_rows(a: &ArrayView2<'_, f64>) -> Vec<Vector2<f64>> {
     a.rows().into_iter().map(|r| Vector2::new(r[0], r[1])).collect()
 }
 

@@ -1,10 +1,12 @@
 //! The harness's measurements of the simulated robot, in Rust because they
 //! run after every plant step: what the ground does to the feet
 //! (`foot_contact`), the robot's true waist, IMU and centre of mass
-//! (`body_state`) and what the robot's sensors make of the truth
-//! (`sensor_models`). The controller never uses them; it sees their
+//! (`body_state`), what the robot's sensors make of the truth
+//! (`sensor_models`) and how its measured ZMP and DCM are scored
+//! (`zmp_score`). The controller never uses them; it sees the sensors'
 //! outputs only.
 
 pub mod body_state;
 pub mod foot_contact;
 pub mod sensor_models;
+pub mod zmp_score;
