@@ -13,7 +13,7 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
-    "CONTROL_PERIOD", "EXPECT_KEYS", "GRAVITY", "MODES", "VALIDATORS", "BodyReading", "BodyState", "Bound", "Controller", "CopScore", "CopWindow", "Decision", "FootContacts", "FootReading", "IkSolution", "InverseGeometry", "MocapSettings", "Model", "Phase", "Plan", "PlantSample", "Scenario", "SensorModels", "SensorReadings", "Side", "TaskErrors", "Tick", "TickLog", "TruthReader", "Verdict", "ZmpScore",
+    "CONTROL_PERIOD", "EXPECT_KEYS", "GRAVITY", "MODES", "VALIDATORS", "BodyReading", "BodyState", "Bound", "Controller", "CopScore", "CopWindow", "Decision", "FootContacts", "FootReading", "IkSolution", "InverseGeometry", "Landings", "MocapDelivery", "MocapFrame", "MocapSettings", "Model", "Phase", "Plan", "PlantSample", "Scenario", "SensorModels", "SensorReadings", "Side", "TaskErrors", "Tick", "TickLog", "TruthReader", "Verdict", "ZmpScore",
     "displace_base", "mode_reads", "polygon_margin", "se2_moved", "sole_corners", "support_hull", "wrap_angles",
 ]
 
@@ -311,6 +311,47 @@ class MocapSettings:
     def __eq__(self, value: object, /) -> bool: ...
 
 @final
+class MocapFrame:
+    """A frame the motion capture delivered."""
+
+    @property
+    def t(self) -> float:
+        """Its stamp, s: the tick's time less the nominal latency."""
+    @property
+    def x(self) -> float: ...
+    @property
+    def y(self) -> float: ...
+    @property
+    def yaw(self) -> float: ...
+
+@final
+class MocapDelivery:
+    """The frames' delivery to the controller: from t_first s every period
+    s, stamped latency s before their tick, through the marker offset bias
+    (x, y m, yaw rad, waist frame), the waist of the last capacity ticks
+    kept. Each frame's errors are queued ahead by the harness."""
+
+    def __new__(
+        cls, t_first: float, period: float, latency: float, bias: tuple[float, float, float], capacity: int
+    ) -> MocapDelivery: ...
+    def queue(
+        self,
+        lost: list[bool],
+        drift: list[list[float]],
+        white: list[list[float]],
+        outlier: list[list[float]],
+        has_outlier: list[bool],
+        arrival: list[float],
+    ) -> None:
+        """The next frames' errors, one row each: lost, drift and white (x, y
+        m, yaw rad), outlier where has_outlier, and arrival (s)."""
+    @property
+    def queued(self) -> int:
+        """Frames whose errors are queued and not yet taken."""
+    def observe(self, t: float, waist: PlantSample | tuple[float, float, float] | _ArrayLike) -> MocapFrame | None:
+        """The tick at t s with the true waist: the newest frame landed since the last tick, or None."""
+
+@final
 class Verdict:
     """What became of a correction at a double support."""
 
@@ -428,12 +469,12 @@ class Controller:
         foot_wrenches: _ArrayLike | None = None,
         imu: _ArrayLike | None = None,
         encoders: _ArrayLike | None = None,
-        waist_estimate: tuple[float, float, float, float] | None = None,
+        waist_estimate: MocapFrame | tuple[float, float, float, float] | None = None,
     ) -> Tick:
         """foot_wrenches (12): right force, moment, left force, moment in the
         ankle sensor frames, N and N·m. imu (6): gyro rad/s, accelerometer
         m/s², IMU frame. encoders: joint angles in actuator order. Each None
-        for a robot without it. waist_estimate: motion capture (t measured, x, y, yaw)."""
+        for a robot without it. waist_estimate: motion capture, a MocapFrame or (t measured, x, y, yaw)."""
 
 @final
 class CopWindow:
@@ -749,10 +790,26 @@ class TickLog:
     in Rust: fields(last) gives the RunRecord fields waist, ref_zmp, ref_com,
     support (−1 double support, 0 right, 1 left), ik_status,
     ik_active_limits, foot_dz, zmp_desired, zmp_measured, dcm_ref, dcm_est,
-    bush (None on rigid ankles), naive_offset and commands (None unless kept)."""
+    bush (None on rigid ankles), naive_offset, commands (None unless kept)
+    and swings_completed."""
 
     def __new__(cls, n: int, n_joints: int, keep_commands: bool, bush: bool) -> TickLog: ...
     def observe(self, k: int, t: float, out: Tick, s: PlantSample) -> None: ...
+    def fields(self, last: int) -> dict[str, Any]: ...
+
+@final
+class Landings:
+    """Touchdowns in the plant, from each foot's true normal force with
+    hysteresis (in the air below 20 N for 20 ticks, landed above 100 N),
+    each paired with the footstep of the plan's footsteps (n, 4: side, x, y,
+    yaw) that foot was swinging to, its footprint read 10 ticks later.
+    fields(last) gives landings ((step, side, planned (3,), actual (3,))),
+    relandings and landing_times (s)."""
+
+    def __new__(cls, footsteps: _ArrayLike, dt: float) -> Landings: ...
+    def observe(self, k: int, t: float, out: Tick, s: PlantSample) -> None: ...
+    def read(self) -> None:
+        """The footprints still due, read where the soles are now (at the walk's end)."""
     def fields(self, last: int) -> dict[str, Any]: ...
 
 @final

@@ -38,7 +38,7 @@ def frames(config: MocapSettings, seconds: float, seed: int = 0) -> np.ndarray:
         t = k * DT
         e = mc.observe(t, truth(t))
         if e is not None:
-            out.append((t, *e))
+            out.append((t, e.t, e.x, e.y, e.yaw))
     return np.array(out)
 
 
@@ -74,13 +74,13 @@ def test_a_frame_taken_between_ticks_reads_the_waist_of_that_instant():
     path = lambda t: np.array([SPEED * t, -0.1 * t, math.remainder(math.pi - 0.05 + 0.2 * t, 2 * math.pi)])  # noqa: E731
     mc = MotionCapture(QUIET.replace(rate=150.0, synchronized=True, latency_jitter=0.0), 0, DT)
     got = [e for k in range(600) if (e := mc.observe(k * DT, path(k * DT))) is not None]
-    taken = np.array([e[1] for e in got]) / SPEED * 150.0
+    taken = np.array([e.x for e in got]) / SPEED * 150.0
     k = np.round(taken)
     assert (k % 3 != 0).mean() > 0.5, "most frames are taken between ticks"
     np.testing.assert_allclose(taken, k, atol=1e-9)
     want = np.array([path(i / 150.0) for i in k])
-    np.testing.assert_allclose([e[2] for e in got], want[:, 1], atol=1e-12)
-    yaw_error = np.array([math.remainder(e[3] - w, 2 * math.pi) for e, w in zip(got, want[:, 2])])
+    np.testing.assert_allclose([e.y for e in got], want[:, 1], atol=1e-12)
+    yaw_error = np.array([math.remainder(e.yaw - w, 2 * math.pi) for e, w in zip(got, want[:, 2])])
     assert np.abs(yaw_error).max() < 1e-12, np.abs(yaw_error).max()
     assert want[:, 2].min() < -3.0 and want[:, 2].max() > 3.0, "the path crosses ±pi"
 
@@ -162,3 +162,20 @@ def test_a_blackout_delivers_nothing_taken_inside_it():
     taken = f[:, 2] / SPEED
     assert not np.any((taken >= 2.0) & (taken < 3.0))
     assert np.any(taken < 2.0) and np.any(taken >= 3.0)
+
+
+def test_the_delivery_refuses_what_it_cannot_deliver():
+    """Rows that do not line up, a non-finite waist, and a frame due with
+    no errors queued for it are errors naming the problem, not a silent
+    frame."""
+    from harness._core import MocapDelivery
+
+    d = MocapDelivery(0.0, 0.01, 0.02, (0.0, 0.0, 0.0), 8)
+    with pytest.raises(ValueError, match="one row per frame"):
+        d.queue([False], [(0.0, 0.0, 0.0)], [], [(0.0, 0.0, 0.0)], [False], [0.02])
+    with pytest.raises(ValueError, match="must be finite"):
+        d.observe(0.0, (math.nan, 0.0, 0.0))
+    with pytest.raises(ValueError, match="frame 0 is due"):
+        d.observe(0.0, (0.0, 0.0, 0.0))
+    with pytest.raises(ValueError, match="non-negative"):
+        MocapDelivery(0.0, 0.01, -0.02, (0.0, 0.0, 0.0), 8)

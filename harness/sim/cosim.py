@@ -33,7 +33,6 @@ from harness.sim.observers import (
     Contacts,
     Landings,
     PlanHistory,
-    Swings,
     TickLog,
     ZmpScore,
 )
@@ -261,13 +260,12 @@ class CoSimulation:
         self.truth = self.probe.read()
         n = self.n
         self.log = TickLog(n, len(rp.actuated_joints), options.keep_commands, rp.bush_q_index is not None)
-        self.landings = Landings(self.footsteps, self.probe, dt)
+        self.landings = Landings(self.footsteps, dt)
         self.bodies = BodyPoses(rp, dt, options.on_bodies)
         self.observers = [
             self.log,
             ZmpScore(n, ctrl.omega, ctrl.min_contact_force),
             Contacts(),
-            Swings(),
             self.landings,
             PlanHistory(ctrl, self.truth),
         ]
@@ -287,34 +285,38 @@ class CoSimulation:
     def run(self, until: int | None = None) -> None:
         """Ticks up to `until` (the walk's end if None), or to a fall."""
         until = self.n if until is None else min(until, self.n)
-        clock, stamps, dt, ctrl, rp, probe = time.perf_counter_ns, self.stamps, self.dt, self.ctrl, self.rp, self.probe
+        clock, stamps, dt, ctrl, probe = time.perf_counter_ns, self.stamps, self.dt, self.ctrl, self.probe
+        mocap, sensors, bar, command = self.mocap, self.sensors, self.bar, self.rp.command
+        observers = [o.observe for o in self.observers]
+        advance = self.rp.simulator.AdvanceTo
+        step = self._step if self.substeps > 1 else (lambda k: advance((k + 1) * dt))
+        truth = self.truth
         start = clock()
         while self.k < until and not self.fell:
             k = self.k
             t = k * dt
-            truth = self.truth
             c0 = clock()
             # sense: the sensor models are the controller's only view of the plant
-            estimate = self.mocap.observe(t, truth.waist) if self.mocap is not None else None
-            if self.sensors is not None:
-                r = self.sensors.read_truth(truth)
+            estimate = mocap.observe(t, truth) if mocap is not None else None
+            if sensors is not None:
+                r = sensors.read_truth(truth)
                 c1 = clock()
                 out = ctrl.tick(r.force_torque, r.imu, r.encoders, estimate)
             else:
                 c1 = clock()
                 out = ctrl.tick(None, None, None, estimate)
             c2 = clock()
-            rp.command(out.targets, out.velocities)
+            command(out.targets, out.velocities)
             c3 = clock()
-            self._step(k)
+            step(k)
             c4 = clock()
             # the plant's true state, for scoring only
             truth = self.truth = probe.read()
             c5 = clock()
-            for o in self.observers:
-                o.observe(k, t, out, truth)
-            if self.bar is not None:
-                self.bar.update(1)
+            for observe in observers:
+                observe(k, t, out, truth)
+            if bar is not None:
+                bar.update(1)
             stamps[k] = c0, c1, c2, c3, c4, c5, clock()
             self.k = k + 1
             if fallen(truth):

@@ -58,11 +58,8 @@ from __future__ import annotations
 
 import math
 import random
-from collections import deque
 
-import numpy as np
-
-from harness._core import MocapSettings
+from harness._core import MocapDelivery, MocapFrame, MocapSettings
 
 #: Frames whose errors are drawn at a time: the same values, in the same
 #: order, as one frame's at a time, without a Python call per draw in the loop.
@@ -72,9 +69,11 @@ FRAME_BATCH = 256
 class MotionCapture:
     """Frames on the cameras' clock, delivered to the controller's ticks.
 
-    `observe(t, pose)` takes the true waist pose at tick time t and returns
-    the newest frame that has arrived since the last tick, as (stamp, x, y,
-    yaw) with stamp = t − nominal latency, or None.
+    `observe(t, waist)` takes the true waist at tick time t (a probe's
+    `PlantSample`, or its (x, y, yaw)) and returns the newest frame that
+    has arrived since the last tick (`MocapFrame`: stamp t − nominal
+    latency, x, y, yaw), or None. The frames' errors are drawn here, from
+    seeded streams; their delivery (`MocapDelivery`) is the core's.
     """
 
     def __init__(self, config: MocapSettings, seed: int, dt: float):
@@ -92,41 +91,22 @@ class MotionCapture:
             fixed.gauss(0.0, 1.0) * config.bias_yaw,
         )
         self.period = 1.0 / config.rate
-        phase = 0.0 if config.synchronized else self.clock.random() * self.period
-        self.frame = 0
-        self.t_first = phase
+        self.t_first = 0.0 if config.synchronized else self.clock.random() * self.period
         # The Gauss-Markov state starts from its stationary distribution.
-        self.drift = [
-            self.noise.gauss(0.0, 1.0) * s
-            for s in (config.correlated_sigma_xy, config.correlated_sigma_xy, config.correlated_sigma_yaw)
-        ]
+        self.correlated = (config.correlated_sigma_xy, config.correlated_sigma_xy, config.correlated_sigma_yaw)
+        self.drift = [self.noise.gauss(0.0, 1.0) * s for s in self.correlated]
         self.decay = math.exp(-self.period / config.correlation_time)
         self.kick = math.sqrt(1.0 - self.decay * self.decay)
-        # Read once: each is a call into the settings' Rust object.
-        self.correlated = (config.correlated_sigma_xy, config.correlated_sigma_xy, config.correlated_sigma_yaw)
-        self.latency, self.latency_jitter, self.dropout = config.latency, config.latency_jitter, config.dropout
-        self.enabled, self.blackout = config.enabled, config.blackout
-        self.history: deque[tuple[float, float, float, float]] = deque(
-            maxlen=int(math.ceil((2 * config.latency + 2 * self.period) / dt)) + 4
+        self.delivery = MocapDelivery(
+            self.t_first,
+            self.period,
+            config.latency,
+            self.bias,
+            int(math.ceil((2 * config.latency + 2 * self.period) / dt)) + 4,
         )
-        self.in_flight: list[tuple[float, float, tuple[float, float, float]]] = []
-        # Frames carry their sequence number: one overtaken in transit by a
-        # newer one is stale when it lands and is dropped.
-        self.last_delivered = -math.inf
-        # The frames' errors, drawn ahead in batches (`_draw`), from frame `errors_from` on.
-        self.errors: list = []
-        self.errors_from = 0
-
-    def _pose_at(self, tc: float) -> tuple[float, float, float]:
-        """The true waist at capture time tc, linear between ticks."""
-        h = self.history
-        for k in range(len(h) - 1, 0, -1):
-            t0 = h[k - 1][0]
-            if t0 <= tc + 1e-12:
-                (t0, x0, y0, a0), (t1, x1, y1, a1) = h[k - 1], h[k]
-                s = 0.0 if t1 <= t0 else min(max((tc - t0) / (t1 - t0), 0.0), 1.0)
-                return x0 + s * (x1 - x0), y0 + s * (y1 - y0), a0 + s * math.remainder(a1 - a0, 2 * math.pi)
-        return h[0][1], h[0][2], h[0][3]
+        # At most this many frames are taken in one tick.
+        self.per_tick = int(math.ceil(dt / self.period)) + 1
+        self.drawn = 0
 
     def _draw(self) -> None:
         """The next `FRAME_BATCH` frames' errors, which do not depend on the
@@ -134,60 +114,34 @@ class MotionCapture:
         lost, its outlier offset and its arrival time. Every random number
         of a frame is drawn for every frame, used or not, in this order."""
         c, gauss, fault, clock = self.c, self.noise.gauss, self.faults.random, self.clock.random
-        decay, kick, blackout = self.decay, self.kick, self.blackout
-        sigma_xy, sigma_yaw, m = c.sigma_xy, c.sigma_yaw, c.outlier_magnitude
-        start = len(self.errors) and self.errors_from + len(self.errors)
-        self.errors, self.errors_from = [], start
-        for frame in range(start, start + FRAME_BATCH):
+        decay, kick, blackout, m = self.decay, self.kick, c.blackout, c.outlier_magnitude
+        sigma = (c.sigma_xy, c.sigma_xy, c.sigma_yaw)
+        enabled, dropout, rate, latency, jitter_range = (
+            c.enabled,
+            c.dropout,
+            c.outlier_rate,
+            c.latency,
+            c.latency_jitter,
+        )
+        lost, drift, white, outlier, has_outlier, arrival = [], [], [], [], [], []
+        for frame in range(self.drawn, self.drawn + FRAME_BATCH):
             tc = self.t_first + frame * self.period
-            nx, ny, nyaw = gauss(0.0, 1.0), gauss(0.0, 1.0), gauss(0.0, 1.0)
+            n = (gauss(0.0, 1.0), gauss(0.0, 1.0), gauss(0.0, 1.0))
             gm = (gauss(0.0, 1.0), gauss(0.0, 1.0), gauss(0.0, 1.0))
             u_drop, u_out = fault(), fault()
             direction, sign = fault() * 2 * math.pi, (1.0 if fault() < 0.5 else -1.0)
-            jitter = (2.0 * clock() - 1.0) * self.latency_jitter
-            self.drift = d = [decay * d + kick * s * n for d, s, n in zip(self.drift, self.correlated, gm)]
-            lost = (
-                not self.enabled or (blackout is not None and blackout[0] <= tc < blackout[1]) or u_drop < self.dropout
-            )
-            if lost:
-                self.errors.append(None)
-                continue
-            outlier = (m * math.cos(direction), m * math.sin(direction), sign * m) if u_out < c.outlier_rate else None
-            white = (nx * sigma_xy, ny * sigma_xy, nyaw * sigma_yaw)
-            self.errors.append((d, white, outlier, tc + self.latency + jitter))
+            jitter = (2.0 * clock() - 1.0) * jitter_range
+            self.drift = [decay * d + kick * s * g for d, s, g in zip(self.drift, self.correlated, gm)]
+            lost.append(not enabled or (blackout is not None and blackout[0] <= tc < blackout[1]) or u_drop < dropout)
+            drift.append(self.drift)
+            white.append([w * s for w, s in zip(n, sigma)])
+            has_outlier.append(u_out < rate)
+            outlier.append([m * math.cos(direction), m * math.sin(direction), sign * m])
+            arrival.append(tc + latency + jitter)
+        self.delivery.queue(lost, drift, white, outlier, has_outlier, arrival)
+        self.drawn += FRAME_BATCH
 
-    def _capture(self, tc: float) -> None:
-        k = self.frame - self.errors_from
-        if k >= len(self.errors):
+    def observe(self, t: float, waist) -> MocapFrame | None:
+        if self.delivery.queued < self.per_tick:
             self._draw()
-            k = 0
-        e = self.errors[k]
-        if e is None:
-            return
-        (d0, d1, d2), (wx, wy, wyaw), outlier, arrival = e
-        x, y, yaw = self._pose_at(tc)
-        bx, by, byaw = self.bias
-        ca, sa = math.cos(yaw), math.sin(yaw)
-        x += ca * bx - sa * by + d0 + wx
-        y += sa * bx + ca * by + d1 + wy
-        yaw += byaw + d2 + wyaw
-        if outlier is not None:
-            x, y, yaw = x + outlier[0], y + outlier[1], yaw + outlier[2]
-        self.in_flight.append((arrival, tc, (x, y, math.remainder(yaw, 2 * math.pi))))
-
-    def observe(self, t: float, pose: np.ndarray):
-        x, y, yaw = pose.tolist()
-        self.history.append((t, x, y, yaw))
-        due = t + 1e-9
-        while self.t_first + self.frame * self.period <= due:
-            self._capture(self.t_first + self.frame * self.period)
-            self.frame += 1
-        # Most ticks nothing lands: a frame is in flight for the latency.
-        if not self.in_flight or min(f[0] for f in self.in_flight) > due:
-            return None
-        arrived = [f for f in self.in_flight if f[0] <= due and f[1] > self.last_delivered]
-        self.in_flight = [f for f in self.in_flight if f[0] > due]
-        if not arrived:
-            return None
-        _, self.last_delivered, (x, y, yaw) = max(arrived, key=lambda f: f[1])
-        return (t - self.latency, x, y, yaw)
+        return self.delivery.observe(t, waist)

@@ -11,16 +11,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from harness import _core
-from harness._core import Phase, Verdict, se2_moved
-from harness.sim.truth import Probe
+from harness._core import Verdict, se2_moved
 
 if TYPE_CHECKING:
     from harness._core import PlantSample, Tick
 
 #: The measured CoP is a moving average over this many ticks (`CopWindow`): impacts make it jumpy.
 ZMP_FILTER_TICKS = 5
-#: Ticks after a touchdown at which a footprint is read (mid double support).
-LANDING_SETTLE_TICKS = 10
 #: How often body poses are kept for the recording (ticks).
 RECORD_EVERY = 10
 
@@ -78,88 +75,22 @@ class Contacts(Observer):
         return {"obstacle_contacts": self.contacts}
 
 
-class Swings(Observer):
-    """The swing phases the controller finished."""
-
-    def __init__(self):
-        self.swings = 0
-        self._prev = (Phase.STANDING, 0)
-
-    def observe(self, k, t, out, s):
-        prev_phase, prev_step = self._prev
-        single = Phase.SINGLE_SUPPORT
-        if prev_phase == single and (out.phase != single or out.step != prev_step):
-            self.swings += 1
-        self._prev = (out.phase, out.step)
-
-    def fields(self, last):
-        return {"swings_completed": self.swings}
-
-
 class Landings(Observer):
     """Touchdowns in the plant, from each foot's true normal force with
-    hysteresis: a foot that has carried less than `off` newtons for `air`
-    ticks in a row is in the air (a bounce at landing is shorter), and it
-    lands when it carries more than `on`. Each touchdown is paired with the
-    footstep that foot was last swinging to in the controller's plan, and
-    its footprint read `settle` ticks later; a foot that lifts and lands
-    again on the same footstep is counted apart, as a re-landing."""
+    hysteresis, each paired with the footstep that foot was last swinging
+    to in the controller's plan and its footprint read 10 ticks later,
+    mid double support (`_core.Landings`)."""
 
-    def __init__(
-        self,
-        footsteps: np.ndarray,
-        probe: Probe,
-        dt: float,
-        on: float = 100.0,
-        off: float = 20.0,
-        air: int = 20,
-        settle: int = LANDING_SETTLE_TICKS,
-    ):
-        self.footsteps, self.probe, self.dt = footsteps, probe, dt
-        self.on, self.off, self.air, self.settle = on, off, air, settle
-        self.airborne = [False, False]
-        self.unloaded = [0, 0]  # consecutive ticks under `off`
-        self.target = [None, None]  # footstep each side is swinging to
-        self.landed = [None, None]  # footstep each side last landed on
-        self.pending: list = []  # (tick to read, step, side)
-        self.landings: list = []
-        self.landing_ticks: list = []
-        self.relandings = 0
+    def __init__(self, footsteps: np.ndarray, dt: float):
+        self._landings = _core.Landings(footsteps, dt)
+        self.observe = self._landings.observe
 
-    def observe(self, k, t, out, s):
-        if out.phase == Phase.SINGLE_SUPPORT:
-            self.target[int(self.footsteps[out.step, 0])] = out.step
-        for side in (0, 1):
-            fz = s.foot_forces[side, 2]
-            self.unloaded[side] = self.unloaded[side] + 1 if fz < self.off else 0
-            if not self.airborne[side] and self.unloaded[side] >= self.air:
-                self.airborne[side] = True
-            elif self.airborne[side] and fz > self.on:
-                self.airborne[side] = False
-                if self.target[side] is None:
-                    continue
-                if self.target[side] == self.landed[side]:
-                    self.relandings += 1
-                    continue
-                self.landed[side] = self.target[side]
-                self.pending.append((k + self.settle, self.target[side], side))
-        if self.pending and self.pending[0][0] <= k:
-            self.read(until=k)
-
-    def read(self, until: int | None = None) -> None:
-        """The footprints due by tick `until` (all, if None)."""
-        soles = self.probe.soles()
-        while self.pending and (until is None or self.pending[0][0] <= until):
-            k, i, side = self.pending.pop(0)
-            self.landings.append((i, side, self.footsteps[i, 1:].copy(), soles[side].copy()))
-            self.landing_ticks.append(k)
+    def read(self) -> None:
+        """The footprints still due, where the soles are now (at the walk's end)."""
+        self._landings.read()
 
     def fields(self, last):
-        return {
-            "landings": self.landings,
-            "relandings": self.relandings,
-            "landing_times": [(k + 1) * self.dt for k in self.landing_ticks],
-        }
+        return self._landings.fields(last)
 
 
 class BodyPoses(Observer):

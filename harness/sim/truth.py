@@ -45,32 +45,36 @@ class Probe:
         self._tau = plant.get_generalized_contact_forces_output_port(rp.robot)
         feet = _foot_contacts(rp)
         self._reader = TruthReader(feet, _body_state(rp), plant.num_positions(), rp.joint_q_index, rp.bush_q_index)
+        # A discrete plant's state is its positions and velocities, and the
+        # context's own vector is read without the copy
+        # GetPositionsAndVelocities makes.
+        x = plant.GetPositionsAndVelocities(self._ctx)
+        ctx = self._ctx
+        if ctx.num_discrete_state_groups() == 1 and np.array_equal(ctx.get_discrete_state(0).value(), x):
+            self._state = lambda: ctx.get_discrete_state(0).value()
+        else:
+            self._state = lambda: plant.GetPositionsAndVelocities(ctx)
         # The first read's wrenches: the state as the plant starts it.
-        self.last = self.read()
-
-    def soles(self) -> np.ndarray:
-        """(2, 3): right and left sole frames' (x, y, yaw) at the last read."""
-        return self.last.soles
+        self.read()
 
     def substep(self) -> None:
         """After a plant step within the control period: the feet's
         wrenches go into the period's mean (every step must be read: the
         next one's wrenches are found at the configuration this one ends in)."""
-        ctx = self._ctx
-        self._reader.substep(self.plant.GetPositionsAndVelocities(ctx), self._tau.Eval(ctx))
+        self._reader.substep(self._state(), self._tau.Eval(self._ctx))
 
     def read(self) -> PlantSample:
         ctx = self._ctx
-        s = self._reader.read(self.plant.GetPositionsAndVelocities(ctx), self._tau.Eval(ctx))
+        s = self._reader.read(self._state(), self._tau.Eval(ctx))
         contacts = None
         if s.uncertain and s.hull is not None:
             # A sole point entered or left the ground during the step, or
             # rose fast in it: only the plant's contact forces tell whether
             # it carried load.
-            contacts = self._port.Eval(ctx)
+            contacts = self._port.EvalAbstract(ctx).get_value()
             s.hull = self._loaded_hull(contacts)
         if self._obstacles >= 0:
-            contacts = contacts or self._port.Eval(ctx)
+            contacts = contacts or self._port.EvalAbstract(ctx).get_value()
             if contacts.num_point_pair_contacts() != s.ground_contacts:
                 touched = self._touched(contacts)
                 if touched:
@@ -80,7 +84,6 @@ class Probe:
                         # them (an ankle sensor reads it too), so the support
                         # holds those contacts as well.
                         s.hull = self._loaded_hull(contacts, obstacles=True)
-        self.last = s
         return s
 
     def _loaded_hull(self, contacts, obstacles: bool = False) -> np.ndarray:

@@ -3,6 +3,7 @@
 //! typed results `Tick`, `TaskErrors` and `Decision`.
 
 use crate::convert::{model_err, to_vec, Vec1};
+use crate::mocap::PyMocapFrame;
 use crate::model::PyModel;
 use crate::plan::{scenario_err, PyPlan, PyScenario};
 use humanoid_core::controller::{Controller, ControllerError, Measurements};
@@ -261,6 +262,13 @@ fn sized<'a>(what: &str, a: &'a [f64], n: usize) -> PyResult<&'a [f64]> {
     }
 }
 
+/// A motion-capture estimate: a delivered frame, or (t measured, x, y, yaw).
+#[derive(FromPyObject)]
+pub enum Estimate<'py> {
+    Frame(PyRef<'py, PyMocapFrame>),
+    Tuple((f64, f64, f64, f64)),
+}
+
 #[pyclass(name = "Controller", module = "harness._core", unsendable)]
 pub struct PyController {
     inner: Controller,
@@ -381,8 +389,12 @@ impl PyController {
         foot_wrenches: Option<Vec1<'_>>,
         imu: Option<Vec1<'_>>,
         encoders: Option<Vec1<'_>>,
-        waist_estimate: Option<(f64, f64, f64, f64)>,
+        waist_estimate: Option<Estimate<'_>>,
     ) -> PyResult<PyTick> {
+        let waist_estimate = waist_estimate.map(|e| match e {
+            Estimate::Frame(f) => (f.t, f.x, f.y, f.yaw),
+            Estimate::Tuple(t) => t,
+        });
         let w = foot_wrenches.map(|a| to_vec(&a));
         let wrenches = match &w {
             Some(a) => {

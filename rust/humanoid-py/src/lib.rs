@@ -42,6 +42,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<plan::PyScenario>()?;
     m.add_class::<plan::PyBound>()?;
     m.add_class::<mocap::PyMocapSettings>()?;
+    m.add_class::<mocap::PyMocapDelivery>()?;
+    m.add_class::<mocap::PyMocapFrame>()?;
     m.add_class::<plan::PyPlan>()?;
     m.add_class::<ik::PyInverseGeometry>()?;
     m.add_class::<controller::PyController>()?;
@@ -60,6 +62,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<truth::PyPlantSample>()?;
     m.add_class::<observers::PyTickLog>()?;
     m.add_class::<observers::PyZmpScore>()?;
+    m.add_class::<observers::PyLandings>()?;
     m.add_class::<ik::PyIkSolution>()?;
     m.add_class::<controller::PyPhase>()?;
     m.add_class::<controller::PySide>()?;

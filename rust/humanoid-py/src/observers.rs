@@ -3,10 +3,11 @@
 //! the others): each reads the tick's `Tick` and `PlantSample` in Rust,
 //! keeps its preallocated arrays and gives them up to the last tick.
 
-use crate::controller::{PySide, PyTick};
+use crate::controller::{PyPhase, PySide, PyTick};
 use crate::support::polygon_array;
 use crate::truth::PyPlantSample;
 use humanoid_core::footstep::Side;
+use humanoid_core::sim::landings::{Hysteresis, Landings};
 use humanoid_core::sim::zmp_score::{PlantTick, ZmpScore};
 use nalgebra::Vector2;
 use numpy::ndarray::{ArrayD, IxDyn};
@@ -71,8 +72,8 @@ fn check_last(last: usize, n: usize) -> PyResult<()> {
 /// `RunRecord` fields waist, ref_zmp, ref_com, support (−1 in double
 /// support, 0 right, 1 left), ik_status, ik_active_limits, foot_dz,
 /// zmp_desired, zmp_measured, dcm_ref, dcm_est, bush (None on rigid
-/// ankles), naive_offset and commands (targets and velocities, None unless
-/// kept).
+/// ankles), naive_offset, commands (targets and velocities, None unless
+/// kept) and swings_completed (the swing phases the controller finished).
 #[pyclass(name = "TickLog", module = "harness._core")]
 pub struct PyTickLog {
     n: usize,
@@ -83,6 +84,9 @@ pub struct PyTickLog {
     status: Vec<&'static str>,
     bush: Option<Column>,
     commands: Option<Column>,
+    /// The last tick's phase and footstep, and the swings finished.
+    last: (PyPhase, usize),
+    swings: usize,
 }
 
 const WAIST: usize = 0;
@@ -120,6 +124,8 @@ impl PyTickLog {
             status: Vec::with_capacity(n),
             bush: bush.then(|| Column::new(n, &[2, 6], nan)),
             commands: keep_commands.then(|| Column::new(n, &[2, n_joints], 0.0)),
+            last: (PyPhase::Standing, 0),
+            swings: 0,
         }
     }
 
@@ -158,6 +164,11 @@ impl PyTickLog {
         };
         self.active[k] = o.active_limits as i64;
         self.status.push(o.status);
+        let single = PyPhase::SingleSupport;
+        if self.last.0 == single && (o.phase != single || o.step != self.last.1) {
+            self.swings += 1;
+        }
+        self.last = (o.phase, o.step);
         if let (Some(col), Some(b)) = (self.bush.as_mut(), s.bush.as_ref()) {
             let row = col.row(k);
             row[..6].copy_from_slice(&b[0]);
@@ -199,6 +210,7 @@ impl PyTickLog {
         )?;
         d.set_item("bush", self.bush.as_ref().map(|c| c.array(py, last)))?;
         d.set_item("commands", self.commands.as_ref().map(|c| c.array(py, last)))?;
+        d.set_item("swings_completed", self.swings)?;
         Ok(d)
     }
 }
@@ -293,6 +305,91 @@ impl PyZmpScore {
             .map(|h| h.as_ref().map(|h| polygon_array(py, h)))
             .collect();
         d.set_item("hulls", PyList::new(py, hulls)?)?;
+        Ok(d)
+    }
+}
+
+/// Touchdowns in the plant (`humanoid_core::sim::landings`) paired with
+/// the plan's `footsteps` (n, 4: side, x, y, yaw) as it started: the
+/// `RunRecord` fields landings ((step, side, planned (3,), actual (3,))),
+/// relandings and landing_times (s, on `dt` s ticks).
+#[pyclass(name = "Landings", module = "harness._core")]
+pub struct PyLandings {
+    inner: Landings,
+    dt: f64,
+    /// The soles at the last tick observed, for the footprints still due.
+    soles: [[f64; 3]; 2],
+}
+
+#[pymethods]
+impl PyLandings {
+    #[new]
+    fn new(footsteps: numpy::PyReadonlyArray2<'_, f64>, dt: f64) -> PyResult<Self> {
+        let f = footsteps.as_array();
+        if f.ncols() != 4 || f.iter().any(|x| !x.is_finite()) || f.column(0).iter().any(|&s| s != 0.0 && s != 1.0) {
+            return Err(PyValueError::new_err(format!(
+                "footsteps {:?} must be (n, 4): side 0 or 1, x, y, yaw, finite",
+                f.shape()
+            )));
+        }
+        let steps = f
+            .rows()
+            .into_iter()
+            .map(|r| (r[0] as usize, [r[1], r[2], r[3]]))
+            .collect();
+        Ok(PyLandings {
+            inner: Landings::new(steps, Hysteresis::default()),
+            dt,
+            soles: [[0.0; 3]; 2],
+        })
+    }
+
+    /// Tick `k` (time `t`, unused here): the controller's output `out` (its
+    /// phase and footstep) and the plant's state `s` after the step.
+    #[allow(unused_variables)]
+    fn observe(&mut self, k: usize, t: f64, out: &Bound<'_, PyTick>, s: PyRef<'_, PyPlantSample>) {
+        let o = out.get();
+        let f = &s.feet;
+        self.soles = f.soles;
+        self.inner.observe(
+            k,
+            o.phase == PyPhase::SingleSupport,
+            o.step,
+            [f.force[0].z, f.force[1].z],
+            &f.soles,
+        );
+    }
+
+    /// The footprints still due, read where the soles are now (at the walk's end).
+    fn read(&mut self) {
+        self.inner.read(None, &self.soles);
+    }
+
+    #[allow(unused_variables)]
+    fn fields<'py>(&self, py: Python<'py>, last: usize) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let landings = self
+            .inner
+            .landings
+            .iter()
+            .map(|l| {
+                (
+                    l.step,
+                    l.side,
+                    numpy::PyArray1::from_slice(py, &l.planned),
+                    numpy::PyArray1::from_slice(py, &l.actual),
+                )
+            })
+            .collect::<Vec<_>>();
+        d.set_item("landings", PyList::new(py, landings)?)?;
+        d.set_item("relandings", self.inner.relandings)?;
+        let times: Vec<f64> = self
+            .inner
+            .landings
+            .iter()
+            .map(|l| (l.tick + 1) as f64 * self.dt)
+            .collect();
+        d.set_item("landing_times", times)?;
         Ok(d)
     }
 }

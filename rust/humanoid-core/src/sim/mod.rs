@@ -1,12 +1,14 @@
 //! The harness's measurements of the simulated robot, in Rust because they
 //! run after every plant step: what the ground does to the feet
 //! (`foot_contact`), the robot's true waist, IMU and centre of mass
-//! (`body_state`), what the robot's sensors make of the truth
-//! (`sensor_models`) and how its measured ZMP and DCM are scored
-//! (`zmp_score`). The controller never uses them; it sees the sensors'
+//! (`body_state`), what the robot's sensors and the motion capture make of
+//! the truth (`sensor_models`, `motion_capture`), its touchdowns
+//! (`landings`) and how its measured ZMP and DCM are scored (`zmp_score`). The controller never uses them; it sees the sensors'
 //! outputs only.
 
 pub mod body_state;
 pub mod foot_contact;
+pub mod landings;
+pub mod motion_capture;
 pub mod sensor_models;
 pub mod zmp_score;
