@@ -13,7 +13,7 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
-    "CONTROL_PERIOD", "EXPECT_KEYS", "GRAVITY", "MODES", "VALIDATORS", "BodyReading", "BodyState", "Bound", "Controller", "CopScore", "CopWindow", "Decision", "FootContacts", "FootReading", "IkSolution", "InverseGeometry", "Landings", "MocapDelivery", "MocapFrame", "MocapSettings", "Model", "Phase", "Plan", "PlantSample", "Scenario", "SensorModels", "SensorReadings", "Side", "TaskErrors", "Tick", "TickLog", "TruthReader", "Verdict", "ZmpScore",
+    "CONTROL_PERIOD", "EXPECT_KEYS", "GRAVITY", "MODES", "VALIDATORS", "AnkleCompliance", "BodyReading", "BodyState", "Bound", "Controller", "CopScore", "CopWindow", "Decision", "FootContacts", "FootReading", "IkSolution", "InverseGeometry", "Landings", "MassError", "MocapDelivery", "MocapFrame", "MocapSettings", "Model", "Phase", "Plan", "PlantSample", "PlantSettings", "Push", "RandomDrift", "Scenario", "SensorModels", "SensorReadings", "Side", "TaskErrors", "Tick", "TickLog", "TruthReader", "Verdict", "ZmpScore",
     "displace_base", "mode_reads", "polygon_margin", "se2_moved", "sole_corners", "support_hull", "wrap_angles",
 ]
 
@@ -95,8 +95,8 @@ class Scenario:
     def obstacles(self) -> list[dict[str, Any]]:
         """name, center (x, y), size (x, y, z), yaw, step_over."""
     @property
-    def plant(self) -> dict[str, Any]:
-        """The [plant] table as written (for the harness to check)."""
+    def plant(self) -> PlantSettings:
+        """The [plant] settings (overrides applied), checked against the model."""
     @property
     def mocap(self) -> MocapSettings:
         """The [mocap] settings (overrides applied), checked."""
@@ -109,6 +109,129 @@ class Scenario:
     def controller(self) -> dict[str, dict[str, Any]]:
         """The controller settings in force: {"naive": {...}, "correction": {...}}."""
     def plan(self) -> Plan: ...
+
+@final
+class PlantSettings:
+    """A scenario's [plant]: how the simulated robot and its world differ
+    from what the controller believes. Built from [plant]'s keys, as its
+    table would hold them, checked (names only when a scenario is loaded)."""
+
+    def __new__(cls, **changes: Any) -> PlantSettings: ...
+    @property
+    def friction(self) -> float:
+        """Sole-ground Coulomb friction (combined)."""
+    @property
+    def slope_deg(self) -> tuple[float, float]:
+        """Ground tilt, degrees: rising along +x, rising along +y."""
+    @property
+    def ankle_compliance(self) -> AnkleCompliance | None:
+        """The bush under each sole; None on rigid ankles."""
+    @property
+    def joint_offsets(self) -> dict[str, float]:
+        """Encoder zero errors per joint, rad."""
+    @property
+    def joint_scale_errors(self) -> dict[str, float]:
+        """Transmission gain errors per joint."""
+    @property
+    def mass_errors(self) -> dict[str, MassError]: ...
+    @property
+    def pushes(self) -> list[Push]: ...
+    @property
+    def random(self) -> RandomDrift | None:
+        """Still to be drawn per seed; None when there is none."""
+    def check_pushes(self, plant_dt: float, walk_end: float) -> None:
+        """Raises ValueError for a push the plant cannot apply as written on
+        a plant_dt s step in a walk that ends at walk_end s."""
+
+@final
+class AnkleCompliance:
+    """The bush under each sole, per foot: stiffness (N/m, N·m/rad) and
+    damping (N·s/m, N·m·s/rad) along z, in tilt, in shear and in torsion.
+    HRP-2's as the LAAS flexibility estimator models it, with any key given."""
+
+    def __new__(cls, **changes: float) -> AnkleCompliance: ...
+    def __getnewargs_ex__(self) -> tuple[tuple[()], dict[str, Any]]: ...
+    @property
+    def stiffness_z(self) -> float: ...
+    @property
+    def damping_z(self) -> float: ...
+    @property
+    def stiffness_tilt(self) -> float: ...
+    @property
+    def damping_tilt(self) -> float: ...
+    @property
+    def stiffness_shear(self) -> float: ...
+    @property
+    def damping_shear(self) -> float: ...
+    @property
+    def stiffness_torsion(self) -> float: ...
+    @property
+    def damping_torsion(self) -> float: ...
+
+@final
+class MassError:
+    """A link's mass scale and its centre of mass's shift (m, link frame)."""
+
+    def __new__(cls, scale: float = 1.0, com_shift: tuple[float, float, float] = ...) -> MassError: ...
+    def __getnewargs__(self) -> tuple[float, tuple[float, float, float]]: ...
+    @property
+    def scale(self) -> float: ...
+    @property
+    def com_shift(self) -> tuple[float, float, float]: ...
+
+@final
+class Push:
+    """An external force (N) and torque (N·m, about the link's origin) on a
+    link, world frame, from `time` for `duration` s."""
+
+    def __new__(
+        cls,
+        time: float,
+        duration: float,
+        force: tuple[float, float, float],
+        link: str,
+        torque: tuple[float, float, float] = ...,
+    ) -> Push: ...
+    def __getnewargs__(
+        self,
+    ) -> tuple[float, float, tuple[float, float, float], str, tuple[float, float, float]]: ...
+    @property
+    def time(self) -> float: ...
+    @property
+    def duration(self) -> float: ...
+    @property
+    def force(self) -> tuple[float, float, float]: ...
+    @property
+    def torque(self) -> tuple[float, float, float]: ...
+    @property
+    def link(self) -> str: ...
+    def as_dict(self) -> dict[str, Any]:
+        """Every key and its value, as [[plant.pushes]] would hold them."""
+
+@final
+class RandomDrift:
+    """[plant.random]: the spreads of the drift sources drawn per seed."""
+
+    def __new__(cls, **changes: Any) -> RandomDrift: ...
+    def __getnewargs_ex__(self) -> tuple[tuple[()], dict[str, Any]]: ...
+    @property
+    def joint_offset_sigma(self) -> float:
+        """rad, N(0, σ) on each leg joint's zero."""
+    @property
+    def mass_scale_sigma(self) -> float:
+        """N(1, σ) on each link's mass."""
+    @property
+    def com_shift_sigma(self) -> float:
+        """m, N(0, σ) per axis on each link's centre of mass."""
+    @property
+    def mass_links(self) -> list[str] | None:
+        """The links drawn, or None for the harness's default."""
+    @property
+    def friction(self) -> tuple[float, float] | None:
+        """Uniform on [low, high] in place of the fixed friction, or None."""
+    @property
+    def slope_sigma_deg(self) -> float:
+        """Degrees, N(0, σ) per axis on the slope."""
 
 @final
 class Plan:

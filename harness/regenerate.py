@@ -171,8 +171,7 @@ def stabilizer_markdown(rows: list[dict]) -> str:
 
 def drift_source_rows(workers: int) -> list[dict]:
     """The drift-sources study's runs, one row per (source, mode, seed)."""
-    from harness import sweep
-    from harness.pool import WorkerPool
+    from harness import engine, sweep
 
     path = scenarios.resolve("paper-random")
     tasks, labels = [], []
@@ -180,8 +179,7 @@ def drift_source_rows(workers: int) -> list[dict]:
         for seed in DRIFT_SOURCE_SEEDS:
             tasks.append(sweep.Task(str(path), mode, seed, tuple(overrides.items()), plant))
             labels.append(label)
-    with WorkerPool(workers, len(tasks)) as pool:
-        rows = list(pool.map(sweep.run_task, tasks))
+    rows = engine.execute(tasks, sweep.run_task, workers=workers)
     keep = (
         "mode",
         "seed",

@@ -511,7 +511,7 @@ def test_controller_gets_no_true_state():
     motion capture off; with force sensors only the legs' targets change,
     through the foot force control's offset."""
     kw = dict(record_bodies=False, keep_commands=True, until_s=6.0)
-    push = (Push(time=3.5, duration=0.2, force=(0.0, 60.0, 0.0)),)
+    push = (Push(time=3.5, duration=0.2, force=(0.0, 60.0, 0.0), link="WAIST"),)
     for mode, overrides in [("open-loop", None), ("corrected", {"mocap.enabled": False})]:
         world = cosim.prepare(RunSpec("straight", mode, "nominal", 0, 0.005, None, overrides))
         pushed = cosim.World(
@@ -545,7 +545,7 @@ def test_pushes_last_exactly_their_duration_on_the_plant_clock(model):
     from harness.sim.pushes import PushSchedule
 
     rp = build_robot_plant(model)
-    sched = PushSchedule(rp.plant, [Push(time=0.010, duration=0.003, force=(10.0, 0.0, 0.0))], 0.001)
+    sched = PushSchedule(rp.plant, [Push(time=0.010, duration=0.003, force=(10.0, 0.0, 0.0), link="WAIST")], 0.001)
     ctx = sched.CreateDefaultContext()
     on = []
     for k in range(30):
@@ -564,11 +564,11 @@ def _scenario_with(tmp_path, extra: str, base: str = "lateral"):
 @pytest.mark.parametrize(
     "extra, expected",
     [
-        ("[plant]\nfrobnicate = 1\n", "plant.frobnicate"),
+        ("[plant]\nfrobnicate = 1\n", "unknown field `frobnicate`, expected one of `friction`"),
         ("[plant]\nfriction = -0.3\n", "plant.friction"),
         ("[plant.joint_offsets]\nNOT_A_JOINT = 0.01\n", "NOT_A_JOINT"),
-        ("[plant]\nslope_deg = [1.0]\n", "plant.slope_deg"),
-        ("[[plant.pushes]]\ntime = 1.0\nforce = [0, 1, 0]\n", "plant.pushes[0].duration"),
+        ("[plant]\nslope_deg = [1.0]\n", "expected an array of length 2 (line 60 in [plant]: `slope_deg = [1.0]`)"),
+        ("[[plant.pushes]]\ntime = 1.0\nforce = [0, 1, 0]\n", "missing field `duration` (line 59 in [[plant.pushes]]"),
         ("[plant.mass_errors.NOWHERE]\nscale = 1.1\n", "NOWHERE"),
         (
             "[[plant.pushes]]\ntime = 1.0\nduration = 0.003\nforce = [0, 1, 0]\n",

@@ -7,10 +7,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from harness import HRP2_URDF, scenarios
-from harness._core import Model
+from harness import scenarios
+from harness._core import PlantSettings
 from harness.sim import cosim
-from harness.sim.drift import LEG_JOINTS, MASS_LINKS, MassError, PlantDrift, parse_plant
+from harness.sim.drift import LEG_JOINTS, MASS_LINKS, MassError, PlantDrift
 from harness.spec import RunSpec
 
 FULL = {
@@ -22,18 +22,12 @@ FULL = {
 }
 
 
-@pytest.fixture(scope="module")
-def names():
-    m = Model(str(HRP2_URDF))
-    return list(m.joint_names), list(m.body_names)
+def plant(random, **fixed) -> PlantDrift:
+    return PlantDrift.from_settings(PlantSettings(random=random, **fixed))
 
 
-def plant(names, random, **fixed) -> PlantDrift:
-    return parse_plant({"random": random, **fixed}, *names)
-
-
-def test_a_seed_draws_the_same_plant_and_another_seed_another(names):
-    p = plant(names, FULL)
+def test_a_seed_draws_the_same_plant_and_another_seed_another():
+    p = plant(FULL)
     a, b, c = p.drawn(3), p.drawn(3), p.drawn(4)
     assert a == b
     assert a.joint_offsets != c.joint_offsets and a.friction != c.friction and a.slope_deg != c.slope_deg
@@ -41,31 +35,31 @@ def test_a_seed_draws_the_same_plant_and_another_seed_another(names):
     assert set(a.joint_offsets) == set(LEG_JOINTS) and set(a.mass_errors) == set(MASS_LINKS)
 
 
-def test_each_source_draws_the_same_value_whatever_the_others_spreads(names):
-    full = plant(names, FULL).drawn(7)
+def test_each_source_draws_the_same_value_whatever_the_others_spreads():
+    full = plant(FULL).drawn(7)
     alone = {
         "joint_offset_sigma": lambda d: d.joint_offsets,
         "friction": lambda d: d.friction,
         "slope_sigma_deg": lambda d: d.slope_deg,
     }
     for key, get in alone.items():
-        one = plant(names, {key: FULL[key]}).drawn(7)
+        one = plant({key: FULL[key]}).drawn(7)
         assert get(one) == get(full), key
-    masses = plant(names, {"mass_scale_sigma": 0.05, "com_shift_sigma": 0.01}).drawn(7)
+    masses = plant({"mass_scale_sigma": 0.05, "com_shift_sigma": 0.01}).drawn(7)
     assert masses.mass_errors == full.mass_errors
-    assert masses.joint_offsets == {} and masses.friction == PlantDrift.friction and masses.slope_deg == (0.0, 0.0)
+    assert masses.joint_offsets == {} and masses.friction == PlantSettings().friction and masses.slope_deg == (0.0, 0.0)
     # A link's mass and its CoM are drawn apart: either spread alone draws
     # its own half of the full run's error, and leaves the other at zero.
-    scale_only = plant(names, {"mass_scale_sigma": 0.05}).drawn(7).mass_errors
-    shift_only = plant(names, {"com_shift_sigma": 0.01}).drawn(7).mass_errors
+    scale_only = plant({"mass_scale_sigma": 0.05}).drawn(7).mass_errors
+    shift_only = plant({"com_shift_sigma": 0.01}).drawn(7).mass_errors
     assert set(scale_only) == set(shift_only) == set(MASS_LINKS)
     for b in MASS_LINKS:
         assert scale_only[b] == MassError(full.mass_errors[b].scale, (0.0, 0.0, 0.0)), b
         assert shift_only[b] == MassError(1.0, full.mass_errors[b].com_shift), b
 
 
-def test_the_draws_have_the_stated_spreads(names):
-    p = plant(names, FULL)
+def test_the_draws_have_the_stated_spreads():
+    p = plant(FULL)
     draws = [p.drawn(s) for s in range(400)]
     offsets = np.array([[d.joint_offsets[j] for j in LEG_JOINTS] for d in draws])
     scales = np.array([[d.mass_errors[b].scale for b in MASS_LINKS] for d in draws])
@@ -85,10 +79,10 @@ def test_the_draws_have_the_stated_spreads(names):
     assert abs(np.corrcoef(offsets[:, 0], offsets[:, 6])[0, 1]) < 0.15
 
 
-def test_draws_add_to_the_fixed_sources(names):
+def test_draws_add_to_the_fixed_sources():
     fixed = {"joint_offsets": {"RLEG_JOINT3": 0.01}, "mass_errors": {"WAIST": {"scale": 1.2}}, "slope_deg": [1.0, 0.0]}
-    base = plant(names, FULL)
-    both = plant(names, FULL, **fixed)
+    base = plant(FULL)
+    both = plant(FULL, **fixed)
     a, b = base.drawn(2), both.drawn(2)
     assert b.joint_offsets["RLEG_JOINT3"] == pytest.approx(a.joint_offsets["RLEG_JOINT3"] + 0.01)
     assert b.mass_errors["WAIST"].scale == pytest.approx(1.2 * a.mass_errors["WAIST"].scale)
@@ -136,3 +130,25 @@ def test_a_twist_turns_the_soles_only_past_their_torsional_friction(stand_scenar
         assert turned > 0.2, turned
     else:
         assert abs(turned) < 0.005, turned
+
+
+def test_a_plant_reaches_a_pool_worker_as_it_was():
+    """A run's setup is pickled to the pool's workers: every part of the
+    plant, the core's settings types included, comes back equal."""
+    import pickle
+
+    settings = PlantSettings(
+        random=FULL,
+        ankle_compliance={"stiffness_z": 5e4},
+        mass_errors={"WAIST": {"scale": 1.1, "com_shift": [0.01, 0.0, 0.0]}},
+        pushes=[{"time": 1.0, "duration": 0.1, "force": [0.0, 30.0, 0.0], "link": "WAIST"}],
+    )
+    for drift in (PlantDrift.from_settings(settings), PlantDrift.from_settings(settings).drawn(4)):
+        back = pickle.loads(pickle.dumps(drift))
+        assert back == drift
+        assert back.ankle_compliance.stiffness_z == 5e4 and back.pushes[0].force == (0.0, 30.0, 0.0)
+    assert pickle.loads(pickle.dumps(settings.random)) == settings.random
+    with pytest.raises(ValueError, match="plant.random.joint_offset_sigma = 0.5 must be in"):
+        PlantSettings(random={"joint_offset_sigma": 0.5})
+    with pytest.raises(ValueError, match="MassError: scale = -1"):
+        MassError(-1.0)

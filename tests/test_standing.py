@@ -46,7 +46,9 @@ def test_a_yaw_twist_turns_the_robot_on_its_bushes_as_their_springs_predict(mode
     lever arm from the midpoint between the feet; the stiff leg servos add
     a little. The sole pads stay put and the bushes twist the same way."""
     torque = 6.0
-    drift = PlantDrift(pushes=(Push(time=0.5, duration=2.0, force=(0.0, 0.0, 0.0), torque=(0.0, 0.0, torque)),))
+    drift = PlantDrift(
+        pushes=(Push(time=0.5, duration=2.0, force=(0.0, 0.0, 0.0), link="WAIST", torque=(0.0, 0.0, torque)),)
+    )
     rp = build_robot_plant(model, drift=drift)
     plant, ctx = rp.plant, rp.plant_context
     set_configuration(plant, ctx, half_sitting, model.joint_names)

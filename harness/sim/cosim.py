@@ -23,9 +23,9 @@ from pathlib import Path
 import numpy as np
 
 from harness import HRP2_HALF_SITTING, HRP2_URDF, scenarios
-from harness._core import Controller, MocapSettings, Model, Scenario, displace_base
-from harness.config import RIGID_STABILIZER, ScenarioConfigError
-from harness.sim.drift import PlantDrift, check_pushes, parse_plant
+from harness._core import Controller, MocapSettings, Model, PlantSettings, Scenario, displace_base
+from harness.config import RIGID_STABILIZER
+from harness.sim.drift import PlantDrift
 from harness.sim.mocap import MotionCapture
 from harness.sim.observers import (
     ZMP_FILTER_TICKS,
@@ -154,10 +154,10 @@ def scenario_hash(path: Path, overrides: dict) -> str:
     return h.hexdigest()[:16]
 
 
-def load_drift(table: dict, plant: Plant, model: Model, seed: int = 0) -> PlantDrift:
+def load_drift(settings: PlantSettings, plant: Plant, seed: int = 0) -> PlantDrift:
     """The scenario's [plant] as seed `seed` runs it on `plant`: its drift
     set, none but the bush, or its drift set on rigid ankles."""
-    drift = parse_plant(table, model.joint_names, model.body_names)  # checked even when unused
+    drift = PlantDrift.from_settings(settings)
     if plant is Plant.NOMINAL:
         return drift.without_drift()
     if plant is Plant.RIGID:
@@ -187,10 +187,7 @@ def prepare(spec: RunSpec, *, check_reach: bool = True) -> World:
     model = Model(str(HRP2_URDF))
     path = scenarios.resolve(spec.scenario)
     sc = scenarios.load(path, model, overrides)
-    try:
-        drift = load_drift(sc.plant, spec.plant, model, spec.seed)
-    except ScenarioConfigError as e:
-        raise ScenarioConfigError(f"scenario {path}: {e}") from None
+    drift = load_drift(sc.plant, spec.plant, spec.seed)
     if drift.ankle_compliance is None:
         # Rigid ankles take the stabilizer as tuned for them; the caller's
         # overrides still win.
@@ -198,9 +195,9 @@ def prepare(spec: RunSpec, *, check_reach: bool = True) -> World:
         sc = scenarios.load(path, model, overrides)
     plan = sc.plan()  # an unplannable walk fails here, with the planner's reason
     try:
-        check_pushes(drift.pushes, spec.plant_dt, plan.duration)
-    except ScenarioConfigError as e:
-        raise ScenarioConfigError(f"scenario {path}: {e}") from None
+        sc.plant.check_pushes(spec.plant_dt, plan.duration)  # checked even when the plant drops them
+    except ValueError as e:
+        raise ValueError(f"scenario {path}: {e}") from None
     ctrl = Controller(model, sc, model.load_posture(str(HRP2_HALF_SITTING)), list(model.joint_names), spec.mode.value)
     if check_reach:
         try:

@@ -1,8 +1,8 @@
 """Drift sources: how the simulated robot differs from what the controller believes.
 
-They come from a scenario's `[plant]` table and act on the Drake plant only;
-the controller never sees them. Every key is checked, and a bad one raises
-`ScenarioConfigError` naming it.
+They come from a scenario's `[plant]` table, which the Rust core reads and
+checks (`_core.PlantSettings`, `rust/humanoid-core/src/sim/plant.rs`), and
+act on the Drake plant only; the controller never sees them.
 
 The rubber bush under each sole is not a drift source but part of HRP-2:
 every plant carries it unless the scenario says `rigid_ankles = true`
@@ -50,7 +50,7 @@ very error the full run had.
     duration = 0.1                  # s, a whole number of plant steps
     force = [0.0, 40.0, 0.0]        # N
     torque = [0.0, 0.0, 0.0]        # N·m, about the link's origin (a twist)
-    link = "WAIST"
+    link = "WAIST"                  # default: the robot's base link
 """
 
 from __future__ import annotations
@@ -60,35 +60,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from harness.config import ScenarioConfigError, number, only, table, vector
+from harness._core import AnkleCompliance, MassError, PlantSettings, Push, RandomDrift
 
-
-@dataclass(frozen=True)
-class AnkleCompliance:
-    stiffness_z: float = 4.0e4
-    damping_z: float = 600.0
-    stiffness_tilt: float = 600.0
-    damping_tilt: float = 30.0
-    stiffness_shear: float = 4.0e4
-    damping_shear: float = 600.0
-    stiffness_torsion: float = 600.0
-    damping_torsion: float = 30.0
-
-
-@dataclass(frozen=True)
-class MassError:
-    scale: float = 1.0
-    com_shift: tuple[float, float, float] = (0.0, 0.0, 0.0)
-
-
-@dataclass(frozen=True)
-class Push:
-    time: float
-    duration: float
-    force: tuple[float, float, float]
-    link: str = "WAIST"
-    torque: tuple[float, float, float] = (0.0, 0.0, 0.0)
-
+__all__ = ["LEG_JOINTS", "MASS_LINKS", "AnkleCompliance", "MassError", "PlantDrift", "Push", "RandomDrift"]
 
 #: The legs' joints, whose zeros `[plant.random]` perturbs (in this order).
 LEG_JOINTS = tuple(f"{s}LEG_JOINT{i}" for s in "RL" for i in range(6))
@@ -96,57 +70,52 @@ LEG_JOINTS = tuple(f"{s}LEG_JOINT{i}" for s in "RL" for i in range(6))
 #: torso and the legs, 49 of the model's 57 kg.
 MASS_LINKS = ("WAIST", "CHEST_LINK0", "CHEST_LINK1") + tuple(f"{s}LEG_LINK{i}" for s in "RL" for i in range(6))
 
+_DEFAULT = PlantSettings()
 
-@dataclass(frozen=True)
-class RandomDrift:
-    """`[plant.random]`: the spreads of the drift sources drawn per seed."""
 
-    joint_offset_sigma: float = 0.0
-    mass_scale_sigma: float = 0.0
-    com_shift_sigma: float = 0.0
-    mass_links: tuple[str, ...] = MASS_LINKS
-    friction: tuple[float, float] | None = None
-    slope_sigma_deg: float = 0.0
-
-    def draw(self, seed: int, fixed: PlantDrift) -> PlantDrift:
-        """`fixed` with this seed's draws added. Every number is drawn,
-        whatever its spread, so each source's draw depends on the seed (and
-        `mass_links`) alone."""
-        rng = np.random.default_rng([seed, 3])
-        unit_offsets = rng.standard_normal(len(LEG_JOINTS))
-        unit_mass = {b: (rng.standard_normal(), rng.standard_normal(3)) for b in self.mass_links}
-        unit_friction = rng.uniform()
-        unit_slope = rng.standard_normal(2)
-        offsets = dict(fixed.joint_offsets)
-        if self.joint_offset_sigma > 0:
-            for j, u in zip(LEG_JOINTS, unit_offsets):
-                offsets[j] = offsets.get(j, 0.0) + self.joint_offset_sigma * float(u)
-        masses = dict(fixed.mass_errors)
-        if self.mass_scale_sigma > 0 or self.com_shift_sigma > 0:
-            for b, (us, uc) in unit_mass.items():
-                m = masses.get(b, MassError())
-                # A mass cannot go negative: a 5σ draw at σ = 0.2 is clipped at 0.1.
-                scale = max(0.1, m.scale * (1.0 + self.mass_scale_sigma * float(us)))
-                shift = tuple(float(c + self.com_shift_sigma * u) for c, u in zip(m.com_shift, uc))
-                masses[b] = MassError(scale, shift)
-        friction = fixed.friction
-        if self.friction is not None:
-            lo, hi = self.friction
-            friction = lo + (hi - lo) * float(unit_friction)
-        slope = fixed.slope_deg
-        if self.slope_sigma_deg > 0:
-            slope = tuple(float(a + self.slope_sigma_deg * u) for a, u in zip(fixed.slope_deg, unit_slope))
-        return dataclasses.replace(
-            fixed, joint_offsets=offsets, mass_errors=masses, friction=friction, slope_deg=slope, random=None
-        )
+def draw(random: RandomDrift, seed: int, fixed: PlantDrift) -> PlantDrift:
+    """`fixed` with seed `seed`'s draws of `random` added. Every number is
+    drawn, whatever its spread, so each source's draw depends on the seed
+    (and the links drawn) alone."""
+    links = MASS_LINKS if random.mass_links is None else tuple(random.mass_links)
+    rng = np.random.default_rng([seed, 3])
+    unit_offsets = rng.standard_normal(len(LEG_JOINTS))
+    unit_mass = {b: (rng.standard_normal(), rng.standard_normal(3)) for b in links}
+    unit_friction = rng.uniform()
+    unit_slope = rng.standard_normal(2)
+    offsets = dict(fixed.joint_offsets)
+    if random.joint_offset_sigma > 0:
+        for j, u in zip(LEG_JOINTS, unit_offsets):
+            offsets[j] = offsets.get(j, 0.0) + random.joint_offset_sigma * float(u)
+    masses = dict(fixed.mass_errors)
+    if random.mass_scale_sigma > 0 or random.com_shift_sigma > 0:
+        for b, (us, uc) in unit_mass.items():
+            m = masses.get(b, MassError())
+            # A mass cannot go negative: a 5σ draw at σ = 0.2 is clipped at 0.1.
+            scale = max(0.1, m.scale * (1.0 + random.mass_scale_sigma * float(us)))
+            shift = tuple(float(c + random.com_shift_sigma * u) for c, u in zip(m.com_shift, uc))
+            masses[b] = MassError(scale, shift)
+    friction = fixed.friction
+    if random.friction is not None:
+        lo, hi = random.friction
+        friction = lo + (hi - lo) * float(unit_friction)
+    slope = fixed.slope_deg
+    if random.slope_sigma_deg > 0:
+        slope = tuple(float(a + random.slope_sigma_deg * u) for a, u in zip(fixed.slope_deg, unit_slope))
+    return dataclasses.replace(
+        fixed, joint_offsets=offsets, mass_errors=masses, friction=friction, slope_deg=slope, random=None
+    )
 
 
 @dataclass(frozen=True)
 class PlantDrift:
-    friction: float = 0.9
-    slope_deg: tuple[float, float] = (0.0, 0.0)
+    """The plant a run builds: `[plant]`'s settings, with its random
+    sources drawn once a seed is known (`drawn`)."""
+
+    friction: float = _DEFAULT.friction
+    slope_deg: tuple[float, float] = _DEFAULT.slope_deg
     #: The bush; None is a rigid ankle.
-    ankle_compliance: AnkleCompliance | None = AnkleCompliance()
+    ankle_compliance: AnkleCompliance | None = field(default_factory=lambda: _DEFAULT.ankle_compliance)
     joint_offsets: dict[str, float] = field(default_factory=dict)
     joint_scale_errors: dict[str, float] = field(default_factory=dict)
     mass_errors: dict[str, MassError] = field(default_factory=dict)
@@ -154,9 +123,22 @@ class PlantDrift:
     #: Still to be drawn (`drawn`); None once drawn or when there is none.
     random: RandomDrift | None = None
 
+    @classmethod
+    def from_settings(cls, s: PlantSettings) -> PlantDrift:
+        return cls(
+            friction=s.friction,
+            slope_deg=s.slope_deg,
+            ankle_compliance=s.ankle_compliance,
+            joint_offsets=s.joint_offsets,
+            joint_scale_errors=s.joint_scale_errors,
+            mass_errors=s.mass_errors,
+            pushes=tuple(s.pushes),
+            random=s.random,
+        )
+
     def drawn(self, seed: int) -> PlantDrift:
         """The plant this seed runs: `[plant.random]` drawn and added."""
-        return self if self.random is None else self.random.draw(seed, self)
+        return self if self.random is None else draw(self.random, seed, self)
 
     @property
     def is_nominal(self) -> bool:
@@ -185,162 +167,9 @@ class PlantDrift:
             "joint_offsets": dict(self.joint_offsets),
             "joint_scale_errors": dict(self.joint_scale_errors),
             "mass_errors": {b: {"scale": m.scale, "com_shift": list(m.com_shift)} for b, m in self.mass_errors.items()},
-            "pushes": [dataclasses.asdict(p) for p in self.pushes],
+            "pushes": [_push_values(p) for p in self.pushes],
         }
 
 
-def check_pushes(pushes, plant_dt: float, walk_end: float) -> None:
-    """Each push starts and lasts a whole number of plant steps (the plant
-    samples its input at step starts, so anything else would be rounded
-    into a different impulse), starts before the walk ends and lasts no
-    longer than the walk."""
-    for i, p in enumerate(pushes):
-        w = f"plant.pushes[{i}]"
-        if p.time >= walk_end:
-            raise ScenarioConfigError(f"{w}.time = {p.time} s is after the walk's end at {walk_end:.3f} s")
-        if p.duration > walk_end:
-            raise ScenarioConfigError(f"{w}.duration = {p.duration} s is longer than the {walk_end:.3f} s walk")
-        for key, v in (("time", p.time), ("duration", p.duration)):
-            k = v / plant_dt
-            if abs(k - round(k)) > 1e-6:
-                raise ScenarioConfigError(f"{w}.{key} = {v} s is not a whole number of plant steps of {plant_dt} s")
-        if round(p.duration / plant_dt) < 1:
-            raise ScenarioConfigError(
-                f"{w}.duration = {p.duration} s must last at least one plant step of {plant_dt} s: "
-                "a shorter push is none"
-            )
-
-
-def _per_joint(where: str, value, joint_names: list[str], bound: float) -> dict[str, float]:
-    out = {}
-    for j, v in table(where, value).items():
-        if j not in joint_names:
-            raise ScenarioConfigError(f"{where}.{j}: no such joint")
-        out[j] = number(f"{where}.{j}", v, -bound, bound)
-    return out
-
-
-def _parse_random(raw, link_names: list[str]) -> RandomDrift:
-    where = "plant.random"
-    r = table(where, raw)
-    only(where, r, list(RandomDrift.__dataclass_fields__))
-    kw = {}
-    for key, hi in (
-        ("joint_offset_sigma", 0.05),
-        ("mass_scale_sigma", 0.3),
-        ("com_shift_sigma", 0.05),
-        ("slope_sigma_deg", 3.0),
-    ):
-        if key in r:
-            kw[key] = number(f"{where}.{key}", r[key], 0.0, hi)
-    if "mass_links" in r:
-        links = r["mass_links"]
-        if not isinstance(links, list) or not all(isinstance(b, str) for b in links):
-            raise ScenarioConfigError(f"{where}.mass_links = {links!r} must be a list of link names")
-        for b in links:
-            if b not in link_names:
-                raise ScenarioConfigError(f"{where}.mass_links: {b!r}: no such link")
-        if len(set(links)) != len(links):
-            raise ScenarioConfigError(f"{where}.mass_links = {links!r} names a link twice")
-        kw["mass_links"] = tuple(links)
-    if "friction" in r:
-        lo, hi = vector(f"{where}.friction", r["friction"], 2, lo=0.0, hi=1.5)
-        if not 0.0 < lo <= hi:
-            raise ScenarioConfigError(
-                f"{where}.friction = {r['friction']!r} must be a range [low, high] with 0 < low <= high"
-            )
-        kw["friction"] = (lo, hi)
-    return RandomDrift(**kw)
-
-
-def parse_plant(raw: dict, joint_names: list[str], link_names: list[str]) -> PlantDrift:
-    """A scenario's `[plant]` table as a PlantDrift; raises ScenarioConfigError."""
-    t = table("plant", raw)
-    only(
-        "plant",
-        t,
-        [
-            "friction",
-            "slope_deg",
-            "rigid_ankles",
-            "ankle_compliance",
-            "joint_offsets",
-            "joint_scale_errors",
-            "mass_errors",
-            "random",
-            "pushes",
-        ],
-    )
-    kw = {}
-    if "rigid_ankles" in t:
-        if not isinstance(t["rigid_ankles"], bool):
-            raise ScenarioConfigError(f"plant.rigid_ankles = {t['rigid_ankles']!r} must be true or false")
-        if t["rigid_ankles"] and "ankle_compliance" in t:
-            raise ScenarioConfigError(
-                "plant.rigid_ankles = true and [plant.ankle_compliance] contradict each other: a "
-                "rigid ankle has no bush"
-            )
-        if t["rigid_ankles"]:
-            kw["ankle_compliance"] = None
-    if "random" in t:
-        kw["random"] = _parse_random(t["random"], link_names)
-        if kw["random"].friction is not None and "friction" in t:
-            raise ScenarioConfigError(
-                "plant.friction and plant.random.friction are both set: the drawn friction would replace the fixed one"
-            )
-    if "friction" in t:
-        kw["friction"] = number("plant.friction", t["friction"], 0.0, 1.5, lo_open=True)
-    if "slope_deg" in t:
-        kw["slope_deg"] = vector("plant.slope_deg", t["slope_deg"], 2, lo=-10.0, hi=10.0)
-    if "ankle_compliance" in t:
-        a = table("plant.ankle_compliance", t["ankle_compliance"])
-        fields = list(AnkleCompliance.__dataclass_fields__)
-        only("plant.ankle_compliance", a, fields)
-        kw["ankle_compliance"] = AnkleCompliance(
-            **{
-                k: number(f"plant.ankle_compliance.{k}", v, 0.0, 1e9, lo_open=k.startswith("stiffness"))
-                for k, v in a.items()
-            }
-        )
-    for key, bound in (("joint_offsets", 0.2), ("joint_scale_errors", 0.5)):
-        if key in t:
-            kw[key] = _per_joint(f"plant.{key}", t[key], joint_names, bound)
-    if "mass_errors" in t:
-        errors = {}
-        for b, v in table("plant.mass_errors", t["mass_errors"]).items():
-            if b not in link_names:
-                raise ScenarioConfigError(f"plant.mass_errors.{b}: no such link")
-            v = table(f"plant.mass_errors.{b}", v)
-            only(f"plant.mass_errors.{b}", v, ["scale", "com_shift"])
-            errors[b] = MassError(
-                scale=number(f"plant.mass_errors.{b}.scale", v.get("scale", 1.0), 0.0, 3.0, lo_open=True),
-                com_shift=vector(
-                    f"plant.mass_errors.{b}.com_shift", v.get("com_shift", [0.0, 0.0, 0.0]), 3, lo=-0.1, hi=0.1
-                ),
-            )
-        kw["mass_errors"] = errors
-    if "pushes" in t:
-        if not isinstance(t["pushes"], list):
-            raise ScenarioConfigError("plant.pushes must be an array of tables ([[plant.pushes]])")
-        pushes = []
-        for i, p in enumerate(t["pushes"]):
-            w = f"plant.pushes[{i}]"
-            p = table(w, p)
-            only(w, p, ["time", "duration", "force", "torque", "link"])
-            for k in ("time", "duration", "force"):
-                if k not in p:
-                    raise ScenarioConfigError(f"{w}.{k} is missing")
-            link = p.get("link", "WAIST")
-            if link not in link_names:
-                raise ScenarioConfigError(f"{w}.link = {link!r}: no such link")
-            pushes.append(
-                Push(
-                    time=number(f"{w}.time", p["time"], 0.0),
-                    duration=number(f"{w}.duration", p["duration"], 0.0, lo_open=True),
-                    force=vector(f"{w}.force", p["force"], 3, lo=-1000.0, hi=1000.0),
-                    link=link,
-                    torque=vector(f"{w}.torque", p.get("torque", [0.0, 0.0, 0.0]), 3, lo=-500.0, hi=500.0),
-                )
-            )
-        kw["pushes"] = tuple(pushes)
-    return PlantDrift(**kw)
+def _push_values(p: Push) -> dict:
+    return {"time": p.time, "duration": p.duration, "force": p.force, "link": p.link, "torque": p.torque}

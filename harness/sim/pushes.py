@@ -2,7 +2,7 @@
 external forces active at the context's time, the plant reads at each of
 its steps. So a push lasts exactly its duration, whatever the control
 period, as long as its start and duration are whole plant steps (a
-discrete plant samples its input at step starts; `drift.check_pushes`
+discrete plant samples its input at step starts; `PlantSettings.check_pushes`
 refuses the rest).
 """
 

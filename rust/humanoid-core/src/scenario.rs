@@ -1,20 +1,22 @@
 //! Scenario files (`models/scenarios/*.toml`): footsteps, explicit or
 //! generated from waypoints, the gait parameters, the world's obstacles and
 //! the controller's settings, parsed once. `[mocap]` is the motion
-//! capture's (`mocap`); the `[plant]` table describes the simulated world,
-//! not the robot: it is kept as a table for the harness, which checks it.
+//! capture's (`mocap`); `[plant]` describes the simulated robot and its
+//! world (`sim::plant`), which the controller never sees.
 
 use crate::controller::{ControllerSettings, Mode};
 use crate::expect::Expectations;
 use crate::footstep::{Footstep, Side};
 use crate::gait::GaitParams;
 use crate::mocap::MocapSettings;
+use crate::model::RobotModel;
 pub use crate::obstacle::Obstacle;
 use crate::obstacle::{check_clearance, ClearanceError};
 use crate::plan::{PlanError, WalkingPlan};
 use crate::planner::{generate_from_path, initial_feet, PathSpec};
 use crate::posture::StanceGeometry;
 use crate::se2::Se2;
+use crate::sim::plant::PlantSettings;
 use serde::Deserialize;
 use thiserror::Error;
 
@@ -87,7 +89,8 @@ struct ScenarioFile {
     steps: Option<Vec<StepSpec>>,
     #[serde(default)]
     obstacles: Vec<Obstacle>,
-    plant: Option<toml::Table>,
+    #[serde(default)]
+    plant: PlantSettings,
     #[serde(default)]
     mocap: MocapSettings,
     expect: Option<toml::Table>,
@@ -132,8 +135,9 @@ pub struct Scenario {
     pub start: Se2,
     pub footsteps: Vec<Footstep>,
     pub obstacles: Vec<Obstacle>,
-    /// The harness's world table, as written (overrides applied).
-    pub plant: toml::Table,
+    /// The simulated robot's and world's settings (overrides applied);
+    /// its names are checked against a model by `resolve_plant`.
+    pub plant: PlantSettings,
     pub mocap: MocapSettings,
     /// `[expect]`: the bounds `harness check` holds the walk to.
     pub expect: Expectations,
@@ -191,6 +195,7 @@ impl Scenario {
         };
         file.controller.validate().map_err(bad)?;
         file.mocap.validate().map_err(bad)?;
+        file.plant.validate().map_err(bad)?;
         let expect = Expectations::from_table(&file.expect.clone().unwrap_or_default()).map_err(bad)?;
         check_name("name", &file.name).map_err(bad)?;
         // In single support the polygon is one sole: no ZMP keeps more than
@@ -279,7 +284,7 @@ impl Scenario {
             start,
             footsteps,
             obstacles: file.obstacles,
-            plant: file.plant.unwrap_or_default(),
+            plant: file.plant,
             mocap: file.mocap,
             expect,
             controller: file.controller,
@@ -288,6 +293,16 @@ impl Scenario {
             } else {
                 Numbering::Path
             },
+        })
+    }
+
+    /// Checks `[plant]`'s joint and link names against the robot the plant
+    /// is built from, naming the file, and puts a push that names no link
+    /// on its base.
+    pub fn resolve_plant(&mut self, model: &RobotModel) -> Result<(), ScenarioError> {
+        self.plant.resolve(model).map_err(|reason| ScenarioError::Malformed {
+            path: self.source.clone(),
+            reason,
         })
     }
 

@@ -92,3 +92,29 @@ pub fn py_to_toml(key: &str, v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
         "{key} = {v}: a scenario value must be a bool, number, string, list or table"
     )))
 }
+
+/// `base` with `changes` (key → value) applied, as the file's `[table]`
+/// would hold them: the keys and types are checked by serde, the ranges by
+/// the caller.
+pub fn changed<T: serde::Serialize + serde::de::DeserializeOwned>(
+    table: &str,
+    base: &T,
+    changes: Option<&Bound<'_, PyDict>>,
+) -> PyResult<T> {
+    let mut t = toml::Table::try_from(base).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    if let Some(d) = changes {
+        for (k, v) in d.iter() {
+            let k: String = k.extract()?;
+            let v = py_to_toml(&format!("{table}.{k}"), &v)?;
+            t.insert(k, v);
+        }
+    }
+    t.try_into()
+        .map_err(|e: toml::de::Error| PyValueError::new_err(format!("{table}: {}", e.message().trim())))
+}
+
+/// Every key of `value` and its value, as its TOML table would hold them.
+pub fn as_table<'py, T: serde::Serialize>(py: Python<'py>, value: &T) -> PyResult<Bound<'py, PyDict>> {
+    let t = toml::Table::try_from(value).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    table_to_py(py, &t)
+}

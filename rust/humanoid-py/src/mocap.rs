@@ -1,7 +1,6 @@
 //! `harness._core.MocapSettings`: a scenario's `[mocap]`, typed, for the
 //! harness's simulated motion capture.
 
-use crate::convert::{py_to_toml, table_to_py};
 use crate::truth::PyPlantSample;
 use humanoid_core::mocap::MocapSettings;
 use humanoid_core::sim::motion_capture::{Delivery, FrameError};
@@ -24,17 +23,7 @@ pub struct PyMocapSettings {
 /// `base` with `changes` (key → value) applied and checked, as the file's
 /// `[mocap]` table would be.
 fn changed(base: &MocapSettings, changes: Option<&Bound<'_, PyDict>>) -> PyResult<MocapSettings> {
-    let mut t = toml::Table::try_from(base).map_err(|e| PyValueError::new_err(e.to_string()))?;
-    if let Some(d) = changes {
-        for (k, v) in d.iter() {
-            let k: String = k.extract()?;
-            let v = py_to_toml(&format!("mocap.{k}"), &v)?;
-            t.insert(k, v);
-        }
-    }
-    let m: MocapSettings = t
-        .try_into()
-        .map_err(|e: toml::de::Error| PyValueError::new_err(format!("mocap: {}", e.message().trim())))?;
+    let m = crate::convert::changed("mocap", base, changes)?;
     m.validate().map_err(PyValueError::new_err)?;
     Ok(m)
 }
@@ -126,8 +115,7 @@ impl PyMocapSettings {
     /// Every key and its value, as the `[mocap]` table would hold them
     /// (blackout as [start, end], absent when there is none).
     fn as_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let t = toml::Table::try_from(self.inner).map_err(|e| PyValueError::new_err(e.to_string()))?;
-        table_to_py(py, &t)
+        crate::convert::as_table(py, &self.inner)
     }
 
     /// Pickled as its keys, so that a run's setup reaches pool workers.

@@ -1,8 +1,9 @@
 //! `harness._core.Scenario` and `Plan`: scenario files and their reference walks.
 
-use crate::convert::{model_err, py_to_toml, table_to_py};
+use crate::convert::{model_err, py_to_toml};
 use crate::mocap::PyMocapSettings;
 use crate::model::PyModel;
+use crate::plant::PyPlantSettings;
 use humanoid_core::controller::Mode;
 use humanoid_core::expect::Sense;
 use humanoid_core::plan::{PhaseKind, WalkingPlan};
@@ -59,17 +60,20 @@ impl PyScenario {
                 ov.push((k, v));
             }
         }
-        let inner = Scenario::from_file_with(path, &stance, &ov).map_err(scenario_err)?;
+        let mut inner = Scenario::from_file_with(path, &stance, &ov).map_err(scenario_err)?;
+        inner.resolve_plant(&model.inner).map_err(scenario_err)?;
         Ok(PyScenario {
             inner: Arc::new(inner),
             stance,
         })
     }
 
-    /// The `[plant]` table as written (overrides applied), for the harness to check.
+    /// The `[plant]` settings (overrides applied), checked against the model.
     #[getter]
-    fn plant<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        table_to_py(py, &self.inner.plant)
+    fn plant(&self) -> PyPlantSettings {
+        PyPlantSettings {
+            inner: self.inner.plant.clone(),
+        }
     }
 
     /// The `[mocap]` settings (overrides applied), checked.

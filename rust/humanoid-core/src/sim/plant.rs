@@ -1,0 +1,428 @@
+//! `[plant]` of a scenario: how the simulated robot and its world differ
+//! from what the controller believes. The harness builds the Drake plant
+//! from these settings (`harness/sim/drift.py` draws `[plant.random]` per
+//! seed and gives each figure's source); the controller never sees them.
+//! The ranges are what a real robot on a real floor can be, a margin
+//! beyond: past them the plant is no longer the robot.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{check, check_positive};
+use crate::model::RobotModel;
+
+/// The rubber bush under each sole, per foot (`models/hrp2/README.md`).
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AnkleCompliance {
+    /// N/m and N·s/m: the LAAS flexibility estimator's vertical stiffness
+    /// and damping (Benallegue et al. 2014, stack-of-tasks/state-observation).
+    pub stiffness_z: f64,
+    pub damping_z: f64,
+    /// N·m/rad and N·m·s/rad, roll and pitch: idem; the damping within its 10–60.
+    pub stiffness_tilt: f64,
+    pub damping_tilt: f64,
+    /// N/m, x and y: its linear stiffness is the same on all three axes.
+    pub stiffness_shear: f64,
+    pub damping_shear: f64,
+    /// N·m/rad, yaw: its angular stiffness is the same about all three.
+    pub stiffness_torsion: f64,
+    pub damping_torsion: f64,
+}
+
+impl Default for AnkleCompliance {
+    fn default() -> Self {
+        AnkleCompliance {
+            stiffness_z: 4.0e4,
+            damping_z: 600.0,
+            stiffness_tilt: 600.0,
+            damping_tilt: 30.0,
+            stiffness_shear: 4.0e4,
+            damping_shear: 600.0,
+            stiffness_torsion: 600.0,
+            damping_torsion: 30.0,
+        }
+    }
+}
+
+/// A link's mass scale and its centre of mass's shift (m, link frame).
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MassError {
+    pub scale: f64,
+    #[serde(deserialize_with = "crate::exact_arrays::array")]
+    pub com_shift: [f64; 3],
+}
+
+impl Default for MassError {
+    fn default() -> Self {
+        MassError {
+            scale: 1.0,
+            com_shift: [0.0; 3],
+        }
+    }
+}
+
+/// An external force (N) and torque (N·m, about the link's origin) on a
+/// link, world frame, from `time` for `duration` s.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Push {
+    pub time: f64,
+    pub duration: f64,
+    #[serde(deserialize_with = "crate::exact_arrays::array")]
+    pub force: [f64; 3],
+    #[serde(default, deserialize_with = "crate::exact_arrays::array")]
+    pub torque: [f64; 3],
+    /// The robot's base link unless named.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub link: Option<String>,
+}
+
+/// `[plant.random]`: the spreads of the drift sources drawn per seed.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RandomDrift {
+    /// rad, N(0, σ) on each leg joint's zero.
+    pub joint_offset_sigma: f64,
+    /// N(1, σ) on the mass of each link of `mass_links` ...
+    pub mass_scale_sigma: f64,
+    /// ... and m, N(0, σ) per axis on its centre of mass.
+    pub com_shift_sigma: f64,
+    /// The harness's default (the torso and the legs) unless named.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mass_links: Option<Vec<String>>,
+    /// Uniform on [low, high], in place of `friction`.
+    #[serde(
+        deserialize_with = "crate::exact_arrays::optional_array",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub friction: Option<[f64; 2]>,
+    /// Degrees, N(0, σ) per axis, added to `slope_deg`.
+    pub slope_sigma_deg: f64,
+}
+
+/// `[plant]`.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlantSettings {
+    /// Sole-ground Coulomb friction (combined); `FRICTION` unless set.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub friction: Option<f64>,
+    /// Ground tilt, degrees: rising along +x, rising along +y.
+    #[serde(deserialize_with = "crate::exact_arrays::array")]
+    pub slope_deg: [f64; 2],
+    /// No bush: a regression and speed case.
+    pub rigid_ankles: bool,
+    /// The bush's figures; `AnkleCompliance::default()` unless set.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ankle_compliance: Option<AnkleCompliance>,
+    /// Encoder zero errors, rad: the joint sits at target + offset.
+    pub joint_offsets: BTreeMap<String, f64>,
+    /// Transmission or encoder gain errors: the joint sits at (1 + e)·target.
+    pub joint_scale_errors: BTreeMap<String, f64>,
+    pub mass_errors: BTreeMap<String, MassError>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub random: Option<RandomDrift>,
+    pub pushes: Vec<Push>,
+}
+
+/// A rubber sole on a dry floor.
+pub const FRICTION: f64 = 0.9;
+
+const T: &str = "plant";
+
+impl PlantSettings {
+    pub fn friction(&self) -> f64 {
+        self.friction.unwrap_or(FRICTION)
+    }
+
+    /// The bush under each sole; None on rigid ankles.
+    pub fn bush(&self) -> Option<AnkleCompliance> {
+        (!self.rigid_ankles).then(|| self.ankle_compliance.unwrap_or_default())
+    }
+
+    /// Range and consistency checks; the message names the key under `plant`.
+    pub fn validate(&self) -> Result<(), String> {
+        if let Some(f) = self.friction {
+            check_positive(T, "friction", f, 1.5)?;
+        }
+        for (i, s) in self.slope_deg.iter().enumerate() {
+            check(T, &format!("slope_deg[{i}]"), *s, -10.0, 10.0)?;
+        }
+        if self.rigid_ankles && self.ankle_compliance.is_some() {
+            return Err(
+                "plant.rigid_ankles = true and [plant.ankle_compliance] contradict each other: a rigid ankle has no bush"
+                    .into(),
+            );
+        }
+        if let Some(a) = &self.ankle_compliance {
+            let t = "plant.ankle_compliance";
+            for (k, v) in [
+                ("stiffness_z", a.stiffness_z),
+                ("stiffness_tilt", a.stiffness_tilt),
+                ("stiffness_shear", a.stiffness_shear),
+                ("stiffness_torsion", a.stiffness_torsion),
+            ] {
+                check_positive(t, k, v, 1e9)?;
+            }
+            for (k, v) in [
+                ("damping_z", a.damping_z),
+                ("damping_tilt", a.damping_tilt),
+                ("damping_shear", a.damping_shear),
+                ("damping_torsion", a.damping_torsion),
+            ] {
+                check(t, k, v, 0.0, 1e9)?;
+            }
+        }
+        for (j, v) in &self.joint_offsets {
+            check("plant.joint_offsets", j, *v, -0.2, 0.2)?;
+        }
+        for (j, v) in &self.joint_scale_errors {
+            check("plant.joint_scale_errors", j, *v, -0.5, 0.5)?;
+        }
+        for (b, m) in &self.mass_errors {
+            let t = format!("plant.mass_errors.{b}");
+            check_positive(&t, "scale", m.scale, 3.0)?;
+            for (i, c) in m.com_shift.iter().enumerate() {
+                check(&t, &format!("com_shift[{i}]"), *c, -0.1, 0.1)?;
+            }
+        }
+        for (i, p) in self.pushes.iter().enumerate() {
+            let t = format!("plant.pushes[{i}]");
+            if !(p.time.is_finite() && p.time >= 0.0) {
+                return Err(format!("{t}.time = {} s must be a finite time from 0", p.time));
+            }
+            if !(p.duration.is_finite() && p.duration > 0.0) {
+                return Err(format!("{t}.duration = {} s must be finite and positive", p.duration));
+            }
+            for (k, v) in p.force.iter().enumerate() {
+                check(&t, &format!("force[{k}]"), *v, -1000.0, 1000.0)?;
+            }
+            for (k, v) in p.torque.iter().enumerate() {
+                check(&t, &format!("torque[{k}]"), *v, -500.0, 500.0)?;
+            }
+        }
+        if let Some(r) = &self.random {
+            let t = "plant.random";
+            check(t, "joint_offset_sigma", r.joint_offset_sigma, 0.0, 0.05)?;
+            check(t, "mass_scale_sigma", r.mass_scale_sigma, 0.0, 0.3)?;
+            check(t, "com_shift_sigma", r.com_shift_sigma, 0.0, 0.05)?;
+            check(t, "slope_sigma_deg", r.slope_sigma_deg, 0.0, 3.0)?;
+            if let Some(links) = &r.mass_links {
+                if let Some(twice) = links.iter().enumerate().find(|(i, b)| links[..*i].contains(b)) {
+                    return Err(format!("plant.random.mass_links names {:?} twice", twice.1));
+                }
+            }
+            if let Some([lo, hi]) = r.friction {
+                if !(lo.is_finite() && hi.is_finite() && 0.0 < lo && lo <= hi && hi <= 1.5) {
+                    return Err(format!(
+                        "plant.random.friction = [{lo}, {hi}] must be a range [low, high] with 0 < low <= high <= 1.5"
+                    ));
+                }
+                if self.friction.is_some() {
+                    return Err(
+                        "plant.friction and plant.random.friction are both set: the drawn friction would replace the fixed one"
+                            .into(),
+                    );
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks every joint and link name against `model`, and names the
+    /// model's base link on each push that names none.
+    pub fn resolve(&mut self, model: &RobotModel) -> Result<(), String> {
+        for (table, joints) in [
+            ("joint_offsets", &self.joint_offsets),
+            ("joint_scale_errors", &self.joint_scale_errors),
+        ] {
+            if let Some(j) = joints.keys().find(|j| model.joint(j).is_err()) {
+                return Err(format!("plant.{table}.{j}: no such joint in the model"));
+            }
+        }
+        let link = |what: String, name: &str| match model.body(name) {
+            Ok(_) => Ok(()),
+            Err(_) => Err(format!("{what} = {name:?}: no such link in the model")),
+        };
+        for b in self.mass_errors.keys() {
+            link(format!("plant.mass_errors.{b}"), b)?;
+        }
+        if let Some(links) = self.random.as_ref().and_then(|r| r.mass_links.as_ref()) {
+            for b in links {
+                link("plant.random.mass_links".into(), b)?;
+            }
+        }
+        let base = &model.bodies[0].name;
+        for (i, p) in self.pushes.iter_mut().enumerate() {
+            let name = p.link.get_or_insert_with(|| base.clone());
+            link(format!("plant.pushes[{i}].link"), name)?;
+        }
+        Ok(())
+    }
+
+    /// Refuses a push the plant cannot apply as written: each starts and
+    /// lasts a whole number of plant steps of `plant_dt` s (the plant
+    /// samples its input at step starts, so anything else would be rounded
+    /// into a different impulse), starts before the walk's end at
+    /// `walk_end` s and lasts no longer than the walk.
+    pub fn check_pushes(&self, plant_dt: f64, walk_end: f64) -> Result<(), String> {
+        for (i, p) in self.pushes.iter().enumerate() {
+            let w = format!("plant.pushes[{i}]");
+            if p.time >= walk_end {
+                return Err(format!(
+                    "{w}.time = {} s is after the walk's end at {walk_end:.3} s",
+                    p.time
+                ));
+            }
+            if p.duration > walk_end {
+                return Err(format!(
+                    "{w}.duration = {} s is longer than the {walk_end:.3} s walk",
+                    p.duration
+                ));
+            }
+            for (key, v) in [("time", p.time), ("duration", p.duration)] {
+                let k = v / plant_dt;
+                if (k - k.round()).abs() > 1e-6 {
+                    return Err(format!(
+                        "{w}.{key} = {v} s is not a whole number of plant steps of {plant_dt} s"
+                    ));
+                }
+            }
+            if (p.duration / plant_dt).round() < 1.0 {
+                return Err(format!(
+                    "{w}.duration = {} s must last at least one plant step of {plant_dt} s: a shorter push is none",
+                    p.duration
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<PlantSettings, String> {
+        let p: PlantSettings = toml::from_str(text).map_err(|e| e.message().to_string())?;
+        p.validate().map(|_| p)
+    }
+
+    #[test]
+    fn an_empty_table_is_the_nominal_robot_on_its_bush() {
+        let p = parse("").unwrap();
+        assert_eq!(p.friction(), FRICTION);
+        assert_eq!(p.bush(), Some(AnkleCompliance::default()));
+        assert_eq!(parse("rigid_ankles = true").unwrap().bush(), None);
+    }
+
+    #[test]
+    fn every_bad_value_names_its_key() {
+        for (text, named) in [
+            ("friction = 0", "plant.friction = 0 must be in (0, 1.5]"),
+            ("friction = 2", "plant.friction = 2 must be in (0, 1.5]"),
+            (
+                "slope_deg = [20.0, 0.0]",
+                "plant.slope_deg[0] = 20 must be in [-10, 10]",
+            ),
+            ("slope_deg = [1.0]", "an array of length 2"),
+            ("frobnicate = 1", "unknown field `frobnicate`"),
+            (
+                "[ankle_compliance]\nstiffness_z = 0",
+                "plant.ankle_compliance.stiffness_z = 0",
+            ),
+            (
+                "[joint_offsets]\nRLEG_JOINT0 = 1.0",
+                "plant.joint_offsets.RLEG_JOINT0 = 1 must be in [-0.2, 0.2]",
+            ),
+            ("[mass_errors.WAIST]\nscale = 0", "plant.mass_errors.WAIST.scale = 0"),
+            (
+                "[mass_errors.WAIST]\ncom_shift = [1.0, 0.0, 0.0]",
+                "plant.mass_errors.WAIST.com_shift[0] = 1",
+            ),
+            ("[[pushes]]\ntime = 1.0\nforce = [0, 1, 0]", "missing field `duration`"),
+            (
+                "[[pushes]]\ntime = 1.0\nduration = 0.1\nforce = [0, 0, 0]\ntorque = [0, 0, 1e4]",
+                "plant.pushes[0].torque[2] = 10000",
+            ),
+            (
+                "[[pushes]]\ntime = -1.0\nduration = 0.1\nforce = [0, 0, 0]",
+                "plant.pushes[0].time = -1 s must be a finite time",
+            ),
+            (
+                "rigid_ankles = true\n[ankle_compliance]\nstiffness_z = 1e5",
+                "contradict each other",
+            ),
+            (
+                "[random]\njoint_offset_sigma = 0.5",
+                "plant.random.joint_offset_sigma = 0.5 must be in [0, 0.05]",
+            ),
+            ("[random]\nmass_links = ['WAIST', 'WAIST']", "names \"WAIST\" twice"),
+            (
+                "[random]\nfriction = [0.9, 0.5]",
+                "plant.random.friction = [0.9, 0.5] must be a range",
+            ),
+            ("[random]\nfriction = 0.7", "invalid type"),
+            ("friction = 0.7\n[random]\nfriction = [0.5, 0.9]", "both set"),
+        ] {
+            let e = parse(text).expect_err(text);
+            assert!(e.contains(named), "{text}: {e}");
+        }
+    }
+
+    #[test]
+    fn names_are_the_models_and_a_push_defaults_to_its_base() {
+        let model = crate::model::tests::hrp2();
+        let mut p = parse("[[pushes]]\ntime = 1.0\nduration = 0.1\nforce = [0, 1, 0]").unwrap();
+        p.resolve(&model).unwrap();
+        assert_eq!(p.pushes[0].link.as_deref(), Some(model.bodies[0].name.as_str()));
+        for (text, named) in [
+            (
+                "[joint_offsets]\nNOPE = 0.01",
+                "plant.joint_offsets.NOPE: no such joint",
+            ),
+            (
+                "[mass_errors.NOWHERE]\nscale = 1.1",
+                "plant.mass_errors.NOWHERE = \"NOWHERE\": no such link",
+            ),
+            (
+                "[random]\nmass_links = ['TAIL']",
+                "plant.random.mass_links = \"TAIL\": no such link",
+            ),
+            (
+                "[[pushes]]\ntime = 1.0\nduration = 0.1\nforce = [0, 1, 0]\nlink = 'TAIL'",
+                "plant.pushes[0].link = \"TAIL\": no such link",
+            ),
+        ] {
+            let e = parse(text).unwrap().resolve(&model).expect_err(text);
+            assert!(e.contains(named), "{text}: {e}");
+        }
+    }
+
+    #[test]
+    fn a_push_lasts_whole_plant_steps_within_the_walk() {
+        let p = |t: f64, d: f64| PlantSettings {
+            pushes: vec![Push {
+                time: t,
+                duration: d,
+                force: [0.0, 1.0, 0.0],
+                torque: [0.0; 3],
+                link: None,
+            }],
+            ..PlantSettings::default()
+        };
+        assert!(p(1.0, 0.1).check_pushes(0.005, 10.0).is_ok());
+        for ((t, d), named) in [
+            ((1.0, 0.003), "duration = 0.003 s is not a whole number of plant steps"),
+            ((100.0, 0.1), "time = 100 s is after the walk's end at 10.000 s"),
+            ((1.0, 1e-12), "must last at least one plant step"),
+            ((1.0, 20.0), "duration = 20 s is longer than the 10.000 s walk"),
+        ] {
+            let e = p(t, d).check_pushes(0.005, 10.0).expect_err(named);
+            assert!(e.contains(named), "{e}");
+        }
+    }
+}
