@@ -155,16 +155,6 @@ def test_paper_drift_set_drifts_without_falling():
 
 
 @pytest.mark.walk
-def test_paper_nominal_holds_at_one_millisecond():
-    _, m = run("paper", dt=0.001)
-    assert not m["fell"]
-    # Measured: 2.2 cm (2.4 cm at the 5 ms step), the bush's shear and torsion.
-    assert m["final_error"]["xy_m"] <= 0.04, m["final_error"]
-    assert m["zmp"]["p01_margin_m"] >= 0.01, m["zmp"]
-    assert m["plant_dt_s"] == 0.001 and m["control_dt_s"] == 0.005
-
-
-@pytest.mark.walk
 def test_metrics_json_and_outputs(tmp_path):
     out = tmp_path / "run"
     assert cli_main(["run", "--scenario", "lateral", "--plant", "nominal", "--out", str(out), "--quiet"]) == 0

@@ -57,8 +57,11 @@ def test_a_1_ms_plant_step_walks_as_the_5_ms_one():
     # The 5 ms step damps the bush's own dynamics numerically; 1 ms does not.
     _, fine = run("paper", dt=0.001)
     _, coarse = run("paper")
+    assert fine["plant_dt_s"] == 0.001 and fine["control_dt_s"] == 0.005
     assert not fine["fell"] and fine["zmp"]["p01_margin_m"] >= 0.01 and fine["footstep_error_m"]["max"] <= 0.045
     assert fine["obstacle_contacts"] == 0
+    # Measured: 2.0 cm (2.4 cm at the 5 ms step), the bush's shear and torsion.
+    assert fine["final_error"]["xy_m"] <= 0.04, fine["final_error"]
     # Where the two walks end: 0.85 cm apart at this commit.
     a, b = fine["final_error"], coarse["final_error"]
     assert np.hypot(a["x_m"] - b["x_m"], a["y_m"] - b["y_m"]) <= 0.01, (a, b)
