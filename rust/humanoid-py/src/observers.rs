@@ -263,7 +263,7 @@ impl PyZmpScore {
         check_tick(k, self.n)?;
         let o = out.get();
         let f = &s.feet;
-        let contact = match (s.cop_point(), s.hull.as_ref()) {
+        let contact = match (s.cop_point(), s.support()) {
             (Some(c), Some(h)) => Some((c, h.clone())),
             _ => None,
         };

@@ -41,9 +41,9 @@ pub struct PyPlantSample {
     pub body: TrueState,
     pub joints: Vec<f64>,
     pub bush: Option<[[f64; 6]; 2]>,
-    /// The support as scored: the feet's hull, or the loaded contacts'
-    /// when the harness read them one by one.
-    pub hull: Option<Vec<Vector2<f64>>>,
+    /// The loaded contacts' hull, when the harness read them one by one;
+    /// otherwise the support is the feet's own (`support`).
+    pub loaded_hull: Option<Vec<Vector2<f64>>>,
     pub touched: Py<PyFrozenSet>,
 }
 
@@ -56,6 +56,14 @@ impl PyPlantSample {
 
     pub fn cop_point(&self) -> Option<Vector2<f64>> {
         self.feet.zmp.as_ref().map(|z| z.cop)
+    }
+
+    /// The support the CoP is scored against; None in the air.
+    pub fn support(&self) -> Option<&Vec<Vector2<f64>>> {
+        self.feet
+            .zmp
+            .as_ref()
+            .map(|z| self.loaded_hull.as_ref().unwrap_or(&z.hull))
     }
 }
 
@@ -88,7 +96,7 @@ impl PyPlantSample {
     }
     #[getter]
     fn hull<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
-        self.hull.as_ref().map(|h| polygon_array(py, h))
+        self.support().map(|h| polygon_array(py, h))
     }
     /// Replaces the support the CoP is scored against (m, 2), as read from
     /// the plant's contacts one by one.
@@ -101,7 +109,7 @@ impl PyPlantSample {
                 h.shape()
             )));
         }
-        self.hull = Some(xy_rows(&h));
+        self.loaded_hull = Some(xy_rows(&h));
         Ok(())
     }
     #[getter]
@@ -266,11 +274,10 @@ impl PyTruthReader {
                 "x is not a configuration: its base is not finite",
             ));
         }
-        let hull = feet.zmp.as_ref().map(|z| z.hull.clone());
         Ok(PyPlantSample {
             joints: self.joints.iter().map(|&i| q[i]).collect(),
             bush: self.bush.map(|b| b.map(|foot| foot.map(|i| q[i]))),
-            hull,
+            loaded_hull: None,
             touched: PyFrozenSet::empty(py)?.unbind(),
             feet,
             body,
