@@ -13,8 +13,8 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
-    "CONTROL_PERIOD", "EXPECT_KEYS", "GRAVITY", "MODES", "VALIDATORS", "AnkleCompliance", "BodyReading", "BodyState", "Bound", "Controller", "CopScore", "CopWindow", "Decision", "FootContacts", "FootReading", "IkSolution", "InverseGeometry", "Landings", "MassError", "MocapDelivery", "MocapFrame", "MocapSettings", "Model", "Phase", "Plan", "PlantSample", "PlantSettings", "Push", "RandomDrift", "Scenario", "SensorModels", "SensorReadings", "Side", "TaskErrors", "Tick", "TickLog", "TruthReader", "Verdict", "ZmpScore",
-    "displace_base", "mode_reads", "polygon_margin", "se2_moved", "sole_corners", "support_hull", "wrap_angles",
+    "CONTROL_PERIOD", "EXPECT_KEYS", "GRAVITY", "MODES", "VALIDATORS", "AnkleCompliance", "BodyReading", "BodyState", "Bound", "Controller", "CopScore", "CopWindow", "Decision", "FootContacts", "FootReading", "IkSolution", "InverseGeometry", "Landings", "MassError", "MocapDelivery", "MocapFrame", "MocapSettings", "Model", "Phase", "Plan", "PlantSample", "PlantSettings", "Push", "RandomDrift", "Robot", "Scenario", "SensorModels", "SensorReadings", "Side", "TaskErrors", "Tick", "TickLog", "TruthReader", "Verdict", "ZmpScore",
+    "displace_base", "mode_reads", "polygon_margin", "scenario_robot", "se2_moved", "sole_corners", "support_hull", "wrap_angles",
 ]
 
 _ArrayLike = npt.ArrayLike
@@ -35,9 +35,17 @@ def mode_reads(mode: str, key: str) -> bool:
     """Whether the mode named `mode` reads the scenario setting `key` (dotted).
     Raises ValueError for an unknown mode."""
 
+def scenario_robot(path: str) -> str | None:
+    """The robot a scenario file names (`robot = "jvrc1"`), or None."""
+
 @final
 class Model:
-    def __new__(cls, urdf_path: str) -> Model: ...
+    """A robot file (`models/<robot>/robot.toml`), or a bare URDF for its kinematics alone."""
+
+    def __new__(cls, path: str) -> Model: ...
+    @property
+    def robot(self) -> Robot:
+        """The robot file's roles; ValueError for a model read from its URDF alone."""
     @property
     def name(self) -> str: ...
     @property
@@ -73,15 +81,66 @@ class Model:
     def com_jacobian(self, q: _ArrayLike) -> _F64: ...
     def visual_boxes(self) -> list[tuple[str, _F64, tuple[float, float, float]]]:
         """Every box visual: (link, 4x4 pose in the link frame, size)."""
-    def contact_spheres(self, link: str) -> list[tuple[tuple[float, float, float], float]]:
-        """A link's collision spheres: (centre in the link frame, radius)."""
+
+@final
+class Robot:
+    """A model's robot file, every role by name (`rust/humanoid-core/src/robot.rs`)."""
+
+    @property
+    def name(self) -> str: ...
+    @property
+    def description(self) -> str: ...
+    @property
+    def file(self) -> str: ...
+    @property
+    def urdf(self) -> str: ...
+    @property
+    def half_sitting(self) -> str: ...
+    @property
+    def base(self) -> str: ...
+    @property
+    def leg_joints(self) -> list[list[str]]:
+        """Each leg's joints (right, left), hip to ankle."""
+    @property
+    def ankles(self) -> list[str]: ...
+    @property
+    def soles(self) -> list[str]: ...
+    @property
+    def force_sensors(self) -> list[str]: ...
+    @property
+    def imu(self) -> str: ...
+    @property
+    def leg_gains(self) -> tuple[float, float]:
+        """(kp, kd) of the legs' servos."""
+    @property
+    def upper_gains(self) -> tuple[float, float]:
+        """(kp, kd) of every other joint's servo."""
+    @property
+    def contact_radius(self) -> float: ...
+    @property
+    def mass_links(self) -> list[str]:
+        """The links a mass error falls on by default: the base, the torso, the legs."""
+    @property
+    def rigid_ankles(self) -> dict[str, Any]:
+        """The controller's settings on a plant without the robot's bush, as dotted keys."""
+    def frames(self) -> list[tuple[str, str, _F64]]:
+        """The frames the robot file welds on the URDF's links: (name, parent, 4x4 pose in the parent)."""
+    def contact_points(self, side_name: str) -> _F64:
+        """A side's four contact-sphere centres in its sole frame, (4, 3)."""
+    def joint_by_role(self, role: str) -> str:
+        """The joint a role name (`right_hip_yaw`, `left_knee`, ...) stands for."""
 
 @final
 class Scenario:
-    """A scenario TOML parsed once; `overrides` maps dotted keys under
-    plant., mocap. or controller. to values, applied before the checks."""
+    """A scenario TOML parsed once, as the model's robot walks it (its
+    half-sitting, its robot file's defaults under the file's tables);
+    `overrides` maps dotted keys under plant., mocap., controller. or
+    expect. to values, applied before the checks."""
 
-    def __new__(cls, path: str, model: Model, posture_path: str, overrides: dict[str, Any] | None = None) -> Scenario: ...
+    def __new__(cls, path: str, model: Model, overrides: dict[str, Any] | None = None) -> Scenario: ...
+    @property
+    def robot(self) -> str | None:
+        """The robot the file names, if it names one."""
     @property
     def name(self) -> str: ...
     @property

@@ -16,6 +16,7 @@ PLANT_LABELS = [p.value for p in Plant]
 VALIDATORS = [v.value for v in Validator]
 #: The flag that sets each library setting, for the library's errors.
 FLAGS = {
+    "robot": "--robot",
     "scenario": "--scenario",
     "mode": "--mode",
     "modes": "--modes",
@@ -50,7 +51,11 @@ def _parser() -> argparse.ArgumentParser:
         description="Closed-loop humanoid trajectory following: Rust controller, Drake plant.",
     )
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    sub.add_parser("model-check", help="load the HRP-2 model in Rust and in Drake and print its summary")
+    m = sub.add_parser(
+        "model-check",
+        help="load a robot in Rust and in Drake, print its summary, and compare their kinematics",
+    )
+    _robot_flag(m, "the robot to check (default: hrp2)")
     r = sub.add_parser(
         "run",
         help="co-simulate one walk in Drake and write metrics.json, run.rrd, drift.png, path.png",
@@ -110,6 +115,7 @@ def _parser() -> argparse.ArgumentParser:
         help="the interface --meshcat listens on; Meshcat has no authentication (default: localhost)",
     )
     r.add_argument("--quiet", action="store_true", help="no progress bar")
+    _robot_flag(r)
     c = sub.add_parser(
         "compare",
         help="run open-loop, naive and corrected on the same plant, disturbances and seeds; write "
@@ -128,6 +134,7 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--out", required=True, type=_out_dir, metavar="DIR", help="output directory (created)")
     c.add_argument("--no-recording", action="store_true", help="skip the run.rrd files")
     c.add_argument("--quiet", action="store_true", help="no progress bar and no summary table")
+    _robot_flag(c)
     c.add_argument("--workers", type=int, default=None, help="worker processes (default: the machine's cores)")
     c.add_argument(
         "--ablation",
@@ -179,6 +186,7 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--resume", action="store_true", help="DIR holds a different sweep: add this one's runs to it")
     w.add_argument("--force", action="store_true", help="DIR holds a different sweep: discard its runs")
     w.add_argument("--quiet", action="store_true", help="no progress bar")
+    _robot_flag(w)
     k = sub.add_parser(
         "check",
         help="walk a scenario and hold every run to its [expect] bounds; exit 1 if one fails (for CI)",
@@ -208,6 +216,7 @@ def _parser() -> argparse.ArgumentParser:
     k.add_argument("--workers", type=int, default=None, help="worker processes (default: the machine's cores)")
     k.add_argument("--out", required=True, type=_out_dir, metavar="DIR", help="output directory (created)")
     k.add_argument("--quiet", action="store_true", help="no progress bar")
+    _robot_flag(k)
     sub.add_parser(
         "report",
         help="regenerate every README figure and the committed study from this commit",
@@ -223,7 +232,19 @@ def _parser() -> argparse.ArgumentParser:
         "sweep: sweep throughput with 1 and 2 local workers and on Ray; "
         "compare: `make run`'s comparison with 1 worker and with every core (about 12 minutes)",
     )
+    _robot_flag(b, "ik only: the robot whose inverse geometry is timed (default: hrp2)")
     return p
+
+
+def _robot_flag(p: argparse.ArgumentParser, text: str | None = None) -> None:
+    from harness import robots
+
+    p.add_argument(
+        "--robot",
+        default=None,
+        choices=robots.names(),
+        help=text or "the robot that walks (models/ROBOT/robot.toml; default: the scenario's, else hrp2)",
+    )
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -242,9 +263,9 @@ def main(argv: list[str] | None = None) -> int:
 
 def _dispatch(args) -> int:
     if args.command == "model-check":
-        from harness import model_check
+        from harness import model_check, robots
 
-        return model_check.main()
+        return model_check.main(args.robot or robots.DEFAULT_ROBOT)
     if args.command == "run":
         return _run(args)
     if args.command == "compare":
@@ -272,7 +293,7 @@ def _dispatch(args) -> int:
             return compare.main()
         from harness.bench import ik
 
-        return ik.main()
+        return ik.main(args.robot)
     return 2
 
 
@@ -322,6 +343,7 @@ def _compare(args) -> int:
             progress=not args.quiet,
             workers=workers,
             ablation=args.ablation,
+            robot=args.robot,
         )
     except (ValueError, FileNotFoundError) as e:
         return _error("compare", e)
@@ -362,11 +384,11 @@ def _check(args) -> int:
     try:
         expect = _parse_expect(args.expect)
         if args.modes is None:
-            modes = expectations.default_modes(args.scenario)
+            modes = expectations.default_modes(args.scenario, args.robot)
         else:
             modes = [m.strip() for m in args.modes.split(",")]
         specs = [
-            RunSpec(args.scenario, mode, args.plant, seed, args.dt)
+            RunSpec(args.scenario, mode, args.plant, seed, args.dt, robot=args.robot)
             for mode in modes
             for seed in parse_seeds(args.seeds)
         ]
@@ -408,6 +430,7 @@ def _sweep(args) -> int:
             sweep.parse_vary(args.vary),
             args.plant,
             args.dt,
+            args.robot,
         )
         rows = sweep.run_sweep(
             tasks,
@@ -432,7 +455,7 @@ def _run(args) -> int:
     from harness.sim import cosim
 
     try:
-        spec = RunSpec(args.scenario, args.mode, args.plant, args.seed, args.dt, args.validator)
+        spec = RunSpec(args.scenario, args.mode, args.plant, args.seed, args.dt, args.validator, robot=args.robot)
         world = cosim.prepare(spec)
         outputs.claim_out(args.out, "run")
     except (ValueError, FileNotFoundError) as e:
@@ -441,7 +464,7 @@ def _run(args) -> int:
     if args.meshcat:
         from harness.report import replay
 
-        live = replay.LiveView(world.scenario.obstacles, args.meshcat_host)
+        live = replay.LiveView(world.scenario.obstacles, world.setup.robot, args.meshcat_host)
         print(f"Meshcat live view: {live.url}", flush=True)
     m, rec = run_to_dir(
         world,

@@ -76,6 +76,7 @@ def main(
     progress: bool = True,
     workers: int = 1,
     ablation: bool = False,
+    robot: str | None = None,
 ) -> dict:
     """`workers` > 1 runs the co-simulations on a local process pool."""
     if ablation and validator is not None:
@@ -95,6 +96,7 @@ def main(
                 plant_dt,
                 validator if mode == Mode.CORRECTED else None,
                 {**(overrides or {}), **row_overrides},
+                robot,
             )
             cosim.prepare(spec, check_reach=(seed == seeds[0]))
             # One browser replay per row, of the first seed, with the recordings.

@@ -111,11 +111,11 @@ class CheckReport:
         return "\n".join(text)
 
 
-def _scenario(name: str, overrides: dict | None = None):
-    from harness import HRP2_URDF, scenarios
-    from harness._core import Model
+def _scenario(name: str, overrides: dict | None = None, robot: str | None = None):
+    from harness import robots, scenarios
 
-    return scenarios.load(scenarios.resolve(name), Model(str(HRP2_URDF)), overrides)
+    path = scenarios.resolve(name)
+    return scenarios.load(path, robots.load(robots.of_scenario(path, robot)), overrides)
 
 
 def bounds_of(spec: RunSpec, expect: dict[str, float] | None = None):
@@ -125,15 +125,15 @@ def bounds_of(spec: RunSpec, expect: dict[str, float] | None = None):
     overrides = dict(spec.overrides)
     for key, value in (expect or {}).items():
         overrides[f"expect.{key}"] = value
-    return _scenario(spec.scenario, overrides).expect(spec.mode.value)
+    return _scenario(spec.scenario, overrides, spec.robot).expect(spec.mode.value)
 
 
-def default_modes(scenario: str) -> list[str]:
+def default_modes(scenario: str, robot: str | None = None) -> list[str]:
     """The modes a check walks unless told: open loop and corrected, and
     naive if `[expect.naive]` exists, each where `[expect]` bounds it."""
     from harness._core import MODES
 
-    sc = _scenario(scenario)
+    sc = _scenario(scenario, robot=robot)
     wanted = {"open-loop", "corrected", *sc.expect_modes}
     return [m for m in MODES if m in wanted and sc.expect(m)] or ["open-loop", "corrected"]
 

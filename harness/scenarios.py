@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from harness import HRP2_HALF_SITTING, SCENARIOS_DIR
+from harness import SCENARIOS_DIR
 from harness._core import Model, Scenario
 
 
@@ -35,5 +35,6 @@ def resolve(name_or_path: str | Path) -> Path:
 
 
 def load(path: Path, model: Model, overrides: dict | None = None) -> Scenario:
-    """The scenario parsed once, in Rust, with `overrides` (dotted keys) applied."""
-    return Scenario(str(path), model, str(HRP2_HALF_SITTING), overrides or None)
+    """The scenario parsed once, in Rust, as `model`'s robot walks it, with
+    `overrides` (dotted keys) applied."""
+    return Scenario(str(path), model, overrides or None)

@@ -128,7 +128,9 @@ class RunSpec:
     - `validator`: the corrected mode's step validator, or None for the
       scenario's;
     - `overrides`: dotted scenario keys and their values, as a mapping
-      (`{"mocap.sigma_xy": 0.01}`); kept sorted, as pairs.
+      (`{"mocap.sigma_xy": 0.01}`); kept sorted, as pairs;
+    - `robot`: a shipped robot (`models/<robot>/robot.toml`), or None for
+      the one the scenario names (HRP-2 if it names none).
     """
 
     scenario: str | Path
@@ -138,6 +140,7 @@ class RunSpec:
     plant_dt: float = _core.CONTROL_PERIOD
     validator: Validator | None = None
     overrides: tuple[tuple[str, object], ...] = field(default=())
+    robot: str | None = None
 
     def __post_init__(self):
         set_ = object.__setattr__
@@ -154,10 +157,16 @@ class RunSpec:
             raise SpecError("seed", self.seed, f"must be an integer from 0 to {MAX_SEED}")
         set_(self, "plant_dt", check_plant_dt(self.plant_dt))
         set_(self, "overrides", _overrides(self.overrides))
+        if self.robot is not None:
+            from harness import robots
+
+            if self.robot not in robots.names():
+                raise SpecError("robot", self.robot, f"must be a shipped robot: {', '.join(robots.names())}")
 
     def __hash__(self) -> int:
         # The overrides may hold lists and tables, which do not hash.
-        return hash((str(self.scenario), self.mode, self.plant, self.seed, self.plant_dt, self.validator, self.key))
+        fields = (str(self.scenario), self.mode, self.plant, self.seed, self.plant_dt, self.validator, self.key)
+        return hash((*fields, self.robot))
 
     @property
     def key(self) -> str:
@@ -173,8 +182,9 @@ class RunSpec:
         return out
 
     def label(self) -> str:
-        """`scenario mode seed N`, for progress bars and messages."""
-        return f"{Path(str(self.scenario)).stem} {self.mode} seed {self.seed}"
+        """`scenario mode seed N` (and the robot, when named), for progress bars and messages."""
+        robot = f" on {self.robot}" if self.robot else ""
+        return f"{Path(str(self.scenario)).stem}{robot} {self.mode} seed {self.seed}"
 
 
 def check_plant_dt(dt: object, control_dt: float = _core.CONTROL_PERIOD) -> float:

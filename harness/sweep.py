@@ -57,6 +57,8 @@ class Task:
     plant_dt: float = CONTROL_PERIOD
     #: Hash of the scenario file's text (cosim.RunSetup.scenario_hash without overrides).
     scenario_hash: str = ""
+    #: The robot that walks (resolved: the flag's, the scenario's or HRP-2).
+    robot: str = "hrp2"
 
     @property
     def overrides(self) -> dict:
@@ -65,7 +67,15 @@ class Task:
     @property
     def key(self) -> str:
         return json.dumps(
-            [self.scenario_hash, self.plant, self.plant_dt, self.mode, self.seed, [list(p) for p in self.params]]
+            [
+                self.scenario_hash,
+                self.plant,
+                self.plant_dt,
+                self.mode,
+                self.seed,
+                [list(p) for p in self.params],
+                self.robot,
+            ]
         )
 
 
@@ -107,6 +117,7 @@ def make_tasks(
     vary: list[tuple[str, list]],
     plant: str = "scenario",
     plant_dt: float = CONTROL_PERIOD,
+    robot: str | None = None,
 ) -> list[Task]:
     """The cross product, each mode over the keys it reads only, every
     value checked against every mode that reads it before any run starts."""
@@ -120,7 +131,8 @@ def make_tasks(
         if not any(m.reads(key) for m in modes):
             names = ", ".join(m.value for m in modes)
             raise SpecError("vary", key, f"is read by none of the modes ({names}): every value would walk the same")
-    first = cosim.prepare(RunSpec(scenario, modes[0], plant, seeds[0], plant_dt))  # the walk itself, once
+    first = cosim.prepare(RunSpec(scenario, modes[0], plant, seeds[0], plant_dt, robot=robot))  # the walk itself, once
+    robot = first.setup.robot
     for key in keys:
         _check_kept(key, first.setup.plant_label)
     path, digest = str(first.setup.scenario_path), cosim.scenario_hash(first.setup.scenario_path, {})
@@ -132,7 +144,8 @@ def make_tasks(
         for combo in itertools.product(*[v for _, v in vary]):
             overrides = dict(zip(keys, combo))
             try:
-                cosim.prepare(RunSpec(path, m, plant, seeds[0], plant_dt, overrides=overrides), check_reach=False)
+                spec = RunSpec(path, m, plant, seeds[0], plant_dt, overrides=overrides, robot=robot)
+                cosim.prepare(spec, check_reach=False)
             except (ValueError, FileNotFoundError) as e:
                 where = ", ".join(f"{k}={v}" for k, v in overrides.items()) or "no varied key"
                 raise ValueError(f"{e} (mode {m}, with {where})") from None
@@ -141,7 +154,7 @@ def make_tasks(
         read = [(k, values) for k, values in vary if m.reads(k)]
         for combo in itertools.product(*[v for _, v in read]):
             params = tuple(zip([k for k, _ in read], combo))
-            tasks += [Task(path, m.value, s, params, plant, plant_dt, digest) for s in seeds]
+            tasks += [Task(path, m.value, s, params, plant, plant_dt, digest, robot) for s in seeds]
     return tasks
 
 
@@ -173,7 +186,9 @@ def run_task(task: Task) -> dict:
     }
     t0 = time.perf_counter()
     try:
-        spec = RunSpec(task.scenario, task.mode, task.plant, task.seed, task.plant_dt, overrides=task.overrides)
+        spec = RunSpec(
+            task.scenario, task.mode, task.plant, task.seed, task.plant_dt, overrides=task.overrides, robot=task.robot
+        )
         world = cosim.prepare(spec, check_reach=False)
         rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False))
         m = metrics.compute(rec)
@@ -257,6 +272,7 @@ def _sweep_identity(tasks: list[Task]) -> dict:
     return {
         "scenario": Path(t.scenario).stem,
         "scenario_hash": t.scenario_hash,
+        "robot": t.robot,
         "plant": t.plant,
         "plant_dt": t.plant_dt,
         "modes": sorted({x.mode for x in tasks}),
@@ -290,7 +306,7 @@ def claim_out(out: Path, tasks: list[Task], resume: bool = False, force: bool = 
 
 
 #: The fields of sweep.json, as `_sweep_identity` writes them.
-_IDENTITY = ("scenario", "scenario_hash", "plant", "plant_dt", "modes", "seeds", "vary")
+_IDENTITY = ("scenario", "scenario_hash", "robot", "plant", "plant_dt", "modes", "seeds", "vary")
 
 
 def _manifest(path: Path) -> dict | None:

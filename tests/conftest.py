@@ -1,18 +1,17 @@
 import numpy as np
 import pytest
 
-from harness import HRP2_HALF_SITTING, HRP2_URDF
-from harness._core import Model
+from harness import robots
 
 
 @pytest.fixture(scope="session")
 def model():
-    return Model(str(HRP2_URDF))
+    return robots.load("hrp2")
 
 
 @pytest.fixture(scope="session")
 def half_sitting(model):
-    return model.load_posture(str(HRP2_HALF_SITTING))
+    return model.load_posture(model.robot.half_sitting)
 
 
 STAND = """name = "stand"

@@ -114,17 +114,15 @@ def test_support_hull_is_the_counter_clockwise_hull_and_refuses_bad_points():
 
 
 def test_scenario_overrides_are_checked(model):
-    from harness import HRP2_HALF_SITTING, scenarios
+    from harness import scenarios
     from harness._core import Scenario
 
     path = str(scenarios.resolve("straight"))
-    sc = Scenario(
-        path, model, str(HRP2_HALF_SITTING), {"controller.correction.max_yaw": 0.05, "mocap.blackout": [1.0, 2.0]}
-    )
+    sc = Scenario(path, model, {"controller.correction.max_yaw": 0.05, "mocap.blackout": [1.0, 2.0]})
     assert sc.controller["correction"]["max_yaw"] == 0.05 and sc.mocap.blackout == (1.0, 2.0)
     with pytest.raises(ValueError, match='max_yaw = "fast"'):
-        Scenario(path, model, str(HRP2_HALF_SITTING), {"controller.correction.max_yaw": "fast"})
+        Scenario(path, model, {"controller.correction.max_yaw": "fast"})
     with pytest.raises(ValueError, match="must be a dotted key under plant., mocap., controller."):
-        Scenario(path, model, str(HRP2_HALF_SITTING), {"gait.dt": 0.01})
+        Scenario(path, model, {"gait.dt": 0.01})
     with pytest.raises(ValueError, match="a scenario value must be"):
-        Scenario(path, model, str(HRP2_HALF_SITTING), {"mocap.sigma_xy": object()})
+        Scenario(path, model, {"mocap.sigma_xy": object()})

@@ -243,7 +243,7 @@ def test_measured_zmp_of_a_standing_robot_is_its_com_projection(model, half_sitt
     from harness.sim.truth import Probe
 
     rp = build_robot_plant(model)
-    set_configuration(rp.plant, rp.plant_context, half_sitting, model.joint_names)
+    set_configuration(rp.plant, rp.plant_context, half_sitting, model)
     order = [model.joint_index(n) for n in rp.actuated_joints]
     rp.command(half_sitting[7:][order], np.zeros(len(order)))
     rp.simulator.AdvanceTo(2.0)  # the bush rings for a second
@@ -338,7 +338,6 @@ def test_the_probe_reads_the_plant_as_drakes_contacts_and_kinematics_have_it(pla
     URDF's, every step's wrenches, centre of pressure and support hull must
     be what the contacts add up to, and the body's state what Drake's
     kinematics give."""
-    from harness import HRP2_URDF
     from harness.sim.plant import PlantOptions, build_robot_plant, set_configuration
     from harness.sim.truth import Probe
 
@@ -350,8 +349,8 @@ def test_the_probe_reads_the_plant_as_drakes_contacts_and_kinematics_have_it(pla
         cosim.World(world.model, world.scenario, dataclasses.replace(world.setup, drift=drift)),
         cosim.SimOptions(record_bodies=False, keep_commands=True, until_s=4.5),
     )
-    rp = build_robot_plant(world.model, HRP2_URDF, PlantOptions(), drift, world.scenario.obstacles)
-    set_configuration(rp.plant, rp.plant_context, walk.initial_q, world.model.joint_names)
+    rp = build_robot_plant(world.model, PlantOptions(), drift, world.scenario.obstacles)
+    set_configuration(rp.plant, rp.plant_context, walk.initial_q, world.model)
     probe = Probe(rp)
     lifts = compared = 0
     for k, (targets, velocities) in enumerate(walk.commands):
@@ -391,7 +390,7 @@ def test_a_sample_on_a_finer_plant_step_holds_the_mean_wrench_of_its_period(mode
     from harness.sim.truth import Probe
 
     rp = build_robot_plant(model, options=PlantOptions(time_step=0.001))
-    set_configuration(rp.plant, rp.plant_context, half_sitting, model.joint_names)
+    set_configuration(rp.plant, rp.plant_context, half_sitting, model)
     order = [model.joint_index(n) for n in rp.actuated_joints]
     rp.command(half_sitting[7:][order], np.zeros(len(order)))
     probe = Probe(rp)

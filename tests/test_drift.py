@@ -7,11 +7,26 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from harness import scenarios
+from harness import robots, scenarios
 from harness._core import PlantSettings
 from harness.sim import cosim
-from harness.sim.drift import LEG_JOINTS, MASS_LINKS, MassError, PlantDrift
+from harness.sim.drift import MassError, PlantDrift, leg_joints
 from harness.spec import RunSpec
+
+ROBOT = robots.load("hrp2").robot
+LEG_JOINTS = leg_joints(ROBOT)
+MASS_LINKS = tuple(ROBOT.mass_links)
+
+
+def test_hrp2s_drawn_joints_and_links_are_the_torso_and_the_legs_in_order():
+    # The order is the draws': a seed's plant stays the one it was.
+    assert tuple(f"{s}LEG_JOINT{i}" for s in "RL" for i in range(6)) == LEG_JOINTS
+    legs = tuple(f"{s}LEG_LINK{i}" for s in "RL" for i in range(6))
+    assert ("WAIST", "CHEST_LINK0", "CHEST_LINK1", *legs) == MASS_LINKS
+    jvrc = robots.load("jvrc1").robot
+    assert leg_joints(jvrc)[:6] == ("R_HIP_P", "R_HIP_R", "R_HIP_Y", "R_KNEE", "R_ANKLE_R", "R_ANKLE_P")
+    assert jvrc.mass_links[0] == "base_link" and "PELVIS_S" in jvrc.mass_links
+
 
 FULL = {
     "joint_offset_sigma": 0.002,
@@ -28,7 +43,7 @@ def plant(random, **fixed) -> PlantDrift:
 
 def test_a_seed_draws_the_same_plant_and_another_seed_another():
     p = plant(FULL)
-    a, b, c = p.drawn(3), p.drawn(3), p.drawn(4)
+    a, b, c = p.drawn(3, ROBOT), p.drawn(3, ROBOT), p.drawn(4, ROBOT)
     assert a == b
     assert a.joint_offsets != c.joint_offsets and a.friction != c.friction and a.slope_deg != c.slope_deg
     assert a.random is None and not a.is_nominal
@@ -36,22 +51,22 @@ def test_a_seed_draws_the_same_plant_and_another_seed_another():
 
 
 def test_each_source_draws_the_same_value_whatever_the_others_spreads():
-    full = plant(FULL).drawn(7)
+    full = plant(FULL).drawn(7, ROBOT)
     alone = {
         "joint_offset_sigma": lambda d: d.joint_offsets,
         "friction": lambda d: d.friction,
         "slope_sigma_deg": lambda d: d.slope_deg,
     }
     for key, get in alone.items():
-        one = plant({key: FULL[key]}).drawn(7)
+        one = plant({key: FULL[key]}).drawn(7, ROBOT)
         assert get(one) == get(full), key
-    masses = plant({"mass_scale_sigma": 0.05, "com_shift_sigma": 0.01}).drawn(7)
+    masses = plant({"mass_scale_sigma": 0.05, "com_shift_sigma": 0.01}).drawn(7, ROBOT)
     assert masses.mass_errors == full.mass_errors
     assert masses.joint_offsets == {} and masses.friction == PlantSettings().friction and masses.slope_deg == (0.0, 0.0)
     # A link's mass and its CoM are drawn apart: either spread alone draws
     # its own half of the full run's error, and leaves the other at zero.
-    scale_only = plant({"mass_scale_sigma": 0.05}).drawn(7).mass_errors
-    shift_only = plant({"com_shift_sigma": 0.01}).drawn(7).mass_errors
+    scale_only = plant({"mass_scale_sigma": 0.05}).drawn(7, ROBOT).mass_errors
+    shift_only = plant({"com_shift_sigma": 0.01}).drawn(7, ROBOT).mass_errors
     assert set(scale_only) == set(shift_only) == set(MASS_LINKS)
     for b in MASS_LINKS:
         assert scale_only[b] == MassError(full.mass_errors[b].scale, (0.0, 0.0, 0.0)), b
@@ -60,7 +75,7 @@ def test_each_source_draws_the_same_value_whatever_the_others_spreads():
 
 def test_the_draws_have_the_stated_spreads():
     p = plant(FULL)
-    draws = [p.drawn(s) for s in range(400)]
+    draws = [p.drawn(s, ROBOT) for s in range(400)]
     offsets = np.array([[d.joint_offsets[j] for j in LEG_JOINTS] for d in draws])
     scales = np.array([[d.mass_errors[b].scale for b in MASS_LINKS] for d in draws])
     shifts = np.array([[d.mass_errors[b].com_shift for b in MASS_LINKS] for d in draws])
@@ -83,7 +98,7 @@ def test_draws_add_to_the_fixed_sources():
     fixed = {"joint_offsets": {"RLEG_JOINT3": 0.01}, "mass_errors": {"WAIST": {"scale": 1.2}}, "slope_deg": [1.0, 0.0]}
     base = plant(FULL)
     both = plant(FULL, **fixed)
-    a, b = base.drawn(2), both.drawn(2)
+    a, b = base.drawn(2, ROBOT), both.drawn(2, ROBOT)
     assert b.joint_offsets["RLEG_JOINT3"] == pytest.approx(a.joint_offsets["RLEG_JOINT3"] + 0.01)
     assert b.mass_errors["WAIST"].scale == pytest.approx(1.2 * a.mass_errors["WAIST"].scale)
     assert b.slope_deg[0] == pytest.approx(a.slope_deg[0] + 1.0)
@@ -143,7 +158,7 @@ def test_a_plant_reaches_a_pool_worker_as_it_was():
         mass_errors={"WAIST": {"scale": 1.1, "com_shift": [0.01, 0.0, 0.0]}},
         pushes=[{"time": 1.0, "duration": 0.1, "force": [0.0, 30.0, 0.0], "link": "WAIST"}],
     )
-    for drift in (PlantDrift.from_settings(settings), PlantDrift.from_settings(settings).drawn(4)):
+    for drift in (PlantDrift.from_settings(settings), PlantDrift.from_settings(settings).drawn(4, ROBOT)):
         back = pickle.loads(pickle.dumps(drift))
         assert back == drift
         assert back.ankle_compliance.stiffness_z == 5e4 and back.pushes[0].force == (0.0, 30.0, 0.0)

@@ -1,9 +1,11 @@
-"""Rust kinematics against Drake's MultibodyPlant on the same URDF file."""
+"""Rust kinematics against Drake's MultibodyPlant on the same URDF file,
+for each shipped robot (its robot file's frames added to both)."""
 
 import numpy as np
 import pytest
 from pydrake.all import JacobianWrtVariable
 
+from harness import robots
 from harness.sim.plant import kinematic_plant, set_configuration, velocity_permutation
 from tests.conftest import random_configuration
 
@@ -11,21 +13,18 @@ TOL = 1e-9
 N_CONFIGS = 100
 
 
-@pytest.fixture(scope="module")
-def drake():
-    plant, _ = kinematic_plant()
-    return plant, plant.CreateDefaultContext()
-
-
-def test_rust_matches_drake_on_random_configurations(model, drake):
-    plant, ctx = drake
-    perm = velocity_permutation(plant, model.joint_names)
+@pytest.mark.parametrize("robot", robots.names())
+def test_rust_matches_drake_on_random_configurations(robot):
+    model = robots.load(robot)
+    plant, _ = kinematic_plant(model)
+    ctx = plant.CreateDefaultContext()
+    perm = velocity_permutation(plant, model)
     world = plant.world_frame()
     rng = np.random.default_rng(20261213)
     worst = {"fk": 0.0, "jac": 0.0, "com": 0.0, "com_jac": 0.0}
     for _ in range(N_CONFIGS):
         q = random_configuration(model, rng)
-        set_configuration(plant, ctx, q, model.joint_names)
+        set_configuration(plant, ctx, q, model)
         poses = model.body_poses(q)
         for k, name in enumerate(model.body_names):
             frame = plant.GetBodyByName(name).body_frame()

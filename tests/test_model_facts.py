@@ -15,7 +15,7 @@ HRP2_ORDER = (
 
 
 def test_thirty_actuators_in_hrp2_order(model):
-    plant, _ = kinematic_plant()
+    plant, _ = kinematic_plant(model)
     assert plant.num_actuators() == 30
     assert model.joint_names == HRP2_ORDER
 
@@ -40,10 +40,10 @@ def test_half_sitting_within_limits(model, half_sitting):
     assert np.all(joints > model.lower_limits) and np.all(joints < model.upper_limits)
 
 
-def test_inertias_physical():
+def test_inertias_physical(model):
     from pydrake.all import BodyIndex
 
-    plant, _ = kinematic_plant()
+    plant, _ = kinematic_plant(model)
     ctx = plant.CreateDefaultContext()
     for i in range(1, plant.num_bodies()):  # 0 is the world
         body = plant.get_body(BodyIndex(i))
@@ -57,17 +57,16 @@ def test_inertias_physical():
         assert a + b >= c - 1e-12, f"{body.name()} breaks the triangle inequality"
 
 
-def sole_corners_in_world(robot_plant, q, joint_names):
+def sole_corners_in_world(robot_plant, q, model):
     """World centres of each sole's contact spheres, from Drake's SceneGraph."""
     from harness.sim.plant import set_configuration
 
     plant, ctx = robot_plant.plant, robot_plant.plant_context
-    set_configuration(plant, ctx, q, joint_names)
+    set_configuration(plant, ctx, q, model)
     query = plant.get_geometry_query_input_port().Eval(ctx)
     inspector = query.inspector()
     corners = {}
-    for side in "RL":
-        body = plant.GetBodyByName(f"{side}LEG_LINK5")
+    for side, body in zip("RL", robot_plant.contact_bodies):
         pts = []
         for gid in plant.GetCollisionGeometriesForBody(body):
             pts.append(query.GetPoseInWorld(gid).translation())
@@ -79,7 +78,7 @@ def sole_corners_in_world(robot_plant, q, joint_names):
 def test_soles_do_not_overlap(model, half_sitting):
     from harness.sim.plant import build_robot_plant
 
-    corners = sole_corners_in_world(build_robot_plant(model), half_sitting, model.joint_names)
+    corners = sole_corners_in_world(build_robot_plant(model), half_sitting, model)
     (right, r), (left, _) = corners["R"], corners["L"]
     assert len(right) == 4 and len(left) == 4, "each sole carries four contact spheres"
     assert np.allclose(right[:, 2], r, atol=1e-6) and np.allclose(left[:, 2], r, atol=1e-6), (

@@ -6,7 +6,7 @@ drift source, as every plant does by default. Every shipped scenario is
 walked open loop with the stabilizer at its defaults (tuned for the bush),
 `paper` at 5 ms and 1 ms plant steps; `straight` is walked again with the
 controller as it was before the stabilizer (foot force difference only, at
-the rigid ankles' gain, `RIGID_STABILIZER`).
+the rigid ankles' gain, HRP-2's robot file's `[rigid_ankles]`).
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from harness.config import RIGID_STABILIZER
+from harness import robots
 from harness.expectations import evaluate
 from harness.report import metrics
 from harness.sim import cosim
@@ -69,7 +69,7 @@ def test_a_1_ms_plant_step_walks_as_the_5_ms_one():
 
 @pytest.mark.walk
 def test_without_the_stabilizer_the_robot_falls_on_its_bush():
-    _, off = run("straight", RIGID_STABILIZER)
+    _, off = run("straight", robots.load("hrp2").robot.rigid_ankles)
     assert off["fell"], "the foot force difference control alone should not carry the robot on its bush"
 
 
@@ -96,5 +96,5 @@ def test_a_standing_push_is_survived_with_the_stabilizer_and_not_without(stand_s
 
     fell, margin = after_push({})
     assert not fell and margin >= 0.0, f"with the stabilizer: margin {margin:.4f} m"
-    fell, margin = after_push(RIGID_STABILIZER)
+    fell, margin = after_push(robots.load("hrp2").robot.rigid_ankles)
     assert fell or margin < 0.001, f"without it the CoP should reach the sole's edge: margin {margin:.4f} m"

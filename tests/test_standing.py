@@ -13,7 +13,7 @@ from harness.sim.plant import BUSH_AXES, build_robot_plant, set_configuration
 def test_stands_five_seconds(model, half_sitting, drift):
     rp = build_robot_plant(model, drift=drift)
     plant, ctx = rp.plant, rp.plant_context
-    set_configuration(plant, ctx, half_sitting, model.joint_names)
+    set_configuration(plant, ctx, half_sitting, model)
     order = [model.joint_index(n) for n in rp.actuated_joints]
     rp.command(half_sitting[7:][order], np.zeros(len(order)))
     waist = plant.GetBodyByName("WAIST")
@@ -51,7 +51,7 @@ def test_a_yaw_twist_turns_the_robot_on_its_bushes_as_their_springs_predict(mode
     )
     rp = build_robot_plant(model, drift=drift)
     plant, ctx = rp.plant, rp.plant_context
-    set_configuration(plant, ctx, half_sitting, model.joint_names)
+    set_configuration(plant, ctx, half_sitting, model)
     order = [model.joint_index(n) for n in rp.actuated_joints]
     rp.command(half_sitting[7:][order], np.zeros(len(order)))
     rp.simulator.AdvanceTo(0.5)

@@ -15,8 +15,8 @@ import time
 
 import numpy as np
 
-from harness import HRP2_HALF_SITTING, HRP2_URDF, scenarios
-from harness._core import Controller, InverseGeometry, Model
+from harness import robots, scenarios
+from harness._core import Controller, InverseGeometry
 
 
 def _targets(plan):
@@ -42,7 +42,7 @@ def _stats(us):
 
 
 def bench_ours(model, plan, targets, q0, always_qp=False):
-    ik = InverseGeometry(model, model.load_posture(str(HRP2_HALF_SITTING)), plan.dt, always_qp)
+    ik = InverseGeometry(model, model.load_posture(model.robot.half_sitting), plan.dt, always_qp)
     q = q0.copy()
     times, worst = [], 0.0
     for com, rs, ls, yaw, sup in targets:
@@ -58,8 +58,8 @@ def bench_ours(model, plan, targets, q0, always_qp=False):
 def _task_error(model, q, com, rs, ls):
     return max(
         np.linalg.norm(model.com(q) - com),
-        np.linalg.norm(model.frame_pose(q, "RLEG_SOLE")[:3, 3] - rs[:3, 3]),
-        np.linalg.norm(model.frame_pose(q, "LLEG_SOLE")[:3, 3] - ls[:3, 3]),
+        np.linalg.norm(model.frame_pose(q, model.robot.soles[0])[:3, 3] - rs[:3, 3]),
+        np.linalg.norm(model.frame_pose(q, model.robot.soles[1])[:3, 3] - ls[:3, 3]),
     )
 
 
@@ -74,9 +74,9 @@ def bench_drake(model, plan, targets, q0):
 
     from harness.sim.plant import kinematic_plant, set_configuration
 
-    plant, _ = kinematic_plant()
+    plant, _ = kinematic_plant(model)
     ctx = plant.CreateDefaultContext()
-    set_configuration(plant, ctx, q0.copy(), model.joint_names)
+    set_configuration(plant, ctx, q0.copy(), model)
     params = DifferentialInverseKinematicsParameters(plant.num_positions(), plant.num_velocities())
     params.set_time_step(plan.dt)
     lo, hi = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
@@ -84,8 +84,8 @@ def bench_drake(model, plan, targets, q0):
     vl = plant.GetVelocityUpperLimits()
     params.set_joint_velocity_limits((-vl, vl))
     world = plant.world_frame()
-    soles = [plant.GetFrameByName("RLEG_SOLE"), plant.GetFrameByName("LLEG_SOLE")]
-    waist = plant.GetBodyByName("WAIST").body_frame()
+    soles = [plant.GetFrameByName(s) for s in model.robot.soles]
+    waist = plant.GetBodyByName(model.robot.base).body_frame()
     times, worst = [], 0.0
     q_rust = np.empty(model.nq)
     for com, rs, ls, yaw, _sup in targets:
@@ -136,7 +136,7 @@ def _dense(m):
 
 
 def _drake_to_rust(plant, ctx, model, out):
-    x = plant.GetBodyByName("WAIST").EvalPoseInWorld(ctx)
+    x = plant.GetBodyByName(model.robot.base).EvalPoseInWorld(ctx)
     quat = x.rotation().ToQuaternion()
     out[0:3] = x.translation()
     out[3:7] = [quat.w(), quat.x(), quat.y(), quat.z()]
@@ -149,7 +149,11 @@ def bench_pink(model, plan, targets, q0):
     import pinocchio as pin
     from pink.tasks import ComTask, FrameTask, PostureTask
 
-    pmodel = pin.buildModelFromUrdf(str(HRP2_URDF), pin.JointModelFreeFlyer())
+    pmodel = pin.buildModelFromUrdf(model.robot.urdf, pin.JointModelFreeFlyer())
+    for name, parent, pose in model.robot.frames():
+        p = pmodel.getFrameId(parent)
+        placement = pmodel.frames[p].placement * pin.SE3(pose[:3, :3], pose[:3, 3])
+        pmodel.addFrame(pin.Frame(name, pmodel.frames[p].parentJoint, p, placement, pin.FrameType.OP_FRAME))
     data = pmodel.createData()
     q_r = q0.copy()
     q = pin.neutral(pmodel)
@@ -158,12 +162,9 @@ def bench_pink(model, plan, targets, q0):
     for i, n in enumerate(model.joint_names):
         q[pmodel.joints[pmodel.getJointId(n)].idx_q] = q_r[7 + i]
     config = pink.Configuration(pmodel, data, q)
-    feet = [
-        FrameTask("RLEG_SOLE", position_cost=100.0, orientation_cost=100.0),
-        FrameTask("LLEG_SOLE", position_cost=100.0, orientation_cost=100.0),
-    ]
+    feet = [FrameTask(s, position_cost=100.0, orientation_cost=100.0) for s in model.robot.soles]
     com_task = ComTask(cost=10.0)
-    waist = FrameTask("WAIST", position_cost=0.0, orientation_cost=1.0)
+    waist = FrameTask(model.robot.base, position_cost=0.0, orientation_cost=1.0)
     posture = PostureTask(cost=1e-3)
     posture.set_target(q)
     tasks = [*feet, com_task, waist, posture]
@@ -194,13 +195,14 @@ def bench_dls_floor(model, plan, targets, q0):
     q = q0.copy()
     jac = np.vstack(
         [
-            model.frame_jacobian(q, "RLEG_SOLE"),
-            model.frame_jacobian(q, "LLEG_SOLE"),
+            model.frame_jacobian(q, model.robot.soles[0]),
+            model.frame_jacobian(q, model.robot.soles[1]),
             model.com_jacobian(q),
-            model.frame_jacobian(q, "WAIST")[:3],
+            model.frame_jacobian(q, model.robot.base)[:3],
         ]
     )
-    cols = list(range(6)) + [6 + i for i, n in enumerate(model.joint_names) if "LEG" in n]
+    legs = {j for leg in model.robot.leg_joints for j in leg}
+    cols = list(range(6)) + [6 + i for i, n in enumerate(model.joint_names) if n in legs]
     j = jac[:, cols]
     e = np.ones(j.shape[0]) * 1e-3
     times = []
@@ -222,7 +224,7 @@ def missing_peers() -> list[str]:
     return [m for m in PEERS if importlib.util.find_spec(m) is None]
 
 
-def main() -> int:
+def main(robot: str | None = None) -> int:
     missing = missing_peers()
     if missing:
         print(
@@ -231,18 +233,20 @@ def main() -> int:
             file=sys.stderr,
         )
         return 2
-    model = Model(str(HRP2_URDF))
-    sc = scenarios.load(scenarios.resolve("paper"), model)
+    path = scenarios.resolve("paper")
+    model = robots.load(robots.of_scenario(path, robot))
+    sc = scenarios.load(path, model)
     plan = sc.plan()
     targets = _targets(plan)
     # Where the controller starts: the posture placed on the plan's first stance.
-    q0 = Controller(model, sc, model.load_posture(str(HRP2_HALF_SITTING)), list(model.joint_names)).configuration()
+    posture = model.load_posture(model.robot.half_sitting)
+    q0 = Controller(model, sc, posture, list(model.joint_names)).configuration()
     rows = [("ours (Rust, Clarabel when a bound binds)", bench_ours(model, plan, targets, q0))]
     rows.append(("ours, Clarabel every iteration", bench_ours(model, plan, targets, q0, always_qp=True)))
     rows.append(("Drake DoDifferentialInverseKinematics", bench_drake(model, plan, targets, q0)))
     rows.append(("Pink 4 + daqp", bench_pink(model, plan, targets, q0)))
     rows.append(("DLS floor (numpy, 18 vars, one step)", bench_dls_floor(model, plan, targets, q0)))
-    print(f"paper plan, {plan.n_ticks} ticks, per-tick cost from Python")
+    print(f"{model.robot.name}, paper plan, {plan.n_ticks} ticks, per-tick cost from Python")
     print(f"{'solver':<42} {'median µs':>10} {'p99 µs':>10} {'worst pos err m':>16}")
     for name, (times, worst) in rows:
         med, p99 = _stats(times)

@@ -26,7 +26,6 @@ import time
 
 import numpy as np
 
-from harness import HRP2_URDF
 from harness.sim import cosim
 from harness.sim.plant import PlantOptions, build_robot_plant, set_configuration
 from harness.spec import RunSpec
@@ -48,9 +47,9 @@ class Replay:
     def __init__(self, world: cosim.World, record: cosim.RunRecord):
         setup = world.setup
         self.rp = build_robot_plant(
-            world.model, HRP2_URDF, PlantOptions(time_step=setup.plant_dt), setup.drift, world.scenario.obstacles
+            world.model, PlantOptions(time_step=setup.plant_dt), setup.drift, world.scenario.obstacles
         )
-        set_configuration(self.rp.plant, self.rp.plant_context, record.initial_q, world.model.joint_names)
+        set_configuration(self.rp.plant, self.rp.plant_context, record.initial_q, world.model)
         self.commands, self.dt = record.commands, setup.control_dt
         self.k, self.wall = 0, 0.0
         self.step_us = np.empty(len(self.commands))

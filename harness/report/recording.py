@@ -10,8 +10,7 @@ from __future__ import annotations
 import numpy as np
 import rerun as rr
 
-from harness import HRP2_URDF
-from harness._core import Model
+from harness import robots
 from harness.report.metrics import drift
 from harness.report.plots import sole_outline
 from harness.sim.cosim import RunRecord
@@ -26,7 +25,7 @@ def write(record: RunRecord, path) -> None:
     s = record.setup
     rec = rr.RecordingStream(application_id="humanoid_walk", recording_id=f"{s.scenario_name}-{s.mode}-{s.seed}")
     rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-    for name, pose, size in Model(str(HRP2_URDF)).visual_boxes():
+    for name, pose, size in robots.load(s.robot).visual_boxes():
         rec.log(
             f"robot/{name}/box",
             rr.Boxes3D(centers=[pose[:3, 3]], half_sizes=[np.asarray(size) / 2], colors=[(180, 180, 200)]),

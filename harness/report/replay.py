@@ -18,7 +18,7 @@ import numpy as np
 from pydrake.geometry import Box, Meshcat, MeshcatParams, Rgba, Sphere
 from pydrake.math import RigidTransform, RotationMatrix
 
-from harness import HRP2_URDF
+from harness import robots
 from harness._core import Model
 from harness.report.plots import sole_outline
 from harness.sim.cosim import RunRecord
@@ -57,8 +57,8 @@ def _visible(mc: Meshcat, path: str, t0: float, t1: float | None, end: float) ->
         mc.SetProperty(path, "visible", False, t1)
 
 
-def _draw_robot(mc: Meshcat) -> None:
-    for name, pose, size in Model(str(HRP2_URDF)).visual_boxes():
+def _draw_robot(mc: Meshcat, model: Model) -> None:
+    for name, pose, size in model.visual_boxes():
         mc.SetObject(f"/robot/{name}/box", Box(*size), Rgba(0.75, 0.75, 0.8, 1))
         mc.SetTransform(f"/robot/{name}/box", RigidTransform(np.asarray(pose)))
 
@@ -79,9 +79,9 @@ class LiveView:
     only: localhost unless asked otherwise, since Meshcat has no
     authentication."""
 
-    def __init__(self, obstacles: list, host: str = "localhost"):
+    def __init__(self, obstacles: list, robot: str = robots.DEFAULT_ROBOT, host: str = "localhost"):
         self.mc = Meshcat(MeshcatParams(host=host))
-        _draw_robot(self.mc)
+        _draw_robot(self.mc, robots.load(robot))
         _draw_obstacles(self.mc, obstacles)
         self.mc.SetCameraPose(*CAMERA)
 
@@ -106,7 +106,7 @@ def publish(record: RunRecord, mc: Meshcat) -> None:
     mc.DeleteRecording()
     mc.StartRecording(frames_per_second=FPS, set_visualizations_while_recording=False)
     end = float(record.t[-1])
-    _draw_robot(mc)
+    _draw_robot(mc, robots.load(record.setup.robot))
     _draw_obstacles(mc, record.obstacles)
     mc.SetLineSegments("/plan/footsteps", *_pairs(_soles(record, record.footsteps, 0.002)), 2.0, BLUE)
     # The footsteps in force: the plan's own until the first correction, then each corrected set.

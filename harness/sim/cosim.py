@@ -22,9 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from harness import HRP2_HALF_SITTING, HRP2_URDF, scenarios
+from harness import robots, scenarios
 from harness._core import Controller, MocapSettings, Model, PlantSettings, Scenario, displace_base
-from harness.config import RIGID_STABILIZER
 from harness.sim.drift import PlantDrift
 from harness.sim.mocap import MotionCapture
 from harness.sim.observers import (
@@ -63,6 +62,8 @@ class RunSetup:
     overrides: tuple = ()
     #: What was asked for.
     spec: RunSpec | None = None
+    #: The robot that walks (`models/<robot>/robot.toml`).
+    robot: str = robots.DEFAULT_ROBOT
 
 
 @dataclass(frozen=True)
@@ -154,15 +155,15 @@ def scenario_hash(path: Path, overrides: dict) -> str:
     return h.hexdigest()[:16]
 
 
-def load_drift(settings: PlantSettings, plant: Plant, seed: int = 0) -> PlantDrift:
-    """The scenario's [plant] as seed `seed` runs it on `plant`: its drift
-    set, none but the bush, or its drift set on rigid ankles."""
+def load_drift(settings: PlantSettings, plant: Plant, model: Model, seed: int = 0) -> PlantDrift:
+    """The scenario's [plant] as seed `seed` runs it on `plant` with `model`'s
+    robot: its drift set, none but the bush, or its drift set on rigid ankles."""
     drift = PlantDrift.from_settings(settings)
     if plant is Plant.NOMINAL:
         return drift.without_drift()
     if plant is Plant.RIGID:
         drift = dataclasses.replace(drift, ankle_compliance=None)
-    return drift.drawn(seed)
+    return drift.drawn(seed, model.robot)
 
 
 @dataclass
@@ -184,21 +185,22 @@ def prepare(spec: RunSpec, *, check_reach: bool = True) -> World:
     if not isinstance(spec, RunSpec):
         raise TypeError(f"prepare takes a RunSpec, not {type(spec).__name__}")
     overrides = spec.settings
-    model = Model(str(HRP2_URDF))
     path = scenarios.resolve(spec.scenario)
+    robot = robots.of_scenario(path, spec.robot)
+    model = robots.load(robot)
     sc = scenarios.load(path, model, overrides)
-    drift = load_drift(sc.plant, spec.plant, spec.seed)
-    if drift.ankle_compliance is None:
-        # Rigid ankles take the stabilizer as tuned for them; the caller's
-        # overrides still win.
-        overrides = RIGID_STABILIZER | overrides
+    drift = load_drift(sc.plant, spec.plant, model, spec.seed)
+    if drift.ankle_compliance is None and model.robot.rigid_ankles:
+        # Rigid ankles take the stabilizer as the robot file tunes it for
+        # them; the caller's overrides still win.
+        overrides = model.robot.rigid_ankles | overrides
         sc = scenarios.load(path, model, overrides)
     plan = sc.plan()  # an unplannable walk fails here, with the planner's reason
     try:
         sc.plant.check_pushes(spec.plant_dt, plan.duration)  # checked even when the plant drops them
     except ValueError as e:
         raise ValueError(f"scenario {path}: {e}") from None
-    ctrl = Controller(model, sc, model.load_posture(str(HRP2_HALF_SITTING)), list(model.joint_names), spec.mode.value)
+    ctrl = Controller(model, sc, model.load_posture(model.robot.half_sitting), list(model.joint_names), spec.mode.value)
     if check_reach:
         try:
             ctrl.check_reachable()
@@ -217,6 +219,7 @@ def prepare(spec: RunSpec, *, check_reach: bool = True) -> World:
         sc.mocap,
         tuple(sorted(overrides.items())),
         spec,
+        robot,
     )
     return World(model, sc, setup)
 
@@ -236,10 +239,8 @@ class CoSimulation:
     def __init__(self, world: World, options: SimOptions = SimOptions()):
         model, sc, setup = world.model, world.scenario, world.setup
         self.world, self.options = world, options
-        posture = model.load_posture(str(HRP2_HALF_SITTING))
-        rp = self.rp = build_robot_plant(
-            model, HRP2_URDF, PlantOptions(time_step=setup.plant_dt), setup.drift, sc.obstacles
-        )
+        posture = model.load_posture(model.robot.half_sitting)
+        rp = self.rp = build_robot_plant(model, PlantOptions(time_step=setup.plant_dt), setup.drift, sc.obstacles)
         ctrl = self.ctrl = Controller(model, sc, posture, rp.actuated_joints, setup.mode.value)
         self.dt = dt = ctrl.dt
         self.mocap = MotionCapture(setup.mocap, setup.seed, dt) if setup.mode is not Mode.OPEN_LOOP else None
@@ -249,7 +250,7 @@ class CoSimulation:
         q0 = self.q0 = ctrl.configuration()
         if options.initial_offset is not None:
             q0 = self.q0 = displace_base(q0, tuple(options.initial_offset))
-        set_configuration(rp.plant, rp.plant_context, q0, model.joint_names)
+        set_configuration(rp.plant, rp.plant_context, q0, model)
         rp.command(ctrl.joint_targets(), np.zeros(len(rp.actuated_joints)))
         self.probe = Probe(rp)
         self.sensors = RobotSensors(setup.seed, dt, rp.offsets, rp.gains) if options.sensing else None

@@ -4,13 +4,14 @@ They come from a scenario's `[plant]` table, which the Rust core reads and
 checks (`_core.PlantSettings`, `rust/humanoid-core/src/sim/plant.rs`), and
 act on the Drake plant only; the controller never sees them.
 
-The rubber bush under each sole is not a drift source but part of HRP-2:
-every plant carries it unless the scenario says `rigid_ankles = true`
-(`[plant.ankle_compliance]` changes its figures, which are HRP-2's).
+A rubber bush under each sole is not a drift source but part of the robot:
+the robot file's `[defaults.plant]` gives it (HRP-2's; JVRC-1 has none and
+runs on rigid ankles), and a scenario's `[plant.ankle_compliance]` or
+`rigid_ankles = true` changes it.
 The nominal plant (`Plant.NOMINAL`) removes the drift sources and keeps
 the bush, and the rigid plant takes the bush away and keeps the drift sources. A rigid
 ankle runs with the stabilizer as tuned for it
-(`harness.config.RIGID_STABILIZER`).
+(the robot file's `[rigid_ankles]`).
 
 `[plant.random]` draws drift sources per seed, from the distributions it
 states, and adds them to the fixed ones. The draws come in a fixed order
@@ -22,7 +23,7 @@ very error the full run had.
     friction = 0.9                  # sole-ground Coulomb friction (combined)
     slope_deg = [0.0, 0.0]          # ground tilt, degrees: rising along +x, rising along +y
     rigid_ankles = false            # true: no bush (regression, speed)
-    [plant.ankle_compliance]        # HRP-2's bush under each sole, per foot (models/hrp2/README.md)
+    [plant.ankle_compliance]        # the bush under each sole, per foot (HRP-2's: models/hrp2/README.md)
     stiffness_z = 4.0e4             # N/m, the LAAS flexibility estimator's
     damping_z = 600.0               # N·s/m, idem
     stiffness_tilt = 600.0          # N·m/rad, roll and pitch, idem
@@ -32,17 +33,17 @@ very error the full run had.
     stiffness_torsion = 600.0       # N·m/rad, yaw: its angular stiffness is the same about all three
     damping_torsion = 30.0          # N·m·s/rad, as the tilt's
     [plant.joint_offsets]           # encoder zero errors, rad: the joint sits at target + offset
-    RLEG_JOINT0 = 0.005
+    right_hip_yaw = 0.005           # a joint by its name, or a leg joint by its role (any robot)
     [plant.joint_scale_errors]      # transmission/encoder gain errors: the joint sits at (1 + e)·target
-    RLEG_JOINT0 = -0.1
-    [plant.mass_errors.WAIST]       # per link: mass scale and CoM shift (m, link frame)
+    right_hip_yaw = -0.1
+    [plant.mass_errors.LINK]        # per link, by name: mass scale and CoM shift (m, link frame)
     scale = 1.05
     com_shift = [0.01, 0.0, 0.0]
     [plant.random]                  # drawn per seed, added to the above
     joint_offset_sigma = 0.002      # rad, N(0, σ) on each leg joint's zero
     mass_scale_sigma = 0.05         # N(1, σ) on each link of `mass_links`
     com_shift_sigma = 0.01          # m, N(0, σ) per axis on each of them
-    mass_links = ["WAIST", ...]     # default: the torso and the legs
+    mass_links = ["LINK", ...]      # default: the base, the torso and the legs
     friction = [0.5, 0.9]           # uniform on the range (replaces `friction`)
     slope_sigma_deg = 0.1           # N(0, σ) per axis, added to `slope_deg`
     [[plant.pushes]]                # external force on a link, world frame
@@ -50,7 +51,7 @@ very error the full run had.
     duration = 0.1                  # s, a whole number of plant steps
     force = [0.0, 40.0, 0.0]        # N
     torque = [0.0, 0.0, 0.0]        # N·m, about the link's origin (a twist)
-    link = "WAIST"                  # default: the robot's base link
+    link = "LINK"                   # default: the robot's base link
 """
 
 from __future__ import annotations
@@ -60,32 +61,34 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from harness._core import AnkleCompliance, MassError, PlantSettings, Push, RandomDrift
+from harness._core import AnkleCompliance, MassError, PlantSettings, Push, RandomDrift, Robot
 
-__all__ = ["LEG_JOINTS", "MASS_LINKS", "AnkleCompliance", "MassError", "PlantDrift", "Push", "RandomDrift"]
-
-#: The legs' joints, whose zeros `[plant.random]` perturbs (in this order).
-LEG_JOINTS = tuple(f"{s}LEG_JOINT{i}" for s in "RL" for i in range(6))
-#: The links whose mass and CoM `[plant.random]` perturbs by default: the
-#: torso and the legs, 49 of the model's 57 kg.
-MASS_LINKS = ("WAIST", "CHEST_LINK0", "CHEST_LINK1") + tuple(f"{s}LEG_LINK{i}" for s in "RL" for i in range(6))
+__all__ = ["AnkleCompliance", "MassError", "PlantDrift", "Push", "RandomDrift", "leg_joints"]
 
 _DEFAULT = PlantSettings()
 
 
-def draw(random: RandomDrift, seed: int, fixed: PlantDrift) -> PlantDrift:
-    """`fixed` with seed `seed`'s draws of `random` added. Every number is
-    drawn, whatever its spread, so each source's draw depends on the seed
-    (and the links drawn) alone."""
-    links = MASS_LINKS if random.mass_links is None else tuple(random.mass_links)
+def leg_joints(robot: Robot) -> tuple[str, ...]:
+    """The legs' joints, whose zeros `[plant.random]` perturbs, in this
+    order: the right leg then the left, each hip to ankle."""
+    return tuple(j for leg in robot.leg_joints for j in leg)
+
+
+def draw(random: RandomDrift, seed: int, fixed: PlantDrift, robot: Robot) -> PlantDrift:
+    """`fixed` with seed `seed`'s draws of `random` added, on `robot`'s legs
+    and (unless named) its default mass links: the base, the torso and the
+    legs. Every number is drawn, whatever its spread, so each source's draw
+    depends on the seed (and the links drawn) alone."""
+    links = tuple(robot.mass_links) if random.mass_links is None else tuple(random.mass_links)
+    joints = leg_joints(robot)
     rng = np.random.default_rng([seed, 3])
-    unit_offsets = rng.standard_normal(len(LEG_JOINTS))
+    unit_offsets = rng.standard_normal(len(joints))
     unit_mass = {b: (rng.standard_normal(), rng.standard_normal(3)) for b in links}
     unit_friction = rng.uniform()
     unit_slope = rng.standard_normal(2)
     offsets = dict(fixed.joint_offsets)
     if random.joint_offset_sigma > 0:
-        for j, u in zip(LEG_JOINTS, unit_offsets):
+        for j, u in zip(joints, unit_offsets):
             offsets[j] = offsets.get(j, 0.0) + random.joint_offset_sigma * float(u)
     masses = dict(fixed.mass_errors)
     if random.mass_scale_sigma > 0 or random.com_shift_sigma > 0:
@@ -136,9 +139,9 @@ class PlantDrift:
             random=s.random,
         )
 
-    def drawn(self, seed: int) -> PlantDrift:
-        """The plant this seed runs: `[plant.random]` drawn and added."""
-        return self if self.random is None else draw(self.random, seed, self)
+    def drawn(self, seed: int, robot: Robot) -> PlantDrift:
+        """The plant this seed runs on `robot`: `[plant.random]` drawn and added."""
+        return self if self.random is None else draw(self.random, seed, self, robot)
 
     @property
     def is_nominal(self) -> bool:

@@ -5,8 +5,9 @@ sphere corners of each sole, PD position control through the plant's own
 actuators; models/hrp2/README.md gives the contact figures and where they come from.
 
 The plant loads the same URDF as the Rust controller, and takes what else it
-needs of the model (the visual boxes, the sole's contact spheres) from the
-Rust model. Drift sources (`drift`) change the plant only: the ankle bush
+needs of the robot from the Rust model and its robot file: the frames the
+file welds on, the sole's contact spheres, the legs (and their servo
+gains), the sensor frames and the visual boxes. Drift sources (`drift`) change the plant only: the ankle bush
 splits each foot into the ankle link and a sole pad joined by six spring
 joints, the friction and slope change the ground, joint offsets shift the
 servo's zero, mass errors change link inertias, pushes apply external forces.
@@ -46,23 +47,17 @@ from pydrake.multibody.tree import (
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from harness import HRP2_HALF_SITTING as _POSTURE
-from harness import HRP2_URDF
 from harness._core import CONTROL_PERIOD, Model
 from harness.sim.drift import PlantDrift
 from harness.sim.pushes import PushSchedule
-
-# Legs need stiff servos (Kp 1e4 rocked and fell in the notes); the upper
-# body carries little load.
-LEG_GAINS = (1e5, 1e3)
-UPPER_GAINS = (3e3, 30.0)
 
 
 @dataclass
 class PlantOptions:
     time_step: float = CONTROL_PERIOD
-    leg_gains: tuple[float, float] = LEG_GAINS
-    upper_gains: tuple[float, float] = UPPER_GAINS
+    #: (kp, kd) of the legs' and the other joints' servos; the robot file's unless set.
+    leg_gains: tuple[float, float] | None = None
+    upper_gains: tuple[float, float] | None = None
 
 
 @dataclass
@@ -128,37 +123,56 @@ class RobotPlant:
         return self._ctx
 
 
-def kinematic_plant(urdf=HRP2_URDF):
+def add_robot(plant, model: Model):
+    """The robot of `model`'s robot file into `plant`: its URDF, and the
+    frames the file welds on, as massless bodies (as the Rust model has
+    them). Returns the model instance."""
+    parser = Parser(plant)
+    robot = parser.AddModels(model.robot.urdf)[0]
+    for name, parent, pose in model.robot.frames():
+        body = plant.AddRigidBody(name, robot, SpatialInertia.Zero())
+        plant.WeldFrames(plant.GetBodyByName(parent, robot).body_frame(), body.body_frame(), RigidTransform(pose))
+    # A description without <transmission> elements (JVRC-1's) gives Drake
+    # no actuators: every joint the controller drives gets one, at the
+    # URDF's effort limit.
+    # (By global index: before Finalize() the per-instance list is empty.)
+    driven = {plant.get_joint_actuator(JointActuatorIndex(i)).joint().name() for i in range(plant.num_actuators())}
+    for name, effort in zip(model.joint_names, model.effort_limits):
+        if name not in driven:
+            plant.AddJointActuator(f"{name}_motor", plant.GetJointByName(name, robot), float(effort))
+    return robot
+
+
+def kinematic_plant(model: Model):
     """A continuous plant with only the robot: for kinematics comparisons."""
     plant = MultibodyPlant(0.0)
-    robot = Parser(plant).AddModels(str(urdf))[0]
+    robot = add_robot(plant, model)
     plant.Finalize()
     return plant, robot
 
 
-def set_configuration(plant, context, q, joint_names, base_body="WAIST"):
-    """Sets a Rust-layout configuration (xyz, quat wxyz, joints) on a Drake context."""
+def set_configuration(plant, context, q, model: Model):
+    """Sets a Rust-layout configuration of `model` (xyz, quat wxyz, joints) on a Drake context."""
     quat = Quaternion(w=q[3], x=q[4], y=q[5], z=q[6])
-    plant.SetFreeBodyPose(context, plant.GetBodyByName(base_body), RigidTransform(quat, q[0:3]))
-    for i, name in enumerate(joint_names):
+    plant.SetFreeBodyPose(context, plant.GetBodyByName(model.body_names[0]), RigidTransform(quat, q[0:3]))
+    for i, name in enumerate(model.joint_names):
         plant.GetJointByName(name).set_angle(context, q[7 + i])
 
 
-def position_permutation(plant, joint_names, base_body="WAIST"):
+def position_permutation(plant, model: Model):
     """Index array p with drake_q[p[k]] = rust_q[k]: the Rust base is (xyz,
     quaternion wxyz), Drake's (wxyz, xyz)."""
-    start = plant.GetBodyByName(base_body).floating_positions_start()
+    start = plant.GetBodyByName(model.body_names[0]).floating_positions_start()
     perm = [start + 4, start + 5, start + 6, start, start + 1, start + 2, start + 3]
-    perm += [plant.GetJointByName(n).position_start() for n in joint_names]
+    perm += [plant.GetJointByName(n).position_start() for n in model.joint_names]
     return np.array(perm)
 
 
-def velocity_permutation(plant, joint_names, base_body="WAIST"):
+def velocity_permutation(plant, model: Model):
     """Index array p with drake_v[p[k]] = rust_v[k]; both bases are [ω, v]."""
-    base = plant.GetBodyByName(base_body)
-    start = base.floating_velocities_start_in_v()
+    start = plant.GetBodyByName(model.body_names[0]).floating_velocities_start_in_v()
     perm = [start + i for i in range(6)]
-    perm += [plant.GetJointByName(n).velocity_start() for n in joint_names]
+    perm += [plant.GetJointByName(n).velocity_start() for n in model.joint_names]
     return np.array(perm)
 
 
@@ -168,7 +182,9 @@ def _combined_mu_partner(mu_target: float, mu_sole: float) -> float:
     return mu_sole * mu_target / (2.0 * mu_sole - mu_target)
 
 
-SOLE_MU = 0.9  # the URDF's sole spheres
+SOLE_MU = 0.9  # the soles' contact spheres (models/hrp2/README.md: contact)
+#: N/m: each contact sphere's point stiffness (idem).
+POINT_STIFFNESS = 1e6
 #: s/m: the contacts' Hunt–Crossley dissipation (their force vanishes at a
 #: separation speed of 1/d).
 HUNT_CROSSLEY_DISSIPATION = 20.0
@@ -179,7 +195,10 @@ BUSH_LINK_MASS = 0.05  # kg, each of the links between the bush joints
 def _contact_props(mu: float) -> ProximityProperties:
     props = ProximityProperties()
     AddContactMaterial(
-        dissipation=HUNT_CROSSLEY_DISSIPATION, point_stiffness=1e6, friction=CoulombFriction(mu, mu), properties=props
+        dissipation=HUNT_CROSSLEY_DISSIPATION,
+        point_stiffness=POINT_STIFFNESS,
+        friction=CoulombFriction(mu, mu),
+        properties=props,
     )
     return props
 
@@ -210,15 +229,25 @@ _BUSH_JOINTS = (
 BUSH_AXES = tuple(axis for axis, *_ in _BUSH_JOINTS)
 
 
-def _add_bush(plant, robot, side: str, spheres, bush, sole_in_ankle: RigidTransform) -> object:
+def _add_contact_points(plant, body, side: str, points, radius: float, sole_in_body: RigidTransform) -> list:
+    """The sole's contact spheres on `body`, from their centres in the sole frame; their ids."""
+    props = _contact_props(SOLE_MU)
+    return [
+        plant.RegisterCollisionGeometry(
+            body, sole_in_body @ RigidTransform(np.asarray(xyz)), Sphere(radius), f"{side}_sole_contact_{i}", props
+        )
+        for i, xyz in enumerate(points)
+    ]
+
+
+def _add_bush(plant, robot, side: str, ankle, bush, sole_in_ankle: RigidTransform, sole_size) -> object:
     """Sole pad under `side`'s ankle link on six spring joints at the sole
     frame (`BUSH_AXES`): the LAAS flexibility model's six-axis spring per
     contact; OpenHRP's *_BUSH_* joints are its z, roll and pitch. Returns
     the pad."""
-    ankle = plant.GetBodyByName(f"{side}_LINK5")
     parent = plant.AddFrame(FixedOffsetFrame(f"{side}_BUSH_MOUNT", ankle.body_frame(), sole_in_ankle))
     small = SpatialInertia.SolidBoxWithMass(BUSH_LINK_MASS, 0.03, 0.03, 0.01)
-    pad = plant.AddRigidBody(f"{side}_SOLE_PAD", robot, SpatialInertia.SolidBoxWithMass(PAD_MASS, 0.24, 0.138, 0.02))
+    pad = plant.AddRigidBody(f"{side}_SOLE_PAD", robot, SpatialInertia.SolidBoxWithMass(PAD_MASS, *sole_size, 0.02))
     for i, (axis, kind, unit, figure) in enumerate(_BUSH_JOINTS):
         child = pad if i == len(_BUSH_JOINTS) - 1 else plant.AddRigidBody(f"{side}_BUSH_{axis}_LINK", robot, small)
         joint = plant.AddJoint(kind(f"{side}_BUSH_{axis}", parent, child.body_frame(), unit))
@@ -227,15 +256,6 @@ def _add_bush(plant, robot, side: str, spheres, bush, sole_in_ankle: RigidTransf
         gains = PdControllerGains(p=getattr(bush, f"stiffness_{figure}"), d=getattr(bush, f"damping_{figure}"))
         plant.AddJointActuator(f"{joint.name()}_spring", joint).set_controller_gains(gains)
         parent = child.body_frame()
-    props = _contact_props(SOLE_MU)
-    for i, (xyz, r) in enumerate(spheres):
-        plant.RegisterCollisionGeometry(
-            pad,
-            RigidTransform(np.asarray(xyz) - sole_in_ankle.translation()),
-            Sphere(r),
-            f"{side}_pad_contact_{i}",
-            props,
-        )
     return pad
 
 
@@ -246,11 +266,10 @@ def _ground_pose(slope_deg) -> RigidTransform:
 
 
 def build_robot_plant(
-    model: Model, urdf=HRP2_URDF, options: PlantOptions | None = None, drift: PlantDrift | None = None, obstacles=()
+    model: Model, options: PlantOptions | None = None, drift: PlantDrift | None = None, obstacles=()
 ) -> RobotPlant:
-    """The robot of `urdf` (loaded by `model` in Rust) on the ground among
-    `obstacles` (dicts: name, center, size, yaw), with `drift` applied to the
-    plant only."""
+    """The robot of `model`'s robot file on the ground among `obstacles`
+    (dicts: name, center, size, yaw), with `drift` applied to the plant only."""
     options = options or PlantOptions()
     drift = drift or PlantDrift()
     builder = DiagramBuilder()
@@ -258,7 +277,10 @@ def build_robot_plant(
         time_step=options.time_step, discrete_contact_approximation="lagged", contact_model="point"
     )
     plant, scene_graph = AddMultibodyPlant(config, builder)
-    robot = Parser(plant).AddModels(str(urdf))[0]
+    robot = add_robot(plant, model)
+    info = model.robot
+    sides = ("right", "left")
+    ankles = [plant.GetBodyByName(a, robot) for a in info.ankles]
     compliant = drift.ankle_compliance is not None
 
     ground_ids, obstacle_ids = set(), {}
@@ -286,51 +308,48 @@ def build_robot_plant(
         )
         obstacle_ids[gid] = ob["name"]
 
-    pads = {}
-    if compliant:
-        for side in ("RLEG", "LLEG"):
-            # The sole's contact spheres move from the ankle link to the pad
-            # under the bush; the ankle's own stay registered but never touch.
-            sole_in_ankle = _relative_pose(model, f"{side}_LINK5", f"{side}_SOLE")
-            pads[side] = _add_bush(
-                plant, robot, side, model.contact_spheres(f"{side}_LINK5"), drift.ankle_compliance, sole_in_ankle
+    front, rear, inner, outer = model.sole_outline
+    pads, soles = {}, []
+    for k, (side, ankle) in enumerate(zip(sides, ankles)):
+        sole_in_ankle = _relative_pose(model, info.ankles[k], info.soles[k])
+        points = info.contact_points(side)
+        if compliant:
+            pads[k] = _add_bush(
+                plant, robot, side, ankle, drift.ankle_compliance, sole_in_ankle, (front + rear, inner + outer)
             )
+            soles += _add_contact_points(plant, pads[k], side, points, info.contact_radius, RigidTransform())
+        else:
+            soles += _add_contact_points(plant, ankle, side, points, info.contact_radius, sole_in_ankle)
 
-    # Link hulls detect obstacle contacts; they never touch the ground (the
-    # sole spheres carry the robot) nor each other.
-    hulls = []
+    # Link hulls (the description's collision shapes, and the visual boxes
+    # where there are obstacles) detect obstacle contacts; they never touch
+    # the ground (the sole spheres carry the robot) nor each other.
     if obstacles:
         props = _contact_props(SOLE_MU)
         for link, pose, size in model.visual_boxes():
-            gid = plant.RegisterCollisionGeometry(
+            plant.RegisterCollisionGeometry(
                 plant.GetBodyByName(link, robot), RigidTransform(pose), Box(*size), f"{link}_hull", props
             )
-            hulls.append(gid)
     # Read after every registration: the plant hands out a reference to its
-    # own list, which later registrations reallocate. The ankle's hull stays.
-    unused_soles = [
-        g
-        for side in pads
-        for g in plant.GetCollisionGeometriesForBody(plant.GetBodyByName(f"{side}_LINK5", robot))
-        if g not in hulls
-    ]
+    # own list, which later registrations reallocate.
+    hulls = [g for b in _robot_bodies(plant, robot) for g in plant.GetCollisionGeometriesForBody(b) if g not in soles]
     robot_geoms = plant.CollectRegisteredGeometries(_robot_bodies(plant, robot))
     filters = scene_graph.collision_filter_manager()
     filters.Apply(CollisionFilterDeclaration().ExcludeWithin(robot_geoms))
-    world = GeometrySet(list(ground_ids) + list(obstacle_ids))
     if hulls:
         filters.Apply(CollisionFilterDeclaration().ExcludeBetween(GeometrySet(hulls), GeometrySet(list(ground_ids))))
-    if unused_soles:
-        filters.Apply(CollisionFilterDeclaration().ExcludeBetween(GeometrySet(unused_soles), world))
 
     # Gains by global actuator index: before Finalize() the per-instance index
     # list is empty and a loop over it silently sets nothing.
     actuated = []
+    legs = {j for leg in info.leg_joints for j in leg}
+    leg_gains = options.leg_gains or info.leg_gains
+    upper_gains = options.upper_gains or info.upper_gains
     for i in range(plant.num_actuators()):
         act = plant.get_mutable_joint_actuator(JointActuatorIndex(i))
         if act.has_controller():
             continue  # a bush spring
-        kp, kd = options.leg_gains if "LEG" in act.joint().name() else options.upper_gains
+        kp, kd = leg_gains if act.joint().name() in legs else upper_gains
         act.set_controller_gains(PdControllerGains(p=kp, d=kd))
         actuated.append(act.joint().name())
     plant.Finalize()
@@ -353,20 +372,15 @@ def build_robot_plant(
     offsets = None
     if drift.joint_offsets:
         offsets = np.array([drift.joint_offsets.get(n, 0.0) for n in actuated])
-    soles = tuple(
-        pads[s].body_frame() if s in pads else plant.GetFrameByName(f"{s}_SOLE", robot) for s in ("RLEG", "LLEG")
-    )
+    soles = tuple(pads[k].body_frame() if k in pads else plant.GetFrameByName(info.soles[k], robot) for k in range(2))
     gains = None
     if drift.joint_scale_errors:
         gains = np.array([1.0 + drift.joint_scale_errors.get(n, 0.0) for n in actuated])
-    contact_bodies = tuple(pads[s] if s in pads else plant.GetBodyByName(f"{s}_LINK5", robot) for s in ("RLEG", "LLEG"))
+    contact_bodies = tuple(pads.get(k, ankles[k]) for k in range(2))
     bush_q = None
     if pads:
         bush_q = np.array(
-            [
-                [plant.GetJointByName(f"{s}_BUSH_{a}", robot).position_start() for a in BUSH_AXES]
-                for s in ("RLEG", "LLEG")
-            ]
+            [[plant.GetJointByName(f"{s}_BUSH_{a}", robot).position_start() for a in BUSH_AXES] for s in sides]
         )
     rp = RobotPlant(
         diagram,
@@ -385,17 +399,17 @@ def build_robot_plant(
         offsets,
         gains,
         ground_normal=ground_pose.rotation().matrix()[:, 2].copy(),
-        force_sensor_frames=tuple(plant.GetFrameByName(f"{s}_FORCE_SENSOR", robot) for s in ("RLEG", "LLEG")),
-        imu_frame=plant.GetFrameByName("CHEST_IMU", robot),
+        force_sensor_frames=tuple(plant.GetFrameByName(f, robot) for f in info.force_sensors),
+        imu_frame=plant.GetFrameByName(info.imu, robot),
         joint_q_index=np.array([plant.GetJointByName(n, robot).position_start() for n in actuated]),
         bush_q_index=bush_q,
         model=model,
         inspector=scene_graph.model_inspector(),
     )
     ctx = rp.plant_context
-    for side in pads:
+    for k in pads:
         # The pad and the bush's links take their mass from the ankle link.
-        ankle = plant.GetBodyByName(f"{side}_LINK5", robot)
+        ankle = ankles[k]
         ankle.SetMass(ctx, ankle.default_mass() - PAD_MASS - (len(BUSH_AXES) - 1) * BUSH_LINK_MASS)
     for link, err in drift.mass_errors.items():
         body = plant.GetBodyByName(link, robot)
@@ -407,7 +421,7 @@ def build_robot_plant(
 def _relative_pose(model: Model, a: str, b: str) -> RigidTransform:
     """Pose of frame b in frame a, for two frames welded together (any
     configuration gives it; the reference posture is at hand)."""
-    q = model.load_posture(str(_POSTURE))
+    q = model.load_posture(model.robot.half_sitting)
     return RigidTransform(np.linalg.inv(model.frame_pose(q, a)) @ model.frame_pose(q, b))
 
 

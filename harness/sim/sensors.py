@@ -1,13 +1,14 @@
 """Sensor models: the only way the controller learns about the robot.
 
-HRP-2's own sensors (frames in the URDF, figures in models/hrp2/README.md):
+The robot's own sensors, at the frames its robot file names (HRP-2's
+figures in models/hrp2/README.md):
 
-- a six-axis force/torque sensor in each ankle, 0.085 m below the ankle
-  joint (`*_FORCE_SENSOR`). It reads the wrench the sole transmits to the
+- a six-axis force/torque sensor in each ankle (HRP-2's 0.085 m below the
+  ankle joint). It reads the wrench the sole transmits to the
   ankle, in its own frame. The model takes the plant's contact forces on the
   sole (the pad under the bush), and ignores the weight and inertia of what
   hangs below the sensor (about 0.4 kg in the plant).
-- an IMU in the chest (`CHEST_IMU`, in CHEST_LINK1): a gyro and an
+- an IMU (HRP-2's in the chest, JVRC-1's on the pelvis): a gyro and an
   accelerometer. The accelerometer reads the specific force R^T (a − g); a
   is the frame's acceleration over the last control period, from the
   plant's velocities.

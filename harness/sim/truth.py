@@ -138,15 +138,12 @@ def _chains(rp) -> list:
 
 
 def _ankles(rp) -> list:
-    return [rp.plant.GetBodyByName(f"{side}_LINK5", rp.robot) for side in ("RLEG", "LLEG")]
+    return [rp.plant.GetBodyByName(a, rp.robot) for a in rp.model.robot.ankles]
 
 
 def _model_maps(rp) -> tuple[np.ndarray, np.ndarray]:
     """Each model position's and velocity's index in the plant's."""
-    model = rp.model
-    return position_permutation(rp.plant, model.joint_names, model.body_names[0]), velocity_permutation(
-        rp.plant, model.joint_names, model.body_names[0]
-    )
+    return position_permutation(rp.plant, rp.model), velocity_permutation(rp.plant, rp.model)
 
 
 def _foot_contacts(rp) -> FootContacts:

@@ -18,13 +18,8 @@ HERE = Path(__file__).resolve().parent
 SOLE_DEPTH = 0.105
 SOLE_LEN, SOLE_WID = 0.24, 0.138
 SOLE_CX, SOLE_CY_OUT = 0.015, 0.01
-CONTACT_RADIUS = 0.005
-CONTACT_PROPS = {  # README: contact; walked 45 steps with these in Drake
-    "point_contact_stiffness": "1e6",
-    "hunt_crossley_dissipation": "20",
-    "mu_static": "0.9",
-    "mu_dynamic": "0.9",
-}
+# The contact points at the sole's corners are the robot file's
+# (robot.toml, [sole]): the plant places them, not this URDF.
 
 
 def box_inertia(m, x, y, z):
@@ -96,16 +91,6 @@ def build():
             parent = name
         sole = f"{side}LEG_SOLE"
         fixed.append((f"{side}LEG_SOLE_JOINT", parent, sole, (0.0, 0.0, -SOLE_DEPTH)))
-        ankle = links[-1]
-        cy = -sy * SOLE_CY_OUT
-        # Contact spheres just inside the sole's corners: the hull of their
-        # centres is the support polygon the plant measures, and the Rust
-        # model reads it (and the sole's outline, one radius out) from them.
-        for cx_s in (-1, 1):
-            for cy_s in (-1, 1):
-                x = SOLE_CX + cx_s * (SOLE_LEN / 2 - CONTACT_RADIUS)
-                y = cy + cy_s * (SOLE_WID / 2 - CONTACT_RADIUS)
-                ankle.collisions.append(((x, y, -SOLE_DEPTH + CONTACT_RADIUS), CONTACT_RADIUS))
 
     # Chest and head ([S10] figures including published efforts).
     links.append(Link("CHEST_LINK0", 0.786369, (0, 0, 0), (0.1, 0.1, 0.1)))
@@ -159,6 +144,13 @@ def build():
                 Joint(f"{side}ARM_JOINT{idx}", axis, parent, name, (xyz[0], sy * xyz[1], xyz[2]), lo, up, vmax, eff)
             )
             parent = name
+    # Sensor frames (README: sensors): the ankle F/T sensors 0.085 m below
+    # the ankles [S3], the IMU in the chest [S2].
+    for side in "RL":
+        fixed.append(
+            (f"{side}LEG_FORCE_SENSOR_JOINT", f"{side}LEG_LINK5", f"{side}LEG_FORCE_SENSOR", (0.0, 0.0, -0.085))
+        )
+    fixed.append(("CHEST_IMU_JOINT", "CHEST_LINK1", "CHEST_IMU", (-0.13, 0.0, 0.118)))
     return links, joints, fixed
 
 
@@ -184,15 +176,6 @@ def render(links, joints, fixed) -> str:
         out.append(
             f'    <visual><origin xyz="{f(vxyz)}" rpy="0 0 0"/><geometry><box size="{f(vsize)}"/></geometry></visual>'
         )
-        for i, (xyz, r) in enumerate(lk.collisions):
-            out.append(f'    <collision name="{lk.name}_sole_contact_{i}">')
-            out.append(f'      <origin xyz="{f(xyz)}" rpy="0 0 0"/>')
-            out.append(f'      <geometry><sphere radius="{r}"/></geometry>')
-            out.append("      <drake:proximity_properties>")
-            for k, v in CONTACT_PROPS.items():
-                out.append(f'        <drake:{k} value="{v}"/>')
-            out.append("      </drake:proximity_properties>")
-            out.append("    </collision>")
         out.append("  </link>")
     for _, _, child, _ in fixed:
         out.append(f'  <link name="{child}"/>')

@@ -56,46 +56,6 @@
       <inertia ixx="0.00281923066" ixy="0" ixz="0" iyy="0.00808459867" iyz="0" izz="0.010466824"/>
     </inertial>
     <visual><origin xyz="0.015 -0.01 -0.095" rpy="0 0 0"/><geometry><box size="0.24 0.138 0.02"/></geometry></visual>
-    <collision name="RLEG_LINK5_sole_contact_0">
-      <origin xyz="-0.1 -0.074 -0.1" rpy="0 0 0"/>
-      <geometry><sphere radius="0.005"/></geometry>
-      <drake:proximity_properties>
-        <drake:point_contact_stiffness value="1e6"/>
-        <drake:hunt_crossley_dissipation value="20"/>
-        <drake:mu_static value="0.9"/>
-        <drake:mu_dynamic value="0.9"/>
-      </drake:proximity_properties>
-    </collision>
-    <collision name="RLEG_LINK5_sole_contact_1">
-      <origin xyz="-0.1 0.054 -0.1" rpy="0 0 0"/>
-      <geometry><sphere radius="0.005"/></geometry>
-      <drake:proximity_properties>
-        <drake:point_contact_stiffness value="1e6"/>
-        <drake:hunt_crossley_dissipation value="20"/>
-        <drake:mu_static value="0.9"/>
-        <drake:mu_dynamic value="0.9"/>
-      </drake:proximity_properties>
-    </collision>
-    <collision name="RLEG_LINK5_sole_contact_2">
-      <origin xyz="0.13 -0.074 -0.1" rpy="0 0 0"/>
-      <geometry><sphere radius="0.005"/></geometry>
-      <drake:proximity_properties>
-        <drake:point_contact_stiffness value="1e6"/>
-        <drake:hunt_crossley_dissipation value="20"/>
-        <drake:mu_static value="0.9"/>
-        <drake:mu_dynamic value="0.9"/>
-      </drake:proximity_properties>
-    </collision>
-    <collision name="RLEG_LINK5_sole_contact_3">
-      <origin xyz="0.13 0.054 -0.1" rpy="0 0 0"/>
-      <geometry><sphere radius="0.005"/></geometry>
-      <drake:proximity_properties>
-        <drake:point_contact_stiffness value="1e6"/>
-        <drake:hunt_crossley_dissipation value="20"/>
-        <drake:mu_static value="0.9"/>
-        <drake:mu_dynamic value="0.9"/>
-      </drake:proximity_properties>
-    </collision>
   </link>
   <link name="LLEG_LINK0">
     <inertial>
@@ -144,46 +104,6 @@
       <inertia ixx="0.00281923066" ixy="0" ixz="0" iyy="0.00808459867" iyz="0" izz="0.010466824"/>
     </inertial>
     <visual><origin xyz="0.015 0.01 -0.095" rpy="0 0 0"/><geometry><box size="0.24 0.138 0.02"/></geometry></visual>
-    <collision name="LLEG_LINK5_sole_contact_0">
-      <origin xyz="-0.1 -0.054 -0.1" rpy="0 0 0"/>
-      <geometry><sphere radius="0.005"/></geometry>
-      <drake:proximity_properties>
-        <drake:point_contact_stiffness value="1e6"/>
-        <drake:hunt_crossley_dissipation value="20"/>
-        <drake:mu_static value="0.9"/>
-        <drake:mu_dynamic value="0.9"/>
-      </drake:proximity_properties>
-    </collision>
-    <collision name="LLEG_LINK5_sole_contact_1">
-      <origin xyz="-0.1 0.074 -0.1" rpy="0 0 0"/>
-      <geometry><sphere radius="0.005"/></geometry>
-      <drake:proximity_properties>
-        <drake:point_contact_stiffness value="1e6"/>
-        <drake:hunt_crossley_dissipation value="20"/>
-        <drake:mu_static value="0.9"/>
-        <drake:mu_dynamic value="0.9"/>
-      </drake:proximity_properties>
-    </collision>
-    <collision name="LLEG_LINK5_sole_contact_2">
-      <origin xyz="0.13 -0.054 -0.1" rpy="0 0 0"/>
-      <geometry><sphere radius="0.005"/></geometry>
-      <drake:proximity_properties>
-        <drake:point_contact_stiffness value="1e6"/>
-        <drake:hunt_crossley_dissipation value="20"/>
-        <drake:mu_static value="0.9"/>
-        <drake:mu_dynamic value="0.9"/>
-      </drake:proximity_properties>
-    </collision>
-    <collision name="LLEG_LINK5_sole_contact_3">
-      <origin xyz="0.13 0.074 -0.1" rpy="0 0 0"/>
-      <geometry><sphere radius="0.005"/></geometry>
-      <drake:proximity_properties>
-        <drake:point_contact_stiffness value="1e6"/>
-        <drake:hunt_crossley_dissipation value="20"/>
-        <drake:mu_static value="0.9"/>
-        <drake:mu_dynamic value="0.9"/>
-      </drake:proximity_properties>
-    </collision>
   </link>
   <link name="CHEST_LINK0">
     <inertial>

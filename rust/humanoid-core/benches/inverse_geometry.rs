@@ -7,7 +7,6 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use humanoid_core::ik::{IkSettings, IkTargets, InverseGeometry};
 use humanoid_core::posture::{load_posture, StanceGeometry};
 use humanoid_core::scenario::Scenario;
-use humanoid_core::RobotModel;
 use std::time::Instant;
 
 const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
@@ -19,9 +18,9 @@ struct Replay {
 }
 
 fn replay(always_qp: bool) -> Replay {
-    let model = RobotModel::from_urdf_file(&format!("{ROOT}/models/hrp2/hrp2.urdf")).unwrap();
+    let model = humanoid_core::robot::Robot::load(&format!("{ROOT}/models/hrp2/robot.toml")).unwrap();
     let q = load_posture(&model, &format!("{ROOT}/models/hrp2/half_sitting.toml")).unwrap();
-    let st = StanceGeometry::from_posture(&model, &q, "RLEG_SOLE", "LLEG_SOLE").unwrap();
+    let st = StanceGeometry::from_posture(&model, &q).unwrap();
     let plan = Scenario::from_file(&format!("{ROOT}/models/scenarios/paper.toml"), &st)
         .unwrap()
         .plan(&st)

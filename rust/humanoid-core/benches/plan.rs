@@ -4,16 +4,15 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use humanoid_core::posture::{load_posture, StanceGeometry};
 use humanoid_core::scenario::Scenario;
-use humanoid_core::RobotModel;
 use std::hint::black_box;
 
 const PAPER: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/scenarios/paper.toml");
 
 fn bench_plan(c: &mut Criterion) {
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
-    let model = RobotModel::from_urdf_file(&format!("{root}/models/hrp2/hrp2.urdf")).unwrap();
+    let model = humanoid_core::robot::Robot::load(&format!("{root}/models/hrp2/robot.toml")).unwrap();
     let q = load_posture(&model, &format!("{root}/models/hrp2/half_sitting.toml")).unwrap();
-    let stance = StanceGeometry::from_posture(&model, &q, "RLEG_SOLE", "LLEG_SOLE").unwrap();
+    let stance = StanceGeometry::from_posture(&model, &q).unwrap();
     let text = std::fs::read_to_string(PAPER).unwrap();
     c.bench_function("plan paper (parse + plan)", |b| {
         b.iter(|| {

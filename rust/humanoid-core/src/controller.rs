@@ -20,9 +20,9 @@ use crate::obstacle::Obstacle;
 use crate::plan::{TickReference, WalkingPlan};
 use crate::posture::StanceGeometry;
 use crate::se2::Se2;
-use crate::sensors::{FootContacts, FootWrench, ImuReading, FORCE_SENSOR_FRAMES, SOLE_FRAMES};
+use crate::sensors::{FootContacts, FootWrench, ImuReading};
 use crate::stabilizer::{Stabilizer, StabilizerOutput, StabilizerSettings};
-use nalgebra::{Rotation3, Vector2};
+use nalgebra::{Rotation3, Vector2, Vector3};
 use serde::Deserialize;
 use thiserror::Error;
 
@@ -203,7 +203,8 @@ pub struct Controller {
     stabilizer: Stabilizer,
     estimator: StateEstimator,
     /// Depth of the sole plane below the ankle force sensor, m.
-    sensor_depth: f64,
+    /// Each ankle sensor's origin in its sole's frame.
+    sensors_in_sole: [Vector3<f64>; 2],
     min_contact_force: f64,
     /// Encoder readings in model order.
     joints: Vec<f64>,
@@ -255,8 +256,12 @@ impl Controller {
         }
         let estimator = StateEstimator::new(&model, settings.estimator)?;
         let k = Kinematics::compute(&model, posture)?;
-        let sensor_depth = k.pose(model.body(FORCE_SENSOR_FRAMES[0])?).translation.z
-            - k.pose(model.body(SOLE_FRAMES[0])?).translation.z;
+        let legs = &model.robot()?.legs;
+        let sensors_in_sole = legs.each_ref().map(|l| {
+            k.pose(l.sole)
+                .inverse()
+                .transform_point(&k.pose(l.force_sensor).translation)
+        });
         let joints = vec![0.0; model.njoints()];
         let mass = model.total_mass;
         let ik = InverseGeometry::new(model, posture, ik)?;
@@ -273,7 +278,7 @@ impl Controller {
             order,
             stabilizer: Stabilizer::new(settings.stabilizer, mass),
             estimator,
-            sensor_depth,
+            sensors_in_sole,
             min_contact_force: settings.estimator.min_contact_force,
             joints,
             mode,
@@ -426,7 +431,7 @@ impl Controller {
         ];
         let contacts = measured
             .foot_wrenches
-            .map(|w| FootContacts::measure(&w, feet, self.sensor_depth, self.min_contact_force / 2.0));
+            .map(|w| FootContacts::measure(&w, feet, &self.sensors_in_sole, self.min_contact_force / 2.0));
         let estimate = match (measured.imu, measured.encoders) {
             (Some(imu), Some(enc)) => {
                 for (k, &j) in self.order.iter().enumerate() {

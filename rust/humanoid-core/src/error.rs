@@ -8,6 +8,10 @@ pub enum ModelError {
     Io { path: String, reason: String },
     #[error("malformed URDF {path}: {reason}")]
     MalformedUrdf { path: String, reason: String },
+    #[error("malformed robot file {path}: {reason}")]
+    MalformedRobot { path: String, reason: String },
+    #[error("model {0} was loaded from its URDF alone: load its robot file (models/<robot>/robot.toml) for its legs, soles and sensors")]
+    NoRobotFile(String),
     #[error("malformed posture file {path}: {reason}")]
     MalformedPosture { path: String, reason: String },
     #[error("unknown frame '{0}'")]

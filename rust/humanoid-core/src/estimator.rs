@@ -40,7 +40,7 @@ use crate::gait::GRAVITY;
 use crate::kinematics::Kinematics;
 use crate::model::RobotModel;
 use crate::plan::TickReference;
-use crate::sensors::{ImuReading, IMU_FRAME, SOLE_FRAMES};
+use crate::sensors::ImuReading;
 use nalgebra::{Rotation3, UnitQuaternion, Vector2, Vector3};
 use serde::Deserialize;
 
@@ -133,7 +133,7 @@ pub struct Estimate {
     pub com: Vector3<f64>,
     pub com_velocity: Vector3<f64>,
     pub dcm: Vector2<f64>,
-    /// Roll and pitch of the base (WAIST), rad.
+    /// Roll and pitch of the base, rad.
     pub base_tilt: Vector2<f64>,
     /// Share of the weight each foot carries, [right, left], summing to 1.
     pub weights: [f64; 2],
@@ -157,8 +157,9 @@ pub struct StateEstimator {
 
 impl StateEstimator {
     pub fn new(model: &RobotModel, settings: EstimatorSettings) -> Result<Self, crate::ModelError> {
-        let imu = model.body(IMU_FRAME)?;
-        let soles = [model.body(SOLE_FRAMES[0])?, model.body(SOLE_FRAMES[1])?];
+        let robot = model.robot()?;
+        let imu = robot.imu;
+        let soles = [robot.legs[0].sole, robot.legs[1].sole];
         let q = model.make_q(&crate::Se3::identity(), &vec![0.0; model.njoints()])?;
         Ok(StateEstimator {
             settings,
@@ -301,6 +302,7 @@ mod tests {
             stance.com_height,
             Vector2::zeros(),
             crate::footstep::test_sole(),
+            crate::footstep::test_reach(),
         )
         .unwrap();
         let own = stance.place(&posture, &plan.start_stance());
@@ -324,7 +326,7 @@ mod tests {
         let true_base = Se3::new(lean * base.rotation, about(base.translation));
         let q_true = model.make_q(&true_base, &own[7..]).unwrap();
         let kt = Kinematics::compute(&model, &q_true).unwrap();
-        let imu_rot = kt.pose(model.body(IMU_FRAME).unwrap()).rotation;
+        let imu_rot = kt.pose(model.robot().unwrap().imu).rotation;
         let reading = ImuReading {
             gyro: Vector3::zeros(),
             accel: imu_rot.inverse() * Vector3::new(0.0, 0.0, GRAVITY),
@@ -368,7 +370,7 @@ mod tests {
     fn the_bias_taken_out_at_the_first_shift_is_no_dcm_step() {
         let (model, plan, own) = standing();
         let k = Kinematics::compute(&model, &own).unwrap();
-        let imu_rot = k.pose(model.body(IMU_FRAME).unwrap()).rotation;
+        let imu_rot = k.pose(model.robot().unwrap().imu).rotation;
         let reading = ImuReading {
             gyro: Vector3::new(5e-4, 5e-4, 0.0),
             accel: imu_rot.inverse() * Vector3::new(0.0, 0.0, GRAVITY),
@@ -453,7 +455,7 @@ mod tests {
         let (model, plan, mut own) = standing();
         own[7 + model.joint("CHEST_JOINT1").unwrap()] = 0.3;
         let k = Kinematics::compute(&model, &own).unwrap();
-        let imu_rot = k.pose(model.body(IMU_FRAME).unwrap()).rotation;
+        let imu_rot = k.pose(model.robot().unwrap().imu).rotation;
         let reading = ImuReading {
             gyro: Vector3::zeros(),
             accel: imu_rot.inverse() * Vector3::new(0.0, 0.0, GRAVITY),

@@ -3,7 +3,7 @@
 use crate::error::ModelError;
 use crate::model::RobotModel;
 use crate::se2::{wrap_angle, Se2};
-use nalgebra::{Vector2, Vector3};
+use nalgebra::Vector2;
 use thiserror::Error;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -59,81 +59,10 @@ pub struct SoleShape {
 }
 
 impl SoleShape {
-    /// The sole of the model, read from the contact spheres of the link that
-    /// carries `sole_frame` (the URDF puts one in each corner of the sole):
-    /// the rectangle of their centres, in the sole frame, and their radius.
-    /// One source for the planner, the validators, the plots and the
-    /// plant's support polygon.
-    pub fn from_model(model: &RobotModel, sole_frame: &str, side: Side) -> Result<SoleShape, ModelError> {
-        let sole = model.body(sole_frame)?;
-        let bad = |reason: String| ModelError::MalformedUrdf {
-            path: model.source.clone(),
-            reason,
-        };
-        let link = model.bodies[sole]
-            .parent
-            .ok_or_else(|| bad(format!("sole frame '{sole_frame}' is the root")))?;
-        let to_sole = model.bodies[sole].joint_origin.inverse();
-        let pts: Vec<Vector3<f64>> = model.bodies[link]
-            .spheres
-            .iter()
-            .map(|s| to_sole.transform_point(&s.origin.translation))
-            .collect();
-        if pts.len() < 3 {
-            return Err(bad(format!(
-                "link '{}' carries {} contact spheres; a sole needs at least 3",
-                model.bodies[link].name,
-                pts.len()
-            )));
-        }
-        let (lo, hi) = pts.iter().fold(
-            (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY)),
-            |(lo, hi), p| (lo.inf(p), hi.sup(p)),
-        );
-        let radius = model.bodies[link].spheres.iter().map(|s| s.radius).fold(0.0, f64::max);
-        // Lateral extents measured away from the robot's centre line.
-        let (inner, outer) = match side {
-            Side::Left => (-lo.y, hi.y),
-            Side::Right => (hi.y, -lo.y),
-        };
-        let shape = SoleShape {
-            front: hi.x,
-            rear: -lo.x,
-            inner,
-            outer,
-            radius,
-        };
-        if [shape.front, shape.rear, shape.inner, shape.outer]
-            .iter()
-            .any(|&x| x <= 0.0)
-        {
-            return Err(bad(format!(
-                "the contact spheres of '{}' do not surround the sole frame: {shape:?}",
-                model.bodies[link].name
-            )));
-        }
-        Ok(shape)
-    }
-
-    /// Both soles; they must mirror each other.
+    /// The robot's sole, from its robot file's `[sole]`: one source for the
+    /// planner, the validators, the plots and the plant's contact points.
     pub fn of_robot(model: &RobotModel) -> Result<SoleShape, ModelError> {
-        let r = SoleShape::from_model(model, "RLEG_SOLE", Side::Right)?;
-        let l = SoleShape::from_model(model, "LLEG_SOLE", Side::Left)?;
-        let same = [
-            (r.front, l.front),
-            (r.rear, l.rear),
-            (r.inner, l.inner),
-            (r.outer, l.outer),
-        ]
-        .iter()
-        .all(|(a, b)| (a - b).abs() < 1e-9);
-        if !same {
-            return Err(ModelError::MalformedUrdf {
-                path: model.source.clone(),
-                reason: format!("the soles do not mirror each other: right {r:?}, left {l:?}"),
-            });
-        }
-        Ok(r)
+        Ok(model.robot()?.sole)
     }
 
     /// The sole's physical extent: the support rectangle grown by the
@@ -166,8 +95,9 @@ impl SoleShape {
 
 /// How far a swing foot may land from the support foot, in the support
 /// sole's frame with the lateral axis pointing away from the support.
-/// [`ReachLimits::hrp2`] documents how each figure follows from the model.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// Each robot file's `[reach]` says how its figures follow from the legs.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ReachLimits {
     pub forward: f64,
     pub backward: f64,
@@ -179,24 +109,32 @@ pub struct ReachLimits {
 }
 
 impl ReachLimits {
-    /// Derived from the HRP-2 leg (thigh 0.3 m, shank 0.3 m, hip pitch to
-    /// ankle 0.5437 m high at half-sitting, hips 0.19 m apart):
-    /// - a leg may stretch to 95 % of its 0.6 m length, which lets one ankle
-    ///   reach sqrt(0.57² − 0.5437²) = 0.171 m horizontally from its hip;
-    /// - forward: both legs split the step, 2 × 0.171 = 0.34 m;
-    /// - backward: half of that (the knee bends forward only), 0.17 m;
-    /// - lateral: the hip spacing plus one leg's reach, 0.19 + 0.171 = 0.36 m;
-    ///   at least the two inner sole half-widths plus clearance, 0.138 m;
-    /// - yaw: the tighter hip-yaw limit, 30° (the URDF's 0.523599 rad).
-    pub fn hrp2() -> Self {
-        ReachLimits {
-            forward: 0.34,
-            backward: 0.17,
-            lateral_min: 0.138,
-            lateral_max: 0.36,
-            yaw: std::f64::consts::FRAC_PI_6,
-            clearance: 0.01,
+    /// Every figure positive and finite, the lateral range ordered.
+    pub fn validate(&self) -> Result<(), String> {
+        for (key, v) in [
+            ("forward", self.forward),
+            ("backward", self.backward),
+            ("lateral_min", self.lateral_min),
+            ("lateral_max", self.lateral_max),
+            ("yaw", self.yaw),
+            ("clearance", self.clearance),
+        ] {
+            if !(v.is_finite() && v > 0.0 && v < 2.0) {
+                return Err(format!("reach.{key} = {v} must be in (0, 2)"));
+            }
         }
+        if self.lateral_min >= self.lateral_max {
+            return Err(format!(
+                "reach.lateral_min = {} must be less than reach.lateral_max = {}",
+                self.lateral_min, self.lateral_max
+            ));
+        }
+        Ok(())
+    }
+
+    /// The robot's, from its robot file's `[reach]`.
+    pub fn of_robot(model: &RobotModel) -> Result<ReachLimits, ModelError> {
+        Ok(model.robot()?.reach)
     }
 }
 
@@ -342,13 +280,18 @@ pub(crate) fn test_sole() -> SoleShape {
 }
 
 #[cfg(test)]
+pub(crate) fn test_reach() -> ReachLimits {
+    ReachLimits::of_robot(&crate::model::tests::hrp2()).expect("the model's reach")
+}
+
+#[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn the_sole_comes_from_the_urdf_contact_spheres() {
-        // generate_urdf.py: a 0.24 x 0.138 m sole, 0.015 m forward and 0.01 m
-        // outward of the ankle, with a 5 mm contact sphere in each corner.
+    fn the_sole_comes_from_the_robot_file() {
+        // models/hrp2/robot.toml: a 0.24 x 0.138 m sole, 0.015 m forward and
+        // 0.01 m outward of the ankle, with a 5 mm contact sphere in each corner.
         let s = test_sole();
         for (got, want) in [
             (s.front, 0.13),
@@ -374,7 +317,7 @@ mod tests {
     }
 
     fn seq_err(steps: &[Footstep]) -> StepError {
-        validate_sequence(steps, &ReachLimits::hrp2(), &test_sole()).unwrap_err()
+        validate_sequence(steps, &test_reach(), &test_sole()).unwrap_err()
     }
 
     #[test]
@@ -385,7 +328,7 @@ mod tests {
             fs(Side::Right, 0.2, -0.095, 0.0),
             fs(Side::Left, 0.4, 0.095, 0.1),
         ];
-        validate_sequence(&steps, &ReachLimits::hrp2(), &test_sole()).unwrap();
+        validate_sequence(&steps, &test_reach(), &test_sole()).unwrap();
     }
 
     #[test]
@@ -455,7 +398,7 @@ mod tests {
             &ReachLimits {
                 lateral_min: 0.0,
                 yaw: 1.0,
-                ..ReachLimits::hrp2()
+                ..test_reach()
             },
             &test_sole(),
         );

@@ -25,6 +25,7 @@ pub mod obstacle;
 pub mod plan;
 pub mod planner;
 pub mod posture;
+pub mod robot;
 pub mod scenario;
 pub mod se2;
 pub mod se3;

@@ -61,6 +61,8 @@ pub struct RobotModel {
     body_index: HashMap<String, usize>,
     joint_index: HashMap<String, usize>,
     pub total_mass: f64,
+    /// The robot file's roles, when the model was loaded from one ([`crate::robot::Robot::load`]).
+    pub robot: Option<std::sync::Arc<crate::robot::Robot>>,
 }
 
 impl RobotModel {
@@ -181,7 +183,41 @@ impl RobotModel {
             body_index,
             joint_index,
             total_mass,
+            robot: None,
         })
+    }
+
+    /// The robot file's roles; an error for a model read from its URDF alone.
+    pub fn robot(&self) -> Result<&crate::robot::Robot, ModelError> {
+        self.robot
+            .as_deref()
+            .ok_or_else(|| ModelError::NoRobotFile(self.source.clone()))
+    }
+
+    /// Welds a massless frame `name` to body `parent` at `pose`; refused if
+    /// the name is taken.
+    pub fn add_frame(&mut self, name: &str, parent: usize, pose: Se3) -> Result<usize, ModelError> {
+        if self.body_index.contains_key(name) {
+            return Err(ModelError::MalformedUrdf {
+                path: self.source.clone(),
+                reason: format!("frame '{name}' is already a link"),
+            });
+        }
+        let b = self.bodies.len();
+        self.bodies.push(Body {
+            name: name.to_string(),
+            parent: Some(parent),
+            joint_origin: pose,
+            axis: Vector3::x(),
+            joint: None,
+            mass: 0.0,
+            com: Vector3::zeros(),
+            inertia: Matrix3::zeros(),
+            boxes: Vec::new(),
+            spheres: Vec::new(),
+        });
+        self.body_index.insert(name.to_string(), b);
+        Ok(b)
     }
 
     pub fn nq(&self) -> usize {
@@ -265,8 +301,7 @@ pub(crate) mod tests {
     use super::*;
 
     pub fn hrp2() -> RobotModel {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/hrp2/hrp2.urdf");
-        RobotModel::from_urdf_file(path).expect("model loads")
+        crate::robot::shipped("hrp2")
     }
 
     #[test]

@@ -106,6 +106,8 @@ pub struct WalkingPlan {
     pub duration: f64,
     /// The robot's sole, for the footstep checks and support polygons.
     pub sole: SoleShape,
+    /// How far its steps may go.
+    pub reach: ReachLimits,
 }
 
 impl WalkingPlan {
@@ -119,6 +121,7 @@ impl WalkingPlan {
         start_height: f64,
         waist_to_com: Vector2<f64>,
         sole: SoleShape,
+        reach: ReachLimits,
     ) -> Result<Self, PlanError> {
         gait.validate()?;
         if !(initial_com.iter().chain(waist_to_com.iter()).all(|x| x.is_finite())) || !start_height.is_finite() {
@@ -126,7 +129,7 @@ impl WalkingPlan {
                 what: "initial CoM or waist-to-CoM offset",
             });
         }
-        validate_sequence(&footsteps, &ReachLimits::hrp2(), &sole)?;
+        validate_sequence(&footsteps, &reach, &sole)?;
         let [ox, oy] = gait.zmp_offset;
         if !(-sole.rear < ox && ox < sole.front && -sole.outer < oy && oy < sole.inner) {
             return Err(PlanError::ZmpOffOfSole {
@@ -237,6 +240,7 @@ impl WalkingPlan {
             waist_to_com,
             duration: t,
             sole,
+            reach,
         })
     }
 
@@ -357,6 +361,7 @@ impl WalkingPlan {
             self.com.start_height,
             self.waist_to_com,
             self.sole,
+            self.reach,
         )?;
         let mut previous = self.com.clone();
         // A finished transition is never evaluated again: drop it so chains of

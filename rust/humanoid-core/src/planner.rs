@@ -90,6 +90,7 @@ pub(crate) fn generate_from_path(
     first: Side,
     half: f64,
     sole: &SoleShape,
+    reach: &ReachLimits,
     obstacles: &[Obstacle],
 ) -> Result<Vec<Footstep>, String> {
     if p.waypoints.len() < 2 {
@@ -110,7 +111,6 @@ pub(crate) fn generate_from_path(
             p.step_over_clearance
         ));
     }
-    let reach = ReachLimits::hrp2();
     if p.step_length > reach.forward {
         return Err(format!(
             "path.step_length = {} m is longer than the leg's forward reach, {} m",

@@ -68,16 +68,19 @@ pub struct StanceGeometry {
     pub com_height: f64,
     /// Waist origin in the stance frame (x, y, z above the soles).
     pub waist_in_stance: Vector3<f64>,
-    /// The sole rectangle, from the model's contact spheres.
+    /// The sole rectangle and the steps' reach, from the robot file.
     pub sole: crate::footstep::SoleShape,
+    pub reach: crate::footstep::ReachLimits,
 }
 
 impl StanceGeometry {
-    pub fn from_posture(model: &RobotModel, q: &[f64], right_sole: &str, left_sole: &str) -> Result<Self, ModelError> {
+    /// The stance of posture `q` on the robot file's soles.
+    pub fn from_posture(model: &RobotModel, q: &[f64]) -> Result<Self, ModelError> {
         use crate::kinematics::Kinematics;
+        let robot = model.robot()?;
         let k = Kinematics::compute(model, q)?;
-        let r = k.pose(model.body(right_sole)?).translation;
-        let l = k.pose(model.body(left_sole)?).translation;
+        let r = k.pose(robot.legs[0].sole).translation;
+        let l = k.pose(robot.legs[1].sole).translation;
         let mid = (r + l) / 2.0;
         let com = k.com(model);
         let waist = k.pose(0);
@@ -88,7 +91,8 @@ impl StanceGeometry {
             waist_to_com: nalgebra::Vector2::new(w2c.x, w2c.y),
             com_height: com.z - mid.z,
             waist_in_stance: waist.translation - mid,
-            sole: crate::footstep::SoleShape::of_robot(model)?,
+            sole: robot.sole,
+            reach: robot.reach,
         })
     }
 }
@@ -108,18 +112,20 @@ impl StanceGeometry {
     }
 }
 
-/// HRP-2's half-sitting, the posture every run starts from.
+/// The robot file's half-sitting, the posture every run starts from.
 #[cfg(test)]
 pub(crate) fn test_half_sitting(model: &RobotModel) -> Vec<f64> {
-    load_posture(
-        model,
-        concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/hrp2/half_sitting.toml"),
-    )
-    .expect("half-sitting")
+    let path = model
+        .robot()
+        .expect("a robot file")
+        .half_sitting
+        .to_string_lossy()
+        .into_owned();
+    load_posture(model, &path).expect("half-sitting")
 }
 
 #[cfg(test)]
 pub(crate) fn test_stance() -> StanceGeometry {
     let model = crate::model::tests::hrp2();
-    StanceGeometry::from_posture(&model, &test_half_sitting(&model), "RLEG_SOLE", "LLEG_SOLE").expect("stance")
+    StanceGeometry::from_posture(&model, &test_half_sitting(&model)).expect("stance")
 }

@@ -79,6 +79,8 @@ fn check_name(what: &str, name: &str) -> Result<(), String> {
 #[serde(deny_unknown_fields)]
 struct ScenarioFile {
     name: String,
+    /// The robot that walks it unless the caller says otherwise.
+    robot: Option<String>,
     #[serde(default)]
     description: String,
     #[serde(default)]
@@ -129,6 +131,8 @@ struct StepSpec {
 #[derive(Clone, Debug)]
 pub struct Scenario {
     pub name: String,
+    /// The robot the file names (`robot = "jvrc1"`); the caller decides.
+    pub robot: Option<String>,
     pub description: String,
     pub source: String,
     pub gait: GaitParams,
@@ -177,14 +181,73 @@ impl Scenario {
         stance: &StanceGeometry,
         overrides: &[(String, toml::Value)],
     ) -> Result<Self, ScenarioError> {
+        Self::parse(text, path, stance, &toml::Table::new(), overrides)
+    }
+
+    /// The robot the file at `path` names, read before a model is chosen
+    /// to parse it against.
+    pub fn robot_of(path: &str) -> Result<Option<String>, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
+            path: path.to_string(),
+            reason: e.to_string(),
+        })?;
         let bad = |reason: String| ScenarioError::Malformed {
             path: path.to_string(),
             reason,
         };
-        let file: ScenarioFile = if overrides.is_empty() {
-            toml::from_str(text).map_err(|e| bad(describe(text, &e)))?
+        let doc: toml::Table = toml::from_str(&text).map_err(|e| bad(describe(&text, &e)))?;
+        match doc.get("robot") {
+            None => Ok(None),
+            Some(toml::Value::String(r)) => Ok(Some(r.clone())),
+            Some(v) => Err(bad(format!(
+                "robot = {v} must be a robot's name, a string such as \"jvrc1\""
+            ))),
+        }
+    }
+
+    /// The scenario at `path` as `model`'s robot walks it: the robot's
+    /// half-sitting gives the stance, its robot file's `[defaults]` lie
+    /// under the file's own tables, and `[plant]`'s names (or roles) are
+    /// checked against the model. Returns the stance too.
+    pub fn for_robot(
+        path: &str,
+        model: &RobotModel,
+        overrides: &[(String, toml::Value)],
+    ) -> Result<(Self, StanceGeometry), ScenarioError> {
+        let model_err = |e: crate::ModelError| ScenarioError::Malformed {
+            path: path.to_string(),
+            reason: e.to_string(),
+        };
+        let robot = model.robot().map_err(model_err)?;
+        let q = crate::posture::load_posture(model, &robot.half_sitting.to_string_lossy()).map_err(model_err)?;
+        let stance = StanceGeometry::from_posture(model, &q).map_err(model_err)?;
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
+            path: path.to_string(),
+            reason: e.to_string(),
+        })?;
+        let mut sc = Self::parse(&text, path, &stance, &robot.defaults, overrides)?;
+        sc.resolve_plant(model)?;
+        Ok((sc, stance))
+    }
+
+    fn parse(
+        text: &str,
+        path: &str,
+        stance: &StanceGeometry,
+        defaults: &toml::Table,
+        overrides: &[(String, toml::Value)],
+    ) -> Result<Self, ScenarioError> {
+        let bad = |reason: String| ScenarioError::Malformed {
+            path: path.to_string(),
+            reason,
+        };
+        // The file alone first, so that its own mistakes name their line.
+        let alone: ScenarioFile = toml::from_str(text).map_err(|e| bad(describe(text, &e)))?;
+        let file: ScenarioFile = if overrides.is_empty() && defaults.is_empty() {
+            alone
         } else {
             let mut doc: toml::Table = toml::from_str(text).map_err(|e| bad(describe(text, &e)))?;
+            doc = merged(defaults.clone(), doc);
             for (key, value) in overrides {
                 set_dotted(&mut doc, key, value.clone()).map_err(bad)?;
             }
@@ -250,6 +313,7 @@ impl Scenario {
                 file.start.first_side,
                 stance.half_spacing,
                 &stance.sole,
+                &stance.reach,
                 &file.obstacles,
             )
             .map_err(bad)?,
@@ -278,6 +342,7 @@ impl Scenario {
         };
         Ok(Scenario {
             name: file.name,
+            robot: file.robot,
             description: file.description,
             source: path.to_string(),
             gait,
@@ -328,6 +393,7 @@ impl Scenario {
             stance.com_height,
             stance.waist_to_com,
             stance.sole,
+            stance.reach,
         )
         .map_err(|source| ScenarioError::Plan {
             path: self.source.clone(),
@@ -341,6 +407,18 @@ impl Scenario {
         })?;
         Ok(plan)
     }
+}
+
+/// `over` laid on `under`: tables merge key by key, anything else replaces.
+fn merged(mut under: toml::Table, over: toml::Table) -> toml::Table {
+    for (k, v) in over {
+        let v = match (under.remove(&k), v) {
+            (Some(toml::Value::Table(a)), toml::Value::Table(b)) => toml::Value::Table(merged(a, b)),
+            (_, v) => v,
+        };
+        under.insert(k, v);
+    }
+    under
 }
 
 fn set_dotted(doc: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), String> {

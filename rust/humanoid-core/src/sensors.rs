@@ -1,15 +1,10 @@
 //! What the robot's own sensors report, as the controller receives them:
-//! HRP-2's ankle six-axis force/torque sensors, its chest IMU and its joint
-//! encoders (models/hrp2/README.md gives the frames). The models that make
-//! these readings from the simulated plant live in the harness.
+//! the ankle six-axis force/torque sensors, the IMU and the joint encoders,
+//! at the frames the robot file names. The models that make these readings
+//! from the simulated plant live in the harness.
 
 use crate::se2::Se2;
 use nalgebra::{Vector2, Vector3};
-
-/// The sensor frames in the model file.
-pub const FORCE_SENSOR_FRAMES: [&str; 2] = ["RLEG_FORCE_SENSOR", "LLEG_FORCE_SENSOR"];
-pub const SOLE_FRAMES: [&str; 2] = ["RLEG_SOLE", "LLEG_SOLE"];
-pub const IMU_FRAME: &str = "CHEST_IMU";
 
 /// One ankle sensor's reading: the force and moment that the ground, through
 /// the sole, exerts on the ankle, at the sensor's origin, in its frame.
@@ -50,14 +45,16 @@ pub struct FootContacts {
 }
 
 impl FootContacts {
-    /// `depth`: the sole plane below the sensor, m; a foot under
-    /// `min_force` of normal force has no centre of pressure.
-    pub fn measure(wrenches: &[FootWrench; 2], feet: [Se2; 2], depth: f64, min_force: f64) -> Self {
+    /// `sensors`: each sensor's origin in its sole's frame (its axes are
+    /// the sole's), m: above the sole by its depth, and on JVRC-1 behind
+    /// the sole's centre. A foot under `min_force` of normal force has no
+    /// centre of pressure.
+    pub fn measure(wrenches: &[FootWrench; 2], feet: [Se2; 2], sensors: &[Vector3<f64>; 2], min_force: f64) -> Self {
         let mut cops = [None, None];
         let (mut sum, mut total) = (Vector2::zeros(), 0.0);
         for i in 0..2 {
-            if let Some(local) = wrenches[i].cop(depth, min_force) {
-                let p = feet[i].transform_point(local);
+            if let Some(local) = wrenches[i].cop(sensors[i].z, min_force) {
+                let p = feet[i].transform_point(local + sensors[i].xy());
                 cops[i] = Some(p);
                 sum += p * wrenches[i].force.z;
                 total += wrenches[i].force.z;
@@ -123,14 +120,24 @@ mod tests {
             Se2::new(0.0, -0.1, 0.0),
             Se2::new(0.0, 0.1, std::f64::consts::FRAC_PI_2),
         ];
-        let c = FootContacts::measure(&[at(0.02, 0.0, 300.0), at(0.01, 0.0, 100.0)], feet, 0.02, 10.0);
+        let c = FootContacts::measure(
+            &[at(0.02, 0.0, 300.0), at(0.01, 0.0, 100.0)],
+            feet,
+            &[Vector3::z() * 0.02; 2],
+            10.0,
+        );
         let (pr, pl) = (Vector2::new(0.02, -0.1), Vector2::new(0.0, 0.11));
         assert!(
             (c.cops[0].unwrap() - pr).norm() < 1e-12 && (c.cops[1].unwrap() - pl).norm() < 1e-12,
             "the left foot's x is the world's y"
         );
         assert!((c.zmp.unwrap() - (pr * 0.75 + pl * 0.25)).norm() < 1e-12);
-        let air = FootContacts::measure(&[at(0.0, 0.0, 1.0), at(0.0, 0.0, 1.0)], feet, 0.02, 10.0);
+        let air = FootContacts::measure(
+            &[at(0.0, 0.0, 1.0), at(0.0, 0.0, 1.0)],
+            feet,
+            &[Vector3::z() * 0.02; 2],
+            10.0,
+        );
         assert!(air.zmp.is_none() && air.cops == [None, None]);
     }
 }

@@ -13,9 +13,9 @@ use proptest::prelude::*;
 const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
 
 fn setup() -> (RobotModel, Vec<f64>, StanceGeometry) {
-    let model = RobotModel::from_urdf_file(&format!("{ROOT}/models/hrp2/hrp2.urdf")).unwrap();
+    let model = humanoid_core::robot::Robot::load(&format!("{ROOT}/models/hrp2/robot.toml")).unwrap();
     let q = load_posture(&model, &format!("{ROOT}/models/hrp2/half_sitting.toml")).unwrap();
-    let st = StanceGeometry::from_posture(&model, &q, "RLEG_SOLE", "LLEG_SOLE").unwrap();
+    let st = StanceGeometry::from_posture(&model, &q).unwrap();
     (model, q, st)
 }
 

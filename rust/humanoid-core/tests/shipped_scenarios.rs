@@ -8,16 +8,15 @@ use humanoid_core::posture::{load_posture, StanceGeometry};
 use humanoid_core::scenario::Scenario;
 use humanoid_core::se2::Se2;
 use humanoid_core::support::{convex_hull, signed_distance};
-use humanoid_core::RobotModel;
 use nalgebra::Vector2;
 
 const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
 const SCENARIOS: [&str; 4] = ["straight", "turn", "lateral", "paper"];
 
 fn stance() -> StanceGeometry {
-    let model = RobotModel::from_urdf_file(&format!("{ROOT}/models/hrp2/hrp2.urdf")).unwrap();
+    let model = humanoid_core::robot::Robot::load(&format!("{ROOT}/models/hrp2/robot.toml")).unwrap();
     let q = load_posture(&model, &format!("{ROOT}/models/hrp2/half_sitting.toml")).unwrap();
-    StanceGeometry::from_posture(&model, &q, "RLEG_SOLE", "LLEG_SOLE").unwrap()
+    StanceGeometry::from_posture(&model, &q).unwrap()
 }
 
 fn plan(name: &str) -> WalkingPlan {

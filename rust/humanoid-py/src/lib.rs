@@ -13,6 +13,7 @@ mod model;
 mod observers;
 mod plan;
 mod plant;
+mod robot;
 mod sensor_models;
 mod support;
 mod truth;
@@ -39,7 +40,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     )?;
     m.add("VALIDATORS", words::<humanoid_core::correction::Validator>())?;
     m.add_function(wrap_pyfunction!(controller::mode_reads, m)?)?;
+    m.add_function(wrap_pyfunction!(plan::scenario_robot, m)?)?;
     m.add_class::<model::PyModel>()?;
+    m.add_class::<robot::PyRobot>()?;
     m.add_class::<plan::PyScenario>()?;
     m.add_class::<plan::PyBound>()?;
     m.add_class::<mocap::PyMocapSettings>()?;

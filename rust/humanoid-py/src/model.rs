@@ -9,8 +9,6 @@ use std::sync::Arc;
 
 /// (link, 4x4 pose in the link frame, size).
 type VisualBox<'py> = (String, Bound<'py, PyArray2<f64>>, (f64, f64, f64));
-/// (centre in the link frame, radius).
-type Sphere = ((f64, f64, f64), f64);
 
 #[pyclass(name = "Model", module = "harness._core", frozen)]
 pub struct PyModel {
@@ -25,10 +23,17 @@ impl PyModel {
 
 #[pymethods]
 impl PyModel {
+    /// A robot file (`models/<robot>/robot.toml`), or a bare URDF for its
+    /// kinematics alone.
     #[new]
-    fn new(urdf_path: &str) -> PyResult<Self> {
+    fn new(path: &str) -> PyResult<Self> {
+        let model = if path.ends_with(".toml") {
+            humanoid_core::robot::Robot::load(path)
+        } else {
+            RobotModel::from_urdf_file(path)
+        };
         Ok(PyModel {
-            inner: Arc::new(RobotModel::from_urdf_file(urdf_path).map_err(model_err)?),
+            inner: Arc::new(model.map_err(model_err)?),
         })
     }
 
@@ -149,17 +154,10 @@ impl PyModel {
         out
     }
 
-    /// The collision spheres of a link: [(centre (3,) in the link frame, radius)].
-    fn contact_spheres(&self, link: &str) -> PyResult<Vec<Sphere>> {
-        let b = self.inner.body(link).map_err(model_err)?;
-        Ok(self.inner.bodies[b]
-            .spheres
-            .iter()
-            .map(|s| {
-                let p = s.origin.translation;
-                ((p.x, p.y, p.z), s.radius)
-            })
-            .collect())
+    /// The robot file's roles; a ValueError for a model read from its URDF alone.
+    #[getter]
+    fn robot(&self) -> PyResult<crate::robot::PyRobot> {
+        crate::robot::PyRobot::of(&self.inner)
     }
 
     fn __repr__(&self) -> String {

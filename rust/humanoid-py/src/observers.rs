@@ -89,7 +89,7 @@ pub struct PyTickLog {
     swings: usize,
 }
 
-const WAIST: usize = 0;
+const BASE: usize = 0;
 const REF_ZMP: usize = 1;
 const REF_COM: usize = 2;
 const FOOT_DZ: usize = 3;
@@ -142,7 +142,7 @@ impl PyTickLog {
         }
         let o = out.get();
         let c = &mut self.columns;
-        c[WAIST].1.set(k, &s.waist_pose());
+        c[BASE].1.set(k, &s.waist_pose());
         c[REF_ZMP].1.set(k, &[o.zmp.0, o.zmp.1]);
         c[REF_COM].1.set(k, &[o.com.0, o.com.1, o.com.2]);
         c[FOOT_DZ].1.set(k, &[o.foot_dz]);

@@ -1,13 +1,13 @@
 //! `harness._core.Scenario` and `Plan`: scenario files and their reference walks.
 
-use crate::convert::{model_err, py_to_toml};
+use crate::convert::py_to_toml;
 use crate::mocap::PyMocapSettings;
 use crate::model::PyModel;
 use crate::plant::PyPlantSettings;
 use humanoid_core::controller::Mode;
 use humanoid_core::expect::Sense;
 use humanoid_core::plan::{PhaseKind, WalkingPlan};
-use humanoid_core::posture::{load_posture, StanceGeometry};
+use humanoid_core::posture::StanceGeometry;
 use humanoid_core::scenario::{Scenario, ScenarioError};
 use humanoid_core::se2::Se2;
 use numpy::ndarray::{Array1, Array2, Array3};
@@ -16,6 +16,13 @@ use pyo3::exceptions::{PyFileNotFoundError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::Arc;
+
+/// The robot a scenario file names (`robot = "jvrc1"`), or None: read
+/// before the model it is parsed against is chosen.
+#[pyfunction]
+pub fn scenario_robot(path: &str) -> PyResult<Option<String>> {
+    Scenario::robot_of(path).map_err(scenario_err)
+}
 
 pub fn scenario_err(e: ScenarioError) -> PyErr {
     match e {
@@ -42,14 +49,14 @@ pub struct PyScenario {
 
 #[pymethods]
 impl PyScenario {
-    /// Loads a scenario TOML once; the model and its posture give the
-    /// stance geometry. `overrides` maps dotted keys under plant., mocap.
-    /// or controller. to values, applied before anything is checked.
+    /// Loads a scenario TOML once, as the model's robot walks it: its
+    /// half-sitting gives the stance geometry, its robot file's defaults lie
+    /// under the file's tables. `overrides` maps dotted keys under plant.,
+    /// mocap., controller. or expect. to values, applied before anything
+    /// is checked.
     #[new]
-    #[pyo3(signature = (path, model, posture_path, overrides = None))]
-    fn new(path: &str, model: &PyModel, posture_path: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        let q = load_posture(&model.inner, posture_path).map_err(model_err)?;
-        let stance = StanceGeometry::from_posture(&model.inner, &q, "RLEG_SOLE", "LLEG_SOLE").map_err(model_err)?;
+    #[pyo3(signature = (path, model, overrides = None))]
+    fn new(path: &str, model: &PyModel, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let mut ov = Vec::new();
         if let Some(d) = overrides {
             for (k, v) in d.iter() {
@@ -60,8 +67,7 @@ impl PyScenario {
                 ov.push((k, v));
             }
         }
-        let mut inner = Scenario::from_file_with(path, &stance, &ov).map_err(scenario_err)?;
-        inner.resolve_plant(&model.inner).map_err(scenario_err)?;
+        let (inner, stance) = Scenario::for_robot(path, &model.inner, &ov).map_err(scenario_err)?;
         Ok(PyScenario {
             inner: Arc::new(inner),
             stance,
@@ -148,6 +154,12 @@ impl PyScenario {
         d.set_item("naive", n)?;
         d.set_item("correction", k)?;
         Ok(d)
+    }
+
+    /// The robot the file names, if it names one.
+    #[getter]
+    fn robot(&self) -> Option<String> {
+        self.inner.robot.clone()
     }
 
     #[getter]

@@ -469,6 +469,7 @@ pub(crate) mod tests {
             0.8,
             Vector2::zeros(),
             crate::footstep::test_sole(),
+            crate::footstep::test_reach(),
         )
         .unwrap()
     }
@@ -804,6 +805,7 @@ pub(crate) mod tests {
             0.8,
             Vector2::zeros(),
             crate::footstep::test_sole(),
+            crate::footstep::test_reach(),
         )
         .unwrap();
         let dt = p.gait.dt;

@@ -191,10 +191,6 @@ pub enum IkError {
     Model(#[from] crate::error::ModelError),
     #[error("IK target {what} is not finite")]
     NonFiniteTarget { what: &'static str },
-    #[error(
-        "the inverse geometry solves for {expected} leg joints (names containing LEG_JOINT); the model has {found}"
-    )]
-    LegJointCount { found: usize, expected: usize },
 }
 
 pub struct InverseGeometry {
@@ -213,14 +209,9 @@ impl InverseGeometry {
     /// body's reference (half-sitting).
     pub fn new(model: RobotModel, posture: &[f64], settings: IkSettings) -> Result<Self, IkError> {
         let posture = model.checked_q("posture", posture)?.into_owned();
-        let soles = [model.body("RLEG_SOLE")?, model.body("LLEG_SOLE")?];
-        let legs: Vec<usize> = (0..model.njoints())
-            .filter(|&j| model.joints[j].name.contains("LEG_JOINT"))
-            .collect();
-        let leg_joints: [usize; LEG_JOINTS] = legs.as_slice().try_into().map_err(|_| IkError::LegJointCount {
-            found: legs.len(),
-            expected: LEG_JOINTS,
-        })?;
+        let robot = model.robot()?;
+        let soles = [robot.legs[0].sole, robot.legs[1].sole];
+        let leg_joints: [usize; LEG_JOINTS] = robot.leg_joints();
         let upper_joints: Vec<usize> = (0..model.njoints()).filter(|j| !leg_joints.contains(j)).collect();
         let vars: [usize; NVAR] = std::array::from_fn(|k| {
             if k < BASE_NV {

@@ -133,6 +133,37 @@ pub const FRICTION: f64 = 0.9;
 
 const T: &str = "plant";
 
+/// A joint table's keys as the model's joint names: a name stands for
+/// itself, a leg joint's role (`right_hip_yaw`) for the joint the robot file
+/// gives it, so that one drift set runs on every robot.
+fn resolve_joints(
+    model: &RobotModel,
+    table: &str,
+    joints: BTreeMap<String, f64>,
+) -> Result<BTreeMap<String, f64>, String> {
+    let mut out = BTreeMap::new();
+    for (key, v) in joints {
+        let name = match model.joint(&key) {
+            Ok(_) => key.clone(),
+            Err(_) => match model.robot().ok().and_then(|r| r.joint_by_role(&key)) {
+                Some(j) => model.joints[j].name.clone(),
+                None => {
+                    return Err(format!(
+                        "plant.{table}.{key}: no such joint in the model, nor a leg joint's role (right_ or left_ then one of {})",
+                        crate::robot::LEG_ROLES.join(", ")
+                    ))
+                }
+            },
+        };
+        if out.insert(name.clone(), v).is_some() {
+            return Err(format!(
+                "plant.{table}.{key}: joint {name} is named twice (by its name and by its role)"
+            ));
+        }
+    }
+    Ok(out)
+}
+
 impl PlantSettings {
     pub fn friction(&self) -> f64 {
         self.friction.unwrap_or(FRICTION)
@@ -235,13 +266,21 @@ impl PlantSettings {
     /// Checks every joint and link name against `model`, and names the
     /// model's base link on each push that names none.
     pub fn resolve(&mut self, model: &RobotModel) -> Result<(), String> {
-        for (table, joints) in [
-            ("joint_offsets", &self.joint_offsets),
-            ("joint_scale_errors", &self.joint_scale_errors),
-        ] {
-            if let Some(j) = joints.keys().find(|j| model.joint(j).is_err()) {
-                return Err(format!("plant.{table}.{j}: no such joint in the model"));
+        // The bush is the robot's unless the scenario gives its own: a robot
+        // without one stands on rigid ankles.
+        if let Ok(robot) = model.robot() {
+            if !self.rigid_ankles && self.ankle_compliance.is_none() {
+                match robot.ankle_compliance {
+                    Some(a) => self.ankle_compliance = Some(a),
+                    None => self.rigid_ankles = true,
+                }
             }
+        }
+        for (table, joints) in [
+            ("joint_offsets", &mut self.joint_offsets),
+            ("joint_scale_errors", &mut self.joint_scale_errors),
+        ] {
+            *joints = resolve_joints(model, table, std::mem::take(joints))?;
         }
         let link = |what: String, name: &str| match model.body(name) {
             Ok(_) => Ok(()),
@@ -400,6 +439,24 @@ mod tests {
             let e = parse(text).unwrap().resolve(&model).expect_err(text);
             assert!(e.contains(named), "{text}: {e}");
         }
+    }
+
+    #[test]
+    fn a_role_names_the_same_joint_on_either_robot() {
+        for (robot, hip_yaw) in [("hrp2", "RLEG_JOINT0"), ("jvrc1", "R_HIP_Y")] {
+            let model = crate::robot::shipped(robot);
+            let mut p = parse("[joint_scale_errors]\nright_hip_yaw = -0.12").unwrap();
+            p.resolve(&model).unwrap();
+            assert_eq!(p.joint_scale_errors.get(hip_yaw), Some(&-0.12), "{robot}");
+            let twice = format!("[joint_offsets]\nright_hip_yaw = 0.01\n{hip_yaw} = 0.02");
+            let e = parse(&twice).unwrap().resolve(&model).unwrap_err();
+            assert!(e.contains("named twice"), "{e}");
+        }
+        let e = parse("[joint_offsets]\nright_elbow = 0.01")
+            .unwrap()
+            .resolve(&crate::model::tests::hrp2())
+            .unwrap_err();
+        assert!(e.contains("nor a leg joint's role") && e.contains("hip_yaw"), "{e}");
     }
 
     #[test]

@@ -139,7 +139,16 @@ mod tests {
             com_height: 0.8,
             ..GaitParams::default()
         };
-        WalkingPlan::new(steps, gait, Vector2::zeros(), 0.8, Vector2::zeros(), test_sole()).unwrap()
+        WalkingPlan::new(
+            steps,
+            gait,
+            Vector2::zeros(),
+            0.8,
+            Vector2::zeros(),
+            test_sole(),
+            crate::footstep::test_reach(),
+        )
+        .unwrap()
     }
 
     #[test]
