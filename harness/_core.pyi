@@ -81,6 +81,8 @@ class Model:
     def com_jacobian(self, q: _ArrayLike) -> _F64: ...
     def visual_boxes(self) -> list[tuple[str, _F64, tuple[float, float, float]]]:
         """Every box visual: (link, 4x4 pose in the link frame, size)."""
+    def visual_meshes(self) -> list[tuple[str, _F64, str, tuple[float, float, float]]]:
+        """Every mesh visual with a file beside the URDF: (link, 4x4 pose in the link frame, path, scale)."""
 
 @final
 class Robot:

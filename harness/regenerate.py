@@ -6,6 +6,10 @@ between their markers (`<!-- report:NAME -->` … `<!-- /report:NAME -->`).
   HRP-2's bush), `paper` at a 1 ms plant step and with its drift set
   (reports/open-loop.json);
 - `bush`: the stabilizer's figures of the same runs;
+- `robots`: `straight`, `turn`, `lateral` and `paper` open loop on the
+  nominal plant on each robot (reports/robots.json), and `compare-jvrc1`:
+  `harness compare --robot jvrc1` of `paper`, seeds 0–4
+  (reports/jvrc1-paper-compare/);
 - `compare`, `late`: `harness compare` of `paper` and of `paper-late`, seeds
   0–4 (reports/paper-compare/, reports/paper-late-compare/);
 - `drift-sources`: `paper-random` open loop with each of its drift sources
@@ -18,8 +22,8 @@ between their markers (`<!-- report:NAME -->` … `<!-- /report:NAME -->`).
 - `ankle-sweep`: the bush's tilt stiffness study (reports/paper-ankle-sweep/,
   reports/paper-rigid-sweep/);
 - `reports/paper-replay.png`: the corrected `paper` walk in its run.html;
-- `bench-ik`, `bench-sim`, `bench-sweep`, `bench-compare`: the benchmarks'
-  printed tables.
+- `bench-ik` (and `bench-ik-jvrc1`), `bench-sim`, `bench-sweep`,
+  `bench-compare`: the benchmarks' printed tables.
 
 `tests/test_report.py` reruns the headline runs (seed 0) and checks them
 against the committed JSON, and the README against both.
@@ -50,6 +54,8 @@ OPEN_LOOP_RUNS = [(name, "nominal", CONTROL_PERIOD) for name in scenarios.shippe
     ("paper", "scenario", CONTROL_PERIOD),
 ]
 COMPARE_SEEDS = [0, 1, 2, 3, 4]
+#: The robots table's walks: each scenario open loop on the nominal plant.
+ROBOT_SCENARIOS = ("straight", "turn", "lateral", "paper")
 ABLATION_SEEDS = list(range(10))
 
 
@@ -224,6 +230,22 @@ def ankle_sweep_markdown(bush: str, rigid: str) -> str:
     return bush + "\nRigid ankles (`--plant rigid`):\n\n" + rigid
 
 
+def robots_markdown(rows: list[dict]) -> str:
+    """Each robot's open-loop walks on the nominal plant, side by side."""
+    lines = [
+        "| robot | scenario | fell | landings | footstep error max (cm) | ZMP margin p01 / min (cm) "
+        "| ZMP tracking RMS (cm) | final error (cm) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {r['robot']} | {r['scenario']} | {'yes' if r['fell'] else 'no'} | {r['landings']} | "
+            f"{_cm(r['footstep_error_max_m'])} | {_cm(r['zmp_p01_margin_m'])} / {_cm(r['zmp_min_margin_m'])} | "
+            f"{_cm(r['zmp_tracking_rms_m'])} | {_cm(r['final_xy_m'])} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
 def compare_markdown(summary: dict) -> str:
     head = "| mode | " + " | ".join(c[0] for c in COLUMNS) + " |"
     lines = [head, "|" + "---|" * (len(COLUMNS) + 1)]
@@ -374,6 +396,21 @@ def main() -> int:
     text = replace_block(text, "open-loop", open_loop_markdown(rows))
     text = replace_block(text, "bush", stabilizer_markdown(rows))
 
+    print("each robot's open-loop walks ...", flush=True)
+    from harness import robots
+
+    rows = []
+    for robot in robots.names():
+        for name in ROBOT_SCENARIOS:
+            spec = RunSpec(name, "open-loop", "nominal", 0, robot=robot)
+            rec = cosim.simulate(cosim.prepare(spec), cosim.SimOptions(record_bodies=False))
+            rows.append({"robot": robot, **open_loop_row(metrics.compute(rec))})
+    metrics.write_json(REPORTS / "robots.json", rows)
+    text = replace_block(text, "robots", robots_markdown(rows))
+    print("compare paper on jvrc1, seeds 0-4 ...", flush=True)
+    result = _compare_into(REPORTS / "jvrc1-paper-compare", scenario="paper", seeds=COMPARE_SEEDS, robot="jvrc1")
+    text = replace_block(text, "compare-jvrc1", compare_markdown(result["summary"]))
+
     for scenario, name in (("paper", "compare"), ("paper-late", "late")):
         print(f"compare {scenario}, seeds 0-4 ...", flush=True)
         result = _compare_into(REPORTS / f"{scenario}-compare", scenario=scenario, seeds=COMPARE_SEEDS)
@@ -405,6 +442,7 @@ def main() -> int:
 
     print("benches ...", flush=True)
     text = replace_block(text, "bench-ik", _captured(bench_ik.main))
+    text = replace_block(text, "bench-ik-jvrc1", _captured(lambda: bench_ik.main("jvrc1")))
     text = replace_block(text, "bench-sim", _captured(bench_sim.main))
     text = replace_block(text, "bench-sweep", _captured(bench_sweep.main))
     text = replace_block(text, "bench-compare", _captured(bench_compare.main))

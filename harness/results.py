@@ -110,6 +110,8 @@ class Metrics:
 
     scenario: str
     scenario_file: str
+    #: The robot that walked (`models/<robot>/robot.toml`).
+    robot: str
     mode: str
     seed: int
     plant: str

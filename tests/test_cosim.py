@@ -550,14 +550,24 @@ def _scenario_with(tmp_path, extra: str, base: str = "lateral"):
     return p
 
 
+#: The line `_scenario_with` puts its extra's first line on.
+_EXTRA_LINE = len(scenarios.resolve("lateral").read_text().split("\n")) + 1
+
+
 @pytest.mark.parametrize(
     "extra, expected",
     [
         ("[plant]\nfrobnicate = 1\n", "unknown field `frobnicate`, expected one of `friction`"),
         ("[plant]\nfriction = -0.3\n", "plant.friction"),
         ("[plant.joint_offsets]\nNOT_A_JOINT = 0.01\n", "NOT_A_JOINT"),
-        ("[plant]\nslope_deg = [1.0]\n", "expected an array of length 2 (line 60 in [plant]: `slope_deg = [1.0]`)"),
-        ("[[plant.pushes]]\ntime = 1.0\nforce = [0, 1, 0]\n", "missing field `duration` (line 59 in [[plant.pushes]]"),
+        (
+            "[plant]\nslope_deg = [1.0]\n",
+            f"expected an array of length 2 (line {_EXTRA_LINE + 1} in [plant]: `slope_deg = [1.0]`)",
+        ),
+        (
+            "[[plant.pushes]]\ntime = 1.0\nforce = [0, 1, 0]\n",
+            f"missing field `duration` (line {_EXTRA_LINE} in [[plant.pushes]]",
+        ),
         ("[plant.mass_errors.NOWHERE]\nscale = 1.1\n", "NOWHERE"),
         (
             "[[plant.pushes]]\ntime = 1.0\nduration = 0.003\nforce = [0, 1, 0]\n",

@@ -62,3 +62,40 @@ def test_a_bare_urdf_has_no_robot_file():
     model = Model(str(REPO_ROOT / "models" / "hrp2" / "hrp2.urdf"))
     with pytest.raises(ValueError, match="loaded from its URDF alone"):
         _ = model.robot
+
+
+@pytest.mark.parametrize("robot", robots.names())
+def test_every_shipped_scenario_plans_on_either_robot(robot):
+    from harness import scenarios
+
+    model = robots.load(robot)
+    for name in scenarios.shipped_names():
+        sc = scenarios.load(scenarios.resolve(name), model)
+        assert sc.plan().n_ticks > 0, name
+
+
+def test_a_scenarios_table_for_a_robot_applies_to_that_robot_alone(tmp_path):
+    from harness import scenarios
+
+    path = tmp_path / "s.toml"
+    path.write_text(
+        'name = "s"\n[gait]\nstep_duration = 0.8\n[robots.jvrc1.gait]\nstep_duration = 1.2\n'
+        "[path]\nwaypoints = [[0.0, 0.0], [0.6, 0.0]]\nstep_length = 0.2\n"
+    )
+    assert scenarios.load(path, robots.load("hrp2")).plan().step_duration == pytest.approx(0.8)
+    assert scenarios.load(path, robots.load("jvrc1")).plan().step_duration == pytest.approx(1.2)
+
+
+def test_the_robot_defaults_lie_under_the_file(tmp_path):
+    from harness import scenarios
+
+    path = tmp_path / "s.toml"
+    path.write_text('name = "s"\n[path]\nwaypoints = [[0.0, 0.0], [0.6, 0.0]]\nstep_length = 0.2\n')
+    jvrc, hrp2 = robots.load("jvrc1"), robots.load("hrp2")
+    # JVRC-1's robot file walks at 0.85 m, 1.0 s a step, and has no bush.
+    plan = scenarios.load(path, jvrc).plan()
+    assert plan.com_height == pytest.approx(0.85) and plan.step_duration == pytest.approx(1.0)
+    assert scenarios.load(path, jvrc).plant.ankle_compliance is None
+    assert scenarios.load(path, hrp2).plant.ankle_compliance is not None
+    path.write_text(path.read_text() + "[gait]\nstep_duration = 0.9\n")
+    assert scenarios.load(path, jvrc).plan().step_duration == pytest.approx(0.9)

@@ -2,7 +2,8 @@
 
 The plant carries the HRP-2 bush (4e4 N/m and 600 N·m/rad per foot, damping
 600 N·s/m and 30 N·m·s/rad, `harness.sim.drift.AnkleCompliance`) and no
-drift source, as every plant does by default. Every shipped scenario is
+drift source, as every HRP-2 plant does by default (its robot file's
+`[ankle_compliance]`). Every shipped scenario is
 walked open loop with the stabilizer at its defaults (tuned for the bush),
 `paper` at 5 ms and 1 ms plant steps; `straight` is walked again with the
 controller as it was before the stabilizer (foot force difference only, at

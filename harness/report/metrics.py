@@ -65,6 +65,7 @@ def compute(record: RunRecord) -> dict:
     return {
         "scenario": s.scenario_name,
         "scenario_file": _shown(s.scenario_path),
+        "robot": s.robot,
         "mode": s.mode.value,
         "seed": s.seed,
         "plant": s.plant_label.value,

@@ -25,12 +25,17 @@ def write(record: RunRecord, path) -> None:
     s = record.setup
     rec = rr.RecordingStream(application_id="humanoid_walk", recording_id=f"{s.scenario_name}-{s.mode}-{s.seed}")
     rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-    for name, pose, size in robots.load(s.robot).visual_boxes():
+    model = robots.load(s.robot)
+    for name, pose, size in model.visual_boxes():
         rec.log(
             f"robot/{name}/box",
             rr.Boxes3D(centers=[pose[:3, 3]], half_sizes=[np.asarray(size) / 2], colors=[(180, 180, 200)]),
             static=True,
         )
+    for k, (name, pose, mesh, scale) in enumerate(model.visual_meshes()):
+        where = f"robot/{name}/mesh{k}"
+        rec.log(where, rr.Transform3D(translation=pose[:3, 3], mat3x3=pose[:3, :3] * np.asarray(scale)), static=True)
+        rec.log(where, rr.Asset3D(path=mesh), static=True)
     rec.log(
         "plan/footsteps",
         rr.LineStrips3D(

@@ -15,7 +15,7 @@ import logging
 from pathlib import Path
 
 import numpy as np
-from pydrake.geometry import Box, Meshcat, MeshcatParams, Rgba, Sphere
+from pydrake.geometry import Box, Mesh, Meshcat, MeshcatParams, Rgba, Sphere
 from pydrake.math import RigidTransform, RotationMatrix
 
 from harness import robots
@@ -58,9 +58,13 @@ def _visible(mc: Meshcat, path: str, t0: float, t1: float | None, end: float) ->
 
 
 def _draw_robot(mc: Meshcat, model: Model) -> None:
+    grey = Rgba(0.75, 0.75, 0.8, 1)
     for name, pose, size in model.visual_boxes():
-        mc.SetObject(f"/robot/{name}/box", Box(*size), Rgba(0.75, 0.75, 0.8, 1))
+        mc.SetObject(f"/robot/{name}/box", Box(*size), grey)
         mc.SetTransform(f"/robot/{name}/box", RigidTransform(np.asarray(pose)))
+    for k, (name, pose, path, scale) in enumerate(model.visual_meshes()):
+        mc.SetObject(f"/robot/{name}/mesh{k}", Mesh(path, np.asarray(scale)), grey)
+        mc.SetTransform(f"/robot/{name}/mesh{k}", RigidTransform(np.asarray(pose)))
 
 
 def _draw_obstacles(mc: Meshcat, obstacles: list) -> None:

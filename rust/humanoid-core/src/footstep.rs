@@ -48,7 +48,8 @@ pub struct Footstep {
 /// The sole's support rectangle in its own frame, the hull of its contact
 /// points: x ∈ [−rear, front], lateral ∈ [−inner, outer] measured away from
 /// the robot's centre line. The sole itself reaches `radius` further (the
-/// contact spheres' radius): [`SoleShape::outline`].
+/// contact spheres' radius), and the foot may reach further still:
+/// [`SoleShape::outline`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SoleShape {
     pub front: f64,
@@ -56,6 +57,9 @@ pub struct SoleShape {
     pub inner: f64,
     pub outer: f64,
     pub radius: f64,
+    /// The foot's own extent (front, rear, inner, outer), where it reaches
+    /// past the spheres (JVRC-1's foot over its sole); None: the spheres'.
+    pub foot: Option<[f64; 4]>,
 }
 
 impl SoleShape {
@@ -65,16 +69,21 @@ impl SoleShape {
         Ok(model.robot()?.sole)
     }
 
-    /// The sole's physical extent: the support rectangle grown by the
-    /// contact radius. Clearances (between the feet, to obstacles) use it.
+    /// The foot's physical extent: the support rectangle grown by the
+    /// contact radius, or the foot's own where it reaches further.
+    /// Clearances (between the feet, to obstacles) use it.
     pub fn outline(&self) -> SoleShape {
         let r = self.radius;
+        let [front, rear, inner, outer] =
+            self.foot
+                .unwrap_or([self.front + r, self.rear + r, self.inner + r, self.outer + r]);
         SoleShape {
-            front: self.front + r,
-            rear: self.rear + r,
-            inner: self.inner + r,
-            outer: self.outer + r,
+            front,
+            rear,
+            inner,
+            outer,
             radius: 0.0,
+            foot: None,
         }
     }
 

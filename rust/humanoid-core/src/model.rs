@@ -34,8 +34,9 @@ pub struct Body {
     pub com: Vector3<f64>,
     /// Rotational inertia about the CoM, in the body frame.
     pub inertia: Matrix3<f64>,
-    /// The URDF's box visuals and sphere collisions, in the body frame.
+    /// The URDF's box and mesh visuals and sphere collisions, in the body frame.
     pub boxes: Vec<UrdfBox>,
+    pub meshes: Vec<crate::urdf::UrdfMesh>,
     pub spheres: Vec<UrdfSphere>,
 }
 
@@ -152,6 +153,7 @@ impl RobotModel {
                 com,
                 inertia,
                 boxes: link.boxes.clone(),
+                meshes: link.meshes.clone(),
                 spheres: link.spheres.clone(),
             });
         }
@@ -214,6 +216,7 @@ impl RobotModel {
             com: Vector3::zeros(),
             inertia: Matrix3::zeros(),
             boxes: Vec::new(),
+            meshes: Vec::new(),
             spheres: Vec::new(),
         });
         self.body_index.insert(name.to_string(), b);

@@ -3,7 +3,7 @@
 //! mc_rtc's `RobotModule`. It names the legs' joints by their role, the
 //! sole, force sensor and IMU frames, the sole's contact rectangle, the
 //! half-sitting posture, the servo gains, and the robot's defaults for a
-//! scenario's `[plant]` and `[controller]`. Nothing outside a robot's folder
+//! scenario's `[gait]`, `[plant]` and `[controller]`. Nothing outside a robot's folder
 //! names its joints or links: they all come from here.
 
 use std::collections::BTreeMap;
@@ -97,6 +97,18 @@ struct SoleFile {
     inner: f64,
     outer: f64,
     radius: f64,
+    foot: Option<FootFile>,
+}
+
+/// The foot's own extent in the sole frame, where it reaches past the
+/// contact spheres.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FootFile {
+    front: f64,
+    rear: f64,
+    inner: f64,
+    outer: f64,
 }
 
 /// PD gains of a position servo: N·m/rad and N·m·s/rad.
@@ -149,8 +161,8 @@ pub struct Robot {
     pub ankle_compliance: Option<AnkleCompliance>,
     /// Frames the robot file welds on the URDF's links: (name, parent, pose).
     pub frames: Vec<(String, String, Se3)>,
-    /// `[plant]` and `[controller]` as this robot runs them unless the
-    /// scenario says otherwise.
+    /// `[gait]`, `[plant]` and `[controller]` as this robot runs them
+    /// unless the scenario says otherwise.
     pub defaults: toml::Table,
     /// `[controller]` settings on a plant without the robot's bush (HRP-2
     /// on `--plant rigid`): dotted keys, under any the caller gives.
@@ -261,6 +273,19 @@ impl Robot {
         {
             return Err(bad(format!("every figure of [sole] must be in (0, 0.5) m: {s:?}")));
         }
+        if let Some(f) = s.foot {
+            let spheres = [s.front, s.rear, s.inner, s.outer].map(|x| x + s.radius);
+            let foot = [f.front, f.rear, f.inner, f.outer];
+            if foot
+                .iter()
+                .zip(spheres)
+                .any(|(&x, sp)| !(x.is_finite() && x >= sp && x < 0.5))
+            {
+                return Err(bad(format!(
+                    "[sole.foot] {f:?} must reach at least as far as the contact spheres, {spheres:?} m, and less than 0.5 m"
+                )));
+            }
+        }
         file.reach.validate().map_err(bad)?;
         if file.ankle_compliance.is_some() {
             let plant = PlantSettings {
@@ -277,10 +302,10 @@ impl Robot {
         if let Some(k) = file
             .defaults
             .keys()
-            .find(|k| !["plant", "controller"].contains(&k.as_str()))
+            .find(|k| !["gait", "plant", "controller"].contains(&k.as_str()))
         {
             return Err(bad(format!(
-                "defaults.{k}: a robot gives defaults for [plant] and [controller] only"
+                "defaults.{k}: a robot gives defaults for [gait], [plant] and [controller] only"
             )));
         }
         if let Some(k) = file.rigid_ankles.keys().find(|k| k.as_str() != "controller") {
@@ -305,6 +330,7 @@ impl Robot {
                 inner: s.inner,
                 outer: s.outer,
                 radius: s.radius,
+                foot: s.foot.map(|f| [f.front, f.rear, f.inner, f.outer]),
             },
             reach: file.reach,
             servo: file.servo,
@@ -523,7 +549,7 @@ upper = { kp = 3e3, kd = 30.0 }
                 "lateral_min = 0.5",
                 "reach.lateral_min = 0.5 must be less than",
             ),
-            ("[sole]", "[defaults.gait]\n[sole]", "defaults.gait"),
+            ("[sole]", "[defaults.mocap]\n[sole]", "defaults.mocap"),
             (
                 "[sole]",
                 "[rigid_ankles.plant]\nfriction = 0.5\n[sole]",

@@ -98,6 +98,23 @@ struct ScenarioFile {
     expect: Option<toml::Table>,
     #[serde(default)]
     controller: ControllerSettings,
+    /// `[robots.NAME.gait]`, `[robots.NAME.controller]`, ...: what changes
+    /// when robot NAME walks this scenario, over the file's own tables.
+    #[serde(default)]
+    robots: std::collections::BTreeMap<String, RobotTables>,
+}
+
+/// The tables a scenario may set for one robot: each is merged over the
+/// file's table of the same name when that robot walks it.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(dead_code)] // read to check the tables' names; the values merge as TOML
+struct RobotTables {
+    gait: Option<toml::Table>,
+    plant: Option<toml::Table>,
+    mocap: Option<toml::Table>,
+    controller: Option<toml::Table>,
+    expect: Option<toml::Table>,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -122,9 +139,14 @@ impl Default for StartSpec {
 #[serde(deny_unknown_fields)]
 struct StepSpec {
     side: Side,
-    /// Sole frame on the ground: x, y, yaw in rad.
-    #[serde(deserialize_with = "crate::exact_arrays::array")]
-    pose: [f64; 3],
+    /// Sole frame on the ground: x, y, yaw in rad ...
+    #[serde(default, deserialize_with = "crate::exact_arrays::optional_array")]
+    pose: Option<[f64; 3]>,
+    /// ... or the stance frame the foot steps to (x, y, yaw): the sole lands
+    /// the robot's own half stance width to its side of it, so that one
+    /// file steps alike on robots of different widths.
+    #[serde(default, deserialize_with = "crate::exact_arrays::optional_array")]
+    stance: Option<[f64; 3]>,
     swing_height: Option<f64>,
 }
 
@@ -181,7 +203,7 @@ impl Scenario {
         stance: &StanceGeometry,
         overrides: &[(String, toml::Value)],
     ) -> Result<Self, ScenarioError> {
-        Self::parse(text, path, stance, &toml::Table::new(), overrides)
+        Self::parse(text, path, stance, None, &toml::Table::new(), overrides)
     }
 
     /// The robot the file at `path` names, read before a model is chosen
@@ -225,15 +247,19 @@ impl Scenario {
             path: path.to_string(),
             reason: e.to_string(),
         })?;
-        let mut sc = Self::parse(&text, path, &stance, &robot.defaults, overrides)?;
+        let mut sc = Self::parse(&text, path, &stance, Some(&robot.name), &robot.defaults, overrides)?;
         sc.resolve_plant(model)?;
         Ok((sc, stance))
     }
 
+    /// `robot`'s `[robots.NAME]` tables and its `defaults` apply when given:
+    /// robot defaults, then the file, then its tables for the robot, then
+    /// the overrides.
     fn parse(
         text: &str,
         path: &str,
         stance: &StanceGeometry,
+        robot: Option<&str>,
         defaults: &toml::Table,
         overrides: &[(String, toml::Value)],
     ) -> Result<Self, ScenarioError> {
@@ -243,11 +269,19 @@ impl Scenario {
         };
         // The file alone first, so that its own mistakes name their line.
         let alone: ScenarioFile = toml::from_str(text).map_err(|e| bad(describe(text, &e)))?;
-        let file: ScenarioFile = if overrides.is_empty() && defaults.is_empty() {
+        let own = robot.filter(|r| alone.robots.contains_key(*r));
+        let file: ScenarioFile = if overrides.is_empty() && defaults.is_empty() && own.is_none() {
             alone
         } else {
             let mut doc: toml::Table = toml::from_str(text).map_err(|e| bad(describe(text, &e)))?;
+            let mut per_robot = match doc.remove("robots") {
+                Some(toml::Value::Table(t)) => t,
+                _ => toml::Table::new(),
+            };
             doc = merged(defaults.clone(), doc);
+            if let Some(toml::Value::Table(tables)) = own.and_then(|r| per_robot.remove(r)) {
+                doc = merged(doc, tables);
+            }
             for (key, value) in overrides {
                 set_dotted(&mut doc, key, value.clone()).map_err(bad)?;
             }
@@ -330,10 +364,21 @@ impl Scenario {
                 }
                 let first = s[0].side;
                 let mut all = initial_feet(&start, first, stance.half_spacing).to_vec();
-                for st in s {
+                for (i, st) in s.iter().enumerate() {
+                    let pose = match (st.pose, st.stance) {
+                        (Some([x, y, yaw]), None) => Se2::new(x, y, yaw),
+                        (None, Some([x, y, yaw])) => {
+                            Se2::new(x, y, yaw).compose(&Se2::new(0.0, st.side.sign() * stance.half_spacing, 0.0))
+                        }
+                        _ => {
+                            return Err(bad(format!(
+                                "steps[{i}] needs either pose or stance, not both or neither"
+                            )))
+                        }
+                    };
                     all.push(Footstep {
                         side: st.side,
-                        pose: Se2::new(st.pose[0], st.pose[1], st.pose[2]),
+                        pose,
                         swing_height: st.swing_height,
                     });
                 }
@@ -479,6 +524,20 @@ mod tests {
         assert!((a.theta - b.theta).abs() < 1e-9 && ((a.x + b.x) / 2.0 - 1.0).abs() < 1e-9);
         assert!((wrap_angle(a.theta) - std::f64::consts::FRAC_PI_2).abs() < 1e-9);
         s.plan(&crate::posture::test_stance()).unwrap();
+    }
+
+    #[test]
+    fn a_step_to_a_stance_lands_the_robots_half_width_to_its_side() {
+        let half = crate::posture::test_stance().half_spacing;
+        let text = |step: &str| format!("name='s'\n[[steps]]\nside='left'\n{step}\n");
+        let s = parse(&text("stance = [0.3, 0.1, 0.2]")).unwrap();
+        let want = Se2::new(0.3, 0.1, 0.2).compose(&Se2::new(0.0, half, 0.0));
+        let got = s.footsteps[2].pose;
+        assert!((got.x - want.x).abs() < 1e-15 && (got.y - want.y).abs() < 1e-15 && got.theta == 0.2);
+        for bad in ["stance = [0, 0.1, 0]\npose = [0, 0.2, 0]", "swing_height = 0.1"] {
+            let e = parse(&text(bad)).unwrap_err().to_string();
+            assert!(e.contains("steps[0] needs either pose or stance"), "{e}");
+        }
     }
 
     #[test]

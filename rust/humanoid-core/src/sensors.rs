@@ -108,6 +108,27 @@ mod tests {
     }
 
     #[test]
+    fn a_sensor_behind_its_soles_centre_reads_the_cop_in_the_soles_frame() {
+        // JVRC-1's: 0.1077 m above the sole and 0.0303 m behind its centre.
+        // A force at the sole's centre is 0.0303 m ahead of the sensor.
+        let sensor = Vector3::new(-0.0303, 0.0012, 0.1077);
+        let r = -sensor;
+        let f = Vector3::new(0.0, 0.0, 600.0);
+        let w = FootWrench {
+            force: f,
+            moment: r.cross(&f),
+        };
+        let feet = [Se2::new(1.0, -0.1, 0.0), Se2::new(1.0, 0.1, 0.0)];
+        let c = FootContacts::measure(&[w, FootWrench::default()], feet, &[sensor; 2], 10.0);
+        assert!(
+            (c.cops[0].unwrap() - Vector2::new(1.0, -0.1)).norm() < 1e-12,
+            "{:?}",
+            c.cops
+        );
+        assert!(c.cops[1].is_none());
+    }
+
+    #[test]
     fn the_zmp_of_two_feet_weighs_their_cops_by_normal_force() {
         let at = |x: f64, y: f64, fz: f64| {
             let (r, f) = (Vector3::new(x, y, -0.02), Vector3::new(0.0, 0.0, fz));

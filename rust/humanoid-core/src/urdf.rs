@@ -22,6 +22,16 @@ pub struct UrdfBox {
     pub size: Vector3<f64>,
 }
 
+/// A `<mesh>` visual: its file as the URDF writes it (relative to the
+/// URDF's folder, or a `package://` URI), drawn by the replay; the core
+/// computes nothing from it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UrdfMesh {
+    pub origin: Se3,
+    pub filename: String,
+    pub scale: Vector3<f64>,
+}
+
 /// A `<sphere>` collision: the sole's contact points.
 #[derive(Clone, Debug, PartialEq)]
 pub struct UrdfSphere {
@@ -33,8 +43,9 @@ pub struct UrdfSphere {
 pub struct UrdfLink {
     pub name: String,
     pub inertial: Option<UrdfInertial>,
-    /// Box visuals; other visual shapes are not read.
+    /// Box and mesh visuals; other visual shapes are not read.
     pub boxes: Vec<UrdfBox>,
+    pub meshes: Vec<UrdfMesh>,
     /// Sphere collisions; other collision shapes are not read.
     pub spheres: Vec<UrdfSphere>,
 }
@@ -172,7 +183,25 @@ pub fn parse_urdf(text: &str, path: &str) -> Result<UrdfRobot, ModelError> {
             return Err(cx.err(format!("link '{lname}' is defined twice")));
         }
         let mut boxes = Vec::new();
+        let mut meshes = Vec::new();
         for v in elements(l, "visual") {
+            if let Some(m) = child(v, "geometry").and_then(|g| child(g, "mesh")) {
+                let filename = m
+                    .attribute("filename")
+                    .ok_or_else(|| cx.err(format!("{what}: a visual <mesh> has no filename")))?;
+                let scale = match m.attribute("scale") {
+                    Some(s) => cx.floats(s, 3, &format!("{what} visual mesh scale"))?,
+                    None => vec![1.0; 3],
+                };
+                if scale.iter().any(|&x| x <= 0.0) {
+                    return Err(cx.err(format!("{what}: visual mesh scale {scale:?} must be positive")));
+                }
+                meshes.push(UrdfMesh {
+                    origin: cx.origin(v, &format!("{what} visual"))?,
+                    filename: filename.to_string(),
+                    scale: Vector3::new(scale[0], scale[1], scale[2]),
+                });
+            }
             if let Some(b) = child(v, "geometry").and_then(|g| child(g, "box")) {
                 let s = b
                     .attribute("size")
@@ -204,6 +233,7 @@ pub fn parse_urdf(text: &str, path: &str) -> Result<UrdfRobot, ModelError> {
             name: lname,
             inertial,
             boxes,
+            meshes,
             spheres,
         });
     }

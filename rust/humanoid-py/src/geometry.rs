@@ -126,6 +126,7 @@ pub fn sole_corners<'py>(
         inner,
         outer,
         radius: 0.0,
+        foot: None,
     };
     let c = sole.corners(side, &Se2::new(pose.0, pose.1, pose.2));
     Ok(PyArray2::from_owned_array(

@@ -9,6 +9,8 @@ use std::sync::Arc;
 
 /// (link, 4x4 pose in the link frame, size).
 type VisualBox<'py> = (String, Bound<'py, PyArray2<f64>>, (f64, f64, f64));
+/// (link, 4x4 pose in the link frame, file, scale).
+type VisualMesh<'py> = (String, Bound<'py, PyArray2<f64>>, String, (f64, f64, f64));
 
 #[pyclass(name = "Model", module = "harness._core", frozen)]
 pub struct PyModel {
@@ -148,6 +150,27 @@ impl PyModel {
                     b.name.clone(),
                     matrix_to_py(py, &v.origin.to_homogeneous()),
                     (v.size.x, v.size.y, v.size.z),
+                ));
+            }
+        }
+        out
+    }
+
+    /// Every mesh visual of the URDF that names a file beside it: (link, 4x4
+    /// pose in the link frame, the file's path, scale (3,)). A `package://`
+    /// mesh is left out: no package is resolved here.
+    fn visual_meshes<'py>(&self, py: Python<'py>) -> Vec<VisualMesh<'py>> {
+        let dir = std::path::Path::new(&self.inner.source)
+            .parent()
+            .unwrap_or(std::path::Path::new("."));
+        let mut out = Vec::new();
+        for b in &self.inner.bodies {
+            for m in b.meshes.iter().filter(|m| !m.filename.contains("://")) {
+                out.push((
+                    b.name.clone(),
+                    matrix_to_py(py, &m.origin.to_homogeneous()),
+                    dir.join(&m.filename).to_string_lossy().into_owned(),
+                    (m.scale.x, m.scale.y, m.scale.z),
                 ));
             }
         }

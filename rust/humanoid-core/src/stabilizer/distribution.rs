@@ -61,6 +61,7 @@ fn shrunk(sole: &SoleShape, margin: f64) -> SoleShape {
         inner: m(sole.inner),
         outer: m(sole.outer),
         radius: 0.0,
+        foot: None,
     }
 }
 
