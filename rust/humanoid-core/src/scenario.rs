@@ -186,10 +186,7 @@ impl Scenario {
         stance: &StanceGeometry,
         overrides: &[(String, toml::Value)],
     ) -> Result<Self, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
-            path: path.to_string(),
-            reason: e.to_string(),
-        })?;
+        let text = read_file(path)?;
         Self::from_str_with(&text, path, stance, overrides)
     }
 
@@ -209,10 +206,7 @@ impl Scenario {
     /// The robot the file at `path` names, read before a model is chosen
     /// to parse it against.
     pub fn robot_of(path: &str) -> Result<Option<String>, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
-            path: path.to_string(),
-            reason: e.to_string(),
-        })?;
+        let text = read_file(path)?;
         let bad = |reason: String| ScenarioError::Malformed {
             path: path.to_string(),
             reason,
@@ -243,10 +237,7 @@ impl Scenario {
         let robot = model.robot().map_err(model_err)?;
         let q = crate::posture::load_posture(model, &robot.half_sitting.to_string_lossy()).map_err(model_err)?;
         let stance = StanceGeometry::from_posture(model, &q).map_err(model_err)?;
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
-            path: path.to_string(),
-            reason: e.to_string(),
-        })?;
+        let text = read_file(path)?;
         let mut sc = Self::parse(&text, path, &stance, Some(&robot.name), &robot.defaults, overrides)?;
         sc.resolve_plant(model)?;
         Ok((sc, stance))
@@ -464,6 +455,13 @@ fn merged(mut under: toml::Table, over: toml::Table) -> toml::Table {
         under.insert(k, v);
     }
     under
+}
+
+fn read_file(path: &str) -> Result<String, ScenarioError> {
+    std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
+        path: path.to_string(),
+        reason: e.to_string(),
+    })
 }
 
 fn set_dotted(doc: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), String> {
