@@ -8,7 +8,7 @@ from functools import cache
 from pathlib import Path
 
 from harness import MODELS_DIR
-from harness._core import Model, scenario_robot
+from harness._core import Model, Robot, scenario_robot
 
 #: The robot a scenario walks when neither it nor the caller names one.
 DEFAULT_ROBOT = "hrp2"
@@ -30,6 +30,11 @@ def robot_file(name: str) -> Path:
 def load(name: str) -> Model:
     """The robot's model, its robot file's roles resolved (loaded once per process)."""
     return Model(str(robot_file(name)))
+
+
+def leg_joints(robot: Robot) -> tuple[str, ...]:
+    """The twelve leg joints, the right leg then the left, each hip to ankle."""
+    return tuple(j for leg in robot.leg_joints for j in leg)
 
 
 def of_scenario(path: Path, robot: str | None = None) -> str:

@@ -9,8 +9,9 @@ import pytest
 
 from harness import robots, scenarios
 from harness._core import PlantSettings
+from harness.robots import leg_joints
 from harness.sim import cosim
-from harness.sim.drift import MassError, PlantDrift, leg_joints
+from harness.sim.drift import MassError, PlantDrift
 from harness.spec import RunSpec
 
 ROBOT = robots.load("hrp2").robot

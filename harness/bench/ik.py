@@ -201,7 +201,7 @@ def bench_dls_floor(model, plan, targets, q0):
             model.frame_jacobian(q, model.robot.base)[:3],
         ]
     )
-    legs = {j for leg in model.robot.leg_joints for j in leg}
+    legs = set(robots.leg_joints(model.robot))
     cols = list(range(6)) + [6 + i for i, n in enumerate(model.joint_names) if n in legs]
     j = jac[:, cols]
     e = np.ones(j.shape[0]) * 1e-3

@@ -62,16 +62,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from harness._core import AnkleCompliance, MassError, PlantSettings, Push, RandomDrift, Robot
+from harness.robots import leg_joints
 
-__all__ = ["AnkleCompliance", "MassError", "PlantDrift", "Push", "RandomDrift", "leg_joints"]
+__all__ = ["AnkleCompliance", "MassError", "PlantDrift", "Push", "RandomDrift"]
 
 _DEFAULT = PlantSettings()
-
-
-def leg_joints(robot: Robot) -> tuple[str, ...]:
-    """The legs' joints, whose zeros `[plant.random]` perturbs, in this
-    order: the right leg then the left, each hip to ankle."""
-    return tuple(j for leg in robot.leg_joints for j in leg)
 
 
 def draw(random: RandomDrift, seed: int, fixed: PlantDrift, robot: Robot) -> PlantDrift:
@@ -80,7 +75,7 @@ def draw(random: RandomDrift, seed: int, fixed: PlantDrift, robot: Robot) -> Pla
     legs. Every number is drawn, whatever its spread, so each source's draw
     depends on the seed (and the links drawn) alone."""
     links = tuple(robot.mass_links) if random.mass_links is None else tuple(random.mass_links)
-    joints = leg_joints(robot)
+    joints = leg_joints(robot)  # their zeros, in this order
     rng = np.random.default_rng([seed, 3])
     unit_offsets = rng.standard_normal(len(joints))
     unit_mass = {b: (rng.standard_normal(), rng.standard_normal(3)) for b in links}

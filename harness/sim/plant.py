@@ -48,6 +48,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from harness._core import CONTROL_PERIOD, Model
+from harness.robots import leg_joints
 from harness.sim.drift import PlantDrift
 from harness.sim.pushes import PushSchedule
 
@@ -342,7 +343,7 @@ def build_robot_plant(
     # Gains by global actuator index: before Finalize() the per-instance index
     # list is empty and a loop over it silently sets nothing.
     actuated = []
-    legs = {j for leg in info.leg_joints for j in leg}
+    legs = set(leg_joints(info))
     leg_gains = options.leg_gains or info.leg_gains
     upper_gains = options.upper_gains or info.upper_gains
     for i in range(plant.num_actuators()):

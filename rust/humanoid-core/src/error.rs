@@ -26,6 +26,26 @@ pub enum ModelError {
     ZeroQuaternion { what: String },
 }
 
+/// A TOML error with the line it is on and the table that line is in, so
+/// that the message names the key.
+pub(crate) fn describe_toml(text: &str, e: &toml::de::Error) -> String {
+    let message = e.message().trim().replace('\n', "; ");
+    let Some(span) = e.span() else { return message };
+    let line_no = line_of(text, span.start);
+    let line = text.lines().nth(line_no - 1).unwrap_or("").trim();
+    let table = text
+        .lines()
+        .take(line_no)
+        .filter(|l| l.trim_start().starts_with('['))
+        .last()
+        .map(|l| format!(" in {}", l.trim()));
+    format!("{message} (line {line_no}{}: `{line}`)", table.unwrap_or_default())
+}
+
+fn line_of(text: &str, offset: usize) -> usize {
+    text[..offset.min(text.len())].matches('\n').count() + 1
+}
+
 /// Checks that `v` has `expected` entries, all finite.
 pub fn check_vector(what: &str, v: &[f64], expected: usize) -> Result<(), ModelError> {
     if v.len() != expected {

@@ -181,7 +181,7 @@ impl Robot {
             path: path.to_string(),
             reason,
         };
-        let file: RobotFile = toml::from_str(&text).map_err(|e| bad(e.message().trim().to_string()))?;
+        let file: RobotFile = toml::from_str(&text).map_err(|e| bad(crate::error::describe_toml(&text, &e)))?;
         let dir = Path::new(path).parent().unwrap_or(Path::new("."));
         let urdf = dir.join(&file.urdf);
         let mut model = RobotModel::from_urdf_file(&urdf.to_string_lossy())?;
@@ -566,6 +566,7 @@ upper = { kp = 3e3, kd = 30.0 }
                 "frames.RLEG_SOLE is already",
             ),
             ("radius = 0.005", "radius = 0.005\nspin = 1", "unknown field `spin`"),
+            ("radius = 0.005", "radius = 0.005\nspin = 1", "in [sole]: `spin = 1`"),
         ] {
             assert!(GOOD.contains(from), "{from}");
             let e = load_text(&GOOD.replacen(from, to, 1)).to_string();

@@ -5,6 +5,7 @@
 //! world (`sim::plant`), which the controller never sees.
 
 use crate::controller::{ControllerSettings, Mode};
+use crate::error::describe_toml as describe;
 use crate::expect::Expectations;
 use crate::footstep::{Footstep, Side};
 use crate::gait::GaitParams;
@@ -483,26 +484,6 @@ fn set_dotted(doc: &mut toml::Table, key: &str, value: toml::Value) -> Result<()
     }
     node.insert(parts[parts.len() - 1].to_string(), value);
     Ok(())
-}
-
-/// A TOML error with the line it is on and the table that line is in, so
-/// that the message names the key.
-fn describe(text: &str, e: &toml::de::Error) -> String {
-    let message = e.message().trim().replace('\n', "; ");
-    let Some(span) = e.span() else { return message };
-    let line_no = line_of(text, span.start);
-    let line = text.lines().nth(line_no - 1).unwrap_or("").trim();
-    let table = text
-        .lines()
-        .take(line_no)
-        .filter(|l| l.trim_start().starts_with('['))
-        .last()
-        .map(|l| format!(" in {}", l.trim()));
-    format!("{message} (line {line_no}{}: `{line}`)", table.unwrap_or_default())
-}
-
-fn line_of(text: &str, offset: usize) -> usize {
-    text[..offset.min(text.len())].matches('\n').count() + 1
 }
 
 #[cfg(test)]
