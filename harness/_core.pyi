@@ -13,13 +13,14 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
-    "CONTROL_PERIOD", "EXPECT_KEYS", "GRAVITY", "MODES", "VALIDATORS", "AnkleCompliance", "BodyReading", "BodyState", "Bound", "Controller", "CopScore", "CopWindow", "Decision", "FootContacts", "FootReading", "IkSolution", "InverseGeometry", "Landings", "MassError", "MocapDelivery", "MocapFrame", "MocapSettings", "Model", "Phase", "Plan", "PlantSample", "PlantSettings", "Push", "RandomDrift", "Robot", "Scenario", "SensorModels", "SensorReadings", "Side", "TaskErrors", "Tick", "TickLog", "TruthReader", "Verdict", "ZmpScore",
+    "BUSH_AXES", "CONTROL_PERIOD", "EXPECT_KEYS", "GRAVITY", "MODES", "VALIDATORS", "AnkleCompliance", "BodyReading", "BodyState", "Bound", "Controller", "CopScore", "CopWindow", "Decision", "FootContacts", "FootReading", "IkSolution", "InverseGeometry", "Landings", "MassError", "MocapDelivery", "MocapFrame", "MocapSettings", "Model", "Phase", "Plan", "PlantSample", "PlantSettings", "Push", "RandomDrift", "Robot", "Scenario", "SensorModels", "SensorReadings", "Side", "TaskErrors", "Tick", "TickLog", "TruthReader", "Verdict", "ZmpScore",
     "displace_base", "mode_reads", "polygon_margin", "scenario_robot", "se2_moved", "sole_corners", "support_hull", "wrap_angles",
 ]
 
 _ArrayLike = npt.ArrayLike
 _F64 = npt.NDArray[np.float64]
 
+BUSH_AXES: list[str]
 CONTROL_PERIOD: float
 """HRP-2's control period, s (0.005): the only one the controller runs at."""
 GRAVITY: float
@@ -127,8 +128,17 @@ class Robot:
         """The controller's settings on a plant without the robot's bush, as dotted keys."""
     def frames(self) -> list[tuple[str, str, _F64]]:
         """The frames the robot file welds on the URDF's links: (name, parent, 4x4 pose in the parent)."""
-    def contact_points(self, side_name: str) -> _F64:
-        """A side's four contact-sphere centres in its sole frame, (4, 3)."""
+    def contact_points(self, side_name: str, contact: str) -> _F64:
+        """A side's contact-sphere centres in its sole frame, (n, 3), for the
+        sole contact "corners" or "grid"."""
+    def contact_weights(self, contact: str) -> list[float]:
+        """The share of the sole's stiffness each of `contact_points` carries; they sum to 1."""
+    @property
+    def bush_presets(self) -> dict[str, AnkleCompliance]:
+        """The robot's bush presets by name; empty on a robot without a bush."""
+    @property
+    def nominal_bush(self) -> str | None:
+        """The preset a plant's bush is unless a scenario names another."""
     def joint_by_role(self, role: str) -> str:
         """The joint a role name (`right_hip_yaw`, `left_knee`, ...) stands for."""
 
@@ -186,7 +196,15 @@ class PlantSettings:
         """Ground tilt, degrees: rising along +x, rising along +y."""
     @property
     def ankle_compliance(self) -> AnkleCompliance | None:
-        """The bush under each sole; None on rigid ankles."""
+        """The bush under each sole; None on rigid ankles, or before a
+        scenario's robot gave the figures the table leaves to its preset."""
+    @property
+    def bush_preset(self) -> str | None:
+        """The robot's preset the bush's figures start from; None on rigid
+        ankles or where the scenario gives every figure itself."""
+    @property
+    def sole_contact(self) -> str:
+        """How the soles touch the ground: "corners" or "grid"."""
     @property
     def joint_offsets(self) -> dict[str, float]:
         """Encoder zero errors per joint, rad."""
@@ -206,28 +224,18 @@ class PlantSettings:
 
 @final
 class AnkleCompliance:
-    """The bush under each sole, per foot: stiffness (N/m, N·m/rad) and
-    damping (N·s/m, N·m·s/rad) along z, in tilt, in shear and in torsion.
-    HRP-2's as the LAAS flexibility estimator models it, with any key given."""
+    """The bush under each sole, per foot, every figure: stiffness (N/m along
+    x, y, z; N·m/rad about roll, pitch, yaw) and damping (N·s/m; N·m·s/rad)
+    per axis of `BUSH_AXES`. A robot's presets are `Robot.bush_presets`."""
 
-    def __new__(cls, **changes: float) -> AnkleCompliance: ...
+    def __new__(cls, **figures: float) -> AnkleCompliance: ...
     def __getnewargs_ex__(self) -> tuple[tuple[()], dict[str, Any]]: ...
-    @property
-    def stiffness_z(self) -> float: ...
-    @property
-    def damping_z(self) -> float: ...
-    @property
-    def stiffness_tilt(self) -> float: ...
-    @property
-    def damping_tilt(self) -> float: ...
-    @property
-    def stiffness_shear(self) -> float: ...
-    @property
-    def damping_shear(self) -> float: ...
-    @property
-    def stiffness_torsion(self) -> float: ...
-    @property
-    def damping_torsion(self) -> float: ...
+    def stiffness(self, axis: str) -> float:
+        """N/m along x, y, z; N·m/rad about roll, pitch, yaw."""
+    def damping(self, axis: str) -> float:
+        """N·s/m along x, y, z; N·m·s/rad about roll, pitch, yaw."""
+    def figures(self) -> dict[str, float]:
+        """Every figure by its key, as `[plant.ankle_compliance]` writes it."""
 
 @final
 class MassError:
@@ -974,7 +982,7 @@ class TickLog:
     in Rust: fields(last) gives the RunRecord fields waist, ref_zmp, ref_com,
     support (−1 double support, 0 right, 1 left), ik_status,
     ik_active_limits, foot_dz, zmp_desired, zmp_measured, dcm_ref, dcm_est,
-    bush (None on rigid ankles), naive_offset, commands (None unless kept)
+    bush (None on rigid ankles), soles (each sole's x, y, yaw), naive_offset, commands (None unless kept)
     and swings_completed."""
 
     def __new__(cls, n: int, n_joints: int, keep_commands: bool, bush: bool) -> TickLog: ...

@@ -14,6 +14,10 @@ between their markers (`<!-- report:NAME -->` … `<!-- /report:NAME -->`).
   0–4 (reports/paper-compare/, reports/paper-late-compare/);
 - `drift-sources`: `paper-random` open loop with each of its drift sources
   alone, none and all, and corrected with all (reports/drift-sources.json);
+- `plants`: `paper-random` (`paper` without the hip-yaw stand-in), seeds
+  0–9, on HRP-2's two bush presets each with corner and grid soles: open
+  loop on the nominal plant and with its physical drift sources, and
+  corrected with them (reports/plants.json);
 - `ablation`: the ablation comparison of `paper`, seeds 0–9: the
   paper's scheme as written, each addition in turn, open loop and naive
   (reports/paper-ablation/);
@@ -73,10 +77,10 @@ class Study:
 NAIVE_SWEEP = Study(("naive",), tuple(range(5)), (("controller.naive.rate_gain", (0.25, 0.5, 1.0)),))
 SWEEP = Study(("open-loop", "corrected"), tuple(range(20)), (("mocap.sigma_xy", (0.005, 0.01, 0.02)),))
 #: How soft an ankle the stabilizer walks on: `paper` open loop with its
-#: drift set, seeds 0-4, on bushes of five tilt stiffnesses, and on rigid
+#: drift set, seeds 0-4, on bushes of five pitch stiffnesses, and on rigid
 #: ankles (with the rigid ankles' settings).
 ANKLE_SWEEP = Study(
-    ("open-loop",), tuple(range(5)), (("plant.ankle_compliance.stiffness_tilt", (300, 450, 600, 1000, 3000)),)
+    ("open-loop",), tuple(range(5)), (("plant.ankle_compliance.stiffness_pitch", (300, 450, 600, 1000, 3000)),)
 )
 RIGID_SWEEP = Study(("open-loop",), tuple(range(5)), plant="rigid")
 #: `paper-random`'s [plant.random] sources one at a time: the others'
@@ -89,6 +93,19 @@ _SPREADS_OFF = {
     "floor tilt": ("plant.random.slope_sigma_deg",),
 }
 DRIFT_SOURCE_SEEDS = [0, 1, 2, 3, 4]
+#: The plants table: (label, overrides) of each plant, and its runs' (mode, plant).
+PLANTS = [
+    (f"{preset}, {contact}", {"plant.ankle_compliance.preset": preset, "plant.sole_contact": contact})
+    for preset in ("benallegue-2014", "laas-2017")
+    for contact in ("corners", "grid")
+]
+PLANT_RUNS = [("open-loop", "nominal"), ("open-loop", "scenario"), ("corrected", "scenario")]
+PLANT_SEEDS = list(range(10))
+#: The decision the plants table makes (the compliance issue's rule, fixed
+#: before it was measured): if the LAAS bush drifts `paper-random` open loop
+#: by this median or more from its physical sources alone, `paper`'s drift
+#: set becomes the physical one.
+PHYSICAL_DRIFT_RULE_M = 0.10
 
 
 def _only(source: str) -> dict:
@@ -224,6 +241,78 @@ def drift_sources_markdown(rows: list[dict]) -> str:
             f"| {len(rs) - len(ok)} |"
         )
     return "\n".join(lines) + "\n"
+
+
+def plant_rows(workers: int) -> list[dict]:
+    """The plants study's runs, one row per (plant, mode, plant variant, seed)."""
+    from harness import engine, sweep
+
+    path = str(scenarios.resolve("paper-random"))
+    tasks, labels = [], []
+    for label, overrides in PLANTS:
+        for mode, plant in PLANT_RUNS:
+            for seed in PLANT_SEEDS:
+                tasks.append(sweep.Task(path, mode, seed, tuple(overrides.items()), plant))
+                labels.append((label, plant))
+    keep = (
+        "mode",
+        "seed",
+        "status",
+        "fell",
+        "final_xy_m",
+        "zmp_p01_margin_m",
+        "obstacle_contacts",
+        "touchdown_shear_x_mean_m",
+        "turn_yaw_slip_mean_rad",
+    )
+    rows = engine.execute(tasks, sweep.run_task, workers=workers)
+    return [
+        {"bush_and_soles": label, "plant": plant, **{k: r.get(k) for k in keep}}
+        for (label, plant), r in zip(labels, rows)
+    ]
+
+
+def plants_markdown(rows: list[dict]) -> str:
+    import numpy as np
+
+    lines = [
+        "| bush, soles | mode | plant | runs | final error median / max (cm) | falls | obstacle contacts "
+        "| ZMP margin p01, worst (cm) | touchdown fore-aft shear, mean (mm) | stance sole yaw slip per "
+        "turning step, mean (mrad) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    groups: dict = {}
+    for r in rows:
+        groups.setdefault((r["bush_and_soles"], r["mode"], r["plant"]), []).append(r)
+    for (label, mode, plant), rs in groups.items():
+        ok = [r for r in rs if r["status"] != "error"]
+        col = lambda key: np.array([np.nan if r[key] is None else r[key] for r in ok] or [np.nan], dtype=float)  # noqa: E731, B023
+        xy, p01 = col("final_xy_m"), col("zmp_p01_margin_m")
+        shear, slip = col("touchdown_shear_x_mean_m"), col("turn_yaw_slip_mean_rad")
+        lines.append(
+            f"| {label} | {mode} | {'drift sources' if plant == 'scenario' else plant} | {len(rs)} "
+            f"| {_cm(float(np.median(xy)))} / {_cm(float(np.max(xy)))} | {sum(bool(r['fell']) for r in ok)} "
+            f"| {sum(r['obstacle_contacts'] or 0 for r in ok)} | {_cm(float(np.nanmin(p01)))} "
+            f"| {float(np.nanmean(shear)) * 1000:.2f} | {float(np.nanmean(slip)) * 1000:.2f} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def plants_decision(rows: list[dict]) -> str:
+    """The decision rule applied to the LAAS bush's runs, in a sentence."""
+    import numpy as np
+
+    physical = [
+        r["final_xy_m"]
+        for r in rows
+        if r["bush_and_soles"].startswith("laas-2017") and r["mode"] == "open-loop" and r["plant"] == "scenario"
+    ]
+    median = float(np.median(physical))
+    verdict = "at least" if median >= PHYSICAL_DRIFT_RULE_M else "under"
+    return (
+        f"The LAAS bush's open-loop `paper-random` drift from its physical sources, both soles: median "
+        f"{_cm(median)} cm over {len(physical)} runs, {verdict} the rule's {_cm(PHYSICAL_DRIFT_RULE_M)} cm.\n"
+    )
 
 
 def ankle_sweep_markdown(bush: str, rigid: str) -> str:
@@ -426,6 +515,11 @@ def main() -> int:
     rows = drift_source_rows(os.cpu_count() or 1)
     metrics.write_json(REPORTS / "drift-sources.json", rows)
     text = replace_block(text, "drift-sources", drift_sources_markdown(rows))
+
+    print("plants, seeds 0-9 ...", flush=True)
+    rows = plant_rows(os.cpu_count() or 1)
+    metrics.write_json(REPORTS / "plants.json", rows)
+    text = replace_block(text, "plants", plants_markdown(rows) + "\n" + plants_decision(rows))
 
     print("sweep ...", flush=True)
     text = replace_block(text, "sweep", _sweep_into("paper-sweep", SWEEP))

@@ -85,6 +85,16 @@ class StabilizerTracking:
 
 
 @dataclass(frozen=True)
+class Compliance:
+    """What the bush and the soles let the feet do (`report.metrics.compliance`)."""
+
+    touchdown_shear_x_mean_m: float | None
+    touchdowns: int
+    turn_yaw_slip_mean_rad: float | None
+    turning_steps: int
+
+
+@dataclass(frozen=True)
 class TickTime:
     """µs of the Rust tick, from one run: a run's own figure, not a benchmark."""
 
@@ -117,6 +127,10 @@ class Metrics:
     plant: str
     drift_sources: dict
     ankle: str
+    #: The bush's preset and its twelve figures; None on rigid ankles.
+    bush: dict | None
+    #: How the soles touched the ground: "corners" or "grid".
+    sole_contact: str
     plant_dt_s: float
     control_dt_s: float
     scenario_hash: str
@@ -140,6 +154,7 @@ class Metrics:
     inverse_geometry: InverseGeometryStats
     corrections: Corrections
     stabilizer: StabilizerTracking
+    compliance: Compliance
     naive: NaiveOffsets
 
     @classmethod

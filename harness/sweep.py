@@ -161,7 +161,8 @@ def make_tasks(
 def _check_kept(key: str, plant: Plant) -> None:
     """A varied `plant.*` key that the plant variant throws away would run
     one walk per value and report them apart."""
-    robot = key.startswith("plant.ankle_compliance.") or key == "plant.rigid_ankles"  # kept by nominal
+    kept = ("plant.rigid_ankles", "plant.sole_contact")  # the robot's, kept by the nominal plant
+    robot = key.startswith("plant.ankle_compliance.") or key in kept
     if plant is Plant.NOMINAL and key.startswith("plant.") and not robot:
         raise SpecError("vary", key, "the nominal plant has no drift source, so every value would walk the same")
     if plant is Plant.RIGID and key.startswith("plant.ankle_compliance."):
@@ -206,6 +207,8 @@ def run_task(task: Task) -> dict:
             obstacle_contacts=m["obstacle_contacts"],
             corrections_applied=m["corrections"]["applied"],
             corrections_rejected=m["corrections"]["rejected"],
+            touchdown_shear_x_mean_m=m["compliance"]["touchdown_shear_x_mean_m"],
+            turn_yaw_slip_mean_rad=m["compliance"]["turn_yaw_slip_mean_rad"],
             sim_time_s=m["sim_time_s"],
         )
         row["success"] = (not m["fell"]) and m["obstacle_contacts"] == 0 and m["final_error"]["xy_m"] <= SUCCESS_XY_M

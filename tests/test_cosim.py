@@ -504,7 +504,9 @@ def test_controller_gets_no_true_state():
     for mode, overrides in [("open-loop", None), ("corrected", {"mocap.enabled": False})]:
         world = cosim.prepare(RunSpec("straight", mode, "nominal", 0, 0.005, None, overrides))
         pushed = cosim.World(
-            world.model, world.scenario, cosim.RunSetup(**{**world.setup.__dict__, "drift": PlantDrift(pushes=push)})
+            world.model,
+            world.scenario,
+            cosim.RunSetup(**{**world.setup.__dict__, "drift": dataclasses.replace(world.setup.drift, pushes=push)}),
         )
         base = cosim.simulate(world, cosim.SimOptions(sensing=False, **kw))
         hit = cosim.simulate(pushed, cosim.SimOptions(sensing=False, **kw))
@@ -517,7 +519,9 @@ def test_controller_gets_no_true_state():
 
     world = cosim.prepare(RunSpec("straight", "open-loop", "nominal", 0, 0.005))
     pushed = cosim.World(
-        world.model, world.scenario, cosim.RunSetup(**{**world.setup.__dict__, "drift": PlantDrift(pushes=push)})
+        world.model,
+        world.scenario,
+        cosim.RunSetup(**{**world.setup.__dict__, "drift": dataclasses.replace(world.setup.drift, pushes=push)}),
     )
     base_f = cosim.simulate(world, cosim.SimOptions(**kw))
     hit_f = cosim.simulate(pushed, cosim.SimOptions(**kw))
@@ -672,7 +676,9 @@ def test_every_drift_source_builds_and_stands(tmp_path):
     2 s of standing and shifting neither crashes nor falls."""
     extras = [
         "[plant]\nfriction = 0.5\nslope_deg = [0.5, -0.5]\n",
-        "[plant.ankle_compliance]\nstiffness_z = 1.0e5\nstiffness_tilt = 5000.0\n",
+        "[plant.ankle_compliance]\nstiffness_z = 1.0e5\nstiffness_pitch = 5000.0\n",
+        '[plant.ankle_compliance]\npreset = "laas-2017"\n',
+        '[plant]\nsole_contact = "grid"\n',
         "[plant.joint_offsets]\nRLEG_JOINT2 = 0.005\n[plant.joint_scale_errors]\nLLEG_JOINT0 = -0.1\n",
         "[plant.mass_errors.CHEST_LINK1]\nscale = 1.1\ncom_shift = [0.01, 0.0, 0.0]\n",
         "[[plant.pushes]]\ntime = 1.0\nduration = 0.1\nforce = [20.0, 0.0, 0.0]\n",
@@ -680,13 +686,13 @@ def test_every_drift_source_builds_and_stands(tmp_path):
         "[plant.random]\njoint_offset_sigma = 0.002\nmass_scale_sigma = 0.05\ncom_shift_sigma "
         "= 0.01\nfriction = [0.5, 0.9]\nslope_sigma_deg = 0.1\n",
     ]
+    plain = cosim.prepare(RunSpec("lateral", "open-loop", "scenario", 0, 0.005)).setup.drift
     for extra in extras:
         p = _scenario_with(tmp_path, extra)
         world = cosim.prepare(RunSpec(str(p), "open-loop", "scenario", 0, 0.005))
-        assert world.setup.drift != PlantDrift()
-        assert world.setup.drift.is_nominal == ("ankle_compliance" in extra or "rigid_ankles" in extra), (
-            "the bush is the robot's, not a drift source"
-        )
+        assert world.setup.drift != plain, extra
+        robot_only = any(k in extra for k in ("ankle_compliance", "rigid_ankles", "sole_contact"))
+        assert world.setup.drift.is_nominal == robot_only, "the bush and the soles are the robot's, not drift sources"
         rec = cosim.simulate(world, cosim.SimOptions(record_bodies=False, until_s=2.0))
         assert not rec.fell, extra
 

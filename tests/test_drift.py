@@ -155,14 +155,14 @@ def test_a_plant_reaches_a_pool_worker_as_it_was():
 
     settings = PlantSettings(
         random=FULL,
-        ankle_compliance={"stiffness_z": 5e4},
+        ankle_compliance=ROBOT.bush_presets["laas-2017"].figures() | {"stiffness_z": 5e4},
         mass_errors={"WAIST": {"scale": 1.1, "com_shift": [0.01, 0.0, 0.0]}},
         pushes=[{"time": 1.0, "duration": 0.1, "force": [0.0, 30.0, 0.0], "link": "WAIST"}],
     )
     for drift in (PlantDrift.from_settings(settings), PlantDrift.from_settings(settings).drawn(4, ROBOT)):
         back = pickle.loads(pickle.dumps(drift))
         assert back == drift
-        assert back.ankle_compliance.stiffness_z == 5e4 and back.pushes[0].force == (0.0, 30.0, 0.0)
+        assert back.ankle_compliance.stiffness("z") == 5e4 and back.pushes[0].force == (0.0, 30.0, 0.0)
     assert pickle.loads(pickle.dumps(settings.random)) == settings.random
     with pytest.raises(ValueError, match="plant.random.joint_offset_sigma = 0.5 must be in"):
         PlantSettings(random={"joint_offset_sigma": 0.5})

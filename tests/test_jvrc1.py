@@ -21,7 +21,7 @@ def walk(scenario, mode="open-loop", plant="nominal"):
 @pytest.mark.walk
 def test_jvrc1_walks_straight_open_loop():
     m = walk("straight")
-    assert m["robot"] == "jvrc1" and m["ankle"] == "rigid"
+    assert m["robot"] == "jvrc1" and m["ankle"].startswith("rigid") and m["bush"] is None
     assert not m["fell"] and m["landings_measured"] == m["steps_planned"]
     # Measured at this commit: ZMP margin p01 1.67 cm, footstep error max
     # 0.33 cm, ZMP tracking RMS 1.55 cm.

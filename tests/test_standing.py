@@ -1,15 +1,19 @@
 """The model stands in Drake under PD position control at half-sitting, on
-rigid ankles and on HRP-2's bush."""
+rigid ankles and on HRP-2's bush (its nominal preset)."""
 
 import numpy as np
 import pytest
 
-from harness.sim.drift import AnkleCompliance, PlantDrift, Push
-from harness.sim.plant import BUSH_AXES, build_robot_plant, set_configuration
+from harness import robots
+from harness.sim.drift import PlantDrift, Push
+from harness.sim.plant import BUSH_JOINT_AXES, build_robot_plant, set_configuration
+
+_HRP2 = robots.load("hrp2").robot
+BUSH = _HRP2.bush_presets[_HRP2.nominal_bush]
 
 
 @pytest.mark.walk
-@pytest.mark.parametrize("drift", [PlantDrift(ankle_compliance=None), PlantDrift()], ids=["rigid", "bush"])
+@pytest.mark.parametrize("drift", [PlantDrift(), PlantDrift(ankle_compliance=BUSH)], ids=["rigid", "bush"])
 def test_stands_five_seconds(model, half_sitting, drift):
     rp = build_robot_plant(model, drift=drift)
     plant, ctx = rp.plant, rp.plant_context
@@ -35,7 +39,7 @@ def test_stands_five_seconds(model, half_sitting, drift):
         # The two bushes carry the weight: each compresses by m·g / (2·k_z),
         # 7 mm at 4e4 N/m (the point contacts' own sinking is a tenth of a
         # millimetre).
-        sink = model.total_mass * 9.81 / (2 * AnkleCompliance().stiffness_z)
+        sink = model.total_mass * 9.81 / (2 * BUSH.stiffness("z"))
         assert drop == pytest.approx(sink, abs=1e-3)
 
 
@@ -47,7 +51,8 @@ def test_a_yaw_twist_turns_the_robot_on_its_bushes_as_their_springs_predict(mode
     a little. The sole pads stay put and the bushes twist the same way."""
     torque = 6.0
     drift = PlantDrift(
-        pushes=(Push(time=0.5, duration=2.0, force=(0.0, 0.0, 0.0), link="WAIST", torque=(0.0, 0.0, torque)),)
+        ankle_compliance=BUSH,
+        pushes=(Push(time=0.5, duration=2.0, force=(0.0, 0.0, 0.0), link="WAIST", torque=(0.0, 0.0, torque)),),
     )
     rp = build_robot_plant(model, drift=drift)
     plant, ctx = rp.plant, rp.plant_context
@@ -58,17 +63,17 @@ def test_a_yaw_twist_turns_the_robot_on_its_bushes_as_their_springs_predict(mode
     q0 = plant.GetPositions(ctx).copy()
     rp.simulator.AdvanceTo(2.0)  # 1.5 s into the twist: the bushes have settled
     q = plant.GetPositions(ctx)
-    yaw = rp.bush_q_index[:, BUSH_AXES.index("YAW")]
-    shear = rp.bush_q_index[:, [BUSH_AXES.index("X"), BUSH_AXES.index("Y")]]
+    yaw = rp.bush_q_index[:, BUSH_JOINT_AXES.index("YAW")]
+    shear = rp.bush_q_index[:, [BUSH_JOINT_AXES.index("X"), BUSH_JOINT_AXES.index("Y")]]
     twist = q[yaw] - q0[yaw]
-    bush = AnkleCompliance()
+    bush = BUSH
     half_width = (
         abs(
             float(model.frame_pose(half_sitting, "LLEG_SOLE")[1, 3] - model.frame_pose(half_sitting, "RLEG_SOLE")[1, 3])
         )
         / 2
     )
-    springs = 2 * (bush.stiffness_torsion + bush.stiffness_shear * half_width**2)
+    springs = 2 * (bush.stiffness("yaw") + bush.stiffness("x") * half_width**2)
     print(f"bush twist {twist} rad, predicted {-torque / springs:.5f}; shear {q[shear] - q0[shear]} m")
     # The pads hold the ground, so the bush turns the ankle against them:
     # each bush twists opposite to the applied torque's sense (pad in ankle).

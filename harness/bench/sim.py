@@ -4,9 +4,10 @@ Each row is a walk of `paper` (its drift set) with the Rust controller,
 sensors and probe in the loop, as `harness run` does it (no recording), and
 the same plant with no controller replaying that walk's joint targets: one
 FixValue and one AdvanceTo per tick, i.e. bare Drake. The rows: open loop
-on HRP-2's bush, the corrected mode (the correction and the motion capture
-in the tick), and open loop on rigid ankles (the rigid plant, the
-stabilizer as tuned for them).
+on HRP-2's bush (on its corner soles, and on its grid soles: what the
+distributed contact costs), the corrected mode (the correction and the
+motion capture in the tick), and open loop on rigid ankles (the rigid
+plant, the stabilizer as tuned for them).
 
 This machine's speed drifts by a quarter within a minute, so the loop and
 its bare replay run in lockstep, in chunks of `CHUNK` ticks (a second of
@@ -33,10 +34,12 @@ from harness.spec import RunSpec
 #: Ticks of the walk between the loop and its replay taking turns.
 CHUNK = 200
 
+#: (label, mode, plant, overrides): the robot's default soles unless named.
 ROWS = (
-    ("open loop, bush", "open-loop", "scenario"),
-    ("corrected, bush", "corrected", "scenario"),
-    ("open loop, rigid", "open-loop", "rigid"),
+    ("open loop, bush", "open-loop", "scenario", {}),
+    ("open loop, bush, grid", "open-loop", "scenario", {"plant.sole_contact": "grid"}),
+    ("corrected, bush", "corrected", "scenario", {}),
+    ("open loop, rigid", "open-loop", "rigid", {}),
 )
 
 
@@ -86,8 +89,8 @@ def paired(world: cosim.World, record: cosim.RunRecord) -> tuple[cosim.RunRecord
 def main(scenario: str = "paper", repeats: int = 3) -> int:
     med = lambda xs: float(np.median(xs))  # noqa: E731
     results = {}
-    for name, mode, plant in ROWS:
-        world = cosim.prepare(RunSpec(scenario, mode, plant, 0))
+    for name, mode, plant, overrides in ROWS:
+        world = cosim.prepare(RunSpec(scenario, mode, plant, 0, overrides=overrides))
         record = cosim.simulate(world, cosim.SimOptions(record_bodies=False, keep_commands=True))
         results[name] = [paired(world, record) for _ in range(repeats)]
     rec = results[ROWS[0][0]][0][0]
@@ -100,12 +103,12 @@ def main(scenario: str = "paper", repeats: int = 3) -> int:
         f"each row: the loop and bare Drake replaying its targets, in lockstep by {CHUNK} "
         f"ticks; median of {repeats} runs"
     )
-    print(f"{'row':<20} {'loop s':>8} {'RTF':>6} {'bare s':>8} {'RTF':>6} {'loop/bare':>10}")
+    print(f"{'row':<22} {'loop s':>8} {'RTF':>6} {'bare s':>8} {'RTF':>6} {'loop/bare':>10}")
     for name, runs in results.items():
         sim_t = float(runs[0][0].t[-1])
         loop, bare = med([r.wall_time_s for r, _ in runs]), med([b.wall for _, b in runs])
         ratio = med([r.wall_time_s / b.wall for r, b in runs])
-        print(f"{name:<20} {loop:>8.2f} {sim_t / loop:>6.1f} {bare:>8.2f} {sim_t / bare:>6.1f} {ratio:>10.2f}")
+        print(f"{name:<22} {loop:>8.2f} {sim_t / loop:>6.1f} {bare:>8.2f} {sim_t / bare:>6.1f} {ratio:>10.2f}")
     print(f"{'per-tick cost':<34} {'median µs':>10} {'p99 µs':>10}")
     for name, runs in results.items():
         for what, xs in (

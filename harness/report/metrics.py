@@ -71,6 +71,8 @@ def compute(record: RunRecord) -> dict:
         "plant": s.plant_label.value,
         "drift_sources": record.setup.drift.values(),
         "ankle": record.setup.drift.ankle(),
+        "bush": record.setup.drift.bush(),
+        "sole_contact": record.setup.drift.sole_contact,
         "plant_dt_s": s.plant_dt,
         "control_dt_s": s.control_dt,
         "scenario_hash": s.scenario_hash,
@@ -120,6 +122,7 @@ def compute(record: RunRecord) -> dict:
         },
         "corrections": corrections(record.corrections),
         "stabilizer": stabilizer(record),
+        "compliance": compliance(record),
         "naive": {
             "max_com_offset_m": float(np.max(np.hypot(record.naive_offset[:, 0], record.naive_offset[:, 1])))
             if record.naive_offset is not None and len(record.naive_offset)
@@ -171,13 +174,49 @@ _BUSH_KINDS = {
 
 def _bush_extremes(bush) -> dict:
     """The bush's largest deflection on each kind of axis, both feet (its
-    columns are `plant.BUSH_AXES`)."""
-    from harness.sim.plant import BUSH_AXES
+    columns are `plant.BUSH_JOINT_AXES`)."""
+    from harness.sim.plant import BUSH_JOINT_AXES
 
     if bush is None or not len(bush):
         return dict.fromkeys(_BUSH_KINDS)
     return {
-        key: _f(np.nanmax(np.abs(bush[:, :, [BUSH_AXES.index(a) for a in axes]]))) for key, axes in _BUSH_KINDS.items()
+        key: _f(np.nanmax(np.abs(bush[:, :, [BUSH_JOINT_AXES.index(a) for a in axes]])))
+        for key, axes in _BUSH_KINDS.items()
+    }
+
+
+#: A footstep turned from the one before it by more than this (rad) is a turning step.
+TURN_STEP_RAD = 1e-3
+
+
+def compliance(record: RunRecord) -> dict:
+    """What the bush and the soles let the feet do: at each touchdown the
+    stance bush's fore-aft shear (the pad's x in its mount, m; the swing
+    foot lands where the sheared stance leg puts it), and over each turning
+    step the yaw the stance sole slips on the ground, from the touchdown
+    it was read at to its lift-off (the first tick of the other foot's
+    single support after it)."""
+    from harness.sim.plant import BUSH_JOINT_AXES
+
+    times, t, soles, support = record.landing_times, record.t, record.soles, record.support
+    ticks = [int(np.searchsorted(t, tl)) for tl in times]
+    shear = []
+    if record.bush is not None:
+        x = BUSH_JOINT_AXES.index("X")
+        shear = [record.bush[k, 1 - side, x] for k, (_, side, _, _) in zip(ticks, record.landings) if k < len(t)]
+    turn = np.abs(wrap_angles(np.diff(record.footsteps[:, 3]))) > TURN_STEP_RAD  # step j + 1 turns from j
+    slips = []
+    for k, (step, side, _, _) in zip(ticks, record.landings):
+        swing = np.flatnonzero(support[k:] == 1 - side) if k < len(t) else []
+        if step >= len(turn) or not turn[step] or not len(swing):
+            continue
+        lift = k + int(swing[0]) - 1
+        slips.append(abs(float(wrap_angles([soles[lift, side, 2] - soles[k, side, 2]])[0])))
+    return {
+        "touchdown_shear_x_mean_m": _f(np.mean(shear)) if shear else None,
+        "touchdowns": len(shear),
+        "turn_yaw_slip_mean_rad": _f(np.mean(slips)) if slips else None,
+        "turning_steps": len(slips),
     }
 
 

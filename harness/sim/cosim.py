@@ -11,7 +11,6 @@ control period (it must divide it).
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import json
 import math
@@ -120,7 +119,8 @@ class RunRecord:
     zmp_anchored: np.ndarray  # (n, 2) the plant's filtered CoP, anchored the same way; NaN in the air
     bush: (
         np.ndarray | None
-    )  # (n, 2, 6) bush deflection per foot (plant.BUSH_AXES: x, y, z m; yaw, roll, pitch rad); None when rigid
+    )  # (n, 2, 6) bush deflection per foot (plant.BUSH_JOINT_AXES: x, y, z m; yaw, roll, pitch rad); None when rigid
+    soles: np.ndarray  # (n, 2, 3) each sole's x, y, yaw on the ground (the pads' under a bush)
     landings: list  # (step index, side, planned (x,y,yaw), actual (x,y,yaw)), from touchdowns in the plant
     relandings: int  # touchdowns of a foot on the footstep it had already landed on
     swings_completed: int  # swing phases the controller finished
@@ -162,7 +162,7 @@ def load_drift(settings: PlantSettings, plant: Plant, model: Model, seed: int = 
     if plant is Plant.NOMINAL:
         return drift.without_drift()
     if plant is Plant.RIGID:
-        drift = dataclasses.replace(drift, ankle_compliance=None)
+        drift = drift.rigid()
     return drift.drawn(seed, model.robot)
 
 

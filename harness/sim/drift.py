@@ -5,9 +5,10 @@ checks (`_core.PlantSettings`, `rust/humanoid-core/src/sim/plant.rs`), and
 act on the Drake plant only; the controller never sees them.
 
 A rubber bush under each sole is not a drift source but part of the robot:
-the robot file's `[defaults.plant]` gives it (HRP-2's; JVRC-1 has none and
-runs on rigid ankles), and a scenario's `[plant.ankle_compliance]` or
-`rigid_ankles = true` changes it.
+the robot file's `[ankle_compliance]` gives its presets and the nominal one
+(HRP-2's; JVRC-1 has none and runs on rigid ankles), and a scenario's
+`[plant.ankle_compliance]` or `rigid_ankles = true` changes it. So is the
+way the soles touch the ground, `sole_contact`.
 The nominal plant (`Plant.NOMINAL`) removes the drift sources and keeps
 the bush, and the rigid plant takes the bush away and keeps the drift sources. A rigid
 ankle runs with the stabilizer as tuned for it
@@ -23,15 +24,12 @@ very error the full run had.
     friction = 0.9                  # sole-ground Coulomb friction (combined)
     slope_deg = [0.0, 0.0]          # ground tilt, degrees: rising along +x, rising along +y
     rigid_ankles = false            # true: no bush (regression, speed)
-    [plant.ankle_compliance]        # the bush under each sole, per foot (HRP-2's: models/hrp2/README.md)
-    stiffness_z = 4.0e4             # N/m, the LAAS flexibility estimator's
-    damping_z = 600.0               # N·s/m, idem
-    stiffness_tilt = 600.0          # N·m/rad, roll and pitch, idem
-    damping_tilt = 30.0             # N·m·s/rad, within its 10–60
-    stiffness_shear = 4.0e4         # N/m, x and y: its linear stiffness is the same on all three axes
-    damping_shear = 600.0           # N·s/m, idem
-    stiffness_torsion = 600.0       # N·m/rad, yaw: its angular stiffness is the same about all three
-    damping_torsion = 30.0          # N·m·s/rad, as the tilt's
+    sole_contact = "corners"        # a sphere at each sole corner, or "grid": spread as a pad
+    [plant.ankle_compliance]        # the bush under each sole, per foot (models/<robot>/robot.toml)
+    preset = "laas-2017"            # one of the robot's presets; its nominal one unless named
+    stiffness_x = 4034.0            # N/m along x, y, z (stiffness_y, stiffness_z) ...
+    stiffness_pitch = 502.0         # ... N·m/rad about roll, pitch, yaw
+    damping_x = 600.0               # N·s/m, N·m·s/rad: damping_ per axis likewise
     [plant.joint_offsets]           # encoder zero errors, rad: the joint sits at target + offset
     right_hip_yaw = 0.005           # a joint by its name, or a leg joint by its role (any robot)
     [plant.joint_scale_errors]      # transmission/encoder gain errors: the joint sits at (1 + e)·target
@@ -61,7 +59,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from harness._core import AnkleCompliance, MassError, PlantSettings, Push, RandomDrift, Robot
+from harness._core import BUSH_AXES, AnkleCompliance, MassError, PlantSettings, Push, RandomDrift, Robot
 from harness.robots import leg_joints
 
 __all__ = ["AnkleCompliance", "MassError", "PlantDrift", "Push", "RandomDrift"]
@@ -113,7 +111,11 @@ class PlantDrift:
     friction: float = _DEFAULT.friction
     slope_deg: tuple[float, float] = _DEFAULT.slope_deg
     #: The bush; None is a rigid ankle.
-    ankle_compliance: AnkleCompliance | None = field(default_factory=lambda: _DEFAULT.ankle_compliance)
+    ankle_compliance: AnkleCompliance | None = None
+    #: The robot's preset the bush starts from (None: rigid, or every figure given).
+    bush_preset: str | None = None
+    #: "corners" or "grid" (`[plant] sole_contact`).
+    sole_contact: str = _DEFAULT.sole_contact
     joint_offsets: dict[str, float] = field(default_factory=dict)
     joint_scale_errors: dict[str, float] = field(default_factory=dict)
     mass_errors: dict[str, MassError] = field(default_factory=dict)
@@ -127,6 +129,8 @@ class PlantDrift:
             friction=s.friction,
             slope_deg=s.slope_deg,
             ankle_compliance=s.ankle_compliance,
+            bush_preset=s.bush_preset,
+            sole_contact=s.sole_contact,
             joint_offsets=s.joint_offsets,
             joint_scale_errors=s.joint_scale_errors,
             mass_errors=s.mass_errors,
@@ -143,18 +147,29 @@ class PlantDrift:
         return self.without_drift() == self
 
     def without_drift(self) -> PlantDrift:
-        """The same robot (its bush as it is) with no drift source."""
-        return PlantDrift(ankle_compliance=self.ankle_compliance)
+        """The same robot (its bush and soles as they are) with no drift source."""
+        return PlantDrift(
+            ankle_compliance=self.ankle_compliance, bush_preset=self.bush_preset, sole_contact=self.sole_contact
+        )
+
+    def rigid(self) -> PlantDrift:
+        """The same drift on rigid ankles."""
+        return dataclasses.replace(self, ankle_compliance=None, bush_preset=None)
 
     def ankle(self) -> str:
+        """The bush and the soles' contact in a line."""
         a = self.ankle_compliance
         if a is None:
-            return "rigid"
-        return (
-            f"bush kz {a.stiffness_z:g}, k_shear {a.stiffness_shear:g} N/m, k_tilt {a.stiffness_tilt:g}, "
-            f"k_torsion {a.stiffness_torsion:g} N·m/rad, "
-            f"damping {a.damping_z:g}, {a.damping_shear:g} N·s/m, {a.damping_tilt:g}, {a.damping_torsion:g} N·m·s/rad"
-        )
+            return f"rigid, {self.sole_contact} soles"
+        k, d = (" ".join(f"{f(axis):g}" for axis in BUSH_AXES) for f in (a.stiffness, a.damping))
+        name = self.bush_preset or "custom"
+        return f"bush {name} (stiffness {k}, damping {d}; x y z roll pitch yaw), {self.sole_contact} soles"
+
+    def bush(self) -> dict | None:
+        """The bush's preset and figures (`metrics.json`'s `bush`); None when rigid."""
+        if self.ankle_compliance is None:
+            return None
+        return {"preset": self.bush_preset, **self.ankle_compliance.figures()}
 
     def values(self) -> dict:
         """The drift sources as numbers (`metrics.json`'s `drift_sources`),

@@ -1,8 +1,9 @@
 """Drake MultibodyPlant of the robot: the simulated world the controller drives.
 
-Discrete plant, lagged contact approximation, point contact on the four
-sphere corners of each sole, PD position control through the plant's own
-actuators; models/hrp2/README.md gives the contact figures and where they come from.
+Discrete plant, lagged contact approximation, point contact on spheres at
+each sole's four corners or on a grid over it (`[plant] sole_contact`), PD
+position control through the plant's own actuators; models/hrp2/README.md
+gives the contact figures and where they come from.
 
 The plant loads the same URDF as the Rust controller, and takes what else it
 needs of the robot from the Rust model and its robot file: the frames the
@@ -92,7 +93,7 @@ class RobotPlant:
     imu_frame: object = None
     #: Index in the plant's q of each actuated joint, in actuator order.
     joint_q_index: np.ndarray | None = None
-    #: Index in q of each foot's bush joints (BUSH_AXES), (2, 6); None when rigid.
+    #: Index in q of each foot's bush joints (BUSH_JOINT_AXES), (2, 6); None when rigid.
     bush_q_index: np.ndarray | None = None
     #: The Rust model the plant was built from, and the scene graph's
     #: inspector (the geometries' shapes and poses on their bodies).
@@ -193,15 +194,25 @@ PAD_MASS = 0.3  # kg moved from each ankle link to its sole pad
 BUSH_LINK_MASS = 0.05  # kg, each of the links between the bush joints
 
 
-def _contact_props(mu: float) -> ProximityProperties:
+def _contact_props(mu: float, stiffness: float = POINT_STIFFNESS) -> ProximityProperties:
     props = ProximityProperties()
     AddContactMaterial(
         dissipation=HUNT_CROSSLEY_DISSIPATION,
-        point_stiffness=POINT_STIFFNESS,
+        point_stiffness=stiffness,
         friction=CoulombFriction(mu, mu),
         properties=props,
     )
     return props
+
+
+def _sphere_stiffness(weight: float) -> float:
+    """A sole sphere's point stiffness, N/m, for the share `weight` of its
+    sole: Drake puts a sphere and the ground in series, k·k_g/(k + k_g),
+    and the sole as a whole is as stiff as today's four corners are
+    together (4 x 1e6 in series with the ground's 1e6), so a corner sphere
+    of the four keeps POINT_STIFFNESS."""
+    pair = weight * 4 * POINT_STIFFNESS / 2  # the pair's stiffness this sphere needs
+    return pair * POINT_STIFFNESS / (POINT_STIFFNESS - pair)
 
 
 class _NoDeformableHalfSpaceWarning(logging.Filter):
@@ -216,34 +227,38 @@ logging.getLogger("drake").addFilter(_NoDeformableHalfSpaceWarning())
 
 
 #: The bush's joints, mount to pad, each a spring held at zero: shear,
-#: compression, then torsion and tilt, with the AnkleCompliance figures
-#: (stiffness_*, damping_*) each one takes. The pad's pose in the mount is
+#: compression, then torsion and tilt, with the AnkleCompliance axis whose
+#: stiffness and damping each one takes. The pad's pose in the mount is
 #: (x, y, z) then yaw·roll·pitch, so each angle reads as its own axis.
 _BUSH_JOINTS = (
-    ("X", PrismaticJoint, [1.0, 0.0, 0.0], "shear"),
-    ("Y", PrismaticJoint, [0.0, 1.0, 0.0], "shear"),
+    ("X", PrismaticJoint, [1.0, 0.0, 0.0], "x"),
+    ("Y", PrismaticJoint, [0.0, 1.0, 0.0], "y"),
     ("Z", PrismaticJoint, [0.0, 0.0, 1.0], "z"),
-    ("YAW", RevoluteJoint, [0.0, 0.0, 1.0], "torsion"),
-    ("ROLL", RevoluteJoint, [1.0, 0.0, 0.0], "tilt"),
-    ("PITCH", RevoluteJoint, [0.0, 1.0, 0.0], "tilt"),
+    ("YAW", RevoluteJoint, [0.0, 0.0, 1.0], "yaw"),
+    ("ROLL", RevoluteJoint, [1.0, 0.0, 0.0], "roll"),
+    ("PITCH", RevoluteJoint, [0.0, 1.0, 0.0], "pitch"),
 )
-BUSH_AXES = tuple(axis for axis, *_ in _BUSH_JOINTS)
+BUSH_JOINT_AXES = tuple(axis for axis, *_ in _BUSH_JOINTS)
 
 
-def _add_contact_points(plant, body, side: str, points, radius: float, sole_in_body: RigidTransform) -> list:
-    """The sole's contact spheres on `body`, from their centres in the sole frame; their ids."""
-    props = _contact_props(SOLE_MU)
+def _add_contact_points(plant, body, side: str, points, weights, radius: float, sole_in_body: RigidTransform) -> list:
+    """The sole's contact spheres on `body`, from their centres in the sole
+    frame and their shares of the sole's stiffness; their ids."""
     return [
         plant.RegisterCollisionGeometry(
-            body, sole_in_body @ RigidTransform(np.asarray(xyz)), Sphere(radius), f"{side}_sole_contact_{i}", props
+            body,
+            sole_in_body @ RigidTransform(np.asarray(xyz)),
+            Sphere(radius),
+            f"{side}_sole_contact_{i}",
+            _contact_props(SOLE_MU, _sphere_stiffness(w)),
         )
-        for i, xyz in enumerate(points)
+        for i, (xyz, w) in enumerate(zip(points, weights, strict=True))
     ]
 
 
 def _add_bush(plant, robot, side: str, ankle, bush, sole_in_ankle: RigidTransform, sole_size) -> object:
     """Sole pad under `side`'s ankle link on six spring joints at the sole
-    frame (`BUSH_AXES`): the LAAS flexibility model's six-axis spring per
+    frame (`BUSH_JOINT_AXES`): the LAAS flexibility model's six-axis spring per
     contact; OpenHRP's *_BUSH_* joints are its z, roll and pitch. Returns
     the pad."""
     parent = plant.AddFrame(FixedOffsetFrame(f"{side}_BUSH_MOUNT", ankle.body_frame(), sole_in_ankle))
@@ -254,7 +269,7 @@ def _add_bush(plant, robot, side: str, ankle, bush, sole_in_ankle: RigidTransfor
         joint = plant.AddJoint(kind(f"{side}_BUSH_{axis}", parent, child.body_frame(), unit))
         # Springs as PD actuators held at zero: SAP treats PD implicitly, so the
         # stiff, light links stay stable at 5 ms where an explicit spring would not.
-        gains = PdControllerGains(p=getattr(bush, f"stiffness_{figure}"), d=getattr(bush, f"damping_{figure}"))
+        gains = PdControllerGains(p=bush.stiffness(figure), d=bush.damping(figure))
         plant.AddJointActuator(f"{joint.name()}_spring", joint).set_controller_gains(gains)
         parent = child.body_frame()
     return pad
@@ -313,14 +328,15 @@ def build_robot_plant(
     pads, soles = {}, []
     for k, (side, ankle) in enumerate(zip(sides, ankles)):
         sole_in_ankle = _relative_pose(model, info.ankles[k], info.soles[k])
-        points = info.contact_points(side)
+        points = info.contact_points(side, drift.sole_contact)
+        weights = info.contact_weights(drift.sole_contact)
         if compliant:
             pads[k] = _add_bush(
                 plant, robot, side, ankle, drift.ankle_compliance, sole_in_ankle, (front + rear, inner + outer)
             )
-            soles += _add_contact_points(plant, pads[k], side, points, info.contact_radius, RigidTransform())
+            soles += _add_contact_points(plant, pads[k], side, points, weights, info.contact_radius, RigidTransform())
         else:
-            soles += _add_contact_points(plant, ankle, side, points, info.contact_radius, sole_in_ankle)
+            soles += _add_contact_points(plant, ankle, side, points, weights, info.contact_radius, sole_in_ankle)
 
     # Link hulls (the description's collision shapes, and the visual boxes
     # where there are obstacles) detect obstacle contacts; they never touch
@@ -381,7 +397,7 @@ def build_robot_plant(
     bush_q = None
     if pads:
         bush_q = np.array(
-            [[plant.GetJointByName(f"{s}_BUSH_{a}", robot).position_start() for a in BUSH_AXES] for s in sides]
+            [[plant.GetJointByName(f"{s}_BUSH_{a}", robot).position_start() for a in BUSH_JOINT_AXES] for s in sides]
         )
     rp = RobotPlant(
         diagram,
@@ -411,7 +427,7 @@ def build_robot_plant(
     for k in pads:
         # The pad and the bush's links take their mass from the ankle link.
         ankle = ankles[k]
-        ankle.SetMass(ctx, ankle.default_mass() - PAD_MASS - (len(BUSH_AXES) - 1) * BUSH_LINK_MASS)
+        ankle.SetMass(ctx, ankle.default_mass() - PAD_MASS - (len(BUSH_JOINT_AXES) - 1) * BUSH_LINK_MASS)
     for link, err in drift.mass_errors.items():
         body = plant.GetBodyByName(link, robot)
         body.SetMass(ctx, body.get_mass(ctx) * err.scale)

@@ -307,6 +307,10 @@ pub(crate) mod tests {
         crate::robot::shipped("hrp2")
     }
 
+    pub fn jvrc1() -> RobotModel {
+        crate::robot::shipped("jvrc1")
+    }
+
     #[test]
     fn hrp2_layout() {
         let m = hrp2();

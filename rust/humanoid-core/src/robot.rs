@@ -16,7 +16,7 @@ use crate::error::ModelError;
 use crate::footstep::{ReachLimits, Side, SoleShape};
 use crate::model::RobotModel;
 use crate::se3::{rotation_from_rpy, Se3};
-use crate::sim::plant::{AnkleCompliance, PlantSettings};
+use crate::sim::plant::{BushPresets, SoleContact};
 
 /// A leg joint's role, hip to ankle as HRP-class legs are built; a scenario
 /// names a joint `right_hip_yaw`, `left_knee`, ... on any robot.
@@ -38,7 +38,7 @@ struct RobotFile {
     sole: SoleFile,
     reach: ReachLimits,
     servo: Servo,
-    ankle_compliance: Option<AnkleCompliance>,
+    ankle_compliance: Option<BushPresets>,
     #[serde(default)]
     defaults: toml::Table,
     #[serde(default)]
@@ -97,6 +97,8 @@ struct SoleFile {
     inner: f64,
     outer: f64,
     radius: f64,
+    /// Spheres along x and y of a grid contact (`SoleContact::Grid`).
+    grid: [usize; 2],
     foot: Option<FootFile>,
 }
 
@@ -153,12 +155,14 @@ pub struct Robot {
     pub imu: usize,
     /// The rectangle of the contact points' centres in the sole frame.
     pub sole: SoleShape,
+    /// Spheres along x and y of a grid contact.
+    pub sole_grid: [usize; 2],
     /// How far a step may go ([`ReachLimits`]).
     pub reach: ReachLimits,
     pub servo: Servo,
-    /// The bush under each sole, if the robot has one (HRP-2); a plant
+    /// The bushes under its soles, if the robot has one (HRP-2); a plant
     /// without one has rigid ankles unless the scenario gives one.
-    pub ankle_compliance: Option<AnkleCompliance>,
+    pub bushes: Option<BushPresets>,
     /// Frames the robot file welds on the URDF's links: (name, parent, pose).
     pub frames: Vec<(String, String, Se3)>,
     /// `[gait]`, `[plant]` and `[controller]` as this robot runs them
@@ -273,6 +277,12 @@ impl Robot {
         {
             return Err(bad(format!("every figure of [sole] must be in (0, 0.5) m: {s:?}")));
         }
+        if s.grid.iter().any(|&n| !(2..=15).contains(&n)) {
+            return Err(bad(format!(
+                "sole.grid = {:?}: a grid contact needs from 2 to 15 spheres along each side",
+                s.grid
+            )));
+        }
         if let Some(f) = s.foot {
             let spheres = [s.front, s.rear, s.inner, s.outer].map(|x| x + s.radius);
             let foot = [f.front, f.rear, f.inner, f.outer];
@@ -287,12 +297,8 @@ impl Robot {
             }
         }
         file.reach.validate().map_err(bad)?;
-        if file.ankle_compliance.is_some() {
-            let plant = PlantSettings {
-                ankle_compliance: file.ankle_compliance,
-                ..PlantSettings::default()
-            };
-            plant.validate().map_err(|e| bad(e.replace("plant.", "")))?;
+        if let Some(b) = &file.ankle_compliance {
+            b.validate().map_err(bad)?;
         }
         for (key, g) in [("legs", file.servo.legs), ("upper", file.servo.upper)] {
             if !(g.kp.is_finite() && g.kp > 0.0 && g.kd.is_finite() && g.kd >= 0.0) {
@@ -332,9 +338,10 @@ impl Robot {
                 radius: s.radius,
                 foot: s.foot.map(|f| [f.front, f.rear, f.inner, f.outer]),
             },
+            sole_grid: s.grid,
             reach: file.reach,
             servo: file.servo,
-            ankle_compliance: file.ankle_compliance,
+            bushes: file.ankle_compliance,
             frames,
             defaults: file.defaults,
             rigid_ankles,
@@ -380,20 +387,43 @@ impl Robot {
         out
     }
 
-    /// Each sole's contact points in its sole frame: a sphere at each corner
-    /// of the rectangle, its bottom on the sole's plane.
-    pub fn contact_points(&self, side: Side) -> [Vector3<f64>; 4] {
+    /// Each sole's contact points in its sole frame, each sphere's bottom on
+    /// the sole's plane, with the share of the sole's stiffness it carries
+    /// (they sum to 1). Corners: one at each corner of the rectangle. Grid:
+    /// `sole_grid` spheres over it, corners included, weighted as the
+    /// trapezoid rule weighs its nodes, so that a flat sole's load spreads
+    /// as a uniform pressure would: its torsional grip is μ·N times the
+    /// mean distance from the centre: 0.0747 m on HRP-2's 5 x 3, where its
+    /// uniformly pressed 0.24 x 0.138 m sole's is 0.0739 m, and 0.1316 m on
+    /// four corners.
+    pub fn contact_points(&self, side: Side, contact: SoleContact) -> Vec<(Vector3<f64>, f64)> {
         let s = &self.sole;
         let (lo, hi) = match side {
             Side::Right => (-s.outer, s.inner),
             Side::Left => (-s.inner, s.outer),
         };
-        [
-            Vector3::new(-s.rear, lo, s.radius),
-            Vector3::new(-s.rear, hi, s.radius),
-            Vector3::new(s.front, lo, s.radius),
-            Vector3::new(s.front, hi, s.radius),
-        ]
+        let [nx, ny] = match contact {
+            SoleContact::Corners => {
+                return [(-s.rear, lo), (-s.rear, hi), (s.front, lo), (s.front, hi)]
+                    .map(|(x, y)| (Vector3::new(x, y, s.radius), 0.25))
+                    .to_vec();
+            }
+            SoleContact::Grid => self.sole_grid,
+        };
+        // Trapezoid weights: half at an edge, a quarter at a corner.
+        let node = |a: f64, b: f64, n: usize, i: usize| {
+            let w = if i == 0 || i + 1 == n { 0.5 } else { 1.0 };
+            (a + (b - a) * i as f64 / (n - 1) as f64, w)
+        };
+        let total = ((nx - 1) * (ny - 1)) as f64;
+        (0..nx)
+            .flat_map(|i| (0..ny).map(move |j| (i, j)))
+            .map(|(i, j)| {
+                let (x, wx) = node(-s.rear, s.front, nx, i);
+                let (y, wy) = node(lo, hi, ny, j);
+                (Vector3::new(x, y, s.radius), wx * wy / total)
+            })
+            .collect()
     }
 }
 
@@ -469,9 +499,56 @@ mod tests {
     #[test]
     fn hrp2s_contact_points_are_its_sole_corners() {
         let m = shipped("hrp2");
-        let p = m.robot().unwrap().contact_points(Side::Right);
-        assert_eq!(p[0], Vector3::new(-0.1, -0.074, 0.005));
-        assert_eq!(p[3], Vector3::new(0.13, 0.054, 0.005));
+        let p = m.robot().unwrap().contact_points(Side::Right, SoleContact::Corners);
+        assert_eq!(p[0], (Vector3::new(-0.1, -0.074, 0.005), 0.25));
+        assert_eq!(p[3], (Vector3::new(0.13, 0.054, 0.005), 0.25));
+    }
+
+    /// The grid spans the corners' rectangle, its weights sum to one and
+    /// centre the load on the rectangle's centre, and μ·N times the
+    /// weighted mean distance from that centre, its grip in torsion, comes
+    /// within 2 % of a uniformly pressed sole's (the spheres' rectangle
+    /// grown by their radius; the mean over a fine midpoint grid); four
+    /// corners' is 78 % over.
+    #[test]
+    fn a_grid_sole_grips_in_torsion_as_a_uniform_pad() {
+        let m = shipped("hrp2");
+        let r = m.robot().unwrap();
+        let s = &r.sole;
+        let (cx, cy) = ((s.front - s.rear) / 2.0, (s.inner - s.outer) / 2.0);
+        let uniform = {
+            let n = 400;
+            let (a, b) = (s.front + s.rear + 2.0 * s.radius, s.inner + s.outer + 2.0 * s.radius);
+            let mut sum = 0.0;
+            for i in 0..n {
+                for j in 0..n {
+                    let x = -a / 2.0 + a * (i as f64 + 0.5) / n as f64;
+                    let y = -b / 2.0 + b * (j as f64 + 0.5) / n as f64;
+                    sum += x.hypot(y);
+                }
+            }
+            sum / (n * n) as f64
+        };
+        let arm = |contact| {
+            let pts = r.contact_points(Side::Right, contact);
+            let total: f64 = pts.iter().map(|(_, w)| w).sum();
+            let centre: Vector3<f64> = pts.iter().map(|(p, w)| p * *w).sum();
+            assert!((total - 1.0).abs() < 1e-12);
+            assert!(
+                (centre.x - cx).abs() < 1e-12 && (centre.y - cy).abs() < 1e-12,
+                "{centre}"
+            );
+            pts.iter().map(|(p, w)| w * (p.x - cx).hypot(p.y - cy)).sum::<f64>()
+        };
+        let grid = r.contact_points(Side::Right, SoleContact::Grid);
+        assert_eq!(grid.len(), r.sole_grid[0] * r.sole_grid[1]);
+        let corners = r.contact_points(Side::Right, SoleContact::Corners);
+        for c in &corners {
+            assert!(grid.iter().any(|(p, _)| (p - c.0).norm() < 1e-12), "{:?}", c.0);
+        }
+        let (g, c) = (arm(SoleContact::Grid), arm(SoleContact::Corners));
+        assert!((g / uniform - 1.0).abs() < 0.02, "grid {g} vs uniform {uniform}");
+        assert!(c / uniform > 1.7, "corners {c} vs uniform {uniform}");
     }
 
     fn load_text(text: &str) -> ModelError {
@@ -515,6 +592,7 @@ rear = 0.1
 inner = 0.054
 outer = 0.074
 radius = 0.005
+grid = [5, 3]
 [reach]
 forward = 0.34
 backward = 0.17
@@ -526,6 +604,25 @@ clearance = 0.01
 legs = { kp = 1e5, kd = 1e3 }
 upper = { kp = 3e3, kd = 30.0 }
 "#;
+
+    /// An `[ankle_compliance]` whose nominal preset is `nominal`, with one
+    /// preset, "hard": every figure 1e4 but for `change`.
+    fn bush(nominal: &str, change: &str) -> String {
+        let mut figures: Vec<String> = ["x", "y", "z", "roll", "pitch", "yaw"]
+            .iter()
+            .flat_map(|a| [format!("stiffness_{a} = 1e4"), format!("damping_{a} = 10.0")])
+            .collect();
+        if let Some((key, _)) = change.split_once(" = ") {
+            figures.retain(|f| !f.starts_with(key));
+            figures.push(change.to_string());
+        } else {
+            figures.retain(|f| !f.starts_with("stiffness_x"));
+        }
+        format!(
+            "[ankle_compliance]\nnominal = \"{nominal}\"\n[ankle_compliance.presets.hard]\n{}\n[sole]",
+            figures.join("\n")
+        )
+    }
 
     #[test]
     fn each_refusal_names_the_key_and_the_value() {
@@ -567,6 +664,18 @@ upper = { kp = 3e3, kd = 30.0 }
             ),
             ("radius = 0.005", "radius = 0.005\nspin = 1", "unknown field `spin`"),
             ("radius = 0.005", "radius = 0.005\nspin = 1", "in [sole]: `spin = 1`"),
+            ("grid = [5, 3]", "grid = [1, 3]", "sole.grid = [1, 3]"),
+            (
+                "[sole]",
+                bush("soft", "stiffness_x = 1.0").as_str(),
+                "ankle_compliance.nominal: no bush preset \"soft\"",
+            ),
+            (
+                "[sole]",
+                bush("hard", "stiffness_x = 0.0").as_str(),
+                "ankle_compliance.presets.hard.stiffness_x = 0",
+            ),
+            ("[sole]", bush("hard", "").as_str(), "missing field `stiffness_x`"),
         ] {
             assert!(GOOD.contains(from), "{from}");
             let e = load_text(&GOOD.replacen(from, to, 1)).to_string();

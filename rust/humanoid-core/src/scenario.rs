@@ -405,7 +405,14 @@ impl Scenario {
         self.plant.resolve(model).map_err(|reason| ScenarioError::Malformed {
             path: self.source.clone(),
             reason,
-        })
+        })?;
+        // The controller's model of the bush, unless the scenario sets it,
+        // is the plant's as the scenario gives it.
+        let ff = &mut self.controller.stabilizer.feedforward;
+        if ff.stiffness_z.is_none() {
+            ff.stiffness_z = self.plant.bush().map(|b| b.stiffness_z);
+        }
+        Ok(())
     }
 
     /// The controller mode `name` with this scenario's settings; refuses
@@ -725,6 +732,31 @@ mod tests {
         let two = "[[obstacles]]\nname='box'\ncenter=[3,3]\nsize=[0.1,0.1,0.1]\n";
         let e = plan_err(&format!("{WALK}{two}{two}"));
         assert!(e.contains("two obstacles are named 'box'"), "{e}");
+    }
+
+    /// The controller's model of the bush is the plant's unless the
+    /// scenario sets it, and then stays apart from it; a rigid plant leaves
+    /// it unknown.
+    #[test]
+    fn the_controllers_bush_model_defaults_to_the_plants() {
+        let model = crate::model::tests::hrp2();
+        let presets = model.robot().unwrap().bushes.clone().unwrap();
+        let resolved = |extra: &str| {
+            let mut s = parse(&format!("{WALK}{extra}")).unwrap();
+            s.resolve_plant(&model).unwrap();
+            s.controller.stabilizer.feedforward.stiffness_z
+        };
+        let z = |name: &str| Some(presets.presets[name].stiffness_z);
+        assert_eq!(resolved(""), z(&presets.nominal));
+        assert_eq!(
+            resolved("[plant.ankle_compliance]\npreset = 'laas-2017'\n"),
+            z("laas-2017")
+        );
+        assert_eq!(resolved("[plant.ankle_compliance]\nstiffness_z = 1e5\n"), Some(1e5));
+        let apart =
+            "[plant.ankle_compliance]\npreset = 'laas-2017'\n[controller.stabilizer.feedforward]\nstiffness_z = 5e4\n";
+        assert_eq!(resolved(apart), Some(5e4));
+        assert_eq!(resolved("[plant]\nrigid_ankles = true\n"), None);
     }
 
     #[test]

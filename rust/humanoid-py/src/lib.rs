@@ -30,6 +30,7 @@ fn words<T: Keyword>() -> Vec<&'static str> {
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("CONTROL_PERIOD", humanoid_core::gait::CONTROL_PERIOD)?;
     m.add("GRAVITY", humanoid_core::gait::GRAVITY)?;
+    m.add("BUSH_AXES", humanoid_core::sim::plant::BUSH_AXES.to_vec())?;
     m.add("MODES", humanoid_core::controller::Mode::NAMES.to_vec())?;
     m.add(
         "EXPECT_KEYS",

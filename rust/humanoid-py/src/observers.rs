@@ -72,7 +72,7 @@ fn check_last(last: usize, n: usize) -> PyResult<()> {
 /// `RunRecord` fields waist, ref_zmp, ref_com, support (−1 in double
 /// support, 0 right, 1 left), ik_status, ik_active_limits, foot_dz,
 /// zmp_desired, zmp_measured, dcm_ref, dcm_est, bush (None on rigid
-/// ankles), naive_offset, commands (targets and velocities, None unless
+/// ankles), soles (each sole's x, y, yaw on the ground), naive_offset, commands (targets and velocities, None unless
 /// kept) and swings_completed (the swing phases the controller finished).
 #[pyclass(name = "TickLog", module = "harness._core")]
 pub struct PyTickLog {
@@ -98,6 +98,7 @@ const ZMP_MEASURED: usize = 5;
 const DCM_REF: usize = 6;
 const DCM_EST: usize = 7;
 const NAIVE: usize = 8;
+const SOLES: usize = 9;
 
 #[pymethods]
 impl PyTickLog {
@@ -114,6 +115,7 @@ impl PyTickLog {
             ("dcm_ref", Column::new(n, &[2], nan)),
             ("dcm_est", Column::new(n, &[2], nan)),
             ("naive_offset", Column::new(n, &[3], 0.0)),
+            ("soles", Column::new(n, &[2, 3], nan)),
         ];
         PyTickLog {
             n,
@@ -157,6 +159,10 @@ impl PyTickLog {
         c[NAIVE]
             .1
             .set(k, &[o.naive_offset.0, o.naive_offset.1, o.naive_offset.2]);
+        let f = &s.feet.soles;
+        c[SOLES]
+            .1
+            .set(k, &[f[0][0], f[0][1], f[0][2], f[1][0], f[1][1], f[1][2]]);
         self.support[k] = match o.support {
             None => -1,
             Some(PySide::Right) => 0,

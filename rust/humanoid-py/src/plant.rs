@@ -5,7 +5,7 @@
 //! arguments as its TOML table would hold them, and pickled as them.
 
 use crate::convert::{as_table, changed};
-use humanoid_core::sim::plant::{AnkleCompliance, MassError, PlantSettings, Push, RandomDrift};
+use humanoid_core::sim::plant::{AnkleCompliance, MassError, PlantSettings, Push, RandomDrift, SoleContact, BUSH_AXES};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
@@ -22,57 +22,69 @@ fn checked(put: impl FnOnce(&mut PlantSettings)) -> PyResult<()> {
     p.validate().map_err(PyValueError::new_err)
 }
 
-/// The bush under each sole, per foot: stiffness (N/m, N·m/rad) and
-/// damping (N·s/m, N·m·s/rad) along z, in tilt (roll and pitch), in shear
-/// (x and y) and in torsion (yaw).
+/// The bush under each sole, per foot, every figure: stiffness (N/m along
+/// x, y, z; N·m/rad about roll, pitch, yaw) and damping (N·s/m; N·m·s/rad)
+/// per axis of `BUSH_AXES`. A robot's presets are `Robot.bush_presets`.
 #[pyclass(name = "AnkleCompliance", module = "harness._core", frozen, eq)]
 #[derive(Clone, PartialEq)]
 pub struct PyAnkleCompliance {
     pub inner: AnkleCompliance,
 }
 
+fn axis_key(kind: &str, axis: &str) -> PyResult<String> {
+    if BUSH_AXES.contains(&axis) {
+        Ok(format!("{kind}_{axis}"))
+    } else {
+        Err(PyValueError::new_err(format!(
+            "{axis:?} is not an axis of the bush: one of {}",
+            BUSH_AXES.join(", ")
+        )))
+    }
+}
+
+impl PyAnkleCompliance {
+    fn figure(&self, key: &str) -> f64 {
+        self.inner
+            .figures()
+            .iter()
+            .find(|(k, _)| *k == key)
+            .map_or(f64::NAN, |(_, v)| *v)
+    }
+}
+
 #[pymethods]
 impl PyAnkleCompliance {
-    /// HRP-2's bush as the LAAS flexibility estimator models it, with any
-    /// of the keys given.
+    /// Every figure by its key (`stiffness_x=..., damping_x=..., ...`).
     #[new]
-    #[pyo3(signature = (**changes))]
-    fn new(changes: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        let inner: AnkleCompliance = changed("plant.ankle_compliance", &AnkleCompliance::default(), changes)?;
-        checked(|p| p.ankle_compliance = Some(inner))?;
+    #[pyo3(signature = (**figures))]
+    fn new(figures: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let mut table = toml::Table::new();
+        if let Some(d) = figures {
+            for (k, v) in d.iter() {
+                let k: String = k.extract()?;
+                let v = crate::convert::py_to_toml(&format!("plant.ankle_compliance.{k}"), &v)?;
+                table.insert(k, v);
+            }
+        }
+        let inner: AnkleCompliance = table
+            .try_into()
+            .map_err(|e: toml::de::Error| PyValueError::new_err(format!("AnkleCompliance: {}", e.message().trim())))?;
+        inner
+            .validate("plant.ankle_compliance")
+            .map_err(PyValueError::new_err)?;
         Ok(PyAnkleCompliance { inner })
     }
-    #[getter]
-    fn stiffness_z(&self) -> f64 {
-        self.inner.stiffness_z
+    /// N/m along x, y, z; N·m/rad about roll, pitch, yaw.
+    fn stiffness(&self, axis: &str) -> PyResult<f64> {
+        Ok(self.figure(&axis_key("stiffness", axis)?))
     }
-    #[getter]
-    fn damping_z(&self) -> f64 {
-        self.inner.damping_z
+    /// N·s/m along x, y, z; N·m·s/rad about roll, pitch, yaw.
+    fn damping(&self, axis: &str) -> PyResult<f64> {
+        Ok(self.figure(&axis_key("damping", axis)?))
     }
-    #[getter]
-    fn stiffness_tilt(&self) -> f64 {
-        self.inner.stiffness_tilt
-    }
-    #[getter]
-    fn damping_tilt(&self) -> f64 {
-        self.inner.damping_tilt
-    }
-    #[getter]
-    fn stiffness_shear(&self) -> f64 {
-        self.inner.stiffness_shear
-    }
-    #[getter]
-    fn damping_shear(&self) -> f64 {
-        self.inner.damping_shear
-    }
-    #[getter]
-    fn stiffness_torsion(&self) -> f64 {
-        self.inner.stiffness_torsion
-    }
-    #[getter]
-    fn damping_torsion(&self) -> f64 {
-        self.inner.damping_torsion
+    /// Every figure by its key, as `[plant.ankle_compliance]` writes it.
+    fn figures(&self) -> BTreeMap<String, f64> {
+        self.inner.figures().iter().map(|(k, v)| (k.to_string(), *v)).collect()
     }
     fn __getnewargs_ex__<'py>(&self, py: Python<'py>) -> PyResult<Kwargs<'py>> {
         Ok((PyTuple::empty(py), as_table(py, &self.inner)?))
@@ -265,10 +277,22 @@ impl PyPlantSettings {
     fn slope_deg(&self) -> (f64, f64) {
         (self.inner.slope_deg[0], self.inner.slope_deg[1])
     }
-    /// The bush under each sole; None on rigid ankles.
+    /// The bush under each sole; None on rigid ankles, or before a
+    /// scenario's robot gave the figures the table leaves to its preset.
     #[getter]
     fn ankle_compliance(&self) -> Option<PyAnkleCompliance> {
         self.inner.bush().map(|inner| PyAnkleCompliance { inner })
+    }
+    /// The robot's preset the bush's figures start from; None on rigid
+    /// ankles or where the scenario gives every figure itself.
+    #[getter]
+    fn bush_preset(&self) -> Option<String> {
+        self.inner.bush_preset().map(str::to_string)
+    }
+    /// How the soles touch the ground: "corners" or "grid".
+    #[getter]
+    fn sole_contact(&self) -> String {
+        sole_contact_name(self.inner.sole_contact).to_string()
     }
     /// Encoder zero errors per joint, rad.
     #[getter]
@@ -306,5 +330,22 @@ impl PyPlantSettings {
     }
     fn __repr__(&self) -> String {
         format!("PlantSettings({:?})", self.inner)
+    }
+}
+
+pub fn sole_contact_name(c: SoleContact) -> &'static str {
+    match c {
+        SoleContact::Corners => "corners",
+        SoleContact::Grid => "grid",
+    }
+}
+
+pub fn sole_contact(name: &str) -> PyResult<SoleContact> {
+    match name {
+        "corners" => Ok(SoleContact::Corners),
+        "grid" => Ok(SoleContact::Grid),
+        _ => Err(PyValueError::new_err(format!(
+            "sole_contact = {name:?}: must be \"corners\" or \"grid\""
+        ))),
     }
 }

@@ -2,12 +2,14 @@
 //! every role by name.
 
 use crate::convert::{matrix_to_py, model_err, toml_to_py};
+use crate::plant::{sole_contact, PyAnkleCompliance};
 use humanoid_core::footstep::Side;
 use humanoid_core::RobotModel;
 use numpy::PyArray2;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::collections::BTreeMap;
 use std::sync::Arc;
 
 #[pyclass(name = "Robot", module = "harness._core", frozen)]
@@ -138,11 +140,37 @@ impl PyRobot {
             .map(|(n, p, x)| (n.clone(), p.clone(), matrix_to_py(py, &x.to_homogeneous())))
             .collect()
     }
-    /// A side's four contact-sphere centres in its sole frame, (4, 3).
-    fn contact_points<'py>(&self, py: Python<'py>, side_name: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let pts = self.robot().contact_points(side(side_name)?);
-        let m = nalgebra::DMatrix::from_fn(4, 3, |i, j| pts[i][j]);
+    /// A side's contact-sphere centres in its sole frame, (n, 3), for the
+    /// sole contact "corners" or "grid".
+    fn contact_points<'py>(
+        &self,
+        py: Python<'py>,
+        side_name: &str,
+        contact: &str,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let pts = self.robot().contact_points(side(side_name)?, sole_contact(contact)?);
+        let m = nalgebra::DMatrix::from_fn(pts.len(), 3, |i, j| pts[i].0[j]);
         Ok(matrix_to_py(py, &m))
+    }
+    /// The share of the sole's stiffness each of `contact_points` carries; they sum to 1.
+    fn contact_weights(&self, contact: &str) -> PyResult<Vec<f64>> {
+        let pts = self.robot().contact_points(Side::Right, sole_contact(contact)?);
+        Ok(pts.iter().map(|(_, w)| *w).collect())
+    }
+    /// The robot's bush presets by name; empty on a robot without a bush.
+    #[getter]
+    fn bush_presets(&self) -> BTreeMap<String, PyAnkleCompliance> {
+        self.robot()
+            .bushes
+            .iter()
+            .flat_map(|b| &b.presets)
+            .map(|(k, &inner)| (k.clone(), PyAnkleCompliance { inner }))
+            .collect()
+    }
+    /// The preset a plant's bush is unless a scenario names another.
+    #[getter]
+    fn nominal_bush(&self) -> Option<String> {
+        self.robot().bushes.as_ref().map(|b| b.nominal.clone())
     }
     /// The joint a role name (`right_hip_yaw`, `left_knee`, ...) stands for.
     fn joint_by_role(&self, role: &str) -> PyResult<String> {

@@ -12,38 +12,149 @@ use serde::{Deserialize, Serialize};
 use crate::error::{check, check_positive};
 use crate::model::RobotModel;
 
-/// The rubber bush under each sole, per foot (`models/hrp2/README.md`).
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct AnkleCompliance {
-    /// N/m and N·s/m: the LAAS flexibility estimator's vertical stiffness
-    /// and damping (Benallegue et al. 2014, stack-of-tasks/state-observation).
-    pub stiffness_z: f64,
-    pub damping_z: f64,
-    /// N·m/rad and N·m·s/rad, roll and pitch: idem; the damping within its 10–60.
-    pub stiffness_tilt: f64,
-    pub damping_tilt: f64,
-    /// N/m, x and y: its linear stiffness is the same on all three axes.
-    pub stiffness_shear: f64,
-    pub damping_shear: f64,
-    /// N·m/rad, yaw: its angular stiffness is the same about all three.
-    pub stiffness_torsion: f64,
-    pub damping_torsion: f64,
+/// The bush's six axes, in the sole frame: shear along x (forward) and y,
+/// compression along z, then roll, pitch and yaw (torsion).
+pub const BUSH_AXES: [&str; 6] = ["x", "y", "z", "roll", "pitch", "yaw"];
+
+/// Declares the bush as resolved (every figure) and as a file writes it
+/// (a preset and the figures it changes), from one list of axes.
+macro_rules! bush {
+    ($(($k:ident, $d:ident)),* $(,)?) => {
+        /// The rubber bush under each sole, per foot: a six-axis spring at the
+        /// sole frame, per axis (`BUSH_AXES`): stiffness (N/m along x, y, z;
+        /// N·m/rad about roll, pitch, yaw) and damping (N·s/m; N·m·s/rad).
+        /// The robot file's presets give every figure, with their sources.
+        #[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
+        #[serde(deny_unknown_fields)]
+        pub struct AnkleCompliance {
+            $(pub $k: f64, pub $d: f64,)*
+        }
+
+        /// `[plant.ankle_compliance]`: one of the robot's presets (its
+        /// nominal one unless named), with any figure changed.
+        #[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
+        #[serde(deny_unknown_fields, default)]
+        pub struct BushTable {
+            #[serde(skip_serializing_if = "Option::is_none")]
+            pub preset: Option<String>,
+            $(
+                #[serde(skip_serializing_if = "Option::is_none")]
+                pub $k: Option<f64>,
+                #[serde(skip_serializing_if = "Option::is_none")]
+                pub $d: Option<f64>,
+            )*
+        }
+
+        impl AnkleCompliance {
+            /// Every figure with its key: stiffness then damping, per axis.
+            pub fn figures(&self) -> [(&'static str, f64); 12] {
+                [$((stringify!($k), self.$k), (stringify!($d), self.$d),)*]
+            }
+        }
+
+        impl BushTable {
+            /// The figures the table gives, with their keys.
+            fn given(&self) -> Vec<(&'static str, f64)> {
+                [$((stringify!($k), self.$k), (stringify!($d), self.$d),)*]
+                    .into_iter()
+                    .filter_map(|(k, v)| v.map(|v| (k, v)))
+                    .collect()
+            }
+
+            /// The table's figures over `base`'s.
+            fn over(&self, base: &AnkleCompliance) -> AnkleCompliance {
+                AnkleCompliance { $($k: self.$k.unwrap_or(base.$k), $d: self.$d.unwrap_or(base.$d),)* }
+            }
+
+            /// Every figure, when the table gives them all: the keys it lacks otherwise.
+            fn complete(&self) -> Result<AnkleCompliance, Vec<&'static str>> {
+                let missing: Vec<&str> = [$((stringify!($k), self.$k.is_none()), (stringify!($d), self.$d.is_none()),)*]
+                    .into_iter()
+                    .filter_map(|(k, none)| none.then_some(k))
+                    .collect();
+                if missing.is_empty() {
+                    Ok(AnkleCompliance { $($k: self.$k.unwrap_or(0.0), $d: self.$d.unwrap_or(0.0),)* })
+                } else {
+                    Err(missing)
+                }
+            }
+
+            /// The table of `bush`, every figure given, from `preset`.
+            pub fn of(bush: &AnkleCompliance, preset: Option<String>) -> Self {
+                BushTable { preset, $($k: Some(bush.$k), $d: Some(bush.$d),)* }
+            }
+        }
+    };
 }
 
-impl Default for AnkleCompliance {
-    fn default() -> Self {
-        AnkleCompliance {
-            stiffness_z: 4.0e4,
-            damping_z: 600.0,
-            stiffness_tilt: 600.0,
-            damping_tilt: 30.0,
-            stiffness_shear: 4.0e4,
-            damping_shear: 600.0,
-            stiffness_torsion: 600.0,
-            damping_torsion: 30.0,
+bush!(
+    (stiffness_x, damping_x),
+    (stiffness_y, damping_y),
+    (stiffness_z, damping_z),
+    (stiffness_roll, damping_roll),
+    (stiffness_pitch, damping_pitch),
+    (stiffness_yaw, damping_yaw),
+);
+
+impl AnkleCompliance {
+    /// Stiffness positive and below 1e9, damping from 0 to 1e9; the message
+    /// names the key under `table`.
+    pub fn validate(&self, table: &str) -> Result<(), String> {
+        for (k, v) in self.figures() {
+            if k.starts_with("stiffness") {
+                check_positive(table, k, v, 1e9)?;
+            } else {
+                check(table, k, v, 0.0, 1e9)?;
+            }
         }
+        Ok(())
     }
+}
+
+/// A robot's bushes (`[ankle_compliance]` of its robot file): named
+/// presets, and the one a plant has unless a scenario names another.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BushPresets {
+    pub nominal: String,
+    pub presets: BTreeMap<String, AnkleCompliance>,
+}
+
+impl BushPresets {
+    pub fn validate(&self) -> Result<(), String> {
+        for (name, b) in &self.presets {
+            b.validate(&format!("ankle_compliance.presets.{name}"))?;
+        }
+        self.get(&self.nominal)
+            .map(|_| ())
+            .map_err(|e| format!("ankle_compliance.nominal: {e}"))
+    }
+
+    pub fn get(&self, name: &str) -> Result<&AnkleCompliance, String> {
+        self.presets.get(name).ok_or_else(|| {
+            format!(
+                "no bush preset {name:?}; the robot's are {}",
+                self.presets
+                    .keys()
+                    .map(|k| format!("{k:?}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        })
+    }
+}
+
+/// How a sole touches the ground (`[plant] sole_contact`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SoleContact {
+    /// A sphere at each corner of the contact rectangle.
+    #[default]
+    Corners,
+    /// A grid of spheres over it, each as stiff as the sole area it stands
+    /// for, so that the load, and the grip in torsion, spread as on a
+    /// uniformly pressed pad (`Robot::contact_points`).
+    Grid,
 }
 
 /// A link's mass scale and its centre of mass's shift (m, link frame).
@@ -115,9 +226,11 @@ pub struct PlantSettings {
     pub slope_deg: [f64; 2],
     /// No bush: a regression and speed case.
     pub rigid_ankles: bool,
-    /// The bush's figures; `AnkleCompliance::default()` unless set.
+    /// The bush: the robot's nominal preset unless set. Resolved against
+    /// the robot (`resolve`), it gives every figure.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub ankle_compliance: Option<AnkleCompliance>,
+    pub ankle_compliance: Option<BushTable>,
+    pub sole_contact: SoleContact,
     /// Encoder zero errors, rad: the joint sits at target + offset.
     pub joint_offsets: BTreeMap<String, f64>,
     /// Transmission or encoder gain errors: the joint sits at (1 + e)·target.
@@ -169,9 +282,18 @@ impl PlantSettings {
         self.friction.unwrap_or(FRICTION)
     }
 
-    /// The bush under each sole; None on rigid ankles.
+    /// The bush under each sole; None on rigid ankles, or while the table
+    /// lacks figures that only its robot's preset can give (`resolve`).
     pub fn bush(&self) -> Option<AnkleCompliance> {
-        (!self.rigid_ankles).then(|| self.ankle_compliance.unwrap_or_default())
+        if self.rigid_ankles {
+            return None;
+        }
+        self.ankle_compliance.as_ref().and_then(|t| t.complete().ok())
+    }
+
+    /// The preset the bush's figures start from, if a robot's.
+    pub fn bush_preset(&self) -> Option<&str> {
+        self.bush().and(self.ankle_compliance.as_ref()?.preset.as_deref())
     }
 
     /// Range and consistency checks; the message names the key under `plant`.
@@ -190,21 +312,12 @@ impl PlantSettings {
         }
         if let Some(a) = &self.ankle_compliance {
             let t = "plant.ankle_compliance";
-            for (k, v) in [
-                ("stiffness_z", a.stiffness_z),
-                ("stiffness_tilt", a.stiffness_tilt),
-                ("stiffness_shear", a.stiffness_shear),
-                ("stiffness_torsion", a.stiffness_torsion),
-            ] {
-                check_positive(t, k, v, 1e9)?;
-            }
-            for (k, v) in [
-                ("damping_z", a.damping_z),
-                ("damping_tilt", a.damping_tilt),
-                ("damping_shear", a.damping_shear),
-                ("damping_torsion", a.damping_torsion),
-            ] {
-                check(t, k, v, 0.0, 1e9)?;
+            for (k, v) in a.given() {
+                if k.starts_with("stiffness") {
+                    check_positive(t, k, v, 1e9)?;
+                } else {
+                    check(t, k, v, 0.0, 1e9)?;
+                }
             }
         }
         for (j, v) in &self.joint_offsets {
@@ -266,15 +379,35 @@ impl PlantSettings {
     /// Checks every joint and link name against `model`, and names the
     /// model's base link on each push that names none.
     pub fn resolve(&mut self, model: &RobotModel) -> Result<(), String> {
-        // The bush is the robot's unless the scenario gives its own: a robot
-        // without one stands on rigid ankles.
-        if let Ok(robot) = model.robot() {
-            if !self.rigid_ankles && self.ankle_compliance.is_none() {
-                match robot.ankle_compliance {
-                    Some(a) => self.ankle_compliance = Some(a),
-                    None => self.rigid_ankles = true,
+        // The bush is the robot's nominal preset, or the one the scenario
+        // names, with the figures it changes; a robot without presets stands
+        // on rigid ankles unless the scenario gives every figure.
+        if let (Ok(robot), false) = (model.robot(), self.rigid_ankles) {
+            let table = self.ankle_compliance.take();
+            self.ankle_compliance = match (&robot.bushes, table) {
+                (None, None) => {
+                    self.rigid_ankles = true;
+                    None
                 }
-            }
+                (None, Some(t)) => {
+                    let bush = t.complete().map_err(|missing| {
+                        format!(
+                            "plant.ankle_compliance: {} has no bush presets, so the table must give every figure; it lacks {}",
+                            robot.name,
+                            missing.join(", ")
+                        )
+                    })?;
+                    Some(BushTable::of(&bush, None))
+                }
+                (Some(presets), t) => {
+                    let t = t.unwrap_or_default();
+                    let name = t.preset.clone().unwrap_or_else(|| presets.nominal.clone());
+                    let base = presets
+                        .get(&name)
+                        .map_err(|e| format!("plant.ankle_compliance.preset: {e}"))?;
+                    Some(BushTable::of(&t.over(base), Some(name)))
+                }
+            };
         }
         for (table, joints) in [
             ("joint_offsets", &mut self.joint_offsets),
@@ -352,10 +485,54 @@ mod tests {
 
     #[test]
     fn an_empty_table_is_the_nominal_robot_on_its_bush() {
-        let p = parse("").unwrap();
+        let model = crate::model::tests::hrp2();
+        let presets = model.robot().unwrap().bushes.clone().unwrap();
+        let mut p = parse("").unwrap();
         assert_eq!(p.friction(), FRICTION);
-        assert_eq!(p.bush(), Some(AnkleCompliance::default()));
-        assert_eq!(parse("rigid_ankles = true").unwrap().bush(), None);
+        assert_eq!(p.bush(), None, "no figures before the robot gives them");
+        p.resolve(&model).unwrap();
+        assert_eq!(p.bush().as_ref(), presets.presets.get(&presets.nominal));
+        assert_eq!(p.bush_preset(), Some(presets.nominal.as_str()));
+        let mut rigid = parse("rigid_ankles = true").unwrap();
+        rigid.resolve(&model).unwrap();
+        assert_eq!(rigid.bush(), None);
+        assert_eq!(rigid.bush_preset(), None);
+    }
+
+    #[test]
+    fn a_table_changes_its_presets_figures_and_names_what_it_lacks() {
+        let model = crate::model::tests::hrp2();
+        let presets = model.robot().unwrap().bushes.clone().unwrap();
+        for name in presets.presets.keys() {
+            let mut p = parse(&format!("[ankle_compliance]\npreset = {name:?}\nstiffness_x = 5000")).unwrap();
+            p.resolve(&model).unwrap();
+            let want = AnkleCompliance {
+                stiffness_x: 5000.0,
+                ..presets.presets[name]
+            };
+            assert_eq!(p.bush(), Some(want));
+            assert_eq!(p.bush_preset(), Some(name.as_str()));
+            // Resolved, the table stands alone: it resolves to itself.
+            let again = p.clone();
+            p.resolve(&model).unwrap();
+            assert_eq!(p, again);
+        }
+        let mut p = parse("[ankle_compliance]\npreset = 'soft'").unwrap();
+        let e = p.resolve(&model).unwrap_err();
+        assert!(
+            e.contains("plant.ankle_compliance.preset: no bush preset \"soft\""),
+            "{e}"
+        );
+        let jvrc = crate::model::tests::jvrc1();
+        let mut p = parse("[ankle_compliance]\nstiffness_x = 5000").unwrap();
+        let e = p.resolve(&jvrc).unwrap_err();
+        assert!(
+            e.contains("has no bush presets") && e.contains("lacks damping_x, stiffness_y"),
+            "{e}"
+        );
+        let mut p = parse("").unwrap();
+        p.resolve(&jvrc).unwrap();
+        assert!(p.rigid_ankles && p.bush().is_none());
     }
 
     #[test]

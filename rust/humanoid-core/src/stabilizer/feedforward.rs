@@ -15,8 +15,11 @@
 //! made `straight` fall within two steps, the feedforward and the CoP loop
 //! fighting over the same joints.
 //!
-//! The stiffness is the controller's model of its robot, as the LAAS
-//! flexibility estimator has it (models/hrp2/README.md).
+//! The stiffness is the controller's model of its robot, a setting of its
+//! own apart from the plant's bush: a real controller's model is never
+//! exactly its robot. Unset, it is the scenario's plant's bush
+//! (`Scenario::resolve_plant`), so a plant on another preset is walked by a
+//! controller that knows it, and a mismatch is a choice the scenario writes.
 
 use serde::Deserialize;
 
@@ -26,36 +29,34 @@ use serde::Deserialize;
 pub struct FeedforwardSettings {
     /// Off on rigid ankles, which do not compress.
     pub enabled: bool,
-    /// The bush's vertical stiffness per foot the controller assumes, N/m.
-    pub stiffness_z: f64,
+    /// The bush's vertical stiffness per foot the controller assumes, N/m;
+    /// none on a robot without a bush.
+    pub stiffness_z: Option<f64>,
 }
 
 impl Default for FeedforwardSettings {
     fn default() -> Self {
         FeedforwardSettings {
             enabled: true,
-            stiffness_z: 4.0e4,
+            stiffness_z: None,
         }
     }
 }
 
 impl FeedforwardSettings {
     pub fn validate(&self) -> Result<(), String> {
-        crate::error::check_positive(
-            "controller.stabilizer.feedforward",
-            "stiffness_z",
-            self.stiffness_z,
-            1e9,
-        )
+        match self.stiffness_z {
+            Some(k) => crate::error::check_positive("controller.stabilizer.feedforward", "stiffness_z", k, 1e9),
+            None => Ok(()),
+        }
     }
 
     /// z_R − z_L, m, for the desired normal forces [right, left], N: the
     /// heavier foot goes down by what its bush will give.
     pub fn height_difference(&self, forces: [f64; 2]) -> f64 {
-        if self.enabled {
-            -(forces[0] - forces[1]) / self.stiffness_z
-        } else {
-            0.0
+        match (self.enabled, self.stiffness_z) {
+            (true, Some(k)) => -(forces[0] - forces[1]) / k,
+            _ => 0.0,
         }
     }
 }
@@ -68,7 +69,7 @@ mod tests {
     fn the_heavier_foot_goes_down_by_its_bush_compression() {
         let ff = FeedforwardSettings {
             enabled: true,
-            ..FeedforwardSettings::default()
+            stiffness_z: Some(4e4),
         };
         assert!((ff.height_difference([400.0, 160.0]) + 240.0 / 4e4).abs() < 1e-15);
         assert!((ff.height_difference([0.0, 560.0]) - 0.014).abs() < 1e-15);
@@ -76,5 +77,10 @@ mod tests {
             FeedforwardSettings { enabled: false, ..ff }.height_difference([400.0, 160.0]),
             0.0
         );
+        let unknown = FeedforwardSettings {
+            stiffness_z: None,
+            ..ff
+        };
+        assert_eq!(unknown.height_difference([400.0, 160.0]), 0.0);
     }
 }

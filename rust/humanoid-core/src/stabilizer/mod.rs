@@ -221,8 +221,9 @@ mod tests {
     #[test]
     fn single_support_lowers_the_stance_foot_by_the_weight_over_its_bush() {
         let plan = crate::correction::tests::plan();
-        let settings = StabilizerSettings::default();
-        let compression = MASS * crate::gait::GRAVITY / settings.feedforward.stiffness_z;
+        let mut settings = StabilizerSettings::default();
+        settings.feedforward.stiffness_z = Some(4e4);
+        let compression = MASS * crate::gait::GRAVITY / 4e4;
         for (support, sign) in [(Side::Right, -1.0), (Side::Left, 1.0)] {
             let r = first(&plan, |r| {
                 r.phase == PhaseKind::SingleSupport && r.support == Some(support)
@@ -257,7 +258,7 @@ mod tests {
         bad[1].cop.admittance = f64::NAN;
         bad[2].foot_force.limit = 1.0;
         bad[3].com.leak_time = 0.0;
-        bad[4].feedforward.stiffness_z = 0.0;
+        bad[4].feedforward.stiffness_z = Some(0.0);
         bad[5].zmp_margin = 0.2;
         for (s, part) in bad
             .iter()
