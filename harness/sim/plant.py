@@ -208,9 +208,9 @@ def _contact_props(mu: float, stiffness: float = POINT_STIFFNESS) -> ProximityPr
 def _sphere_stiffness(weight: float) -> float:
     """A sole sphere's point stiffness, N/m, for the share `weight` of its
     sole: Drake puts a sphere and the ground in series, k·k_g/(k + k_g),
-    and the sole as a whole is as stiff as today's four corners are
-    together (4 x 1e6 in series with the ground's 1e6), so a corner sphere
-    of the four keeps POINT_STIFFNESS."""
+    and every sole is as stiff as four corner spheres of POINT_STIFFNESS
+    are together against the ground, whatever its contact, so that the
+    corners' own spheres keep POINT_STIFFNESS."""
     pair = weight * 4 * POINT_STIFFNESS / 2  # the pair's stiffness this sphere needs
     return pair * POINT_STIFFNESS / (POINT_STIFFNESS - pair)
 
