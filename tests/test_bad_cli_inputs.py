@@ -291,6 +291,10 @@ def _cases(tmp: Path) -> list:
         "[controller.stabilizer.foot_force]\ntime_constant = 0.002",
         "[controller.stabilizer.cop]\nswing_leak_time = 0.001",
         "[controller.estimator]\ntilt_time_constant = 0.001",
+        "[controller.estimator]\nbush_shear = 1",
+        "[controller.bush]\nstiffness_x = 0",
+        "[controller.bush]\nstiffness_roll = 700",
+        "[controller.stabilizer.feedforward]\nstiffness_z = 4e4",
     ]:
         cases.append(
             (

@@ -9,6 +9,7 @@
 //! and the stabilizer) and, in closed loop, the motion-capture waist
 //! estimate.
 
+use crate::bush::BushModel;
 use crate::correction::{CorrectionLoop, CorrectionSettings, Decision};
 use crate::estimator::{Estimate, EstimatorSettings, StateEstimator};
 use crate::ik::{IkError, IkResult, IkSettings, IkStatus, IkTargets, InverseGeometry};
@@ -30,6 +31,7 @@ use thiserror::Error;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ControllerSettings {
+    pub bush: BushModel,
     pub naive: NaiveSettings,
     pub correction: CorrectionSettings,
     pub estimator: EstimatorSettings,
@@ -38,6 +40,7 @@ pub struct ControllerSettings {
 
 impl ControllerSettings {
     pub fn validate(&self) -> Result<(), String> {
+        self.bush.validate()?;
         self.naive.validate()?;
         self.correction.validate()?;
         self.estimator.validate()?;
@@ -202,7 +205,7 @@ pub struct Controller {
     order: Vec<usize>,
     stabilizer: Stabilizer,
     estimator: StateEstimator,
-    /// Depth of the sole plane below the ankle force sensor, m.
+    bush: BushModel,
     /// Each ankle sensor's origin in its sole's frame.
     sensors_in_sole: [Vector3<f64>; 2],
     min_contact_force: f64,
@@ -276,8 +279,9 @@ impl Controller {
             q,
             tick: 0,
             order,
-            stabilizer: Stabilizer::new(settings.stabilizer, mass),
+            stabilizer: Stabilizer::new(settings.stabilizer, mass, &settings.bush),
             estimator,
+            bush: settings.bush,
             sensors_in_sole,
             min_contact_force: settings.estimator.min_contact_force,
             joints,
@@ -371,6 +375,21 @@ impl Controller {
         self.order.iter().map(|&j| joints[j]).collect()
     }
 
+    /// How far each loaded ankle is moved over its sole by its bush, as the
+    /// bush model reads the ankle sensors, world axes of the plan's soles;
+    /// none without sensors, a bush model or load.
+    fn shears(&self, wrenches: Option<&[FootWrench; 2]>, r: &TickReference) -> [Vector2<f64>; 2] {
+        [0, 1].map(|i| {
+            wrenches
+                .filter(|w| w[i].force.z >= self.min_contact_force)
+                .and_then(|w| self.bush.shear(&w[i].force))
+                .map_or(Vector2::zeros(), |s| {
+                    let sole = Se2::from_se3(&r.feet[i].pose);
+                    nalgebra::Rotation2::new(sole.theta) * s
+                })
+        })
+    }
+
     /// Advances one control period: the reference at the current tick, the
     /// state estimate and the stabilizer from the robot's sensors, then
     /// inverse geometry from the controller's configuration.
@@ -438,10 +457,18 @@ impl Controller {
                     self.joints[j] = enc[k];
                 }
                 let fz = contacts.map(|c| c.normal_forces);
-                Some(
-                    self.estimator
-                        .update(self.ik.model(), &commanded, &self.q, &imu, &self.joints, fz, omega, dt),
-                )
+                let shears = self.shears(measured.foot_wrenches.as_ref(), &commanded);
+                Some(self.estimator.update(
+                    self.ik.model(),
+                    &commanded,
+                    &self.q,
+                    &imu,
+                    &self.joints,
+                    fz,
+                    shears,
+                    omega,
+                    dt,
+                ))
             }
             _ => None,
         };

@@ -11,12 +11,22 @@
 //! be where the plan put it (that is what the reference is relative to), so
 //! the DCM error is the error relative to the feet the robot stands on.
 //!
-//! What it leaves out: the bush deflection itself is not estimated (the
+//! The bush's shear is the one deflection the IMU cannot see: it moves the
+//! ankle over its sole without tilting anything. With `bush_shear` the
+//! anchor is moved by it, as the controller's bush model reads it from the
+//! ankle sensors (the horizontal force over the stiffness, `bush`). On
+//! HRP-2's identified bush (Kx 4034 N/m) the robot rocks fore and aft on
+//! it by ±5 mm a step, near the step rate, and the DCM loop that cannot
+//! see that rocking lets it walk `straight` 7.3 cm short of the plan; seeing
+//! it, 3.7 cm (seed 0, measured). Not yet the default, as the LAAS bush is
+//! not (the README's plants table).
+//!
+//! What it leaves out: the rest of the deflection is not estimated (the
 //! LAAS flexibility estimator does, with an extended Kalman filter on the
-//! same sensors). Without it the sole is assumed flat, which puts the
-//! sole-frame origin up to the bush's vertical deflection (about 1.4 cm on
-//! one foot at 4e4 N/m) too low; that shifts the CoM height, not its ground
-//! projection, so the DCM error in x-y stays unaffected to first order.
+//! same sensors). The sole is assumed flat, which puts the sole-frame
+//! origin up to the bush's vertical deflection (about 1.4 cm on one foot at
+//! 4e4 N/m) too low; that shifts the CoM height, not its ground projection,
+//! so the DCM error in x-y stays unaffected to first order.
 //!
 //! The attitude is the gyro's integral, pulled towards the accelerometer's
 //! gravity with a time constant (a complementary filter). The gyro's bias is
@@ -72,6 +82,8 @@ pub struct EstimatorSettings {
     /// shakes the chest for a few ticks, and those ticks would tilt the
     /// estimate by milliradians each.
     pub accel_gate: f64,
+    /// Whether the anchor moves with the bush's shear (see the module).
+    pub bush_shear: bool,
 }
 
 impl Default for EstimatorSettings {
@@ -81,6 +93,7 @@ impl Default for EstimatorSettings {
             velocity_cutoff: 20.0,
             min_contact_force: 30.0,
             accel_gate: 1.0,
+            bush_shear: false,
         }
     }
 }
@@ -181,7 +194,9 @@ impl StateEstimator {
 
     /// One control period. `joints` are the encoder angles in model order;
     /// `own` is the controller's configuration, which gives the heading;
-    /// `normal_forces` are the feet's measured ones, if any.
+    /// `normal_forces` are the feet's measured ones, if any; `shears` how
+    /// far each ankle is moved over its sole by its bush, world axes (used
+    /// with `bush_shear`).
     #[allow(clippy::too_many_arguments)]
     pub fn update(
         &mut self,
@@ -191,6 +206,7 @@ impl StateEstimator {
         imu: &ImuReading,
         joints: &[f64],
         normal_forces: Option<[f64; 2]>,
+        shears: [Vector2<f64>; 2],
         omega: f64,
         dt: f64,
     ) -> Estimate {
@@ -237,7 +253,13 @@ impl StateEstimator {
         self.attitude = Some(att);
         let base: Rotation3<f64> = att.to_rotation_matrix() * imu_in_base.inverse();
         let com0 = k0.com(model);
-        let relative = [0, 1].map(|i| base * (com0 - k0.pose(self.soles[i]).translation));
+        // The CoM over each sole: over its ankle's sole frame, and that frame
+        // over the sole by the bush's shear, which is a CoM velocity too.
+        let shear = |i: usize| match self.settings.bush_shear {
+            true => Vector3::new(shears[i].x, shears[i].y, 0.0),
+            false => Vector3::zeros(),
+        };
+        let relative = [0, 1].map(|i| base * (com0 - k0.pose(self.soles[i]).translation) + shear(i));
         let weights = self.weights(r, normal_forces);
         let anchors = [0, 1].map(|i| r.feet[i].pose.translation);
         let com = (0..2)
@@ -345,6 +367,7 @@ mod tests {
                 &reading,
                 &own[7..],
                 Some([560.0, 0.0]),
+                [Vector2::zeros(); 2],
                 plan.gait.omega(),
                 0.005,
             ));
@@ -360,6 +383,56 @@ mod tests {
         assert!(e.com_velocity.norm() < 1e-3 && e.weights == [1.0, 0.0]);
         // Upright, the same joints put the CoM 0.8·0.03 m elsewhere: the lean is seen.
         assert!((k.com(&model) - com_true).norm() > 0.02);
+    }
+
+    /// Both ankles 4 mm forward and 1 mm left of their soles on their
+    /// bushes' shear, joints as commanded: with `bush_shear` the CoM
+    /// estimate moves with them, and without it stays where the joints put
+    /// it over the planned soles.
+    #[test]
+    fn the_bush_shear_moves_the_anchor() {
+        let (model, plan, own) = standing();
+        let mut r = plan.sample(0.0);
+        r.com_acceleration = Vector3::zeros();
+        let k = Kinematics::compute(&model, &own).unwrap();
+        let imu_rot = k.pose(model.robot().unwrap().imu).rotation;
+        let reading = ImuReading {
+            gyro: Vector3::zeros(),
+            accel: imu_rot.inverse() * Vector3::new(0.0, 0.0, GRAVITY),
+        };
+        let shear = Vector2::new(0.004, 0.001);
+        let com = |bush_shear: bool| {
+            let settings = EstimatorSettings {
+                bush_shear,
+                ..EstimatorSettings::default()
+            };
+            let mut est = StateEstimator::new(&model, settings).unwrap();
+            let step = |est: &mut StateEstimator| {
+                est.update(
+                    &model,
+                    &r,
+                    &own,
+                    &reading,
+                    &own[7..],
+                    Some([280.0, 280.0]),
+                    [shear; 2],
+                    plan.gait.omega(),
+                    0.005,
+                )
+            };
+            step(&mut est);
+            step(&mut est)
+        };
+        let upright = k.com(&model);
+        let (on, off) = (com(true), com(false));
+        assert!(
+            (on.com - upright - Vector3::new(0.004, 0.001, 0.0)).norm() < 1e-9,
+            "{}",
+            on.com - upright
+        );
+        assert!((off.com - upright).norm() < 1e-9, "{}", off.com - upright);
+        // A shear held still is no velocity.
+        assert!(on.com_velocity.norm() < 1e-9);
     }
 
     /// A still, upright robot whose gyro reads a residual bias: the bias
@@ -388,6 +461,7 @@ mod tests {
                 &reading,
                 &own[7..],
                 Some([280.0, 280.0]),
+                [Vector2::zeros(); 2],
                 plan.gait.omega(),
                 0.005,
             );
@@ -471,6 +545,7 @@ mod tests {
                 &reading,
                 &own[7..],
                 Some([280.0, 280.0]),
+                [Vector2::zeros(); 2],
                 plan.gait.omega(),
                 0.005,
             );
@@ -512,6 +587,7 @@ mod tests {
                     &reading,
                     &own[7..],
                     Some([280.0, 280.0]),
+                    [Vector2::zeros(); 2],
                     omega,
                     0.005,
                 )
@@ -602,6 +678,7 @@ mod tests {
                 },
                 &own[7..],
                 Some([280.0, 280.0]),
+                [Vector2::zeros(); 2],
                 plan.gait.omega(),
                 0.005,
             );

@@ -5,6 +5,7 @@
 //! turns each tick's targets into joint targets. `sim` holds the harness's
 //! measurements of the simulated robot, which the controller never uses.
 
+pub mod bush;
 pub mod controller;
 pub mod correction;
 pub mod cubic;

@@ -408,9 +408,8 @@ impl Scenario {
         })?;
         // The controller's model of the bush, unless the scenario sets it,
         // is the plant's as the scenario gives it.
-        let ff = &mut self.controller.stabilizer.feedforward;
-        if ff.stiffness_z.is_none() {
-            ff.stiffness_z = self.plant.bush().map(|b| b.stiffness_z);
+        if let Some(b) = self.plant.bush() {
+            self.controller.bush.fill_from(&b);
         }
         Ok(())
     }
@@ -744,7 +743,7 @@ mod tests {
         let resolved = |extra: &str| {
             let mut s = parse(&format!("{WALK}{extra}")).unwrap();
             s.resolve_plant(&model).unwrap();
-            s.controller.stabilizer.feedforward.stiffness_z
+            s.controller.bush.stiffness_z
         };
         let z = |name: &str| Some(presets.presets[name].stiffness_z);
         assert_eq!(resolved(""), z(&presets.nominal));
@@ -753,8 +752,7 @@ mod tests {
             z("laas-2017")
         );
         assert_eq!(resolved("[plant.ankle_compliance]\nstiffness_z = 1e5\n"), Some(1e5));
-        let apart =
-            "[plant.ankle_compliance]\npreset = 'laas-2017'\n[controller.stabilizer.feedforward]\nstiffness_z = 5e4\n";
+        let apart = "[plant.ankle_compliance]\npreset = 'laas-2017'\n[controller.bush]\nstiffness_z = 5e4\n";
         assert_eq!(resolved(apart), Some(5e4));
         assert_eq!(resolved("[plant]\nrigid_ankles = true\n"), None);
     }

@@ -15,11 +15,7 @@
 //! made `straight` fall within two steps, the feedforward and the CoP loop
 //! fighting over the same joints.
 //!
-//! The stiffness is the controller's model of its robot, a setting of its
-//! own apart from the plant's bush: a real controller's model is never
-//! exactly its robot. Unset, it is the scenario's plant's bush
-//! (`Scenario::resolve_plant`), so a plant on another preset is walked by a
-//! controller that knows it, and a mismatch is a choice the scenario writes.
+//! The stiffness is the controller's model of its bush (`crate::bush`).
 
 use serde::Deserialize;
 
@@ -29,32 +25,20 @@ use serde::Deserialize;
 pub struct FeedforwardSettings {
     /// Off on rigid ankles, which do not compress.
     pub enabled: bool,
-    /// The bush's vertical stiffness per foot the controller assumes, N/m;
-    /// none on a robot without a bush.
-    pub stiffness_z: Option<f64>,
 }
 
 impl Default for FeedforwardSettings {
     fn default() -> Self {
-        FeedforwardSettings {
-            enabled: true,
-            stiffness_z: None,
-        }
+        FeedforwardSettings { enabled: true }
     }
 }
 
 impl FeedforwardSettings {
-    pub fn validate(&self) -> Result<(), String> {
-        match self.stiffness_z {
-            Some(k) => crate::error::check_positive("controller.stabilizer.feedforward", "stiffness_z", k, 1e9),
-            None => Ok(()),
-        }
-    }
-
-    /// z_R − z_L, m, for the desired normal forces [right, left], N: the
-    /// heavier foot goes down by what its bush will give.
-    pub fn height_difference(&self, forces: [f64; 2]) -> f64 {
-        match (self.enabled, self.stiffness_z) {
+    /// z_R − z_L, m, for the desired normal forces [right, left], N, on
+    /// bushes of vertical stiffness `stiffness_z` (N/m; none without a
+    /// bush): the heavier foot goes down by what its bush will give.
+    pub fn height_difference(&self, forces: [f64; 2], stiffness_z: Option<f64>) -> f64 {
+        match (self.enabled, stiffness_z) {
             (true, Some(k)) => -(forces[0] - forces[1]) / k,
             _ => 0.0,
         }
@@ -67,20 +51,14 @@ mod tests {
 
     #[test]
     fn the_heavier_foot_goes_down_by_its_bush_compression() {
-        let ff = FeedforwardSettings {
-            enabled: true,
-            stiffness_z: Some(4e4),
-        };
-        assert!((ff.height_difference([400.0, 160.0]) + 240.0 / 4e4).abs() < 1e-15);
-        assert!((ff.height_difference([0.0, 560.0]) - 0.014).abs() < 1e-15);
+        let ff = FeedforwardSettings { enabled: true };
+        let k = Some(4e4);
+        assert!((ff.height_difference([400.0, 160.0], k) + 240.0 / 4e4).abs() < 1e-15);
+        assert!((ff.height_difference([0.0, 560.0], k) - 0.014).abs() < 1e-15);
         assert_eq!(
-            FeedforwardSettings { enabled: false, ..ff }.height_difference([400.0, 160.0]),
+            FeedforwardSettings { enabled: false }.height_difference([400.0, 160.0], k),
             0.0
         );
-        let unknown = FeedforwardSettings {
-            stiffness_z: None,
-            ..ff
-        };
-        assert_eq!(unknown.height_difference([400.0, 160.0]), 0.0);
+        assert_eq!(ff.height_difference([400.0, 160.0], None), 0.0);
     }
 }

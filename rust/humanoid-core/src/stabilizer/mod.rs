@@ -25,6 +25,7 @@ pub mod feedforward;
 pub mod foot_force;
 pub mod leaky;
 
+use crate::bush::BushModel;
 use crate::estimator::Estimate;
 use crate::footstep::SoleShape;
 use crate::plan::TickReference;
@@ -70,7 +71,6 @@ impl StabilizerSettings {
         self.cop.validate()?;
         self.foot_force.validate()?;
         self.com.validate()?;
-        self.feedforward.validate()?;
         crate::error::check("controller.stabilizer", "zmp_margin", self.zmp_margin, 0.0, 0.05)
     }
 }
@@ -98,11 +98,13 @@ pub struct Stabilizer {
     cop: CopControl,
     foot_force: FootForceControl,
     com: ComAdmittance,
+    /// The controller's bush model's vertical stiffness, N/m.
+    stiffness_z: Option<f64>,
 }
 
 impl Stabilizer {
-    /// `mass`: the robot's, kg.
-    pub fn new(settings: StabilizerSettings, mass: f64) -> Self {
+    /// `mass`: the robot's, kg; `bush`: the controller's model of its bush.
+    pub fn new(settings: StabilizerSettings, mass: f64, bush: &BushModel) -> Self {
         Stabilizer {
             settings,
             weight: mass * crate::gait::GRAVITY,
@@ -110,6 +112,7 @@ impl Stabilizer {
             cop: CopControl::new(settings.cop),
             foot_force: FootForceControl::new(settings.foot_force),
             com: ComAdmittance::new(settings.com),
+            stiffness_z: bush.stiffness_z,
         }
     }
 
@@ -136,7 +139,7 @@ impl Stabilizer {
         let measured = [0, 1].map(|i| feet.and_then(|f| f.cops[i].map(|c| (c, f.normal_forces[i]))));
         let foot_tilts = self.cop.update(poses, split.cops, measured, dt);
         let forces = [split.right_share * self.weight, (1.0 - split.right_share) * self.weight];
-        let dz_ff = self.settings.feedforward.height_difference(forces);
+        let dz_ff = self.settings.feedforward.height_difference(forces, self.stiffness_z);
         let com_offset = self.com.update(split.zmp, feet.and_then(|f| f.zmp), dt);
         StabilizerOutput {
             dcm_reference,
@@ -190,8 +193,14 @@ mod tests {
         let settings = StabilizerSettings::default();
         let on_it = r.com.xy() + r.com_velocity.xy() / omega;
         let reference = distribution::distribute(r.zmp, &r, &plan.sole, settings.zmp_margin).zmp;
-        let out =
-            Stabilizer::new(settings, MASS).update(&r, Some(&estimate_at(on_it, &r)), None, &plan.sole, omega, 0.005);
+        let out = Stabilizer::new(settings, MASS, &BushModel::default()).update(
+            &r,
+            Some(&estimate_at(on_it, &r)),
+            None,
+            &plan.sole,
+            omega,
+            0.005,
+        );
         assert!(
             (out.zmp_desired - reference).norm() < 1e-12,
             "{} vs {}",
@@ -199,7 +208,7 @@ mod tests {
             reference
         );
         assert!((out.dcm_reference - on_it).norm() < 1e-12);
-        let ahead = Stabilizer::new(settings, MASS).update(
+        let ahead = Stabilizer::new(settings, MASS, &BushModel::default()).update(
             &r,
             Some(&estimate_at(on_it + Vector2::new(0.01, 0.0), &r)),
             None,
@@ -221,14 +230,18 @@ mod tests {
     #[test]
     fn single_support_lowers_the_stance_foot_by_the_weight_over_its_bush() {
         let plan = crate::correction::tests::plan();
-        let mut settings = StabilizerSettings::default();
-        settings.feedforward.stiffness_z = Some(4e4);
+        let settings = StabilizerSettings::default();
+        let bush = BushModel {
+            stiffness_z: Some(4e4),
+            ..BushModel::default()
+        };
         let compression = MASS * crate::gait::GRAVITY / 4e4;
         for (support, sign) in [(Side::Right, -1.0), (Side::Left, 1.0)] {
             let r = first(&plan, |r| {
                 r.phase == PhaseKind::SingleSupport && r.support == Some(support)
             });
-            let out = Stabilizer::new(settings, MASS).update(&r, None, None, &plan.sole, plan.gait.omega(), 0.005);
+            let out =
+                Stabilizer::new(settings, MASS, &bush).update(&r, None, None, &plan.sole, plan.gait.omega(), 0.005);
             assert!(
                 (out.foot_dz - sign * compression).abs() < 1e-12,
                 "{support:?}: {} vs {}",
@@ -240,7 +253,7 @@ mod tests {
         rigid.feedforward.enabled = false;
         let r = first(&plan, |r| r.phase == PhaseKind::SingleSupport);
         assert_eq!(
-            Stabilizer::new(rigid, MASS)
+            Stabilizer::new(rigid, MASS, &bush)
                 .update(&r, None, None, &plan.sole, plan.gait.omega(), 0.005)
                 .foot_dz,
             0.0
@@ -253,17 +266,13 @@ mod tests {
     fn every_part_is_validated() {
         let ok = StabilizerSettings::default();
         assert_eq!(ok.validate(), Ok(()));
-        let mut bad = [ok; 6];
+        let mut bad = [ok; 5];
         bad[0].dcm.gain_p = -1.0;
         bad[1].cop.admittance = f64::NAN;
         bad[2].foot_force.limit = 1.0;
         bad[3].com.leak_time = 0.0;
-        bad[4].feedforward.stiffness_z = Some(0.0);
-        bad[5].zmp_margin = 0.2;
-        for (s, part) in bad
-            .iter()
-            .zip(["dcm", "cop", "foot_force", "com", "feedforward", "zmp_margin"])
-        {
+        bad[4].zmp_margin = 0.2;
+        for (s, part) in bad.iter().zip(["dcm", "cop", "foot_force", "com", "zmp_margin"]) {
             let e = s.validate().expect_err(part);
             assert!(e.contains(part), "{part}: {e}");
         }

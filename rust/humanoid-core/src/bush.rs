@@ -1,0 +1,117 @@
+//! The controller's model of the rubber bush between each ankle and its
+//! sole: a spring at the sole frame, of which the controller uses the
+//! stiffness along each axis. The stabilizer's `feedforward` takes its
+//! compression out of the feet's heights, and the estimator (with
+//! `bush_shear`) moves its anchor by its shear.
+//!
+//! It is a setting of its own apart from the plant's bush: a real
+//! controller's model is never exactly its robot. A figure left unset is
+//! the scenario's plant's (`Scenario::resolve_plant`), so a plant on another
+//! preset is walked by a controller that knows it, and a mismatch is a
+//! choice the scenario writes.
+
+use crate::sim::plant::AnkleCompliance;
+use nalgebra::{Vector2, Vector3};
+use serde::Deserialize;
+
+/// `[controller.bush]`: stiffness along the sole frame's axes per foot,
+/// N/m; none on a robot without a bush.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BushModel {
+    pub stiffness_x: Option<f64>,
+    pub stiffness_y: Option<f64>,
+    pub stiffness_z: Option<f64>,
+}
+
+impl BushModel {
+    fn figures_mut(&mut self) -> [(&'static str, &mut Option<f64>); 3] {
+        [
+            ("stiffness_x", &mut self.stiffness_x),
+            ("stiffness_y", &mut self.stiffness_y),
+            ("stiffness_z", &mut self.stiffness_z),
+        ]
+    }
+
+    pub fn validate(&self) -> Result<(), String> {
+        let mut figures = *self;
+        for (key, k) in figures.figures_mut() {
+            if let Some(k) = *k {
+                crate::error::check_positive("controller.bush", key, k, 1e9)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Every figure the scenario leaves unset, from the plant's bush.
+    pub fn fill_from(&mut self, plant: &AnkleCompliance) {
+        let given = [plant.stiffness_x, plant.stiffness_y, plant.stiffness_z];
+        for ((_, k), g) in self.figures_mut().into_iter().zip(given) {
+            k.get_or_insert(g);
+        }
+    }
+
+    /// How far the ankle's sole frame is moved over the sole, in the sole's
+    /// x-y axes, when the ground pushes the ankle with `force` (sole axes):
+    /// the spring gives way against the load, by the load over its
+    /// stiffness. None unless both figures are known.
+    pub fn shear(&self, force: &Vector3<f64>) -> Option<Vector2<f64>> {
+        Some(Vector2::new(-force.x / self.stiffness_x?, -force.y / self.stiffness_y?))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The ground pushing the robot forward and to the left leaves the
+    /// ankle behind and to the right of its sole, each axis by its own
+    /// stiffness (LAAS's 4034 and 23770 N/m).
+    #[test]
+    fn the_ankle_gives_way_against_its_load_axis_by_axis() {
+        let laas = BushModel {
+            stiffness_x: Some(4034.0),
+            stiffness_y: Some(23770.0),
+            stiffness_z: Some(239018.0),
+        };
+        let s = laas.shear(&Vector3::new(40.34, 23.77, 500.0)).unwrap();
+        assert!((s - Vector2::new(-0.01, -0.001)).norm() < 1e-15, "{s}");
+        let unknown = BushModel {
+            stiffness_y: None,
+            ..laas
+        };
+        assert!(unknown.shear(&Vector3::zeros()).is_none());
+    }
+
+    /// The scenario's figures stay; the plant fills only what it left out;
+    /// each figure is checked by its key.
+    #[test]
+    fn the_plant_fills_only_the_figures_left_unset() {
+        let plant = AnkleCompliance {
+            stiffness_x: 1.0,
+            damping_x: 0.0,
+            stiffness_y: 2.0,
+            damping_y: 0.0,
+            stiffness_z: 3.0,
+            damping_z: 0.0,
+            stiffness_roll: 4.0,
+            damping_roll: 0.0,
+            stiffness_pitch: 5.0,
+            damping_pitch: 0.0,
+            stiffness_yaw: 6.0,
+            damping_yaw: 0.0,
+        };
+        let mut m = BushModel {
+            stiffness_z: Some(30.0),
+            ..BushModel::default()
+        };
+        m.fill_from(&plant);
+        assert_eq!(
+            (m.stiffness_x, m.stiffness_y, m.stiffness_z),
+            (Some(1.0), Some(2.0), Some(30.0))
+        );
+        assert_eq!(m.validate(), Ok(()));
+        m.stiffness_y = Some(0.0);
+        assert!(m.validate().unwrap_err().contains("controller.bush.stiffness_y"));
+    }
+}
