@@ -18,8 +18,9 @@
 //! HRP-2's identified bush (Kx 4034 N/m) the robot rocks fore and aft on
 //! it by ±5 mm a step, near the step rate, and the DCM loop that cannot
 //! see that rocking lets it walk `straight` 7.3 cm short of the plan; seeing
-//! it, 3.7 cm (seed 0, measured). Not yet the default, as the LAAS bush is
-//! not (the README's plants table).
+//! it, 3.7 cm (seed 0, measured). Not the default: `paper` falls with it at
+//! the first bar on either bush (seed 0; on the nominal bush it walks
+//! without it).
 //!
 //! What it leaves out: the rest of the deflection is not estimated (the
 //! LAAS flexibility estimator does, with an extended Kalman filter on the
