@@ -294,6 +294,8 @@ def _cases(tmp: Path) -> list:
         "[controller.estimator]\nbush_shear = 1",
         "[controller.bush]\nstiffness_x = 0",
         "[controller.bush]\nstiffness_roll = 700",
+        "[controller.bush]\ndamping_x = -1",
+        "[controller.stabilizer.feedforward]\nshear = 1",
         "[controller.stabilizer.feedforward]\nstiffness_z = 4e4",
     ]:
         cases.append(

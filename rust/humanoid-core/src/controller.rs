@@ -486,6 +486,10 @@ impl Controller {
         for (foot, tilt) in targets.feet.iter_mut().zip(stab.foot_tilts) {
             foot.rotation *= Rotation3::from_euler_angles(tilt.x, tilt.y, 0.0);
         }
+        for (foot, shift) in targets.feet.iter_mut().zip(stab.foot_shifts) {
+            foot.translation.x += shift.x;
+            foot.translation.y += shift.y;
+        }
         targets.com.x += stab.com_offset.x;
         targets.com.y += stab.com_offset.y;
         let ik = self.ik.solve(&self.q, &targets)?;
@@ -521,11 +525,17 @@ mod tests {
     use crate::scenario::Scenario;
 
     fn controller(gait: &str) -> Controller {
+        controller_with(gait, "")
+    }
+
+    /// `tables`: TOML tables after the path's.
+    fn controller_with(gait: &str, tables: &str) -> Controller {
         let model = hrp2();
         let posture = test_half_sitting(&model);
         let stance = test_stance();
-        let text =
-            format!("name = 't'\n[gait]\n{gait}\n[path]\nwaypoints = [[0.0, 0.0], [0.4, 0.0]]\nstep_length = 0.2\n");
+        let text = format!(
+            "name = 't'\n[gait]\n{gait}\n[path]\nwaypoints = [[0.0, 0.0], [0.4, 0.0]]\nstep_length = 0.2\n{tables}"
+        );
         let sc = Scenario::from_str(&text, "t.toml", &stance).unwrap();
         let plan = sc.plan(&stance).unwrap();
         let actuated: Vec<String> = model.joints.iter().map(|j| j.name.clone()).collect();
@@ -574,6 +584,44 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("lower gait.com_height (now "), "{e}");
+    }
+
+    /// With the shear feedforward the legs place each loaded ankle where its
+    /// bush's predicted shear takes it: the joint targets move, and the
+    /// inverse geometry still meets the moved targets.
+    #[test]
+    fn the_shear_feedforward_moves_the_loaded_feet() {
+        let bush = "[controller.bush]\nstiffness_x = 4034.0\nstiffness_y = 23770.0\nstiffness_z = 239018.0\n\
+                    damping_x = 600.0\ndamping_y = 600.0\n";
+        let mut plain = controller_with("", bush);
+        let mut shifted = controller_with(
+            "",
+            &format!("{bush}[controller.stabilizer.feedforward]\nshear = true\n"),
+        );
+        let none = Measurements {
+            foot_wrenches: None,
+            imu: None,
+            encoders: None,
+            waist_estimate: None,
+        };
+        let mut moved = 0;
+        while !plain.finished() {
+            let (a, b) = (plain.tick(&none).unwrap(), shifted.tick(&none).unwrap());
+            assert_eq!(a.stabilizer.foot_shifts, [Vector2::zeros(); 2]);
+            let shift = b.stabilizer.foot_shifts.iter().map(|s| s.norm()).fold(0.0, f64::max);
+            if shift > 1e-3 {
+                moved += 1;
+                let apart = a
+                    .targets
+                    .iter()
+                    .zip(&b.targets)
+                    .map(|(x, y)| (x - y).abs())
+                    .fold(0.0, f64::max);
+                assert!(apart > 1e-4, "{shift} m of shift left the joints {apart} rad apart");
+                assert!(b.ik.errors.worst_foot_position() < 1e-4, "{:?}", b.ik.errors);
+            }
+        }
+        assert!(moved > 100, "{moved} ticks with a shift over 1 mm");
     }
 
     /// A CoM asked lower than the legs bend is told to rise, not to sink.

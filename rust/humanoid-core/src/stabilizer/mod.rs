@@ -7,7 +7,8 @@
 //! - `foot_force`: the feet's heights so the normal forces share as split;
 //! - `cop`: each loaded foot tilted so its CoP tracks its desired one;
 //! - `feedforward`: the bush's compression under the desired forces,
-//!   taken out of the feet's heights before the feedback sees it;
+//!   taken out of the feet's heights before the feedback sees it, and
+//!   (with `shear`) its shear under the plan's, out of their positions;
 //! - `com`: the CoM target shifted against the ZMP error (off by default);
 //! - `leaky`: the leaky integrator the DCM integral, the foot tilts and the
 //!   CoM offset are.
@@ -34,7 +35,7 @@ use crate::sensors::FootContacts;
 use com::{ComAdmittance, ComSettings};
 use cop::{CopControl, CopSettings};
 use dcm::{DcmSettings, DcmTracking};
-use feedforward::FeedforwardSettings;
+use feedforward::{FeedforwardSettings, ShearFeedforward};
 use foot_force::{FootForceControl, FootForceSettings};
 use nalgebra::Vector2;
 use serde::Deserialize;
@@ -88,6 +89,9 @@ pub struct StabilizerOutput {
     pub foot_tilts: [Vector2<f64>; 2],
     /// Added to the CoM target (x, y), m.
     pub com_offset: Vector2<f64>,
+    /// Added to each sole target (x, y), [right, left], m: the bush's
+    /// predicted shear.
+    pub foot_shifts: [Vector2<f64>; 2],
 }
 
 pub struct Stabilizer {
@@ -98,8 +102,9 @@ pub struct Stabilizer {
     cop: CopControl,
     foot_force: FootForceControl,
     com: ComAdmittance,
-    /// The controller's bush model's vertical stiffness, N/m.
-    stiffness_z: Option<f64>,
+    /// The controller's model of its bush.
+    bush: BushModel,
+    shear: ShearFeedforward,
 }
 
 impl Stabilizer {
@@ -112,7 +117,8 @@ impl Stabilizer {
             cop: CopControl::new(settings.cop),
             foot_force: FootForceControl::new(settings.foot_force),
             com: ComAdmittance::new(settings.com),
-            stiffness_z: bush.stiffness_z,
+            bush: *bush,
+            shear: ShearFeedforward::default(),
         }
     }
 
@@ -139,14 +145,23 @@ impl Stabilizer {
         let measured = [0, 1].map(|i| feet.and_then(|f| f.cops[i].map(|c| (c, f.normal_forces[i]))));
         let foot_tilts = self.cop.update(poses, split.cops, measured, dt);
         let forces = [split.right_share * self.weight, (1.0 - split.right_share) * self.weight];
-        let dz_ff = self.settings.feedforward.height_difference(forces, self.stiffness_z);
+        let dz_ff = self
+            .settings
+            .feedforward
+            .height_difference(forces, self.bush.stiffness_z);
         let com_offset = self.com.update(split.zmp, feet.and_then(|f| f.zmp), dt);
+        let ground_force = (r.com.xy() - r.zmp) * (self.weight / crate::gait::GRAVITY * omega * omega);
+        let loaded = split.cops.map(|c| c.is_some());
+        let foot_shifts = self
+            .shear
+            .update(&self.settings.feedforward, &self.bush, ground_force, loaded, poses, dt);
         StabilizerOutput {
             dcm_reference,
             zmp_desired: split.zmp,
             foot_dz: foot_dz + dz_ff,
             foot_tilts,
             com_offset,
+            foot_shifts,
         }
     }
 }
