@@ -21,7 +21,7 @@
 //! (4034 N/m fore-aft) the landing's offset from its footstep follows the
 //! stance bush's shear at touchdown within 1 mm over a walk's steps
 //! (README). The feedforward moves each loaded ankle's target by the shear
-//! that the plan's ground force (m·ω²·(c − p) of its CoM and ZMP) gives
+//! that the plan's ground force (m times its CoM acceleration) gives
 //! through the bush's spring and damper. Both loaded ankles move as one:
 //! the legs hold them together, so in double support the bushes share the
 //! force's change by their stiffness. A foot that leaves the ground takes
@@ -90,13 +90,13 @@ impl ShearFeedforward {
         soles: [Se2; 2],
         dt: f64,
     ) -> [Vector2<f64>; 2] {
+        if !(settings.enabled && settings.shear) {
+            return [Vector2::zeros(); 2];
+        }
         let matrices = soles.map(|p| bush.shear_matrices(p.theta));
         let (Some(right), Some(left)) = (matrices[0], matrices[1]) else {
             return [Vector2::zeros(); 2];
         };
-        if !(settings.enabled && settings.shear) {
-            return [Vector2::zeros(); 2];
-        }
         let (mut k, mut d, mut held) = (nalgebra::Matrix2::zeros(), nalgebra::Matrix2::zeros(), force);
         for (i, (ki, di)) in [right, left].into_iter().enumerate() {
             if loaded[i] {

@@ -150,7 +150,9 @@ impl Stabilizer {
             .feedforward
             .height_difference(forces, self.bush.stiffness_z);
         let com_offset = self.com.update(split.zmp, feet.and_then(|f| f.zmp), dt);
-        let ground_force = (r.com.xy() - r.zmp) * (self.weight / crate::gait::GRAVITY * omega * omega);
+        // The plan's CoM acceleration, not ω²·(c − p): over a correction's
+        // CoM transition c carries Eq. 7's Δ, which no force moves.
+        let ground_force = r.com_acceleration.xy() * (self.weight / crate::gait::GRAVITY);
         let loaded = split.cops.map(|c| c.is_some());
         let foot_shifts = self
             .shear
