@@ -25,7 +25,12 @@
 //! through the bush's spring and damper. Both loaded ankles move as one:
 //! the legs hold them together, so in double support the bushes share the
 //! force's change by their stiffness. A foot that leaves the ground takes
-//! its bush back to rest. The plan's force, not the stabilizer's desired
+//! its bush back to rest through its damper, as the real one does: set to
+//! rest at once, the lifting foot's target jumped forward by the whole
+//! shear (6 mm on `straight`) while the plan's double support had ended
+//! and the real one had not, and the foot, still loaded, slid by 4 mm. On
+//! `paper` that slide put the stance foot against a bar (README). The
+//! plan's force, not the stabilizer's desired
 //! ZMP: that one moves with every tick's estimate, and fed to the feet it
 //! shook `straight` 2 cm per tick.
 //!
@@ -79,8 +84,9 @@ impl ShearFeedforward {
     /// One period under the ground force `force` (world, N) on the feet
     /// `loaded` [right, left], with soles `soles`: the loaded ankles share
     /// one velocity v, set by the force balance on them,
-    /// Σ K_i·s_i + (Σ D_i)·v = −force, taken implicitly so a bush without
-    /// damping gives its static shear. Zero without a bush model.
+    /// Σ K_i·s_i + (Σ D_i)·v = −force, and an unloaded one relaxes,
+    /// K·s + D·v = 0; both taken implicitly so a bush without damping
+    /// gives its static shear. Zero without a bush model.
     pub fn update(
         &mut self,
         settings: &FeedforwardSettings,
@@ -104,7 +110,11 @@ impl ShearFeedforward {
                 d += di;
                 held += ki * self.shears[i];
             } else {
-                self.shears[i] = Vector2::zeros();
+                // Unloaded, the spring pulls the ankle back through its
+                // damper: D·v = −K·s, implicit as above.
+                self.shears[i] = (di + ki * dt)
+                    .try_inverse()
+                    .map_or(Vector2::zeros(), |inverse| inverse * di * self.shears[i]);
             }
         }
         if let Some(inverse) = (d + k * dt).try_inverse() {
@@ -211,12 +221,35 @@ mod tests {
         assert!((s[1].x - 20.0 / 4034.0).abs() < 1e-3 * 20.0 / 4034.0, "{s:?}");
     }
 
+    /// A foot that lifts lets its bush go back to rest at the spring's
+    /// and damper's pace: e^(−1) of the shear is left at t = D/K.
+    #[test]
+    fn a_lifted_ankle_returns_to_rest_through_its_damper() {
+        let soles = [Se2::new(0.0, -0.1, 0.0), Se2::new(0.2, 0.1, 0.0)];
+        let dt = 1e-4;
+        let mut ff = ShearFeedforward::default();
+        for _ in 0..20_000 {
+            ff.update(&ON, &laas(), Vector2::new(40.34, 0.0), [true, false], soles, dt);
+        }
+        let sheared = ff.shears[0].x;
+        let tau = 600.0 / 4034.0;
+        let mut s = [Vector2::zeros(); 2];
+        for _ in 0..(tau / dt).round() as usize {
+            s = ff.update(&ON, &laas(), Vector2::new(40.34, 0.0), [false, true], soles, dt);
+        }
+        let left = s[0].x / sheared;
+        assert!((left - (-1.0f64).exp()).abs() < 0.01, "{left}");
+    }
+
     #[test]
     fn no_shear_when_off_or_without_a_bush_model() {
         let soles = [Se2::new(0.0, -0.1, 0.0), Se2::new(0.0, 0.1, 0.0)];
         let f = Vector2::new(30.0, 10.0);
         let mut ff = ShearFeedforward::default();
-        let off = FeedforwardSettings::default();
+        let off = FeedforwardSettings {
+            shear: false,
+            ..FeedforwardSettings::default()
+        };
         assert_eq!(
             ff.update(&off, &laas(), f, [true, true], soles, 0.005),
             [Vector2::zeros(); 2]
