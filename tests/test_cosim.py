@@ -677,7 +677,7 @@ def test_every_drift_source_builds_and_stands(tmp_path):
     extras = [
         "[plant]\nfriction = 0.5\nslope_deg = [0.5, -0.5]\n",
         "[plant.ankle_compliance]\nstiffness_z = 1.0e5\nstiffness_pitch = 5000.0\n",
-        '[plant.ankle_compliance]\npreset = "laas-2017"\n',
+        '[plant.ankle_compliance]\npreset = "benallegue-2014"\n',
         '[plant]\nsole_contact = "grid"\n',
         "[plant.joint_offsets]\nRLEG_JOINT2 = 0.005\n[plant.joint_scale_errors]\nLLEG_JOINT0 = -0.1\n",
         "[plant.mass_errors.CHEST_LINK1]\nscale = 1.1\ncom_shift = [0.01, 0.0, 0.0]\n",

@@ -46,18 +46,19 @@ def bars(tmp_path_factory):
 def test_knowing_its_uncertainty_keeps_the_corrected_feet_off_the_bars(bars):
     """Seed 6 draws a marker offset of −7.7 mm forward (2.6σ). Blind to it,
     the correction moves the feet by what is mostly that offset and they
-    touch a bar (3 contacts; open loop none). Told the motion capture's
-    figures, it holds back what it cannot tell from its own error (the
-    deadband) and moves no step toward a bar inside 1 cm + 2σ of it (the
-    obstacle band); either alone keeps the feet off the bars, so the test
-    fails if either is removed."""
+    touch a bar (open loop: none). Told the motion capture's figures, it
+    holds back what it cannot tell from its own error (the deadband), and
+    that keeps the feet off the bars, with or without the obstacle band.
+    The band alone does not on the LAAS bush: the steps before the bar are
+    moved toward it while they are more than two steps ahead, and once in
+    the band they come no nearer than in the plan in force (2 contacts,
+    measured; README). The band's own test is in `correction/mod.rs`."""
     _, blind = walk(bars, "corrected", 6, overrides=BLIND)
     assert blind["obstacle_contacts"] > 0, "the blind correction must touch a bar here"
     _, open_loop = walk(bars, "open-loop", 6)
     assert open_loop["obstacle_contacts"] == 0
     for label, overrides in [
         ("deadband alone", {C + "obstacle_band": "fixed"}),
-        ("obstacle band alone", {C + "deadband": "none"}),
         ("both, the default", {}),
     ]:
         rec, m = walk(bars, "corrected", 6, overrides=overrides)

@@ -593,11 +593,11 @@ mod tests {
     fn the_shear_feedforward_moves_the_loaded_feet() {
         let bush = "[controller.bush]\nstiffness_x = 4034.0\nstiffness_y = 23770.0\nstiffness_z = 239018.0\n\
                     damping_x = 600.0\ndamping_y = 600.0\n";
-        let mut plain = controller_with("", bush);
-        let mut shifted = controller_with(
+        let mut plain = controller_with(
             "",
-            &format!("{bush}[controller.stabilizer.feedforward]\nshear = true\n"),
+            &format!("{bush}[controller.stabilizer.feedforward]\nshear = false\n"),
         );
+        let mut shifted = controller_with("", bush);
         let none = Measurements {
             foot_wrenches: None,
             imu: None,

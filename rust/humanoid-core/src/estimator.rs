@@ -18,16 +18,19 @@
 //! HRP-2's identified bush (Kx 4034 N/m) the robot rocks fore and aft on
 //! it by ±5 mm a step, near the step rate, and the DCM loop that cannot
 //! see that rocking lets it walk `straight` 7.3 cm short of the plan; seeing
-//! it, 3.7 cm (seed 0, measured). Not the default: `paper` falls with it at
-//! the first bar on either bush (seed 0; on the nominal bush it walks
-//! without it).
+//! it, 3.7 cm (seed 0, measured without the stabilizer's shear
+//! feedforward). Not the default: without the feedforward `paper` falls
+//! with it at the first bar on either bush (seed 0), and with the
+//! feedforward `straight` ends 8.45 cm short with it (DCM gain 8,
+//! measured).
 //!
 //! What it leaves out: the rest of the deflection is not estimated (the
 //! LAAS flexibility estimator does, with an extended Kalman filter on the
 //! same sensors). The sole is assumed flat, which puts the sole-frame
-//! origin up to the bush's vertical deflection (about 1.4 cm on one foot at
-//! 4e4 N/m) too low; that shifts the CoM height, not its ground projection,
-//! so the DCM error in x-y stays unaffected to first order.
+//! origin up to the bush's vertical deflection (2.3 mm on one foot at
+//! LAAS's 239018 N/m, 1.4 cm at the isotropic model's 4e4) too low; that
+//! shifts the CoM height, not its ground projection, so the DCM error in
+//! x-y stays unaffected to first order.
 //!
 //! The attitude is the gyro's integral, pulled towards the accelerometer's
 //! gravity with a time constant (a complementary filter). The gyro's bias is

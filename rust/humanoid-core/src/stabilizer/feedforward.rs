@@ -47,8 +47,7 @@ use serde::Deserialize;
 pub struct FeedforwardSettings {
     /// Off on rigid ankles, which do not compress.
     pub enabled: bool,
-    /// Also take the bush's shear out of the feet's positions (off by
-    /// default: README, "The bush as LAAS identified it").
+    /// Also take the bush's shear out of the feet's positions.
     pub shear: bool,
 }
 
@@ -56,7 +55,7 @@ impl Default for FeedforwardSettings {
     fn default() -> Self {
         FeedforwardSettings {
             enabled: true,
-            shear: false,
+            shear: true,
         }
     }
 }
