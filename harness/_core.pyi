@@ -620,6 +620,9 @@ class Tick:
     @property
     def com_offset(self) -> tuple[float, float]: ...
     @property
+    def foot_shifts(self) -> tuple[float, float, float, float]:
+        """The shear feedforward's move of the right then the left ankle's target (x, y), m, world axes."""
+    @property
     def feet_xy(self) -> tuple[float, float, float, float]:
         """The planned soles (right x, y, left x, y) the estimate is anchored at."""
 
@@ -982,8 +985,9 @@ class TickLog:
     in Rust: fields(last) gives the RunRecord fields waist, ref_zmp, ref_com,
     support (−1 double support, 0 right, 1 left), ik_status,
     ik_active_limits, foot_dz, zmp_desired, zmp_measured, dcm_ref, dcm_est,
-    bush (None on rigid ankles), soles (each sole's x, y, yaw), naive_offset, commands (None unless kept)
-    and swings_completed."""
+    bush (None on rigid ankles), soles (each sole's x, y, yaw), foot_shifts
+    (the shear feedforward's, each ankle's x, y), naive_offset, commands
+    (None unless kept) and swings_completed."""
 
     def __new__(cls, n: int, n_joints: int, keep_commands: bool, bush: bool) -> TickLog: ...
     def observe(self, k: int, t: float, out: Tick, s: PlantSample) -> None: ...

@@ -19,6 +19,7 @@ from harness import robots
 from harness.expectations import evaluate
 from harness.report import metrics
 from harness.sim import cosim
+from harness.sim.plant import BUSH_JOINT_AXES
 from harness.spec import RunSpec
 
 
@@ -49,6 +50,28 @@ def test_every_shipped_scenario_walks_on_the_hrp2_bush(scenario):
     ok = np.isfinite(rec.dcm_est[1:, 0])
     err = np.linalg.norm(rec.dcm_est[1:][ok] - rec.dcm_true[:-1][ok], axis=1)
     assert np.sqrt(np.mean(err**2)) <= 0.02
+
+
+@pytest.mark.walk
+def test_the_recorded_shear_feedforward_follows_the_stance_bush():
+    """`record.foot_shifts` holds the feedforward's move of each ankle's
+    target (world axes); turned into its sole's axes it is the model's
+    shear, against the bush's measured one (`record.bush`, pad minus
+    mount: the opposite sign). At the touchdowns of `straight` (seed 0)
+    the stance foot's model gives 4.46 mm on average and the bush 4.61
+    mm, correlated at 0.96 over the 14 steps (measured)."""
+    rec, _ = run("straight")
+    x = BUSH_JOINT_AXES.index("X")
+    model, bush = [], []
+    for tl, (_, side, _, _) in zip(rec.landing_times, rec.landings):
+        k, stance = int(np.searchsorted(rec.t, tl)), 1 - side
+        yaw = rec.soles[k, stance, 2]
+        forward = np.array([np.cos(yaw), np.sin(yaw)])
+        model.append(-forward @ rec.foot_shifts[k, stance])
+        bush.append(rec.bush[k, stance, x])
+    assert len(model) >= 10 and np.mean(bush) > 0.002, bush
+    assert abs(np.mean(model) - np.mean(bush)) <= 0.001, (model, bush)
+    assert np.corrcoef(model, bush)[0, 1] >= 0.9, (model, bush)
 
 
 @pytest.mark.walk

@@ -121,6 +121,7 @@ class RunRecord:
         np.ndarray | None
     )  # (n, 2, 6) bush deflection per foot (plant.BUSH_JOINT_AXES: x, y, z m; yaw, roll, pitch rad); None when rigid
     soles: np.ndarray  # (n, 2, 3) each sole's x, y, yaw on the ground (the pads' under a bush)
+    foot_shifts: np.ndarray  # (n, 2, 2) the shear feedforward's move of each ankle's target, x, y, world
     landings: list  # (step index, side, planned (x,y,yaw), actual (x,y,yaw)), from touchdowns in the plant
     relandings: int  # touchdowns of a foot on the footstep it had already landed on
     swings_completed: int  # swing phases the controller finished

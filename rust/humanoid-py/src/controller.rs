@@ -216,8 +216,10 @@ impl From<&Decision> for PyDecision {
 /// `dcm_ref`, `dcm_est` (None without IMU and encoders),
 /// `com_est`, `tilt_est` (the base's roll and pitch), `zmp_measured`
 /// (from the ankle sensors; None without them or in the air), `foot_tilts`
-/// (right roll, pitch, left roll, pitch, rad), `com_offset`; `feet_xy`: the
-/// planned soles (right x, y, left x, y) its estimate is anchored at.
+/// (right roll, pitch, left roll, pitch, rad), `com_offset`, `foot_shifts`
+/// (the shear feedforward's, right x, y, left x, y, m, world axes);
+/// `feet_xy`: the planned soles (right x, y, left x, y) its estimate is
+/// anchored at.
 #[pyclass(name = "Tick", module = "harness._core", frozen, get_all)]
 pub struct PyTick {
     pub t: f64,
@@ -244,6 +246,7 @@ pub struct PyTick {
     pub zmp_measured: Option<(f64, f64)>,
     pub foot_tilts: (f64, f64, f64, f64),
     pub com_offset: (f64, f64),
+    pub foot_shifts: (f64, f64, f64, f64),
     pub feet_xy: (f64, f64, f64, f64),
 }
 
@@ -463,6 +466,12 @@ impl PyController {
                 st.foot_tilts[1].y,
             ),
             com_offset: (st.com_offset.x, st.com_offset.y),
+            foot_shifts: (
+                st.foot_shifts[0].x,
+                st.foot_shifts[0].y,
+                st.foot_shifts[1].x,
+                st.foot_shifts[1].y,
+            ),
             feet_xy: (
                 r.feet[0].pose.translation.x,
                 r.feet[0].pose.translation.y,

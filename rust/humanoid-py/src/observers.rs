@@ -72,8 +72,10 @@ fn check_last(last: usize, n: usize) -> PyResult<()> {
 /// `RunRecord` fields waist, ref_zmp, ref_com, support (−1 in double
 /// support, 0 right, 1 left), ik_status, ik_active_limits, foot_dz,
 /// zmp_desired, zmp_measured, dcm_ref, dcm_est, bush (None on rigid
-/// ankles), soles (each sole's x, y, yaw on the ground), naive_offset, commands (targets and velocities, None unless
-/// kept) and swings_completed (the swing phases the controller finished).
+/// ankles), soles (each sole's x, y, yaw on the ground), foot_shifts (the
+/// shear feedforward's move of each ankle's target, x, y), naive_offset,
+/// commands (targets and velocities, None unless kept) and
+/// swings_completed (the swing phases the controller finished).
 #[pyclass(name = "TickLog", module = "harness._core")]
 pub struct PyTickLog {
     n: usize,
@@ -99,6 +101,7 @@ const DCM_REF: usize = 6;
 const DCM_EST: usize = 7;
 const NAIVE: usize = 8;
 const SOLES: usize = 9;
+const FOOT_SHIFTS: usize = 10;
 
 #[pymethods]
 impl PyTickLog {
@@ -116,6 +119,7 @@ impl PyTickLog {
             ("dcm_est", Column::new(n, &[2], nan)),
             ("naive_offset", Column::new(n, &[3], 0.0)),
             ("soles", Column::new(n, &[2, 3], nan)),
+            ("foot_shifts", Column::new(n, &[2, 2], 0.0)),
         ];
         PyTickLog {
             n,
@@ -163,6 +167,8 @@ impl PyTickLog {
         c[SOLES]
             .1
             .set(k, &[f[0][0], f[0][1], f[0][2], f[1][0], f[1][1], f[1][2]]);
+        let d = o.foot_shifts;
+        c[FOOT_SHIFTS].1.set(k, &[d.0, d.1, d.2, d.3]);
         self.support[k] = match o.support {
             None => -1,
             Some(PySide::Right) => 0,
