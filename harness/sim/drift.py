@@ -26,7 +26,7 @@ very error the full run had.
     rigid_ankles = false            # true: no bush (regression, speed)
     sole_contact = "corners"        # a sphere at each sole corner, or "grid": spread as a pad
     [plant.ankle_compliance]        # the bush under each sole, per foot (models/<robot>/robot.toml)
-    preset = "laas-2017"            # one of the robot's presets; its nominal one unless named
+    preset = "benallegue-2014"      # one of the robot's presets; its nominal one unless named
     stiffness_x = 4034.0            # N/m along x, y, z (stiffness_y, stiffness_z) ...
     stiffness_pitch = 502.0         # ... N·m/rad about roll, pitch, yaw
     damping_x = 600.0               # N·s/m, N·m·s/rad: damping_ per axis likewise
