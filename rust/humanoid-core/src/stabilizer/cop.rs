@@ -14,6 +14,12 @@
 //! in the foot's own axes (a positive pitch puts the toe down, which moves
 //! the CoP forward). With the bush the loop's time constant is about
 //! 1/(A·k_bush): 0.17 s at A = 0.01 rad/(N·m·s), lipm_walking's value.
+//!
+//! A has one value per axis of the sole, A_x for the CoP along it (the
+//! pitch) and A_y across it (the roll), as mc_rtc's `copAdmittance` has:
+//! where the foot stands on its sole's corners, the pitch and roll
+//! stiffnesses that close the loop differ by the sole's aspect ratio
+//! squared.
 
 use super::leaky::Leaky;
 use crate::se2::Se2;
@@ -28,8 +34,10 @@ pub struct CopSettings {
     /// point contacts (1e6 N/m each) make the loop about twenty times
     /// faster, and it rocks the robot off its feet: turn it off there.
     pub enabled: bool,
-    /// A, rad/(N·m·s).
-    pub admittance: f64,
+    /// (A_x, A_y), rad/(N·m·s): along the sole (its pitch) and across it
+    /// (its roll).
+    #[serde(deserialize_with = "crate::exact_arrays::array")]
+    pub admittance: [f64; 2],
     /// T, s: how fast the tilt returns to the plan on a loaded foot.
     pub leak_time: f64,
     /// How fast it returns on an unloaded (swinging) foot, s.
@@ -46,7 +54,7 @@ impl Default for CopSettings {
     fn default() -> Self {
         CopSettings {
             enabled: true,
-            admittance: 0.01,
+            admittance: [0.01, 0.01],
             leak_time: 2.0,
             swing_leak_time: 0.1,
             max_rate: 0.5,
@@ -59,7 +67,8 @@ impl Default for CopSettings {
 impl CopSettings {
     pub fn validate(&self) -> Result<(), String> {
         let w = "controller.stabilizer.cop";
-        crate::error::check(w, "admittance", self.admittance, 0.0, 1.0)?;
+        crate::error::check(w, "admittance[0]", self.admittance[0], 0.0, 1.0)?;
+        crate::error::check(w, "admittance[1]", self.admittance[1], 0.0, 1.0)?;
         crate::error::check_time_constant(w, "leak_time", self.leak_time, 1000.0)?;
         crate::error::check_time_constant(w, "swing_leak_time", self.swing_leak_time, 1000.0)?;
         crate::error::check_positive(w, "max_rate", self.max_rate, 10.0)?;
@@ -106,7 +115,8 @@ impl CopControl {
             let rate = match active {
                 Some((err, fz)) => {
                     let e = Rotation2::new(-feet[i].theta) * err;
-                    let u = Vector2::new(-s.admittance * fz * e.y, s.admittance * fz * e.x);
+                    let [a_x, a_y] = s.admittance;
+                    let u = Vector2::new(-a_y * fz * e.y, a_x * fz * e.x);
                     th.rate(u, s.leak_time).map(|x| x.clamp(-s.max_rate, s.max_rate))
                 }
                 None => th.rate(Vector2::zeros(), s.swing_leak_time),
@@ -172,11 +182,13 @@ mod tests {
 
     /// The error is turned into the sole's frame: on a foot yawed by π/2,
     /// a CoP short of its target along world x is short along the sole's
-    /// −y, which a roll corrects (roll + moves the CoP to −y), not a pitch.
+    /// −y, which a roll corrects (roll + moves the CoP to −y), not a pitch,
+    /// at the admittance across the sole.
     #[test]
     fn the_error_is_taken_in_the_soles_frame() {
         let s = CopSettings {
             enabled: true,
+            admittance: [0.01, 0.004],
             ..CopSettings::default()
         };
         let feet = [Se2::new(0.0, 0.0, std::f64::consts::FRAC_PI_2), Se2::new(0.0, 0.2, 0.0)];
@@ -186,7 +198,7 @@ mod tests {
             [Some((Vector2::zeros(), 500.0)), None],
             0.005,
         )[0];
-        let roll = s.admittance * 500.0 * 0.001 * 0.005;
+        let roll = s.admittance[1] * 500.0 * 0.001 * 0.005;
         assert!((th - Vector2::new(roll, 0.0)).norm() < 1e-12, "{th} vs ({roll}, 0)");
     }
 

@@ -285,7 +285,7 @@ mod tests {
         assert_eq!(ok.validate(), Ok(()));
         let mut bad = [ok; 5];
         bad[0].dcm.gain_p = -1.0;
-        bad[1].cop.admittance = f64::NAN;
+        bad[1].cop.admittance[1] = f64::NAN;
         bad[2].foot_force.limit = 1.0;
         bad[3].com.leak_time = 0.0;
         bad[4].zmp_margin = 0.2;
