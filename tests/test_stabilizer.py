@@ -79,7 +79,7 @@ def test_paper_meets_the_tracking_goals_on_the_isotropic_bush():
     """The stabilizer's goals, ZMP tracking RMS ≤ 1.5 cm and true DCM error
     RMS ≤ 1 cm on `paper`, were set on the isotropic `benallegue-2014` bush
     and are held there. On LAAS's softer shear (the nominal bush) `paper`
-    tracks to 1.82 and 1.13 cm, and on the isotropic bush to 1.20 and
+    tracks to 1.38 and 1.13 cm, and on the isotropic bush to 1.05 and
     0.87 cm (seed 0, measured; README)."""
     _, m = run("paper", {"plant.ankle_compliance": {"preset": "benallegue-2014"}})
     s = m["stabilizer"]
