@@ -1013,8 +1013,10 @@ class ZmpScore:
     """The measured CoP averaged over `ticks` and scored against the support
     of those ticks; it and the plant's DCM moved into the plan's frame as
     the estimator anchors its own (omega 1/s and min_contact_force N are
-    the controller's). fields(last) gives cop, margin, hulls, dcm_true and
-    zmp_anchored (NaN, or a None hull, in the air)."""
+    the controller's). fields(last) gives cop, margin, hulls, dcm_true,
+    zmp_anchored and zmp_desired_window, the stabilizer's desired ZMP
+    averaged over the same ticks as the CoP (NaN, or a None hull, in the
+    air)."""
 
     def __new__(cls, n: int, ticks: int, omega: float, min_contact_force: float) -> ZmpScore: ...
     def observe(self, k: int, t: float, out: Tick, s: PlantSample) -> None: ...

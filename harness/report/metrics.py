@@ -144,38 +144,21 @@ def _max(a: np.ndarray) -> float | None:
     return _f(np.max(np.linalg.norm(a[ok], axis=1))) if ok.any() else None
 
 
-def _over_the_cop_window(desired: np.ndarray, measured: np.ndarray, ticks: int) -> np.ndarray:
-    """(n, 2): each tick's mean of `desired` over the ticks the measured
-    CoP's moving average holds then (`CopWindow`, support.rs): the last
-    `ticks`, back to the last tick in the air; NaN in the air."""
-    total = np.vstack([np.zeros((1, 2)), np.cumsum(desired, axis=0)])
-    out = np.full_like(desired, np.nan)
-    held = 0
-    for i, on_ground in enumerate(np.isfinite(measured).all(axis=1)):
-        held = min(held + 1, ticks) if on_ground else 0
-        if held:
-            out[i] = (total[i + 1] - total[i + 1 - held]) / held
-    return out
-
-
 def stabilizer(record: RunRecord) -> dict:
     """How well the stabilizer tracks, scored after the start-up like the ZMP:
     the plant's measured ZMP (filtered as in `zmp`) against the desired ZMP
-    through the same moving average, and the DCM's error from the
+    through the same moving average (`zmp_score.rs`), and the DCM's error from the
     reference, as the controller estimated it and as it truly was; the
     plant's are moved into the plan's frame as the estimator anchors its
     own (at the planned soles, by load), so the drift of the whole walk does
     not count as a tracking error. Against the raw desired ZMP, a CoP that
     tracked it exactly would score the average's lag, two ticks (10 ms), at
     the speed the ZMP crosses a double support: 1 m/s and more."""
-    from harness.sim.cosim import ZMP_FILTER_TICKS
-
     keep = record.t >= STARTUP_S
     est, true = (record.dcm_est - record.dcm_ref)[keep], (record.dcm_true - record.dcm_ref)[keep]
     bush = record.bush[keep] if record.bush is not None else None
-    desired = _over_the_cop_window(record.zmp_desired, record.zmp_anchored, ZMP_FILTER_TICKS)
     return {
-        "zmp_tracking_rms_m": _rms((record.zmp_anchored - desired)[keep]),
+        "zmp_tracking_rms_m": _rms((record.zmp_anchored - record.zmp_desired_window)[keep]),
         "dcm_error_estimated_rms_m": _rms(est),
         "dcm_error_estimated_max_m": _max(est),
         "dcm_error_true_rms_m": _rms(true),

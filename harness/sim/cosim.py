@@ -117,6 +117,7 @@ class RunRecord:
     dcm_est: np.ndarray  # (n, 2) the estimator's, NaN without IMU and encoders
     dcm_true: np.ndarray  # (n, 2) the plant's, anchored at the planned soles as the estimate is
     zmp_anchored: np.ndarray  # (n, 2) the plant's filtered CoP, anchored the same way; NaN in the air
+    zmp_desired_window: np.ndarray  # (n, 2) zmp_desired averaged over the CoP filter's ticks; NaN in the air
     bush: (
         np.ndarray | None
     )  # (n, 2, 6) bush deflection per foot (plant.BUSH_JOINT_AXES: x, y, z m; yaw, roll, pitch rad); None when rigid

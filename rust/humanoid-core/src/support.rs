@@ -106,6 +106,11 @@ impl CopWindow {
         }
     }
 
+    /// How many ticks the window holds now: what its mean is over.
+    pub fn held(&self) -> usize {
+        self.recent.len()
+    }
+
     /// This tick's CoP and hull (None in the air): the mean CoP, the hull of
     /// the window and the mean's signed margin to it.
     pub fn update(

@@ -241,6 +241,7 @@ pub struct PyZmpScore {
     margin: Column,
     dcm_true: Column,
     zmp_anchored: Column,
+    zmp_desired_window: Column,
     hulls: Vec<Option<Vec<Vector2<f64>>>>,
 }
 
@@ -264,6 +265,7 @@ impl PyZmpScore {
             margin: Column::new(n, &[], nan),
             dcm_true: Column::new(n, &[2], nan),
             zmp_anchored: Column::new(n, &[2], nan),
+            zmp_desired_window: Column::new(n, &[2], nan),
             hulls: vec![None; n],
         })
     }
@@ -293,12 +295,14 @@ impl PyZmpScore {
             }),
             com: s.body.com.xy(),
             com_velocity: s.body.com_velocity.xy(),
+            desired_zmp: Vector2::new(o.zmp_desired.0, o.zmp_desired.1),
         });
         self.dcm_true.set(k, scored.dcm.as_slice());
         if let Some(z) = scored.zmp {
             self.cop.set(k, z.cop.as_slice());
             self.margin.set(k, &[z.margin]);
             self.zmp_anchored.set(k, z.anchored.as_slice());
+            self.zmp_desired_window.set(k, z.desired.as_slice());
             self.hulls[k] = Some(z.hull);
         }
         Ok(())
@@ -312,6 +316,7 @@ impl PyZmpScore {
         d.set_item("margin", self.margin.array(py, last))?;
         d.set_item("dcm_true", self.dcm_true.array(py, last))?;
         d.set_item("zmp_anchored", self.zmp_anchored.array(py, last))?;
+        d.set_item("zmp_desired_window", self.zmp_desired_window.array(py, last))?;
         let hulls: Vec<Option<Bound<'py, _>>> = self.hulls[..last]
             .iter()
             .map(|h| h.as_ref().map(|h| polygon_array(py, h)))

@@ -3,7 +3,11 @@
 //! (`support::CopWindow`), and both points moved into the plan's frame the
 //! way the estimator anchors its own CoM (`estimator::anchor_offset`, with
 //! its `load_weights`), so that they can be set beside the stabilizer's
-//! references whatever the robot's drift.
+//! references whatever the robot's drift. The stabilizer's desired ZMP is
+//! averaged over the same ticks as the CoP, so that the average's lag is no
+//! tracking error: a CoP on its desired ZMP scores none.
+
+use std::collections::VecDeque;
 
 use nalgebra::Vector2;
 
@@ -26,6 +30,9 @@ pub struct PlantTick {
     pub support: Option<Side>,
     pub com: Vector2<f64>,
     pub com_velocity: Vector2<f64>,
+    /// The stabilizer's desired ZMP at this tick, which the CoP is scored
+    /// against.
+    pub desired_zmp: Vector2<f64>,
 }
 
 /// The window's CoP, its hull and margin (m, positive inside), and the CoP
@@ -36,6 +43,8 @@ pub struct ScoredZmp {
     pub hull: Vec<Vector2<f64>>,
     pub margin: f64,
     pub anchored: Vector2<f64>,
+    /// The desired ZMP averaged over the ticks the CoP was.
+    pub desired: Vector2<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -49,6 +58,9 @@ pub struct Scored {
 #[derive(Clone, Debug)]
 pub struct ZmpScore {
     window: CopWindow,
+    /// The last ticks' desired ZMPs, as many as the window can hold.
+    desired: VecDeque<Vector2<f64>>,
+    ticks: usize,
     omega: f64,
     min_contact_force: f64,
 }
@@ -59,6 +71,8 @@ impl ZmpScore {
     pub fn new(ticks: usize, omega: f64, min_contact_force: f64) -> Self {
         ZmpScore {
             window: CopWindow::new(ticks),
+            desired: VecDeque::new(),
+            ticks: ticks.max(1),
             omega,
             min_contact_force,
         }
@@ -68,11 +82,20 @@ impl ZmpScore {
         let weights = load_weights(Some(s.normal_forces), s.support, self.min_contact_force);
         let shift = anchor_offset(weights, s.planned_soles, s.soles);
         let dcm = s.com + s.com_velocity / self.omega + shift;
-        let zmp = self.window.update(s.contact).map(|(cop, hull, margin)| ScoredZmp {
-            cop,
-            hull,
-            margin,
-            anchored: cop + shift,
+        if self.desired.len() == self.ticks {
+            self.desired.pop_front();
+        }
+        self.desired.push_back(s.desired_zmp);
+        let zmp = self.window.update(s.contact).map(|(cop, hull, margin)| {
+            let held = self.window.held();
+            let sum = self.desired.iter().rev().take(held).sum::<Vector2<f64>>();
+            ScoredZmp {
+                cop,
+                hull,
+                margin,
+                anchored: cop + shift,
+                desired: sum / held as f64,
+            }
         });
         Scored { dcm, zmp }
     }
@@ -98,6 +121,7 @@ mod tests {
             support: None,
             com: offset,
             com_velocity: Vector2::new(0.1, 0.0),
+            desired_zmp: offset,
         }
     }
 
@@ -121,6 +145,44 @@ mod tests {
         let mut air = standing(Vector2::zeros(), [0.0, 0.0]);
         air.contact = None;
         assert_eq!(at_plan.observe(air).zmp, None);
+    }
+
+    /// The desired ZMP crossing a double support at 1 m/s, and a CoP
+    /// `lag` ticks behind it (the first `air` ticks, and ticks 20 to 29,
+    /// in the air): each tick's anchored CoP less its averaged desired ZMP.
+    fn tracking_errors(lag: usize, air: usize) -> Vec<Option<f64>> {
+        let (dt, speed) = (0.005, 1.0);
+        let mut score = ZmpScore::new(5, 3.5, 30.0);
+        (0..60usize)
+            .map(|k| {
+                let desired = Vector2::new(speed * dt * k as f64, 0.0);
+                let mut s = standing(
+                    Vector2::new(speed * dt * k.saturating_sub(lag) as f64, 0.0),
+                    [300.0, 300.0],
+                );
+                s.soles = s.planned_soles;
+                s.desired_zmp = desired;
+                if k < air || (20..30).contains(&k) {
+                    s.contact = None;
+                }
+                score.observe(s).zmp.map(|z| (z.anchored - z.desired).x)
+            })
+            .collect()
+    }
+
+    /// A CoP on its desired ZMP scores no error, through the window's
+    /// restart after the feet leave the ground; one a tick late scores the
+    /// distance the ZMP moves in a tick.
+    #[test]
+    fn the_desired_zmp_is_averaged_over_the_cops_ticks() {
+        let on = tracking_errors(0, 0);
+        assert!(on[20..30].iter().all(Option::is_none));
+        assert!(on.iter().flatten().all(|e| e.abs() < 1e-15), "{on:?}");
+        let late = tracking_errors(1, 1);
+        // Past the start and each restart, the window holds only ticks on the ground.
+        for e in late[8..20].iter().chain(&late[35..]) {
+            assert!((e.unwrap() + 0.005).abs() < 1e-12, "{late:?}");
+        }
     }
 
     /// Below the estimator's minimum force the plan's support foot anchors

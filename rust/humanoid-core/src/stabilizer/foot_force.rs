@@ -32,9 +32,10 @@ pub struct FootForceSettings {
     /// force error with a 40 ms time constant, short enough for the 0.1 s
     /// double support; LAAS's bush, 6 times stiffer vertically, closes it
     /// 6 times faster, and walks every shipped scenario at this gain
-    /// (README). lipm_walking_controller uses 1e-4 on HRP-2Kai and HRP-4. On rigid ankles (point contacts, about 2e6 N/m
-    /// per foot) that gain would oscillate: 3e-5 suits them (a 17 ms time
-    /// constant, a third of the gain at which the 5 ms loop oscillates).
+    /// (README). lipm_walking_controller uses 1e-4 on HRP-2Kai and HRP-4.
+    /// On rigid ankles (point contacts, about 2e6 N/m per foot) that gain
+    /// would oscillate: 3e-5 suits them (a 17 ms time constant, a third of
+    /// the gain at which the 5 ms loop oscillates).
     pub gain: f64,
     /// T, s.
     pub time_constant: f64,
