@@ -202,9 +202,9 @@ def test_decisions_carry_a_verdict_and_its_word_and_each_applied_one_is_drawn():
     from harness._core import Verdict
     from harness.sim import cosim
 
-    # `paper`'s first correction is applied at 11.2 s (seed 0).
+    # `paper`'s first correction is applied at 17.6 s (seed 0).
     world = cosim.prepare(RunSpec("paper", mode="corrected"))
-    sim = cosim.CoSimulation(world, cosim.SimOptions(record_bodies=False, until_s=12.0))
+    sim = cosim.CoSimulation(world, cosim.SimOptions(record_bodies=False, until_s=18.0))
     sim.run()
     record, decisions = sim.record(), sim.ctrl.decisions()
     applied = [d for d in decisions if d.verdict == Verdict.APPLIED]

@@ -28,7 +28,7 @@ def _rgb(png: bytes) -> np.ndarray:
 
 @pytest.mark.walk
 def test_the_replay_draws_the_walk_and_moves_the_robot(tmp_path):
-    rec = cosim.simulate(cosim.prepare(RunSpec("paper", "corrected", "scenario", 0)), cosim.SimOptions(until_s=12.0))
+    rec = cosim.simulate(cosim.prepare(RunSpec("paper", "corrected", "scenario", 0)), cosim.SimOptions(until_s=18.0))
     assert rec.plan_footsteps, "the run must have applied corrections for the replay to show them"
     path = tmp_path / "run.html"
     replay.write(rec, path)

@@ -11,6 +11,7 @@
 
 use crate::bush::BushModel;
 use crate::correction::{CorrectionLoop, CorrectionSettings, Decision};
+use crate::dynamics_filter::{whole_body_zmp, ComCorrection, DynamicsFilterSettings, PlannedZmps};
 use crate::estimator::{Estimate, EstimatorSettings, StateEstimator};
 use crate::ik::{IkError, IkResult, IkSettings, IkStatus, IkTargets, InverseGeometry};
 use crate::kinematics::Kinematics;
@@ -36,6 +37,7 @@ pub struct ControllerSettings {
     pub correction: CorrectionSettings,
     pub estimator: EstimatorSettings,
     pub stabilizer: StabilizerSettings,
+    pub dynamics_filter: DynamicsFilterSettings,
 }
 
 impl ControllerSettings {
@@ -44,7 +46,8 @@ impl ControllerSettings {
         self.naive.validate()?;
         self.correction.validate()?;
         self.estimator.validate()?;
-        self.stabilizer.validate()
+        self.stabilizer.validate()?;
+        self.dynamics_filter.validate()
     }
 
     /// The mode of this name with these settings, told `mocap` of its
@@ -269,11 +272,7 @@ impl Controller {
         let mass = model.total_mass;
         let ik = InverseGeometry::new(model, posture, ik)?;
         let q = stance.place(posture, &plan.start_stance());
-        let correction = match mode {
-            Mode::Corrected(s, mocap) => Some(CorrectionLoop::new(&plan, obstacles.to_vec(), s, mocap)),
-            _ => None,
-        };
-        Ok(Controller {
+        let mut controller = Controller {
             plan,
             ik,
             q,
@@ -286,22 +285,76 @@ impl Controller {
             min_contact_force: settings.estimator.min_contact_force,
             joints,
             mode,
-            correction,
+            correction: None,
             naive: NaiveOffset::default(),
-        })
+        };
+        if settings.dynamics_filter.enabled {
+            controller.filter_dynamics(settings.dynamics_filter.passes)?;
+        }
+        // The plan the correction returns to is the filtered one.
+        if let Mode::Corrected(s, mocap) = mode {
+            controller.correction = Some(CorrectionLoop::new(&controller.plan, obstacles.to_vec(), s, mocap));
+        }
+        Ok(controller)
+    }
+
+    /// The inverse geometry over every tick of the plan as planned, from
+    /// the start configuration: each tick's reference and solution to `each`.
+    fn replay(
+        &self,
+        mut each: impl FnMut(&TickReference, &IkResult) -> Result<(), ControllerError>,
+    ) -> Result<(), ControllerError> {
+        let mut ik = InverseGeometry::new(self.ik.model().clone(), self.ik.posture(), self.ik.settings)?;
+        let mut q = self.q.clone();
+        for k in 0..self.plan.n_ticks() {
+            let r = self.plan.sample(k as f64 * self.plan.gait.dt);
+            let out = ik.solve(&q, &IkTargets::of(&r))?;
+            each(&r, &out)?;
+            q = out.q;
+        }
+        Ok(())
+    }
+
+    /// The whole body's ZMP over the plan as planned and the plan's own;
+    /// None if the inverse geometry misses a tick.
+    pub fn planned_zmps(&self) -> Result<Option<PlannedZmps>, ControllerError> {
+        let n = self.plan.n_ticks();
+        let (mut qs, mut planned, mut missed) = (Vec::with_capacity(n), Vec::with_capacity(n), false);
+        self.replay(|r, out| {
+            missed |= out.status == IkStatus::Unreachable;
+            qs.push(out.q.clone());
+            planned.push(r.zmp);
+            Ok(())
+        })?;
+        Ok((!missed).then(|| PlannedZmps {
+            whole_body: whole_body_zmp(self.ik.model(), &qs, self.plan.gait.dt),
+            planned,
+        }))
+    }
+
+    /// Kajita's dynamics filter over the plan ([`crate::dynamics_filter`]).
+    /// A plan the legs cannot follow is left as it is, for
+    /// [`Controller::check_reachable`] to refuse.
+    fn filter_dynamics(&mut self, passes: usize) -> Result<(), ControllerError> {
+        for _ in 0..passes {
+            let Some(zmps) = self.planned_zmps()? else {
+                return Ok(());
+            };
+            let errors = zmps.errors();
+            let gait = &self.plan.gait;
+            let filtered =
+                ComCorrection::with_errors(self.plan.com_correction.as_deref(), &errors, gait.dt, gait.omega());
+            self.plan.com_correction = Some(std::sync::Arc::new(filtered));
+        }
+        Ok(())
     }
 
     /// Runs the inverse geometry over every tick of the plan as planned,
     /// from the start configuration, and fails if any tick is unreachable:
     /// a walk the robot cannot do is refused before it is simulated.
     pub fn check_reachable(&self) -> Result<(), ControllerError> {
-        let mut ik = InverseGeometry::new(self.ik.model().clone(), self.ik.posture(), self.ik.settings)?;
-        let mut q = self.q.clone();
         let (mut unreachable, mut first, mut com_held_up) = (0, None, 0);
-        let n = self.plan.n_ticks();
-        for k in 0..n {
-            let r = self.plan.sample(k as f64 * self.plan.gait.dt);
-            let out = ik.solve(&q, &IkTargets::of(&r))?;
+        self.replay(|r, out| {
             if out.status == IkStatus::Unreachable {
                 unreachable += 1;
                 first.get_or_insert((r.t, r.step, out.errors));
@@ -313,8 +366,9 @@ impl Controller {
                     com_held_up += 1;
                 }
             }
-            q = out.q;
-        }
+            Ok(())
+        })?;
+        let n = self.plan.n_ticks();
         match first {
             None => Ok(()),
             Some((first_t, step, e)) => Err(ControllerError::Unreachable {
@@ -486,6 +540,9 @@ impl Controller {
         for (foot, tilt) in targets.feet.iter_mut().zip(stab.foot_tilts) {
             foot.rotation *= Rotation3::from_euler_angles(tilt.x, tilt.y, 0.0);
         }
+        if let Some(turn) = stab.swing_turn {
+            turn.apply(&mut targets.feet);
+        }
         for (foot, shift) in targets.feet.iter_mut().zip(stab.foot_shifts) {
             foot.translation.x += shift.x;
             foot.translation.y += shift.y;
@@ -555,6 +612,22 @@ mod tests {
             Mode::OpenLoop,
         )
         .unwrap()
+    }
+
+    /// The filter moves the CoM so that the whole body's ZMP, not only the
+    /// point mass's, follows the plan's.
+    #[test]
+    fn the_dynamics_filter_puts_the_whole_bodys_zmp_on_the_plans() {
+        let rms = |c: &Controller| {
+            let errors = c.planned_zmps().unwrap().unwrap().errors();
+            (errors.iter().map(|e| e.norm_squared()).sum::<f64>() / errors.len() as f64).sqrt()
+        };
+        let raw = rms(&controller_with("", "[controller.dynamics_filter]\nenabled = false"));
+        let one = rms(&controller_with("", "[controller.dynamics_filter]\npasses = 1"));
+        let two = rms(&controller(""));
+        // Measured: 12.0 mm, then 2.2 and 1.4 mm.
+        assert!(raw > 5e-3, "the point mass's plan is off by {raw} m");
+        assert!(one < raw / 4.0 && two < 0.8 * one, "{raw} -> {one} -> {two} m");
     }
 
     /// A walk the legs cannot follow is refused before it is simulated, with

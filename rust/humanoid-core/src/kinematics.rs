@@ -123,6 +123,18 @@ impl Kinematics {
         out
     }
 
+    /// The whole body's angular momentum about `point` (world), for the
+    /// velocity `v`: each body's spin plus its mass's moment about the point.
+    pub fn angular_momentum(&self, model: &RobotModel, v: &[f64], point: &Vector3<f64>) -> Vector3<f64> {
+        let mut l = Vector3::zeros();
+        for ((b, p), (w, vo)) in model.bodies.iter().zip(&self.poses).zip(self.velocities(model, v)) {
+            let r = p.transform_point(&b.com);
+            let vc = vo + w.cross(&(r - p.translation));
+            l += p.rotation * (b.inertia * (p.rotation.inverse() * w)) + b.mass * (r - point).cross(&vc);
+        }
+        l
+    }
+
     /// Whole-body centre of mass in world.
     pub fn com(&self, model: &RobotModel) -> Vector3<f64> {
         let mut s = Vector3::zeros();
@@ -191,6 +203,17 @@ pub fn integrate(model: &RobotModel, q: &[f64], v: &[f64], dt: f64) -> Vec<f64> 
         out[7 + j] += v[6 + j] * dt;
     }
     out
+}
+
+/// The velocity that [`integrate`] takes from `q0` to `q1` in `dt`.
+pub fn difference(model: &RobotModel, q0: &[f64], q1: &[f64], dt: f64) -> Vec<f64> {
+    let (b0, b1) = (RobotModel::base_pose(q0), RobotModel::base_pose(q1));
+    let w = crate::se3::log_so3(&(b1.rotation * b0.rotation.inverse())) / dt;
+    let lin = (b1.translation - b0.translation) / dt;
+    let mut v = Vec::with_capacity(model.nv());
+    v.extend(w.iter().chain(lin.iter()));
+    v.extend((0..model.njoints()).map(|j| (q1[7 + j] - q0[7 + j]) / dt));
+    v
 }
 
 #[cfg(test)]
@@ -282,6 +305,44 @@ mod tests {
                     assert!((dp - j.fixed_rows::<3>(3)).norm() < 1e-5, "{f} linear col {col}");
                 }
             }
+        }
+    }
+
+    /// The angular momentum against one built from finite differences of
+    /// each body's CoM and orientation; and `difference` undoes `integrate`.
+    #[test]
+    fn the_angular_momentum_is_each_bodys_spin_and_moment() {
+        let m = hrp2();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let h = 1e-7;
+        for _ in 0..5 {
+            let q = random_q(&m, &mut rng);
+            let v: Vec<f64> = (0..m.nv()).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            let q1 = integrate(&m, &q, &v, h);
+            let back = difference(&m, &q, &q1, h);
+            assert!(back.iter().zip(&v).all(|(a, b)| (a - b).abs() < 1e-6), "{back:?}");
+            let (k0, k1) = (
+                Kinematics::compute(&m, &q).unwrap(),
+                Kinematics::compute(&m, &q1).unwrap(),
+            );
+            let point = Vector3::new(0.3, -0.2, 0.5);
+            let mut expected = Vector3::zeros();
+            for (i, b) in m.bodies.iter().enumerate() {
+                let (p0, p1) = (k0.pose(i), k1.pose(i));
+                let (r0, r1) = (p0.transform_point(&b.com), p1.transform_point(&b.com));
+                let w = log_so3(&(p1.rotation * p0.rotation.inverse())) / h;
+                expected +=
+                    p0.rotation * b.inertia * p0.rotation.inverse() * w + b.mass * (r0 - point).cross(&((r1 - r0) / h));
+            }
+            let l = k0.angular_momentum(&m, &v, &point);
+            assert!(
+                (l - expected).norm() < 1e-5 * (1.0 + expected.norm()),
+                "{l} vs {expected}"
+            );
+            // A translation alone carries none about the CoM.
+            let mut slide = vec![0.0; m.nv()];
+            slide[3..6].copy_from_slice(&[0.4, -0.3, 0.2]);
+            assert!(k0.angular_momentum(&m, &slide, &k0.com(&m)).norm() < 1e-12);
         }
     }
 }

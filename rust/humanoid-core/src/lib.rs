@@ -9,6 +9,7 @@ pub mod bush;
 pub mod controller;
 pub mod correction;
 pub mod cubic;
+pub mod dynamics_filter;
 pub mod error;
 pub mod estimator;
 pub mod exact_arrays;

@@ -1,12 +1,14 @@
 //! The reference walk: footsteps → ZMP polyline → LIPM CoM, swing feet,
 //! waist yaw and support phases, sampled at every control tick.
 
+use crate::dynamics_filter::ComCorrection;
 use crate::footstep::{validate_sequence, Footstep, ReachLimits, Side, SoleShape, StepError};
 use crate::gait::{GaitError, GaitParams};
 use crate::lipm::{ComBlend, ComTrajectory, ComTransition, LipmSolution, ZmpPolyline};
 use crate::se2::{wrap_angle, Se2};
 use crate::swing::{FootState, SwingTrajectory};
 use nalgebra::{Vector2, Vector3};
+use std::sync::Arc;
 use thiserror::Error;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -108,6 +110,11 @@ pub struct WalkingPlan {
     pub sole: SoleShape,
     /// How far its steps may go.
     pub reach: ReachLimits,
+    /// The dynamics filter's move of the CoM off the pendulum's, which
+    /// [`WalkingPlan::sample`] adds; None until the controller filters the
+    /// plan. Corrections keep it: it is a function of time, and a corrected
+    /// step moves the footsteps by centimetres, not the sway it answers.
+    pub com_correction: Option<Arc<ComCorrection>>,
 }
 
 impl WalkingPlan {
@@ -241,6 +248,7 @@ impl WalkingPlan {
             duration: t,
             sole,
             reach,
+            com_correction: None,
         })
     }
 
@@ -319,7 +327,11 @@ impl WalkingPlan {
             from: support_of(i.checked_sub(1)),
             to: support_of(Some(i + 1)),
         });
-        let (c, cd, cdd) = self.com.eval(t);
+        let (mut c, mut cd, mut cdd) = self.com.eval(t);
+        if let Some(f) = &self.com_correction {
+            let (d, dd, ddd) = f.eval(t);
+            (c, cd, cdd) = (c + d, cd + dd, cdd + ddd);
+        }
         let (z, zd, zdd) = self.com.height_at(t);
         let feet = [self.foot_state(Side::Right, t), self.foot_state(Side::Left, t)];
         TickReference {
@@ -363,6 +375,7 @@ impl WalkingPlan {
             self.sole,
             self.reach,
         )?;
+        plan.com_correction.clone_from(&self.com_correction);
         let mut previous = self.com.clone();
         // A finished transition is never evaluated again: drop it so chains of
         // corrections do not nest.

@@ -10,6 +10,8 @@
 //!   taken out of the feet's heights before the feedback sees it, and
 //!   (with `shear`) its shear under the plan's, out of their positions;
 //! - `com`: the CoM target shifted against the ZMP error (off by default);
+//! - `swing_turn`: the swing foot's target turned with the stance foot's
+//!   tilt, which turns the body about the flat sole;
 //! - `leaky`: the leaky integrator the DCM integral, the foot tilts and the
 //!   CoM offset are.
 //!
@@ -25,6 +27,7 @@ pub mod distribution;
 pub mod feedforward;
 pub mod foot_force;
 pub mod leaky;
+pub mod swing_turn;
 
 use crate::bush::BushModel;
 use crate::estimator::Estimate;
@@ -39,6 +42,7 @@ use feedforward::{FeedforwardSettings, ShearFeedforward};
 use foot_force::{FootForceControl, FootForceSettings};
 use nalgebra::Vector2;
 use serde::Deserialize;
+use swing_turn::{SwingTurn, SwingTurnControl, SwingTurnSettings};
 
 /// `[controller.stabilizer]`.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
@@ -49,6 +53,7 @@ pub struct StabilizerSettings {
     pub foot_force: FootForceSettings,
     pub com: ComSettings,
     pub feedforward: FeedforwardSettings,
+    pub swing_turn: SwingTurnSettings,
     /// The desired ZMP is kept this far inside the support polygon, m.
     pub zmp_margin: f64,
 }
@@ -61,6 +66,7 @@ impl Default for StabilizerSettings {
             foot_force: FootForceSettings::default(),
             com: ComSettings::default(),
             feedforward: FeedforwardSettings::default(),
+            swing_turn: SwingTurnSettings::default(),
             zmp_margin: 0.01,
         }
     }
@@ -92,6 +98,8 @@ pub struct StabilizerOutput {
     /// Added to each sole target (x, y), [right, left], m: the bush's
     /// predicted shear.
     pub foot_shifts: [Vector2<f64>; 2],
+    /// The other foot's target turned with a stance foot's tilt.
+    pub swing_turn: Option<SwingTurn>,
 }
 
 pub struct Stabilizer {
@@ -105,6 +113,7 @@ pub struct Stabilizer {
     /// The controller's model of its bush.
     bush: BushModel,
     shear: ShearFeedforward,
+    swing_turn: SwingTurnControl,
 }
 
 impl Stabilizer {
@@ -119,6 +128,7 @@ impl Stabilizer {
             com: ComAdmittance::new(settings.com),
             bush: *bush,
             shear: ShearFeedforward::default(),
+            swing_turn: SwingTurnControl::new(settings.swing_turn),
         }
     }
 
@@ -144,6 +154,7 @@ impl Stabilizer {
         let poses = [Se2::from_se3(&r.feet[0].pose), Se2::from_se3(&r.feet[1].pose)];
         let measured = [0, 1].map(|i| feet.and_then(|f| f.cops[i].map(|c| (c, f.normal_forces[i]))));
         let foot_tilts = self.cop.update(poses, split.cops, measured, dt);
+        let swing_turn = self.swing_turn.update(r, foot_tilts);
         let forces = [split.right_share * self.weight, (1.0 - split.right_share) * self.weight];
         let dz_ff = self
             .settings
@@ -164,6 +175,7 @@ impl Stabilizer {
             foot_tilts,
             com_offset,
             foot_shifts,
+            swing_turn,
         }
     }
 }
