@@ -631,9 +631,19 @@ class Controller:
     """One control tick per call, in Rust. `actuated` lists every joint
     name once, in the plant's actuator order; targets come back in that
     order. `mode`: "open-loop", "naive" or "corrected", with the
-    scenario's [controller] settings."""
+    scenario's [controller] settings. `plan`: another controller's plan of
+    this scenario (`Controller.plan()`), whose dynamics filter is then not
+    run again."""
 
-    def __new__(cls, model: Model, scenario: Scenario, posture: _ArrayLike, actuated: list[str], mode: str = "open-loop") -> Controller: ...
+    def __new__(
+        cls,
+        model: Model,
+        scenario: Scenario,
+        posture: _ArrayLike,
+        actuated: list[str],
+        mode: str = "open-loop",
+        plan: Plan | None = None,
+    ) -> Controller: ...
     @property
     def mode(self) -> str: ...
     @property

@@ -76,6 +76,27 @@ def test_controller_refuses_duplicate_or_missing_joints(model, half_sitting):
         Controller(model, sc, half_sitting, names, "sideways")
 
 
+def test_a_controller_takes_another_controllers_plan_of_its_scenario_only(model, half_sitting):
+    """A run builds its controller on the plan `prepare` filtered: the same
+    references as filtering it again, and another scenario's plan refused."""
+    import numpy as np
+
+    from harness import scenarios
+    from harness._core import Controller
+
+    names = list(model.joint_names)
+    sc = scenarios.load(scenarios.resolve("straight"), model)
+    first = Controller(model, sc, half_sitting, names)
+    again = Controller(model, sc, half_sitting, names[::-1], plan=first.plan())
+    a, b = first.plan().arrays(), again.plan().arrays()
+    assert a.keys() == b.keys() and all(np.array_equal(a[k], b[k]) for k in a)
+    unfiltered = sc.plan().arrays()
+    assert any(not np.array_equal(a[k], unfiltered[k]) for k in a), "the plan carries the filter's CoM"
+    other = scenarios.load(scenarios.resolve("turn"), model)
+    with pytest.raises(ValueError, match="plan: not this scenario's plan"):
+        Controller(model, other, half_sitting, names, plan=first.plan())
+
+
 def test_polygon_margin_is_signed_the_same_for_either_orientation():
     from harness._core import polygon_margin
 

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from harness import robots, scenarios
-from harness._core import Controller, MocapSettings, Model, PlantSettings, Scenario, displace_base
+from harness._core import Controller, MocapSettings, Model, Plan, PlantSettings, Scenario, displace_base
 from harness.sim.drift import PlantDrift
 from harness.sim.mocap import MotionCapture
 from harness.sim.observers import (
@@ -170,11 +170,14 @@ def load_drift(settings: PlantSettings, plant: Plant, model: Model, seed: int = 
 
 @dataclass
 class World:
-    """A prepared run: the model, the scenario parsed once, the setup."""
+    """A prepared run: the model, the scenario parsed once, the setup, and
+    the plan as the controller filtered it (so that a run filters it once;
+    None filters it again)."""
 
     model: Model
     scenario: Scenario
     setup: RunSetup
+    plan: Plan | None = None
 
 
 def prepare(spec: RunSpec, *, check_reach: bool = True) -> World:
@@ -223,7 +226,7 @@ def prepare(spec: RunSpec, *, check_reach: bool = True) -> World:
         spec,
         robot,
     )
-    return World(model, sc, setup)
+    return World(model, sc, setup, ctrl.plan())
 
 
 #: The stages of a loop tick, as `RunRecord.part_us` times them: the sensor
@@ -243,7 +246,7 @@ class CoSimulation:
         self.world, self.options = world, options
         posture = model.load_posture(model.robot.half_sitting)
         rp = self.rp = build_robot_plant(model, PlantOptions(time_step=setup.plant_dt), setup.drift, sc.obstacles)
-        ctrl = self.ctrl = Controller(model, sc, posture, rp.actuated_joints, setup.mode.value)
+        ctrl = self.ctrl = Controller(model, sc, posture, rp.actuated_joints, setup.mode.value, world.plan)
         self.dt = dt = ctrl.dt
         self.mocap = MotionCapture(setup.mocap, setup.seed, dt) if setup.mode is not Mode.OPEN_LOOP else None
         plan = ctrl.plan()

@@ -288,7 +288,11 @@ impl Controller {
             correction: None,
             naive: NaiveOffset::default(),
         };
-        if settings.dynamics_filter.enabled {
+        // A plan that carries the filter's CoM already (another controller's,
+        // from `Controller::plan`) is taken as it is.
+        if !settings.dynamics_filter.enabled {
+            controller.plan.com_correction = None;
+        } else if controller.plan.com_correction.is_none() {
             controller.filter_dynamics(settings.dynamics_filter.passes)?;
         }
         // The plan the correction returns to is the filtered one.

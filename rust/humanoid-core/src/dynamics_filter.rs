@@ -118,7 +118,7 @@ pub struct ComCorrection {
 
 impl ComCorrection {
     /// Adds the ZMP errors of one pass, one per tick `dt` apart from t = 0,
-    /// to those `self` (if any) already answers.
+    /// to those `previous` (if any) already answers.
     pub fn with_errors(previous: Option<&ComCorrection>, errors: &[Vector2<f64>], dt: f64, omega: f64) -> Self {
         let points: Vec<Vector2<f64>> = match previous {
             Some(p) => p.lipm.zmp.points.iter().zip(errors).map(|(a, e)| a - e).collect(),

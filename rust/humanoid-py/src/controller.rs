@@ -282,17 +282,29 @@ impl PyController {
     /// `posture` (nq): the reference posture, placed on the scenario's start
     /// stance. `actuated`: every joint name once, in the plant's actuator
     /// order; targets come back in that order. `mode`: "open-loop", "naive"
-    /// or "corrected", with the scenario's `[controller]` settings.
+    /// or "corrected", with the scenario's `[controller]` settings. `plan`:
+    /// another controller's plan of this scenario (`Controller.plan()`),
+    /// whose dynamics filter is then not run again.
     #[new]
-    #[pyo3(signature = (model, scenario, posture, actuated, mode = "open-loop"))]
+    #[pyo3(signature = (model, scenario, posture, actuated, mode = "open-loop", plan = None))]
     fn new(
         model: &PyModel,
         scenario: &PyScenario,
         posture: Vec1<'_>,
         actuated: Vec<String>,
         mode: &str,
+        plan: Option<PyRef<'_, PyPlan>>,
     ) -> PyResult<Self> {
-        let plan = scenario.plan()?.inner.as_ref().clone();
+        let own = scenario.plan()?.inner.as_ref().clone();
+        let plan = match plan {
+            None => own,
+            Some(p) if p.inner.footsteps == own.footsteps && p.inner.gait == own.gait => p.inner.as_ref().clone(),
+            Some(_) => {
+                return Err(PyValueError::new_err(
+                    "plan: not this scenario's plan (its footsteps or gait differ)",
+                ))
+            }
+        };
         let ik = IkSettings {
             dt: plan.gait.dt,
             ..IkSettings::default()
